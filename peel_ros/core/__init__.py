@@ -1,0 +1,1 @@
+"""ROS-free core: configuration, sheet physics, kinematics, trajectories, vision, analyses."""
