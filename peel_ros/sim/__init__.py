@@ -1,0 +1,1 @@
+"""Simulation helpers (PyBullet worlds and scenes); no rclpy."""
