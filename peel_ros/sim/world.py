@@ -1,0 +1,328 @@
+"""The simulated robot: the PyBullet arm (urdf/peel_arm.urdf) carrying the sheet of ``peel_ros.core.sheet``.
+
+``BulletWorld`` (ROS-free) owns one PyBullet DIRECT client (every call passes ``physicsClientId``, so two
+worlds in one process are independent) and advances in control steps of ``control_dt_s`` (1 ms; an integer
+multiple of the sheet substep, dm_control style). One control step:
+
+1. sample the joint trajectory follower (``peel_ros.core.jtc``) at the end of the step; joint3 is slaved to
+   ``-(q1 + q2)`` as the real robot's linear guide does;
+2. send position targets with velocity feed-forward to PyBullet's joint motors (bounded by the URDF
+   efforts), apply the sheet's reaction of the previous step to the plate link;
+3. ``stepSimulation``; read the plate frame (link ``plate``: top-surface centre) before/after the step,
+   accelerations by finite difference of the velocities over the step;
+4. ``SheetSim.step_plate`` with these two plate states (constant acceleration across the step).
+
+The camera scene (``peel_ros.sim.scene``) lives in a second DIRECT client of its own, created on the first
+:meth:`BulletWorld.render`, and is updated (plate pose, tile poses) only when a frame is rendered.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+
+from peel_ros.config import check, check_positive, config_dir, load_yaml
+from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower
+from peel_ros.core.kinematics import JOINT_NAMES, ArmConfig, fk, load_arm, nominal_q
+from peel_ros.core.params import ObjectConfig, SimConfig, load_sim
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Numerics of the simulated robot (config/sim_robot.yaml, section ``world``)."""
+
+    control_dt_s: float = 1.0e-3
+    # PyBullet POSITION_CONTROL motor gains (Bullet's velocity-constraint motor: kp on position error,
+    # kd on velocity error; the force is bounded by the URDF effort)
+    position_gain: float = 1.0
+    velocity_gain: float = 1.0
+    # apply the sheet's force/torque on the plate link (one control step late)
+    apply_reaction: bool = True
+    # a trajectory stamp further than this from now is refused
+    max_stamp_offset_s: float = 1.0
+    # the phase (sliding/walking/running) is classified per plate cycle (joint4 velocity upward zero crossings);
+    # a "cycle" is closed after this long at the latest
+    max_phase_window_s: float = 0.5
+    # check the sheet's failure criteria every this many control steps
+    failure_check_steps: int = 10
+
+    def __post_init__(self) -> None:
+        check_positive(self, "control_dt_s", "position_gain", "velocity_gain", "max_stamp_offset_s",
+                       "max_phase_window_s")
+        check(self.control_dt_s <= 0.01, "WorldConfig.control_dt_s", f"must be <= 0.01 s, got {self.control_dt_s}")
+        check(self.position_gain <= 1.0 and self.velocity_gain <= 2.0, "WorldConfig.position_gain",
+              "PyBullet motor gains must be <= 1 (position) and <= 2 (velocity)")
+        check(isinstance(self.failure_check_steps, int) and self.failure_check_steps >= 1,
+              "WorldConfig.failure_check_steps", "must be an integer >= 1")
+
+
+def load_world_config(path: str | Path | None = None) -> WorldConfig:
+    p = Path(path) if path else config_dir() / "sim_robot.yaml"
+    return load_yaml(WorldConfig, p, section="world")
+
+
+def urdf_path() -> Path:
+    for cand in (config_dir().parent / "urdf" / "peel_arm.urdf", Path(__file__).resolve().parents[2] / "urdf" / "peel_arm.urdf"):
+        if cand.is_file():
+            return cand
+    try:  # installed with colcon
+        from ament_index_python.packages import get_package_share_directory
+
+        return Path(get_package_share_directory("peel_ros")) / "urdf" / "peel_arm.urdf"
+    except Exception:  # pragma: no cover
+        return config_dir().parent / "urdf" / "peel_arm.urdf"
+
+
+def _quat_xyzw_to_mat(q) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+PHASES = ("sliding", "walking", "running")
+
+
+class BulletWorld:
+    """The arm + sheet + camera scene. Deterministic for a given seed; instances are independent.
+
+    ``obj=None`` simulates the arm alone (no sheet).
+    """
+
+    def __init__(self, arm: ArmConfig | None = None, obj: ObjectConfig | None = None,
+                 simcfg: SimConfig | None = None, cfg: WorldConfig | None = None, camera=None, seed: int = 0,
+                 urdf: str | Path | None = None) -> None:
+        self.arm = arm or load_arm()
+        self.cfg = cfg or load_world_config()
+        self.simcfg = simcfg or load_sim()
+        self.obj = obj
+        self.camera = camera
+        self.seed = int(seed)
+        dt = self.cfg.control_dt_s
+        if obj is not None:
+            ratio = dt / self.simcfg.dt_s
+            check(abs(ratio - round(ratio)) < 1e-6 and round(ratio) >= 1, "WorldConfig.control_dt_s",
+                  f"must be an integer multiple of the sheet substep {self.simcfg.dt_s} s, got ratio {ratio:.4f}")
+        self.dt = dt
+        self.cid = pb.connect(pb.DIRECT)
+        c = self.cid
+        pb.setGravity(0, 0, -self.simcfg.gravity_m_s2, physicsClientId=c)
+        pb.setTimeStep(dt, physicsClientId=c)
+        self.body = pb.loadURDF(str(urdf or urdf_path()), useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                                physicsClientId=c)
+        names = {}
+        links = {}
+        for j in range(pb.getNumJoints(self.body, physicsClientId=c)):
+            info = pb.getJointInfo(self.body, j, physicsClientId=c)
+            names[info[1].decode()] = j
+            links[info[12].decode()] = j
+        missing = [n for n in JOINT_NAMES if n not in names] + ([] if "plate" in links else ["link plate"])
+        if missing:
+            raise ValueError(f"{urdf or urdf_path()}: missing {missing}")
+        self.joint_ids = [names[n] for n in JOINT_NAMES]
+        self.plate_link = links["plate"]
+        self.efforts = [j.effort_nm for j in self.arm.joints]
+        self.limits = JointLimits.from_arm(self.arm)
+        self.q0 = nominal_q(self.arm)
+        self.follower = JointTrajectoryFollower(self.limits, self.q0, dt, self.cfg.max_stamp_offset_s)
+        self.sheet = None
+        self._scene = None
+        self._render_cid = None
+        self.reset_arm()
+        if obj is not None:
+            from peel_ros.core.sheet import SheetSim
+
+            self.sheet = SheetSim(obj, self.simcfg, self.plate_state(), seed=self.seed)
+        self._reset_counters()
+
+    # ---- state ------------------------------------------------------------------------------------------
+    def _reset_counters(self) -> None:
+        self.steps = 0
+        self.failure: str | None = None
+        self._react = (np.zeros(3), np.zeros(3))
+        self._phase_acc = [False, False]
+        self._phase_t0 = self.time_s
+        self._last_qd4 = 0.0
+        self.phase: str | None = None
+        self.cmd = (self.q0.copy(), np.zeros(4))
+        self._prev_plate = self.plate_state()
+
+    def reset_arm(self) -> None:
+        """Arm at the nominal pose (X = 0, Theta = 0), at rest; time 0; no trajectory."""
+        c = self.cid
+        for i, j in enumerate(self.joint_ids):
+            pb.resetJointState(self.body, j, float(self.q0[i]), 0.0, physicsClientId=c)
+        self.time_s = 0.0
+        self.follower.reset(self.q0)
+
+    def reset_object(self, seed: int | None = None) -> None:
+        """Put the object back, resting centred on the plate where the plate is now (the arm keeps going)."""
+        if self.sheet is not None:
+            self.sheet.reset(self.plate_state(), seed=self.seed if seed is None else seed)
+        self.failure = None
+        self._react = (np.zeros(3), np.zeros(3))
+        self._phase_acc = [False, False]
+        self._phase_t0 = self.time_s
+        self.phase = None
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position, velocity, effort) of joint1..joint4."""
+        st = pb.getJointStates(self.body, self.joint_ids, physicsClientId=self.cid)
+        return (np.array([s[0] for s in st]), np.array([s[1] for s in st]), np.array([s[3] for s in st]))
+
+    def plate_state(self, accel: tuple[np.ndarray, np.ndarray] | None = None):
+        """The plate frame (top-surface centre) as a ``PlateState``, world, SI."""
+        from peel_ros.core.sheet import PlateState
+
+        ls = pb.getLinkState(self.body, self.plate_link, computeLinkVelocity=1, computeForwardKinematics=1,
+                             physicsClientId=self.cid)
+        p_com, p_frame = np.array(ls[0]), np.array(ls[4])
+        R = _quat_xyzw_to_mat(ls[5])
+        v_com, w = np.array(ls[6]), np.array(ls[7])
+        v = v_com + np.cross(w, p_frame - p_com)
+        a, al = accel if accel is not None else (np.zeros(3), np.zeros(3))
+        return PlateState(p_frame, R, v, w, np.array(a, float), np.array(al, float))
+
+    # ---- input --------------------------------------------------------------------------------------------
+    def submit_trajectory(self, joint_names, points, stamp_s: float) -> str | None:
+        """Hand a trajectory to the follower; None when accepted, else the reason it was refused."""
+        return self.follower.submit(joint_names, points, stamp_s, self.time_s)
+
+    # ---- stepping -------------------------------------------------------------------------------------------
+    def step(self) -> None:
+        """One control step (see the module docstring)."""
+        c, dt = self.cid, self.dt
+        q_cmd, v_cmd = self.follower.sample(self.time_s + dt)
+        q_cmd = q_cmd.copy()
+        v_cmd = v_cmd.copy()
+        q_cmd[2], v_cmd[2] = -(q_cmd[0] + q_cmd[1]), -(v_cmd[0] + v_cmd[1])  # the linear guide
+        self.cmd = (q_cmd, v_cmd)
+        # Bullet's position motor ends the step at about target + v_target dt: aim one step back so the
+        # joint is at q_cmd at the end of this step (measured: one-step lead otherwise)
+        q_target = q_cmd - v_cmd * dt
+        pb.setJointMotorControlArray(self.body, self.joint_ids, pb.POSITION_CONTROL,
+                                     targetPositions=q_target.tolist(), targetVelocities=v_cmd.tolist(),
+                                     forces=self.efforts, positionGains=[self.cfg.position_gain] * 4,
+                                     velocityGains=[self.cfg.velocity_gain] * 4, physicsClientId=c)
+        p0 = self._prev_plate
+        if self.sheet is not None and self.cfg.apply_reaction and self.failure != "diverged":
+            f, tau = self._react
+            pb.applyExternalForce(self.body, self.plate_link, f.tolist(), p0.position.tolist(), pb.WORLD_FRAME,
+                                  physicsClientId=c)
+            pb.applyExternalTorque(self.body, self.plate_link, tau.tolist(), pb.WORLD_FRAME, physicsClientId=c)
+        pb.stepSimulation(physicsClientId=c)
+        self.time_s = (self.steps + 1) * dt
+        self.steps += 1
+        p1 = self.plate_state()
+        a = (p1.velocity - p0.velocity) / dt
+        al = (p1.angular_velocity - p0.angular_velocity) / dt
+        p0.acceleration, p0.angular_acceleration = a, al
+        p1.acceleration, p1.angular_acceleration = a.copy(), al.copy()
+        self._prev_plate = p1
+        if self.sheet is not None and self.failure != "diverged":
+            self._step_sheet(p0, p1)
+        self._update_phase(v_cmd[3])
+
+    def _step_sheet(self, p0, p1) -> None:
+        from peel_ros.core.sheet import DivergenceError
+
+        try:
+            self.sheet.step_plate(p0, p1, self.dt)
+        except DivergenceError:
+            self.failure = "diverged"
+            self._react = (np.zeros(3), np.zeros(3))
+            return
+        f, tau = self.sheet.plate_reaction()
+        if np.all(np.isfinite(f)) and np.all(np.isfinite(tau)):
+            self._react = (f, tau)
+        left, right = self.sheet.phase_flags()[:2]
+        self._phase_acc[0] |= bool(left)
+        self._phase_acc[1] |= bool(right)
+        if self.steps % self.cfg.failure_check_steps == 0 and self.failure is None:
+            self.failure = self.sheet.check_failure()
+
+    def _update_phase(self, qd4: float) -> None:
+        """Close a plate cycle on an upward zero crossing of the Theta velocity (or after max_phase_window_s)."""
+        up = self._last_qd4 < 0.0 <= qd4
+        self._last_qd4 = qd4
+        if up or self.time_s - self._phase_t0 >= self.cfg.max_phase_window_s:
+            if self.sheet is not None:
+                both, one = self._phase_acc
+                self.phase = "running" if both else ("walking" if one else "sliding")
+            self._phase_acc = [False, False]
+            self._phase_t0 = self.time_s
+
+    def run(self, duration_s: float) -> None:
+        for _ in range(int(round(duration_s / self.dt))):
+            self.step()
+
+    # ---- observations ---------------------------------------------------------------------------------------
+    def plate_pose_fk(self, q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Plate frame pose by the kinematic model (peel_ros.core.kinematics.fk) of joint positions q."""
+        if q is None:
+            q = self.joint_state()[0]
+        return fk(self.arm, q)
+
+    def tracking_error(self) -> np.ndarray:
+        """Commanded minus measured joint positions (rad), per joint."""
+        return self.cmd[0] - self.joint_state()[0]
+
+    def object_pose(self) -> tuple[float, float, float] | None:
+        """Ground truth (x_m, y_m, yaw_rad unwrapped) of the object in the plate frame, or None without one."""
+        if self.sheet is None or self.failure == "diverged":
+            return None
+        return self.sheet.object_pose_in_plate()
+
+    def object_omega_b(self) -> float | None:
+        """Ground-truth omega_B (rad/s) about the plate normal, or None."""
+        if self.sheet is None or self.failure == "diverged":
+            return None
+        return self.sheet.object_omega_b_rad_s()
+
+    # ---- camera -----------------------------------------------------------------------------------------------
+    def render(self) -> np.ndarray:
+        """An RGB frame (H, W, 3) uint8 of the camera scene with the current plate and tile poses."""
+        from peel_ros.sim.scene import Scene
+
+        if self.camera is None:
+            from peel_ros.core.vision.camera import CameraConfig
+
+            self.camera = CameraConfig()
+        if self._scene is None:
+            self._render_cid = pb.connect(pb.DIRECT)
+            self._scene = Scene(self._render_cid, self.obj or ObjectConfig())
+        pl = self._prev_plate
+        self._scene.set_plate_pose(pl.position, pl.rotation)
+        if self.sheet is not None and self.failure != "diverged":
+            self._scene.set_tile_poses(self.sheet.tile_positions(), self.sheet.tile_quaternions_xyzw())
+        return self._scene.render(self.camera)
+
+    def close(self) -> None:
+        for attr in ("cid", "_render_cid"):
+            cid = getattr(self, attr, None)
+            if cid is not None:
+                try:
+                    pb.disconnect(physicsClientId=cid)
+                except pb.error:
+                    pass
+                setattr(self, attr, None)
+
+    def __enter__(self) -> "BulletWorld":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+__all__ = ["BulletWorld", "WorldConfig", "load_world_config", "urdf_path", "PHASES"]

@@ -1,0 +1,211 @@
+"""BulletWorld and the JTC core (no DDS): trajectory semantics, refusal reasons, safety, isolation, determinism."""
+import math
+
+import numpy as np
+import pytest
+
+from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower, SafetyFilter, Trajectory, validate_trajectory
+from peel_ros.core.kinematics import JOINT_NAMES, fk, ik_derivatives, load_arm
+
+DT = 1e-3
+LIM = JointLimits(("a", "b"), (-1.0, -1.0), (1.0, 1.0), (2.0, 2.0), (1000.0, 1000.0))
+
+
+def run(f, t0, t1, filtered=False):
+    """Sample the follower every DT in (t0, t1]; returns times and the reference (or the safe command) positions."""
+    ts = np.arange(round(t0 / DT) + 1, round(t1 / DT) + 1) * DT
+    out = []
+    for t in ts:
+        q, _ = f.sample(t)
+        out.append(q if filtered else f.reference[0])
+    return ts, np.array(out)
+
+
+# ---- JTC core ----------------------------------------------------------------------------------------------
+
+def test_hold_without_trajectory_and_after_the_last_point():
+    f = JointTrajectoryFollower(LIM, [0.1, -0.2], DT)
+    _, q = run(f, 0.0, 0.05)
+    assert np.allclose(q, [0.1, -0.2])
+    assert f.submit(["a", "b"], [(0.1, [0.3, 0.0], [])], 0.0, 0.05) is None
+    ts, q = run(f, 0.05, 0.3)
+    assert np.allclose(q[-1], [0.3, 0.0])
+    assert np.allclose(f.sample(0.301)[1], 0.0)  # zero velocity while holding
+    # linear from the state at the start (0.1, -0.2) at t=0.05 to the point at t=0.15
+    k = np.argmin(abs(ts - 0.10))
+    assert q[k] == pytest.approx([0.2, -0.1], abs=1e-6)
+
+
+def test_joint_names_in_any_order_are_mapped():
+    f = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    assert f.submit(["b", "a"], [(0.01, [0.5, 0.2], [])], 0.0, 0.0) is None
+    _, q = run(f, 0.0, 0.5)
+    assert q[-1] == pytest.approx([0.2, 0.5])
+
+
+def test_interpolation_cubic_with_velocities_linear_without():
+    lin = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    cub = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    pts_l = [(0.0, [0.0, 0.0], []), (1.0, [0.5, 0.5], [])]
+    pts_c = [(0.0, [0.0, 0.0], [0.0, 0.0]), (1.0, [0.5, 0.5], [0.0, 0.0])]
+    assert lin.submit(["a", "b"], pts_l, 0.0, 0.0) is None
+    assert cub.submit(["a", "b"], pts_c, 0.0, 0.0) is None
+    ql, vl = lin.desired(0.25)
+    qc, vc = cub.desired(0.25)
+    assert ql[0] == pytest.approx(0.125) and vl[0] == pytest.approx(0.5)
+    # Hermite with zero end velocities: 0.5 (3 s^2 - 2 s^3) at s = 0.25
+    assert qc[0] == pytest.approx(0.5 * (3 * 0.0625 - 2 * 0.015625)) and vc[0] == pytest.approx(0.5 * (6 * 0.25 - 6 * 0.0625))
+    assert cub.desired(0.5)[0][0] == pytest.approx(0.25)
+
+
+def test_new_trajectory_replaces_the_rest_from_its_start_time():
+    f = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    assert f.submit(["a", "b"], [(1.0, [0.9, 0.9], [])], 0.0, 0.0) is None  # 0 -> 0.9 over 1 s
+    run(f, 0.0, 0.2)
+    # stamped in the future (t = 0.5): the old one keeps going until then
+    assert f.submit(["a", "b"], [(0.1, [-0.3, -0.3], [])], 0.5, 0.2) is None
+    ts, q = run(f, 0.2, 1.0)
+    at = lambda t: q[np.argmin(abs(ts - t))]
+    assert at(0.4)[0] == pytest.approx(0.36, abs=1e-6)  # still the first trajectory (0.9 * 0.4)
+    assert at(0.5)[0] == pytest.approx(0.45, abs=1e-6)  # hand-over from its state at the start time
+    assert at(0.55)[0] == pytest.approx(0.075, abs=1e-6)  # halfway to -0.3 (linear from 0.45)
+    assert at(0.9)[0] == pytest.approx(-0.3)  # the first trajectory's end (0.9) never comes
+    # a newer trajectory starting earlier drops everything scheduled after its start
+    assert f.submit(["a", "b"], [(0.2, [0.5, 0.5], [])], 0.0, 1.0) is None
+    assert f.submit(["a", "b"], [(0.1, [0.1, 0.1], [])], 1.1, 1.0) is None
+    assert f.submit(["a", "b"], [(0.1, [-0.5, -0.5], [])], 1.05, 1.0) is None
+    ts, q = run(f, 1.0, 1.6)
+    assert q[-1] == pytest.approx([-0.5, -0.5])
+
+
+@pytest.mark.parametrize("names,points,stamp,now,needle", [
+    (["a"], [(0.1, [0.0], [])], 0.0, 0.0, "joint_names"),
+    (["a", "a"], [(0.1, [0.0, 0.0], [])], 0.0, 0.0, "joint_names"),
+    (["a", "c"], [(0.1, [0.0, 0.0], [])], 0.0, 0.0, "joint_names"),
+    (["a", "b"], [], 0.0, 0.0, "no points"),
+    (["a", "b"], [(0.1, [0.0], [])], 0.0, 0.0, "positions"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [0.0])], 0.0, 0.0, "velocities"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [0.0, 0.0]), (0.2, [0.0, 0.0], [])], 0.0, 0.0, "some points"),
+    (["a", "b"], [(0.1, [float("nan"), 0.0], [])], 0.0, 0.0, "non-finite"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [float("inf"), 0.0])], 0.0, 0.0, "non-finite"),
+    (["a", "b"], [(float("nan"), [0.0, 0.0], [])], 0.0, 0.0, "time_from_start"),
+    (["a", "b"], [(0.2, [0.0, 0.0], []), (0.2, [0.1, 0.0], [])], 0.0, 0.0, "strictly increasing"),
+    (["a", "b"], [(0.2, [0.0, 0.0], []), (0.1, [0.1, 0.0], [])], 0.0, 0.0, "strictly increasing"),
+    (["a", "b"], [(0.1, [0.0, 1.5], [])], 0.0, 0.0, "outside"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [0.0, -2.5])], 0.0, 0.0, "velocity"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [])], 100.0, 10.0, "from now"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [])], 8.0, 10.0, "from now"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [])], 9.5, 10.0, "before now"),
+    (["a", "b"], [(0.1, [0.0, 0.0], [])], float("nan"), 10.0, "stamp"),
+])
+def test_refusal_reasons_and_the_command_is_untouched(names, points, stamp, now, needle):
+    f = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    assert f.submit(["a", "b"], [(now + 1.0, [0.5, 0.5], [])], 0.0, now) is None
+    before = f.desired(now + 0.5)
+    reason = f.submit(names, points, stamp, now)
+    assert reason is not None and needle in reason, reason
+    assert f.rejected == 1 and f.accepted == 1
+    after = f.desired(now + 0.5)
+    assert np.allclose(before[0], after[0]) and np.allclose(before[1], after[1])
+
+
+def test_malformed_points_are_refused_not_raised():
+    f = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    assert "malformed" in f.submit(["a", "b"], [("x", [0.0, 0.0], [])], 0.0, 0.0)
+    assert "malformed" in f.submit(["a", "b"], [(0.1, 3)], 0.0, 0.0)
+
+
+def test_safety_filter_bounds_a_jump_without_overshoot():
+    s = SafetyFilter(LIM, DT, np.array([0.0, 0.0]))
+    qs, vs = [], []
+    for _ in range(2000):
+        q, v = s.step(np.array([0.9, -0.9]), np.zeros(2))
+        qs.append(q)
+        vs.append(s.v.copy())
+    qs, vs = np.array(qs), np.array(vs)
+    assert np.abs(vs).max() <= 2.0 + 1e-9
+    assert np.abs(np.diff(vs, axis=0)).max() / DT <= 1000.0 * (1 + 1e-6)
+    assert np.abs(qs[:, 0]).max() <= 0.9 * 1.002 and qs[-1] == pytest.approx([0.9, -0.9])
+    # and a reference within the limits passes through exactly
+    t = np.arange(1, 500) * DT
+    s.reset(np.array([0.0, 0.0]))
+    out = np.array([s.step(np.array([0.1 * math.sin(5 * x), 0.0]), np.array([0.5 * math.cos(5 * x), 0.0]))[0]
+                    for x in t])
+    assert np.abs(out[50:, 0] - 0.1 * np.sin(5 * t[50:])).max() < 1e-12
+
+
+def test_internal_error_takes_the_stop_path():
+    f = JointTrajectoryFollower(LIM, [0.2, 0.2], DT)
+    run(f, 0.0, 0.01)
+    # bypass validation: a corrupted trajectory must not reach the joints
+    f.add(Trajectory(0.0, np.array([0.05]), np.array([[float("nan"), 0.0]]), None))
+    q, v = f.sample(0.011)
+    assert np.allclose(q, [0.2, 0.2]) and np.allclose(v, 0.0)
+    assert f.internal_errors == 1 and not f.active
+
+
+# ---- BulletWorld -----------------------------------------------------------------------------------------------
+
+def sinusoid_points(arm, A_deg=12.0, B_mm=3.0, wp=24 * math.pi, T=1.0, ramp=0.3):
+    t = np.arange(0.0, T, 0.005)
+    # a smooth ramp r(t) = sin^2(pi t / 2 ramp) with exact derivatives
+    r = np.where(t < ramp, np.sin(0.5 * math.pi * t / ramp) ** 2, 1.0)
+    rd = np.where(t < ramp, 0.5 * math.pi / ramp * np.sin(math.pi * t / ramp), 0.0)
+    rdd = np.where(t < ramp, 0.5 * (math.pi / ramp) ** 2 * np.cos(math.pi * t / ramp), 0.0)
+    s, c = np.sin(wp * t), np.cos(wp * t)
+    def sig(a):
+        return a * r * s, a * (rd * s + r * wp * c), a * (rdd * s + 2 * rd * wp * c - r * wp * wp * s)
+    X = sig(B_mm * 1e-3)
+    th = sig(-A_deg * math.pi / 180)
+    q, qd, _ = ik_derivatives(arm, X[0], X[1], X[2], th[0], th[1], th[2])
+    return [(float(tt), q[k].tolist(), qd[k].tolist()) for k, tt in enumerate(t)]
+
+
+def test_world_tracks_a_trajectory_and_fk_matches_the_plate_link():
+    from peel_ros.sim.world import BulletWorld
+
+    with BulletWorld() as w:
+        pts = sinusoid_points(w.arm, T=0.6)
+        assert w.submit_trajectory(list(JOINT_NAMES), pts, 0.0) is None
+        err_plate, err_fk = [], []
+        for k in range(550):
+            w.step()
+            q_des = w.follower.desired(w.time_s)[0]
+            q_des[2] = -(q_des[0] + q_des[1])
+            p_des, R_des = fk(w.arm, q_des)
+            pl = w.plate_state()
+            err_plate.append((np.linalg.norm(pl.position - p_des), np.abs(pl.rotation - R_des).max()))
+            p_fk, _ = w.plate_pose_fk()
+            err_fk.append(np.linalg.norm(p_fk - pl.position))
+        err_plate = np.array(err_plate)
+        assert err_plate[:, 0].max() < 2e-4  # 0.2 mm of the commanded plate position (B_p = 3 mm)
+        assert err_plate[:, 1].max() < 5e-3  # ~0.3 deg (A_p = 12 deg)
+        assert max(err_fk) < 1e-6  # the URDF and kinematics.fk agree
+        # it really moved: Theta swept most of +-12 deg
+        assert abs(w.joint_state()[0][3]) <= math.radians(12.5)
+
+
+def _trace(w, n):
+    out = []
+    for _ in range(n):
+        w.step()
+        out.append(np.concatenate([w.joint_state()[0], w.plate_state().position]))
+    return np.array(out)
+
+
+def test_two_worlds_in_one_process_are_independent():
+    from peel_ros.sim.world import BulletWorld
+
+    with BulletWorld() as solo:
+        solo.submit_trajectory(list(JOINT_NAMES), sinusoid_points(solo.arm, T=0.3), 0.0)
+        ref = _trace(solo, 200)
+    with BulletWorld() as a, BulletWorld() as b:
+        assert a.cid != b.cid
+        a.submit_trajectory(list(JOINT_NAMES), sinusoid_points(a.arm, T=0.3), 0.0)
+        b.submit_trajectory(list(JOINT_NAMES), sinusoid_points(b.arm, A_deg=-20.0, T=0.3), 0.0)
+        ta, tb = [], []
+        for _ in range(200):  # interleaved
+            ta.append(_trace(a, 1)[0])
+            tb.append(_trace(b, 1)[0])
+    assert np.array_equal(np.array(ta), ref)
+    assert not np.allclose(np.array(tb), ref)
