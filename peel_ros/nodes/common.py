@@ -1,0 +1,279 @@
+"""Shared helpers of the peel_ros nodes: validation, diagnostics, time conversion, main().
+
+- :class:`ThrottledLog`: one log line per key per period (a flood of bad messages gives one line).
+- :func:`diag_status`, :func:`diag_array`: diagnostic_msgs builders (levels OK/WARN/ERROR/STALE).
+- Validators raising :class:`InvalidMessage` with the reason: :func:`finite_array`, :func:`joint_state_arrays`,
+  :func:`trajectory_arrays`, :func:`check_stamp`.
+- Time: :func:`duration_to_float`, :func:`float_to_duration`, :func:`stamp_to_ns`, :func:`ns_to_stamp`, ...
+- :func:`chunk_to_msg`: a core.trajectory.Chunk as a trajectory_msgs/JointTrajectory.
+- :func:`spin_node`: init, spin, clean shutdown (like ros2/demos demo_nodes_py).
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from typing import Iterable, Mapping
+
+import numpy as np
+
+from peel_ros.core.kinematics import JOINT_NAMES
+from peel_ros.core.trajectory import InvalidTrajectory, validate_trajectory
+
+OK = b"\x00"
+WARN = b"\x01"
+ERROR = b"\x02"
+STALE = b"\x03"
+_LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR", STALE: "STALE"}
+
+
+class InvalidMessage(ValueError):
+    """An incoming message is unusable (NaN/inf, wrong names or sizes, bad stamp). The text says why."""
+
+
+# ---- logging -------------------------------------------------------------------------------------------------
+
+class ThrottledLog:
+    """Log at most one line per key per ``period_s`` (wall time), counting the suppressed ones."""
+
+    def __init__(self, logger, period_s: float = 2.0):
+        self._logger = logger
+        self.period_s = period_s
+        self._last: dict[str, float] = {}
+        self._suppressed: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+
+    def _emit(self, fn, key: str, msg: str) -> bool:
+        self.counts[key] = self.counts.get(key, 0) + 1
+        now = time.monotonic()
+        last = self._last.get(key)
+        if last is not None and now - last < self.period_s:
+            self._suppressed[key] = self._suppressed.get(key, 0) + 1
+            return False
+        n = self._suppressed.pop(key, 0)
+        self._last[key] = now
+        fn(msg + (f" ({n} similar suppressed)" if n else ""))
+        return True
+
+    def warn(self, key: str, msg: str) -> bool:
+        return self._emit(self._logger.warning, key, msg)
+
+    def error(self, key: str, msg: str) -> bool:
+        return self._emit(self._logger.error, key, msg)
+
+    def info(self, key: str, msg: str) -> bool:
+        return self._emit(self._logger.info, key, msg)
+
+
+# ---- diagnostics ---------------------------------------------------------------------------------------------
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def diag_status(name: str, level: bytes, message: str, values: Mapping[str, object] | None = None,
+                hardware_id: str = "peel_arm"):
+    """A diagnostic_msgs/DiagnosticStatus (level one of OK, WARN, ERROR, STALE)."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+
+    st = DiagnosticStatus()
+    st.level = level
+    st.name = name
+    st.message = message
+    st.hardware_id = hardware_id
+    st.values = [KeyValue(key=str(k), value=_fmt(v)) for k, v in (values or {}).items()]
+    return st
+
+
+def diag_array(node, statuses: Iterable):
+    """A diagnostic_msgs/DiagnosticArray stamped with the node's clock."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    arr = DiagnosticArray()
+    arr.header.stamp = node.get_clock().now().to_msg()
+    arr.status = list(statuses)
+    return arr
+
+
+def level_name(level: bytes) -> str:
+    return _LEVEL_NAMES.get(level, repr(level))
+
+
+# ---- time ----------------------------------------------------------------------------------------------------
+
+def duration_to_float(d) -> float:
+    """builtin_interfaces/Duration -> seconds."""
+    return d.sec + d.nanosec * 1e-9
+
+
+def float_to_duration(t: float):
+    """seconds (>= 0) -> builtin_interfaces/Duration (rounded to the nanosecond)."""
+    from builtin_interfaces.msg import Duration
+
+    ns = int(round(t * 1e9))
+    if ns < 0:
+        raise ValueError(f"negative duration {t}")
+    return Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def stamp_to_ns(s) -> int:
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return int(s.sec) * 1_000_000_000 + int(s.nanosec)
+
+
+def stamp_to_float(s) -> float:
+    return s.sec + s.nanosec * 1e-9
+
+
+def ns_to_stamp(ns: int):
+    from builtin_interfaces.msg import Time
+
+    ns = int(ns)
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def float_to_stamp(t: float):
+    return ns_to_stamp(int(round(t * 1e9)))
+
+
+def now_ns(node) -> int:
+    return int(node.get_clock().now().nanoseconds)
+
+
+# ---- validators ----------------------------------------------------------------------------------------------
+
+def finite_array(values, n: int | None = None, what: str = "values") -> np.ndarray:
+    """values as a float array; InvalidMessage unless all finite (and of length n if given)."""
+    try:
+        a = np.asarray(list(values) if not isinstance(values, np.ndarray) else values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidMessage(f"{what} are not numbers") from None
+    if n is not None and len(a) != n:
+        raise InvalidMessage(f"{what}: expected {n} values, got {len(a)}")
+    if not np.all(np.isfinite(a)):
+        raise InvalidMessage(f"{what} contain NaN/inf")
+    return a
+
+
+def joint_state_arrays(msg, names: tuple = JOINT_NAMES, require_velocity: bool = False, allow_extra: bool = True):
+    """sensor_msgs/JointState -> (position (4,), velocity (4,) or None, effort (4,) or None) in ``names`` order.
+
+    Raises InvalidMessage for missing/duplicate names, array sizes that do not match ``name``, NaN/inf.
+    Extra joints are ignored if allow_extra (a real driver may publish more joints).
+    """
+    got = list(msg.name)
+    if len(set(got)) != len(got):
+        raise InvalidMessage(f"duplicate joint names {got}")
+    missing = [n for n in names if n not in got]
+    if missing:
+        raise InvalidMessage(f"joint_states lacks {missing} (got {got})")
+    if not allow_extra and len(got) != len(names):
+        raise InvalidMessage(f"joint_states must name exactly {list(names)}, got {got}")
+    idx = [got.index(n) for n in names]
+    m = len(got)
+    pos = finite_array(msg.position, m, "position")[idx]
+    vel = None
+    if len(msg.velocity):
+        vel = finite_array(msg.velocity, m, "velocity")[idx]
+    elif require_velocity:
+        raise InvalidMessage("joint_states has no velocity")
+    eff = None
+    if len(msg.effort):
+        eff = finite_array(msg.effort, m, "effort")[idx]
+    return pos, vel, eff
+
+
+def trajectory_arrays(msg, names: tuple = JOINT_NAMES):
+    """trajectory_msgs/JointTrajectory -> (stamp_ns, tfs (n,), pos (n, 4), vel or None, acc or None).
+
+    JTC rules (core.trajectory.validate_trajectory); stamp_ns 0 means "now". Raises InvalidMessage.
+    """
+    try:
+        tfs = [duration_to_float(p.time_from_start) for p in msg.points]
+        out = validate_trajectory(msg.joint_names, tfs, [p.positions for p in msg.points],
+                                  [p.velocities for p in msg.points], [p.accelerations for p in msg.points], names)
+    except InvalidTrajectory as e:
+        raise InvalidMessage(str(e)) from None
+    return (stamp_to_ns(msg.header.stamp),) + tuple(out)
+
+
+def check_stamp(stamp, now_ns_: int, max_age_s: float = 1.0, max_future_s: float = 0.5,
+                allow_zero: bool = False) -> float:
+    """Age (s) of a header stamp vs the clock; InvalidMessage if zero (unless allowed), too old or in the future."""
+    ns = stamp_to_ns(stamp)
+    if ns == 0:
+        if allow_zero:
+            return 0.0
+        raise InvalidMessage("header.stamp is zero")
+    age = (now_ns_ - ns) * 1e-9
+    if age > max_age_s:
+        raise InvalidMessage(f"header.stamp is {age:.3f} s old (> {max_age_s} s)")
+    if age < -max_future_s:
+        raise InvalidMessage(f"header.stamp is {-age:.3f} s in the future (> {max_future_s} s)")
+    return age
+
+
+# ---- messages ------------------------------------------------------------------------------------------------
+
+def chunk_to_msg(chunk, stamp_ns: int):
+    """core.trajectory.Chunk -> trajectory_msgs/JointTrajectory with header.stamp = stamp_ns."""
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    msg = JointTrajectory()
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.joint_names = list(chunk.joint_names)
+    pts = []
+    tfs_ns = np.round(np.asarray(chunk.time_from_start) * 1e9).astype(np.int64)
+    pos = chunk.positions.tolist()
+    vel = chunk.velocities.tolist()
+    acc = chunk.accelerations.tolist()
+    from builtin_interfaces.msg import Duration
+
+    for k in range(len(tfs_ns)):
+        p = JointTrajectoryPoint()
+        p.positions = pos[k]
+        p.velocities = vel[k]
+        p.accelerations = acc[k]
+        ns = int(tfs_ns[k])
+        p.time_from_start = Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+        pts.append(p)
+    msg.points = pts
+    return msg
+
+
+# ---- main ----------------------------------------------------------------------------------------------------
+
+def spin_node(node_cls, args=None, **kwargs) -> int:
+    """rclpy init, construct node_cls(**kwargs), spin until Ctrl-C / external shutdown, clean up. Exit code."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    code = 0
+    try:
+        node = node_cls(**kwargs)
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as e:  # a construction error (bad config): one clear line, non-zero exit
+        print(f"{getattr(node_cls, '__name__', 'node')}: error: {e}", file=sys.stderr)
+        code = 1
+    finally:
+        if node is not None:
+            try:
+                if hasattr(node, "on_shutdown"):
+                    node.on_shutdown()
+            except Exception:
+                pass
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+__all__ = ["OK", "WARN", "ERROR", "STALE", "InvalidMessage", "ThrottledLog", "diag_status", "diag_array",
+           "level_name", "duration_to_float", "float_to_duration", "stamp_to_ns", "stamp_to_float", "ns_to_stamp",
+           "float_to_stamp", "now_ns", "finite_array", "joint_state_arrays", "trajectory_arrays", "check_stamp",
+           "chunk_to_msg", "spin_node", "JOINT_NAMES"]
