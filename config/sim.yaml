@@ -8,6 +8,7 @@ plate_size_mm: 100.0
 friction_stiffness_n_per_m: 2000.0
 friction_damping_ratio: 1.0
 stick_velocity_m_s: 1.0e-3
+contact_point: lowest_point
 failure_slip_mm: 10.0
 stop_on_failure: true
 perturb_position_mm: 0.5

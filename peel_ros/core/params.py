@@ -50,6 +50,10 @@ class ObjectConfig:
     # scale. They are not in the paper (there they are kinematic constraints); shown not to matter
     # in test_physics.py::test_rigid_directions_do_not_matter.
     shear_stiffness_factor: float = 10.0
+    # damping of those stiff directions as a fraction of the critical damping of one tile on that spring
+    # (numerical, keeps their fast oscillation from ringing; the tiles' rotational inertia is tiny, so a
+    # multiple of c_c would be far beyond explicit stability)
+    shear_damping_ratio: float = 0.03
     # an asymmetric mark on the top face (tile grid indices (ix, iy) around the centre), for vision
     mark_tiles: tuple[tuple[int, int], ...] = ((1, 0), (2, 0), (3, 0), (1, 1))
 
@@ -57,6 +61,7 @@ class ObjectConfig:
         check_positive(self, "radius_mm", "thickness_mm", "mass_g", "tile_mm", "k_b_nmm_per_deg",
                        "k_c_n_per_mm", "k_contact_n_per_mm_pow", "contact_exponent",
                        "bending_stiffness_scale", "shear_stiffness_factor")
+        check_positive(self, "shear_damping_ratio", allow_zero=True)
         check_positive(self, "c_b_nmm_s_per_deg", "c_c_n_s_per_mm", "c_contact_n_s_per_mm", "mu_s", "mu_k",
                        allow_zero=True)
         check(self.mu_k <= self.mu_s, "ObjectConfig.mu_k", f"kinetic friction {self.mu_k} exceeds static {self.mu_s}")
@@ -148,6 +153,10 @@ class SimConfig:
     friction_stiffness_n_per_m: float = 2000.0
     friction_damping_ratio: float = 1.0
     stick_velocity_m_s: float = 1.0e-3
+    # where eq. (1)'s overlap a is measured: "lowest_point" (the tile's lower surface point nearest the plate,
+    # the paper's "distance between the surface of the plate and the surface of the virtual link") or "node"
+    # (under the node only). The force is applied at the node either way (paper IV).
+    contact_point: str = "lowest_point"
     # failure criteria (paper VI): centre slips more than this, or the object turns over
     failure_slip_mm: float = 10.0
     stop_on_failure: bool = True
@@ -166,6 +175,8 @@ class SimConfig:
               f"must be an integer multiple of dt_s ({self.dt_s}), got ratio {n:.4f}")
         check(self.settle_s < self.duration_s, "SimConfig.settle_s", "must be shorter than duration_s")
         check(self.seed >= 0, "SimConfig.seed", "must be >= 0")
+        check(self.contact_point in ("lowest_point", "node"), "SimConfig.contact_point",
+              f"must be 'lowest_point' or 'node', got {self.contact_point!r}")
 
     @property
     def substeps(self) -> int:

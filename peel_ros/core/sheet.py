@@ -1,0 +1,345 @@
+"""The sheet-like viscoelastic object on the plate (paper section IV), as a ROS-free simulator.
+
+``SheetSim`` owns the state of the 52 tiles and advances it with the compiled kernel
+(:mod:`peel_ros.core.sheet_kernel`). The plate is either moved by eqs. (10)-(11) directly
+(:meth:`SheetSim.step_sinusoid`, the paper's setting, used by the offline tools) or by any plate
+state stream (:meth:`SheetSim.step_plate`, used by the PyBullet arm in ``peel_ros.sim.world``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from peel_ros.core import sheet_kernel as K
+from peel_ros.core.layout import tile_grid_indices, tile_layout
+from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig, DEG
+
+
+class DivergenceError(RuntimeError):
+    """The integration produced a non-finite state (an instability), reported as such, never as a number."""
+
+
+@dataclass
+class PlateState:
+    """Pose and motion of the plate frame (top-surface centre; x along the bar, z normal), world, SI."""
+
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    angular_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    angular_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+def _rotvec_to_mat(r: np.ndarray) -> np.ndarray:
+    th = float(np.linalg.norm(r))
+    if th < 1e-12:
+        return np.eye(3)
+    k = r / th
+    Kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(th) * Kx + (1 - math.cos(th)) * Kx @ Kx
+
+
+def _mat_to_rotvec(R: np.ndarray) -> np.ndarray:
+    c = max(-1.0, min(1.0, (np.trace(R) - 1) / 2))
+    th = math.acos(c)
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if th < 1e-9:
+        return 0.5 * v
+    return th / (2 * math.sin(th)) * v
+
+
+def build_pairs(obj: ObjectConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Neighbour pairs (i, j) of the grid (right and up neighbours) and the unit direction i->j (rest frame)."""
+    idx = tile_grid_indices(obj)
+    where = {tuple(c): k for k, c in enumerate(idx.tolist())}
+    pi, pj, e = [], [], []
+    for k, (ix, iy) in enumerate(idx.tolist()):
+        for dx, dy in ((1, 0), (0, 1)):
+            j = where.get((ix + dx, iy + dy))
+            if j is not None:
+                pi.append(k)
+                pj.append(j)
+                e.append((dx, dy, 0.0))
+    return np.array(pi, np.int64), np.array(pj, np.int64), np.array(e, float)
+
+
+def kernel_params(obj: ObjectConfig, sim: SimConfig) -> np.ndarray:
+    """The kernel's parameter vector (SI) from the typed configs."""
+    idx = tile_grid_indices(obj)
+    n = len(idx)
+    m = obj.mass_kg / n
+    l, d = obj.tile_m, obj.thickness_m
+    p = np.zeros(K.P_NPARAM)
+    p[K.P_M] = m
+    p[K.P_IXX] = m * (l * l + d * d) / 12.0
+    p[K.P_IYY] = m * (l * l + d * d) / 12.0
+    p[K.P_IZZ] = m * (2 * l * l) / 12.0
+    p[K.P_KC] = obj.k_c_si
+    p[K.P_CC] = obj.c_c_si
+    p[K.P_KSH] = obj.shear_stiffness_factor * obj.k_c_si
+    p[K.P_CSH] = 2.0 * obj.shear_damping_ratio * math.sqrt(p[K.P_KSH] * m)
+    p[K.P_KB] = obj.k_b_si
+    p[K.P_CB] = obj.c_b_si
+    p[K.P_KYAW] = p[K.P_KSH] * (l / 2) ** 2
+    p[K.P_CYAW] = p[K.P_CSH] * (l / 2) ** 2
+    p[K.P_KCON] = obj.k_contact_si
+    p[K.P_CCON] = obj.c_contact_si
+    p[K.P_EXP] = obj.contact_exponent
+    p[K.P_MUS] = obj.mu_s
+    p[K.P_MUK] = obj.mu_k
+    p[K.P_KT] = sim.friction_stiffness_n_per_m
+    p[K.P_CT] = 2.0 * sim.friction_damping_ratio * math.sqrt(sim.friction_stiffness_n_per_m * m)
+    p[K.P_VSTICK] = sim.stick_velocity_m_s
+    p[K.P_HALF_D] = d / 2
+    p[K.P_HALF_L] = l / 2
+    p[K.P_HALF_PLATE] = sim.plate_size_mm * 1e-3 / 2
+    p[K.P_G] = sim.gravity_m_s2
+    p[K.P_CONTACT_MODE] = 1.0 if sim.contact_point == "lowest_point" else 0.0
+    return p
+
+
+def resting_overlap_m(obj: ObjectConfig) -> float:
+    """Static overlap a0 of one tile under its own weight: k a0^p = m g (eq. 1 at rest)."""
+    n = len(tile_grid_indices(obj))
+    return (obj.mass_kg / n * 9.81 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
+
+
+class SheetSim:
+    """52-tile sheet on a moving plate. Deterministic for a given seed; instances are independent."""
+
+    def __init__(self, obj: ObjectConfig, sim: SimConfig, plate: PlateState | None = None, seed: int | None = None,
+                 params: np.ndarray | None = None):
+        self.obj = obj
+        self.cfg = sim
+        self.layout_xy, self.is_mark = tile_layout(obj)
+        self.n = len(self.layout_xy)
+        self.pi, self.pj, self.eloc = build_pairs(obj)
+        self.prm = kernel_params(obj, sim) if params is None else np.asarray(params, float).copy()
+        self._F = np.zeros((self.n, 3))
+        self._T = np.zeros((self.n, 3))
+        self._Rt = np.zeros((self.n, 3, 3))
+        self._flags = np.zeros(4, np.int64)
+        self._react = np.zeros(6)
+        self._dummy_traj = np.zeros((1, 24))
+        self.reset(plate, seed)
+
+    # ---- state ----------------------------------------------------------------------------------------
+    def reset(self, plate: PlateState | None = None, seed: int | None = None) -> None:
+        """Place the object centred on the plate, resting at the static overlap (seeded small perturbation)."""
+        plate = plate or PlateState()
+        self.seed = self.cfg.seed if seed is None else int(seed)
+        rng = np.random.default_rng(self.seed)
+        dxy = rng.uniform(-1, 1, 2) * self.cfg.perturb_position_mm * 1e-3
+        dyaw = rng.uniform(-1, 1) * self.cfg.perturb_yaw_deg * DEG
+        if self.cfg.perturb_position_mm == 0 and self.cfg.perturb_yaw_deg == 0:
+            dxy[:] = 0
+            dyaw = 0.0
+        cy, sy = math.cos(dyaw), math.sin(dyaw)
+        xy = self.layout_xy @ np.array([[cy, sy], [-sy, cy]]) + dxy
+        z = self.obj.thickness_m / 2 - resting_overlap_m(self.obj)
+        local = np.column_stack([xy, np.full(self.n, z)])
+        R = np.asarray(plate.rotation, float)
+        self.x = np.ascontiguousarray(local @ R.T + plate.position)
+        self.v = np.zeros((self.n, 3))
+        # rigid attachment to a moving plate at t = 0
+        self.v[:] = plate.velocity + np.cross(plate.angular_velocity, self.x - plate.position)
+        Rq = R @ np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]])
+        q = _mat_to_quat_wxyz(Rq)
+        self.q = np.ascontiguousarray(np.tile(q, (self.n, 1)))
+        self.wb = np.ascontiguousarray(np.tile(Rq.T @ plate.angular_velocity, (self.n, 1)))
+        self.fs = np.zeros((self.n, 2))
+        self.fslide = np.zeros(self.n, np.int64)
+        self.time_s = 0.0
+        self.plate = _copy_plate(plate)
+        self._flags[:] = 0
+        self._flags[2] = self.n
+        self._react[:] = 0
+        self._last_react = np.zeros(6)
+        self._yaw_unwrapped = None
+        self._last_pose = None
+        self._pose_ref = None
+        self.failed: str | None = None
+        self._pose_ref = self.object_pose_in_plate()[:2]
+
+    # ---- stepping -------------------------------------------------------------------------------------
+    def _run(self, nsub: int, mode: int, sp: np.ndarray, traj: np.ndarray) -> None:
+        self._react[:] = 0
+        ok = K.run_substeps(self.x, self.v, self.q, self.wb, self.fs, self.fslide, self.pi, self.pj, self.eloc,
+                            self.prm, self.cfg.dt_s, nsub, self.time_s, mode, sp, traj,
+                            self._F, self._T, self._Rt, self._flags, self._react)
+        self.time_s += nsub * self.cfg.dt_s
+        self._last_react = self._react / max(nsub, 1)
+        if not ok:
+            self.failed = "diverged"
+            raise DivergenceError(f"sheet integration diverged at t = {self.time_s:.4f} s "
+                                  f"(dt = {self.cfg.dt_s:g} s, object {self.obj.name})")
+
+    def sinusoid_vector(self, motion: PlateMotion, center=(0.0, 0.0, 0.0)) -> np.ndarray:
+        sp = np.zeros(K.S_N)
+        sp[K.S_A] = motion.amplitude_deg * DEG
+        sp[K.S_B] = motion.linear_amplitude_mm * 1e-3
+        sp[K.S_W] = motion.omega_p_rad_s
+        sp[K.S_RAMP] = motion.ramp_s
+        sp[K.S_PHASE] = motion.phase_rad
+        sp[K.S_PX:K.S_PZ + 1] = center
+        return sp
+
+    def step_sinusoid(self, motion: PlateMotion, n_out: int = 1, center=(0.0, 0.0, 0.0)) -> None:
+        """Advance n_out output periods with the plate moved by eqs. (10)-(11) about ``center``."""
+        sp = self.sinusoid_vector(motion, center)
+        nsub = self.cfg.substeps
+        for _ in range(n_out):
+            self._run(nsub, 0, sp, self._dummy_traj)
+        self.plate = plate_state_sinusoid(motion, self.time_s, center)
+
+    def step_plate(self, p0: PlateState, p1: PlateState, duration_s: float) -> None:
+        """Advance ``duration_s`` with the plate interpolated from p0 to p1 (Hermite in position,
+        geodesic in rotation, linear in velocities; accelerations from the velocity change)."""
+        nsub = int(round(duration_s / self.cfg.dt_s))
+        if nsub < 1 or abs(nsub * self.cfg.dt_s - duration_s) > 1e-9:
+            raise ValueError(f"duration_s={duration_s} is not an integer multiple of dt_s={self.cfg.dt_s}")
+        self._run(nsub, 1, np.zeros(K.S_N), plate_trajectory(p0, p1, duration_s, nsub))
+        self.plate = _copy_plate(p1)
+
+    # ---- observations -----------------------------------------------------------------------------------
+    def tile_positions(self) -> np.ndarray:
+        return self.x.copy()
+
+    def tile_velocities(self) -> np.ndarray:
+        return self.v.copy()
+
+    def tile_quaternions_xyzw(self) -> np.ndarray:
+        return self.q[:, [1, 2, 3, 0]].copy()
+
+    def plate_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.plate.position.copy(), _mat_to_quat_wxyz(self.plate.rotation)[[1, 2, 3, 0]]
+
+    def tiles_in_plate(self) -> np.ndarray:
+        """Tile centres in the plate frame (N, 3)."""
+        return (self.x - self.plate.position) @ self.plate.rotation
+
+    def object_pose_in_plate(self) -> tuple[float, float, float]:
+        """Ground truth (x_m, y_m, yaw_rad): best-fit 2-D rigid transform of the tiles in the plate frame;
+        yaw is unwrapped over successive calls."""
+        loc = self.tiles_in_plate()
+        from peel_ros.core.layout import kabsch_2d
+
+        tx, ty, yaw = kabsch_2d(self.layout_xy, loc[:, :2])
+        if self._yaw_unwrapped is None:
+            self._yaw_unwrapped = yaw
+        else:
+            d = (yaw - self._yaw_unwrapped + math.pi) % (2 * math.pi) - math.pi
+            self._yaw_unwrapped += d
+        self._last_pose = (tx, ty, self._yaw_unwrapped)
+        return self._last_pose
+
+    def object_omega_b_rad_s(self) -> float:
+        """Instantaneous omega_B about the plate normal: mass-weighted angular momentum / inertia, plate frame."""
+        loc = self.tiles_in_plate()
+        vrel = self.v - self.plate.velocity - np.cross(self.plate.angular_velocity, self.x - self.plate.position)
+        vl = vrel @ self.plate.rotation
+        c = loc[:, :2].mean(axis=0)
+        r = loc[:, :2] - c
+        vc = vl[:, :2] - vl[:, :2].mean(axis=0)
+        lz = np.sum(r[:, 0] * vc[:, 1] - r[:, 1] * vc[:, 0])
+        return float(lz / np.sum(r * r))
+
+    def object_normal_z(self) -> float:
+        """Mean tile normal projected on the plate normal (< 0: the object turned over)."""
+        nz_world = self._tile_normals()
+        return float(np.mean(nz_world @ self.plate.rotation[:, 2]))
+
+    def _tile_normals(self) -> np.ndarray:
+        w, x, y, z = self.q.T
+        return np.column_stack([2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)])
+
+    def center_slip_m(self) -> float:
+        pose = self._last_pose or self.object_pose_in_plate()
+        return float(math.hypot(pose[0] - self._pose_ref[0], pose[1] - self._pose_ref[1]))
+
+    def phase_flags(self) -> tuple[bool, bool, int, int]:
+        """Over the last step: (some instant with both halves airborne, some instant with >= 1 half airborne,
+        min tiles in contact, summed tile-contacts)."""
+        f = self._flags
+        return bool(f[0]), bool(f[1]), int(f[2]), int(f[3])
+
+    def plate_reaction(self) -> tuple[np.ndarray, np.ndarray]:
+        """Mean force and torque (about the plate origin) the sheet exerted on the plate over the last step."""
+        return self._last_react[:3].copy(), self._last_react[3:].copy()
+
+    def check_failure(self) -> str | None:
+        """Paper VI: failure when the centre slips more than failure_slip_mm or the object turns over."""
+        if self.failed:
+            return self.failed
+        if self.center_slip_m() > self.cfg.failure_slip_mm * 1e-3:
+            self.failed = "slip"
+        elif self.object_normal_z() < 0.0:
+            self.failed = "turned_over"
+        return self.failed
+
+
+def _mat_to_quat_wxyz(R: np.ndarray) -> np.ndarray:
+    R = np.asarray(R, float)
+    tr = np.trace(R)
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2
+        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
+    elif R[1, 1] > R[2, 2]:
+        s = math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2
+        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+    else:
+        s = math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2
+        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
+    q = np.array(q)
+    return q / np.linalg.norm(q)
+
+
+def _copy_plate(p: PlateState) -> PlateState:
+    return PlateState(*(np.array(a, float, copy=True) for a in (p.position, p.rotation, p.velocity,
+                                                               p.angular_velocity, p.acceleration,
+                                                               p.angular_acceleration)))
+
+
+def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0)) -> PlateState:
+    """PlateState of eqs. (10)-(11) at time t (same maths as the kernel)."""
+    pp, Rp, vp, wp, ap, alp = (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+    sp = np.zeros(K.S_N)
+    sp[K.S_A] = motion.amplitude_deg * DEG
+    sp[K.S_B] = motion.linear_amplitude_mm * 1e-3
+    sp[K.S_W] = motion.omega_p_rad_s
+    sp[K.S_RAMP] = motion.ramp_s
+    sp[K.S_PHASE] = motion.phase_rad
+    sp[K.S_PX:K.S_PZ + 1] = center
+    K.sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp)
+    return PlateState(pp, Rp, vp, wp, ap, alp)
+
+
+def plate_trajectory(p0: PlateState, p1: PlateState, T: float, nsub: int) -> np.ndarray:
+    """(nsub, 24) plate states at the substeps between p0 (s=0) and p1 (s=1), for kernel mode 1."""
+    s = np.arange(nsub) / nsub
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    pos = (h00[:, None] * p0.position + h10[:, None] * T * p0.velocity + h01[:, None] * p1.position
+           + h11[:, None] * T * p1.velocity)
+    vel = p0.velocity + s[:, None] * (p1.velocity - p0.velocity)
+    w = p0.angular_velocity + s[:, None] * (p1.angular_velocity - p0.angular_velocity)
+    acc = np.broadcast_to((p1.velocity - p0.velocity) / T, (nsub, 3))
+    alpha = np.broadcast_to((p1.angular_velocity - p0.angular_velocity) / T, (nsub, 3))
+    rv = _mat_to_rotvec(p1.rotation @ p0.rotation.T)
+    out = np.empty((nsub, 24))
+    out[:, 0:3] = pos
+    for k in range(nsub):
+        out[k, 3:12] = (_rotvec_to_mat(s[k] * rv) @ p0.rotation).ravel()
+    out[:, 12:15] = vel
+    out[:, 15:18] = w
+    out[:, 18:21] = acc
+    out[:, 21:24] = alpha
+    return np.ascontiguousarray(out)

@@ -1,0 +1,450 @@
+"""Compiled (numba) integrator of the sheet-like object of the paper (section IV), 52 rigid tiles.
+
+Why a kernel and not per-body PyBullet calls: measured on this machine (shared/notes/pybullet-probe.md),
+per-step Python crossings (state reads, NumPy forces, force application) cost 550-700 us against
+100-400 us for stepSimulation, and the paper's stiff contact (c_contact/m ~ 3e4 1/s) needs substeps of
+tens of microseconds. So the tile dynamics -- the joint unit, the paper's contact law (1) and Coulomb
+friction (2) -- are integrated here, in one compiled loop over many substeps per Python call. PyBullet
+keeps the arm, the plate and the tile bodies (rendering, the robot interface): see peel_ros/sim/world.py.
+A cross-check backend integrates the very same forces with Bullet itself (peel_ros/core/bullet_backend.py).
+
+State per tile i: position x (world, m), velocity v, orientation quaternion q = (w, x, y, z) (body->world),
+angular velocity wb in the BODY frame, friction stick displacement s (plate frame, 2-D) and a slide flag.
+
+Joint unit between neighbours i, j (direction e from i to j in the tiles' rest frame), at the midpoint:
+  - compression/tension (Kelvin-Voigt k_c, c_c) along e,
+  - the two shear directions: stiff springs (the paper's joint is rigid there),
+  - bending (Kelvin-Voigt k_b, c_b) about b = n x e, torsion about e: free (paper), yaw about n: stiff.
+Contact (eq. 1), per tile node: f = k a^p + c da/dt for overlap a >= 0 of the tile's lower surface with the
+plate's top surface, clamped at f >= 0; the damping term is integrated implicitly (backward Euler in the
+node's normal velocity), which is exact for one node and stable at any dt. Friction (eq. 2): Coulomb with
+mu_s (stick) and mu_k (slide), opposite to the node's slip velocity, regularised in the stick phase by a
+stiff tangential spring anchored where the node stuck (no creep below mu_s).
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': NaNs must propagate to checks
+
+# indices into the parameter vector
+(P_M, P_IXX, P_IYY, P_IZZ, P_KC, P_CC, P_KSH, P_CSH, P_KB, P_CB, P_KYAW, P_CYAW, P_KCON, P_CCON, P_EXP,
+ P_MUS, P_MUK, P_KT, P_CT, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE, P_NPARAM) = range(26)
+
+# indices of the sinusoid plate-motion vector
+(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_N) = range(9)
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def _quat_to_mat(q, R):
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    R[0, 0] = 1 - 2 * (y * y + z * z)
+    R[0, 1] = 2 * (x * y - z * w)
+    R[0, 2] = 2 * (x * z + y * w)
+    R[1, 0] = 2 * (x * y + z * w)
+    R[1, 1] = 1 - 2 * (x * x + z * z)
+    R[1, 2] = 2 * (y * z - x * w)
+    R[2, 0] = 2 * (x * z - y * w)
+    R[2, 1] = 2 * (y * z + x * w)
+    R[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def _envelope(t, ramp):
+    """Cosine amplitude ramp-in: value, 1st and 2nd time derivative."""
+    if ramp <= 0.0 or t >= ramp:
+        return 1.0, 0.0, 0.0
+    if t <= 0.0:
+        return 0.0, 0.0, 0.0
+    k = math.pi / ramp
+    return 0.5 * (1.0 - math.cos(k * t)), 0.5 * k * math.sin(k * t), 0.5 * k * k * math.cos(k * t)
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
+    """Plate pose, twist and its derivative at time t for eqs. (10)-(11) with an amplitude ramp.
+
+    The plate frame's origin is its top-surface centre at (PX + X(t), PY, PZ); it rotates by Theta(t) about
+    the world x axis (the bar axis lies in the top surface, REP 103 right-handed)."""
+    e, de, dde = _envelope(t, sp[S_RAMP])
+    ph = sp[S_W] * t + sp[S_PHASE]
+    s = math.sin(ph)
+    c = math.cos(ph)
+    w = sp[S_W]
+    th = -sp[S_A] * e * s
+    dth = -sp[S_A] * (de * s + e * w * c)
+    ddth = -sp[S_A] * (dde * s + 2.0 * de * w * c - e * w * w * s)
+    X = sp[S_B] * e * s
+    dX = sp[S_B] * (de * s + e * w * c)
+    ddX = sp[S_B] * (dde * s + 2.0 * de * w * c - e * w * w * s)
+    pp[0] = sp[S_PX] + X
+    pp[1] = sp[S_PY]
+    pp[2] = sp[S_PZ]
+    ct = math.cos(th)
+    st = math.sin(th)
+    Rp[0, 0] = 1.0
+    Rp[0, 1] = 0.0
+    Rp[0, 2] = 0.0
+    Rp[1, 0] = 0.0
+    Rp[1, 1] = ct
+    Rp[1, 2] = -st
+    Rp[2, 0] = 0.0
+    Rp[2, 1] = st
+    Rp[2, 2] = ct
+    vp[0] = dX
+    vp[1] = 0.0
+    vp[2] = 0.0
+    wp[0] = dth
+    wp[1] = 0.0
+    wp[2] = 0.0
+    ap[0] = ddX
+    ap[1] = 0.0
+    ap[2] = 0.0
+    alp[0] = ddth
+    alp[1] = 0.0
+    alp[2] = 0.0
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
+                   F, T, Rt, flags, react, update_friction):
+    """Forces F and torques T (world) on every tile; updates the friction state when update_friction.
+
+    flags[0] = 1 if the left half (plate-frame y above the object's centre) touches, flags[1] for the right,
+    flags[2] = number of tiles in contact. react[0:3] += force and react[3:6] += torque (about the plate
+    origin) the sheet exerts on the plate."""
+    n = x.shape[0]
+    m = prm[P_M]
+    g = prm[P_G]
+    for i in range(n):
+        _quat_to_mat(q[i], Rt[i])
+        F[i, 0] = 0.0
+        F[i, 1] = 0.0
+        F[i, 2] = -m * g
+        T[i, 0] = 0.0
+        T[i, 1] = 0.0
+        T[i, 2] = 0.0
+    half_l = prm[P_HALF_L]
+    kc = prm[P_KC]
+    cc = prm[P_CC]
+    ksh = prm[P_KSH]
+    csh = prm[P_CSH]
+    kb = prm[P_KB]
+    cb = prm[P_CB]
+    kyaw = prm[P_KYAW]
+    cyaw = prm[P_CYAW]
+    wi = np.empty(3)
+    wj = np.empty(3)
+    ri = np.empty(3)
+    rj = np.empty(3)
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        Ri = Rt[i]
+        Rj = Rt[j]
+        ex, ey, ez = eloc[k, 0], eloc[k, 1], eloc[k, 2]
+        # world angular velocities
+        for a in range(3):
+            wi[a] = Ri[a, 0] * wb[i, 0] + Ri[a, 1] * wb[i, 1] + Ri[a, 2] * wb[i, 2]
+            wj[a] = Rj[a, 0] * wb[j, 0] + Rj[a, 1] * wb[j, 1] + Rj[a, 2] * wb[j, 2]
+            ri[a] = half_l * (Ri[a, 0] * ex + Ri[a, 1] * ey + Ri[a, 2] * ez)
+            rj[a] = -half_l * (Rj[a, 0] * ex + Rj[a, 1] * ey + Rj[a, 2] * ez)
+        # joint frame: e (mean bar direction), n (mean normal, orthogonalised), b = n x e
+        e0 = ri[0] - rj[0]
+        e1 = ri[1] - rj[1]
+        e2 = ri[2] - rj[2]
+        inv = 1.0 / math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        e0 *= inv
+        e1 *= inv
+        e2 *= inv
+        n0 = Ri[0, 2] + Rj[0, 2]
+        n1 = Ri[1, 2] + Rj[1, 2]
+        n2 = Ri[2, 2] + Rj[2, 2]
+        dn = n0 * e0 + n1 * e1 + n2 * e2
+        n0 -= dn * e0
+        n1 -= dn * e1
+        n2 -= dn * e2
+        inv = 1.0 / math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+        n0 *= inv
+        n1 *= inv
+        n2 *= inv
+        b0 = n1 * e2 - n2 * e1
+        b1 = n2 * e0 - n0 * e2
+        b2 = n0 * e1 - n1 * e0
+        # separation of the attachment points and its rate
+        d0 = x[j, 0] + rj[0] - x[i, 0] - ri[0]
+        d1 = x[j, 1] + rj[1] - x[i, 1] - ri[1]
+        d2 = x[j, 2] + rj[2] - x[i, 2] - ri[2]
+        vd0 = (v[j, 0] + wj[1] * rj[2] - wj[2] * rj[1]) - (v[i, 0] + wi[1] * ri[2] - wi[2] * ri[1])
+        vd1 = (v[j, 1] + wj[2] * rj[0] - wj[0] * rj[2]) - (v[i, 1] + wi[2] * ri[0] - wi[0] * ri[2])
+        vd2 = (v[j, 2] + wj[0] * rj[1] - wj[1] * rj[0]) - (v[i, 2] + wi[0] * ri[1] - wi[1] * ri[0])
+        fe = -(kc * (d0 * e0 + d1 * e1 + d2 * e2) + cc * (vd0 * e0 + vd1 * e1 + vd2 * e2))
+        fb = -(ksh * (d0 * b0 + d1 * b1 + d2 * b2) + csh * (vd0 * b0 + vd1 * b1 + vd2 * b2))
+        fn = -(ksh * (d0 * n0 + d1 * n1 + d2 * n2) + csh * (vd0 * n0 + vd1 * n1 + vd2 * n2))
+        f0 = fe * e0 + fb * b0 + fn * n0
+        f1 = fe * e1 + fb * b1 + fn * n1
+        f2 = fe * e2 + fb * b2 + fn * n2
+        F[j, 0] += f0
+        F[j, 1] += f1
+        F[j, 2] += f2
+        F[i, 0] -= f0
+        F[i, 1] -= f1
+        F[i, 2] -= f2
+        T[j, 0] += rj[1] * f2 - rj[2] * f1
+        T[j, 1] += rj[2] * f0 - rj[0] * f2
+        T[j, 2] += rj[0] * f1 - rj[1] * f0
+        T[i, 0] -= ri[1] * f2 - ri[2] * f1
+        T[i, 1] -= ri[2] * f0 - ri[0] * f2
+        T[i, 2] -= ri[0] * f1 - ri[1] * f0
+        # relative rotation q_rel = conj(q_i) * q_j (in i's body frame) -> rotation vector -> world
+        aw, ax, ay, az = q[i, 0], -q[i, 1], -q[i, 2], -q[i, 3]
+        bw, bx, by, bz = q[j, 0], q[j, 1], q[j, 2], q[j, 3]
+        rw = aw * bw - ax * bx - ay * by - az * bz
+        rx = aw * bx + ax * bw + ay * bz - az * by
+        ry = aw * by - ax * bz + ay * bw + az * bx
+        rz = aw * bz + ax * by - ay * bx + az * bw
+        if rw < 0.0:
+            rw, rx, ry, rz = -rw, -rx, -ry, -rz
+        sv = math.sqrt(rx * rx + ry * ry + rz * rz)
+        if sv > 1e-12:
+            sc = 2.0 * math.atan2(sv, rw) / sv
+        else:
+            sc = 2.0
+        px = sc * rx
+        py = sc * ry
+        pz = sc * rz
+        phw0 = Ri[0, 0] * px + Ri[0, 1] * py + Ri[0, 2] * pz
+        phw1 = Ri[1, 0] * px + Ri[1, 1] * py + Ri[1, 2] * pz
+        phw2 = Ri[2, 0] * px + Ri[2, 1] * py + Ri[2, 2] * pz
+        wr0 = wj[0] - wi[0]
+        wr1 = wj[1] - wi[1]
+        wr2 = wj[2] - wi[2]
+        tb = -(kb * (phw0 * b0 + phw1 * b1 + phw2 * b2) + cb * (wr0 * b0 + wr1 * b1 + wr2 * b2))
+        tn = -(kyaw * (phw0 * n0 + phw1 * n1 + phw2 * n2) + cyaw * (wr0 * n0 + wr1 * n1 + wr2 * n2))
+        t0 = tb * b0 + tn * n0
+        t1 = tb * b1 + tn * n1
+        t2 = tb * b2 + tn * n2
+        T[j, 0] += t0
+        T[j, 1] += t1
+        T[j, 2] += t2
+        T[i, 0] -= t0
+        T[i, 1] -= t1
+        T[i, 2] -= t2
+
+    # ---- plate contact, eqs. (1)-(2) ----------------------------------------------------------------
+    kcon = prm[P_KCON]
+    ccon = prm[P_CCON]
+    pexp = prm[P_EXP]
+    mus = prm[P_MUS]
+    muk = prm[P_MUK]
+    kt = prm[P_KT]
+    ct = prm[P_CT]
+    vstick = prm[P_VSTICK]
+    half_d = prm[P_HALF_D]
+    half_plate = prm[P_HALF_PLATE]
+    # object centre's plate-frame y (for the two "legs")
+    ymean = 0.0
+    for i in range(n):
+        ymean += Rp[0, 1] * (x[i, 0] - pp[0]) + Rp[1, 1] * (x[i, 1] - pp[1]) + Rp[2, 1] * (x[i, 2] - pp[2])
+    ymean /= n
+    left = 0
+    right = 0
+    ncon = 0
+    nx, ny, nz = Rp[0, 2], Rp[1, 2], Rp[2, 2]
+    lowest_point = prm[P_CONTACT_MODE] > 0.5
+    for i in range(n):
+        r0 = x[i, 0] - pp[0]
+        r1 = x[i, 1] - pp[1]
+        r2 = x[i, 2] - pp[2]
+        lx = Rp[0, 0] * r0 + Rp[1, 0] * r1 + Rp[2, 0] * r2
+        ly = Rp[0, 1] * r0 + Rp[1, 1] * r1 + Rp[2, 1] * r2
+        lz = Rp[0, 2] * r0 + Rp[1, 2] * r1 + Rp[2, 2] * r2
+        Ri = Rt[i]
+        if lowest_point:
+            # eq. (1)'s a: gap between the plate's surface and the link's (lower) surface, i.e. its lowest
+            # point: the tile's box corner nearest the plate (equals the node's for a flat tile)
+            tn = Ri[0, 2] * nx + Ri[1, 2] * ny + Ri[2, 2] * nz
+            un = Ri[0, 0] * nx + Ri[1, 0] * ny + Ri[2, 0] * nz
+            wn = Ri[0, 1] * nx + Ri[1, 1] * ny + Ri[2, 1] * nz
+            a = half_d * abs(tn) + half_l * (abs(un) + abs(wn)) - lz
+        else:
+            a = half_d - lz
+        # no overlap, off the plate's top face, or deeper than the tile is thick (came from below the plate)
+        if a <= 0.0 or a > 2.0 * half_d or abs(lx) > half_plate or abs(ly) > half_plate:
+            if update_friction:
+                fs[i, 0] = 0.0
+                fs[i, 1] = 0.0
+                fslide[i] = 0
+            continue
+        # plate surface point velocity and acceleration at the node
+        vs0 = vp[0] + wp[1] * r2 - wp[2] * r1
+        vs1 = vp[1] + wp[2] * r0 - wp[0] * r2
+        vs2 = vp[2] + wp[0] * r1 - wp[1] * r0
+        c0 = wp[1] * r2 - wp[2] * r1
+        c1 = wp[2] * r0 - wp[0] * r2
+        c2 = wp[0] * r1 - wp[1] * r0
+        as0 = ap[0] + alp[1] * r2 - alp[2] * r1 + wp[1] * c2 - wp[2] * c1
+        as1 = ap[1] + alp[2] * r0 - alp[0] * r2 + wp[2] * c0 - wp[0] * c2
+        as2 = ap[2] + alp[0] * r1 - alp[1] * r0 + wp[0] * c1 - wp[1] * c0
+        vr0 = v[i, 0] - vs0
+        vr1 = v[i, 1] - vs1
+        vr2 = v[i, 2] - vs2
+        u = vr0 * nx + vr1 * ny + vr2 * nz          # separating normal velocity (= -da/dt)
+        fo = F[i, 0] * nx + F[i, 1] * ny + F[i, 2] * nz
+        asn = as0 * nx + as1 * ny + as2 * nz
+        # eq. (1), damping implicit in the node's normal velocity at the end of the step
+        fnrm = (kcon * a ** pexp - ccon * (u + dt * (fo / m - asn))) / (1.0 + ccon * dt / m)
+        if fnrm < 0.0:
+            fnrm = 0.0
+        ncon += 1
+        if ly > ymean:
+            left = 1
+        else:
+            right = 1
+        # eq. (2): Coulomb friction with a stick anchor, plate-frame tangential components
+        vtx = vr0 * Rp[0, 0] + vr1 * Rp[1, 0] + vr2 * Rp[2, 0]
+        vty = vr0 * Rp[0, 1] + vr1 * Rp[1, 1] + vr2 * Rp[2, 1]
+        sx = fs[i, 0] + vtx * dt
+        sy = fs[i, 1] + vty * dt
+        ftx = -kt * sx - ct * vtx
+        fty = -kt * sy - ct * vty
+        ftm = math.sqrt(ftx * ftx + fty * fty)
+        slide = fslide[i]
+        if slide == 0 and ftm > mus * fnrm:
+            slide = 1
+        if slide == 1:
+            vm = math.sqrt(vtx * vtx + vty * vty)
+            if vm > vstick:
+                ftx = -muk * fnrm * vtx / vm
+                fty = -muk * fnrm * vty / vm
+                sx = -ftx / kt
+                sy = -fty / kt
+            elif ftm > mus * fnrm:
+                sc2 = muk * fnrm / ftm
+                ftx *= sc2
+                fty *= sc2
+                sx = -ftx / kt
+                sy = -fty / kt
+            else:
+                slide = 0
+        if update_friction:
+            fs[i, 0] = sx
+            fs[i, 1] = sy
+            fslide[i] = slide
+        fc0 = fnrm * nx + ftx * Rp[0, 0] + fty * Rp[0, 1]
+        fc1 = fnrm * ny + ftx * Rp[1, 0] + fty * Rp[1, 1]
+        fc2 = fnrm * nz + ftx * Rp[2, 0] + fty * Rp[2, 1]
+        F[i, 0] += fc0
+        F[i, 1] += fc1
+        F[i, 2] += fc2
+        react[0] -= fc0
+        react[1] -= fc1
+        react[2] -= fc2
+        react[3] -= r1 * fc2 - r2 * fc1
+        react[4] -= r2 * fc0 - r0 * fc2
+        react[5] -= r0 * fc1 - r1 * fc0
+    flags[0] = left
+    flags[1] = right
+    flags[2] = ncon
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def _integrate(x, v, q, wb, F, T, Rt, prm, dt):
+    """Symplectic (semi-implicit) Euler for each tile; rotation in the body frame with gyroscopic term."""
+    n = x.shape[0]
+    m = prm[P_M]
+    I0 = prm[P_IXX]
+    I1 = prm[P_IYY]
+    I2 = prm[P_IZZ]
+    for i in range(n):
+        R = Rt[i]
+        for a in range(3):
+            v[i, a] += dt * F[i, a] / m
+            x[i, a] += dt * v[i, a]
+        tb0 = R[0, 0] * T[i, 0] + R[1, 0] * T[i, 1] + R[2, 0] * T[i, 2]
+        tb1 = R[0, 1] * T[i, 0] + R[1, 1] * T[i, 1] + R[2, 1] * T[i, 2]
+        tb2 = R[0, 2] * T[i, 0] + R[1, 2] * T[i, 1] + R[2, 2] * T[i, 2]
+        w0, w1, w2 = wb[i, 0], wb[i, 1], wb[i, 2]
+        # tau - w x (I w)
+        g0 = tb0 - (w1 * I2 * w2 - w2 * I1 * w1)
+        g1 = tb1 - (w2 * I0 * w0 - w0 * I2 * w2)
+        g2 = tb2 - (w0 * I1 * w1 - w1 * I0 * w0)
+        w0 += dt * g0 / I0
+        w1 += dt * g1 / I1
+        w2 += dt * g2 / I2
+        wb[i, 0] = w0
+        wb[i, 1] = w1
+        wb[i, 2] = w2
+        # q <- q * exp(w dt / 2)
+        ang = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) * dt
+        if ang > 1e-14:
+            s = math.sin(0.5 * ang) / (ang / dt)
+            dw = math.cos(0.5 * ang)
+            dx, dy, dz = w0 * s, w1 * s, w2 * s
+        else:
+            dw, dx, dy, dz = 1.0, 0.5 * w0 * dt, 0.5 * w1 * dt, 0.5 * w2 * dt
+        qw, qx, qy, qz = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        nw = qw * dw - qx * dx - qy * dy - qz * dz
+        nx_ = qw * dx + qx * dw + qy * dz - qz * dy
+        ny_ = qw * dy - qx * dz + qy * dw + qz * dx
+        nz_ = qw * dz + qx * dy - qy * dx + qz * dw
+        inv = 1.0 / math.sqrt(nw * nw + nx_ * nx_ + ny_ * ny_ + nz_ * nz_)
+        q[i, 0] = nw * inv
+        q[i, 1] = nx_ * inv
+        q[i, 2] = ny_ * inv
+        q[i, 3] = nz_ * inv
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def run_substeps(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp, traj,
+                 F, T, Rt, out_flags, react):
+    """Advance nsub substeps of dt from time t0.
+
+    mode 0: the plate follows eqs. (10)-(11) with parameters sp (see S_*).
+    mode 1: the plate state at each substep is traj[k] = (p(3), R(9), v(3), w(3), a(3), alpha(3)).
+    out_flags: [some instant with both halves airborne, some instant with at least one half airborne,
+    min tiles in contact, sum of tiles in contact]; react accumulates the plate reaction (sum over substeps).
+    Returns False if a non-finite value appeared (the caller raises DivergenceError)."""
+    pp = np.empty(3)
+    Rp = np.empty((3, 3))
+    vp = np.empty(3)
+    wp = np.empty(3)
+    ap = np.empty(3)
+    alp = np.empty(3)
+    flags = np.zeros(3, dtype=np.int64)
+    out_flags[0] = 0
+    out_flags[1] = 0
+    out_flags[2] = x.shape[0]
+    out_flags[3] = 0
+    for k in range(nsub):
+        t = t0 + k * dt
+        if mode == 0:
+            sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp)
+        else:
+            for a in range(3):
+                pp[a] = traj[k, a]
+                vp[a] = traj[k, 12 + a]
+                wp[a] = traj[k, 15 + a]
+                ap[a] = traj[k, 18 + a]
+                alp[a] = traj[k, 21 + a]
+                for b in range(3):
+                    Rp[a, b] = traj[k, 3 + 3 * a + b]
+        compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
+                       F, T, Rt, flags, react, True)
+        if flags[0] == 0 and flags[1] == 0:
+            out_flags[0] = 1
+        if flags[0] == 0 or flags[1] == 0:
+            out_flags[1] = 1
+        if flags[2] < out_flags[2]:
+            out_flags[2] = flags[2]
+        out_flags[3] += flags[2]
+        _integrate(x, v, q, wb, F, T, Rt, prm, dt)
+    ok = True
+    for i in range(x.shape[0]):
+        if not (math.isfinite(x[i, 0]) and math.isfinite(x[i, 1]) and math.isfinite(x[i, 2])
+                and math.isfinite(q[i, 0]) and math.isfinite(wb[i, 0]) and math.isfinite(wb[i, 1])):
+            ok = False
+    return ok
