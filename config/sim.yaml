@@ -5,9 +5,7 @@ duration_s: 3.0
 settle_s: 1.0
 gravity_m_s2: 9.81
 plate_size_mm: 100.0
-friction_stiffness_n_per_m: 2000.0
-friction_damping_ratio: 1.0
-stick_velocity_m_s: 1.0e-3
+stick_velocity_m_s: 1.0e-4
 contact_point: lowest_point
 failure_slip_mm: 10.0
 stop_on_failure: true

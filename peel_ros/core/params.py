@@ -65,7 +65,8 @@ class ObjectConfig:
         check_positive(self, "c_b_nmm_s_per_deg", "c_c_n_s_per_mm", "c_contact_n_s_per_mm", "mu_s", "mu_k",
                        allow_zero=True)
         check(self.mu_k <= self.mu_s, "ObjectConfig.mu_k", f"kinetic friction {self.mu_k} exceeds static {self.mu_s}")
-        check(self.tile_mm <= self.radius_mm, "ObjectConfig.tile_mm", "tile larger than the object radius")
+        check(self.radius_mm >= self.tile_mm * 0.7072, "ObjectConfig.radius_mm",
+              f"{self.radius_mm} mm holds no {self.tile_mm} mm tile (needs >= tile_mm / sqrt(2))")
 
     # ---- SI views -------------------------------------------------------------------------------------
     @property
@@ -149,10 +150,9 @@ class SimConfig:
     settle_s: float = 1.0                # omega_B is the mean over [settle_s, duration_s]
     gravity_m_s2: float = G
     plate_size_mm: float = 100.0
-    # friction stick spring (regularises Coulomb's stick phase; not a paper parameter)
-    friction_stiffness_n_per_m: float = 2000.0
-    friction_damping_ratio: float = 1.0
-    stick_velocity_m_s: float = 1.0e-3
+    # below this slip speed a sliding node's kinetic friction opposes the net force instead of the (ill-defined)
+    # slip direction
+    stick_velocity_m_s: float = 1.0e-4
     # where eq. (1)'s overlap a is measured: "lowest_point" (the tile's lower surface point nearest the plate,
     # the paper's "distance between the surface of the plate and the surface of the virtual link") or "node"
     # (under the node only). The force is applied at the node either way (paper IV).
@@ -166,9 +166,8 @@ class SimConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        check_positive(self, "dt_s", "output_dt_s", "duration_s", "plate_size_mm", "friction_stiffness_n_per_m",
-                       "failure_slip_mm")
-        check_positive(self, "settle_s", "gravity_m_s2", "friction_damping_ratio", "stick_velocity_m_s",
+        check_positive(self, "dt_s", "output_dt_s", "duration_s", "plate_size_mm", "failure_slip_mm")
+        check_positive(self, "settle_s", "gravity_m_s2", "stick_velocity_m_s",
                        "perturb_position_mm", "perturb_yaw_deg", allow_zero=True)
         n = self.output_dt_s / self.dt_s
         check(abs(n - round(n)) < 1e-6 and round(n) >= 1, "SimConfig.output_dt_s",

@@ -90,8 +90,6 @@ def kernel_params(obj: ObjectConfig, sim: SimConfig) -> np.ndarray:
     p[K.P_EXP] = obj.contact_exponent
     p[K.P_MUS] = obj.mu_s
     p[K.P_MUK] = obj.mu_k
-    p[K.P_KT] = sim.friction_stiffness_n_per_m
-    p[K.P_CT] = 2.0 * sim.friction_damping_ratio * math.sqrt(sim.friction_stiffness_n_per_m * m)
     p[K.P_VSTICK] = sim.stick_velocity_m_s
     p[K.P_HALF_D] = d / 2
     p[K.P_HALF_L] = l / 2

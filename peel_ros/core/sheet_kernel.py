@@ -9,7 +9,7 @@ keeps the arm, the plate and the tile bodies (rendering, the robot interface): s
 A cross-check backend integrates the very same forces with Bullet itself (peel_ros/core/bullet_backend.py).
 
 State per tile i: position x (world, m), velocity v, orientation quaternion q = (w, x, y, z) (body->world),
-angular velocity wb in the BODY frame, friction stick displacement s (plate frame, 2-D) and a slide flag.
+angular velocity wb in the BODY frame, and a slide flag (friction state).
 
 Joint unit between neighbours i, j (direction e from i to j in the tiles' rest frame), at the midpoint:
   - compression/tension (Kelvin-Voigt k_c, c_c) along e,
@@ -18,8 +18,8 @@ Joint unit between neighbours i, j (direction e from i to j in the tiles' rest f
 Contact (eq. 1), per tile node: f = k a^p + c da/dt for overlap a >= 0 of the tile's lower surface with the
 plate's top surface, clamped at f >= 0; the damping term is integrated implicitly (backward Euler in the
 node's normal velocity), which is exact for one node and stable at any dt. Friction (eq. 2): Coulomb with
-mu_s (stick) and mu_k (slide), opposite to the node's slip velocity, regularised in the stick phase by a
-stiff tangential spring anchored where the node stuck (no creep below mu_s).
+mu_s (stick) and mu_k (slide), opposite to the node's slip velocity; the stick phase is solved implicitly at
+velocity level (no spring, no creep below mu_s).
 """
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': Na
 
 # indices into the parameter vector
 (P_M, P_IXX, P_IYY, P_IZZ, P_KC, P_CC, P_KSH, P_CSH, P_KB, P_CB, P_KYAW, P_CYAW, P_KCON, P_CCON, P_EXP,
- P_MUS, P_MUK, P_KT, P_CT, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE, P_NPARAM) = range(26)
+ P_MUS, P_MUK, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE, P_NPARAM) = range(24)
 
 # indices of the sinusoid plate-motion vector
 (S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_N) = range(9)
@@ -240,8 +240,6 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
     pexp = prm[P_EXP]
     mus = prm[P_MUS]
     muk = prm[P_MUK]
-    kt = prm[P_KT]
-    ct = prm[P_CT]
     vstick = prm[P_VSTICK]
     half_d = prm[P_HALF_D]
     half_plate = prm[P_HALF_PLATE]
@@ -275,8 +273,6 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
         # no overlap, off the plate's top face, or deeper than the tile is thick (came from below the plate)
         if a <= 0.0 or a > 2.0 * half_d or abs(lx) > half_plate or abs(ly) > half_plate:
             if update_friction:
-                fs[i, 0] = 0.0
-                fs[i, 1] = 0.0
                 fslide[i] = 0
             continue
         # plate surface point velocity and acceleration at the node
@@ -304,35 +300,34 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
             left = 1
         else:
             right = 1
-        # eq. (2): Coulomb friction with a stick anchor, plate-frame tangential components
+        # eq. (2): Coulomb friction. Stick = the tangential force that brings the node's slip velocity to zero
+        # at the end of this step (implicit, like the normal force), accepted while it stays within mu f
+        # (mu_s from stick, mu_k while sliding: re-stick when the slip can be stopped by kinetic friction);
+        # otherwise slide with mu_k f opposite to the slip velocity.
         vtx = vr0 * Rp[0, 0] + vr1 * Rp[1, 0] + vr2 * Rp[2, 0]
         vty = vr0 * Rp[0, 1] + vr1 * Rp[1, 1] + vr2 * Rp[2, 1]
-        sx = fs[i, 0] + vtx * dt
-        sy = fs[i, 1] + vty * dt
-        ftx = -kt * sx - ct * vtx
-        fty = -kt * sy - ct * vty
+        fox = F[i, 0] * Rp[0, 0] + F[i, 1] * Rp[1, 0] + F[i, 2] * Rp[2, 0]
+        foy = F[i, 0] * Rp[0, 1] + F[i, 1] * Rp[1, 1] + F[i, 2] * Rp[2, 1]
+        asx = as0 * Rp[0, 0] + as1 * Rp[1, 0] + as2 * Rp[2, 0]
+        asy = as0 * Rp[0, 1] + as1 * Rp[1, 1] + as2 * Rp[2, 1]
+        ftx = m * (asx - vtx / dt) - fox
+        fty = m * (asy - vty / dt) - foy
         ftm = math.sqrt(ftx * ftx + fty * fty)
         slide = fslide[i]
-        if slide == 0 and ftm > mus * fnrm:
+        lim = (muk if slide == 1 else mus) * fnrm
+        if ftm <= lim:
+            slide = 0
+        else:
             slide = 1
-        if slide == 1:
             vm = math.sqrt(vtx * vtx + vty * vty)
             if vm > vstick:
                 ftx = -muk * fnrm * vtx / vm
                 fty = -muk * fnrm * vty / vm
-                sx = -ftx / kt
-                sy = -fty / kt
-            elif ftm > mus * fnrm:
+            else:
                 sc2 = muk * fnrm / ftm
                 ftx *= sc2
                 fty *= sc2
-                sx = -ftx / kt
-                sy = -fty / kt
-            else:
-                slide = 0
         if update_friction:
-            fs[i, 0] = sx
-            fs[i, 1] = sy
             fslide[i] = slide
         fc0 = fnrm * nx + ftx * Rp[0, 0] + fty * Rp[0, 1]
         fc1 = fnrm * ny + ftx * Rp[1, 0] + fty * Rp[1, 1]
