@@ -182,6 +182,27 @@ class SimConfig:
         return int(round(self.output_dt_s / self.dt_s))
 
 
+@dataclass(frozen=True)
+class SheetEffects:
+    """Switchable additions to the paper's model (the sim-to-real gap library, issue #6). All 0 = the paper.
+
+    adhesion_n: max pull per tile node while in contact; air drag on each tile along its normal,
+    -(drag_lin + drag_quad |v_n|) v_n; viscous friction adds viscous_n_s_per_m * slip speed to kinetic friction;
+    stribeck_velocity_m_s > 0 makes kinetic friction fall from mu_s to mu_k over that speed;
+    x_phase_deg shifts X(t) against Theta(t) (actuation effects on the ideal sinusoid)."""
+
+    adhesion_n: float = 0.0
+    drag_lin_n_s_per_m: float = 0.0
+    drag_quad_n_s2_per_m2: float = 0.0
+    viscous_n_s_per_m: float = 0.0
+    stribeck_velocity_m_s: float = 0.0
+    x_phase_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_positive(self, "adhesion_n", "drag_lin_n_s_per_m", "drag_quad_n_s2_per_m2", "viscous_n_s_per_m",
+                       "stribeck_velocity_m_s", allow_zero=True)
+
+
 OBJECT_VARIANTS = ("cheese", "pancake", "rigid")
 
 
@@ -205,5 +226,5 @@ def load_sim(path: str | None = None, **overrides) -> SimConfig:
     return replace(base, **overrides) if overrides else base
 
 
-__all__ = ["ObjectConfig", "PlateMotion", "SimConfig", "ConfigError", "load_object", "load_sim", "from_dict",
+__all__ = ["ObjectConfig", "PlateMotion", "SimConfig", "SheetEffects", "ConfigError", "load_object", "load_sim", "from_dict",
            "DEG", "G", "OBJECT_VARIANTS"]

@@ -14,7 +14,7 @@ import numpy as np
 
 from peel_ros.core import sheet_kernel as K
 from peel_ros.core.layout import tile_grid_indices, tile_layout
-from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig, DEG
+from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, DEG
 
 
 class DivergenceError(RuntimeError):
@@ -66,8 +66,8 @@ def build_pairs(obj: ObjectConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(pi, np.int64), np.array(pj, np.int64), np.array(e, float)
 
 
-def kernel_params(obj: ObjectConfig, sim: SimConfig) -> np.ndarray:
-    """The kernel's parameter vector (SI) from the typed configs."""
+def kernel_params(obj: ObjectConfig, sim: SimConfig, effects: SheetEffects | None = None) -> np.ndarray:
+    """The kernel's parameter vector (SI) from the typed configs (effects: the gap library's additions)."""
     idx = tile_grid_indices(obj)
     n = len(idx)
     m = obj.mass_kg / n
@@ -96,6 +96,12 @@ def kernel_params(obj: ObjectConfig, sim: SimConfig) -> np.ndarray:
     p[K.P_HALF_PLATE] = sim.plate_size_mm * 1e-3 / 2
     p[K.P_G] = sim.gravity_m_s2
     p[K.P_CONTACT_MODE] = 1.0 if sim.contact_point == "lowest_point" else 0.0
+    fx = effects or SheetEffects()
+    p[K.P_ADHESION] = fx.adhesion_n
+    p[K.P_DRAG_LIN] = fx.drag_lin_n_s_per_m
+    p[K.P_DRAG_QUAD] = fx.drag_quad_n_s2_per_m2
+    p[K.P_VISC] = fx.viscous_n_s_per_m
+    p[K.P_STRIBECK_V] = fx.stribeck_velocity_m_s
     return p
 
 
@@ -109,13 +115,14 @@ class SheetSim:
     """52-tile sheet on a moving plate. Deterministic for a given seed; instances are independent."""
 
     def __init__(self, obj: ObjectConfig, sim: SimConfig, plate: PlateState | None = None, seed: int | None = None,
-                 params: np.ndarray | None = None):
+                 params: np.ndarray | None = None, effects: SheetEffects | None = None):
         self.obj = obj
         self.cfg = sim
         self.layout_xy, self.is_mark = tile_layout(obj)
         self.n = len(self.layout_xy)
         self.pi, self.pj, self.eloc = build_pairs(obj)
-        self.prm = kernel_params(obj, sim) if params is None else np.asarray(params, float).copy()
+        self.effects = effects or SheetEffects()
+        self.prm = kernel_params(obj, sim, self.effects) if params is None else np.asarray(params, float).copy()
         self._F = np.zeros((self.n, 3))
         self._T = np.zeros((self.n, 3))
         self._Rt = np.zeros((self.n, 3, 3))
@@ -183,6 +190,7 @@ class SheetSim:
         sp[K.S_RAMP] = motion.ramp_s
         sp[K.S_PHASE] = motion.phase_rad
         sp[K.S_PX:K.S_PZ + 1] = center
+        sp[K.S_PHASE_X] = self.effects.x_phase_deg * DEG
         return sp
 
     def step_sinusoid(self, motion: PlateMotion, n_out: int = 1, center=(0.0, 0.0, 0.0)) -> None:

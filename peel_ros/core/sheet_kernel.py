@@ -32,10 +32,13 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': Na
 
 # indices into the parameter vector
 (P_M, P_IXX, P_IYY, P_IZZ, P_KC, P_CC, P_KSH, P_CSH, P_KB, P_CB, P_KYAW, P_CYAW, P_KCON, P_CCON, P_EXP,
- P_MUS, P_MUK, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE, P_NPARAM) = range(24)
+ P_MUS, P_MUK, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE,
+ # unmodelled effects for the sim-to-real gap library (all 0 = the paper's model)
+ P_ADHESION, P_DRAG_LIN, P_DRAG_QUAD, P_VISC, P_STRIBECK_V, P_NPARAM) = range(29)
 
 # indices of the sinusoid plate-motion vector
-(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_N) = range(9)
+# S_PHASE_X: extra phase of X(t) relative to Theta(t) (0 in eqs. (10)-(11); actuation effects shift it)
+(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_PHASE_X, S_N) = range(10)
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
@@ -77,6 +80,9 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
     th = -sp[S_A] * e * s
     dth = -sp[S_A] * (de * s + e * w * c)
     ddth = -sp[S_A] * (dde * s + 2.0 * de * w * c - e * w * w * s)
+    if sp[S_PHASE_X] != 0.0:
+        s = math.sin(ph + sp[S_PHASE_X])
+        c = math.cos(ph + sp[S_PHASE_X])
     X = sp[S_B] * e * s
     dX = sp[S_B] * (de * s + e * w * c)
     ddX = sp[S_B] * (dde * s + 2.0 * de * w * c - e * w * w * s)
@@ -119,6 +125,8 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
     n = x.shape[0]
     m = prm[P_M]
     g = prm[P_G]
+    dlin = prm[P_DRAG_LIN]
+    dquad = prm[P_DRAG_QUAD]
     for i in range(n):
         _quat_to_mat(q[i], Rt[i])
         F[i, 0] = 0.0
@@ -127,6 +135,14 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
         T[i, 0] = 0.0
         T[i, 1] = 0.0
         T[i, 2] = 0.0
+        if dlin != 0.0 or dquad != 0.0:
+            # effect "air_drag": still air, force along the tile normal: -(c1 + c2 |v_n|) v_n
+            Ri = Rt[i]
+            vn = v[i, 0] * Ri[0, 2] + v[i, 1] * Ri[1, 2] + v[i, 2] * Ri[2, 2]
+            fd = -(dlin + dquad * abs(vn)) * vn
+            F[i, 0] += fd * Ri[0, 2]
+            F[i, 1] += fd * Ri[1, 2]
+            F[i, 2] += fd * Ri[2, 2]
     half_l = prm[P_HALF_L]
     kc = prm[P_KC]
     cc = prm[P_CC]
@@ -243,6 +259,9 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
     vstick = prm[P_VSTICK]
     half_d = prm[P_HALF_D]
     half_plate = prm[P_HALF_PLATE]
+    adhesion = prm[P_ADHESION]
+    visc = prm[P_VISC]
+    stribeck_v = prm[P_STRIBECK_V]
     # object centre's plate-frame y (for the two "legs")
     ymean = 0.0
     for i in range(n):
@@ -293,7 +312,10 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
         asn = as0 * nx + as1 * ny + as2 * nz
         # eq. (1), damping implicit in the node's normal velocity at the end of the step
         fnrm = (kcon * a ** pexp - ccon * (u + dt * (fo / m - asn))) / (1.0 + ccon * dt / m)
+        fadh = 0.0
         if fnrm < 0.0:
+            # effect "adhesion": the contact may pull, up to P_ADHESION newtons per node, while overlapping
+            fadh = max(fnrm, -adhesion)
             fnrm = 0.0
         ncon += 1
         if ly > ymean:
@@ -314,21 +336,26 @@ def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, a
         fty = m * (asy - vty / dt) - foy
         ftm = math.sqrt(ftx * ftx + fty * fty)
         slide = fslide[i]
-        lim = (muk if slide == 1 else mus) * fnrm
+        vm = math.sqrt(vtx * vtx + vty * vty)
+        mukv = muk
+        if stribeck_v > 0.0:
+            # effect "viscous_friction" (Stribeck part): kinetic friction falls from mu_s to mu_k with speed
+            mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
+        lim = (mukv if slide == 1 else mus) * fnrm
         if ftm <= lim:
             slide = 0
         else:
             slide = 1
-            vm = math.sqrt(vtx * vtx + vty * vty)
             if vm > vstick:
-                ftx = -muk * fnrm * vtx / vm
-                fty = -muk * fnrm * vty / vm
+                ftx = -(mukv * fnrm + visc * vm) * vtx / vm
+                fty = -(mukv * fnrm + visc * vm) * vty / vm
             else:
-                sc2 = muk * fnrm / ftm
+                sc2 = mukv * fnrm / ftm
                 ftx *= sc2
                 fty *= sc2
         if update_friction:
             fslide[i] = slide
+        fnrm += fadh
         fc0 = fnrm * nx + ftx * Rp[0, 0] + fty * Rp[0, 1]
         fc1 = fnrm * ny + ftx * Rp[1, 0] + fty * Rp[1, 1]
         fc2 = fnrm * nz + ftx * Rp[2, 0] + fty * Rp[2, 1]

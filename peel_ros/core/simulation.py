@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SimConfig
+from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
 from peel_ros.core.sheet import DivergenceError, SheetSim
 
 PHASES = ("sliding", "walking", "running")
@@ -78,10 +78,11 @@ def classify_cycles(t: np.ndarray, both_air: np.ndarray, one_air: np.ndarray, om
 
 
 def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int | None = None,
-             omega_n_rad_s: float | None = None, record: bool = False, progress=None) -> RunResult:
+             omega_n_rad_s: float | None = None, record: bool = False, progress=None,
+             effects: SheetEffects | None = None) -> RunResult:
     """Run the object on the plate under eqs. (10)-(11) for sim.duration_s and measure it."""
     seed = sim.seed if seed is None else seed
-    s = SheetSim(obj, sim, seed=seed)
+    s = SheetSim(obj, sim, seed=seed, effects=effects)
     n_out = int(round(sim.duration_s / sim.output_dt_s))
     t = np.zeros(n_out)
     yaw = np.zeros(n_out)
