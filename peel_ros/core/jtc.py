@@ -16,7 +16,6 @@ Semantics (what the ``sim_robot`` node offers on /joint_trajectory_controller/jo
 """
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -108,10 +107,6 @@ def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], sta
             vel = np.asarray(vel, dtype=float).reshape(-1)
         except (TypeError, ValueError) as e:
             return None, f"point {k}: malformed ({e})"
-        if not math.isfinite(tfs) or tfs < 0:
-            return None, f"point {k}: time_from_start {tfs} must be finite and >= 0"
-        if ts and tfs <= ts[-1]:
-            return None, f"point {k}: time_from_start {tfs:.6f} s not strictly increasing (previous {ts[-1]:.6f} s)"
         if pos.size != n:
             return None, f"point {k}: {pos.size} positions for {n} joints"
         if vel.size not in (0, n):
@@ -120,23 +115,35 @@ def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], sta
             has_v = vel.size == n
         elif has_v != (vel.size == n):
             return None, f"point {k}: velocities given for some points and not others"
-        if not np.all(np.isfinite(pos)) or not np.all(np.isfinite(vel)):
-            return None, f"point {k}: non-finite position or velocity"
-        pos = pos[perm]
-        for i in range(n):
-            if not (limits.lower[i] - position_tolerance <= pos[i] <= limits.upper[i] + position_tolerance):
-                return None, (f"point {k}: {limits.names[i]} target {pos[i]:.4f} rad outside "
-                              f"[{limits.lower[i]}, {limits.upper[i]}]")
-        if vel.size:
-            vel = vel[perm]
-            for i in range(n):
-                if abs(vel[i]) > limits.velocity[i] * (1 + 1e-9):
-                    return None, (f"point {k}: {limits.names[i]} velocity {vel[i]:.4f} rad/s beyond "
-                                  f"limit {limits.velocity[i]}")
         ts.append(tfs)
         qs.append(pos)
         vs.append(vel)
-    traj = Trajectory(start, np.asarray(ts), np.asarray(qs), np.asarray(vs) if has_v else None)
+    t = np.asarray(ts, dtype=float)
+    q = np.asarray(qs, dtype=float)[:, perm]
+    v = np.asarray(vs, dtype=float)[:, perm] if has_v else None
+    bad = np.flatnonzero(~np.isfinite(t) | (t < 0))
+    if bad.size:
+        k = int(bad[0])
+        return None, f"point {k}: time_from_start {t[k]} must be finite and >= 0"
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        k = int(bad[0]) + 1
+        return None, f"point {k}: time_from_start {t[k]:.6f} s not strictly increasing (previous {t[k - 1]:.6f} s)"
+    fin = np.all(np.isfinite(q), axis=1) & (np.all(np.isfinite(v), axis=1) if v is not None else True)
+    bad = np.flatnonzero(~fin)
+    if bad.size:
+        return None, f"point {int(bad[0])}: non-finite position or velocity"
+    lo, hi = np.asarray(limits.lower), np.asarray(limits.upper)
+    out = (q < lo - position_tolerance) | (q > hi + position_tolerance)
+    if out.any():
+        k, i = map(int, np.argwhere(out)[0])
+        return None, f"point {k}: {limits.names[i]} target {q[k, i]:.4f} rad outside [{limits.lower[i]}, {limits.upper[i]}]"
+    if v is not None:
+        over = np.abs(v) > np.asarray(limits.velocity) * (1 + 1e-9)
+        if over.any():
+            k, i = map(int, np.argwhere(over)[0])
+            return None, f"point {k}: {limits.names[i]} velocity {v[k, i]:.4f} rad/s beyond limit {limits.velocity[i]}"
+    traj = Trajectory(start, t, q, v)
     if traj.end_time_s < now_s - 1e-9:
         return None, f"trajectory ends at {traj.end_time_s:.3f} s, before now ({now_s:.3f} s)"
     return traj, None
@@ -175,7 +182,7 @@ class _Active:
         rel = t - tr.start_time_s
         if rel >= tr.t[-1]:
             return tr.q[-1].copy(), np.zeros(tr.q.shape[1])
-        k = bisect.bisect_right(tr.t.tolist(), rel) - 1
+        k = int(np.searchsorted(tr.t, rel, side="right")) - 1
         va = None if tr.qd is None else tr.qd[k]
         vb_ = None if tr.qd is None else tr.qd[k + 1]
         return _interp(rel, float(tr.t[k]), tr.q[k], va, float(tr.t[k + 1]), tr.q[k + 1], vb_)

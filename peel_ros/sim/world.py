@@ -287,7 +287,7 @@ class BulletWorld:
     # ---- camera -----------------------------------------------------------------------------------------------
     def render(self) -> np.ndarray:
         """An RGB frame (H, W, 3) uint8 of the camera scene with the current plate and tile poses."""
-        from peel_ros.sim.scene import Scene
+        from peel_ros.sim.scene import PlateScene
 
         if self.camera is None:
             from peel_ros.core.vision.camera import CameraConfig
@@ -295,9 +295,9 @@ class BulletWorld:
             self.camera = CameraConfig()
         if self._scene is None:
             self._render_cid = pb.connect(pb.DIRECT)
-            self._scene = Scene(self._render_cid, self.obj or ObjectConfig())
-        pl = self._prev_plate
-        self._scene.set_plate_pose(pl.position, pl.rotation)
+            self._scene = PlateScene(self._render_cid, self.obj or ObjectConfig())
+        ls = pb.getLinkState(self.body, self.plate_link, computeForwardKinematics=1, physicsClientId=self.cid)
+        self._scene.set_plate_pose(ls[4], ls[5])
         if self.sheet is not None and self.failure != "diverged":
             self._scene.set_tile_poses(self.sheet.tile_positions(), self.sheet.tile_quaternions_xyzw())
         return self._scene.render(self.camera)
