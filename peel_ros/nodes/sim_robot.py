@@ -1,0 +1,359 @@
+"""sim_robot: the simulated peel arm + sheet + camera (peel_ros.sim.world.BulletWorld) as a ROS 2 node.
+
+The simulation owns time: it publishes /clock and stamps everything with the simulation time; it runs as
+fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs with use_sim_time.
+
+Subscribes  /joint_trajectory_controller/joint_trajectory (trajectory_msgs/JointTrajectory; JTC semantics,
+            peel_ros.core.jtc; a refused trajectory is logged (throttled), counted in /diagnostics, and the
+            last safe command is held)
+Publishes   /joint_states (sensor_msgs/JointState: joint1..4 position, velocity, effort)
+            /camera/image_raw (sensor_msgs/Image rgb8), /camera/camera_info
+            /peel/ground_truth/object_pose (geometry_msgs/PoseStamped, frame "plate")
+            /peel/ground_truth/object_velocity (geometry_msgs/TwistStamped, frame "plate"; angular.z = omega_B)
+            /clock (rosgraph_msgs/Clock), /diagnostics
+Services    ~/reset (std_srvs/Trigger): put the object back on the plate, centred, at rest relative to it.
+"""
+from __future__ import annotations
+
+import collections
+import math
+import threading
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from peel_ros.config import ConfigError
+from peel_ros.core.kinematics import JOINT_NAMES, load_arm
+from peel_ros.core.params import load_object, load_sim
+from peel_ros.nodes.common import ERROR, OK, WARN, ThrottledLog, diag_status, spin_node
+from peel_ros.sim.world import BulletWorld, load_world_config
+
+TRAJECTORY_TOPIC = "/joint_trajectory_controller/joint_trajectory"
+
+
+def _stamp(t: float) -> Time:
+    ns = int(round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _rate_to_steps(rate_hz: float, dt: float) -> int:
+    return max(1, int(round(1.0 / (rate_hz * dt))))
+
+
+# parameter name -> (default, description, range or None, read_only)
+PARAMS = {
+    "object": ("cheese", "object on the plate: cheese, pancake, rigid, a YAML path, or 'none' (arm only)", None, True),
+    "seed": (0, "seed of the object's initial perturbation", (0, 2**31 - 1), True),
+    "real_time_factor": (1.0, "cap on simulated / wall time (0 = as fast as possible)", (0.0, 100.0), False),
+    "camera_enable": (True, "render and publish /camera/image_raw and /camera/camera_info", None, True),
+    "camera_rate_hz": (30.0, "camera frame rate in simulated time", (0.5, 500.0), False),
+    "camera_width": (320, "image width (px); intrinsics scale with it (config/camera.yaml field of view)", (16, 1920), True),
+    "camera_height": (240, "image height (px)", (16, 1080), True),
+    "joint_state_rate_hz": (500.0, "/joint_states rate in simulated time (rounded to whole control steps)", (1.0, 1000.0), False),
+    "clock_rate_hz": (200.0, "/clock rate in simulated time (rounded to whole control steps)", (10.0, 1000.0), False),
+    "ground_truth_rate_hz": (100.0, "/peel/ground_truth/* rate in simulated time", (1.0, 1000.0), False),
+    "diagnostics_period_s": (1.0, "/diagnostics period in simulated time", (0.05, 60.0), False),
+    "arm_config": ("", "arm YAML (default config/arm.yaml)", None, True),
+    "world_config": ("", "world YAML with a 'world' section (default config/sim_robot.yaml)", None, True),
+    "camera_config": ("", "camera YAML (default config/camera.yaml)", None, True),
+}
+
+
+class SimRobot(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("sim_robot", **kwargs)
+        for name, (default, desc, rng, ro) in PARAMS.items():
+            d = ParameterDescriptor(description=desc, read_only=ro)
+            if rng is not None and isinstance(default, float):
+                d.floating_point_range = [FloatingPointRange(from_value=float(rng[0]), to_value=float(rng[1]))]
+            elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
+                d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]), step=1)]
+            self.declare_parameter(name, default, d)
+        self._check_params({n: self.get_parameter(n).value for n in PARAMS})
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        p = {n: self.get_parameter(n).value for n in PARAMS}
+        self.log = ThrottledLog(self.get_logger(), 2.0)
+
+        arm = load_arm(p["arm_config"] or None)
+        wcfg = load_world_config(p["world_config"] or None)
+        obj = None if p["object"] == "none" else load_object(p["object"])
+        camera = None
+        if p["camera_enable"]:
+            from peel_ros.core.vision.camera import load_camera
+
+            base = load_camera(p["camera_config"] or None)
+            camera = replace(base, width=int(p["camera_width"]), height=int(p["camera_height"]),
+                             rate_hz=float(p["camera_rate_hz"]))
+        self.world = BulletWorld(arm=arm, obj=obj, simcfg=load_sim(), cfg=wcfg, camera=camera, seed=int(p["seed"]))
+        self.camera = camera
+        self.dt = self.world.dt
+        self._apply_rates(p)
+
+        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=50))
+        self.pub_clock = self.create_publisher(Clock, "/clock", QoSProfile(depth=10))
+        self.pub_pose = self.create_publisher(PoseStamped, "/peel/ground_truth/object_pose", 10)
+        self.pub_vel = self.create_publisher(TwistStamped, "/peel/ground_truth/object_velocity", 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        if camera is not None:
+            self.pub_img = self.create_publisher(Image, "/camera/image_raw", QoSProfile(depth=5))
+            self.pub_info = self.create_publisher(CameraInfo, "/camera/camera_info", QoSProfile(depth=5))
+            self._info = self._camera_info_msg(camera)
+        self.create_subscription(JointTrajectory, TRAJECTORY_TOPIC, self._on_trajectory, 10)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+
+        self._inbox: collections.deque = collections.deque(maxlen=100)
+        self._reset_requests: collections.deque = collections.deque()
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._counts = collections.Counter()
+        self._rejections_period = 0
+        self._last_rejection = ""
+        self._prev_gt = None
+        self._thread = threading.Thread(target=self._run, name="sim_robot_loop", daemon=True)
+        self._thread.start()
+        self.get_logger().info(f"sim_robot: object {p['object']}, camera {'%dx%d @ %g Hz' % (camera.width, camera.height, camera.rate_hz) if camera else 'off'}, "
+                               f"real_time_factor {p['real_time_factor']}, control step {self.dt * 1e3:g} ms")
+
+    # ---- parameters -------------------------------------------------------------------------------------
+    def _check_params(self, p: dict) -> None:
+        obj = p.get("object")
+        if obj is not None and obj != "none":
+            if not (obj in ("cheese", "pancake", "rigid") or Path(obj).suffix in (".yaml", ".yml")):
+                raise ConfigError(f"object: {obj!r} is not cheese, pancake, rigid, none or a .yaml path")
+            load_object(obj)  # raises ConfigError naming the problem
+        for n in ("arm_config", "world_config", "camera_config"):
+            v = p.get(n)
+            if v and not Path(v).is_file():
+                raise ConfigError(f"{n}: no such file {v!r}")
+        for n in ("real_time_factor", "camera_rate_hz", "joint_state_rate_hz", "clock_rate_hz",
+                  "ground_truth_rate_hz", "diagnostics_period_s"):
+            v = p.get(n)
+            if v is not None and not math.isfinite(float(v)):
+                raise ConfigError(f"{n}: must be finite, got {v!r}")
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        try:
+            self._check_params({q.name: q.value for q in params})
+        except ConfigError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        new = {n: self.get_parameter(n).value for n in PARAMS}
+        new.update({q.name: q.value for q in params})
+        if hasattr(self, "world"):
+            self._apply_rates(new)
+        return SetParametersResult(successful=True)
+
+    def _apply_rates(self, p: dict) -> None:
+        dt = self.dt
+        self.rtf_cap = float(p["real_time_factor"])
+        self.n_js = _rate_to_steps(float(p["joint_state_rate_hz"]), dt)
+        self.n_clock = _rate_to_steps(float(p["clock_rate_hz"]), dt)
+        self.n_gt = _rate_to_steps(float(p["ground_truth_rate_hz"]), dt)
+        self.n_cam = _rate_to_steps(float(p["camera_rate_hz"]), dt)
+        self.n_diag = _rate_to_steps(1.0 / float(p["diagnostics_period_s"]), dt)
+        self._pace_reset = True
+
+    # ---- callbacks (executor thread): hand over to the simulation thread ---------------------------------
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        try:
+            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            if msg.header.stamp.nanosec >= 1_000_000_000:
+                stamp = float("nan")
+            points = []
+            for p in msg.points:
+                d = p.time_from_start
+                tfs = d.sec + d.nanosec * 1e-9 if d.nanosec < 1_000_000_000 else float("nan")
+                points.append((tfs, np.asarray(p.positions, float), np.asarray(p.velocities, float)))
+            self._inbox.append((list(msg.joint_names), points, stamp))
+        except Exception as e:  # never let a message crash the node
+            self._reject(f"malformed trajectory ({type(e).__name__}: {e})")
+
+    def _on_reset(self, request, response):
+        done = threading.Event()
+        self._reset_requests.append(done)
+        ok = done.wait(5.0)
+        response.success = bool(ok)
+        response.message = "object put back on the plate" if ok else "simulation did not respond within 5 s"
+        return response
+
+    def _reject(self, reason: str) -> None:
+        self._counts["rejected"] += 1
+        self._rejections_period += 1
+        self._last_rejection = reason
+        self.log.warn("trajectory", f"refused trajectory, holding the last safe command: {reason}")
+
+    # ---- the simulation loop ------------------------------------------------------------------------------
+    def _run(self) -> None:
+        w = self.world
+        try:
+            self._publish_step(force=True)
+            wall0, sim0 = time.monotonic(), w.time_s
+            self._pace_reset = False
+            self._diag_wall, self._diag_sim = wall0, sim0
+            while not self._stop.is_set() and rclpy.ok():
+                while self._inbox:
+                    names, points, stamp = self._inbox.popleft()
+                    reason = w.submit_trajectory(names, points, stamp)
+                    if reason is None:
+                        self._counts["accepted"] += 1
+                    else:
+                        self._reject(reason)
+                while self._reset_requests:
+                    w.reset_object()
+                    self._prev_gt = None
+                    self._counts["resets"] += 1
+                    self._reset_requests.popleft().set()
+                w.step()
+                self._publish_step()
+                if self._pace_reset:
+                    wall0, sim0 = time.monotonic(), w.time_s
+                    self._pace_reset = False
+                if self.rtf_cap > 0:
+                    ahead = (w.time_s - sim0) / self.rtf_cap - (time.monotonic() - wall0)
+                    if ahead > 0.002:
+                        time.sleep(ahead)
+                    elif ahead < -0.5:  # far behind: do not try to catch up in a burst
+                        wall0, sim0 = time.monotonic(), w.time_s
+        except Exception as e:  # the simulation died: say so loudly, keep the node up for diagnostics
+            if self._stop.is_set() or not rclpy.ok():
+                return  # shutting down
+            self.get_logger().error(f"simulation loop stopped: {type(e).__name__}: {e}")
+            self._sim_error = f"{type(e).__name__}: {e}"
+            try:
+                self.pub_diag.publish(self._diagnostics(0.0))
+            except Exception:
+                pass
+
+    def _publish_step(self, force: bool = False) -> None:
+        w = self.world
+        k = w.steps
+        t = w.time_s
+        if force or k % self.n_clock == 0:
+            self.pub_clock.publish(Clock(clock=_stamp(t)))
+        if force or k % self.n_js == 0:
+            q, qd, eff = w.joint_state()
+            js = JointState()
+            js.header.stamp = _stamp(t)
+            js.name = list(JOINT_NAMES)
+            js.position, js.velocity, js.effort = q.tolist(), qd.tolist(), eff.tolist()
+            self.pub_js.publish(js)
+            self._counts["joint_states"] += 1
+        if w.sheet is not None and (force or k % self.n_gt == 0):
+            self._publish_ground_truth(t)
+        if self.camera is not None and (force or k % self.n_cam == 0):
+            img = w.render()
+            msg = Image()
+            msg.header.stamp = _stamp(t)
+            msg.header.frame_id = self.camera.frame_id
+            msg.height, msg.width = img.shape[0], img.shape[1]
+            msg.encoding = "rgb8"
+            msg.is_bigendian = 0
+            msg.step = img.shape[1] * 3
+            msg.data = img.tobytes()
+            self._info.header.stamp = msg.header.stamp
+            self.pub_img.publish(msg)
+            self.pub_info.publish(self._info)
+            self._counts["frames"] += 1
+        if not force and k % self.n_diag == 0:
+            now = time.monotonic()
+            rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
+            self._diag_wall, self._diag_sim = now, t
+            self.pub_diag.publish(self._diagnostics(rtf))
+
+    def _publish_ground_truth(self, t: float) -> None:
+        w = self.world
+        pose = w.object_pose()
+        omega = w.object_omega_b()
+        if pose is None or omega is None or not all(map(math.isfinite, (*pose, omega))):
+            return
+        x, y, yaw = pose
+        z = float(np.mean(w.sheet.tiles_in_plate()[:, 2]))
+        ps = PoseStamped()
+        ps.header.stamp = _stamp(t)
+        ps.header.frame_id = "plate"
+        ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = float(x), float(y), z
+        ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        self.pub_pose.publish(ps)
+        tw = TwistStamped()
+        tw.header = ps.header
+        if self._prev_gt is not None and t > self._prev_gt[0]:
+            dt = t - self._prev_gt[0]
+            tw.twist.linear.x = (x - self._prev_gt[1]) / dt
+            tw.twist.linear.y = (y - self._prev_gt[2]) / dt
+        tw.twist.angular.z = float(omega)
+        self._prev_gt = (t, x, y)
+        self.pub_vel.publish(tw)
+
+    def _diagnostics(self, rtf: float) -> DiagnosticArray:
+        w = self.world
+        err = w.tracking_error()
+        c = self._counts
+        sim_err = getattr(self, "_sim_error", None)
+        values = {"sim_time_s": round(w.time_s, 6), "real_time_factor": rtf, "real_time_factor_cap": self.rtf_cap,
+                  "joint_state_rate_hz": 1.0 / (self.n_js * self.dt), "clock_rate_hz": 1.0 / (self.n_clock * self.dt),
+                  "camera_rate_hz": (1.0 / (self.n_cam * self.dt)) if self.camera else 0.0,
+                  "frames": c["frames"], "joint_states": c["joint_states"]}
+        for i, n in enumerate(JOINT_NAMES):
+            values[f"tracking_error_{n}_rad"] = float(err[i])
+        values["safety_limited"] = bool(np.any(w.follower.safety.limited))
+        values["follower_internal_errors"] = w.follower.internal_errors
+        level, msg = OK, "running"
+        if rtf > 0 and self.rtf_cap > 0 and rtf < 0.5 * self.rtf_cap:
+            level, msg = WARN, f"slower than real time x{self.rtf_cap:g} (x{rtf:.2f})"
+        if sim_err:
+            level, msg = ERROR, f"simulation stopped: {sim_err}"
+        robot = diag_status("sim_robot: simulation", level, msg, values)
+        tv = {"accepted": c["accepted"], "rejected": c["rejected"], "rejected_last_period": self._rejections_period,
+              "last_rejection": self._last_rejection, "following": w.follower.active}
+        tlevel = WARN if self._rejections_period else OK
+        tmsg = f"{self._rejections_period} refused in the last period" if self._rejections_period else "ok"
+        self._rejections_period = 0
+        traj = diag_status("sim_robot: trajectory input", tlevel, tmsg, tv)
+        statuses = [robot, traj]
+        if w.sheet is not None:
+            pose = w.object_pose()
+            ov = {"phase": w.phase or "unknown", "failure": w.failure or "none", "resets": c["resets"]}
+            if pose is not None:
+                ov.update({"x_m": pose[0], "y_m": pose[1], "yaw_rad": pose[2], "omega_b_rad_s": w.object_omega_b()})
+            olevel = ERROR if w.failure == "diverged" else (WARN if w.failure else OK)
+            statuses.append(diag_status("sim_robot: object", olevel, w.failure or (w.phase or "starting"), ov))
+        arr = DiagnosticArray()
+        arr.header.stamp = _stamp(w.time_s)
+        arr.status = statuses
+        return arr
+
+    @staticmethod
+    def _camera_info_msg(camera) -> CameraInfo:
+        d = camera.camera_info()
+        m = CameraInfo()
+        m.header.frame_id = d["frame_id"]
+        m.width, m.height = int(d["width"]), int(d["height"])
+        m.distortion_model = d["distortion_model"]
+        m.d, m.k, m.r, m.p = list(d["d"]), list(d["k"]), list(d["r"]), list(d["p"])
+        return m
+
+    def on_shutdown(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
+        self.world.close()
+
+
+def main(args=None) -> int:
+    return spin_node(SimRobot, args=args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
