@@ -1,0 +1,187 @@
+"""Parameter sweeps over the plate motion and the object (paper Fig. 11-13), in parallel.
+
+A sweep is a list of independent runs (object variant x A_p x omega_p/omega_n x seed). Runs execute on local
+processes by default (one per core) or on a Dask distributed cluster given its scheduler address. Each grid
+point reports the mean and spread of omega_B over its seeded, slightly perturbed starts (above
+omega_p/omega_n ~ 2.4 the motion is chaotic and single runs scatter), the failure rate and the phase
+distribution.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from peel_ros.config import ConfigError
+from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig, load_object
+
+OMEGA_N_CHEESE_PAPER = 10 * math.pi  # paper VI-A
+OMEGA_N_VARIANTS_PI = (3.5, 10.0, 33.0, 320.0)  # paper Fig. 13 (a)-(d), in units of pi rad/s
+
+
+def parse_range(text: str, name: str) -> list[float]:
+    """'1.0:4.0:0.2' (inclusive) or '1,2.4,3' -> list of floats; errors name the option."""
+    try:
+        if ":" in text:
+            parts = [float(p) for p in text.split(":")]
+            if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
+                raise ValueError
+            n = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
+            vals = [round(parts[0] + k * parts[2], 10) for k in range(n)]
+        else:
+            vals = [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise ConfigError(f"{name}: expected START:STOP:STEP or a comma list of numbers, got {text!r}") from None
+    if not vals or not all(math.isfinite(v) for v in vals):
+        raise ConfigError(f"{name}: no finite values in {text!r}")
+    return vals
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of a sweep (picklable; the worker rebuilds the configs)."""
+
+    object_name: str
+    obj: dict
+    omega_n_rad_s: float
+    amplitude_deg: float
+    linear_amplitude_mm: float
+    ratio: float
+    seed: int
+    sim: dict
+
+
+def run_task(task: Task) -> dict:
+    """Worker: one simulation -> a flat result row (never raises for a physical failure)."""
+    from peel_ros.core.simulation import simulate
+
+    obj = ObjectConfig(**{k: (tuple(tuple(x) for x in v) if k == "mark_tiles" else v) for k, v in task.obj.items()})
+    sim = SimConfig(**task.sim)
+    motion = PlateMotion(amplitude_deg=task.amplitude_deg, linear_amplitude_mm=task.linear_amplitude_mm,
+                         omega_p_rad_s=task.ratio * task.omega_n_rad_s)
+    r = simulate(obj, motion, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s)
+    row = r.to_json()
+    row["variant"] = task.object_name
+    row["ratio"] = task.ratio
+    row["angular_acceleration_rad_s2"] = motion.angular_acceleration_rad_s2
+    fr = row.pop("phase_fractions")
+    for k, v in fr.items():
+        row[f"frac_{k}"] = v
+    return row
+
+
+def run_tasks(fn: Callable, tasks: Sequence, workers: int | None = None, scheduler: str | None = None,
+              progress: bool = True, desc: str = "runs") -> list:
+    """Map fn over tasks on local processes (default: one per core) or a Dask cluster; keeps task order."""
+    from tqdm import tqdm
+
+    results = [None] * len(tasks)
+    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, file=None)
+    try:
+        if scheduler:
+            from distributed import Client, as_completed as das_completed
+
+            with Client(scheduler) as client:
+                futs = {client.submit(fn, t, pure=False): k for k, t in enumerate(tasks)}
+                for f in das_completed(futs):
+                    results[futs[f]] = f.result()
+                    bar.update(1)
+        elif (workers or os.cpu_count() or 1) == 1 or len(tasks) == 1:
+            for k, t in enumerate(tasks):
+                results[k] = fn(t)
+                bar.update(1)
+        else:
+            import multiprocessing as mp
+
+            with ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=mp.get_context("spawn")) as ex:
+                futs = {ex.submit(fn, t): k for k, t in enumerate(tasks)}
+                for f in as_completed(futs):
+                    results[futs[f]] = f.result()
+                    bar.update(1)
+    finally:
+        bar.close()
+    return results
+
+
+def object_variants(base: str, omega_n_variants_pi: Iterable[float] | None) -> list[tuple[str, ObjectConfig, float]]:
+    """(name, ObjectConfig, omega_n used to normalise omega_p) for the sweep.
+
+    The cheese is normalised by the paper's omega_n = 10 pi; the Fig. 13 variants scale k_b by
+    (omega_n / 10 pi)^2 (the paper changes "the elasticity of the object for the same mass") and are normalised
+    by their nominal omega_n. Other objects are normalised by the modal omega_n measured on the model."""
+    obj = load_object(base)
+    if omega_n_variants_pi:
+        out = []
+        for w in omega_n_variants_pi:
+            if w <= 0:
+                raise ConfigError(f"--omega-n-variants: {w} must be > 0")
+            o = obj.with_omega_n(OMEGA_N_CHEESE_PAPER, w * math.pi)
+            out.append((f"wn{w:g}pi", o, w * math.pi))
+        return out
+    if obj.name == "cheese" and obj.bending_stiffness_scale == 1.0:
+        return [(obj.name, obj, OMEGA_N_CHEESE_PAPER)]
+    from peel_ros.core.modal import modal_omega_n
+
+    return [(obj.name, obj, modal_omega_n(obj))]
+
+
+def build_tasks(variants, amplitudes_deg, ratios, seeds: int, linear_amplitude_mm: float, sim: SimConfig) -> list[Task]:
+    tasks = []
+    simd = asdict(sim)
+    for name, obj, wn in variants:
+        objd = asdict(obj)
+        for a in amplitudes_deg:
+            for r in ratios:
+                if r <= 0:
+                    raise ConfigError(f"--ratios: omega_p/omega_n must be > 0, got {r}")
+                for s in range(seeds):
+                    tasks.append(Task(name, objd, wn, a, linear_amplitude_mm, r, sim.seed + s, simd))
+    return tasks
+
+
+def aggregate(rows: list[dict]) -> list[dict]:
+    """Per grid point (variant, A_p, ratio): mean/std/min/max omega_B, failure rate, majority phase."""
+    groups: dict = {}
+    for row in rows:
+        groups.setdefault((row["variant"], row["amplitude_deg"], row["ratio"]), []).append(row)
+    out = []
+    for (variant, a, r), g in sorted(groups.items()):
+        w = np.array([x["omega_b_deg_s"] for x in g if x["omega_b_deg_s"] is not None], float)
+        ok = np.array([x["omega_b_deg_s"] for x in g if x["omega_b_deg_s"] is not None and not x["failed"]], float)
+        phases = [x["phase"] for x in g]
+        out.append(dict(
+            variant=variant, amplitude_deg=a, ratio=r, omega_p_rad_s=g[0]["omega_p_rad_s"],
+            omega_n_rad_s=g[0]["omega_n_rad_s"], angular_acceleration_rad_s2=g[0]["angular_acceleration_rad_s2"],
+            n=len(g), omega_b_mean=float(w.mean()) if len(w) else None, omega_b_std=float(w.std(ddof=1)) if len(w) > 1 else 0.0,
+            omega_b_min=float(w.min()) if len(w) else None, omega_b_max=float(w.max()) if len(w) else None,
+            omega_b_ok_mean=float(ok.mean()) if len(ok) else None,
+            failure_rate=float(np.mean([x["failed"] for x in g])),
+            diverged=int(sum(x["phase"] == "diverged" for x in g)),
+            phase=max(set(phases), key=phases.count),
+            phase_counts={p: phases.count(p) for p in sorted(set(phases))},
+            running_frac=float(np.mean([x["frac_running"] for x in g])),
+            walking_frac=float(np.mean([x["frac_walking"] for x in g])),
+            sliding_frac=float(np.mean([x["frac_sliding"] for x in g])),
+            max_center_slip_mm=float(np.mean([x["max_center_slip_mm"] for x in g])),
+            realtime_factor=float(np.mean([x["realtime_factor"] for x in g])),
+        ))
+    return out
+
+
+def write_outputs(out_dir: Path, rows: list[dict], points: list[dict], meta: dict) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    keys = sorted({k for r in rows for k in r})
+    with open(out_dir / "sweep.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+    with open(out_dir / "sweep.json", "w") as fh:
+        json.dump(dict(meta=meta, points=points), fh, indent=2, default=float)
