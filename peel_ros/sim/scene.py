@@ -165,5 +165,24 @@ def render_synthetic(scene: PlateScene, camera: CameraConfig, motion, t: float, 
     return np.clip(acc / n + 0.5, 0, 255).astype(np.uint8) if n > 1 else acc.astype(np.uint8)
 
 
-__all__ = ["PlateScene", "plate_assets", "plate_pose_world", "render_synthetic", "cache_dir", "CHEESE_RGBA",
+def render_run(motion, camera: CameraConfig, times, exposure_s: float = 0.0, subframes: int = 4,
+               obj: ObjectConfig | None = None, board: BoardConfig | None = None, progress=None
+               ) -> tuple[list[np.ndarray], list[np.ndarray] | None]:
+    """Render ``motion`` at ``times`` in a private DIRECT world: (sharp frames, blurred frames or None)."""
+    cid = p.connect(p.DIRECT)
+    try:
+        scene = PlateScene(cid, obj, board)
+        sharp, blurred = [], ([] if exposure_s > 0 else None)
+        for t in times:
+            sharp.append(render_synthetic(scene, camera, motion, float(t)))
+            if blurred is not None:
+                blurred.append(render_synthetic(scene, camera, motion, float(t), exposure_s, subframes))
+            if progress is not None:
+                progress()
+        return sharp, blurred
+    finally:
+        p.disconnect(physicsClientId=cid)
+
+
+__all__ = ["PlateScene", "plate_assets", "plate_pose_world", "render_synthetic", "render_run", "cache_dir", "CHEESE_RGBA",
            "MARK_RGBA"]

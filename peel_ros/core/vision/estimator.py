@@ -104,13 +104,21 @@ class VisionEstimator:
     """Stateful per-camera estimator. ``process(image, t)`` -> FrameEstimate."""
 
     def __init__(self, K: np.ndarray, width: int, height: int, cfg: VisionConfig | None = None,
-                 obj: ObjectConfig | None = None):
+                 obj: ObjectConfig | None = None, dist: np.ndarray | None = None):
         self.cfg = cfg or VisionConfig()
         self.obj = obj or ObjectConfig()
         self.K = np.asarray(K, float).reshape(3, 3)
         if not np.all(np.isfinite(self.K)) or self.K[0, 0] <= 0 or self.K[1, 1] <= 0:
             raise ValueError(f"VisionEstimator: invalid camera matrix {self.K.reshape(-1).tolist()}")
         self.width, self.height = int(width), int(height)
+        # lens distortion (OpenCV plumb_bob / rational): frames are undistorted first (precomputed maps)
+        self._maps = None
+        if dist is not None and np.any(np.asarray(dist, float) != 0):
+            d = np.asarray(dist, float).reshape(-1)
+            if not np.all(np.isfinite(d)):
+                raise ValueError("VisionEstimator: distortion coefficients contain NaN/inf")
+            self._maps = cv2.initUndistortRectifyMap(self.K, d, None, self.K, (self.width, self.height),
+                                                     cv2.CV_16SC2)
         self.detector = PlateDetector(self.cfg.board, self.K, self.cfg.detect_scale, self.cfg.roi_margin_px)
         self.warp = PlateWarp(self.cfg, self.cfg.board)
         xy, is_mark = tile_layout(self.obj)
@@ -150,6 +158,8 @@ class VisionEstimator:
         if img.dtype != np.uint8 or img.shape != want:
             return self._fail(t, f"frame {img.shape} {img.dtype} does not match the camera "
                                  f"({want} uint8, {encoding})", tm)
+        if self._maps is not None:
+            img = cv2.remap(img, self._maps[0], self._maps[1], cv2.INTER_LINEAR)
         if encoding == "mono8":
             gray = img
         else:
@@ -168,8 +178,7 @@ class VisionEstimator:
         self._roi = plate.bbox
         h = self.obj.thickness_m
         M = self.warp.homography(self.K, plate.R, plate.t, h)
-        src = img if encoding != "bgr8" else img  # channel order handled below
-        w = self.warp.warp(src, M)
+        w = self.warp.warp(img, M)
         if encoding == "bgr8":
             w = w[:, :, ::-1]
         self.last_warp = w
