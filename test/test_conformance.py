@@ -1,0 +1,80 @@
+"""peel conformance: PASS against sim_robot; a driver that lags is caught (phase error = its delay)."""
+import collections
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+from sensor_msgs.msg import JointState  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+
+from peel_ros.cli.conformance import fit_sinusoid  # noqa: E402
+from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q  # noqa: E402
+from peel_ros.core.trajectory import JtcFollower  # noqa: E402
+from peel_ros.nodes.common import trajectory_arrays  # noqa: E402
+from ros_harness import BIN_DIR  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+def test_fit_sinusoid_recovers_amplitude_and_phase():
+    t = np.linspace(0, 2, 1001)
+    a, ph, r = fit_sinusoid(t, 0.3 + 0.02 * np.sin(5 * t + 0.4), 5.0)
+    assert abs(a - 0.02) < 1e-12 and abs(ph - 0.4) < 1e-10 and r < 1e-12
+
+
+def run_conformance(ros, *extra, timeout=90):
+    proc = subprocess.Popen([str(BIN_DIR / "peel"), "conformance", "--json", "--duration-s", "3", *extra],
+                            env=ros.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ros.spin_until(lambda: proc.poll() is not None, timeout, "peel conformance to finish")
+    out, err = proc.communicate()
+    assert out.strip(), err[-2000:]
+    return proc.returncode, json.loads(out)
+
+
+def test_passes_against_sim_robot(ros):
+    sim = ros.launch("sim_robot", params={"object": "none", "camera_enable": False})
+    code, rep = run_conformance(ros)
+    assert code == 0 and rep["pass"], rep["checks"]
+    assert rep["motion"]["sim_time"] is True
+    assert rep["joint_states"]["rate_hz"] >= 495
+    for name in JOINT_NAMES:
+        assert rep["joints"][name]["amplitude_error"] < 0.05
+    assert abs(rep["joints"]["joint4"]["commanded_amplitude_rad"] - np.radians(2.0)) < 1e-4
+    assert sim.alive()
+
+
+def test_a_lagging_driver_fails_with_its_delay_measured(ros):
+    """Fake driver in this process: JTC semantics, /joint_states at 500 Hz delayed by 25 ms."""
+    arm = load_arm()
+    follower = JtcFollower(nominal_q(arm))
+    lag_s = 0.025
+    buf = collections.deque()
+    pub = ros.publisher(JointState, "/joint_states", 100)
+    clock = ros.node.get_clock()
+
+    def on_traj(msg):
+        stamp_ns, tfs, pos, vel, acc = trajectory_arrays(msg)
+        follower.set_trajectory(clock.now().nanoseconds * 1e-9, stamp_ns * 1e-9, tfs, pos, vel, acc)
+
+    def tick():
+        now = clock.now()
+        q, qd, _ = follower.sample(now.nanoseconds * 1e-9)
+        buf.append((q[0], qd[0]))
+        while len(buf) > int(round(lag_s / 0.002)) + 1:
+            buf.popleft()
+        q, qd = buf[0]
+        m = JointState(name=list(JOINT_NAMES), position=q.tolist(), velocity=qd.tolist())
+        m.header.stamp = now.to_msg()
+        pub.publish(m)
+
+    ros.node.create_subscription(JointTrajectory, "/joint_trajectory_controller/joint_trajectory", on_traj, 10)
+    ros.node.create_timer(0.002, tick)
+    code, rep = run_conformance(ros, "--sim-time", "off")
+    assert code == 1 and not rep["pass"]
+    assert rep["checks"]["phase"] is False
+    d = rep["joints"]["joint4"]["delay_ms"]
+    assert 15.0 < d < 40.0, d          # ~ the 25 ms lag (the timer's own latency adds a little)
+    assert rep["joints"]["joint4"]["amplitude_error"] < 0.05
