@@ -15,4 +15,4 @@ contact_exponent: 2.2
 c_contact_n_s_per_mm: 7.65e-3
 mu_s: 0.75
 mu_k: 0.4
-bending_stiffness_scale: 1.0e4
+bending_stiffness_scale: 1.0e+4

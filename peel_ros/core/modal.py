@@ -64,7 +64,9 @@ def stiffness_matrix(obj: ObjectConfig, eps: float = 1e-7) -> tuple[np.ndarray, 
                 q[i] = _mat_to_quat_wxyz(Rq)
             cols.append(_forces(s, x, q))
         Km[:, c] = -(cols[0] - cols[1]) / (2 * eps)
+    asym = float(np.abs(Km - Km.T).max() / max(np.abs(Km).max(), 1e-30))
     Km = 0.5 * (Km + Km.T)
+    stiffness_matrix.last_asymmetry = asym
     m = s.prm[K.P_M]
     I = s.prm[[K.P_IXX, K.P_IYY, K.P_IZZ]]
     M = np.tile(np.concatenate([[m, m, m], I]), s.n)
@@ -95,7 +97,10 @@ def modal_analysis(obj: ObjectConfig) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 def modal_omega_n(obj: ObjectConfig) -> float:
-    """Lowest elastic mode dominated by bending (> 50% of its strain energy in the bending joints), rad/s."""
+    """Lowest elastic mode dominated by bending (> 50% of its strain energy in the bending joints), rad/s.
+
+    For the cheese this is the saddle mode (z ~ x^2 - y^2), 8.22 pi rad/s; the next, axisymmetric ("bowl",
+    z ~ r^2) mode is at 10.13 pi (see modal_analysis)."""
     w, _, share = modal_analysis(obj)
     w_max = w.max()
     for wk, sk in zip(w, share):
@@ -104,14 +109,17 @@ def modal_omega_n(obj: ObjectConfig) -> float:
     raise RuntimeError("no bending mode found")
 
 
-def ringdown_omega_n(obj: ObjectConfig, duration_s: float = 1.0, dt: float = 2e-5) -> float:
-    """Time-domain check: excite the lowest bending mode of the free sheet, count its oscillation frequency."""
+def ringdown_omega_n(obj: ObjectConfig, duration_s: float = 1.0, dt: float = 2e-5, amplitude_m: float = 1e-4) -> float:
+    """Time-domain check: excite the lowest bending mode of the free sheet, count its oscillation frequency.
+
+    The amplitude must stay small (default 0.1 mm at the rim): the lowest mode is a saddle, which is not
+    developable, so at ~1 mm it already stretches the stiff in-plane joints and stiffens (10.4 pi at 1 mm)."""
     w, phi, share = modal_analysis(obj)
     w_max = w.max()
     k = next(i for i, (wk, sk) in enumerate(zip(w, share)) if wk > 1e-4 * w_max and wk > 0.5 and sk > 0.5)
     s = _free_sim(obj, dt)
     mode = phi[:, k].reshape(s.n, 6)
-    mode = mode / np.abs(mode[:, 2]).max() * 1e-3  # 1 mm peak deflection: linear range
+    mode = mode / np.abs(mode[:, 2]).max() * amplitude_m
     s.x += mode[:, :3]
     for i in range(s.n):
         s.q[i] = _mat_to_quat_wxyz(_rotvec_to_mat(mode[i, 3:]) @ _quat_to_mat(s.q[i]))
@@ -129,6 +137,6 @@ def ringdown_omega_n(obj: ObjectConfig, duration_s: float = 1.0, dt: float = 2e-
     crossings = np.nonzero(sgn[1:] != sgn[:-1])[0]
     if len(crossings) < 3:
         raise RuntimeError("ring-down too short to measure a frequency")
-    t_c = crossings * s.cfg.output_dt_s
+    t_c = crossings * s.cfg.output_dt_s  # one sample per output period
     period = 2 * (t_c[-1] - t_c[0]) / (len(crossings) - 1)
     return 2 * math.pi / period

@@ -1,0 +1,230 @@
+"""Sheet-on-plate physics (issue #2): the paper's laws hold, the integrator is sound, bad input is named.
+
+Short simulated times keep this file fast; the long runs and the paper comparisons live in bench/.
+"""
+import math
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from peel_ros.config import ConfigError, from_dict, load_yaml
+from peel_ros.core.layout import tile_layout
+from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, load_object, load_sim
+from peel_ros.core.sheet import DivergenceError, PlateState, SheetSim, plate_state_sinusoid, resting_overlap_m
+from peel_ros.core.simulation import simulate
+
+CHEESE = ObjectConfig()
+QUIET = replace(SimConfig(), perturb_position_mm=0.0, perturb_yaw_deg=0.0)
+STILL = PlateMotion(amplitude_deg=0.0, linear_amplitude_mm=0.0)
+
+
+def _incline(beta_deg):
+    b = math.radians(beta_deg)
+    R = np.array([[1, 0, 0], [0, math.cos(b), -math.sin(b)], [0, math.sin(b), math.cos(b)]])
+    return PlateState(rotation=R)
+
+
+SMALL = replace(CHEESE, radius_mm=7.5, mass_g=4 * CHEESE.mass_g / 52, mark_tiles=())  # 2 x 2 tiles
+
+
+# ---- model and configuration -------------------------------------------------------------------------------
+
+def test_cheese_has_52_tiles_of_the_paper():
+    xy, mark = tile_layout(CHEESE)
+    assert len(xy) == 52
+    assert set(np.round(np.abs(xy).ravel() * 1e3, 6)) == {5.0, 15.0, 25.0, 35.0}
+    assert 0 < mark.sum() < 52
+    assert load_object("cheese") == CHEESE  # config/objects/cheese.yaml holds the paper's values
+
+
+def test_unit_conversions_follow_the_paper():
+    assert CHEESE.k_b_si == pytest.approx(2.72e-3 * 1e-3 * 180 / math.pi)
+    assert CHEESE.k_c_si == pytest.approx(790.0)
+    assert CHEESE.c_c_si == pytest.approx(0.49)
+    # eq. (1) with a in mm and f in N: 1 mm of overlap gives 11.86 N
+    assert CHEESE.k_contact_si * (1e-3) ** CHEESE.contact_exponent == pytest.approx(11.86)
+
+
+@pytest.mark.parametrize("data,field", [
+    ({"mass_g": -1.0}, "mass_g"),
+    ({"mu_k": 0.9}, "mu_k"),
+    ({"k_b_nmm_per_deg": float("nan")}, "k_b_nmm_per_deg"),
+    ({"thickness_mm": "thin"}, "thickness_mm"),
+    ({"radius_mn": 40.0}, "radius_mn"),
+])
+def test_bad_object_config_names_the_field(data, field):
+    with pytest.raises(ConfigError, match=field):
+        from_dict(ObjectConfig, data, where="test.yaml")
+
+
+def test_yaml_with_a_typo_is_rejected(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("dt_s: 2.0e-5\nduraton_s: 3.0\n")
+    with pytest.raises(ConfigError, match="duraton_s"):
+        load_yaml(SimConfig, p)
+    with pytest.raises(ConfigError, match="output_dt_s"):
+        SimConfig(dt_s=3e-5, output_dt_s=1e-3)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["simulate", "--ratio", "0"], "--ratio"),
+    (["simulate", "--object", "banana"], "--object"),
+    (["simulate", "--amplitude-deg", "-3"], "--amplitude-deg"),
+    (["sweep", "--ratios", "1:x", "--out", "/tmp/peel-never"], "--ratios"),
+])
+def test_cli_bad_input_is_one_clear_line(argv, needle):
+    r = subprocess.run([sys.executable, "-m", "peel_ros.cli", *argv], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert needle in r.stderr and "Traceback" not in r.stderr
+
+
+# ---- the paper's contact and friction laws ----------------------------------------------------------------
+
+def test_resting_sheet_sits_at_the_eq1_overlap_and_stays_put():
+    s = SheetSim(CHEESE, QUIET)
+    s.step_sinusoid(STILL, 300)
+    loc = s.tiles_in_plate()
+    a = CHEESE.thickness_m / 2 - loc[:, 2]
+    m = CHEESE.mass_kg / 52
+    # k a^2.2 = m g per tile (eq. 1 at rest)
+    assert np.allclose(CHEESE.k_contact_si * a ** 2.2, m * 9.81, rtol=1e-3)
+    assert a.mean() == pytest.approx(resting_overlap_m(CHEESE), rel=1e-3)
+    x, y, yaw = s.object_pose_in_plate()
+    assert math.hypot(x, y) < 1e-9 and abs(yaw) < 1e-9
+    assert s.phase_flags()[2] == 52
+
+
+@pytest.mark.parametrize("beta_deg", [20.0, 35.0, 36.5])
+def test_tile_sticks_below_atan_mu_s(beta_deg):
+    p = _incline(beta_deg)
+    s = SheetSim(SMALL, QUIET, plate=p)
+    for _ in range(300):
+        s.step_plate(p, p, 1e-3)
+    assert abs(s.tiles_in_plate()[:, 1].mean()) < 1e-8  # no creep at all
+
+
+@pytest.mark.parametrize("beta_deg", [37.5, 45.0, 60.0])
+def test_tile_slides_with_mu_k_above_atan_mu_s(beta_deg):
+    p = _incline(beta_deg)
+    s = SheetSim(SMALL, QUIET, plate=p)
+    ys = []
+    for _ in range(100):
+        s.step_plate(p, p, 1e-3)
+        ys.append(s.tiles_in_plate()[:, 1].mean())
+    t = np.arange(1, 101) * 1e-3
+    acc = 2 * np.polyfit(t[20:], np.array(ys)[20:], 2)[0]
+    b = math.radians(beta_deg)
+    assert acc == pytest.approx(-9.81 * (math.sin(b) - 0.4 * math.cos(b)), rel=2e-3)
+
+
+def test_contact_never_pulls_without_adhesion_and_pulls_with_it():
+    """Eq. (1) is clamped at f >= 0; the adhesion effect (gap library) lets it pull, bounded."""
+    p0 = PlateState()
+    for adh, expect_pull in ((0.0, False), (2e-2, True)):  # 2e-2 N > the 5.3e-3 N a tile needs at 3 g
+        s = SheetSim(SMALL, QUIET, effects=SheetEffects(adhesion_n=adh))
+        pulled = False
+        for k in range(40):  # the plate drops away at 3 g: the tiles must leave it unless adhesion holds them
+            t0, t1 = k * 1e-3, (k + 1) * 1e-3
+            pa = PlateState(position=np.array([0, 0, -0.5 * 30 * t0 ** 2]), velocity=np.array([0, 0, -30 * t0]),
+                            acceleration=np.array([0, 0, -30.0]))
+            pb = PlateState(position=np.array([0, 0, -0.5 * 30 * t1 ** 2]), velocity=np.array([0, 0, -30 * t1]),
+                            acceleration=np.array([0, 0, -30.0]))
+            s.step_plate(pa, pb, 1e-3)
+            f, _ = s.plate_reaction()
+            pulled |= f[2] > 1e-6  # the sheet pulls the plate up
+        assert pulled == expect_pull
+        assert (s.tiles_in_plate()[:, 2].mean() > SMALL.thickness_m) == (not expect_pull)
+
+
+# ---- integrator: determinism, independence, modes, convergence -----------------------------------------------
+
+def test_same_seed_same_result_and_instances_independent():
+    m = PlateMotion(omega_p_rad_s=16 * math.pi)
+    a, b = SheetSim(CHEESE, SimConfig(), seed=3), SheetSim(CHEESE, SimConfig(), seed=3)
+    c = SheetSim(CHEESE, SimConfig(), seed=4)
+    for _ in range(150):  # interleaved: one instance must not disturb the other
+        a.step_sinusoid(m, 1)
+        c.step_sinusoid(m, 1)
+        b.step_sinusoid(m, 1)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.q, b.q)
+    assert not np.allclose(a.x, c.x)
+
+
+def test_step_plate_matches_the_analytic_plate_motion():
+    """Driving the sheet by sampled plate states (the arm path) agrees with the analytic eqs. (10)-(11) path."""
+    m = PlateMotion(omega_p_rad_s=16 * math.pi)
+    a, b = SheetSim(CHEESE, QUIET), SheetSim(CHEESE, QUIET)
+    for k in range(200):
+        a.step_sinusoid(m, 1)
+        b.step_plate(plate_state_sinusoid(m, k * 1e-3), plate_state_sinusoid(m, (k + 1) * 1e-3), 1e-3)
+    assert np.abs(a.x - b.x).max() < 2e-4  # 0.2 mm after 0.2 s of 8 Hz shaking
+    assert abs(a.object_pose_in_plate()[2] - b.object_pose_in_plate()[2]) < math.radians(1.0)
+
+
+def test_omega_n_of_the_cheese_model_is_the_papers_within_20_percent():
+    from peel_ros.core.modal import modal_analysis, modal_omega_n, ringdown_omega_n
+
+    wn = modal_omega_n(CHEESE)
+    assert abs(wn / (10 * math.pi) - 1) < 0.20
+    # the time-domain ring-down of the free sheet measures the same frequency
+    assert ringdown_omega_n(CHEESE, duration_s=0.8) == pytest.approx(wn, rel=0.02)
+    # omega_n ~ sqrt(k_b) (how the Fig. 13 variants are made)
+    stiff = CHEESE.with_omega_n(10 * math.pi, 33 * math.pi)
+    assert modal_omega_n(stiff) == pytest.approx(wn * 3.3, rel=0.02)
+    w, _, share = modal_analysis(CHEESE)
+    assert np.sum(w < 1e-3 * w.max()) >= 6  # 6 rigid-body modes (+ free-torsion mechanisms)
+
+
+def test_divergence_is_reported_not_returned_as_a_number():
+    bad = replace(SimConfig(), dt_s=1e-3, output_dt_s=1e-3, duration_s=0.5, settle_s=0.1, stop_on_failure=False)
+    with pytest.raises(DivergenceError):
+        s = SheetSim(CHEESE, bad)
+        s.step_sinusoid(PlateMotion(), 500)
+    r = simulate(CHEESE, PlateMotion(), bad)
+    assert r.phase == "diverged" and r.omega_b_deg_s is None and r.failed
+
+
+def test_halving_dt_keeps_omega_b_within_5_percent():
+    m = PlateMotion(omega_p_rad_s=16 * math.pi)
+    base = replace(SimConfig(), duration_s=1.2, settle_s=0.4)
+    r1 = simulate(CHEESE, m, base)
+    r2 = simulate(CHEESE, m, replace(base, dt_s=base.dt_s / 2))
+    assert r1.omega_b_deg_s > 20
+    assert abs(r2.omega_b_deg_s / r1.omega_b_deg_s - 1) < 0.05
+
+
+def test_rigid_directions_do_not_matter():
+    """The joint's shear/yaw directions are 'rigid' in the paper; our stiff springs: 3x stiffer, same answer."""
+    m = PlateMotion(omega_p_rad_s=16 * math.pi)
+    base = replace(SimConfig(), duration_s=1.2, settle_s=0.4)
+    r1 = simulate(CHEESE, m, base)
+    r2 = simulate(replace(CHEESE, shear_stiffness_factor=30.0), m, replace(base, dt_s=1e-5))
+    assert abs(r2.omega_b_deg_s / r1.omega_b_deg_s - 1) < 0.05
+
+
+# ---- behaviour the paper reports ----------------------------------------------------------------------------
+
+def test_phase_goes_sliding_to_walking_or_running_as_the_ratio_rises():
+    cfg = replace(SimConfig(), duration_s=1.5, settle_s=0.5)
+    low = simulate(CHEESE, PlateMotion(omega_p_rad_s=1.2 * 10 * math.pi), cfg)
+    high = simulate(CHEESE, PlateMotion(omega_p_rad_s=2.4 * 10 * math.pi), cfg)
+    assert low.phase == "sliding" and not low.failed
+    assert high.phase_fractions["running"] > 0.5 or high.phase in ("running", "failure")
+    assert abs(high.omega_b_deg_s) > 5 * abs(low.omega_b_deg_s)
+
+
+def test_rigid_disk_keeps_full_contact_and_is_slower_than_the_cheese():
+    """Paper III: rigid disk at A_p = 16 deg, X = 2 sin(14 pi t) mm: slow rotation, full contact (sliding)."""
+    m = PlateMotion(amplitude_deg=16.0, linear_amplitude_mm=2.0, omega_p_rad_s=14 * math.pi)
+    cfg = replace(SimConfig(), duration_s=1.5, settle_s=0.5)
+    rigid = simulate(load_object("rigid"), m, replace(cfg, dt_s=1e-5))
+    cheese = simulate(CHEESE, m, cfg)
+    # "full contact" as the paper's photos can show it: both halves touch at every instant (sliding) and nothing
+    # lifts visibly. Strictly, ~20% of the tiles unload at times: following 540 rad/s^2 takes a torque (2.9e-3 N m)
+    # above what a pressure that stays >= 0 everywhere can give (N R / 4 = 1.3e-3 N m), so the light edge rocks.
+    assert rigid.phase == "sliding" and rigid.phase_fractions["sliding"] == 1.0 and not rigid.failed
+    assert rigid.max_height_mm < 0.5 and rigid.contact_fraction > 0.7
+    assert abs(cheese.omega_b_deg_s) > abs(rigid.omega_b_deg_s)
