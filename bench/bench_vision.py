@@ -35,7 +35,60 @@ RUNS = [
 CONDITIONS = ("clean", "noise", "blur", "drop10", "dark30", "all")
 
 
-def accuracy(runs, fps: float, duration: float, noise_sigma: float, exposure: float, seed: int = 0):
+def sheet_run(camera, fps: float, duration: float, exposure: float, settle: float = 0.5, progress=None):
+    """Frames of the lead's sheet physics (SheetSim, paper Fig. 9 motion): (times, sharp, blurred, truth_fn).
+
+    States are kept every 1 ms (the sim's output step); frame times are rounded to the ms; the blurred
+    frame averages the renders at the whole ms within the exposure."""
+    import pybullet as pb
+
+    from peel_ros.core.params import PlateMotion, load_object, load_sim
+    from peel_ros.core.sheet import SheetSim, plate_state_sinusoid
+    from peel_ros.core.vision.synthetic import PLATE_CENTRE
+    from peel_ros.sim.scene import PlateScene
+
+    obj, simcfg = load_object("cheese"), load_sim()
+    motion = PlateMotion()
+    sim = SheetSim(obj, simcfg, seed=0)
+    sim.reset(plate_state_sinusoid(motion, 0.0, PLATE_CENTRE), seed=0)
+    dt = simcfg.output_dt_s
+    n_steps = int(round((settle + duration) / dt)) + 10
+    states, gt = [], []
+    for _ in range(n_steps):
+        sim.step_sinusoid(motion, 1, center=PLATE_CENTRE)
+        pp, qp = sim.plate_pose()
+        states.append((pp, qp, sim.tile_positions(), sim.tile_quaternions_xyzw()))
+        gt.append((sim.time_s,) + tuple(sim.object_pose_in_plate()))
+    gt = np.array(gt)
+    frame_idx = [int(round((settle + k / fps) / dt)) - 1 for k in range(int(round(duration * fps)))]
+    times = gt[frame_idx, 0]
+    half = int(round(exposure / dt / 2))
+    cid = pb.connect(pb.DIRECT)
+    try:
+        scene = PlateScene(cid, obj)
+
+        def render(i):
+            pp, qp, pos, quat = states[i]
+            scene.set_plate_pose(pp, qp)
+            scene.set_tile_poses(pos, quat)
+            return scene.render(camera)
+        sharp, blurred = [], []
+        for i in frame_idx:
+            sharp.append(render(i))
+            acc = sum(render(j).astype(np.float32) for j in range(i - half, i + half + 1))
+            blurred.append(np.clip(acc / (2 * half + 1) + 0.5, 0, 255).astype(np.uint8))
+            if progress is not None:
+                progress()
+    finally:
+        pb.disconnect(physicsClientId=cid)
+
+    def truth(t):
+        return tuple(float(np.interp(t, gt[:, 0], gt[:, k])) for k in (1, 2, 3))
+    return times, sharp, blurred, truth
+
+
+def accuracy(runs, fps: float, duration: float, noise_sigma: float, exposure: float, seed: int = 0,
+             with_sheet: bool = True):
     from tqdm import tqdm
 
     from peel_ros.core.vision import VisionConfig, VisionEstimator, load_camera
@@ -45,12 +98,18 @@ def accuracy(runs, fps: float, duration: float, noise_sigma: float, exposure: fl
 
     cam = load_camera()
     cfg = VisionConfig()
-    times = np.arange(int(round(duration * fps))) / fps
+    times0 = np.arange(int(round(duration * fps))) / fps
     rows, frames_cache = [], {}
-    bar = tqdm(total=len(runs) * len(times), desc="render", file=sys.stderr, leave=False, mininterval=2.0)
-    for ri, (name, kw) in enumerate(runs):
-        motion = SyntheticMotion(**kw)
-        sharp, blurred = render_run(motion, cam, times, exposure_s=exposure, subframes=4, progress=bar.update)
+    names = [n for n, _ in runs] + (["sheet_A12_w_p24pi"] if with_sheet else [])
+    bar = tqdm(total=len(names) * len(times0), desc="render", file=sys.stderr, leave=False, mininterval=2.0)
+    for ri, name in enumerate(names):
+        if ri < len(runs):
+            motion = SyntheticMotion(**runs[ri][1])
+            times = times0
+            sharp, blurred = render_run(motion, cam, times, exposure_s=exposure, subframes=4, progress=bar.update)
+            truth = motion.truth
+        else:
+            times, sharp, blurred, truth = sheet_run(cam, fps, duration, exposure, progress=bar.update)
         frames_cache[name] = sharp
         rng = np.random.default_rng(seed + ri)
         keep = drop_mask(len(times), 0.10, rng)
@@ -73,8 +132,7 @@ def accuracy(runs, fps: float, duration: float, noise_sigma: float, exposure: fl
             res = [est.process(f, float(times[i])) for f, i in zip(fr, idx)]
             s = score(times[idx], [r.x for r in res], [r.y for r in res], [r.yaw for r in res],
                       [r.ok for r in res], [r.omega for r in res],
-                      [r.omega_confidence >= cfg.min_confidence for r in res],
-                      lambda t, m=motion: m.truth(t), cfg.omega_window_s)
+                      [r.omega_confidence >= cfg.min_confidence for r in res], truth, cfg.omega_window_s)
             s.update(run=name, condition=cond, track_resets=est.omega.resets)
             rows.append(s)
     bar.close()
@@ -203,11 +261,12 @@ def main(argv=None) -> int:
     ap.add_argument("--noise", type=float, default=6.0, help="Gaussian noise sigma (grey levels)")
     ap.add_argument("--exposure", type=float, default=1 / 240, help="motion-blur exposure (s)")
     ap.add_argument("--no-node", action="store_true", help="skip the node latency part")
+    ap.add_argument("--no-sheet", action="store_true", help="skip the SheetSim-driven run")
     ap.add_argument("--json", metavar="FILE", help="also write all figures to FILE")
     a = ap.parse_args(argv)
     runs = [RUNS[0], RUNS[3]] if a.quick else RUNS
     dur = 1.2 if a.quick else a.duration
-    rows, frames = accuracy(runs, a.fps, dur, a.noise, a.exposure)
+    rows, frames = accuracy(runs, a.fps, dur, a.noise, a.exposure, with_sheet=not (a.no_sheet or a.quick))
     print(f"# accuracy at {a.fps:g} frames/s, {dur:g} s per run, 640x480; noise sigma {a.noise:g}, "
           f"blur exposure {a.exposure * 1e3:.1f} ms, 10 % frames dropped, 30 % darker")
     print(f"{'run':<16}{'condition':<9}{'valid':>7}{'centre_rms_mm':>15}{'yaw_rms_deg':>13}{'yaw_max_deg':>13}"

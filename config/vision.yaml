@@ -22,6 +22,9 @@ max_area_ratio: 1.5
 min_mark_area_ratio: 0.35
 max_mark_area_ratio: 2.0
 parallax_correction: true   # remove the centroid bias of the object's visible side walls
+edge_yaw: true              # fine yaw from the tile edges (mod 90 deg); the mark picks the quadrant
+edge_sigma_px: 2.0
+min_edge_coherence: 0.2     # below: yaw from the mark alone
 omega_window_s: 1.0         # omega_B = slope of a robust line fit over this window
 omega_min_samples: 8
 max_gap_s: 0.25             # a longer gap without the object breaks the yaw track

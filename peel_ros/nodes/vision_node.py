@@ -26,14 +26,12 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
-from peel_ros.config import ConfigError
 from peel_ros.core.params import load_object
 from peel_ros.core.vision.camera import load_camera
 from peel_ros.core.vision.config import load_vision
-from peel_ros.core.vision.estimator import ENCODINGS, VisionEstimator
+from peel_ros.core.vision.estimator import VisionEstimator
+from peel_ros.core.vision.image import image_fields_to_array
 from peel_ros.nodes.common import ERROR, OK, WARN, InvalidMessage, ThrottledLog, diag_array, diag_status, spin_node
-
-CHANNELS = {"rgb8": 3, "bgr8": 3, "mono8": 1}
 
 # name -> (default, description, range or None, read_only)
 PARAMS = {
@@ -50,19 +48,10 @@ PARAMS = {
 
 def image_to_array(msg: Image) -> np.ndarray:
     """sensor_msgs/Image -> numpy view (H, W, 3) or (H, W); InvalidMessage when the layout is inconsistent."""
-    enc = msg.encoding
-    if enc not in CHANNELS:
-        raise InvalidMessage(f"unsupported encoding {enc!r} (supported: {', '.join(ENCODINGS)})")
-    h, w, c = int(msg.height), int(msg.width), CHANNELS[enc]
-    if h <= 0 or w <= 0:
-        raise InvalidMessage(f"empty image {w}x{h}")
-    if msg.step < w * c:
-        raise InvalidMessage(f"step {msg.step} < width*channels {w * c}")
-    data = np.frombuffer(msg.data, dtype=np.uint8)
-    if data.size != msg.step * h:
-        raise InvalidMessage(f"data has {data.size} bytes, expected step*height = {msg.step * h}")
-    rows = data.reshape(h, msg.step)[:, :w * c]
-    return rows.reshape(h, w, c) if c > 1 else rows
+    try:
+        return image_fields_to_array(msg.encoding, msg.height, msg.width, msg.step, msg.data)
+    except ValueError as e:
+        raise InvalidMessage(str(e)) from None
 
 
 class VisionNode(Node):

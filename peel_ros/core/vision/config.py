@@ -58,6 +58,9 @@ class VisionConfig:
     min_mark_area_ratio: float = 0.35
     max_mark_area_ratio: float = 2.0
     parallax_correction: bool = True     # remove the visible side walls' bias from the centroid
+    edge_yaw: bool = True                # fine yaw from the tile edges (mod 90 deg), quadrant from the mark
+    edge_sigma_px: float = 2.0           # smoothing of the edge map (warp pixels)
+    min_edge_coherence: float = 0.2      # below: yaw from the mark alone
     # omega filter
     omega_window_s: float = 1.0
     omega_min_samples: int = 8
@@ -75,6 +78,8 @@ class VisionConfig:
         check(self.min_area_ratio < self.max_area_ratio, "VisionConfig.min_area_ratio", "must be < max_area_ratio")
         check(self.min_mark_area_ratio < self.max_mark_area_ratio, "VisionConfig.min_mark_area_ratio",
               "must be < max_mark_area_ratio")
+        check_positive(self, "edge_sigma_px", "min_edge_coherence", allow_zero=True)
+        check(self.min_edge_coherence <= 1.0, "VisionConfig.min_edge_coherence", "must be <= 1")
         check(self.omega_min_samples >= 3, "VisionConfig.omega_min_samples", "must be >= 3")
         check(0.0 <= self.min_confidence <= 1.0, "VisionConfig.min_confidence", "must be in [0, 1]")
         check(0 <= self.min_value <= 255, "VisionConfig.min_value", "must be 0..255")

@@ -23,7 +23,7 @@ from peel_ros.core.params import ObjectConfig
 from peel_ros.core.vision.config import VisionConfig
 from peel_ros.core.vision.fiducials import PlateDetector
 from peel_ros.core.vision.omega import OmegaFilter, wrap_pi
-from peel_ros.core.vision.segment import PlateWarp, segment_mono, segment_rgb
+from peel_ros.core.vision.segment import PlateWarp, edge_orientation, segment_mono, segment_rgb
 
 NAN = float("nan")
 ENCODINGS = ("rgb8", "bgr8", "mono8")
@@ -207,12 +207,23 @@ class VisionEstimator:
                 cx, cy = ob.cx_m - bx, ob.cy_m - by
         dx, dy = mb.cx_m - cx, mb.cy_m - cy
         dist = math.hypot(dx, dy)
-        yaw = wrap_pi(math.atan2(dy, dx) - self.mark_ref_angle)
+        yaw_mark = wrap_pi(math.atan2(dy, dx) - self.mark_ref_angle)
+        # fine yaw from the edges (mod 90 deg), the quadrant from the mark
+        yaw, agree = yaw_mark, 1.0
+        if self.cfg.edge_yaw:
+            y4, coh = edge_orientation(w, objm, self.cfg.edge_sigma_px, mono=encoding == "mono8")
+            if math.isfinite(y4) and coh >= self.cfg.min_edge_coherence:
+                k = round((yaw_mark - y4) / (math.pi / 2))
+                yaw = wrap_pi(y4 + k * math.pi / 2)
+                d = abs(wrap_pi(yaw - yaw_mark))
+                agree = 1.0 if d <= math.radians(20) else max(0.5, 1.0 - (d - math.radians(20)) / math.radians(50))
+        t4 = time.perf_counter()
+        tm["yaw"] = (t4 - t3) * 1e3
         conf = ({4: 1.0, 3: 0.95, 2: 0.85}.get(plate.n_markers, 0.6)
                 * max(0.0, 1.0 - (plate.reproj_rms_px / self.cfg.max_reproj_px) ** 2 * 0.5)
                 * _band(area_ratio, self.cfg.min_area_ratio, self.cfg.max_area_ratio)
                 * _band(mark_ratio, self.cfg.min_mark_area_ratio, self.cfg.max_mark_area_ratio)
-                * _band(dist / self.mark_ref_dist, 0.75, 1.25))
+                * _band(dist / self.mark_ref_dist, 0.75, 1.25) * agree)
         if conf < self.cfg.min_confidence:
             return self._fail(t, f"unreliable: confidence {conf:.2f} (object area {area_ratio:.2f}, mark area "
                                  f"{mark_ratio:.2f}, mark distance {dist / self.mark_ref_dist:.2f} of expected)",

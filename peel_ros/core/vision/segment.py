@@ -6,6 +6,7 @@ darker scene changes nothing; a mono8 frame falls back to intensity relative to 
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -85,4 +86,45 @@ def segment_mono(warped: np.ndarray, valid: np.ndarray, cfg: VisionConfig) -> tu
     return obj, mark
 
 
-__all__ = ["Blob", "PlateWarp", "segment_rgb", "segment_mono"]
+def edge_orientation(warped: np.ndarray, obj_mask: np.ndarray, sigma_px: float = 2.0,
+                     mono: bool = False) -> tuple[float, float]:
+    """The object's orientation modulo 90 deg from its edges, and the coherence (0..1).
+
+    Every edge of the tiled object (its staircase outline, the mark's outline, the seams between bent
+    tiles) is parallel to the object's x or y axis, so the gradient directions theta of a smoothed
+    "yellowness" map, averaged as exp(4 i theta) with weight |g|^4, give yaw mod 90 deg, with little
+    sensitivity to the parallax of lifted parts (a scaling about the camera's foot keeps directions).
+    """
+    x, y, w, h = cv2.boundingRect(obj_mask)
+    if w < 4 or h < 4:
+        return float("nan"), 0.0
+    m = int(math.ceil(3 * sigma_px)) + 2
+    x0, y0 = max(0, x - m), max(0, y - m)
+    x1, y1 = min(warped.shape[1], x + w + m), min(warped.shape[0], y + h + m)
+    sub = warped[y0:y1, x0:x1]
+    if mono:
+        g = sub if sub.ndim == 2 else sub[:, :, 0]
+        f = cv2.subtract(np.full_like(g, int(g.max())), g)
+    else:
+        f = cv2.subtract(cv2.min(sub[:, :, 0], sub[:, :, 1]), sub[:, :, 2])  # saturating: >= 0
+    f = f.astype(np.float32)
+    if sigma_px > 0:
+        f = cv2.GaussianBlur(f, (0, 0), sigma_px)
+    gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
+    gy = -cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)  # warp rows grow towards -y
+    # (gx + i gy)^4 = |g|^4 exp(4 i theta): weight |g|^4 (strong edges), no division needed
+    a = gx * gx
+    gy2 = gy * gy
+    m2 = a + gy2
+    a -= gy2                # Re (g^2)
+    b = gx * gy
+    b *= 2.0                # Im (g^2)
+    zr = float(np.dot(a.ravel(), a.ravel()) - np.dot(b.ravel(), b.ravel()))
+    zi = 2.0 * float(np.dot(a.ravel(), b.ravel()))
+    tot = float(np.dot(m2.ravel(), m2.ravel()))
+    if tot <= 0:
+        return float("nan"), 0.0
+    return math.atan2(zi, zr) / 4.0, math.hypot(zr, zi) / tot
+
+
+__all__ = ["Blob", "PlateWarp", "segment_rgb", "segment_mono", "edge_orientation"]
