@@ -1,0 +1,200 @@
+"""``make demo`` / ``python -m peel_ros.demo``: the whole graph for a few seconds of simulated time.
+
+Starts sim_robot (cheese on the PyBullet arm, camera 320x240 @ 30 Hz), trajectory_generator (the paper's
+motion: A_p 12 deg, B_p 3 mm, 12 Hz = omega_p/omega_n 2.4, ramped in) and vision as separate processes on
+ROS_DOMAIN_ID (env, default 42) with LOCALHOST discovery and use_sim_time, averages omega_B from vision
+(/peel/object_velocity) and from the simulator's ground truth (/peel/ground_truth/object_velocity) over the
+last ``--window`` seconds of simulated time, stops everything, and prints as its last line::
+
+    omega_B: vision <v> deg/s, ground truth <t> deg/s
+
+If vision gave no confident estimate in the window, the line says ``vision n/a`` and the exit code is 1.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+BIN_DIR = Path(sys.executable).parent
+
+
+def _log(msg: str) -> None:
+    print(f"[demo] {msg}", file=sys.stderr, flush=True)
+
+
+def _param_args(params: dict) -> list[str]:
+    out = ["--ros-args"]
+    for k, v in params.items():
+        if isinstance(v, bool):
+            v = "true" if v else "false"
+        out += ["-p", f"{k}:={v}"]
+    return out
+
+
+class Child:
+    def __init__(self, exe: str, params: dict, env: dict, logdir: Path) -> None:
+        path = BIN_DIR / exe
+        if not path.exists():
+            raise FileNotFoundError(f"{path} not found: install the package into this venv (make setup)")
+        self.name = exe
+        self.logfile = logdir / f"{exe}.log"
+        self._fh = open(self.logfile, "w")
+        self.proc = subprocess.Popen([str(path)] + _param_args(params), env=env, stdout=self._fh,
+                                     stderr=subprocess.STDOUT, start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self, grace_s: float = 10.0) -> int | None:
+        if self.alive():
+            try:
+                os.killpg(self.proc.pid, signal.SIGINT)
+                self.proc.wait(timeout=grace_s)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(timeout=5.0)
+            except ProcessLookupError:
+                pass
+        self._fh.close()
+        return self.proc.returncode
+
+    def tail(self, n: int = 15) -> str:
+        try:
+            return "\n".join(self.logfile.read_text(errors="replace").splitlines()[-n:])
+        except OSError:
+            return ""
+
+
+def run(args) -> int:
+    domain = os.environ.get("ROS_DOMAIN_ID", "42") or "42"
+    os.environ["ROS_DOMAIN_ID"] = domain
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    logdir = Path(args.log_dir) if args.log_dir else Path(tempfile.mkdtemp(prefix="peel_demo_"))
+    logdir.mkdir(parents=True, exist_ok=True)
+    if not (0 < args.window < args.sim_time):
+        print(f"demo: error: --window must be in (0, --sim-time), got {args.window}", file=sys.stderr)
+        return 2
+
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+
+    _log(f"ROS_DOMAIN_ID={domain}, logs in {logdir}")
+    children: list[Child] = []
+    wall0 = time.monotonic()
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(domain))
+    node = rclpy.create_node("peel_demo", context=context)
+    from rclpy.executors import SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    data = {"vision": [], "truth": [], "clock": 0.0, "start": None}
+
+    def stamp(m) -> float:
+        return m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+
+    node.create_subscription(TwistStamped, "/peel/object_velocity",
+                             lambda m: data["vision"].append((stamp(m), m.twist.angular.z)), 50)
+    node.create_subscription(TwistStamped, "/peel/ground_truth/object_velocity",
+                             lambda m: data["truth"].append((stamp(m), m.twist.angular.z)), 50)
+    node.create_subscription(Clock, "/clock", lambda m: data.__setitem__(
+        "clock", m.clock.sec + m.clock.nanosec * 1e-9), QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    from trajectory_msgs.msg import JointTrajectory
+
+    def on_traj(_raw) -> None:  # the motion starts with the first trajectory (sim time of its arrival)
+        if data["start"] is None:
+            data["start"] = data["clock"]
+
+    node.create_subscription(JointTrajectory, "/joint_trajectory_controller/joint_trajectory", on_traj, 10, raw=True)
+    t_end = math.inf
+    code = 0
+    try:
+        children.append(Child("vision", {"use_sim_time": True, "object": args.object}, env, logdir))
+        children.append(Child("trajectory_generator", {
+            "use_sim_time": True, "autostart": True, "amplitude_deg": args.amplitude_deg,
+            "linear_amplitude_mm": args.linear_amplitude_mm, "frequency_hz": args.frequency_hz,
+            "ramp_s": args.ramp_s}, env, logdir))
+        children.append(Child("sim_robot", {
+            "object": args.object, "camera_enable": True, "camera_rate_hz": 30.0, "camera_width": 320,
+            "camera_height": 240, "real_time_factor": args.real_time_factor, "seed": 0}, env, logdir))
+        _log(f"started sim_robot, trajectory_generator, vision; running {args.sim_time:g} s of simulated time "
+             f"from the start of the motion")
+        last_report = -1.0
+        while data["clock"] < t_end:
+            ex.spin_once(timeout_sec=0.05)
+            if data["start"] is not None and t_end == math.inf:
+                t_end = data["start"] + float(args.sim_time)
+                _log(f"motion started at sim time {data['start']:.2f} s")
+            dead = [c for c in children if not c.alive()]
+            if dead:
+                c = dead[0]
+                raise RuntimeError(f"{c.name} exited (code {c.proc.returncode}):\n{c.tail()}")
+            if time.monotonic() - wall0 > args.timeout:
+                raise RuntimeError(f"simulated time reached only {data['clock']:.2f} s of {t_end:g} s in "
+                                   f"{args.timeout:g} s wall time")
+            if data["clock"] - last_report >= 1.0:
+                last_report = math.floor(data["clock"])
+                _log(f"sim time {data['clock']:.1f} s (wall {time.monotonic() - wall0:.0f} s)")
+        # let in-flight estimates for the window arrive
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+    except RuntimeError as e:
+        _log(f"error: {e}")
+        code = 1
+    finally:
+        for c in reversed(children):
+            rc = c.stop()
+            if rc not in (0, None, -signal.SIGINT):
+                _log(f"{c.name} exited with code {rc} (log: {c.logfile})")
+        ex.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+    w0 = t_end - float(args.window)
+
+    def mean_deg(samples) -> tuple[float | None, int]:
+        vals = [w for t, w in samples if w0 <= t <= t_end and math.isfinite(w)]
+        return (math.degrees(sum(vals) / len(vals)) if vals else None), len(vals)
+
+    v, nv = mean_deg(data["vision"])
+    g, ng = mean_deg(data["truth"])
+    _log(f"window [{w0:g}, {t_end:g}] s of simulated time: {nv} vision estimates, {ng} ground-truth samples; "
+         f"wall time {time.monotonic() - wall0:.0f} s")
+    min_vision = max(3, int(0.2 * args.window * 30.0))  # at least 20 % of the frames in the window
+    vs = f"{v:.1f} deg/s" if (v is not None and nv >= min_vision) else "n/a (no confident estimate)"
+    gs = f"{g:.1f} deg/s" if g is not None else "n/a"
+    if v is None or nv < min_vision or g is None:
+        code = 1
+    print(f"omega_B: vision {vs}, ground truth {gs}", flush=True)
+    return code
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m peel_ros.demo", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sim-time", type=float, default=4.0, help="simulated seconds to run (default 4)")
+    ap.add_argument("--window", type=float, default=1.5, help="average over the last this many seconds (1.5)")
+    ap.add_argument("--object", default="cheese", help="cheese, pancake, rigid or a YAML path")
+    ap.add_argument("--amplitude-deg", type=float, default=12.0, help="A_p (deg)")
+    ap.add_argument("--linear-amplitude-mm", type=float, default=3.0, help="B_p (mm)")
+    ap.add_argument("--frequency-hz", type=float, default=12.0, help="omega_p / 2 pi (Hz)")
+    ap.add_argument("--ramp-s", type=float, default=0.5, help="amplitude ramp-in (s)")
+    ap.add_argument("--real-time-factor", type=float, default=1.0, help="cap of the simulation speed (0 = none)")
+    ap.add_argument("--timeout", type=float, default=170.0, help="give up after this many wall seconds")
+    ap.add_argument("--log-dir", default="", help="where the nodes' logs go (default: a temp dir)")
+    args = ap.parse_args(argv)
+    return run(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
