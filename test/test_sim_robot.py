@@ -243,6 +243,8 @@ def test_ground_truth_camera_and_reset(ros):
     assert info.k[0] > 0 and info.k[2] == pytest.approx((320 - 1) / 2)
     frame = np.frombuffer(bytes(img.data), np.uint8).reshape(240, 320, 3)
     assert frame.std() > 10  # not blank: plate, board and object
+    assert s.diag_value("sim_robot: object", "phase") in ("sliding", "walking", "running")
+    assert s.diag_value("sim_robot: object", "failure") is not None
     last = pose[-1][1].pose.position
     yaw_last = yaw[-1]
     res = ros.call(Trigger, "/sim_robot/reset", Trigger.Request(), timeout=10.0)

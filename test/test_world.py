@@ -209,3 +209,58 @@ def test_two_worlds_in_one_process_are_independent():
             tb.append(_trace(b, 1)[0])
     assert np.array_equal(np.array(ta), ref)
     assert not np.allclose(np.array(tb), ref)
+
+
+def _sheet_trace(w, n):
+    out = []
+    for _ in range(n):
+        w.step()
+    out.append(w.sheet.tile_positions())
+    out.append(np.asarray(w.joint_state()[0]))
+    return out
+
+
+def test_with_the_sheet_seeded_runs_are_deterministic_and_worlds_independent():
+    from peel_ros.core.params import load_object
+    from peel_ros.sim.world import BulletWorld
+
+    obj = load_object("cheese")
+    worlds = [BulletWorld(obj=obj, seed=s) for s in (0, 0, 1)]
+    try:
+        for w in worlds:
+            assert w.submit_trajectory(list(JOINT_NAMES), sinusoid_points(w.arm, T=0.4), 0.0) is None
+        # interleave the three: shared state anywhere would show up as a difference between the two seed-0 runs
+        traces = [[], [], []]
+        for _ in range(6):
+            for i, w in enumerate(worlds):
+                traces[i].append(_sheet_trace(w, 50))
+        a, b, c = ([np.concatenate([x.ravel() for step in tr for x in step])] for tr in traces)
+        assert np.array_equal(a[0], b[0])
+        assert not np.allclose(a[0], c[0])  # another seed: another initial perturbation
+        assert worlds[0].failure is None and np.all(np.isfinite(a[0]))
+        # the sheet weighs on the plate: on average its reaction is about its weight, downwards
+        fz = []
+        for _ in range(84):  # one 12 Hz cycle
+            worlds[0].step()
+            fz.append(worlds[0]._react[0][2])
+        mg = obj.mass_kg * 9.81
+        assert -1.5 * mg < np.mean(fz) < -0.5 * mg
+    finally:
+        for w in worlds:
+            w.close()
+
+
+def test_reset_object_puts_it_back_and_phase_is_classified():
+    from peel_ros.core.params import load_object
+    from peel_ros.sim.world import PHASES, BulletWorld
+
+    with BulletWorld(obj=load_object("cheese")) as w:
+        w.submit_trajectory(list(JOINT_NAMES), sinusoid_points(w.arm, T=0.8), 0.0)
+        w.run(0.8)
+        assert w.phase in PHASES
+        x, y, yaw = w.object_pose()
+        assert abs(yaw) > math.radians(5)  # it turned
+        w.reset_object()
+        x, y, yaw = w.object_pose()
+        assert math.hypot(x, y) < 1e-3 and abs(yaw) < math.radians(2.5)
+        assert w.object_omega_b() == pytest.approx(0.0, abs=1e-6)
