@@ -37,7 +37,7 @@ def _record(ros, tmp_path, storage, sim_seconds, interrupt_with=None):
     js = ros.collect(JointState, "/joint_states", 200)
     ros.launch("sim_robot", params={"object": "none", "camera_enable": True, "camera_rate_hz": 10.0,
                                     "real_time_factor": 1.0})
-    ros.spin_until(lambda: len(js) > 10, 30.0, "sim_robot running")
+    ros.spin_until(lambda: len(js) > 10, 90.0, "sim_robot running")  # first start compiles numba kernels
     rec = ros.launch("recorder", params={"bag_path": str(bag), "storage": storage, "use_sim_time": True,
                                          "record_images": True, "flush_period_s": 0.2})
     # the recorder is up once it has received (and logged) its first joint state

@@ -76,7 +76,7 @@ class Sim:
         self.js = h.collect(JointState, "/joint_states", 200)
         self.diag = h.collect(DiagnosticArray, "/diagnostics", 50)
         self.pub = h.publisher(JointTrajectory, TOPIC, 10)
-        h.spin_until(lambda: len(self.js) > 10, 30.0, "/joint_states from sim_robot")
+        h.spin_until(lambda: len(self.js) > 10, 90.0, "/joint_states from sim_robot")  # first start compiles numba kernels
         h.wait_for_subscriber(self.pub, 10.0)
 
     def now(self) -> float:
