@@ -1,0 +1,40 @@
+# Sim-to-real gap diagnosis (peel_ros.core.gap.config.GapConfig); reasons in docs/gap.md.
+# Simulation window, from the start of each commanded motion. 1.4 s with 0.5 s settle: omega_B is the slope of
+# yaw over 0.9 s (>= 4 plate periods at omega_p/omega_n >= 1); 3 seeded starts give the simulator's scatter.
+sim_duration_s: 1.4
+settle_s: 0.5
+sim_dt_s: 2.0e-5
+seeds: 3
+omega_n_rad_s: 31.41592653589793   # 10 pi rad/s, the paper's omega_n of the cheese
+drift_tail_s: 0.25                 # centre drift = mean over the last 0.25 s (~2-4 cycles) minus the rest pose
+# Scatter floors (added in quadrature to the seeds' scatter): vision noise, the nominal parameters' own
+# uncertainty (+-3 % on friction, stiffness, mass moves omega_B by ~5 %), and what 3 seeds cannot resolve.
+floor_omega_deg_s: 4.0
+floor_omega_frac: 0.06
+floor_drift_mm: 0.8
+floor_drift_frac: 0.2
+floor_cyc_mm: 0.12
+floor_cyc_frac: 0.06
+floor_joint_ratio: 0.004           # 0.4 % of a joint's amplitude: encoder resolution + tracking tolerance
+floor_sensing_mm: 0.15
+floor_sensing_omega_deg_s: 1.5
+# Decisions
+significant_gap: 2.0               # RMS z > 2 over >= 30 statistics is far beyond chance (p << 0.001 under the null)
+run_significant_z: 2.5             # one run's stage stands clear of the scatter
+min_reduction: 0.6                 # an effect must remove >= 60 % of the held-out squared gap ...
+max_after_factor: 1.5              # ... and leave RMS z <= 1.5 x significant_gap, else "unexplained"
+ambiguity_se: 1.0                  # two effects tie when their held-out gaps differ by < 1 bootstrap SE
+bootstrap: 400
+snap_amplitude_frac: 0.004
+snap_phase_deg: 0.5
+# Fit grids (the paper's model, 0, is always the first node; values between nodes are interpolated)
+adhesion_grid_n: [0.0015, 0.004]           # N per tile (tile weight 2.6 mN)
+air_drag_grid_n_s_per_m: [0.008, 0.025]    # N s/m per tile, along its normal
+viscous_grid_n_s_per_m: [0.004, 0.012]     # N s/m per tile, added to kinetic friction
+compliance_grid_hz: [32.0, 22.0]           # torsional natural frequency of bar + plate
+compliance_damping_ratio: 0.1
+fine_points: 41
+min_vision_samples: 30
+min_joint_samples: 200
+max_sinusoid_residual: 0.05
+max_relative_phase_deg: 10.0

@@ -1,0 +1,115 @@
+"""``peel gap``: sim-to-real gap diagnosis (``diagnose BAGS... --object YAML --out DIR``) and its blind check
+(``validate --cases N --seed S``). See docs/gap.md."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from peel_ros.cli import UserError, emit_json
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("gap", help="diagnose the sim-to-real gap of recorded runs (docs/gap.md)")
+    sub = p.add_subparsers(dest="gap_command", metavar="ACTION")
+    sub.required = True
+    d = sub.add_parser("diagnose", help="where the gap lies, which effect explains it, how far it shrinks")
+    d.add_argument("bags", nargs="+", help="rosbag2 directories (sqlite3 or mcap)")
+    d.add_argument("--object", required=True, help="object YAML (as written by peel estimate) or a variant name")
+    d.add_argument("--out", required=True, help="output directory (report.json, report.html, PNGs)")
+    _common(d)
+    d.add_argument("--no-plots", action="store_true", help="skip the PNGs (report.html without figures)")
+    d.set_defaults(func=run_diagnose)
+    v = sub.add_parser("validate", help="blind cases with a withheld effect: identification figures")
+    v.add_argument("--cases", type=int, default=20)
+    v.add_argument("--seed", type=int, default=0)
+    v.add_argument("--runs", type=int, default=5, help="runs per case")
+    v.add_argument("--object", default="cheese", help="nominal object (the diagnosis gets only this)")
+    v.add_argument("--workdir", default=None, help="keep the cases' bags and truths here")
+    v.add_argument("--ground-truth", action="store_true", help="also record ground-truth topics (simulated bags)")
+    _common(v)
+    v.set_defaults(func=run_validate)
+
+
+def _common(p) -> None:
+    p.add_argument("--config", default=None, help="gap config YAML (default config/gap.yaml)")
+    p.add_argument("--arm", default=None, help="arm YAML (default config/arm.yaml)")
+    p.add_argument("--seeds", type=int, default=None, help="seeded simulator starts per run (overrides config)")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+
+
+def _setup(args):
+    from dataclasses import replace
+
+    from peel_ros.core.gap.config import load_gap_config
+    from peel_ros.core.kinematics import load_arm
+    from peel_ros.core.params import load_object
+
+    cfg = load_gap_config(args.config)
+    if args.seeds is not None:
+        if args.seeds < 2:
+            raise UserError("--seeds must be >= 2 (the scatter needs several starts)")
+        cfg = replace(cfg, seeds=args.seeds)
+    return cfg, load_arm(args.arm), load_object(args.object)
+
+
+def run_diagnose(args) -> int:
+    from peel_ros.core.gap.bags import BagError, load_runs
+    from peel_ros.core.gap.fit import diagnose
+    from peel_ros.core.gap.report import write_report
+
+    cfg, arm, obj = _setup(args)
+    try:
+        runs = load_runs(args.bags, arm, cfg)
+    except BagError as e:
+        raise UserError(str(e)) from None
+    if len(runs) < 3:
+        raise UserError(f"{len(runs)} run(s) in {', '.join(args.bags)}; the diagnosis needs >= 3 (fit on some, "
+                        f"hold out others)")
+    rep = diagnose(runs, obj, cfg, arm, workers=args.workers, scheduler=args.scheduler,
+                   progress=not args.no_progress)
+    rep["inputs"] = dict(bags=[str(Path(b)) for b in args.bags], object=args.object)
+    out = write_report(rep, args.out, with_plots=not args.no_plots)
+    if args.json:
+        emit_json(dict(verdict=rep["verdict"], candidates=[{k: c[k] for k in ("effect", "heldout_gap", "reduction",
+                                                                             "params")} for c in rep["candidates"]],
+                       out=str(out)))
+    else:
+        v = rep["verdict"]
+        print(f"verdict: {v['effect']}  ({v['summary']})")
+        print(f"held-out omega_B RMS error: {v['heldout_gap_before']:.1f} -> {v['heldout_gap_after']:.1f} deg/s")
+        for c in rep["candidates"]:
+            print(f"  {c['effect']:17s} held-out gap {c['heldout_gap']:6.2f} +- {c['heldout_gap_sd']:.2f}  "
+                  f"removed {c['reduction']:6.0%}  omega_B RMS {c['heldout_omega_rms_deg_s']:6.1f} deg/s")
+        print(f"report: {out / 'report.html'}")
+    return 0
+
+
+def run_validate(args) -> int:
+    from peel_ros.core.gap.validate import run_validation
+
+    if args.cases < 1 or args.runs < 3:
+        raise UserError("--cases must be >= 1 and --runs >= 3")
+    cfg, arm, obj = _setup(args)
+    log = None if args.json else (lambda s: print(s, flush=True))
+    res = run_validation(args.cases, args.seed, obj, arm, cfg, workdir=args.workdir, n_runs=args.runs,
+                         workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
+                         keep=args.workdir is not None, ground_truth=args.ground_truth, log=log)
+    if args.json:
+        emit_json(res)
+        return 0
+    conf = res["confusion"]
+    preds = sorted({p for row in conf.values() for p in row})
+    print("\nconfusion (rows: withheld effect, columns: verdict)")
+    print(f"{'':22s}" + "".join(f"{p[:10]:>11s}" for p in preds))
+    for t in sorted(conf):
+        print(f"{t:22s}" + "".join(f"{conf[t].get(p, 0):>11d}" for p in preds))
+    f = lambda v: "n/a" if v is None else f"{v:.0%}"
+    print(f"\ntop-1 identification (in-library, n={res['n_in_library']}): {f(res['top1_in_library'])}  (goal >= 90%)")
+    print(f"false alarms (no effect, n={res['n_none']}): {f(res['false_alarm_rate'])}  (goal <= 10%)")
+    print(f"out-of-library reported unexplained (n={res['n_out']}): {f(res['out_of_library_unexplained'])}")
+    print(f"median held-out gap shrinkage with the right effect: {f(res['median_shrinkage'])} (RMS z; goal >= 70%), "
+          f"omega_B: {f(res['median_shrinkage_omega'])}")
+    return 0

@@ -1,0 +1,76 @@
+"""GapConfig: thresholds, scatter floors, simulation window and fit grids of the gap diagnosis (config/gap.yaml)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from peel_ros.config import check, check_positive, config_dir, load_yaml
+
+
+@dataclass(frozen=True)
+class GapConfig:
+    # --- simulation window (from the start of the commanded motion) ---------------------------------------
+    sim_duration_s: float = 1.4          # simulated (and analysed) part of each run
+    settle_s: float = 0.5                # omega_B = slope of yaw over [settle_s, sim_duration_s]
+    sim_dt_s: float = 2.0e-5
+    seeds: int = 3                       # seeded starts of the simulator per (run, model)
+    omega_n_rad_s: float = 10.0 * math.pi  # the paper's omega_n of the cheese (ratios are omega_p / this)
+    drift_tail_s: float = 0.25           # centre drift = mean position over the last drift_tail_s minus start
+    # --- scatter model: sigma^2 = sim scatter^2 (seeds) + floor^2 ------------------------------------------
+    floor_omega_deg_s: float = 4.0
+    floor_omega_frac: float = 0.06
+    floor_drift_mm: float = 0.8
+    floor_drift_frac: float = 0.2
+    floor_cyc_mm: float = 0.12
+    floor_cyc_frac: float = 0.06
+    floor_joint_ratio: float = 0.004     # |H - 1| of a joint (0.4 %: encoder + tracking tolerance)
+    floor_sensing_mm: float = 0.15
+    floor_sensing_omega_deg_s: float = 1.5
+    # --- decisions -------------------------------------------------------------------------------------------
+    significant_gap: float = 2.0         # overall RMS z above this = a gap (z ~ N(0,1) under the null)
+    run_significant_z: float = 3.0       # a run/stage "stands clear" of the scatter when its RMS z exceeds this
+    min_reduction: float = 0.6           # held-out share of the squared gap an effect must remove
+    max_after_factor: float = 1.5        # ... and leave at most this x significant_gap
+    ambiguity_se: float = 1.0            # two effects tie when their held-out gaps differ by < this many SE
+    bootstrap: int = 400
+    # --- actuation ------------------------------------------------------------------------------------------
+    snap_amplitude_frac: float = 0.004   # measured plate motion this close to the commanded one = commanded
+    snap_phase_deg: float = 0.5
+    # --- fit grids (1-D per candidate; 0 = the paper's model is always the first point) ---------------------
+    adhesion_grid_n: tuple[float, ...] = (0.0015, 0.004)
+    air_drag_grid_n_s_per_m: tuple[float, ...] = (0.008, 0.025)
+    viscous_grid_n_s_per_m: tuple[float, ...] = (0.004, 0.012)
+    compliance_grid_hz: tuple[float, ...] = (32.0, 22.0)
+    compliance_damping_ratio: float = 0.1
+    fine_points: int = 41                # interpolation points between grid nodes for the 1-D fit
+    # --- bag checks -------------------------------------------------------------------------------------------
+    min_vision_samples: int = 30
+    min_joint_samples: int = 200
+    max_sinusoid_residual: float = 0.05  # RMS residual / amplitude of the commanded steady motion
+    max_relative_phase_deg: float = 10.0  # X vs -Theta (eqs. 10-11 have them in phase)
+
+    def __post_init__(self) -> None:
+        check_positive(self, "sim_duration_s", "settle_s", "sim_dt_s", "omega_n_rad_s", "drift_tail_s",
+                       "floor_omega_deg_s", "floor_drift_mm", "floor_cyc_mm", "floor_joint_ratio",
+                       "floor_sensing_mm", "floor_sensing_omega_deg_s", "significant_gap", "run_significant_z",
+                       "min_reduction", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
+                       "compliance_damping_ratio", "max_sinusoid_residual", "max_relative_phase_deg")
+        check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", allow_zero=True)
+        check(self.settle_s + 0.3 <= self.sim_duration_s, "GapConfig.settle_s",
+              f"needs >= 0.3 s of window before sim_duration_s ({self.sim_duration_s})")
+        check(isinstance(self.seeds, int) and self.seeds >= 2, "GapConfig.seeds", "must be an integer >= 2")
+        check(self.min_reduction < 1.0, "GapConfig.min_reduction", "must be < 1")
+        for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz"):
+            g = getattr(self, n)
+            check(len(g) >= 1 and all(v > 0 for v in g), f"GapConfig.{n}", "needs >= 1 positive value")
+        check(self.fine_points >= 5, "GapConfig.fine_points", "must be >= 5")
+        check(self.bootstrap >= 50, "GapConfig.bootstrap", "must be >= 50")
+
+
+def gap_config_path() -> Path:
+    return config_dir() / "gap.yaml"
+
+
+def load_gap_config(path: str | Path | None = None) -> GapConfig:
+    return load_yaml(GapConfig, path or gap_config_path())

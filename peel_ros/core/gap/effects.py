@@ -1,0 +1,173 @@
+"""The library of candidate unmodelled effects, each a switchable, parameterised addition to the simulator.
+
+Each effect acts on one stage of the chain:
+
+- actuation (the plate the object sees differs from the commanded one; seen in /joint_states):
+  ``actuator_lag``   per-joint first-order low-pass, H_j = 1 / (1 + i w tau_j);
+  ``command_latency`` pure delay of the whole command, H = exp(-i w d).
+  Both are fitted in closed form from the joint data; the object then sees the filtered sinusoid
+  (amplitude |H|, X-vs-Theta phase from the joints' phases).
+- object dynamics (sheet-side, in the compiled kernel's SheetEffects hooks, or the plate's own compliance):
+  ``adhesion`` (N per tile, pull while in contact), ``air_drag`` (N s/m per tile along its normal),
+  ``viscous_friction`` (N s/m per tile added to kinetic friction), ``plate_compliance`` (torsional
+  resonance of bar/plate between joint4 and the plate: Theta_plate = Theta_joint / (1 - r^2 + 2 i zeta r),
+  r = w / (2 pi f_c); invisible in the joint encoders). Fitted by a 1-D scan of simulations.
+- sensing: ``camera_latency`` (vision estimates delayed by d): the observed centre motion is the true one
+  times exp(-i w d). Fitted in closed form against the simulation (or the ground truth when there is one).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from peel_ros.core.params import SheetEffects
+
+EFFECTS = ("actuator_lag", "command_latency", "adhesion", "air_drag", "viscous_friction", "plate_compliance",
+           "camera_latency")
+STAGE = {"actuator_lag": "actuation", "command_latency": "actuation", "adhesion": "object_dynamics",
+         "air_drag": "object_dynamics", "viscous_friction": "object_dynamics", "plate_compliance": "object_dynamics",
+         "camera_latency": "sensing"}
+GRID_EFFECTS = ("adhesion", "air_drag", "viscous_friction", "plate_compliance")
+COMPLIANCE_REF_HZ = 10.0
+
+
+@dataclass(frozen=True)
+class Plate:
+    """The plate motion a simulation gets: A_p (deg), B_p (mm), relative phase of X vs -Theta (deg)."""
+
+    amplitude_deg: float
+    linear_amplitude_mm: float
+    x_phase_deg: float
+
+    def close_to(self, o: "Plate", amp_frac: float, phase_deg: float) -> bool:
+        return (abs(self.amplitude_deg - o.amplitude_deg) <= amp_frac * max(o.amplitude_deg, 1e-9)
+                and abs(self.linear_amplitude_mm - o.linear_amplitude_mm) <= amp_frac * max(o.linear_amplitude_mm, 1e-3) + 1e-4
+                and abs(self.x_phase_deg - o.x_phase_deg) <= phase_deg)
+
+
+def grid(cfg, name: str) -> tuple[float, ...]:
+    """Strength nodes u of a grid effect (0 = the paper's model first). plate_compliance: u = (10 Hz / f_c)^2."""
+    if name == "adhesion":
+        g = cfg.adhesion_grid_n
+    elif name == "air_drag":
+        g = cfg.air_drag_grid_n_s_per_m
+    elif name == "viscous_friction":
+        g = cfg.viscous_grid_n_s_per_m
+    elif name == "plate_compliance":
+        g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.compliance_grid_hz)
+    else:
+        raise KeyError(name)
+    return (0.0,) + tuple(sorted(g))
+
+
+def sheet_effects(name: str, u: float) -> SheetEffects:
+    if name == "adhesion":
+        return SheetEffects(adhesion_n=u)
+    if name == "air_drag":
+        return SheetEffects(drag_lin_n_s_per_m=u)
+    if name == "viscous_friction":
+        return SheetEffects(viscous_n_s_per_m=u)
+    return SheetEffects()
+
+
+def compliance_H(omega: float, u: float, zeta: float) -> complex:
+    if u <= 0:
+        return 1.0 + 0j
+    f_c = COMPLIANCE_REF_HZ / math.sqrt(u)
+    r = omega / (2 * math.pi * f_c)
+    return 1.0 / complex(1.0 - r * r, 2.0 * zeta * r)
+
+
+def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> Plate:
+    """The plate the object sees under a plate-side object-stage effect (plate_compliance)."""
+    if name != "plate_compliance" or u <= 0:
+        return plate
+    H = compliance_H(omega, u, cfg.compliance_damping_ratio)
+    return Plate(plate.amplitude_deg * abs(H), plate.linear_amplitude_mm,
+                 plate.x_phase_deg - math.degrees(np.angle(H)))
+
+
+def params_of(name: str, u) -> dict:
+    """Human-readable fitted parameters."""
+    if name == "adhesion":
+        return {"adhesion_n_per_tile": u}
+    if name == "air_drag":
+        return {"drag_n_s_per_m_per_tile": u}
+    if name == "viscous_friction":
+        return {"viscous_n_s_per_m_per_tile": u}
+    if name == "plate_compliance":
+        return {"natural_frequency_hz": (COMPLIANCE_REF_HZ / math.sqrt(u)) if u > 0 else None,
+                "damping_ratio": None}
+    if name == "actuator_lag":
+        return {f"tau_joint{j + 1}_s": float(v) for j, v in enumerate(u)}
+    if name in ("command_latency", "camera_latency"):
+        return {"delay_s": float(u)}
+    return {}
+
+
+# ---- actuation: closed-form fits ---------------------------------------------------------------------------
+
+def lag_H(omega: float, tau: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + 1j * omega * np.asarray(tau, float))
+
+
+def delay_H(omega: float, d: float) -> np.ndarray:
+    return np.full(4, np.exp(-1j * omega * d))
+
+
+def fit_lag(omegas: np.ndarray, H: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Per-joint tau >= 0 from H (runs, 4): 1/H - 1 = i w tau, weighted least squares (weights (runs, 4))."""
+    y = (1.0 / H - 1.0).imag
+    num = np.sum(w * omegas[:, None] * y, axis=0)
+    den = np.sum(w * omegas[:, None] ** 2, axis=0)
+    return np.maximum(num / np.maximum(den, 1e-30), 0.0)
+
+
+def fit_delay(omegas: np.ndarray, H: np.ndarray, w: np.ndarray, d_max: float = 0.2) -> float:
+    """d >= 0 minimising sum w |H - exp(-i w d)|^2 (coarse scan, then a fine one: no phase wrapping issue)."""
+    def cost(d):
+        return float(np.sum(w * np.abs(H - np.exp(-1j * omegas[:, None] * d)) ** 2))
+
+    ds = np.linspace(0.0, d_max, 801)
+    c = [cost(d) for d in ds]
+    d0 = ds[int(np.argmin(c))]
+    fine = np.linspace(max(0.0, d0 - d_max / 800), d0 + d_max / 800, 41)
+    return float(fine[int(np.argmin([cost(d) for d in fine]))])
+
+
+def plate_from_joints(c: np.ndarray, gx: np.ndarray) -> Plate:
+    """Plate motion from complex joint amplitudes: X = gx . c (linearised FK at the nominal pose), Theta = c4."""
+    cx = complex(np.dot(gx, c))
+    cth = complex(c[3])
+    xph = math.degrees(np.angle(cx / (-cth))) if abs(cx) > 1e-9 else 0.0
+    return Plate(math.degrees(abs(cth)), abs(cx) * 1e3, xph)
+
+
+def x_gradient(arm) -> np.ndarray:
+    """dX/dq (4,) at the nominal pose (numerical; X depends on joint1, joint2)."""
+    from peel_ros.core.kinematics import nominal_q, plate_xtheta
+
+    q0 = nominal_q(arm)
+    g = np.zeros(4)
+    for j in range(3):
+        dq = np.zeros(4)
+        dq[j] = 1e-6
+        g[j] = (plate_xtheta(arm, q0 + dq)[0] - plate_xtheta(arm, q0 - dq)[0]) / 2e-6
+    return g
+
+
+# ---- sensing ---------------------------------------------------------------------------------------------------
+
+def fit_camera_delay(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray,
+                     d_max: float = 0.15) -> float:
+    """d >= 0 minimising sum w |C_obs - C_ref exp(-i w d)|^2 (C: (runs, k) complex)."""
+    def cost(d):
+        return float(np.sum(w * np.abs(C_obs - C_ref * np.exp(-1j * omegas[:, None] * d)) ** 2))
+
+    ds = np.linspace(0.0, d_max, 601)
+    c = [cost(d) for d in ds]
+    d0 = ds[int(np.argmin(c))]
+    fine = np.linspace(max(0.0, d0 - d_max / 600), d0 + d_max / 600, 41)
+    return float(fine[int(np.argmin([cost(d) for d in fine]))])
