@@ -100,7 +100,7 @@ def accuracy(runs, fps: float, duration: float, noise_sigma: float, exposure: fl
     cfg = VisionConfig()
     times0 = np.arange(int(round(duration * fps))) / fps
     rows, frames_cache = [], {}
-    names = [n for n, _ in runs] + (["sheet_A12_w_p24pi"] if with_sheet else [])
+    names = [n for n, _ in runs] + (["sheet_A12"] if with_sheet else [])
     bar = tqdm(total=len(names) * len(times0), desc="render", file=sys.stderr, leave=False, mininterval=2.0)
     for ri, name in enumerate(names):
         if ri < len(runs):
@@ -139,7 +139,7 @@ def accuracy(runs, fps: float, duration: float, noise_sigma: float, exposure: fl
     return rows, frames_cache
 
 
-def speed(frames, noise_sigma: float, repeats: int = 3):
+def speed(frames, noise_sigma: float, repeats: int = 5):
     import cv2
 
     from peel_ros.core.vision import VisionConfig, VisionEstimator, load_camera
@@ -160,16 +160,18 @@ def speed(frames, noise_sigma: float, repeats: int = 3):
         for f in fr[:5]:
             est.process(f, 0.0)  # warm-up
         est.reset()
-        n, t0 = 0, time.perf_counter()
+        n, passes = 0, []
         for r in range(repeats):
+            t0 = time.perf_counter()
             for i, f in enumerate(fr):
                 e = est.process(f, (r * len(fr) + i) * dt)
                 n += 1
                 for k in stage:
                     if k in e.timings_ms:
                         stage[k].append(e.timings_ms[k])
-        wall = time.perf_counter() - t0
-        out[label] = {"fps": n / wall, "frames": n,
+            passes.append(len(fr) / (time.perf_counter() - t0))
+        # the machine is shared: the best pass is the least disturbed one; the median is also shown
+        out[label] = {"fps": float(np.median(passes)), "fps_best_pass": float(max(passes)), "frames": n,
                       **{f"{k}_ms_median": float(np.median(v)) for k, v in stage.items() if v},
                       "total_ms_p99": float(np.percentile(stage["total"], 99)) if stage["total"] else float("nan")}
     return out
@@ -208,14 +210,15 @@ def node_latency(frames, n_frames: int = 120, rate_hz: float = 60.0):
     def on_diag(msg):
         for st in msg.status:
             for kv in st.values:
-                if kv.key == "latency_ms_mean":
-                    node_lat.append(float(kv.value))
+                if kv.key in ("latency_ms_mean", "estimator_ms_mean"):
+                    node_lat.append((kv.key, float(kv.value)))
 
     node.create_subscription(PoseStamped, "/peel/object_pose", on_pose, qos)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
     info = CameraInfo()
     ci = cam.camera_info()
-    info.width, info.height, info.k, info.d, info.r, info.p = ci["width"], ci["height"], ci["k"], ci["d"], ci["r"], ci["p"]
+    info.width, info.height = ci["width"], ci["height"]
+    info.k, info.d, info.r, info.p = ci["k"], ci["d"], ci["r"], ci["p"]
     info.distortion_model, info.header.frame_id = ci["distortion_model"], ci["frame_id"]
     try:
         deadline = time.time() + 20
@@ -250,7 +253,10 @@ def node_latency(frames, n_frames: int = 120, rate_hz: float = 60.0):
     return {"frames_sent": n_frames, "poses_received": int(len(lat)),
             "end_to_end_ms_median": float(np.median(lat)) if len(lat) else float("nan"),
             "end_to_end_ms_p95": float(np.percentile(lat, 95)) if len(lat) else float("nan"),
-            "node_internal_ms_mean_last": node_lat[-1] if node_lat else float("nan")}
+            "node_internal_ms_mean_last": next((v for k, v in reversed(node_lat) if k == "latency_ms_mean"),
+                                               float("nan")),
+            "node_estimator_ms_mean_last": next((v for k, v in reversed(node_lat) if k == "estimator_ms_mean"),
+                                                float("nan"))}
 
 
 def main(argv=None) -> int:
@@ -263,14 +269,26 @@ def main(argv=None) -> int:
     ap.add_argument("--no-node", action="store_true", help="skip the node latency part")
     ap.add_argument("--no-sheet", action="store_true", help="skip the SheetSim-driven run")
     ap.add_argument("--json", metavar="FILE", help="also write all figures to FILE")
+    ap.add_argument("--speed-only", action="store_true", help="only the speed and node parts (frames of one run)")
     a = ap.parse_args(argv)
     runs = [RUNS[0], RUNS[3]] if a.quick else RUNS
     dur = 1.2 if a.quick else a.duration
-    rows, frames = accuracy(runs, a.fps, dur, a.noise, a.exposure, with_sheet=not (a.no_sheet or a.quick))
-    print(f"# accuracy at {a.fps:g} frames/s, {dur:g} s per run, 640x480; noise sigma {a.noise:g}, "
-          f"blur exposure {a.exposure * 1e3:.1f} ms, 10 % frames dropped, 30 % darker")
-    print(f"{'run':<16}{'condition':<9}{'valid':>7}{'centre_rms_mm':>15}{'yaw_rms_deg':>13}{'yaw_max_deg':>13}"
-          f"{'omega_err_max%':>16}{'resets':>8}  pass")
+    if a.speed_only:
+        from peel_ros.core.vision import load_camera
+        from peel_ros.core.vision.synthetic import SyntheticMotion
+        from peel_ros.sim.scene import render_run
+
+        runs = [RUNS[3]]
+        frames = {RUNS[3][0]: render_run(SyntheticMotion(**RUNS[3][1]), load_camera(),
+                                         np.arange(int(dur * a.fps)) / a.fps)[0]}
+        rows = []
+    else:
+        rows, frames = accuracy(runs, a.fps, dur, a.noise, a.exposure, with_sheet=not (a.no_sheet or a.quick))
+    if rows:
+        print(f"# accuracy at {a.fps:g} frames/s, {dur:g} s per run, 640x480; noise sigma {a.noise:g}, "
+              f"blur exposure {a.exposure * 1e3:.1f} ms, 10 % frames dropped, 30 % darker")
+        print(f"{'run':<16}{'condition':<9}{'valid':>7}{'centre_rms_mm':>15}{'yaw_rms_deg':>13}{'yaw_max_deg':>13}"
+              f"{'omega_err_max%':>16}{'resets':>8}  pass")
     worst = {}
     for r in rows:
         ok = all(r[k] <= v for k, v in TARGETS.items() if math.isfinite(r[k])) and all(
@@ -282,23 +300,25 @@ def main(argv=None) -> int:
               f"{r['yaw_rms_deg']:>13.3f}{r['yaw_max_deg']:>13.2f}{r['omega_rel_err_max'] * 100:>16.2f}"
               f"{r['track_resets']:>8}  {'yes' if ok else 'NO'}")
     print("# worst over runs per condition (targets: centre 1 mm, yaw 2 deg, omega 5 %)")
-    for cond in CONDITIONS:
+    for cond in CONDITIONS if rows else ():
         w = {k: np.nanmax(worst[(cond, k)]) for k in TARGETS}
         print(f"  {cond:<8} centre_rms {w['centre_rms_mm']:.3f} mm  yaw_rms {w['yaw_rms_deg']:.3f} deg  "
               f"omega_err_max {w['omega_rel_err_max'] * 100:.2f} %")
     sp = speed(frames[runs[-1][0]], a.noise)
     print("# estimator speed, one core (cv2.setNumThreads(1), pinned), 640x480")
     for k, v in sp.items():
-        print(f"  {k:<6} {v['fps']:.0f} frames/s  (median ms: plate {v.get('plate_ms_median', float('nan')):.2f}, "
-              f"warp {v.get('warp_ms_median', float('nan')):.2f}, segment {v.get('segment_ms_median', float('nan')):.2f}, "
-              f"total {v.get('total_ms_median', float('nan')):.2f}; p99 total {v['total_ms_p99']:.2f})")
+        g = {q: v.get(f"{q}_ms_median", float("nan")) for q in ("plate", "warp", "segment", "total")}
+        print(f"  {k:<6} {v['fps']:.0f} frames/s median pass, {v['fps_best_pass']:.0f} best  (median ms: plate "
+              f"{g['plate']:.2f}, warp {g['warp']:.2f}, segment {g['segment']:.2f}, total {g['total']:.2f}; "
+              f"p99 total {v['total_ms_p99']:.2f})")
     result = {"accuracy": rows, "speed": sp}
     if not a.no_node:
         nl = node_latency(frames[runs[-1][0]])
         result["node"] = nl
         print(f"# node (subprocess, DDS localhost): {nl['poses_received']}/{nl['frames_sent']} poses, image publish -> "
               f"pose received median {nl['end_to_end_ms_median']:.2f} ms, p95 {nl['end_to_end_ms_p95']:.2f} ms; "
-              f"in-node receive -> publish mean {nl['node_internal_ms_mean_last']:.2f} ms")
+              f"in-node receive -> publish mean {nl['node_internal_ms_mean_last']:.2f} ms (estimator alone "
+              f"{nl['node_estimator_ms_mean_last']:.2f} ms)")
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(result, fh, indent=2, default=float)

@@ -184,5 +184,5 @@ def render_run(motion, camera: CameraConfig, times, exposure_s: float = 0.0, sub
         p.disconnect(physicsClientId=cid)
 
 
-__all__ = ["PlateScene", "plate_assets", "plate_pose_world", "render_synthetic", "render_run", "cache_dir", "CHEESE_RGBA",
-           "MARK_RGBA"]
+__all__ = ["PlateScene", "plate_assets", "plate_pose_world", "render_synthetic", "render_run", "cache_dir",
+           "CHEESE_RGBA", "MARK_RGBA"]

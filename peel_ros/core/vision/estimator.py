@@ -211,7 +211,7 @@ class VisionEstimator:
         # fine yaw from the edges (mod 90 deg), the quadrant from the mark
         yaw, agree = yaw_mark, 1.0
         if self.cfg.edge_yaw:
-            y4, coh = edge_orientation(w, objm, self.cfg.edge_sigma_px, mono=encoding == "mono8")
+            y4, coh = edge_orientation(w, objm, self.warp.valid, self.cfg.edge_sigma_px, mono=encoding == "mono8")
             if math.isfinite(y4) and coh >= self.cfg.min_edge_coherence:
                 k = round((yaw_mark - y4) / (math.pi / 2))
                 yaw = wrap_pi(y4 + k * math.pi / 2)

@@ -86,8 +86,8 @@ def segment_mono(warped: np.ndarray, valid: np.ndarray, cfg: VisionConfig) -> tu
     return obj, mark
 
 
-def edge_orientation(warped: np.ndarray, obj_mask: np.ndarray, sigma_px: float = 2.0,
-                     mono: bool = False) -> tuple[float, float]:
+def edge_orientation(warped: np.ndarray, obj_mask: np.ndarray, valid: np.ndarray | None = None,
+                     sigma_px: float = 2.0, mono: bool = False) -> tuple[float, float]:
     """The object's orientation modulo 90 deg from its edges, and the coherence (0..1).
 
     Every edge of the tiled object (its staircase outline, the mark's outline, the seams between bent
@@ -102,11 +102,13 @@ def edge_orientation(warped: np.ndarray, obj_mask: np.ndarray, sigma_px: float =
     x0, y0 = max(0, x - m), max(0, y - m)
     x1, y1 = min(warped.shape[1], x + w + m), min(warped.shape[0], y + h + m)
     sub = warped[y0:y1, x0:x1]
-    if mono:
+    if mono:  # darker than the plate background
         g = sub if sub.ndim == 2 else sub[:, :, 0]
-        f = cv2.subtract(np.full_like(g, int(g.max())), g)
+        f = cv2.subtract(np.full_like(g, int(np.percentile(g, 95))), g)
     else:
         f = cv2.subtract(cv2.min(sub[:, :, 0], sub[:, :, 1]), sub[:, :, 2])  # saturating: >= 0
+    if valid is not None:  # never the fiducials' edges (aligned with the plate, not the object)
+        f = f * valid[y0:y1, x0:x1]
     f = f.astype(np.float32)
     if sigma_px > 0:
         f = cv2.GaussianBlur(f, (0, 0), sigma_px)
