@@ -76,6 +76,7 @@ class PlateDetector:
         self.margin = int(roi_margin_px)
         self.subpix_win_max = 4
         self._last_n = 4
+        self._side = 0.0  # last marker side (px, full resolution)
         p = cv2.aruco.DetectorParameters()
         p.adaptiveThreshWinSizeMin = 5
         p.adaptiveThreshWinSizeMax = 15
@@ -89,7 +90,8 @@ class PlateDetector:
         self._term = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 20, 0.01)
 
     def _detect(self, gray: np.ndarray, x0: int, y0: int):
-        s = self.scale
+        # downscale only as far as the markers stay >= ~24 px wide (small frames: full resolution)
+        s = min(1.0, max(self.scale, 24.0 / self._side)) if self._side > 0 else self.scale
         if s < 1.0:
             small = cv2.resize(gray, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
         else:
@@ -119,6 +121,10 @@ class PlateDetector:
             full = self._detect(gray, 0, 0)
             if len(full[1]) > len(found[1]):
                 found = full
+        if not found[1] and self.scale < 1.0:  # perhaps too small for the reduced resolution
+            side, self._side = self._side, 1.0
+            found = self._detect(gray, 0, 0)
+            self._side = side
         corners, ids = found
         self._last_n = len(ids) if ids else 4
         if not ids:
@@ -126,6 +132,7 @@ class PlateDetector:
         img = np.concatenate(corners).astype(np.float32)
         # sub-pixel refinement at full resolution; window scaled to the marker size
         side = float(np.median([np.linalg.norm(c[0] - c[1]) for c in corners]))
+        self._side = side
         win = int(max(2, min(self.subpix_win_max, round(side / 12))))
         img = np.ascontiguousarray(img.reshape(-1, 1, 2))
         ok = np.all((img[:, 0, 0] > win + 1) & (img[:, 0, 0] < W - win - 2)
