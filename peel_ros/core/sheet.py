@@ -42,6 +42,17 @@ def _rotvec_to_mat(r: np.ndarray) -> np.ndarray:
     return np.eye(3) + math.sin(th) * Kx + (1 - math.cos(th)) * Kx @ Kx
 
 
+def _rotvecs_to_mats(r: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula for (n, 3) rotation vectors -> (n, 3, 3)."""
+    th = np.linalg.norm(r, axis=1)
+    k = r / np.where(th > 1e-12, th, 1.0)[:, None]
+    Kx = np.zeros((len(r), 3, 3))
+    Kx[:, 0, 1], Kx[:, 0, 2], Kx[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    Kx[:, 1, 0], Kx[:, 2, 0], Kx[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    st, ct = np.sin(th)[:, None, None], (1 - np.cos(th))[:, None, None]
+    return np.eye(3) + st * Kx + ct * (Kx @ Kx)
+
+
 def _mat_to_rotvec(R: np.ndarray) -> np.ndarray:
     c = max(-1.0, min(1.0, (np.trace(R) - 1) / 2))
     th = math.acos(c)
@@ -342,8 +353,7 @@ def plate_trajectory(p0: PlateState, p1: PlateState, T: float, nsub: int) -> np.
     rv = _mat_to_rotvec(p1.rotation @ p0.rotation.T)
     out = np.empty((nsub, 24))
     out[:, 0:3] = pos
-    for k in range(nsub):
-        out[k, 3:12] = (_rotvec_to_mat(s[k] * rv) @ p0.rotation).ravel()
+    out[:, 3:12] = (_rotvecs_to_mats(s[:, None] * rv) @ p0.rotation).reshape(nsub, 9)
     out[:, 12:15] = vel
     out[:, 15:18] = w
     out[:, 18:21] = acc
