@@ -230,7 +230,7 @@ def test_ground_truth_camera_and_reset(ros):
     tfs = np.arange(0.0, 1.5, 0.002)
     q, qd = motion(tfs, A_deg=12.0, B_mm=3.0, f=12.0, ramp=0.3)
     s.pub.publish(traj_msg(t0, tfs, q, qd))
-    s.spin_sim(1.6, timeout=60.0)
+    s.spin_sim(1.9, timeout=60.0)  # past the motion's end (t0 + 1.5 s): the reset below must not be shaken again
     assert pose and vel and imgs and infos
     assert all(m.header.frame_id == "plate" for _, m in pose[-5:]) and vel[-1][1].header.frame_id == "plate"
     yaw = [2 * math.atan2(m.pose.orientation.z, m.pose.orientation.w) for _, m in pose]
