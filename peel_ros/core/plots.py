@@ -27,15 +27,15 @@ def fig11(points: list[dict], path: Path) -> Path:
         line, = ax.plot(r, m, "-", label=f"{variant}, A_p={a:g} deg (sim, mean of seeds)")
         ax.fill_between(r, m - s, m + s, color=line.get_color(), alpha=0.2)
         for p, mm in zip(pts, m):
-            ax.plot(p["ratio"], mm, PHASE_MARKER.get(p["phase"], "."), color=line.get_color(),
-                    mfc="none" if p["failure_rate"] > 0 else line.get_color())
+            ax.plot(p["ratio"], mm, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
+                    color=line.get_color(), mfc="none" if p["failure_rate"] > 0 else line.get_color())
     ax.plot([2.4], [PAPER_POINTS["sim_2.4"]], "kD", label="paper sim (Fig. 9): 350 deg/s")
     ax.plot([2.4], [PAPER_POINTS["exp_2.4"]], "kP", label="paper exp (Fig. 10): 370 deg/s")
     ax.axvline(PAPER_POINTS["peak_ratio"], color="k", ls=":", lw=1, label="paper peak ratio 2.8")
     ax.set_xlabel("omega_p / omega_n")
     ax.set_ylabel("omega_B [deg/s]")
-    ax.set_title("Fig. 11: object rotation vs plate frequency\n(markers: square sliding, triangle walking, "
-                 "circle running, x failure; open = some seeds failed)", fontsize=8)
+    ax.set_title("Fig. 11: object rotation vs plate frequency\n(markers: phase before any failure: square sliding, "
+                 "triangle walking, circle running; open = some seeds failed: slip > 10 mm)", fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -87,7 +87,8 @@ def fig13(points: list[dict], path: Path) -> Path:
             y = [np.nan if p["omega_b_mean"] is None else p["omega_b_mean"] for p in apts]
             line, = ax.plot(x, y, "-", lw=0.8, label=f"A_p={a[0]:g}")
             for p, xx, yy in zip(apts, x, y):
-                ax.plot(xx, yy, PHASE_MARKER.get(p["phase"], "."), color=line.get_color(), ms=4)
+                ax.plot(xx, yy, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
+                        color=line.get_color(), ms=4, mfc="none" if p["failure_rate"] > 0 else line.get_color())
         ax.set_xscale("log")
         ax.set_title(variant, fontsize=9)
         ax.set_xlabel("A_p omega_p^2 [rad/s^2]")
@@ -95,7 +96,7 @@ def fig13(points: list[dict], path: Path) -> Path:
     axes[0][0].set_ylabel("omega_B [deg/s]")
     axes[0][0].legend(fontsize=6)
     fig.suptitle("Fig. 13: omega_B vs plate angular acceleration (square sliding, triangle walking, "
-                 "circle running, x failure)", fontsize=8)
+                 "circle running; open = some seeds failed)", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

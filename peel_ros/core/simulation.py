@@ -6,7 +6,8 @@
   tilt axis (left: plate-frame y above the centre's y, right: below):
   sliding = both halves touch at every instant; walking = at every instant at least one half touches (but not
   always both); running = both halves airborne at some instant of the cycle. The run's phase is the most
-  frequent cycle phase over the measurement window; failure overrides it.
+  frequent cycle phase over the measurement window; failure overrides it (``phase_before_failure`` keeps the
+  phase of the cycles before the failure).
 - failure (paper VI): the centre slips more than failure_slip_mm from where it started, or the object turns
   over; a numerical blow-up is reported as phase "diverged", never as a number.
 """
@@ -38,6 +39,7 @@ class RunResult:
     omega_b_deg_s: float | None
     phase: str
     phase_fractions: dict
+    phase_before_failure: str
     failed: bool
     failure: str | None
     failure_time_s: float | None
@@ -57,13 +59,14 @@ class RunResult:
 
 
 def classify_cycles(t: np.ndarray, both_air: np.ndarray, one_air: np.ndarray, omega_p: float,
-                    t0: float) -> dict:
-    """Fractions of complete plate cycles after t0 in each phase (paper VI-A)."""
+                    t0: float, t1: float = math.inf) -> dict:
+    """Fractions of the complete plate cycles within [t0, t1] in each phase (paper VI-A)."""
     period = 2 * math.pi / omega_p
     counts = {p: 0 for p in PHASES}
     k0 = math.ceil(t0 / period - 1e-9)
     k = k0
-    while (k + 1) * period <= t[-1] + 1e-12:
+    t_last = min(t[-1], t1)
+    while (k + 1) * period <= t_last + 1e-12:
         sel = (t > k * period) & (t <= (k + 1) * period)
         if sel.any():
             if both_air[sel].any():
@@ -132,8 +135,9 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
     omega_b = None
     if not diverged and sel.sum() >= 10:
         omega_b = float(np.polyfit(t[sel], yaw[sel], 1)[0] / DEG)
-    fr = classify_cycles(t, both_air, one_air, motion.omega_p_rad_s, sim.settle_s) if len(t) else \
+    fr = classify_cycles(t, both_air, one_air, motion.omega_p_rad_s, t_start, t_stop) if len(t) else \
         {p: 0.0 for p in PHASES}
+    phase_before = max(PHASES, key=lambda p: fr[p]) if sum(fr.values()) > 0 else "undetermined"
     if diverged:
         phase = "diverged"
     elif failure is not None:
@@ -149,7 +153,7 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
         omega_p_rad_s=motion.omega_p_rad_s,
         ratio=(motion.omega_p_rad_s / omega_n_rad_s) if omega_n_rad_s else None,
         omega_n_rad_s=omega_n_rad_s, seed=seed, dt_s=sim.dt_s, duration_s=float(sim_time),
-        omega_b_deg_s=omega_b, phase=phase, phase_fractions=fr, failed=failure is not None, failure=failure,
+        omega_b_deg_s=omega_b, phase=phase, phase_fractions=fr, phase_before_failure=phase_before, failed=failure is not None, failure=failure,
         failure_time_s=failure_time, center_slip_mm=float(slip[-1]), max_center_slip_mm=float(slip.max()),
         turned_over=failure == "turned_over",
         contact_fraction=float(contact[sel].mean()) if sel.any() else float(contact.mean() if len(contact) else 0),

@@ -156,6 +156,7 @@ def aggregate(rows: list[dict]) -> list[dict]:
         w = np.array([x["omega_b_deg_s"] for x in g if x["omega_b_deg_s"] is not None], float)
         ok = np.array([x["omega_b_deg_s"] for x in g if x["omega_b_deg_s"] is not None and not x["failed"]], float)
         phases = [x["phase"] for x in g]
+        before = [x["phase_before_failure"] for x in g]
         out.append(dict(
             variant=variant, amplitude_deg=a, ratio=r, omega_p_rad_s=g[0]["omega_p_rad_s"],
             omega_n_rad_s=g[0]["omega_n_rad_s"], angular_acceleration_rad_s2=g[0]["angular_acceleration_rad_s2"],
@@ -166,6 +167,7 @@ def aggregate(rows: list[dict]) -> list[dict]:
             diverged=int(sum(x["phase"] == "diverged" for x in g)),
             phase=max(set(phases), key=phases.count),
             phase_counts={p: phases.count(p) for p in sorted(set(phases))},
+            phase_before_failure=max(set(before), key=before.count),
             running_frac=float(np.mean([x["frac_running"] for x in g])),
             walking_frac=float(np.mean([x["frac_walking"] for x in g])),
             sliding_frac=float(np.mean([x["frac_sliding"] for x in g])),
