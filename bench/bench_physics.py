@@ -152,6 +152,7 @@ def paper(args) -> dict:
           f"{measured_omega_n(objs['pancake']) / math.pi:.2f} pi, rigid {measured_omega_n(objs['rigid']) / math.pi:.1f} pi")
     # Fig. 13: omega_n variants, A_p 8..20, over the ratios (3 seeds is enough for the maxima ordering)
     variants = object_variants("cheese", [3.5, 10.0, 33.0, 320.0])
+    # the same plate motions for every variant (omega_p = ratio x 10 pi): Fig. 13 compares over A_p omega_p^2
     rows = run_tasks(run_task, build_tasks(variants, [8.0, 16.0], [1.2, 1.8, 2.4, 3.0, 3.6], max(2, args.seeds - 1),
                                            3.0, replace(cfg, duration_s=2.0, settle_s=0.7)), desc="Fig. 13")
     pts13 = aggregate(rows)
@@ -159,7 +160,9 @@ def paper(args) -> dict:
     for name, _, wn in variants:
         vp = [p for p in pts13 if p["variant"] == name and p["failure_rate"] < 1.0 and p["omega_b_mean"] is not None]
         best = max(vp, key=lambda p: abs(p["omega_b_mean"])) if vp else None
-        if best:
+        if best is None:
+            print(f"[paper] Fig. 13 {name:>9}: every grid point failed")
+        else:
             print(f"[paper] Fig. 13 {name:>9}: max omega_B {abs(best['omega_b_mean']):6.1f} deg/s at A_p "
                   f"{best['amplitude_deg']:g}, ratio {best['ratio']}, A_p w^2 = {best['angular_acceleration_rad_s2']:.0f}")
     return out

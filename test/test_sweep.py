@@ -46,7 +46,7 @@ def test_processes_and_dask_reproduce_the_serial_sweep():
 
 def test_omega_n_variants_scale_the_bending_stiffness():
     v = object_variants("cheese", [3.5, 33.0])
-    assert [w for _, _, w in v] == pytest.approx([3.5 * math.pi, 33 * math.pi])
+    assert [w for _, _, w in v] == pytest.approx([10 * math.pi, 10 * math.pi])  # same plate motions (Fig. 13)
     assert v[1][1].k_b_si / v[0][1].k_b_si == pytest.approx((33 / 3.5) ** 2)
     assert v[0][1].mass_g == ObjectConfig().mass_g  # "for the same mass"
 

@@ -69,12 +69,18 @@ def run_task(task: Task) -> dict:
     r = simulate(obj, motion, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s)
     row = r.to_json()
     row["variant"] = task.object_name
+    row["variant_omega_n_pi"] = _nominal_omega_n_pi(obj)
     row["ratio"] = task.ratio
     row["angular_acceleration_rad_s2"] = motion.angular_acceleration_rad_s2
     fr = row.pop("phase_fractions")
     for k, v in fr.items():
         row[f"frac_{k}"] = v
     return row
+
+
+def _nominal_omega_n_pi(obj: ObjectConfig) -> float:
+    """The nominal omega_n of an object, in units of pi: 10 (the paper's cheese) x sqrt(bending scale)."""
+    return 10.0 * math.sqrt(obj.bending_stiffness_scale)
 
 
 def run_tasks(fn: Callable, tasks: Sequence, workers: int | None = None, scheduler: str | None = None,
@@ -114,8 +120,9 @@ def object_variants(base: str, omega_n_variants_pi: Iterable[float] | None) -> l
     """(name, ObjectConfig, omega_n used to normalise omega_p) for the sweep.
 
     The cheese is normalised by the paper's omega_n = 10 pi; the Fig. 13 variants scale k_b by
-    (omega_n / 10 pi)^2 (the paper changes "the elasticity of the object for the same mass") and are normalised
-    by their nominal omega_n. Other objects are normalised by the modal omega_n measured on the model."""
+    (omega_n / 10 pi)^2 (the paper changes "the elasticity of the object for the same mass") and all see the
+    SAME plate motions (omega_p = ratio x 10 pi), since Fig. 13 compares them over A_p omega_p^2; their own
+    omega_n is recorded per row (variant_omega_n_rad_s). Other objects are normalised by their modal omega_n."""
     obj = load_object(base)
     if omega_n_variants_pi:
         out = []
@@ -123,7 +130,7 @@ def object_variants(base: str, omega_n_variants_pi: Iterable[float] | None) -> l
             if w <= 0:
                 raise ConfigError(f"--omega-n-variants: {w} must be > 0")
             o = obj.with_omega_n(OMEGA_N_CHEESE_PAPER, w * math.pi)
-            out.append((f"wn{w:g}pi", o, w * math.pi))
+            out.append((f"wn{w:g}pi", o, OMEGA_N_CHEESE_PAPER))
         return out
     if obj.name == "cheese" and obj.bending_stiffness_scale == 1.0:
         return [(obj.name, obj, OMEGA_N_CHEESE_PAPER)]
