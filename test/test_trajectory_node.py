@@ -81,9 +81,14 @@ def test_start_stream_and_stop(ros):
     assert np.abs(th).max() > 0.95 * A * DEG
     n_before = len(msgs)
     r = ros.call(Trigger, f"{NODE}/stop", Trigger.Request())
+    t_response = ros.now_ns()
     assert r.success and "stopping" in r.message
     ros.spin_for(0.8)
-    after = msgs[n_before:]
+    # a regular chunk may be stamped while the stop request waits for the node's executor: the stop's message is
+    # the first one sent after the stop was handled. The service answers after sending it, so it is stamped
+    # before the response arrives; every chunk after it ramps down too.
+    cand = [(t, m) for t, m in msgs[n_before:] if arrays(m)[0] <= t_response]
+    after = cand[-1:] + [(t, m) for t, m in msgs[n_before:] if arrays(m)[0] > t_response]
     assert after, "no message after ~/stop"
     stop_msg = after[0][1]
     _, tfs, pos, vel, _ = arrays(stop_msg)
