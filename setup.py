@@ -25,7 +25,6 @@ setup(
     maintainer_email="peel-ros@example.org",
     description="ROS 2 node suite for the pizza-peel manipulator",
     license="Apache-2.0",
-    tests_require=["pytest"],
     entry_points={
         "console_scripts": [
             "peel = peel_ros.cli:main",
