@@ -85,26 +85,31 @@ def parallel(args) -> dict:
 
 
 def convergence(args) -> dict:
+    """Halve dt. Below ratio 2.0 (sliding/walking, regular) one trajectory against the other; from 2.0 on the
+    object runs and its motion is chaotic: the mean over seeded starts against the mean."""
     base = replace(SimConfig(), duration_s=3.0, settle_s=1.0, stop_on_failure=False)
     rows = []
-    for ratio in (1.2, 1.6, 2.0):
+    for ratio in (1.2, 1.6, 1.8):
         m = PlateMotion(omega_p_rad_s=ratio * WN)
         a = simulate(CHEESE, m, base)
         b = simulate(CHEESE, m, replace(base, dt_s=base.dt_s / 2))
-        rows.append(dict(ratio=ratio, omega_b_dt=a.omega_b_deg_s, omega_b_half_dt=b.omega_b_deg_s,
+        rows.append(dict(ratio=ratio, seeds=1, omega_b_dt=a.omega_b_deg_s, omega_b_half_dt=b.omega_b_deg_s,
                          change=b.omega_b_deg_s / a.omega_b_deg_s - 1))
         print(f"[convergence] ratio {ratio}: dt {base.dt_s:g}: {a.omega_b_deg_s:.1f}, dt/2: {b.omega_b_deg_s:.1f} deg/s "
-              f"({rows[-1]['change']:+.1%})")
-    # chaotic regime: compare seed statistics, not trajectories
-    m = PlateMotion(omega_p_rad_s=2.4 * WN)
+              f"({rows[-1]['change']:+.1%})", flush=True)
     cfg = replace(base, duration_s=2.0, settle_s=0.7)
-    wa = [simulate(CHEESE, m, cfg, seed=k).omega_b_deg_s for k in range(args.seeds)]
-    wb = [simulate(CHEESE, m, replace(cfg, dt_s=cfg.dt_s / 2), seed=k).omega_b_deg_s for k in range(args.seeds)]
-    rows.append(dict(ratio=2.4, omega_b_dt=float(np.mean(wa)), omega_b_half_dt=float(np.mean(wb)),
-                     std_dt=float(np.std(wa)), std_half_dt=float(np.std(wb)),
-                     change=float(np.mean(wb) / np.mean(wa) - 1)))
-    print(f"[convergence] ratio 2.4 ({args.seeds} seeds): dt: {np.mean(wa):.1f} +- {np.std(wa):.1f}, dt/2: "
-          f"{np.mean(wb):.1f} +- {np.std(wb):.1f} deg/s ({rows[-1]['change']:+.1%})")
+    n = max(args.seeds, 5)
+    for ratio in (2.0, 2.4, 2.8):
+        m = PlateMotion(omega_p_rad_s=ratio * WN)
+        wa = [simulate(CHEESE, m, cfg, seed=k).omega_b_deg_s for k in range(n)]
+        wb = [simulate(CHEESE, m, replace(cfg, dt_s=cfg.dt_s / 2), seed=k).omega_b_deg_s for k in range(n)]
+        sem = math.hypot(np.std(wa, ddof=1), np.std(wb, ddof=1)) / math.sqrt(n) / np.mean(wa)
+        rows.append(dict(ratio=ratio, seeds=n, omega_b_dt=float(np.mean(wa)), omega_b_half_dt=float(np.mean(wb)),
+                         std_dt=float(np.std(wa, ddof=1)), std_half_dt=float(np.std(wb, ddof=1)),
+                         change=float(np.mean(wb) / np.mean(wa) - 1), change_sem=float(sem)))
+        print(f"[convergence] ratio {ratio} ({n} seeds): dt: {np.mean(wa):.1f} +- {np.std(wa, ddof=1):.1f}, dt/2: "
+              f"{np.mean(wb):.1f} +- {np.std(wb, ddof=1):.1f} deg/s ({rows[-1]['change']:+.1%} +- {sem:.1%} s.e.)",
+              flush=True)
     return dict(rows=rows)
 
 
@@ -125,6 +130,7 @@ def paper(args) -> dict:
         print(f"  ratio {p['ratio']:.1f}: omega_B {p['omega_b_mean']:6.1f} +- {p['omega_b_std']:5.1f} deg/s  "
               f"phase {p['phase']:<8} (run/walk/slide {p['running_frac']:.2f}/{p['walking_frac']:.2f}/"
               f"{p['sliding_frac']:.2f})  failure {p['failure_rate']:.0%}")
+    print(f"  diverged runs on the grid: {sum(p['diverged'] for p in pts)} of {len(rows)}")
     p24 = next(p for p in pts if abs(p["ratio"] - 2.4) < 1e-9)
     peak = max(pts, key=lambda p: p["omega_b_mean"] or -1)
     print(f"  at 2.4: {p24['omega_b_mean']:.1f} deg/s vs paper 350 ({p24['omega_b_mean'] / 350 - 1:+.0%}); "
