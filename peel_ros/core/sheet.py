@@ -194,15 +194,7 @@ class SheetSim:
                                   f"(dt = {self.cfg.dt_s:g} s, object {self.obj.name})")
 
     def sinusoid_vector(self, motion: PlateMotion, center=(0.0, 0.0, 0.0)) -> np.ndarray:
-        sp = np.zeros(K.S_N)
-        sp[K.S_A] = motion.amplitude_deg * DEG
-        sp[K.S_B] = motion.linear_amplitude_mm * 1e-3
-        sp[K.S_W] = motion.omega_p_rad_s
-        sp[K.S_RAMP] = motion.ramp_s
-        sp[K.S_PHASE] = motion.phase_rad
-        sp[K.S_PX:K.S_PZ + 1] = center
-        sp[K.S_PHASE_X] = self.effects.x_phase_deg * DEG
-        return sp
+        return sinusoid_vector(motion, center, self.effects.x_phase_deg)
 
     def step_sinusoid(self, motion: PlateMotion, n_out: int = 1, center=(0.0, 0.0, 0.0)) -> None:
         """Advance n_out output periods with the plate moved by eqs. (10)-(11) about ``center``."""
@@ -210,7 +202,7 @@ class SheetSim:
         nsub = self.cfg.substeps
         for _ in range(n_out):
             self._run(nsub, 0, sp, self._dummy_traj)
-        self.plate = plate_state_sinusoid(motion, self.time_s, center)
+        self.plate = plate_state_sinusoid(motion, self.time_s, center, self.effects.x_phase_deg)
 
     def step_plate(self, p0: PlateState, p1: PlateState, duration_s: float) -> None:
         """Advance ``duration_s`` with the plate interpolated from p0 to p1 (Hermite in position,
@@ -323,9 +315,8 @@ def _copy_plate(p: PlateState) -> PlateState:
                                                                p.angular_acceleration)))
 
 
-def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0)) -> PlateState:
-    """PlateState of eqs. (10)-(11) at time t (same maths as the kernel)."""
-    pp, Rp, vp, wp, ap, alp = (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+def sinusoid_vector(motion: PlateMotion, center=(0.0, 0.0, 0.0), x_phase_deg: float = 0.0) -> np.ndarray:
+    """The kernel's parameter vector of eqs. (10)-(11) (see sheet_kernel.S_*)."""
     sp = np.zeros(K.S_N)
     sp[K.S_A] = motion.amplitude_deg * DEG
     sp[K.S_B] = motion.linear_amplitude_mm * 1e-3
@@ -333,7 +324,15 @@ def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0)) 
     sp[K.S_RAMP] = motion.ramp_s
     sp[K.S_PHASE] = motion.phase_rad
     sp[K.S_PX:K.S_PZ + 1] = center
-    K.sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp)
+    sp[K.S_PHASE_X] = x_phase_deg * DEG
+    return sp
+
+
+def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0), x_phase_deg: float = 0.0
+                         ) -> PlateState:
+    """PlateState of eqs. (10)-(11) at time t (the kernel's own function)."""
+    pp, Rp, vp, wp, ap, alp = (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+    K.sinusoid_plate(t, sinusoid_vector(motion, center, x_phase_deg), pp, Rp, vp, wp, ap, alp)
     return PlateState(pp, Rp, vp, wp, ap, alp)
 
 
