@@ -9,6 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 # Values read off the paper's text (not its plots): Fig. 9/10 at ratio 2.4 and the stated peak ratio.
@@ -34,9 +35,9 @@ def fig11(points: list[dict], path: Path) -> Path:
     ax.axvline(PAPER_POINTS["peak_ratio"], color="k", ls=":", lw=1, label="paper peak ratio 2.8")
     ax.set_xlabel("omega_p / omega_n")
     ax.set_ylabel("omega_B [deg/s]")
-    ax.set_title("Fig. 11: object rotation vs plate frequency\n(markers: phase before any failure: square sliding, "
-                 "triangle walking, circle running; open = some seeds failed: slip > 10 mm)", fontsize=8)
-    ax.legend(fontsize=7)
+    ax.set_title("Fig. 11: omega_B vs plate frequency. Markers: phase before any failure\n(square sliding, "
+                 "triangle walking, circle running); open: some seeds failed (slip > 10 mm)", fontsize=8)
+    ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -78,6 +79,7 @@ def fig12(points: list[dict], path: Path) -> Path:
 def fig13(points: list[dict], path: Path) -> Path:
     """omega_B vs A_p omega_p^2 with phase markers, one panel per omega_n variant."""
     groups = _group(points, ("variant",))
+    groups = dict(sorted(groups.items(), key=lambda kv: kv[1][0].get("variant_omega_n_pi") or 0.0))
     n = len(groups)
     fig, axes = plt.subplots(1, n, figsize=(3.3 * n, 3.4), squeeze=False, sharey=True)
     for ax, ((variant,), pts) in zip(axes[0], groups.items()):
@@ -90,6 +92,7 @@ def fig13(points: list[dict], path: Path) -> Path:
                 ax.plot(xx, yy, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
                         color=line.get_color(), ms=4, mfc="none" if p["failure_rate"] > 0 else line.get_color())
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_title(variant, fontsize=9)
         ax.set_xlabel("A_p omega_p^2 [rad/s^2]")
         ax.grid(alpha=0.3)

@@ -165,7 +165,8 @@ def aggregate(rows: list[dict]) -> list[dict]:
         phases = [x["phase"] for x in g]
         before = [x["phase_before_failure"] for x in g]
         out.append(dict(
-            variant=variant, amplitude_deg=a, ratio=r, omega_p_rad_s=g[0]["omega_p_rad_s"],
+            variant=variant, variant_omega_n_pi=g[0].get("variant_omega_n_pi"), amplitude_deg=a, ratio=r,
+            omega_p_rad_s=g[0]["omega_p_rad_s"],
             omega_n_rad_s=g[0]["omega_n_rad_s"], angular_acceleration_rad_s2=g[0]["angular_acceleration_rad_s2"],
             n=len(g), omega_b_mean=float(w.mean()) if len(w) else None, omega_b_std=float(w.std(ddof=1)) if len(w) > 1 else 0.0,
             omega_b_min=float(w.min()) if len(w) else None, omega_b_max=float(w.max()) if len(w) else None,
