@@ -302,6 +302,9 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
     ramp_s = float(np.clip(2.0 * t50, 0.05, max(0.05, (i0 + 1) * T)))
     steady_s = (i1 - i0 + 1) * T
     m = (ts >= t0 + i0 * T) & (ts < t0 + (i1 + 1) * T)
+    if m.sum() > 20:  # refine the frequency on the full-amplitude part only (the ramps bias it)
+        cand = np.linspace(w * 0.99, w * 1.01, 201)
+        w = float(cand[int(np.argmin([fit_sinusoid(ts[m], sig[m], wc, t0)[3] for wc in cand]))])
     _, _, cth, rth = fit_sinusoid(ts[m], Th[m], w, t0)
     _, _, cx, rx = fit_sinusoid(ts[m], X[m], w, t0)
     A = abs(cth)

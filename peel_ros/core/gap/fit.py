@@ -188,8 +188,11 @@ class Candidate:
 
 
 def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, scheduler=None, progress=True,
-             effects: tuple = E.EFFECTS, rng_seed: int = 0) -> dict:
-    """Diagnose the gap of the runs (bags already split); returns the report dict (see docs/gap.md)."""
+             effects: tuple = E.EFFECTS, rng_seed: int = 0, sim_cache: dict | None = None) -> dict:
+    """Diagnose the gap of the runs (bags already split); returns the report dict (see docs/gap.md).
+
+    sim_cache: a dict of finished simulations (updated in place) to reuse between calls on the same runs and
+    simulation settings (recalibrating thresholds needs no new simulations)."""
     R = len(runs)
     if R < 3:
         raise ValueError(f"need >= 3 runs to fit on some and hold out others, got {R}")
@@ -205,6 +208,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     p_obj = [pc if pm.close_to(pc, cfg.snap_amplitude_frac, cfg.snap_phase_deg) else pm
              for pc, pm in zip(p_cmd, p_meas)]
     bank = SimBank(obj, runs, cfg, workers, scheduler, progress)
+    if sim_cache is not None:
+        bank.done = sim_cache
     k_nom = [bank.request(i, p_obj[i]) for i in range(R)]
     k_cmd = [bank.request(i, p_cmd[i]) for i in range(R)]
     grid_keys = {}
@@ -312,15 +317,30 @@ def _predicted_plate(pc: E.Plate, c_cmd: np.ndarray, Hp: np.ndarray, gx: np.ndar
 
 # ---- assembling the verdict ---------------------------------------------------------------------------------
 
-def _gap(zs: list, idx=None, stage=None) -> float:
+def _stage_ms(zs: list, idx=None) -> dict:
+    """Mean z^2 per stage over runs idx (stages without statistics are left out)."""
     idx = range(len(zs)) if idx is None else idx
-    ss, n = 0.0, 0
+    ss: dict = {}
     for i in idx:
         for st, z in zs[i].items():
-            if stage is None or st == stage:
-                ss += float(np.sum(z ** 2))
-                n += len(z)
-    return math.sqrt(ss / n) if n else 0.0
+            if len(z):
+                a = ss.setdefault(st, [0.0, 0])
+                a[0] += float(np.sum(z ** 2))
+                a[1] += len(z)
+    return {st: v[0] / v[1] for st, v in ss.items()}
+
+
+def _gap(zs: list, idx=None, stage=None) -> float:
+    """RMS z of one stage, or of the worst stage (stage=None): the gap in "standard deviations of the scatter"."""
+    ms = _stage_ms(zs, idx)
+    if stage is not None:
+        return math.sqrt(ms[stage]) if stage in ms else 0.0
+    return math.sqrt(max(ms.values())) if ms else 0.0
+
+
+def _excess(zs: list, idx=None) -> float:
+    """Sum over stages of the mean z^2 in excess of the null's 1: what a model leaves unexplained."""
+    return float(sum(max(v - 1.0, 0.0) for v in _stage_ms(zs, idx).values()))
 
 
 def _rms(a) -> float:
@@ -350,18 +370,20 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
     names = list(cands)
     G = {n: _gap(cands[n].z) for n in names}
     Gb = {n: np.array([_gap(cands[n].z, b) for b in boots]) for n in names}
+    X = {n: _excess(cands[n].z) for n in names}
+    Xb = {n: np.array([_excess(cands[n].z, b) for b in boots]) for n in names}
     G0 = G["none"]
     significant = G0 > cfg.significant_gap
-    order = sorted([n for n in names if n != "none"], key=lambda n: G[n])
+    order = sorted([n for n in names if n != "none"], key=lambda n: (X[n], G[n]))
     best = order[0] if order else None
-    red = {n: 1.0 - (G[n] ** 2) / (G0 ** 2) if G0 > 0 else 0.0 for n in names}
-    red_b = {n: 1.0 - Gb[n] ** 2 / np.maximum(Gb["none"] ** 2, 1e-12) for n in names}
+    red = {n: (1.0 - X[n] / X["none"]) if X["none"] > 0 else 0.0 for n in names}
+    red_b = {n: 1.0 - Xb[n] / np.maximum(Xb["none"], 1e-12) for n in names}
     ties = []
     if best is not None:
         for n in order[1:]:
-            d = Gb[n] - Gb[best]
+            d = Xb[n] - Xb[best]
             se = float(d.std()) or 1e-12
-            if G[n] - G[best] < cfg.ambiguity_se * se:
+            if X[n] - X[best] < cfg.ambiguity_se * se:
                 ties.append(n)
     explained = (best is not None and red[best] >= cfg.min_reduction
                  and G[best] <= cfg.max_after_factor * cfg.significant_gap)
@@ -396,7 +418,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
             effect=n, stage=c.stage, params=E.params_of(n, pa if not isinstance(pa, np.ndarray) else pa.tolist()),
             raw_param=pa.tolist() if isinstance(pa, np.ndarray) else pa, raw_param_sd=unc,
             loo_params=[p.tolist() if isinstance(p, np.ndarray) else p for p in c.params_loo],
-            heldout_gap=G[n], heldout_gap_sd=float(Gb[n].std()), reduction=red[n],
+            heldout_gap=G[n], heldout_gap_sd=float(Gb[n].std()), heldout_excess=X[n], reduction=red[n],
             reduction_ci90=[float(np.percentile(red_b[n], 5)), float(np.percentile(red_b[n], 95))],
             heldout_stage_gap={st: _gap(c.z, stage=st) for st in ("actuation", "object_dynamics", "sensing")},
             heldout_omega_rms_deg_s=after["omega_rms_deg_s"], heldout_drift_rms_mm=after["drift_rms_mm"],
@@ -449,8 +471,8 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
                                      omega_rms_after_deg_s=after_best["omega_rms_deg_s"])
     stages["sensing"]["has_ground_truth"] = all(s is not None for s in sens)
     verdict = dict(
-        effect=effect, best_candidate=best, equally_well=ties if effect not in ("none",) else [],
-        significant_gap=bool(significant), gap_before=G0, gap_after=(G[best] if effect not in ("none", "unexplained") else G0),
+        effect=effect, best_candidate=best, equally_well=ties if effect not in ("none", "unexplained") else [],
+        significant_gap=bool(significant), gap_before=G0, excess_before=X['none'], gap_after=(G[best] if effect not in ("none", "unexplained") else G0),
         gap_reduction=(red[best] if best else 0.0),
         heldout_gap_before=before["omega_rms_deg_s"], heldout_gap_after=after_best["omega_rms_deg_s"],
         heldout_drift_before_mm=before["drift_rms_mm"], heldout_drift_after_mm=after_best["drift_rms_mm"],
@@ -496,10 +518,12 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg) -
     if effect == "none":
         head = f"no significant gap (RMS z {G0:.2f} <= {cfg.significant_gap})"
     elif effect == "unexplained":
-        head = (f"gap RMS z {G0:.2f} unexplained by the library (best {best} removes {red[best]:.0%} on held-out "
-                f"runs, needs {cfg.min_reduction:.0%})")
+        head = (f"gap (worst stage RMS z {G0:.2f}) unexplained by the library: the best, {best}, removes "
+                f"{red[best]:.0%} of the held-out excess and leaves RMS z {G[best]:.2f} (needs >= "
+                f"{cfg.min_reduction:.0%} and <= {cfg.max_after_factor * cfg.significant_gap:.1f})")
     else:
-        head = (f"{effect} explains the gap: held-out RMS z {G0:.2f} -> {G[effect]:.2f} ({red[effect]:.0%} removed), "
+        head = (f"{effect} explains the gap: held-out worst-stage RMS z {G0:.2f} -> {G[effect]:.2f} "
+                f"({red[effect]:.0%} of the excess removed), "
                 f"omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
         if ties:
             head += f"; {', '.join(ties)} explain it equally well"

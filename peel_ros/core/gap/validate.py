@@ -268,7 +268,14 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
             write_case_bag(bag, case, nominal, arm, cfg, ground_truth=ground_truth, workers=workers)
             # the diagnosis sees only the bag and the object YAML
             runs = load_runs([bag], arm, cfg)
-            rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress)
+            cache: dict = {}
+            rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress,
+                           sim_cache=cache)
+            if keep:
+                import pickle
+
+                with open(cdir / "sims.pkl", "wb") as fh:
+                    pickle.dump(cache, fh)
             truth = dict(effect=case["effect"], strength=case["strength"], ratios=case["ratios"])
             results.append(dict(case=ci, truth=truth, report=rep))
             (base / "truth").mkdir(exist_ok=True)

@@ -1,0 +1,190 @@
+"""Gap diagnosis (issue #6): bag checks, run splitting, actuation fits, report writing, the dask path and a small
+blind-case check (short simulations)."""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from peel_ros.core.gap import bags as B
+from peel_ros.core.gap import effects as E
+from peel_ros.core.gap.config import load_gap_config
+from peel_ros.core.kinematics import ik, load_arm, nominal_q
+from peel_ros.core.params import load_object
+
+ARM = load_arm()
+CFG = replace(load_gap_config(), sim_duration_s=1.0, settle_s=0.4, seeds=2, bootstrap=60)
+WN = CFG.omega_n_rad_s
+
+
+def write_synthetic(path: Path, runs, shape=np.sin, skip=(), storage="sqlite3", lag=None):
+    """A bag with oscillation runs (ratio, A_deg, B_mm, duration_s) and a still object (no simulation)."""
+    bw = B.BagWriter(path, storage)
+    if skip:  # drop connections to make a bag with missing topics
+        for t in skip:
+            del bw.conn[t]
+    q0 = nominal_q(ARM)
+    t_run = 1.0
+    for ratio, A, Bmm, dur in runs:
+        w = ratio * WN
+        tc = np.arange(0.0, dur + 1e-9, 1e-3)
+        env = np.clip(tc / 0.2, 0, 1) * np.clip((dur - tc) / 0.2, 0, 1)
+        env = 0.5 * (1 - np.cos(np.pi * env))
+        qc = ik(ARM, Bmm * 1e-3 * env * shape(w * tc), -math.radians(A) * env * shape(w * tc))
+        if B.T_CMD in bw.conn:
+            for c0 in range(0, len(tc), 250):
+                sl = slice(c0, min(c0 + 251, len(tc)))
+                bw.trajectory(t_run + tc[sl][0], tc[sl] - tc[sl][0], qc[sl])
+        tj = np.arange(-0.3, dur + 0.3, 2e-3)
+        for ti in tj:
+            k = int(np.clip(round(ti * 1e3), 0, len(tc) - 1))
+            q = qc[k] if 0 <= ti <= dur else q0
+            if B.T_JS in bw.conn:
+                bw.joint_state(t_run + ti, q)
+        for ti in np.arange(-0.3, dur, 1 / 60):
+            if B.T_POSE in bw.conn:
+                bw.pose(t_run + ti, 0.0, 0.0, 0.1 * ti)
+            if B.T_VEL in bw.conn:
+                bw.velocity(t_run + ti, 0, 0, 0.1)
+        t_run += dur + 1.0
+    bw.close()
+
+
+# ---- bad input ----------------------------------------------------------------------------------------------
+
+def test_missing_topic_is_named(tmp_path):
+    p = tmp_path / "bag"
+    write_synthetic(p, [(1.5, 12, 3, 1.5)], skip=(B.T_POSE, B.T_VEL))
+    with pytest.raises(B.BagError) as e:
+        B.read_bag(p)
+    assert str(p) in str(e.value) and B.T_POSE in str(e.value) and B.T_VEL in str(e.value)
+
+
+def test_corrupt_and_truncated_bags(tmp_path):
+    p = tmp_path / "bag"
+    write_synthetic(p, [(1.5, 12, 3, 1.5)])
+    db = next(p.glob("*.db3"))
+    # truncated storage file
+    raw = db.read_bytes()
+    db.write_bytes(raw[: len(raw) // 3])
+    with pytest.raises(B.BagError) as e:
+        B.read_bag(p)
+    assert str(p) in str(e.value)
+    # garbage metadata
+    (p / "metadata.yaml").write_text("rosbag2_bagfile_information: [not, a, mapping")
+    with pytest.raises(B.BagError, match="cannot open"):
+        B.read_bag(p)
+    with pytest.raises(B.BagError, match="no such bag"):
+        B.read_bag(tmp_path / "nope")
+
+
+def test_short_run_and_non_sinusoid_are_refused(tmp_path):
+    p = tmp_path / "short"
+    write_synthetic(p, [(1.5, 12, 3, 0.8)])
+    with pytest.raises(B.BagError, match="too short"):
+        B.split_runs(B.read_bag(p), ARM, CFG)
+    q = tmp_path / "square"
+    write_synthetic(q, [(1.5, 12, 3, 1.5)], shape=lambda x: np.sign(np.sin(x)) * np.abs(np.sin(x)) ** 0.2)
+    with pytest.raises(B.BagError, match="not the paper's sinusoid"):
+        B.split_runs(B.read_bag(q), ARM, CFG)
+
+
+def test_cli_bad_bag_exit_code_and_no_output(tmp_path, capsys):
+    from peel_ros.cli import main
+
+    p = tmp_path / "bag"
+    write_synthetic(p, [(1.5, 12, 3, 1.5)], skip=(B.T_JS,))
+    out = tmp_path / "out"
+    rc = main(["gap", "diagnose", str(p), "--object", "cheese", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and str(p) in err and B.T_JS in err
+    assert not out.exists() and not list(tmp_path.glob(".out*"))
+
+
+# ---- splitting and actuation -----------------------------------------------------------------------------------
+
+def test_split_several_runs_recovers_plate_motion(tmp_path):
+    p = tmp_path / "bag"
+    spec = [(1.3, 11.0, 3.0, 1.3), (2.1, 12.5, 2.0, 1.4), (1.7, 9.0, 3.0, 1.2)]
+    write_synthetic(p, spec, storage="mcap")
+    runs = B.split_runs(B.read_bag(p), ARM, CFG)
+    assert len(runs) == 3
+    for r, (ratio, A, Bmm, _) in zip(runs, spec):
+        assert r.omega_p_rad_s / WN == pytest.approx(ratio, rel=2e-3)
+        assert r.amplitude_deg == pytest.approx(A, rel=5e-3)
+        assert r.linear_amplitude_mm == pytest.approx(Bmm, rel=5e-3)
+        assert 0.12 < r.ramp_s < 0.3
+        # joints follow the command exactly here
+        assert np.allclose(np.abs(r.c_js / r.c_cmd), 1.0, atol=0.01)
+
+
+def test_actuation_fits_tell_lag_from_delay():
+    rng = np.random.default_rng(3)
+    w = np.linspace(1.0, 2.4, 6) * WN
+    tau = np.array([0.004, 0.004, 0.004, 0.009])
+    Hl = np.array([E.lag_H(x, tau) for x in w]) + rng.normal(0, 1e-3, (6, 4))
+    Hd = np.array([E.delay_H(x, 0.02) for x in w]) + rng.normal(0, 1e-3, (6, 4))
+    W = np.ones((6, 4))
+    assert np.allclose(E.fit_lag(w, Hl, W), tau, atol=3e-4)
+    assert E.fit_delay(w, Hd, W) == pytest.approx(0.02, abs=3e-4)
+    # the wrong model leaves a larger residual
+    d_for_lag = E.fit_delay(w, Hl, W)
+    res_delay = np.abs(Hl - np.array([E.delay_H(x, d_for_lag) for x in w])).sum()
+    res_lag = np.abs(Hl - np.array([E.lag_H(x, E.fit_lag(w, Hl, W)) for x in w])).sum()
+    assert res_lag < 0.3 * res_delay
+
+
+# ---- parallel + report -----------------------------------------------------------------------------------------
+
+def test_run_tasks_on_dask_local_cluster():
+    from dask.distributed import LocalCluster
+
+    from peel_ros.core.gap.parallel import run_tasks
+
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cl:
+        out = run_tasks(abs, [-3, 2, -1], scheduler=cl.scheduler_address, progress=False)
+    assert out == [3, 2, 1]
+    assert run_tasks(abs, [-5, 4], workers=1, progress=False) == [5, 4]
+
+
+# ---- blind cases (short simulations) -----------------------------------------------------------------------
+
+def _blind(tmp_path, effect, strength, seed):
+    from peel_ros.core.gap.fit import diagnose
+    from peel_ros.core.gap.validate import draw_case, write_case_bag
+
+    case = draw_case(np.random.default_rng(seed), 3)
+    case.update(effect=effect, strength=strength)
+    case["perturb"] = {k: 0.5 * v for k, v in case["perturb"].items()}
+    bag = tmp_path / f"bag_{effect}"
+    obj = load_object("cheese")
+    write_case_bag(bag, case, obj, ARM, CFG, workers=2)
+    runs = B.load_runs([bag], ARM, CFG)
+    assert len(runs) == 3
+    return diagnose(runs, obj, CFG, ARM, workers=2, progress=False,
+                    effects=("actuator_lag", "command_latency", "adhesion", "camera_latency"))
+
+
+def test_blind_strong_effect_identified_and_clean_case_is_none(tmp_path):
+    from peel_ros.core.gap.report import write_report
+
+    rep = _blind(tmp_path, "actuator_lag", [0.006, 0.006, 0.006, 0.009], 11)
+    v = rep["verdict"]
+    assert v["effect"] == "actuator_lag", v["summary"]
+    lag = next(c for c in rep["candidates"] if c["effect"] == "actuator_lag")
+    assert lag["raw_param"][3] == pytest.approx(0.009, rel=0.1)
+    assert v["gap_after"] < 0.3 * v["gap_before"]
+    assert rep["stages"]["actuation"]["significant"]
+    out = write_report(rep, tmp_path / "report")
+    data = json.loads((out / "report.json").read_text())
+    assert data["verdict"]["effect"] == "actuator_lag" and (out / "report.html").exists()
+    assert {"actuation", "object_dynamics", "sensing"} <= set(data["stages"])
+    assert all(np.isfinite(c["heldout_gap"]) for c in data["candidates"])
+
+    clean = _blind(tmp_path, "none", None, 12)
+    assert clean["verdict"]["effect"] == "none", clean["verdict"]["summary"]
