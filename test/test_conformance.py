@@ -1,6 +1,7 @@
 """peel conformance: PASS against sim_robot; a driver that lags is caught (phase error = its delay)."""
 import collections
 import json
+import math
 import subprocess
 
 import numpy as np
@@ -11,8 +12,8 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
 from peel_ros.cli.conformance import fit_sinusoid  # noqa: E402
+from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower  # noqa: E402
 from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q  # noqa: E402
-from peel_ros.core.trajectory import JtcFollower  # noqa: E402
 from peel_ros.nodes.common import trajectory_arrays  # noqa: E402
 from ros_harness import BIN_DIR  # noqa: E402
 
@@ -49,7 +50,9 @@ def test_passes_against_sim_robot(ros):
 def test_a_lagging_driver_fails_with_its_delay_measured(ros):
     """Fake driver in this process: JTC semantics, /joint_states at 500 Hz delayed by 25 ms."""
     arm = load_arm()
-    follower = JtcFollower(nominal_q(arm))
+    # sim_robot's JTC core; a JTC puts no bound on how far the stamp is from now
+    follower = JointTrajectoryFollower(JointLimits.from_arm(arm), nominal_q(arm), 0.002,
+                                       max_stamp_offset_s=math.inf)
     lag_s = 0.025
     buf = collections.deque()
     pub = ros.publisher(JointState, "/joint_states", 100)
@@ -57,12 +60,15 @@ def test_a_lagging_driver_fails_with_its_delay_measured(ros):
 
     def on_traj(msg):
         stamp_ns, tfs, pos, vel, acc = trajectory_arrays(msg)
-        follower.set_trajectory(clock.now().nanoseconds * 1e-9, stamp_ns * 1e-9, tfs, pos, vel, acc)
+        none = [[]] * len(tfs)
+        points = list(zip(tfs, pos, none if vel is None else vel, none if acc is None else acc))
+        reason = follower.submit(JOINT_NAMES, points, stamp_ns * 1e-9, clock.now().nanoseconds * 1e-9)
+        assert reason is None, reason
 
     def tick():
         now = clock.now()
-        q, qd, _ = follower.sample(now.nanoseconds * 1e-9)
-        buf.append((q[0], qd[0]))
+        q, qd = follower.desired(now.nanoseconds * 1e-9)
+        buf.append((q, qd))
         while len(buf) > int(round(lag_s / 0.002)) + 1:
             buf.popleft()
         q, qd = buf[0]

@@ -5,13 +5,31 @@ import math
 import numpy as np
 import pytest
 
+from peel_ros.core.jtc import InvalidTrajectory, JointLimits, JointTrajectoryFollower, check_trajectory
 from peel_ros.core.kinematics import JOINT_NAMES, fk, load_arm, nominal_q, plate_xtheta
-from peel_ros.core.trajectory import (InvalidTrajectory, JtcFollower, LimitError, MotionPlan, Oscillation,
-                                      check_oscillation, hold_chunk, make_chunk, validate_trajectory)
+from peel_ros.core.trajectory import (LimitError, MotionPlan, Oscillation, check_oscillation, hold_chunk,
+                                      make_chunk)
 
 ARM = load_arm()
 DEG = math.pi / 180
 RATE = 1000.0
+
+
+def jtc(**kw):
+    """The JTC core of sim_robot (peel_ros.core.jtc) at the nominal pose."""
+    return JointTrajectoryFollower(JointLimits.from_arm(ARM), nominal_q(ARM), 1.0 / RATE, **kw)
+
+
+def send(f, ch, now):
+    """Hand a Chunk to the follower as the message arrives at ``now`` (stamp = ch.start_s); must be accepted."""
+    reason = f.submit(ch.joint_names, list(zip(ch.time_from_start, ch.positions, ch.velocities, ch.accelerations)),
+                      ch.start_s, now)
+    assert reason is None, reason
+
+
+def follow(f, t):
+    """The follower's (unfiltered) JTC reference q, qd, qdd at the times t."""
+    return tuple(np.array(x) for x in zip(*(f.reference_at(float(ti)) for ti in t)))
 
 
 def osc(A=12.0, B=3.0, f=12.0, ramp=0.3, dur=0.0):
@@ -150,7 +168,7 @@ def check_jtc_chunk(ch, final_expected=None):
     np.testing.assert_allclose(ch.velocities[-1], 0.0, atol=1e-12)   # every chunk ends at rest
     if final_expected is not None:
         assert ch.final == final_expected
-    validate_trajectory(ch.joint_names, tfs, ch.positions, ch.velocities, ch.accelerations)
+    check_trajectory(ch.joint_names, tfs, ch.positions, ch.velocities, ch.accelerations)
 
 
 def test_chunks_follow_jtc_semantics_and_cover_the_plan():
@@ -185,15 +203,14 @@ def test_chunks_follow_jtc_semantics_and_cover_the_plan():
 def test_safety_tail_brings_the_arm_to_rest_if_the_sender_dies():
     plan = MotionPlan(ARM, rate_hz=RATE)
     plan.start(0.0, osc())
-    f = JtcFollower(nominal_q(ARM))
+    f = jtc()
     first = make_chunk(plan, 0.0, 0.7, stop_tail=False)
-    f.set_trajectory(0.0, first.start_s, first.time_from_start, first.positions, first.velocities,
-                     first.accelerations)
+    send(f, first, 0.0)
     ch = make_chunk(plan, 0.6, 0.3)
     assert ch.time_from_start[-1] > 0.3 + 0.25
-    f.set_trajectory(0.6, ch.start_s, ch.time_from_start, ch.positions, ch.velocities, ch.accelerations)
+    send(f, ch, 0.6)
     t = np.arange(0.6, 0.6 + ch.time_from_start[-1] + 0.1, 1e-4)
-    q, qd, _ = f.sample(t)
+    q, qd, _ = follow(f, t)
     assert np.all(steps(q) <= ARM.velocity_limits * 1e-4 * 1.05)
     np.testing.assert_allclose(q[-1], nominal_q(ARM), atol=1e-9)
     np.testing.assert_allclose(qd[-1], 0.0, atol=1e-9)
@@ -202,7 +219,7 @@ def test_safety_tail_brings_the_arm_to_rest_if_the_sender_dies():
 def test_streamed_chunks_through_a_jtc_reproduce_the_plan_and_a_change_is_smooth():
     plan = MotionPlan(ARM, rate_hz=RATE)
     plan.start(0.0, osc(A=12, f=12))
-    f = JtcFollower(nominal_q(ARM))
+    f = jtc()
     lead, T = 0.002, 0.1
     ts, qs, qds = [], [], []
     t = 0.0
@@ -211,9 +228,9 @@ def test_streamed_chunks_through_a_jtc_reproduce_the_plan_and_a_change_is_smooth
             plan.change(t + lead, osc(A=6, B=1, f=20))
         ch = make_chunk(plan, t + lead, 0.3)
         if ch is not None:
-            f.set_trajectory(t, ch.start_s, ch.time_from_start, ch.positions, ch.velocities, ch.accelerations)
+            send(f, ch, t)
         tt = np.arange(t, t + T, 2e-4)
-        a, b, _ = f.sample(tt)
+        a, b, _ = follow(f, tt)
         ts.append(tt), qs.append(a), qds.append(b)
         t = round(t + T, 9)
     t, q, qd = np.concatenate(ts), np.concatenate(qs), np.concatenate(qds)
@@ -227,22 +244,22 @@ def test_streamed_chunks_through_a_jtc_reproduce_the_plan_and_a_change_is_smooth
     assert 0.9 * 6 * DEG < np.abs(th[late]).max() <= 6 * DEG + 1e-6     # the new motion is running
 
 
-def test_validate_trajectory_rejects_what_a_jtc_rejects():
+def test_check_trajectory_rejects_what_a_jtc_rejects():
     z = np.zeros((2, 4))
     with pytest.raises(InvalidTrajectory, match="empty"):
-        validate_trajectory(JOINT_NAMES, [], [])
+        check_trajectory(JOINT_NAMES, [], [])
     with pytest.raises(InvalidTrajectory, match="strictly increasing"):
-        validate_trajectory(JOINT_NAMES, [0.1, 0.1], z)
+        check_trajectory(JOINT_NAMES, [0.1, 0.1], z)
     with pytest.raises(InvalidTrajectory, match="exactly"):
-        validate_trajectory(("joint1", "joint2", "joint3"), [0.1, 0.2], z[:, :3])
+        check_trajectory(("joint1", "joint2", "joint3"), [0.1, 0.2], z[:, :3])
     with pytest.raises(InvalidTrajectory, match="NaN"):
-        validate_trajectory(JOINT_NAMES, [0.1, 0.2], np.full((2, 4), np.nan))
+        check_trajectory(JOINT_NAMES, [0.1, 0.2], np.full((2, 4), np.nan))
     with pytest.raises(InvalidTrajectory, match="4 values"):
-        validate_trajectory(JOINT_NAMES, [0.1, 0.2], z, velocities=[[0.0], [0.0]])
-    tfs, pos, vel, acc = validate_trajectory(("joint4", "joint3", "joint2", "joint1"), [0.0, 0.5],
-                                             [[4, 3, 2, 1], [4, 3, 2, 1]])
+        check_trajectory(JOINT_NAMES, [0.1, 0.2], z, velocities=[[0.0], [0.0]])
+    tfs, pos, vel, acc = check_trajectory(("joint4", "joint3", "joint2", "joint1"), [0.0, 0.5],
+                                          [[4, 3, 2, 1], [4, 3, 2, 1]])
     np.testing.assert_array_equal(pos[0], [1, 2, 3, 4])
     assert vel is None and acc is None
-    f = JtcFollower(nominal_q(ARM))
-    with pytest.raises(InvalidTrajectory, match="past"):
-        f.set_trajectory(10.0, 5.0, [0.0, 1.0], np.zeros((2, 4)))
+    f = jtc(max_stamp_offset_s=math.inf)   # a JTC has no bound on the stamp: only the end in the past counts
+    reason = f.submit(JOINT_NAMES, [(0.0, np.zeros(4), []), (1.0, np.zeros(4), [])], 5.0, 10.0)
+    assert reason is not None and "past" in reason, reason

@@ -58,24 +58,49 @@ def test_interpolation_cubic_with_velocities_linear_without():
     assert cub.desired(0.5)[0][0] == pytest.approx(0.25)
 
 
-def test_new_trajectory_replaces_the_rest_from_its_start_time():
+def test_new_trajectory_replaces_the_old_one_at_once_on_arrival():
     f = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
     assert f.submit(["a", "b"], [(1.0, [0.9, 0.9], [])], 0.0, 0.0) is None  # 0 -> 0.9 over 1 s
     run(f, 0.0, 0.2)
-    # stamped in the future (t = 0.5): the old one keeps going until then
+    # stamped in the future (t = 0.5), received at t = 0.2: it takes over at once (Jazzy), linear from the
+    # reference on arrival (0.18 at t = 0.2) to its first point (-0.3 at t = 0.6)
     assert f.submit(["a", "b"], [(0.1, [-0.3, -0.3], [])], 0.5, 0.2) is None
     ts, q = run(f, 0.2, 1.0)
     at = lambda t: q[np.argmin(abs(ts - t))]
-    assert at(0.4)[0] == pytest.approx(0.36, abs=1e-6)  # still the first trajectory (0.9 * 0.4)
-    assert at(0.5)[0] == pytest.approx(0.45, abs=1e-6)  # hand-over from its state at the start time
-    assert at(0.55)[0] == pytest.approx(0.075, abs=1e-6)  # halfway to -0.3 (linear from 0.45)
+    assert at(0.3)[0] == pytest.approx(0.06, abs=1e-6)
+    assert at(0.4)[0] == pytest.approx(-0.06, abs=1e-6)  # not the first trajectory's 0.36 any more
+    assert at(0.5)[0] == pytest.approx(-0.18, abs=1e-6)
+    assert at(0.6)[0] == pytest.approx(-0.3, abs=1e-6)
     assert at(0.9)[0] == pytest.approx(-0.3)  # the first trajectory's end (0.9) never comes
-    # a newer trajectory starting earlier drops everything scheduled after its start
+    # the last message received wins, whatever the stamps of the earlier ones
     assert f.submit(["a", "b"], [(0.2, [0.5, 0.5], [])], 0.0, 1.0) is None
     assert f.submit(["a", "b"], [(0.1, [0.1, 0.1], [])], 1.1, 1.0) is None
     assert f.submit(["a", "b"], [(0.1, [-0.5, -0.5], [])], 1.05, 1.0) is None
     ts, q = run(f, 1.0, 1.6)
     assert q[-1] == pytest.approx([-0.5, -0.5])
+    assert np.all(q[:, 0] <= 1e-12)  # nothing of the earlier two (towards +0.5, +0.1) ran
+
+
+def test_quintic_with_accelerations_and_a_replacement_keeps_position_velocity_and_acceleration():
+    f = JointTrajectoryFollower(LIM, [0.0, 0.0], DT)
+    pts = [(0.0, [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]), (1.0, [0.5, 0.5], [0.0, 0.0], [0.0, 0.0])]
+    assert f.submit(["a", "b"], pts, 0.0, 0.0) is None
+    q, qd, qdd = f.reference_at(0.25)
+    s = 0.25  # quintic rest-to-rest: 0.5 (10 s^3 - 15 s^4 + 6 s^5)
+    assert q[0] == pytest.approx(0.5 * (10 * s**3 - 15 * s**4 + 6 * s**5), abs=1e-12)
+    assert qd[0] == pytest.approx(0.5 * (30 * s**2 - 60 * s**3 + 30 * s**4), abs=1e-12)
+    assert qdd[0] == pytest.approx(0.5 * (60 * s - 180 * s**2 + 120 * s**3), abs=1e-12)
+    # a trajectory received at 0.25 whose first point is at 0.35: quintic from the full state on arrival
+    y0 = f.reference_at(0.25)
+    assert f.submit(["a", "b"], [(0.1, [0.2, 0.2], [0.1, 0.1], [0.0, 0.0])], 0.25, 0.25) is None
+    for k in range(3):
+        assert f.reference_at(0.25 + 1e-9)[k] == pytest.approx(y0[k], abs=1e-5)
+    q, qd, qdd = f.reference_at(0.35)
+    assert q == pytest.approx([0.2, 0.2]) and qd == pytest.approx([0.1, 0.1]) and qdd == pytest.approx([0.0, 0.0])
+    assert f.reference_at(0.5)[0] == pytest.approx([0.2, 0.2]) and np.allclose(f.reference_at(0.5)[1:], 0.0)
+    # accelerations without velocities are refused, like any inconsistent sizes
+    assert "accelerations" in f.submit(["a", "b"], [(0.1, [0.0, 0.0], [], [0.0, 0.0])], 0.0, 0.5)
+    assert "accelerations" in f.submit(["a", "b"], [(0.1, [0.0, 0.0], [0.0, 0.0], [0.0])], 0.0, 0.5)
 
 
 @pytest.mark.parametrize("names,points,stamp,now,needle", [

@@ -1,18 +1,23 @@
-"""ROS-free core of a joint trajectory follower with the semantics of ros2_controllers' JointTrajectoryController.
+"""ROS-free core of ros2_controllers' JointTrajectoryController (JTC, Jazzy): validation and following.
 
-Semantics (what the ``sim_robot`` node offers on /joint_trajectory_controller/joint_trajectory):
+The one implementation of these semantics in peel_ros: ``sim_robot`` (through ``peel_ros.sim.world``),
+the nodes' message checks (``peel_ros.nodes.common.trajectory_arrays``) and the tests' simulated drivers.
 
-- A trajectory starts at its ``start_time_s`` (the message's header.stamp; zero = "now", the time it is
-  received). A new trajectory replaces the rest of the older ones from its start time on: an older one runs
-  until then, everything scheduled at or after that time is dropped (ROS 1 JTC "trajectory replacement";
-  the Jazzy JTC replaces at once on reception, which is the same thing for the usual zero/now stamp).
-- Before its first point's time a trajectory interpolates from the command at its start (the state it takes
-  over, position and velocity); between points: cubic Hermite when both points carry velocities, else
-  linear; after the last point: hold the last position with zero velocity. With no trajectory: hold.
-- :func:`validate_trajectory` refuses a bad trajectory with a reason string; a refused trajectory leaves the
-  current command untouched.
-- :class:`SafetyFilter` bounds the command sent to the joints (position, velocity and acceleration limits); :meth:`JointTrajectoryFollower.sample`
-  falls back to holding the last safe command on any internal error.
+- :func:`check_trajectory`: the JTC's structural rules (raises :class:`InvalidTrajectory`): all joints named
+  once (any order; mapped to the expected order), >= 1 point, ``time_from_start`` finite, >= 0 and strictly
+  increasing, positions on every point, velocities/accelerations on every point or on none (accelerations
+  only with velocities), sizes matching the names, no NaN/inf.
+- :func:`validate_trajectory`: that plus what the simulated arm needs: the stamp (zero = now; a non-zero
+  stamp at most ``max_stamp_offset_s`` from now), a trajectory that ends in the past is refused (as the JTC
+  does), position and velocity limits. Returns ``(trajectory, None)`` or ``(None, reason)``; a refused
+  trajectory leaves the current command untouched.
+- :class:`JointTrajectoryFollower`: a new trajectory replaces the current one at once, on arrival (Jazzy;
+  the rest of the old one never runs, whatever the new stamp). From its arrival to its first point it
+  interpolates from the reference at arrival (position, velocity, acceleration); between points quintic
+  when the points carry velocities and accelerations, cubic Hermite with velocities only, linear with
+  positions only; after the last point it holds that point at rest. With no trajectory: hold.
+- :class:`SafetyFilter` bounds the command sent to the joints (position, velocity and acceleration limits);
+  :meth:`JointTrajectoryFollower.sample` falls back to holding the last safe command on any internal error.
 """
 from __future__ import annotations
 
@@ -21,6 +26,13 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+
+from peel_ros.core.kinematics import JOINT_NAMES
+from peel_ros.core.trajectory import hermite3, hermite5
+
+
+class InvalidTrajectory(ValueError):
+    """A trajectory message a JTC would reject (the message says why)."""
 
 
 @dataclass(frozen=True)
@@ -61,33 +73,111 @@ class JointLimits:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A validated trajectory in the follower's joint order. ``qd`` is None for position-only points."""
+    """A validated trajectory in the follower's joint order; ``qd``/``qdd`` are None when not given."""
 
     start_time_s: float
-    t: np.ndarray            # (M,) time_from_start, strictly increasing, >= 0
-    q: np.ndarray            # (M, n)
-    qd: np.ndarray | None    # (M, n) or None
+    t: np.ndarray               # (M,) time_from_start, strictly increasing, >= 0
+    q: np.ndarray               # (M, n)
+    qd: np.ndarray | None = None     # (M, n) or None
+    qdd: np.ndarray | None = None    # (M, n) or None (only with qd)
 
     @property
     def end_time_s(self) -> float:
         return self.start_time_s + float(self.t[-1])
 
 
-def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], stamp_s: float, now_s: float,
-                        limits: JointLimits, max_stamp_offset_s: float = 1.0, position_tolerance: float = 1e-6
-                        ) -> tuple[Trajectory | None, str | None]:
-    """Check a trajectory and map it to the follower's joint order.
+def check_trajectory(joint_names, time_from_start, positions, velocities=None, accelerations=None,
+                     expected: Sequence[str] = JOINT_NAMES):
+    """Check a trajectory against the JTC's structural rules and reorder it to ``expected``.
 
-    ``points``: sequence of ``(time_from_start_s, positions, velocities)`` (velocities may be empty);
-    ``stamp_s``: header.stamp in seconds (0 = now). Returns ``(trajectory, None)`` or ``(None, reason)``.
+    ``positions``/``velocities``/``accelerations``: one sequence per point (velocities/accelerations may be
+    None or empty on every point). Returns (tfs (M,), pos (M, n), vel (M, n) or None, acc (M, n) or None);
+    raises InvalidTrajectory naming the problem.
     """
     names = list(joint_names)
-    n = limits.n
-    if len(names) != n or len(set(names)) != n or set(names) != set(limits.names):
-        return None, f"joint_names must be the {n} joints {list(limits.names)} (any order), got {names}"
-    if len(points) == 0:
-        return None, "trajectory has no points"
-    perm = [names.index(j) for j in limits.names]  # message column for each follower joint
+    expected = list(expected)
+    if not names:
+        raise InvalidTrajectory("empty joint_names")
+    if len(set(names)) != len(names):
+        raise InvalidTrajectory(f"duplicate joint_names {names}")
+    if sorted(names) != sorted(expected):
+        raise InvalidTrajectory(f"joint_names {names} must be exactly {expected} (any order)")
+    try:
+        tfs = np.asarray(time_from_start, float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidTrajectory("time_from_start are not numbers") from None
+    m = len(tfs)
+    if m == 0:
+        raise InvalidTrajectory("empty trajectory (no points)")
+    bad = np.flatnonzero(~np.isfinite(tfs) | (tfs < 0))
+    if bad.size:
+        k = int(bad[0])
+        raise InvalidTrajectory(f"time_from_start must be finite and >= 0 (point {k}: {tfs[k]})")
+    if m > 1 and np.any(np.diff(tfs) <= 0):
+        k = int(np.argmax(np.diff(tfs) <= 0))
+        raise InvalidTrajectory(f"time_from_start is not strictly increasing between points {k} and {k + 1}")
+    order = [names.index(j) for j in expected]
+
+    def arr(x, what, required):
+        try:
+            a = [] if x is None else [list(p) for p in x]
+        except TypeError:
+            raise InvalidTrajectory(f"{what} are not sequences of numbers") from None
+        if len(a) not in (0, m):
+            raise InvalidTrajectory(f"{len(a)} {what} entries for {m} points")
+        sizes = [len(p) for p in a]
+        if not any(sizes):
+            if required:
+                raise InvalidTrajectory(f"{what} missing")
+            return None
+        if not required and not all(sizes):
+            raise InvalidTrajectory(f"{what} given for some points and not others")
+        wrong = [k for k, s in enumerate(sizes) if s != len(names)]
+        if wrong:
+            k = wrong[0]
+            raise InvalidTrajectory(f"every point's {what} must have {len(names)} values (point {k}: {sizes[k]})")
+        try:
+            a = np.asarray(a, float)
+        except (TypeError, ValueError):
+            raise InvalidTrajectory(f"{what} are not numbers") from None
+        bad = np.flatnonzero(~np.all(np.isfinite(a), axis=1))
+        if bad.size:
+            raise InvalidTrajectory(f"{what} contain NaN/inf (non-finite at point {int(bad[0])})")
+        return a[:, order]
+
+    pos = arr(positions, "positions", True)
+    vel = arr(velocities, "velocities", False)
+    acc = arr(accelerations, "accelerations", False)
+    if acc is not None and vel is None:
+        raise InvalidTrajectory("accelerations given without velocities")
+    return tfs, pos, vel, acc
+
+
+def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], stamp_s: float, now_s: float,
+                        limits: "JointLimits", max_stamp_offset_s: float = 1.0, position_tolerance: float = 1e-6
+                        ) -> tuple[Trajectory | None, str | None]:
+    """:func:`check_trajectory` plus stamp, end-in-the-past and limit checks, mapped to ``limits.names``.
+
+    ``points``: sequence of ``(time_from_start_s, positions, velocities[, accelerations])`` (velocities and
+    accelerations may be empty); ``stamp_s``: header.stamp in seconds (0 = now).
+    Returns ``(trajectory, None)`` or ``(None, reason)``.
+    """
+    tfs, pos, vel, acc = [], [], [], []
+    for k, p in enumerate(points):
+        try:
+            if len(p) not in (3, 4):
+                raise ValueError(f"{len(p)} fields, expected (time_from_start, positions, velocities"
+                                 "[, accelerations])")
+            tfs.append(float(p[0]))
+            pos.append(np.asarray(p[1], dtype=float).reshape(-1))
+            vel.append(np.asarray(p[2], dtype=float).reshape(-1))
+            acc.append(np.asarray(p[3] if len(p) == 4 else [], dtype=float).reshape(-1))
+        except (TypeError, ValueError) as e:
+            return None, f"point {k}: malformed ({e})"
+    try:
+        t, q, v, a = check_trajectory(joint_names, tfs, pos, vel, acc, limits.names)
+    except InvalidTrajectory as e:
+        return None, str(e)
     if not math.isfinite(stamp_s) or stamp_s < 0:
         return None, f"header.stamp is not a valid time ({stamp_s})"
     if stamp_s == 0.0:
@@ -97,42 +187,6 @@ def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], sta
             return None, (f"header.stamp {stamp_s:.3f} s is {stamp_s - now_s:+.3f} s from now ({now_s:.3f} s); "
                           f"allowed +-{max_stamp_offset_s} s")
         start = stamp_s
-    ts, qs, vs = [], [], []
-    has_v = None
-    for k, p in enumerate(points):
-        try:
-            tfs, pos, vel = p
-            tfs = float(tfs)
-            pos = np.asarray(pos, dtype=float).reshape(-1)
-            vel = np.asarray(vel, dtype=float).reshape(-1)
-        except (TypeError, ValueError) as e:
-            return None, f"point {k}: malformed ({e})"
-        if pos.size != n:
-            return None, f"point {k}: {pos.size} positions for {n} joints"
-        if vel.size not in (0, n):
-            return None, f"point {k}: {vel.size} velocities for {n} joints (give {n} or none)"
-        if has_v is None:
-            has_v = vel.size == n
-        elif has_v != (vel.size == n):
-            return None, f"point {k}: velocities given for some points and not others"
-        ts.append(tfs)
-        qs.append(pos)
-        vs.append(vel)
-    t = np.asarray(ts, dtype=float)
-    q = np.asarray(qs, dtype=float)[:, perm]
-    v = np.asarray(vs, dtype=float)[:, perm] if has_v else None
-    bad = np.flatnonzero(~np.isfinite(t) | (t < 0))
-    if bad.size:
-        k = int(bad[0])
-        return None, f"point {k}: time_from_start {t[k]} must be finite and >= 0"
-    bad = np.flatnonzero(np.diff(t) <= 0)
-    if bad.size:
-        k = int(bad[0]) + 1
-        return None, f"point {k}: time_from_start {t[k]:.6f} s not strictly increasing (previous {t[k - 1]:.6f} s)"
-    fin = np.all(np.isfinite(q), axis=1) & (np.all(np.isfinite(v), axis=1) if v is not None else True)
-    bad = np.flatnonzero(~fin)
-    if bad.size:
-        return None, f"point {int(bad[0])}: non-finite position or velocity"
     lo, hi = np.asarray(limits.lower), np.asarray(limits.upper)
     out = (q < lo - position_tolerance) | (q > hi + position_tolerance)
     if out.any():
@@ -143,49 +197,51 @@ def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], sta
         if over.any():
             k, i = map(int, np.argwhere(over)[0])
             return None, f"point {k}: {limits.names[i]} velocity {v[k, i]:.4f} rad/s beyond limit {limits.velocity[i]}"
-    traj = Trajectory(start, t, q, v)
+    traj = Trajectory(start, t, q, v, a)
     if traj.end_time_s < now_s - 1e-9:
-        return None, f"trajectory ends at {traj.end_time_s:.3f} s, before now ({now_s:.3f} s)"
+        return None, f"trajectory ends in the past: at {traj.end_time_s:.3f} s, before now ({now_s:.3f} s)"
     return traj, None
 
 
-def _interp(t: float, ta: float, qa: np.ndarray, va: np.ndarray | None, tb: float, qb: np.ndarray,
-            vb: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """Cubic Hermite between (ta, qa, va) and (tb, qb, vb) when both velocities exist, else linear."""
-    T = tb - ta
-    if T <= 0:
-        return qb.copy(), (vb.copy() if vb is not None else np.zeros_like(qb))
-    s = min(max((t - ta) / T, 0.0), 1.0)
-    if va is None or vb is None:
-        return qa + s * (qb - qa), (qb - qa) / T
-    s2, s3 = s * s, s * s * s
-    h00, h10, h01, h11 = 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2
-    d00, d10, d01, d11 = 6 * s2 - 6 * s, 3 * s2 - 4 * s + 1, -6 * s2 + 6 * s, 3 * s2 - 2 * s
-    q = h00 * qa + h10 * T * va + h01 * qb + h11 * T * vb
-    v = (d00 * qa + d01 * qb) / T + d10 * va + d11 * vb
-    return q, v
+def _segment(t: float, t0: float, y0: tuple, t1: float, y1: tuple, order: int):
+    """(q, qd, qdd) at t between states y0 = (q, qd, qdd) at t0 and y1 at t1: quintic (order 5), cubic
+    Hermite (3) or linear (1)."""
+    if t1 <= t0:
+        return y1[0].copy(), np.zeros_like(y1[0]), np.zeros_like(y1[0])
+    if order == 5:
+        return hermite5(t, t0, t1, y0, y1)
+    if order == 3:
+        return hermite3(t, t0, t1, y0[:2], y1[:2])
+    u = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+    return y0[0] + u * (y1[0] - y0[0]), (y1[0] - y0[0]) / (t1 - t0), np.zeros_like(y0[0])
 
 
 class _Active:
-    """A trajectory being followed, with the state it took over (time, position, velocity)."""
+    """The trajectory being followed, with the reference it took over on arrival (t, (q, qd, qdd))."""
 
-    def __init__(self, traj: Trajectory) -> None:
+    def __init__(self, traj: Trajectory, t_before: float, before: tuple) -> None:
         self.traj = traj
-        self.before: tuple[float, np.ndarray, np.ndarray] | None = None
+        self.t_before = float(t_before)
+        self.before = tuple(np.asarray(x, float).copy() for x in before)
+        self.order = 5 if traj.qdd is not None else (3 if traj.qd is not None else 1)
 
-    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+    def _point(self, k: int) -> tuple:
+        tr, z = self.traj, np.zeros(self.traj.q.shape[1])
+        return (tr.q[k], z if tr.qd is None else tr.qd[k], z if tr.qdd is None else tr.qdd[k])
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         tr = self.traj
-        tb0, qb, vb = self.before
-        t_first = tr.start_time_s + float(tr.t[0])
-        if t < t_first:
-            return _interp(t, tb0, qb, vb, t_first, tr.q[0], None if tr.qd is None else tr.qd[0])
+        if t <= self.t_before:
+            return tuple(x.copy() for x in self.before)
         rel = t - tr.start_time_s
         if rel >= tr.t[-1]:
-            return tr.q[-1].copy(), np.zeros(tr.q.shape[1])
+            z = np.zeros(tr.q.shape[1])
+            return tr.q[-1].copy(), z, z.copy()
+        if rel < tr.t[0]:
+            t_first = tr.start_time_s + float(tr.t[0])
+            return _segment(t, self.t_before, self.before, t_first, self._point(0), self.order)
         k = int(np.searchsorted(tr.t, rel, side="right")) - 1
-        va = None if tr.qd is None else tr.qd[k]
-        vb_ = None if tr.qd is None else tr.qd[k + 1]
-        return _interp(rel, float(tr.t[k]), tr.q[k], va, float(tr.t[k + 1]), tr.q[k + 1], vb_)
+        return _segment(rel, float(tr.t[k]), self._point(k), float(tr.t[k + 1]), self._point(k + 1), self.order)
 
 
 class SafetyFilter:
@@ -232,24 +288,23 @@ class SafetyFilter:
 
 
 class JointTrajectoryFollower:
-    """The JTC core: schedule of trajectories, sampling, hold; output bounded by a :class:`SafetyFilter`."""
+    """The JTC core: the current trajectory, sampling, hold; output bounded by a :class:`SafetyFilter`."""
 
     def __init__(self, limits: JointLimits, q0: Sequence[float], dt_s: float, max_stamp_offset_s: float = 1.0) -> None:
         self.limits = limits
         self.dt = float(dt_s)
         self.max_stamp_offset_s = float(max_stamp_offset_s)
-        self._schedule: list[_Active] = []
-        self._hold_q = np.clip(np.asarray(q0, float), limits.lower, limits.upper)
-        self._last = (self._hold_q.copy(), np.zeros(limits.n))
-        self.safety = SafetyFilter(limits, dt_s, self._hold_q)
+        self.safety = SafetyFilter(limits, dt_s, np.zeros(limits.n))
         self.accepted = 0
         self.rejected = 0
         self.last_reason: str | None = None
         self.internal_errors = 0
+        self.reset(q0)
 
     # ---- input ---------------------------------------------------------------------------------------
     def submit(self, joint_names: Sequence[str], points: Sequence[tuple], stamp_s: float, now_s: float) -> str | None:
-        """Validate and schedule a trajectory. Returns None when accepted, else the reason it was refused."""
+        """Validate a trajectory received at ``now_s`` and make it the current one (see :func:`validate_trajectory`
+        for ``points``). Returns None when accepted, else the reason it was refused."""
         try:
             traj, reason = validate_trajectory(joint_names, points, stamp_s, now_s, self.limits,
                                                self.max_stamp_offset_s)
@@ -259,26 +314,30 @@ class JointTrajectoryFollower:
             self.rejected += 1
             self.last_reason = reason
             return reason
-        self.add(traj)
+        self.add(traj, now_s)
         self.accepted += 1
         return None
 
-    def add(self, traj: Trajectory) -> None:
-        """Schedule a validated trajectory: it replaces whatever was scheduled from its start time on."""
-        keep = [a for a in self._schedule if a.traj.start_time_s < traj.start_time_s]
-        keep.append(_Active(traj))
-        self._schedule = keep
+    def add(self, traj: Trajectory, now_s: float | None = None) -> None:
+        """Replace the current trajectory by a validated one at ``now_s`` (default: the last sample time),
+        taking over the reference there."""
+        if now_s is None:
+            now_s = self._t_last if self._t_last is not None else traj.start_time_s
+        self._active = _Active(traj, now_s, self.reference_at(now_s))
 
     def hold(self, q: Sequence[float] | None = None) -> None:
-        """Drop every trajectory and hold ``q`` (default: the last command)."""
-        self._schedule = []
-        self._hold_q = np.asarray(self._last[0] if q is None else q, float).copy()
+        """Drop the trajectory and hold ``q`` (default: the last command)."""
+        self._active = None
+        q = np.asarray(self._last[0] if q is None else q, float).copy()
+        self._hold = (q, np.zeros(self.limits.n), np.zeros(self.limits.n))
 
     def reset(self, q0: Sequence[float]) -> None:
-        self._schedule = []
-        self._hold_q = np.clip(np.asarray(q0, float), self.limits.lower, self.limits.upper)
-        self._last = (self._hold_q.copy(), np.zeros(self.limits.n))
-        self.safety.reset(self._hold_q)
+        self._active: _Active | None = None
+        q = np.clip(np.asarray(q0, float), self.limits.lower, self.limits.upper)
+        self._hold = (q.copy(), np.zeros(self.limits.n), np.zeros(self.limits.n))
+        self._last = (q.copy(), np.zeros(self.limits.n))
+        self._t_last: float | None = None
+        self.safety.reset(q)
 
     @property
     def reference(self) -> tuple[np.ndarray, np.ndarray]:
@@ -287,29 +346,20 @@ class JointTrajectoryFollower:
 
     @property
     def active(self) -> bool:
-        return bool(self._schedule)
+        """A trajectory was accepted and not dropped (after its last point it holds that point)."""
+        return self._active is not None
 
     # ---- output --------------------------------------------------------------------------------------
+    def reference_at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The unfiltered JTC reference (q, qd, qdd) at time t (no side effects)."""
+        if self._active is None:
+            return tuple(x.copy() for x in self._hold)
+        return self._active.sample(t)
+
     def desired(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """The unfiltered JTC reference (q, qd) at time t (t must not decrease between calls)."""
-        sched = self._schedule
-        while len(sched) > 1 and sched[1].traj.start_time_s <= t:
-            # the next one takes over from the current reference at its start time
-            nxt = sched[1]
-            if sched[0].before is None:
-                sched[0].before = (sched[0].traj.start_time_s, *self._last)
-            ts = nxt.traj.start_time_s
-            nxt.before = (ts, *sched[0].sample(ts))
-            sched.pop(0)
-        if not sched or sched[0].traj.start_time_s > t:
-            return self._hold_q.copy(), np.zeros(self.limits.n)
-        cur = sched[0]
-        if cur.before is None:
-            cur.before = (cur.traj.start_time_s, *self._last)
-        q, v = cur.sample(t)
-        if t >= cur.traj.end_time_s:  # finished: hold its last point
-            self._hold_q = cur.traj.q[-1].copy()
-        return q, v
+        """The unfiltered JTC reference (q, qd) at time t."""
+        q, qd, _ = self.reference_at(t)
+        return q, qd
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """The safe command (q, qd) for time t (call once per control step, t advancing by dt)."""
@@ -322,12 +372,15 @@ class JointTrajectoryFollower:
         except Exception as e:  # stop path: hold the last safe command
             self.internal_errors += 1
             self.last_reason = f"internal error, holding: {type(e).__name__}: {e}"
-            self._schedule = []
-            self._hold_q = self.safety.q.copy()
-            self._last = (self._hold_q.copy(), np.zeros(self.limits.n))
-            self.safety.v = np.zeros(self.limits.n)
-            out = (self.safety.q.copy(), np.zeros(self.limits.n))
+            self._active = None
+            z = np.zeros(self.limits.n)
+            self._hold = (self.safety.q.copy(), z, z.copy())
+            self._last = (self.safety.q.copy(), z.copy())
+            self.safety.v = z.copy()
+            out = (self.safety.q.copy(), z.copy())
+        self._t_last = float(t)
         return out
 
 
-__all__ = ["JointLimits", "Trajectory", "validate_trajectory", "SafetyFilter", "JointTrajectoryFollower"]
+__all__ = ["JointLimits", "Trajectory", "InvalidTrajectory", "check_trajectory", "validate_trajectory",
+           "SafetyFilter", "JointTrajectoryFollower"]

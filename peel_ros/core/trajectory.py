@@ -19,7 +19,8 @@ the JTC holds it. Each chunk covers the next ``lookahead_s`` and, with ``stop_ta
 ramp-down that a stop at the chunk's end would produce: if the sender dies the arm comes to rest smoothly
 instead of freezing mid-swing. So every chunk ends at rest (zero velocity).
 
-:class:`JtcFollower` is the consumer side (the same semantics, for simulated drivers and tests).
+The consumer side (message validation and a JTC follower with the same semantics, used by sim_robot, the
+nodes and the tests) is :mod:`peel_ros.core.jtc`.
 """
 from __future__ import annotations
 
@@ -39,10 +40,6 @@ QUANTITIES = ("position", "velocity", "acceleration")
 
 class LimitError(ValueError):
     """A motion would exceed a joint limit (the message names joint, quantity, value, limit, time)."""
-
-
-class InvalidTrajectory(ValueError):
-    """A trajectory message a JTC would reject (the message says why)."""
 
 
 # ---- polynomials ---------------------------------------------------------------------------------------------
@@ -517,119 +514,5 @@ def hold_chunk(q, start_s: float = 0.0) -> Chunk:
     return Chunk(start_s, np.zeros(1), q.copy(), z, z.copy(), True)
 
 
-def validate_trajectory(joint_names, time_from_start, positions, velocities=None, accelerations=None,
-                        expected=JOINT_NAMES):
-    """Check a trajectory like a JTC does and reorder it to ``expected``. Raises InvalidTrajectory.
-
-    Returns (tfs (n,), pos (n, 4), vel (n, 4) or None, acc (n, 4) or None).
-    """
-    names = list(joint_names)
-    if not names:
-        raise InvalidTrajectory("empty joint_names")
-    if len(set(names)) != len(names):
-        raise InvalidTrajectory(f"duplicate joint names {names}")
-    if sorted(names) != sorted(expected):
-        raise InvalidTrajectory(f"joint_names {names} must be exactly {list(expected)} (any order)")
-    tfs = np.asarray(time_from_start, float).reshape(-1)
-    n = len(tfs)
-    if n == 0:
-        raise InvalidTrajectory("empty trajectory (no points)")
-    if not np.all(np.isfinite(tfs)) or np.any(tfs < 0):
-        raise InvalidTrajectory("time_from_start must be finite and >= 0")
-    if n > 1 and np.any(np.diff(tfs) <= 0):
-        k = int(np.argmax(np.diff(tfs) <= 0))
-        raise InvalidTrajectory(f"time_from_start is not strictly increasing between points {k} and {k + 1}")
-    order = [names.index(j) for j in expected]
-
-    def arr(x, what, required):
-        if x is None:
-            if required:
-                raise InvalidTrajectory(f"{what} missing")
-            return None
-        a = [list(p) for p in x]
-        if all(len(p) == 0 for p in a):
-            if required:
-                raise InvalidTrajectory(f"{what} missing")
-            return None
-        if len(a) != n or any(len(p) != len(names) for p in a):
-            raise InvalidTrajectory(f"every point's {what} must have {len(names)} values")
-        a = np.asarray(a, float)
-        if not np.all(np.isfinite(a)):
-            raise InvalidTrajectory(f"{what} contain NaN/inf")
-        return a[:, order]
-
-    pos = arr(positions, "positions", True)
-    vel = arr(velocities, "velocities", False)
-    acc = arr(accelerations, "accelerations", False)
-    if acc is not None and vel is None:
-        raise InvalidTrajectory("accelerations given without velocities")
-    return tfs, pos, vel, acc
-
-
-class JtcFollower:
-    """Consumer-side JTC semantics (Jazzy spline interpolation), for simulated drivers and tests.
-
-    set_trajectory(now, stamp, ...) replaces the current trajectory at ``now`` (stamp 0 = now). Before the
-    first point the follower interpolates from its state at ``now`` to it; between points quintic
-    (pos+vel+acc), cubic (pos+vel) or linear (pos only); after the last point it holds it at rest.
-    A trajectory that ends in the past is rejected (InvalidTrajectory), like the JTC does.
-    """
-
-    def __init__(self, q0):
-        self._q0 = np.asarray(q0, float).copy()
-        self._traj = None   # (t_before, (q, qd, qdd) before, t_abs (n,), pos, vel, acc)
-
-    def set_trajectory(self, now: float, stamp: float, time_from_start, positions, velocities=None,
-                       accelerations=None, joint_names=JOINT_NAMES) -> None:
-        tfs, pos, vel, acc = validate_trajectory(joint_names, time_from_start, positions, velocities, accelerations)
-        start = now if stamp == 0.0 else stamp
-        if stamp != 0.0 and start + tfs[-1] < now:
-            raise InvalidTrajectory(f"trajectory ends in the past ({start + tfs[-1]:.3f} < now {now:.3f})")
-        before = tuple(a[0] for a in self.sample(now))
-        self._traj = (now, before, start + tfs, pos, vel, acc)
-
-    def sample(self, t):
-        t = np.atleast_1d(np.asarray(t, float))
-        n = len(t)
-        if self._traj is None:
-            return np.tile(self._q0, (n, 1)), np.zeros((n, 4)), np.zeros((n, 4))
-        t_b, (qb, qdb, qddb), ta, pos, vel, acc = self._traj
-        q = np.empty((n, 4))
-        qd = np.zeros((n, 4))
-        qdd = np.zeros((n, 4))
-        z = np.zeros(4)
-        for i, ti in enumerate(t):
-            if ti <= t_b:
-                q[i], qd[i], qdd[i] = qb, qdb, qddb
-                continue
-            if ti >= ta[-1]:
-                q[i] = pos[-1]
-                continue
-            k = int(np.searchsorted(ta, ti, side="right"))  # ta[k-1] <= ti < ta[k]
-            if k == 0:
-                t0, t1 = t_b, ta[0]
-                y0 = (qb, qdb, qddb)
-                y1 = (pos[0], vel[0] if vel is not None else z, acc[0] if acc is not None else z)
-            else:
-                t0, t1 = ta[k - 1], ta[k]
-                y0 = (pos[k - 1], vel[k - 1] if vel is not None else None, acc[k - 1] if acc is not None else None)
-                y1 = (pos[k], vel[k] if vel is not None else None, acc[k] if acc is not None else None)
-            if t1 <= t0:
-                q[i] = y1[0]
-                continue
-            if acc is not None:
-                a, b, c = hermite5(np.array([ti]), t0, t1, y0, y1)
-            elif vel is not None:
-                a, b, c = hermite3(np.array([ti]), t0, t1, y0[:2], y1[:2])
-            else:
-                u = (ti - t0) / (t1 - t0)
-                a = (y0[0] + u * (y1[0] - y0[0]))[None]
-                b = ((y1[0] - y0[0]) / (t1 - t0))[None]
-                c = np.zeros((1, 4))
-            q[i], qd[i], qdd[i] = a[0], b[0], c[0]
-        return q, qd, qdd
-
-
 __all__ = ["Oscillation", "MotionPlan", "Chunk", "make_chunk", "hold_chunk", "check_limits", "check_oscillation",
-           "limit_usage", "move_duration", "validate_trajectory", "JtcFollower", "LimitError", "InvalidTrajectory",
-           "hermite5", "hermite3", "MIN_RATE_HZ"]
+           "limit_usage", "move_duration", "LimitError", "hermite5", "hermite3", "MIN_RATE_HZ"]

@@ -18,7 +18,7 @@ from typing import Iterable, Mapping
 import numpy as np
 
 from peel_ros.core.kinematics import JOINT_NAMES
-from peel_ros.core.trajectory import InvalidTrajectory, validate_trajectory
+from peel_ros.core.jtc import InvalidTrajectory, check_trajectory
 
 OK = b"\x00"
 WARN = b"\x01"
@@ -188,12 +188,13 @@ def joint_state_arrays(msg, names: tuple = JOINT_NAMES, require_velocity: bool =
 def trajectory_arrays(msg, names: tuple = JOINT_NAMES):
     """trajectory_msgs/JointTrajectory -> (stamp_ns, tfs (n,), pos (n, 4), vel or None, acc or None).
 
-    JTC rules (core.trajectory.validate_trajectory); stamp_ns 0 means "now". Raises InvalidMessage.
+    JTC rules (core.jtc.check_trajectory, the check sim_robot's follower uses too); stamp_ns 0 means "now".
+    Raises InvalidMessage.
     """
     try:
         tfs = [duration_to_float(p.time_from_start) for p in msg.points]
-        out = validate_trajectory(msg.joint_names, tfs, [p.positions for p in msg.points],
-                                  [p.velocities for p in msg.points], [p.accelerations for p in msg.points], names)
+        out = check_trajectory(msg.joint_names, tfs, [p.positions for p in msg.points],
+                               [p.velocities for p in msg.points], [p.accelerations for p in msg.points], names)
     except InvalidTrajectory as e:
         raise InvalidMessage(str(e)) from None
     return (stamp_to_ns(msg.header.stamp),) + tuple(out)

@@ -5,7 +5,7 @@ fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs wi
 
 Subscribes  /joint_trajectory_controller/joint_trajectory (trajectory_msgs/JointTrajectory; JTC semantics,
             peel_ros.core.jtc; a refused trajectory is logged (throttled), counted in /diagnostics, and the
-            last safe command is held)
+            current command is left untouched)
 Publishes   /joint_states (sensor_msgs/JointState: joint1..4 position, velocity, effort)
             /camera/image_raw (sensor_msgs/Image rgb8), /camera/camera_info
             /peel/ground_truth/object_pose (geometry_msgs/PoseStamped, frame "plate")
@@ -175,7 +175,8 @@ class SimRobot(Node):
             for p in msg.points:
                 d = p.time_from_start
                 tfs = d.sec + d.nanosec * 1e-9 if d.nanosec < 1_000_000_000 else float("nan")
-                points.append((tfs, np.asarray(p.positions, float), np.asarray(p.velocities, float)))
+                points.append((tfs, np.asarray(p.positions, float), np.asarray(p.velocities, float),
+                               np.asarray(p.accelerations, float)))
             self._inbox.append((list(msg.joint_names), points, stamp))
         except Exception as e:  # never let a message crash the node
             self._reject(f"malformed trajectory ({type(e).__name__}: {e})")
@@ -192,7 +193,7 @@ class SimRobot(Node):
         self._counts["rejected"] += 1
         self._rejections_period += 1
         self._last_rejection = reason
-        self.log.warn("trajectory", f"refused trajectory, holding the last safe command: {reason}")
+        self.log.warn("trajectory", f"refused trajectory, keeping the current command: {reason}")
 
     # ---- the simulation loop ------------------------------------------------------------------------------
     def _run(self) -> None:
