@@ -8,19 +8,21 @@ seeds: 3
 omega_n_rad_s: 31.41592653589793   # 10 pi rad/s, the paper's omega_n of the cheese
 drift_tail_s: 0.25                 # centre drift = mean over the last 0.25 s (~2-4 cycles) minus the rest pose
 # Scatter floors (added in quadrature to the seeds' scatter): vision noise, the nominal parameters' own
-# uncertainty (+-3 % on friction, stiffness, mass moves omega_B by ~5 %), and what 3 seeds cannot resolve.
-floor_omega_deg_s: 4.0
-floor_omega_frac: 0.06
-floor_drift_mm: 0.8
-floor_drift_frac: 0.2
-floor_cyc_mm: 0.12
-floor_cyc_frac: 0.06
+# uncertainty (+-3 % on friction, stiffness, mass moves omega_B by ~5 %), and what 2-3 seeds cannot resolve.
+# Calibrated on blind no-effect cases: the perturbed nominal model scores worst-stage RMS z 0.6-1.1 (docs/gap.md).
+floor_omega_deg_s: 3.0
+floor_omega_frac: 0.05
+floor_drift_mm: 0.6
+floor_drift_frac: 0.15
+floor_cyc_mm: 0.1
+floor_cyc_frac: 0.05
 floor_joint_ratio: 0.004           # 0.4 % of a joint's amplitude: encoder resolution + tracking tolerance
 floor_sensing_mm: 0.15
 floor_sensing_omega_deg_s: 1.5
 # Decisions
 significant_gap: 2.0               # RMS z > 2 over >= 30 statistics is far beyond chance (p << 0.001 under the null)
 run_significant_z: 2.5             # one run's stage stands clear of the scatter
+min_heldout_improvement: 1.0       # ... or an effect fitted on the other runs lowers the held-out mean z^2 by >= 1
 min_reduction: 0.6                 # an effect must remove >= 60 % of the held-out squared gap ...
 max_after_factor: 1.5              # ... and leave RMS z <= 1.5 x significant_gap, else "unexplained"
 ambiguity_se: 1.0                  # two effects tie when their held-out gaps differ by < 1 bootstrap SE

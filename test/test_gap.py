@@ -154,7 +154,7 @@ def test_run_tasks_on_dask_local_cluster():
 
 # ---- blind cases (short simulations) -----------------------------------------------------------------------
 
-def _blind(tmp_path, effect, strength, seed):
+def _blind(tmp_path, effect, strength, seed, scheduler=None):
     from peel_ros.core.gap.fit import diagnose
     from peel_ros.core.gap.validate import draw_case, write_case_bag
 
@@ -166,7 +166,7 @@ def _blind(tmp_path, effect, strength, seed):
     write_case_bag(bag, case, obj, ARM, CFG, workers=2)
     runs = B.load_runs([bag], ARM, CFG)
     assert len(runs) == 3
-    return diagnose(runs, obj, CFG, ARM, workers=2, progress=False,
+    return diagnose(runs, obj, CFG, ARM, workers=2, progress=False, scheduler=scheduler,
                     effects=("actuator_lag", "command_latency", "adhesion", "camera_latency"))
 
 
@@ -186,5 +186,30 @@ def test_blind_strong_effect_identified_and_clean_case_is_none(tmp_path):
     assert {"actuation", "object_dynamics", "sensing"} <= set(data["stages"])
     assert all(np.isfinite(c["heldout_gap"]) for c in data["candidates"])
 
-    clean = _blind(tmp_path, "none", None, 12)
+    # the clean case runs its simulations on a dask.distributed LocalCluster (the --scheduler path)
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        clean = _blind(tmp_path, "none", None, 12, scheduler=cl.scheduler_address)
     assert clean["verdict"]["effect"] == "none", clean["verdict"]["summary"]
+    assert clean["compute"]["simulations"] >= 3 * CFG.seeds
+
+
+def test_camera_latency_seen_against_ground_truth(tmp_path):
+    """Simulated bags with ground truth: the sensing stage measures the vision's delay."""
+    from peel_ros.core.gap import stages as S
+    from peel_ros.core.gap.validate import draw_case, write_case_bag
+
+    case = draw_case(np.random.default_rng(5), 3)
+    case.update(effect="camera_latency", strength=0.035)
+    bag = tmp_path / "bag"
+    write_case_bag(bag, case, load_object("cheese"), ARM, CFG, ground_truth=True, workers=2)
+    runs = B.load_runs([bag], ARM, CFG)
+    assert all(r.gt_pose is not None for r in runs)
+    sens = [S.sensing_stats(r, CFG) for r in runs]
+    C_obs = np.array([[complex(s["vision"]["cx_re"], s["vision"]["cx_im"])] for s in sens])
+    C_ref = np.array([[complex(s["truth"]["cx_re"], s["truth"]["cx_im"])] for s in sens])
+    w = np.array([r.omega_p_rad_s for r in runs])
+    assert E.fit_camera_delay(w, C_obs, C_ref, np.ones_like(C_obs.real)) == pytest.approx(0.035, abs=0.004)
+    # a delay leaves the mean rotation speed alone
+    assert all(abs(s["d_omega_deg_s"]) < 3.0 for s in sens)

@@ -110,6 +110,7 @@ def run_validate(args) -> int:
     print(f"\ntop-1 identification (in-library, n={res['n_in_library']}): {f(res['top1_in_library'])}  (goal >= 90%)")
     print(f"false alarms (no effect, n={res['n_none']}): {f(res['false_alarm_rate'])}  (goal <= 10%)")
     print(f"out-of-library reported unexplained (n={res['n_out']}): {f(res['out_of_library_unexplained'])}")
-    print(f"median held-out gap shrinkage with the right effect: {f(res['median_shrinkage'])} (RMS z; goal >= 70%), "
-          f"omega_B: {f(res['median_shrinkage_omega'])}")
+    print(f"median held-out gap shrinkage with the right effect (goal >= 70%): worst-stage RMS z "
+          f"{f(res['median_shrinkage'])}, systematic part (excess over the scatter) {f(res['median_shrinkage_excess'])}, "
+          f"RMS omega_B error {f(res['median_shrinkage_omega'])} (n={res['n_shrinkage_omega']}, effects that change omega_B)")
     return 0

@@ -18,19 +18,20 @@ class GapConfig:
     omega_n_rad_s: float = 10.0 * math.pi  # the paper's omega_n of the cheese (ratios are omega_p / this)
     drift_tail_s: float = 0.25           # centre drift = mean position over the last drift_tail_s minus start
     # --- scatter model: sigma^2 = sim scatter^2 (seeds) + floor^2 ------------------------------------------
-    floor_omega_deg_s: float = 4.0
-    floor_omega_frac: float = 0.06
-    floor_drift_mm: float = 0.8
-    floor_drift_frac: float = 0.2
-    floor_cyc_mm: float = 0.12
-    floor_cyc_frac: float = 0.06
+    floor_omega_deg_s: float = 3.0
+    floor_omega_frac: float = 0.05
+    floor_drift_mm: float = 0.6
+    floor_drift_frac: float = 0.15
+    floor_cyc_mm: float = 0.1
+    floor_cyc_frac: float = 0.05
     floor_joint_ratio: float = 0.004     # |H - 1| of a joint (0.4 %: encoder + tracking tolerance)
     floor_sensing_mm: float = 0.15
     floor_sensing_omega_deg_s: float = 1.5
     # --- decisions -------------------------------------------------------------------------------------------
     significant_gap: float = 2.0         # overall RMS z above this = a gap (z ~ N(0,1) under the null)
     run_significant_z: float = 3.0       # a run/stage "stands clear" of the scatter when its RMS z exceeds this
-    min_reduction: float = 0.6           # held-out share of the squared gap an effect must remove
+    min_heldout_improvement: float = 1.0  # ... or an effect fitted on other runs lowers the held-out mean z^2 this much
+    min_reduction: float = 0.6           # held-out share of the excess an effect must remove
     max_after_factor: float = 1.5        # ... and leave at most this x significant_gap
     ambiguity_se: float = 1.0            # two effects tie when their held-out gaps differ by < this many SE
     bootstrap: int = 400
@@ -54,7 +55,7 @@ class GapConfig:
         check_positive(self, "sim_duration_s", "settle_s", "sim_dt_s", "omega_n_rad_s", "drift_tail_s",
                        "floor_omega_deg_s", "floor_drift_mm", "floor_cyc_mm", "floor_joint_ratio",
                        "floor_sensing_mm", "floor_sensing_omega_deg_s", "significant_gap", "run_significant_z",
-                       "min_reduction", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
+                       "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
                        "compliance_damping_ratio", "max_sinusoid_residual", "max_relative_phase_deg")
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", allow_zero=True)
         check(self.settle_s + 0.3 <= self.sim_duration_s, "GapConfig.settle_s",

@@ -372,10 +372,13 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
     Gb = {n: np.array([_gap(cands[n].z, b) for b in boots]) for n in names}
     X = {n: _excess(cands[n].z) for n in names}
     Xb = {n: np.array([_excess(cands[n].z, b) for b in boots]) for n in names}
+    MS = {n: float(sum(_stage_ms(cands[n].z).values())) for n in names}
     G0 = G["none"]
-    significant = G0 > cfg.significant_gap
-    order = sorted([n for n in names if n != "none"], key=lambda n: (X[n], G[n]))
+    order = sorted([n for n in names if n != "none"], key=lambda n: (X[n], MS[n]))
     best = order[0] if order else None
+    # held-out improvement of the best candidate (sum over stages of the drop in mean z^2)
+    improvement = (MS["none"] - MS[best]) if best else 0.0
+    significant = G0 > cfg.significant_gap or improvement >= cfg.min_heldout_improvement
     red = {n: (1.0 - X[n] / X["none"]) if X["none"] > 0 else 0.0 for n in names}
     red_b = {n: 1.0 - Xb[n] / np.maximum(Xb["none"], 1e-12) for n in names}
     ties = []
@@ -472,7 +475,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
     stages["sensing"]["has_ground_truth"] = all(s is not None for s in sens)
     verdict = dict(
         effect=effect, best_candidate=best, equally_well=ties if effect not in ("none", "unexplained") else [],
-        significant_gap=bool(significant), gap_before=G0, excess_before=X['none'], gap_after=(G[best] if effect not in ("none", "unexplained") else G0),
+        significant_gap=bool(significant), gap_before=G0, excess_before=X['none'], heldout_improvement=improvement, gap_after=(G[best] if effect not in ("none", "unexplained") else G0),
         gap_reduction=(red[best] if best else 0.0),
         heldout_gap_before=before["omega_rms_deg_s"], heldout_gap_after=after_best["omega_rms_deg_s"],
         heldout_drift_before_mm=before["drift_rms_mm"], heldout_drift_after_mm=after_best["drift_rms_mm"],
@@ -516,7 +519,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg) -
     if where["actuation"]["runs"]:
         parts.append(f"actuation differs from the command in {len(where['actuation']['runs'])} run(s)")
     if effect == "none":
-        head = f"no significant gap (RMS z {G0:.2f} <= {cfg.significant_gap})"
+        head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
+                f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")
     elif effect == "unexplained":
         head = (f"gap (worst stage RMS z {G0:.2f}) unexplained by the library: the best, {best}, removes "
                 f"{red[best]:.0%} of the held-out excess and leaves RMS z {G[best]:.2f} (needs >= "

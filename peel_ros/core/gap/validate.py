@@ -214,9 +214,13 @@ def _real_run(task):
 
 
 def score(cases: list[dict]) -> dict:
-    """Confusion table and the figures of merit over diagnosed cases (each with 'truth' and 'report')."""
+    """Confusion table and the figures of merit over diagnosed cases (each with 'truth' and 'report').
+
+    Shrinkage with the right effect (held-out, that effect's candidate entry): of the worst-stage RMS z
+    (1 - G_after / G_before), of the systematic part (the excess over the scatter), and of the RMS omega_B
+    error (only where the effect changes omega_B: not for command/camera latency, a pure delay leaves it)."""
     conf: dict = {}
-    inlib, none, out, shrink, shrink_w = [], [], [], [], []
+    inlib, none, out, shrink, shrink_x, shrink_w = [], [], [], [], [], []
     for c in cases:
         t, p = c["truth"]["effect"], c["report"]["verdict"]["effect"]
         conf.setdefault(t, {}).setdefault(p, 0)
@@ -224,21 +228,22 @@ def score(cases: list[dict]) -> dict:
         if t in E.EFFECTS:
             inlib.append(p == t)
             cand = next((x for x in c["report"]["candidates"] if x["effect"] == t), None)
-            g0 = c["report"]["verdict"]["gap_before"]
-            if cand is not None and g0 > 0:
-                shrink.append(1.0 - cand["heldout_gap"] / g0)
-                w0 = c["report"]["verdict"]["heldout_gap_before"]
-                if w0 > 0:
-                    shrink_w.append(1.0 - cand["heldout_omega_rms_deg_s"] / w0)
+            v = c["report"]["verdict"]
+            if cand is not None and v["gap_before"] > 0:
+                shrink.append(1.0 - cand["heldout_gap"] / v["gap_before"])
+                shrink_x.append(cand["reduction"])
+                if t not in ("command_latency", "camera_latency") and v["heldout_gap_before"] > 0:
+                    shrink_w.append(1.0 - cand["heldout_omega_rms_deg_s"] / v["heldout_gap_before"])
         elif t == "none":
             none.append(p != "none")
         else:
             out.append(p == "unexplained")
     f = lambda a: (float(np.mean(a)) if a else None)
+    m = lambda a: (float(np.median(a)) if a else None)
     return dict(cases=len(cases), confusion=conf, top1_in_library=f(inlib), n_in_library=len(inlib),
                 false_alarm_rate=f(none), n_none=len(none), out_of_library_unexplained=f(out), n_out=len(out),
-                median_shrinkage=(float(np.median(shrink)) if shrink else None),
-                median_shrinkage_omega=(float(np.median(shrink_w)) if shrink_w else None))
+                median_shrinkage=m(shrink), median_shrinkage_excess=m(shrink_x), median_shrinkage_omega=m(shrink_w),
+                n_shrinkage_omega=len(shrink_w))
 
 
 def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, workdir: Path | None = None,
