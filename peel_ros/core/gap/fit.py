@@ -10,6 +10,7 @@ Every candidate is scored on held-out runs only (leave-one-out: fitted on the ot
 from __future__ import annotations
 
 import math
+import warnings
 from collections import Counter
 from dataclasses import asdict, dataclass, replace
 
@@ -103,8 +104,10 @@ class SimBank:
             out[s] = float(a.mean())
             out[s + "_var"] = float(a.var(ddof=1)) if len(a) > 1 else 0.0
         out["omega_sd"] = math.sqrt(out["omega_deg_s_var"])
-        out["prof_rate"] = np.nanmean([v["prof_rate"] for v in vals], axis=0).tolist()
-        out["prof_x"] = np.nanmean([v["prof_x"] for v in vals], axis=0).tolist()
+        with warnings.catch_warnings():  # a phase bin without vision samples stays NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            out["prof_rate"] = np.nanmean([v["prof_rate"] for v in vals], axis=0).tolist()
+            out["prof_x"] = np.nanmean([v["prof_x"] for v in vals], axis=0).tolist()
         out["phase"] = Counter(v["phase"] for v in vals).most_common(1)[0][0]
         return out
 
@@ -500,8 +503,10 @@ def _where(per_run: list, cfg) -> dict:
         out[st] = dict(runs=[p["run"] for p, f in zip(rs, flags) if f],
                        ratios=[p["ratio"] for p, f in zip(rs, flags) if f], onset_ratio=onset)
     sig = [p for p in per_run if p["object_dynamics"]["significant"]] or per_run
-    prof = np.nanmean([p["object_dynamics"]["residual_rate_profile"] for p in sig], axis=0)
-    profx = np.nanmean([p["object_dynamics"]["residual_x_profile"] for p in sig], axis=0)
+    with warnings.catch_warnings():  # phase bins without samples stay NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        prof = np.nanmean([p["object_dynamics"]["residual_rate_profile"] for p in sig], axis=0)
+        profx = np.nanmean([p["object_dynamics"]["residual_x_profile"] for p in sig], axis=0)
     b = int(np.nanargmax(np.abs(prof))) if np.any(np.isfinite(prof)) else 0
     bx = int(np.nanargmax(np.abs(profx))) if np.any(np.isfinite(profx)) else 0
     out["cycle"] = dict(rate_residual_profile_deg_s=prof.tolist(), x_residual_profile_mm=profx.tolist(),

@@ -2,7 +2,7 @@
 without being told (diagnose reads only the bags and the nominal object YAML).
 
 Per case (all drawn from the seed, none fixed in the code): an effect (a library one with probability 0.6,
-none 0.2, an out-of-library one 0.2: friction coefficients or bending stiffness scaled), its strength, the
+none 0.2, an out-of-library one 0.2: lower friction coefficients or a softer sheet), its strength, the
 runs' conditions (omega_p/omega_n stratified in [1.0, 2.4], A_p in [10, 13] deg), the real object's
 parameters (nominal +-3 %: mu_s, mu_k, k_b, c_b, k_c, mass), sensor noise, and the real run's seed.
 """
@@ -23,7 +23,7 @@ from peel_ros.core.gap.bags import BagWriter
 from peel_ros.core.kinematics import ik, nominal_q
 from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
 
-OUTSIDE = ("friction_coefficient", "bending_stiffness")
+OUTSIDE = ("friction_decrease", "softer_sheet")
 # strength ranges of the generator (the library's fit grids span them; see docs/gap.md)
 RANGES = {
     "actuator_lag": (0.003, 0.010),        # tau (s), drawn per joint group (joints 1-3, joint 4)
@@ -33,8 +33,8 @@ RANGES = {
     "viscous_friction": (0.004, 0.012),    # N s/m per tile
     "plate_compliance": (22.0, 32.0),      # f_c (Hz), damping ratio 0.1
     "camera_latency": (0.015, 0.060),      # s
-    "friction_coefficient": (1.25, 1.45),  # mu scale (or its inverse)
-    "bending_stiffness": (2.5, 4.0),       # k_b scale (or its inverse)
+    "friction_decrease": (0.65, 0.8),      # mu_s, mu_k scale (no library effect lowers friction)
+    "softer_sheet": (0.25, 0.4),           # k_b scale (omega_n x 0.5-0.63: the whole response curve moves)
 }
 JOINT_NOISE_RAD = 1e-4
 VISION_POS_NOISE_M = 3e-4
@@ -59,8 +59,6 @@ def draw_case(rng: np.random.Generator, n_runs: int, effects=E.EFFECTS) -> dict:
     elif eff in RANGES:
         lo, hi = RANGES[eff]
         strength = float(rng.uniform(lo, hi))
-        if eff in OUTSIDE and rng.random() < 0.5:
-            strength = 1.0 / strength
     edges = np.linspace(1.0, 2.4, n_runs + 1)
     ratios = [float(rng.uniform(edges[i], edges[i + 1])) for i in range(n_runs)]
     amps = [float(rng.uniform(10.0, 13.0)) for _ in range(n_runs)]
@@ -75,10 +73,10 @@ def real_object(nominal: ObjectConfig, case: dict) -> ObjectConfig:
     kw = {k: getattr(nominal, k) * (1.0 + v) for k, v in case["perturb"].items()}
     kw["mu_k"] = min(kw["mu_k"], kw["mu_s"])
     obj = replace(nominal, **kw)
-    if case["effect"] == "friction_coefficient":
+    if case["effect"] == "friction_decrease":
         s = case["strength"]
         obj = replace(obj, mu_s=obj.mu_s * s, mu_k=obj.mu_k * s)
-    elif case["effect"] == "bending_stiffness":
+    elif case["effect"] == "softer_sheet":
         obj = replace(obj, bending_stiffness_scale=obj.bending_stiffness_scale * case["strength"])
     return obj
 
