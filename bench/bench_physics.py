@@ -71,7 +71,7 @@ def parallel(args) -> dict:
     from peel_ros.core.sweep import build_tasks, run_task, run_tasks
 
     cfg = replace(SimConfig(), duration_s=1.5, settle_s=0.5, stop_on_failure=False)
-    tasks = build_tasks([("cheese", CHEESE, WN)], [12.0], [1.4, 1.8, 2.2, 2.6], 2, 3.0, cfg)
+    tasks = build_tasks([("cheese", CHEESE, WN)], [12.0], [1.4, 1.8, 2.2, 2.6], 4, 3.0, cfg)  # 16 runs
     run_tasks(run_task, tasks[:1], workers=1, progress=False)
     t0 = time.perf_counter()
     run_tasks(run_task, tasks, workers=1, progress=False)
