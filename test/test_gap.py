@@ -213,3 +213,8 @@ def test_camera_latency_seen_against_ground_truth(tmp_path):
     assert E.fit_camera_delay(w, C_obs, C_ref, np.ones_like(C_obs.real)) == pytest.approx(0.035, abs=0.004)
     # a delay leaves the mean rotation speed alone
     assert all(abs(s["d_omega_deg_s"]) < 3.0 for s in sens)
+
+
+def test_stamps_round_across_whole_seconds():
+    assert B.BagWriter._split_ns(15.9999999997) == (16, 0)
+    assert B.BagWriter._split_ns(2.25) == (2, 250000000)

@@ -396,9 +396,14 @@ class BagWriter:
         self.TS, self.Tw, self.V3 = (T["geometry_msgs/msg/TwistStamped"], T["geometry_msgs/msg/Twist"],
                                      T["geometry_msgs/msg/Vector3"])
 
+    @staticmethod
+    def _split_ns(t: float) -> tuple[int, int]:
+        ns = int(round(t * 1e9))  # round once, then split (t = 15.9999999997 must give 16 s, 0 ns)
+        return ns // 1000000000, ns % 1000000000
+
     def _hdr(self, t: float, frame: str = ""):
-        sec = int(math.floor(t))
-        return self.Header(stamp=self.Time(sec=sec, nanosec=int(round((t - sec) * 1e9)) % 1000000000), frame_id=frame)
+        sec, nsec = self._split_ns(t)
+        return self.Header(stamp=self.Time(sec=sec, nanosec=nsec), frame_id=frame)
 
     def _write(self, topic: str, t: float, msg) -> None:
         self.w.write(self.conn[topic], int(round(t * 1e9)), self.ts.serialize_cdr(msg, TYPES[topic]))
@@ -406,9 +411,9 @@ class BagWriter:
     def trajectory(self, t: float, tfs: np.ndarray, pos: np.ndarray) -> None:
         pts = []
         for k in range(len(tfs)):
-            s = int(math.floor(tfs[k]))
+            sec, nsec = self._split_ns(float(tfs[k]))
             pts.append(self.JTP(positions=np.asarray(pos[k], float), velocities=np.zeros(0), accelerations=np.zeros(0),
-                                effort=np.zeros(0), time_from_start=self.Dur(sec=s, nanosec=int(round((tfs[k] - s) * 1e9)) % 1000000000)))
+                                effort=np.zeros(0), time_from_start=self.Dur(sec=sec, nanosec=nsec)))
         self._write(T_CMD, t, self.JT(header=self._hdr(t), joint_names=list(JOINT_NAMES), points=pts))
 
     def joint_state(self, t: float, q: np.ndarray) -> None:
