@@ -495,13 +495,11 @@ def _where(per_run: list, cfg) -> dict:
     for st in ("actuation", "object_dynamics"):
         rs = sorted(per_run, key=lambda p: p["ratio"])
         flags = [bool(p[st]["significant"]) for p in rs]
-        onset = None
-        for k in range(len(rs)):
-            if all(flags[k:]) and any(flags[k:]):
-                onset = rs[k]["ratio"]
-                break
-        out[st] = dict(runs=[p["run"] for p, f in zip(rs, flags) if f],
-                       ratios=[p["ratio"] for p, f in zip(rs, flags) if f], onset_ratio=onset)
+        sig_r = [p["ratio"] for p, f in zip(rs, flags) if f]
+        # onset: the lowest ratio from which every run stands clear of the scatter (None if the top ones do not)
+        onset = next((rs[k]["ratio"] for k in range(len(rs)) if all(flags[k:]) and any(flags[k:])), None)
+        out[st] = dict(runs=[p["run"] for p, f in zip(rs, flags) if f], ratios=sig_r, onset_ratio=onset,
+                       ratio_range=[min(sig_r), max(sig_r)] if sig_r else None, n_runs=len(rs))
     sig = [p for p in per_run if p["object_dynamics"]["significant"]] or per_run
     with warnings.catch_warnings():  # phase bins without samples stay NaN
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -521,6 +519,10 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg) -
     if od["onset_ratio"] is not None:
         parts.append(f"the object dynamics gap appears from omega_p/omega_n = {od['onset_ratio']:.2f} "
                      f"(largest omega_B residual where the plate is {where['cycle']['peak_rate_part']})")
+    elif od["ratio_range"] is not None:
+        parts.append(f"the object dynamics gap stands clear of the scatter in {len(od['runs'])} of {od['n_runs']} runs, "
+                     f"omega_p/omega_n {od['ratio_range'][0]:.2f}-{od['ratio_range'][1]:.2f} (largest omega_B residual "
+                     f"where the plate is {where['cycle']['peak_rate_part']})")
     if where["actuation"]["runs"]:
         parts.append(f"actuation differs from the command in {len(where['actuation']['runs'])} run(s)")
     if effect == "none":
@@ -535,5 +537,5 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg) -
                 f"({red[effect]:.0%} of the excess removed), "
                 f"omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
         if ties:
-            head += f"; {', '.join(ties)} explain it equally well"
+            head += f"; {', '.join(ties)} explain(s) it equally well (within 1 bootstrap SE)"
     return "; ".join([head] + parts)
