@@ -83,22 +83,33 @@ def _nominal_omega_n_pi(obj: ObjectConfig) -> float:
     return 10.0 * math.sqrt(obj.bending_stiffness_scale)
 
 
-def run_tasks(fn: Callable, tasks: Sequence, workers: int | None = None, scheduler: str | None = None,
+def run_tasks(fn: Callable, tasks: Sequence, workers: int | None = None, scheduler=None,
               progress: bool = True, desc: str = "runs") -> list:
-    """Map fn over tasks on local processes (default: one per core) or a Dask cluster; keeps task order."""
+    """[fn(t) for t in tasks], in order: on local processes (default one per core; workers=1 in-process) or on a
+    Dask distributed cluster (``scheduler``: an address, a Client or a LocalCluster)."""
+    import sys
+
     from tqdm import tqdm
 
+    tasks = list(tasks)
+    if not tasks:
+        return []
     results = [None] * len(tasks)
-    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, file=None)
+    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, file=sys.stderr, leave=False)
     try:
-        if scheduler:
+        if scheduler is not None:
             from distributed import Client, as_completed as das_completed
 
-            with Client(scheduler) as client:
+            own = not hasattr(scheduler, "submit")
+            client = Client(scheduler) if own else scheduler
+            try:
                 futs = {client.submit(fn, t, pure=False): k for k, t in enumerate(tasks)}
                 for f in das_completed(futs):
                     results[futs[f]] = f.result()
                     bar.update(1)
+            finally:
+                if own:
+                    client.close()
         elif (workers or os.cpu_count() or 1) == 1 or len(tasks) == 1:
             for k, t in enumerate(tasks):
                 results[k] = fn(t)
