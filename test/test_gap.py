@@ -144,7 +144,7 @@ def test_actuation_fits_tell_lag_from_delay():
 def test_run_tasks_on_dask_local_cluster():
     from dask.distributed import LocalCluster
 
-    from peel_ros.core.gap.parallel import run_tasks
+    from peel_ros.core.sweep import run_tasks
 
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cl:
         out = run_tasks(abs, [-3, 2, -1], scheduler=cl.scheduler_address, progress=False)

@@ -19,7 +19,7 @@ import numpy as np
 from peel_ros.core.gap import effects as E
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
-from peel_ros.core.gap.parallel import run_tasks
+from peel_ros.core.sweep import run_tasks
 from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig
 
 

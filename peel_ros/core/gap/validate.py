@@ -99,7 +99,7 @@ def _envelope(t: np.ndarray, ramp: float, t_end: float) -> np.ndarray:
 def write_case_bag(path: Path, case: dict, nominal: ObjectConfig, arm, cfg, storage: str = "sqlite3",
                    ground_truth: bool = False, workers=None, progress=False) -> None:
     """Simulate the case's real runs (with the withheld effect) and write them, one after the other, to one bag."""
-    from peel_ros.core.gap.parallel import run_tasks
+    from peel_ros.core.sweep import run_tasks
 
     obj = real_object(nominal, case)
     dur = cfg.sim_duration_s + 0.25
