@@ -81,7 +81,7 @@ class BulletSheetSim(SheetSim):
                 self.wb[i] = self._Rt[i].T @ np.asarray(w)
             ps = plate_state_sinusoid(motion, self.time_s, center)
             self._react[:] = 0
-            K.compute_forces(self.x, self.v, self.q, self.wb, np.zeros((self.n, 2)), self.fslide, self.pi, self.pj,
+            K.compute_forces(self.x, self.v, self.q, self.wb, self.fslide, self.pi, self.pj,
                              self.eloc, self.prm, ps.position, ps.rotation, ps.velocity, ps.angular_velocity,
                              ps.acceleration, ps.angular_acceleration, dt, self._F, self._T, self._Rt, flags,
                              self._react, True)

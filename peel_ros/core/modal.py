@@ -39,7 +39,7 @@ def _forces(s: SheetSim, x, q, v=None, wb=None):
     pp, Rp = np.zeros(3), np.eye(3)
     z3 = np.zeros(3)
     K.compute_forces(x, np.zeros_like(x) if v is None else v, q, np.zeros_like(x) if wb is None else wb,
-                     np.zeros((s.n, 2)), np.zeros(s.n, np.int64), s.pi, s.pj, s.eloc, s.prm, pp, Rp, z3, z3, z3,
+                     np.zeros(s.n, np.int64), s.pi, s.pj, s.eloc, s.prm, pp, Rp, z3, z3, z3,
                      z3, s.cfg.dt_s, F, T, Rt, flags, react, False)
     return np.concatenate([F, T], axis=1).ravel()
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from peel_ros.core import sheet_kernel as K
-from peel_ros.core.layout import tile_grid_indices, tile_layout
+from peel_ros.core.layout import kabsch_2d, tile_grid_indices, tile_layout
 from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, DEG
 
 
@@ -166,7 +166,6 @@ class SheetSim:
         q = _mat_to_quat_wxyz(Rq)
         self.q = np.ascontiguousarray(np.tile(q, (self.n, 1)))
         self.wb = np.ascontiguousarray(np.tile(Rq.T @ plate.angular_velocity, (self.n, 1)))
-        self.fs = np.zeros((self.n, 2))
         self.fslide = np.zeros(self.n, np.int64)
         self.time_s = 0.0
         self.plate = _copy_plate(plate)
@@ -183,7 +182,7 @@ class SheetSim:
     # ---- stepping -------------------------------------------------------------------------------------
     def _run(self, nsub: int, mode: int, sp: np.ndarray, traj: np.ndarray) -> None:
         self._react[:] = 0
-        ok = K.run_substeps(self.x, self.v, self.q, self.wb, self.fs, self.fslide, self.pi, self.pj, self.eloc,
+        ok = K.run_substeps(self.x, self.v, self.q, self.wb, self.fslide, self.pi, self.pj, self.eloc,
                             self.prm, self.cfg.dt_s, nsub, self.time_s, mode, sp, traj,
                             self._F, self._T, self._Rt, self._flags, self._react)
         self.time_s += nsub * self.cfg.dt_s
@@ -234,8 +233,6 @@ class SheetSim:
         """Ground truth (x_m, y_m, yaw_rad): best-fit 2-D rigid transform of the tiles in the plate frame;
         yaw is unwrapped over successive calls."""
         loc = self.tiles_in_plate()
-        from peel_ros.core.layout import kabsch_2d
-
         tx, ty, yaw = kabsch_2d(self.layout_xy, loc[:, :2])
         if self._yaw_unwrapped is None:
             self._yaw_unwrapped = yaw

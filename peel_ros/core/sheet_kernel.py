@@ -115,7 +115,7 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
-def compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
+def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
                    F, T, Rt, flags, react, update_friction):
     """Forces F and torques T (world) on every tile; updates the friction state when update_friction.
 
@@ -421,7 +421,7 @@ def _integrate(x, v, q, wb, F, T, Rt, prm, dt):
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
-def run_substeps(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp, traj,
+def run_substeps(x, v, q, wb, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp, traj,
                  F, T, Rt, out_flags, react):
     """Advance nsub substeps of dt from time t0.
 
@@ -454,7 +454,7 @@ def run_substeps(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode,
                 alp[a] = traj[k, 21 + a]
                 for b in range(3):
                     Rp[a, b] = traj[k, 3 + 3 * a + b]
-        compute_forces(x, v, q, wb, fs, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
+        compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
                        F, T, Rt, flags, react, True)
         if flags[0] == 0 and flags[1] == 0:
             out_flags[0] = 1
