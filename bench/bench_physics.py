@@ -5,7 +5,8 @@
     .venv/bin/python bench/bench_physics.py parallel     # sweep throughput, 2 workers vs 1
     .venv/bin/python bench/bench_physics.py convergence  # halve dt: omega_B change
     .venv/bin/python bench/bench_physics.py paper        # Fig. 11 curve, rigid/pancake/cheese, Fig. 13 variants
-    .venv/bin/python bench/bench_physics.py all          # everything (~15-25 min on 2 cores)
+    .venv/bin/python bench/bench_physics.py msd          # the centre's wander against the ratio (8 seeds, 3 s)
+    .venv/bin/python bench/bench_physics.py all          # everything but msd (~15-25 min on 2 cores)
 
 Figures are printed; ratios are measured within one run (these machines are noisy).
 """
@@ -174,10 +175,89 @@ def paper(args) -> dict:
     return out
 
 
+def msd(args) -> dict:
+    """The centre's wander: MSD growth (mm^2/s) and the time to the paper's 10 mm rule against the ratio.
+
+    Runs go on after the 10 mm rule (stop_on_failure off) for duration_s; the path counts up to the object
+    leaving the plate or turning over. Per run: the time-averaged MSD(lag) of the centre over
+    [window start, path end], its slope over lags 0.1-1.0 s and its log-log exponent. Per ratio: the same from
+    the ensemble <|r(t) - r(window start)|^2> over the seeds (slope by least squares over the time the seeds are all
+    still on the plate)."""
+    from peel_ros.core.simulation import WINDOW_START_S
+    from peel_ros.core.sweep import build_tasks, parse_range, run_task, run_tasks
+
+    ratios = parse_range(args.ratios, "--ratios")
+    cfg = replace(SimConfig(), duration_s=args.duration_s, settle_s=min(1.0, args.duration_s / 3),
+                  stop_on_failure=False)
+    n = max(args.seeds, 1)
+    tasks = build_tasks([("cheese", CHEESE, WN)], [12.0], ratios, n, 3.0, cfg, path_dt_s=0.01)
+    rows = run_tasks(run_task, tasks, workers=args.workers, desc="msd")
+    table = []
+    print(f"[msd] cheese, A_p 12 deg, B_p 3 mm, {n} seeds x {args.duration_s:g} s per ratio, no stop at the 10 mm "
+          f"rule; path from {WINDOW_START_S} s to thrown-off/turned-over/end")
+    print("  ratio | MSD slope mm^2/s: median [min, max] | exponent median | ensemble <r^2> slope mm^2/s (span s) "
+          "| t(10 mm) s: median [min, max] (reached) | thrown off (n) | pre-failure omega_B deg/s")
+    for r in ratios:
+        g = [x for x in rows if abs(x["ratio"] - r) < 1e-9]
+        sl = np.array([x["msd_slope_mm2_s"] for x in g if x["msd_slope_mm2_s"] is not None], float)
+        ex = np.array([x["msd_exponent"] for x in g if x["msd_exponent"] is not None], float)
+        t10 = np.array([x["t_slip_s"] for x in g if x["t_slip_s"] is not None], float)
+        thrown = sum(x["t_thrown_off_s"] is not None for x in g)
+        wb = np.array([x["omega_b_window_deg_s"] for x in g if x["omega_b_window_deg_s"] is not None], float)
+        # ensemble: displacement from the position at the window start, up to the earliest path end
+        ends = [min([v for v in (x["t_thrown_off_s"], x["t_turned_over_s"]) if v is not None] + [x["duration_s"]])
+                for x in g]
+        t_end = min(ends)
+        ens_slope, span = None, 0.0
+        pts = []
+        for x in g:
+            tt = np.array(x["path"]["t_s"])
+            xy = np.column_stack([x["path"]["x_mm"], x["path"]["y_mm"]])
+            sel = (tt >= WINDOW_START_S - 1e-9) & (tt <= t_end + 1e-9)
+            if sel.sum() >= 3:
+                d = xy[sel] - xy[sel][0]
+                pts.append((tt[sel], (d ** 2).sum(axis=1)))
+        if pts:
+            m = min(len(p[0]) for p in pts)
+            r2 = np.mean([p[1][:m] for p in pts], axis=0)
+            tt = pts[0][0][:m]
+            if m >= 5:
+                ens_slope = float(np.polyfit(tt - tt[0], r2, 1)[0])
+                span = float(tt[-1] - tt[0])
+        row = dict(ratio=r, seeds=len(g), msd_slope_median_mm2_s=float(np.median(sl)) if len(sl) else None,
+                   msd_slope_min_mm2_s=float(sl.min()) if len(sl) else None,
+                   msd_slope_max_mm2_s=float(sl.max()) if len(sl) else None,
+                   msd_exponent_median=float(np.median(ex)) if len(ex) else None,
+                   ensemble_r2_slope_mm2_s=ens_slope, ensemble_span_s=span,
+                   t10_median_s=float(np.median(t10)) if len(t10) else None,
+                   t10_min_s=float(t10.min()) if len(t10) else None, t10_max_s=float(t10.max()) if len(t10) else None,
+                   t10_reached=len(t10), thrown_off=thrown,
+                   omega_b_window_mean_deg_s=float(wb.mean()) if len(wb) else None,
+                   omega_b_window_sd_deg_s=float(wb.std(ddof=1)) if len(wb) > 1 else None,
+                   runs=[{k: x[k] for k in ("seed", "msd_slope_mm2_s", "msd_exponent", "t_slip_s", "t_thrown_off_s",
+                                            "t_turned_over_s", "omega_b_window_deg_s", "flight_height_max_mm",
+                                            "clearance_max_mm", "max_center_slip_mm")} for x in g])
+        table.append(row)
+
+        def f(v, fmt):
+            return "n/a" if v is None else format(v, fmt)
+
+        print(f"  {r:5.2f} | {f(row['msd_slope_median_mm2_s'], '8.0f')} [{f(row['msd_slope_min_mm2_s'], '.0f')}, "
+              f"{f(row['msd_slope_max_mm2_s'], '.0f')}] | {f(row['msd_exponent_median'], '.2f')} | "
+              f"{f(ens_slope, '8.0f')} ({span:.2f}) | {f(row['t10_median_s'], '.2f')} [{f(row['t10_min_s'], '.2f')}, "
+              f"{f(row['t10_max_s'], '.2f')}] ({len(t10)}/{len(g)}) | {thrown}/{len(g)} | "
+              f"{f(row['omega_b_window_mean_deg_s'], '.0f')} +- {f(row['omega_b_window_sd_deg_s'], '.0f')}",
+              flush=True)
+    return dict(table=table)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", nargs="*", default=["all"], choices=["speed", "parallel", "convergence", "paper", "all"])
+    ap.add_argument("what", nargs="*", default=["all"], choices=["speed", "parallel", "convergence", "paper", "msd", "all"])
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--ratios", default="1.6:3.2:0.4", help="msd: omega_p/omega_n range or list")
+    ap.add_argument("--duration-s", type=float, default=3.0, help="msd: simulated time per run [s]")
+    ap.add_argument("--workers", type=int, default=None, help="msd: local processes (default one per core)")
     ap.add_argument("--out", default=None, help="write the figures as JSON here")
     args = ap.parse_args()
     what = ["speed", "parallel", "convergence", "paper"] if "all" in args.what else args.what

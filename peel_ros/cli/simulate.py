@@ -18,6 +18,23 @@ def add_common_sim_args(p) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed of the start perturbation")
     p.add_argument("--sim-config", default=None, help="a SimConfig YAML instead of config/sim.yaml")
     p.add_argument("--no-stop-on-failure", action="store_true", help="keep simulating after a failure")
+    p.add_argument("--window-start-s", type=float, default=None,
+                   help="start of the pre-failure omega_B window [s] (default 0.3: after the 0.2 s ramp and the spin-up)")
+    p.add_argument("--window-stop-s", type=float, default=None,
+                   help="latest end of the pre-failure window [s] (default: the first failure or the run's end)")
+
+
+def window_args(args) -> tuple[float, float | None]:
+    """(window_start_s, window_stop_s) from --window-start-s/--window-stop-s; errors name the flag."""
+    from peel_ros.core.simulation import WINDOW_START_S
+
+    a = WINDOW_START_S if args.window_start_s is None else args.window_start_s
+    if not (math.isfinite(a) and a >= 0):
+        raise UserError(f"--window-start-s: must be a finite number >= 0, got {a}")
+    b = args.window_stop_s
+    if b is not None and not (math.isfinite(b) and b > a):
+        raise UserError(f"--window-stop-s: must be a finite number > the window start ({a:g} s), got {b}")
+    return a, b
 
 
 def build_common(args):
@@ -66,6 +83,9 @@ def add_parser(sub) -> None:
     g.add_argument("--frequency-hz", type=float, default=None, help="plate frequency omega_p / 2 pi [Hz]")
     add_common_sim_args(p)
     p.add_argument("--json", action="store_true", help="print the result as a JSON object")
+    p.add_argument("--record", nargs="?", type=float, const=0.01, default=None, metavar="DT_S",
+                   help="put the centre's path (x, y, yaw, tile heights) sampled every DT_S [s] (default 0.01) "
+                        "in the JSON under 'path'")
     p.set_defaults(func=run)
 
 
@@ -92,6 +112,9 @@ def run(args) -> int:
             raise UserError(f"--{flag.replace('_', '-')}: must be a finite number >= 0, got {v}")
     motion = PlateMotion(amplitude_deg=args.amplitude_deg, linear_amplitude_mm=args.linear_amplitude_mm,
                          omega_p_rad_s=omega_p)
+    w0, w1 = window_args(args)
+    if args.record is not None and not (math.isfinite(args.record) and args.record > 0):
+        raise UserError(f"--record: the sample period must be a finite number > 0 s, got {args.record}")
     bar = tqdm(total=100, desc="simulate", unit="%", disable=None, leave=False)
     last = [0]
 
@@ -100,7 +123,8 @@ def run(args) -> int:
         bar.update(k - last[0])
         last[0] = k
 
-    res = simulate(obj, motion, sim, omega_n_rad_s=wn_ref, progress=prog)
+    res = simulate(obj, motion, sim, omega_n_rad_s=wn_ref, progress=prog, window_start_s=w0, window_stop_s=w1,
+                   path_dt_s=args.record)
     bar.close()
     out = res.to_json()
     out["omega_n_ref_rad_s"] = wn_ref
@@ -116,6 +140,15 @@ def run(args) -> int:
         print(f"omega_B {wb}; phase {res.phase}; failure {res.failure or 'none'}"
               f"{'' if res.failure_time_s is None else f' at {res.failure_time_s:.2f} s'}; "
               f"centre slip {res.center_slip_mm:.1f} mm; contact {res.contact_fraction:.2f}")
+        wpre = ("n/a (fewer than 3 plate cycles before the failure)" if res.omega_b_window_deg_s is None else
+                f"{res.omega_b_window_deg_s:.1f} +- {res.omega_b_window_std_deg_s:.1f} deg/s (sd over cycles)")
+        print(f"pre-failure omega_B over [{res.window_s[0]:.2f}, {res.window_s[1]:.2f}] s, {res.window_cycles} "
+              f"cycles: {wpre}")
+        kinds = ", ".join(f"{k} at {v:.2f} s" for k, v in res.failure_times_s.items()) or "none"
+        fh = "n/a" if res.flight_height_window_mm is None else f"{res.flight_height_window_mm:.1f} mm"
+        msd = "n/a" if res.msd_slope_mm2_s is None else f"{res.msd_slope_mm2_s:.0f} mm^2/s (exponent {res.msd_exponent:.2f})"
+        print(f"failures seen: {kinds}; flight height (window mean of the per-cycle max) {fh}; "
+              f"centre MSD growth {msd}")
         print(f"omega_n (model) {out['omega_n_rad_s'] / math.pi:.2f} pi rad/s; wall {res.wall_s:.1f} s "
               f"({res.realtime_factor:.2f}x real time)")
     return 0

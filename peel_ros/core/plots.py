@@ -17,48 +17,101 @@ PAPER_POINTS = {"sim_2.4": 350.0, "exp_2.4": 370.0, "peak_ratio": 2.8}
 PHASE_MARKER = {"sliding": "s", "walking": "^", "running": "o", "failure": "x", "diverged": "*", "undetermined": "."}
 
 
-def fig11(points: list[dict], path: Path) -> Path:
-    """omega_B vs omega_p/omega_n (mean +- std over seeds), phase markers, the paper's stated points."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for (variant, a), pts in _group(points, ("variant", "amplitude_deg")).items():
+FAILURE_COLOURS = {"slip": "tab:orange", "turned_over": "tab:purple", "thrown_off": "tab:red",
+                   "diverged": "k"}
+FAILURE_LABELS = {"slip": "centre slip > 10 mm", "turned_over": "turned over", "thrown_off": "thrown off the plate",
+                  "diverged": "diverged"}
+
+
+def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Path:
+    """Top: the pre-failure omega_B vs omega_p/omega_n (seed mean, band +- sd, bars min..max), phase markers,
+    the peak with its 95 % interval and the paper's stated points. Bottom: the share of seeds failed per ratio,
+    by the first kind of failure."""
+    fig, (ax, axf) = plt.subplots(2, 1, figsize=(7.2, 6.4), sharex=True, gridspec_kw=dict(height_ratios=[3, 1.2]))
+    groups = _group(points, ("variant", "amplitude_deg"))
+    window = None
+    for (variant, a), pts in groups.items():
         pts = sorted(pts, key=lambda p: p["ratio"])
         r = np.array([p["ratio"] for p in pts])
-        m = np.array([np.nan if p["omega_b_mean"] is None else p["omega_b_mean"] for p in pts])
-        s = np.array([p["omega_b_std"] for p in pts])
-        line, = ax.plot(r, m, "-", label=f"{variant}, A_p={a:g} deg (sim, mean of seeds)")
-        ax.fill_between(r, m - s, m + s, color=line.get_color(), alpha=0.2)
+        m = np.array([_nan(p.get("omega_b_pre_mean")) for p in pts])
+        sd = np.array([_nan(p.get("omega_b_pre_std")) for p in pts])
+        lo = np.array([_nan(p.get("omega_b_pre_min")) for p in pts])
+        hi = np.array([_nan(p.get("omega_b_pre_max")) for p in pts])
+        line, = ax.plot(r, m, "-", label=f"{variant}, A_p = {a:g} deg: seed mean, band +- sd, bar min..max")
+        c = line.get_color()
+        ax.fill_between(r, m - sd, m + sd, color=c, alpha=0.2)
+        ax.vlines(r, lo, hi, color=c, lw=0.8, alpha=0.6)
         for p, mm in zip(pts, m):
-            ax.plot(p["ratio"], mm, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
-                    color=line.get_color(), mfc="none" if p["failure_rate"] > 0 else line.get_color())
-    ax.plot([2.4], [PAPER_POINTS["sim_2.4"]], "kD", label="paper sim (Fig. 9): 350 deg/s")
-    ax.plot([2.4], [PAPER_POINTS["exp_2.4"]], "kP", label="paper exp (Fig. 10): 370 deg/s")
-    ax.axvline(PAPER_POINTS["peak_ratio"], color="k", ls=":", lw=1, label="paper peak ratio 2.8")
-    ax.set_xlabel("omega_p / omega_n")
-    ax.set_ylabel("omega_B [deg/s]")
-    ax.set_title("Fig. 11: omega_B vs plate frequency. Markers: phase before any failure\n(square sliding, "
-                 "triangle walking, circle running); open: some seeds failed (slip > 10 mm)", fontsize=8)
-    ax.legend(fontsize=7, loc="lower right")
+            if np.isfinite(mm):
+                ax.plot(p["ratio"], mm, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
+                        color=c, ms=6, mfc="none" if p["failure_rate"] > 0 else c)
+        for p, mm in zip(pts, m):
+            if not np.isfinite(mm):
+                ax.annotate("no pre-failure\nwindow", (p["ratio"], 0), fontsize=6, ha="center", va="bottom",
+                            color="0.4", rotation=90)
+        window = window or pts[0].get("window_start_s")
+        pk = next((q for q in (peaks or []) if q["variant"] == variant and q["amplitude_deg"] == a), None)
+        if pk is not None:
+            ax.errorbar([pk["ratio"]], [pk["omega_b_deg_s"]], xerr=[[pk["ratio"] - pk["ci95"][0]],
+                        [pk["ci95"][1] - pk["ratio"]]], fmt="*", color=c, ms=12, capsize=4,
+                        label=f"peak {pk['ratio']:.2f} (95% {pk['ci95'][0]:.2f}-{pk['ci95'][1]:.2f})")
+        # failure share by kind (stacked)
+        bottom = np.zeros(len(pts))
+        width = 0.8 * (np.min(np.diff(r)) if len(r) > 1 else 0.2) / max(1, len(groups))
+        for kind in FAILURE_COLOURS:
+            share = np.array([p.get(f"failure_share_{kind}", 0.0) for p in pts])
+            if kind == "slip" and "failure_share_slip" not in pts[0]:
+                share = np.array([p["failure_rate"] for p in pts])
+            if share.any():
+                axf.bar(r, share, width, bottom=bottom, color=FAILURE_COLOURS[kind], label=FAILURE_LABELS[kind])
+                bottom += share
+    ax.plot([2.4], [PAPER_POINTS["sim_2.4"]], "kD", label="paper sim (Fig. 9): 350 deg/s at 2.4")
+    ax.plot([2.4], [PAPER_POINTS["exp_2.4"]], "kP", label="paper exp (Fig. 10): 370 deg/s at 2.4")
+    ax.axvline(PAPER_POINTS["peak_ratio"], color="k", ls=":", lw=1, label="paper: peak at 2.8 (sim and exp)")
+    ax.set_ylabel("pre-failure omega_B [deg/s]")
+    ax.set_ylim(bottom=0)
+    win = f"[{window:g} s, first failure or end]" if window is not None else "before the first failure"
+    ax.set_title(f"Fig. 11: omega_B (mean per-cycle rate over {win}) vs plate frequency\n"
+                 "markers: phase before failure (square sliding, triangle walking, circle running); "
+                 "open: some seeds failed", fontsize=8)
+    ax.legend(fontsize=6.5, loc="upper left")
     ax.grid(alpha=0.3)
+    axf.set_ylim(0, 1.05)
+    axf.set_ylabel("seeds failed")
+    axf.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
+    axf.set_xlabel("omega_p / omega_n  (omega_n = 10 pi rad/s)")
+    axf.grid(alpha=0.3)
+    h, lab = axf.get_legend_handles_labels()
+    if h:
+        axf.legend(fontsize=6.5, loc="upper left", title="first failure", title_fontsize=6.5)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def fig12(points: list[dict], path: Path) -> Path:
-    """omega_B over the A_p x omega_p/omega_n grid (surface as a filled contour + per-A_p maxima)."""
+def _nan(v):
+    return np.nan if v is None else float(v)
+
+
+def fig12(points: list[dict], path: Path) -> Path | None:
+    """omega_B over the A_p x omega_p/omega_n grid (filled contour + the max per A_p). Needs two or more A_p and
+    two or more ratios: otherwise nothing is drawn and None is returned (the report says why)."""
     amps = sorted({p["amplitude_deg"] for p in points})
     ratios = sorted({p["ratio"] for p in points})
+    if len(amps) < 2 or len(ratios) < 2:
+        if Path(path).exists():
+            Path(path).unlink()
+        return None
     Z = np.full((len(amps), len(ratios)), np.nan)
     for p in points:
-        if p["omega_b_mean"] is not None:
-            Z[amps.index(p["amplitude_deg"]), ratios.index(p["ratio"])] = p["omega_b_mean"]
+        v = p.get("omega_b_pre_mean", p["omega_b_mean"])
+        if v is not None:
+            Z[amps.index(p["amplitude_deg"]), ratios.index(p["ratio"])] = v
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    if len(amps) > 1 and len(ratios) > 1:
-        cs = ax.contourf(ratios, amps, Z, levels=12, cmap="viridis")
-        fig.colorbar(cs, ax=ax, label="omega_B [deg/s]")
-    else:
-        ax.scatter(np.repeat([ratios], len(amps), 0), np.repeat(np.array(amps)[:, None], len(ratios), 1), c=Z)
+    if np.isfinite(Z).sum() >= 4:
+        cs = ax.contourf(ratios, amps, np.ma.masked_invalid(Z), levels=12, cmap="viridis")
+        fig.colorbar(cs, ax=ax, label="pre-failure omega_B [deg/s]")
     for i, a in enumerate(amps):
         if np.isfinite(Z[i]).any():
             j = int(np.nanargmax(Z[i]))
@@ -69,7 +122,7 @@ def fig12(points: list[dict], path: Path) -> Path:
         ax.legend(fontsize=7, loc="upper right")
     ax.set_xlabel("omega_p / omega_n")
     ax.set_ylabel("A_p [deg]")
-    ax.set_title("Fig. 12: omega_B over A_p and omega_p/omega_n (red star: max per A_p)", fontsize=9)
+    ax.set_title("Fig. 12: pre-failure omega_B over A_p and omega_p/omega_n (red star: max per A_p)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -81,52 +134,108 @@ def fig13(points: list[dict], path: Path) -> Path:
     groups = _group(points, ("variant",))
     groups = dict(sorted(groups.items(), key=lambda kv: kv[1][0].get("variant_omega_n_pi") or 0.0))
     n = len(groups)
-    fig, axes = plt.subplots(1, n, figsize=(3.3 * n, 3.4), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, n, figsize=(max(6.4, 3.3 * n), 3.8), squeeze=False, sharey=True)
     for ax, ((variant,), pts) in zip(axes[0], groups.items()):
         for a, apts in _group(pts, ("amplitude_deg",)).items():
             apts = sorted(apts, key=lambda p: p["angular_acceleration_rad_s2"])
             x = [p["angular_acceleration_rad_s2"] for p in apts]
-            y = [np.nan if p["omega_b_mean"] is None else p["omega_b_mean"] for p in apts]
-            line, = ax.plot(x, y, "-", lw=0.8, label=f"A_p={a[0]:g}")
+            y = [_nan(p.get("omega_b_pre_mean", p["omega_b_mean"])) for p in apts]
+            line, = ax.plot(x, y, "-", lw=0.8, label=f"{a[0]:g}")
             for p, xx, yy in zip(apts, x, y):
                 ax.plot(xx, yy, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
                         color=line.get_color(), ms=4, mfc="none" if p["failure_rate"] > 0 else line.get_color())
         ax.set_xscale("log")
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 5.0, 7.0)))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_title(variant, fontsize=9)
+        wpi = pts[0].get("variant_omega_n_pi")
+        ax.set_title(variant if wpi is None else f"{variant} (omega_n {wpi:g} pi rad/s)", fontsize=8)
         ax.set_xlabel("A_p omega_p^2 [rad/s^2]")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("omega_B [deg/s]")
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle("Fig. 13: omega_B vs plate angular acceleration (square sliding, triangle walking, "
-                 "circle running; open = some seeds failed)", fontsize=8)
-    fig.tight_layout()
+    axes[0][0].set_ylabel("pre-failure omega_B [deg/s]")
+    axes[0][0].legend(fontsize=6, title="A_p [deg]", title_fontsize=6)
+    fig.suptitle("Fig. 13: omega_B vs plate angular acceleration\n(square sliding, triangle walking, "
+                 "circle running; open: some seeds failed)", fontsize=8)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def html_report(path: Path, title: str, summary: dict, images: list[Path], table: list[dict] | None = None) -> Path:
-    rows = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(_fmt(v))}</td></tr>" for k, v in summary.items())
-    imgs = "".join(f'<figure><img src="{html.escape(p.name)}" style="max-width:100%"><figcaption>'
-                   f"{html.escape(p.stem)}</figcaption></figure>" for p in images)
+CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 2em auto; max-width: 1100px;
+       color: #222; line-height: 1.4; padding: 0 1em; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; } h2 { font-size: 1.2em; margin-top: 1.6em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0 1em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; }
+th { background: #f1f3f5; text-align: left; font-weight: 600; }
+table.points td { text-align: right; font-variant-numeric: tabular-nums; }
+table.points td.text { text-align: left; }
+div.scroll { overflow-x: auto; }
+table.points tr:nth-child(even) td { background: #fafafa; }
+table.meta th { width: 18em; }
+figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.85em; color: #555; }
+p.note { background: #fff8e1; border-left: 4px solid #f0b400; padding: 0.5em 0.8em; font-size: 0.9em; }
+"""
+
+
+def html_report(path: Path, title: str, summary: dict, images: list, table: list[dict] | None = None,
+                columns: list[tuple] | None = None, notes: list[str] | None = None,
+                captions: dict | None = None) -> Path:
+    """A small self-contained HTML page: a summary table (labels carry their units), the figures (an image may
+    be None: the figure was not drawn, and ``notes`` say why), and a table of points.
+
+    columns: (key, heading with unit, format spec or None) for the points table; default: every key."""
+    rows = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(fmt_value(v))}</td></tr>"
+                   for k, v in summary.items())
+    captions = captions or {}
+    imgs = "".join(f'<figure><img src="{html.escape(p.name)}" alt="{html.escape(p.stem)}"><figcaption>'
+                   f"{html.escape(captions.get(p.name, p.stem))}</figcaption></figure>" for p in images if p)
+    note = "".join(f"<p class='note'>{html.escape(n)}</p>" for n in (notes or []))
     tbl = ""
     if table:
-        keys = list(table[0].keys())
-        head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
-        body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(k)))}</td>" for k in keys) + "</tr>"
-                       for r in table)
-        tbl = f"<h2>Points</h2><table border=1 cellspacing=0 cellpadding=3><tr>{head}</tr>{body}</table>"
-    path.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title></head>"
-                    f"<body style='font-family:sans-serif'><h1>{html.escape(title)}</h1><table>{rows}</table>"
-                    f"{imgs}{tbl}</body></html>")
+        cols = columns or [(k, k, None) for k in table[0]]
+        head = "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in cols)
+        body = "".join("<tr>" + "".join(
+            f"<td class='{'text' if isinstance(r.get(k), str) else 'num'}'>{html.escape(fmt_value(r.get(k), f))}</td>"
+            for k, _, f in cols) + "</tr>" for r in table)
+        tbl = (f"<h2>Points</h2><p>One row per grid point, over its seeds. Flight height: the per-cycle maximum "
+               f"height of the highest tile above the plate, averaged over the window; max lift of the whole object: the "
+               f"largest per-cycle height of the lowest tile while the object is on the plate (> 0: all of it "
+               f"airborne), mean over seeds.</p><div class='scroll'>"
+               f"<table class='points'><tr>{head}</tr>{body}</table></div>")
+    path.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+                    f"<style>{CSS}</style></head><body><h1>{html.escape(title)}</h1>"
+                    f"<table class='meta'>{rows}</table>{note}{imgs}{tbl}</body></html>")
     return path
 
 
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return "nan" if not math.isfinite(v) else f"{v:.4g}"
+def fmt_value(v, spec: str | None = None) -> str:
+    """A value as people read it: no Python reprs (None -> an en dash, lists comma-joined, pairs 'a: b')."""
+    if v is None:
+        return "–"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+        return format(int(v), spec) if spec else str(int(v))
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
+        if not math.isfinite(v):
+            return "n/a"
+        if spec:
+            return format(v, spec)
+        return f"{v:.4g}"
+    if isinstance(v, dict):
+        return "; ".join(f"{k}: {fmt_value(x)}" for k, x in v.items()) or "–"
+    if isinstance(v, (list, tuple)):
+        if len(v) == 2 and isinstance(v[0], str):
+            return f"{v[0]}: {fmt_value(v[1], spec)}"
+        return ", ".join(fmt_value(x, spec) for x in v) or "–"
     return str(v)
+
+
+_fmt = fmt_value
 
 
 def _group(points, keys) -> dict:

@@ -56,6 +56,9 @@ class Task:
     ratio: float
     seed: int
     sim: dict
+    window_start_s: float | None = None   # pre-failure window start (None: simulation.WINDOW_START_S)
+    window_stop_s: float | None = None
+    path_dt_s: float | None = None        # keep the centre's path in the row (key "path")
 
 
 def run_task(task: Task) -> dict:
@@ -66,8 +69,27 @@ def run_task(task: Task) -> dict:
     sim = SimConfig(**task.sim)
     motion = PlateMotion(amplitude_deg=task.amplitude_deg, linear_amplitude_mm=task.linear_amplitude_mm,
                          omega_p_rad_s=task.ratio * task.omega_n_rad_s)
-    r = simulate(obj, motion, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s)
+    from peel_ros.core.simulation import FAILURE_KINDS, WINDOW_START_S
+
+    r = simulate(obj, motion, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s,
+                 window_start_s=WINDOW_START_S if task.window_start_s is None else task.window_start_s,
+                 window_stop_s=task.window_stop_s, path_dt_s=task.path_dt_s)
     row = r.to_json()
+    # flat columns for the CSV: per-cycle lists summarised, the failure kinds one column each
+    times = row.pop("failure_times_s")
+    for k in FAILURE_KINDS:
+        row[f"t_{k}_s"] = times.get(k)
+    row["window_start_s"], row["window_stop_s"] = row.pop("window_s")
+    cyc = np.array(row.pop("omega_b_cycles_deg_s"), float)
+    fh = np.array(row.pop("flight_height_cycles_mm"), float)
+    cl = np.array(row.pop("clearance_cycles_mm"), float)
+    starts = np.array(row.pop("cycle_start_s"), float)
+    row["cycles"] = len(cyc)
+    # heights while the object is on the plate: cycles that end before it is thrown off or turns over
+    t_on = min([v for k, v in times.items() if k in ("thrown_off", "turned_over", "diverged")] + [math.inf])
+    on = starts + (row["cycle_period_s"] or 0.0) <= t_on
+    row["flight_height_max_mm"] = float(np.nanmax(fh[on])) if on.any() and np.isfinite(fh[on]).any() else None
+    row["clearance_max_mm"] = float(np.nanmax(cl[on])) if on.any() and np.isfinite(cl[on]).any() else None
     row["variant"] = task.object_name
     row["variant_omega_n_pi"] = _nominal_omega_n_pi(obj)
     row["ratio"] = task.ratio
@@ -150,7 +172,9 @@ def object_variants(base: str, omega_n_variants_pi: Iterable[float] | None) -> l
     return [(obj.name, obj, modal_omega_n(obj))]
 
 
-def build_tasks(variants, amplitudes_deg, ratios, seeds: int, linear_amplitude_mm: float, sim: SimConfig) -> list[Task]:
+def build_tasks(variants, amplitudes_deg, ratios, seeds: int, linear_amplitude_mm: float, sim: SimConfig,
+                window_start_s: float | None = None, window_stop_s: float | None = None,
+                path_dt_s: float | None = None) -> list[Task]:
     tasks = []
     simd = asdict(sim)
     for name, obj, wn in variants:
@@ -160,7 +184,8 @@ def build_tasks(variants, amplitudes_deg, ratios, seeds: int, linear_amplitude_m
                 if r <= 0:
                     raise ConfigError(f"--ratios: omega_p/omega_n must be > 0, got {r}")
                 for s in range(seeds):
-                    tasks.append(Task(name, objd, wn, a, linear_amplitude_mm, r, sim.seed + s, simd))
+                    tasks.append(Task(name, objd, wn, a, linear_amplitude_mm, r, sim.seed + s, simd,
+                                      window_start_s, window_stop_s, path_dt_s))
     return tasks
 
 
@@ -192,7 +217,81 @@ def aggregate(rows: list[dict]) -> list[dict]:
             sliding_frac=float(np.mean([x["frac_sliding"] for x in g])),
             max_center_slip_mm=float(np.mean([x["max_center_slip_mm"] for x in g])),
             realtime_factor=float(np.mean([x["realtime_factor"] for x in g])),
+            **_pre_failure_stats(g),
         ))
+    return out
+
+
+def _pre_failure_stats(g: list[dict]) -> dict:
+    """The pre-failure omega_B over the seeds (each seed: the mean per-cycle rate over its window), the share of
+    seeds that failed by kind (the first kind to trip), and the flight height."""
+    from peel_ros.core.simulation import FAILURE_KINDS
+
+    pre = np.array([x["omega_b_window_deg_s"] for x in g if x.get("omega_b_window_deg_s") is not None], float)
+    fh = np.array([x["flight_height_window_mm"] for x in g if x.get("flight_height_window_mm") is not None], float)
+    tf = np.array([x["failure_time_s"] for x in g if x.get("failure_time_s") is not None], float)
+    cl = np.array([x["clearance_max_mm"] for x in g if x.get("clearance_max_mm") is not None], float)
+    d = dict(omega_b_pre_n=int(len(pre)),
+             omega_b_pre_mean=float(pre.mean()) if len(pre) else None,
+             omega_b_pre_std=float(pre.std(ddof=1)) if len(pre) > 1 else (0.0 if len(pre) else None),
+             omega_b_pre_min=float(pre.min()) if len(pre) else None,
+             omega_b_pre_max=float(pre.max()) if len(pre) else None,
+             omega_b_pre_seeds=[float(v) for v in pre],
+             window_start_s=g[0].get("window_start_s"),
+             window_stop_mean_s=float(np.mean([x["window_stop_s"] for x in g])) if "window_stop_s" in g[0] else None,
+             failure_time_median_s=float(np.median(tf)) if len(tf) else None,
+             flight_height_mm=float(fh.mean()) if len(fh) else None,
+             clearance_max_mm=float(np.mean(cl)) if len(cl) else None)
+    for k in FAILURE_KINDS:
+        d[f"failure_share_{k}"] = float(np.mean([x.get("failure") == k for x in g]))
+    return d
+
+
+def locate_peak(points: list[dict], n_boot: int = 2000, seed: int = 0, min_seeds: int = 2) -> dict | None:
+    """Where the pre-failure omega_B curve peaks, with an uncertainty: resample each ratio's seeds with
+    replacement, take the ratio of the largest mean and refine it by the vertex of the parabola through it and
+    its two neighbours (kept within them); the 2.5/50/97.5 % quantiles over n_boot resamples. Ratios with fewer
+    than min_seeds pre-failure values are left out (a single seed has no spread to resample) and listed; a peak
+    on the grid's edge is reported as such."""
+    pts = sorted([p for p in points if len(p.get("omega_b_pre_seeds") or []) >= min_seeds], key=lambda p: p["ratio"])
+    left_out = sorted(p["ratio"] for p in points if len(p.get("omega_b_pre_seeds") or []) < min_seeds)
+    if len(pts) < 3:
+        return None
+    r = np.array([p["ratio"] for p in pts])
+    seeds = [np.array(p["omega_b_pre_seeds"], float) for p in pts]
+    rng = np.random.default_rng(seed)
+
+    def argmax_ratio(means):
+        j = int(np.argmax(means))
+        if j == 0 or j == len(means) - 1:
+            return float(r[j])
+        x, y = r[j - 1:j + 2], means[j - 1:j + 2]
+        a, b, _ = np.polyfit(x, y, 2)
+        return float(np.clip(-b / (2 * a), x[0], x[2])) if a < 0 else float(r[j])
+
+    means = np.array([s.mean() for s in seeds])
+    best = argmax_ratio(means)
+    boot = np.array([argmax_ratio(np.array([rng.choice(s, len(s)).mean() for s in seeds])) for _ in range(n_boot)])
+    lo, med, hi = np.quantile(boot, [0.025, 0.5, 0.975])
+    j = int(np.argmax(means))
+    return dict(ratio=best, ratio_grid=float(r[j]), omega_b_deg_s=float(means[j]), ci95=[float(lo), float(hi)],
+                bootstrap_median=float(med), n_boot=n_boot, on_edge=bool(j in (0, len(r) - 1)),
+                ratio_range=[float(r[0]), float(r[-1])],
+                share_on_edge=float(np.mean((boot <= r[0] + 1e-12) | (boot >= r[-1] - 1e-12))),
+                ratios_left_out=left_out, min_seeds=min_seeds,
+                method="bootstrap over seeds of the parabolic-vertex argmax of the seed-mean pre-failure omega_B")
+
+
+def locate_peaks(points: list[dict], **kw) -> list[dict]:
+    """locate_peak per (variant, A_p)."""
+    groups: dict = {}
+    for p in points:
+        groups.setdefault((p["variant"], p["amplitude_deg"]), []).append(p)
+    out = []
+    for (v, a), g in groups.items():
+        pk = locate_peak(g, **kw)
+        if pk is not None:
+            out.append(dict(variant=v, amplitude_deg=a, **pk))
     return out
 
 
