@@ -228,3 +228,98 @@ def test_rigid_disk_keeps_full_contact_and_is_slower_than_the_cheese():
     assert rigid.phase == "sliding" and rigid.phase_fractions["sliding"] == 1.0 and not rigid.failed
     assert rigid.max_height_mm < 0.5 and rigid.contact_fraction > 0.7
     assert abs(cheese.omega_b_deg_s) > abs(rigid.omega_b_deg_s)
+
+
+# ---- what a run measures: per cycle, before the failure, the kinds of failure, the wander ---------------------
+
+def test_per_cycle_omega_b_of_a_kinematically_rotating_object_is_its_rate():
+    """The tiles turned rigidly at 600 deg/s (through +-180 deg several times) with a wobble at the plate
+    frequency: the yaw from the best-fit pose, unwrapped, gives per-cycle omega_B = 600 deg/s in every cycle."""
+    from peel_ros.core.layout import kabsch_2d
+    from peel_ros.core.simulation import per_cycle
+
+    xy, _ = tile_layout(CHEESE)
+    omega_p = 2.4 * 10 * math.pi
+    rate = math.radians(600.0)
+    t = np.arange(1, 1501) * 1e-3
+    yaw, last = [], None
+    for tk in t:
+        th = rate * tk + 0.3 * math.sin(omega_p * tk)
+        c, s = math.cos(th), math.sin(th)
+        moved = xy @ np.array([[c, s], [-s, c]]) + [0.004 * math.sin(omega_p * tk), 0.0]
+        y = kabsch_2d(xy, moved)[2]
+        last = y if last is None else last + (y - last + math.pi) % (2 * math.pi) - math.pi
+        yaw.append(last)
+    starts, w = per_cycle(t, np.array(yaw), omega_p)
+    period = 2 * math.pi / omega_p
+    assert len(starts) == int(t[-1] / period) - 1  # complete cycles after the first sample
+    assert np.degrees(w) == pytest.approx(600.0, rel=1e-3)
+
+
+def test_failure_kinds_are_classified_apart():
+    from peel_ros.core.simulation import FailureTracker
+
+    xy, _ = tile_layout(CHEESE)
+    on = np.column_stack([xy, np.zeros(len(xy))])
+    period, dt = 1 / 12, 1e-3
+    # slip only: the centre walks 12 mm but stays on the plate, touching it
+    f = FailureTracker(10.0, 0.05, period)
+    for k in range(1, 200):
+        f.update(k * dt, dt, 0.012 * k / 199, 1.0, on + [0.012 * k / 199, 0, 0], 30)
+    assert set(f.times) == {"slip"} and f.first()[0] == "slip"
+    assert f.times["slip"] == pytest.approx(166 * dt)  # first sample beyond 10 mm
+    # turned over on the plate
+    f = FailureTracker(10.0, 0.05, period)
+    f.update(0.1, dt, 0.001, -0.2, on, 30)
+    assert f.first() == ("turned_over", 0.1)
+    # a flight shorter than one plate period is running, not a failure; longer is thrown off
+    f = FailureTracker(10.0, 0.05, period)
+    for k in range(1, 401):
+        tk = k * dt
+        contacts = 0 if (0.1 < tk <= 0.17 or 0.25 < tk) else 30
+        f.update(tk, dt, 0.002, 1.0, on, contacts)
+    assert f.first()[0] == "thrown_off" and f.times["thrown_off"] == pytest.approx(0.25 + period, abs=1.5 * dt)
+    # most tiles beyond the plate's edge: thrown off at once
+    f = FailureTracker(10.0, 0.05, period)
+    f.update(0.2, dt, 0.06, 1.0, on + [0.06, 0, 0], 10)
+    assert set(f.times) == {"slip", "thrown_off"} and f.first() == ("slip", 0.2)  # same sample: slip first
+
+
+def test_centre_msd_growth_of_a_random_walk_and_of_a_drift():
+    from peel_ros.core.simulation import centre_msd, msd_growth
+
+    rng = np.random.default_rng(1)
+    dt, n, D = 1e-3, 20000, 50e-6  # D = 50 mm^2/s: MSD = 4 D lag in 2-D
+    steps = rng.normal(0.0, math.sqrt(2 * D * dt), (n, 2))
+    x, y = np.cumsum(steps, axis=0).T
+    t = np.arange(n) * dt
+    slope, expo = msd_growth(*centre_msd(t, x, y))
+    assert slope == pytest.approx(4 * 50.0, rel=0.15) and expo == pytest.approx(1.0, abs=0.15)
+    v = 0.02  # 20 mm/s drift: MSD = v^2 lag^2
+    slope, expo = msd_growth(*centre_msd(t[:3000], v * t[:3000], 0 * t[:3000]))
+    assert expo == pytest.approx(2.0, abs=0.02)
+
+
+def test_run_reports_its_window_cycles_and_keeps_the_older_keys():
+    from peel_ros.core.simulation import RunResult, WINDOW_START_S
+
+    m = PlateMotion(omega_p_rad_s=1.6 * 10 * math.pi)
+    r = simulate(CHEESE, m, replace(SimConfig(), duration_s=1.0, settle_s=0.4), path_dt_s=0.02)
+    period = 2 * math.pi / m.omega_p_rad_s
+    assert r.window_s == [WINDOW_START_S, pytest.approx(1.0)] and not r.failed
+    assert period == pytest.approx(0.125) and WINDOW_START_S == 0.3
+    assert r.window_cycles == 5  # the complete cycles in [0.3, 1.0] s start at 0.375, 0.5, 0.625, 0.75, 0.875
+    assert len(r.omega_b_cycles_deg_s) == len(r.flight_height_cycles_mm) == len(r.cycle_start_s) == 8
+    # the window mean of the per-cycle rates against the least-squares slope of the yaw (the older measure)
+    assert r.omega_b_window_deg_s == pytest.approx(r.omega_b_deg_s, rel=0.03)
+    assert all(h > 0 for h in r.flight_height_cycles_mm[2:])  # a tile edge lifts in every cycle after the ramp
+    assert len(r.path["t_s"]) == len(r.path["x_mm"]) == 51 and r.path["dt_s"] == pytest.approx(0.02)
+    d = r.to_json()
+    older = {"object", "amplitude_deg", "linear_amplitude_mm", "omega_p_rad_s", "ratio", "omega_n_rad_s", "seed",
+             "dt_s", "duration_s", "omega_b_deg_s", "phase", "phase_fractions", "phase_before_failure", "failed",
+             "failure", "failure_time_s", "center_slip_mm", "max_center_slip_mm", "turned_over",
+             "contact_fraction", "max_height_mm", "wall_s", "realtime_factor"}
+    assert older <= set(d) and "samples" not in d
+    RunResult(*[d[k] for k in list(RunResult.__dataclass_fields__)[:23]])  # the older positional form still builds
+    with pytest.raises(ValueError, match="window_stop_s"):
+        simulate(CHEESE, m, SimConfig(), window_start_s=0.5, window_stop_s=0.4)

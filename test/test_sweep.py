@@ -5,6 +5,7 @@ import subprocess
 import sys
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from peel_ros.config import ConfigError
@@ -74,5 +75,69 @@ def test_sweep_cli_writes_csv_json_plots_and_report(tmp_path):
     assert len(data["points"]) == 4 and data["meta"]["runs"] == 4
     for f in ("sweep.csv", "sweep.json", "fig11.png", "fig12.png", "fig13.png", "report.html"):
         assert (out / f).stat().st_size > 0, f
-    assert "fig11.png" in (out / "report.html").read_text()
+    page = (out / "report.html").read_text()
+    assert "fig11.png" in page and "fig12.png" in page  # two amplitudes: Fig. 12 is drawn
     assert (out / "sweep.csv").read_text().count("\n") == 5
+    _assert_readable(page)
+    assert data["meta"]["window"]["start_s"] == 0.3 and "first failure" in data["meta"]["window"]["rule"]
+    assert all("omega_b_pre_mean" in p and "failure_share_thrown_off" in p for p in data["points"])
+    header = (out / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert {"omega_b_window_deg_s", "t_slip_s", "t_thrown_off_s", "window_start_s", "flight_height_max_mm"} <= set(header)
+    assert not any(k in header for k in ("omega_b_cycles_deg_s", "failure_times_s"))  # no lists in the CSV
+
+
+def _assert_readable(page: str) -> None:
+    """No Python reprs on the page; every numeric column head carries a unit."""
+    import re
+
+    body = re.sub(r"<style>.*?</style>", "", page, flags=re.S)
+    for bad in ("None", "[(", "('", "',", "{'", "nan", "True", "False"):
+        assert bad not in body, bad
+    heads = re.findall(r"<th>([^<]*)</th>", body.split("<h2>Points</h2>")[1])
+    text_cols = {"object", "first failure [seeds]", "phase before failure"}
+    assert heads and all("[" in h for h in heads if h not in text_cols), heads
+
+
+def test_report_formats_values_for_people_and_skips_fig12_for_one_amplitude(tmp_path):
+    from peel_ros.cli.sweep import REPORT_COLUMNS, report_summary, report_table
+    from peel_ros.core import plots
+
+    assert plots.fmt_value(None) == "\u2013" and plots.fmt_value([("cheese", 31.41592653589793)]) == "cheese: 31.42"
+    assert plots.fmt_value(0.1234567) == "0.1235" and plots.fmt_value(True) == "yes"
+    rows = [dict(variant="cheese", variant_omega_n_pi=10.0, amplitude_deg=12.0, ratio=r, seed=k, failed=k == 0 and r > 2,
+                 failure="slip" if (k == 0 and r > 2) else None, omega_b_deg_s=100.0 * r, phase="running",
+                 phase_before_failure="running", omega_p_rad_s=r * 10 * math.pi, omega_n_rad_s=10 * math.pi,
+                 angular_acceleration_rad_s2=1.0, frac_running=1.0, frac_walking=0.0, frac_sliding=0.0,
+                 max_center_slip_mm=1.0, realtime_factor=2.0, omega_b_window_deg_s=100.0 * r + k,
+                 flight_height_window_mm=5.0, failure_time_s=0.6 if (k == 0 and r > 2) else None,
+                 window_start_s=0.3, window_stop_s=3.0, clearance_max_mm=None)
+            for r in (1.6, 2.0, 2.4) for k in range(2)]
+    pts = aggregate(rows)
+    assert pts[2]["failure_share_slip"] == 0.5 and pts[2]["omega_b_pre_mean"] == pytest.approx(240.5)
+    assert plots.fig12(pts, tmp_path / "fig12.png") is None and not (tmp_path / "fig12.png").exists()
+    meta = dict(variants=[("cheese", 10 * math.pi)], amplitudes_deg=[12.0], ratios=[1.6, 2.0, 2.4], seeds=2,
+                linear_amplitude_mm=3.0, duration_s=3.0, stop_on_failure=True, dt_s=2e-5, runs=6, sim_seconds=18.0,
+                wall_s=9.0, scheduler=None, window=dict(start_s=0.3, stop_s=None, rule="the rule"), peaks=[])
+    img = plots.fig11(pts, tmp_path / "fig11.png")
+    page = plots.html_report(tmp_path / "r.html", "t", report_summary(meta, None), [img, None],
+                             report_table(pts), columns=REPORT_COLUMNS, notes=["Fig. 12 needs two or more amplitudes"]
+                             ).read_text()
+    _assert_readable(page)
+    assert "cheese (omega_n 10 pi rad/s)" in page and "1.6, 2, 2.4" in page and "slip 1" in page
+
+
+def test_peak_is_located_with_an_interval_that_covers_it():
+    from peel_ros.core.sweep import locate_peak
+
+    rng = np.random.default_rng(3)
+    ratios = np.round(np.arange(1.6, 3.61, 0.2), 2)
+    pts = [dict(ratio=float(r), omega_b_pre_seeds=list(300 - 200 * (r - 2.7) ** 2 + rng.normal(0, 10, 8)))
+           for r in ratios]
+    pk = locate_peak(pts)
+    assert pk["ci95"][0] < 2.7 < pk["ci95"][1] and pk["ci95"][1] - pk["ci95"][0] < 0.4
+    assert abs(pk["ratio"] - 2.7) < 0.1 and not pk["on_edge"]
+    # a rising curve peaks on the grid's edge, and says so; a single-seed point is left out
+    rising = [dict(ratio=float(r), omega_b_pre_seeds=[100.0 * r, 100.0 * r + 5]) for r in ratios]
+    rising.append(dict(ratio=3.8, omega_b_pre_seeds=[1000.0]))
+    pk = locate_peak(rising)
+    assert pk["on_edge"] and pk["ratio"] == pytest.approx(3.6) and pk["ratios_left_out"] == [3.8]

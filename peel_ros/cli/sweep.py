@@ -60,6 +60,11 @@ def run(args) -> int:
         raise UserError("--omega-n-variant: use --omega-n-variants for sweeps")
     _, _, sim = build_common(args)
     w0, w1 = window_args(args)
+    if sim.duration_s < w0 + 0.3:
+        import sys
+
+        print(f"peel sweep: warning: runs of {sim.duration_s:g} s leave little or no pre-failure window after "
+              f"{w0:g} s (--window-start-s); omega_B needs 3 complete plate cycles in it", file=sys.stderr)
     variants = object_variants(args.object, wn_variants)
     tasks = build_tasks(variants, amps, ratios, args.seeds, args.linear_amplitude_mm, sim, window_start_s=w0,
                         window_stop_s=w1)
@@ -98,9 +103,7 @@ def run(args) -> int:
                   f"{wb} deg/s ({p['omega_b_pre_n']}/{p['n']} seeds)  {p['phase_before_failure']:<8} "
                   f"failure {p['failure_rate']:.0%}")
         for pk in peaks:
-            print(f"peak {pk['variant']} A_p {pk['amplitude_deg']:g}: ratio {pk['ratio']:.2f} "
-                  f"(95% {pk['ci95'][0]:.2f}-{pk['ci95'][1]:.2f}{', on the grid edge' if pk['on_edge'] else ''}), "
-                  f"{pk['omega_b_deg_s']:.1f} deg/s")
+            print(f"peak: {_peak_text(pk)}")
         print(f"{len(rows)} runs in {wall:.1f} s -> {out}/")
     return 0
 
@@ -118,10 +121,7 @@ def report_summary(meta: dict, sim) -> dict:
     import math as _m
 
     variants = ", ".join(f"{n} (omega_n {w / _m.pi:.3g} pi rad/s)" for n, w in meta["variants"])
-    peaks = "; ".join(
-        f"{pk['variant']} at A_p {pk['amplitude_deg']:g} deg: omega_p/omega_n = {pk['ratio']:.2f}, 95% interval "
-        f"{pk['ci95'][0]:.2f} to {pk['ci95'][1]:.2f}{' (on the edge of the grid)' if pk['on_edge'] else ''}, "
-        f"{pk['omega_b_deg_s']:.0f} deg/s" for pk in meta["peaks"]) or "not located (fewer than 3 ratios with a value)"
+    peaks = "; ".join(_peak_text(pk) for pk in meta["peaks"]) or "not located (fewer than 3 ratios with a value)"
     return {
         "object (omega_n used for the ratio)": variants,
         "A_p [deg]": ", ".join(f"{a:g}" for a in meta["amplitudes_deg"]),
@@ -136,6 +136,21 @@ def report_summary(meta: dict, sim) -> dict:
         "runs": f"{meta['runs']} ({meta['sim_seconds']:.0f} s simulated in {meta['wall_s']:.0f} s wall)",
         "executed on": meta["scheduler"] or "local processes",
     }
+
+
+def _peak_text(pk: dict) -> str:
+    def one(q):
+        return (f"omega_p/omega_n = {q['ratio']:.2f}, 95% interval {q['ci95'][0]:.2f} to {q['ci95'][1]:.2f}"
+                f"{' (on the edge of the grid)' if q['on_edge'] else ''}, {q['omega_b_deg_s']:.0f} deg/s")
+
+    txt = f"{pk['variant']} at A_p {pk['amplitude_deg']:g} deg: {one(pk)}"
+    if pk["ratios_left_out"]:
+        txt += (f"; left out (half of the seeds or fewer have a window): "
+                f"{', '.join(f'{r:g}' for r in pk['ratios_left_out'])}")
+        q = pk.get("every_point")
+        if q is not None and abs(q["ratio"] - pk["ratio"]) > 1e-9:
+            txt += f"; with every point that has 2 or more seeds: {one(q)}"
+    return txt
 
 
 def report_table(points: list[dict]) -> list[dict]:

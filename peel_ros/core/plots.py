@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
+from peel_ros.core.sweep import counts_for_peak  # noqa: E402
+
 # Values read off the paper's text (not its plots): Fig. 9/10 at ratio 2.4 and the stated peak ratio.
 PAPER_POINTS = {"sim_2.4": 350.0, "exp_2.4": 370.0, "peak_ratio": 2.8}
 PHASE_MARKER = {"sliding": "s", "walking": "^", "running": "o", "failure": "x", "diverged": "*", "undetermined": "."}
@@ -37,14 +39,22 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
         sd = np.array([_nan(p.get("omega_b_pre_std")) for p in pts])
         lo = np.array([_nan(p.get("omega_b_pre_min")) for p in pts])
         hi = np.array([_nan(p.get("omega_b_pre_max")) for p in pts])
-        line, = ax.plot(r, m, "-", label=f"{variant}, A_p = {a:g} deg: seed mean, band +- sd, bar min..max")
+        major = np.array([counts_for_peak(p) for p in pts])
+        mm_major = np.where(major, m, np.nan)
+        line, = ax.plot(r, mm_major, "-", label=f"{variant}, A_p = {a:g} deg: seed mean, band +- sd, bar min..max")
         c = line.get_color()
-        ax.fill_between(r, m - sd, m + sd, color=c, alpha=0.2)
-        ax.vlines(r, lo, hi, color=c, lw=0.8, alpha=0.6)
-        for p, mm in zip(pts, m):
+        ax.fill_between(r, mm_major - sd, mm_major + sd, color=c, alpha=0.2)
+        ax.vlines(r[major], lo[major], hi[major], color=c, lw=0.8, alpha=0.6)
+        ax.vlines(r[~major], lo[~major], hi[~major], color="0.6", lw=0.8)
+        minority = False
+        for p, mm, ok in zip(pts, m, major):
             if np.isfinite(mm):
                 ax.plot(p["ratio"], mm, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
-                        color=c, ms=6, mfc="none" if p["failure_rate"] > 0 else c)
+                        color=c if ok else "0.55", ms=6, mfc="none" if (p["failure_rate"] > 0 or not ok) else c)
+                minority |= not ok
+        if minority:
+            ax.plot([], [], "o", color="0.55", mfc="none", ms=6,
+                    label="grey: half of the seeds or fewer last 3 cycles (not in the peak search)")
         for p, mm in zip(pts, m):
             if not np.isfinite(mm):
                 ax.annotate("no pre-failure\nwindow", (p["ratio"], 0), fontsize=6, ha="center", va="bottom",
@@ -74,10 +84,11 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
     ax.set_title(f"Fig. 11: omega_B (mean per-cycle rate over {win}) vs plate frequency\n"
                  "markers: phase before failure (square sliding, triangle walking, circle running); "
                  "open: some seeds failed", fontsize=8)
-    ax.legend(fontsize=6.5, loc="upper left")
+    ax.legend(fontsize=6.5, loc="lower right", framealpha=0.9)
     ax.grid(alpha=0.3)
     axf.set_ylim(0, 1.05)
-    axf.set_ylabel("seeds failed")
+    dur = max((p.get("duration_s") or 0.0) for p in points) if points else 0.0
+    axf.set_ylabel(f"seeds failed\nwithin {dur:g} s" if dur else "seeds failed")
     axf.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
     axf.set_xlabel("omega_p / omega_n  (omega_n = 10 pi rad/s)")
     axf.grid(alpha=0.3)
@@ -106,12 +117,17 @@ def fig12(points: list[dict], path: Path) -> Path | None:
     Z = np.full((len(amps), len(ratios)), np.nan)
     for p in points:
         v = p.get("omega_b_pre_mean", p["omega_b_mean"])
-        if v is not None:
+        if v is not None and ("omega_b_pre_seeds" not in p or counts_for_peak(p)):
             Z[amps.index(p["amplitude_deg"]), ratios.index(p["ratio"])] = v
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     if np.isfinite(Z).sum() >= 4:
         cs = ax.contourf(ratios, amps, np.ma.masked_invalid(Z), levels=12, cmap="viridis")
         fig.colorbar(cs, ax=ax, label="pre-failure omega_B [deg/s]")
+    else:
+        ax.text(0.5, 0.5, "too few grid points with a pre-failure omega_B to draw a surface",
+                transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.4")
+        ax.set_xlim(min(ratios), max(ratios))
+        ax.set_ylim(min(amps), max(amps))
     for i, a in enumerate(amps):
         if np.isfinite(Z[i]).any():
             j = int(np.nanargmax(Z[i]))
@@ -122,7 +138,8 @@ def fig12(points: list[dict], path: Path) -> Path | None:
         ax.legend(fontsize=7, loc="upper right")
     ax.set_xlabel("omega_p / omega_n")
     ax.set_ylabel("A_p [deg]")
-    ax.set_title("Fig. 12: pre-failure omega_B over A_p and omega_p/omega_n (red star: max per A_p)", fontsize=9)
+    ax.set_title("Fig. 12: pre-failure omega_B over A_p and omega_p/omega_n\nred star: max per A_p; blank: half "
+                 "of the seeds or fewer last 3 cycles", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -134,18 +151,23 @@ def fig13(points: list[dict], path: Path) -> Path:
     groups = _group(points, ("variant",))
     groups = dict(sorted(groups.items(), key=lambda kv: kv[1][0].get("variant_omega_n_pi") or 0.0))
     n = len(groups)
-    fig, axes = plt.subplots(1, n, figsize=(max(6.4, 3.3 * n), 3.8), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, n, figsize=(max(6.4, 3.3 * n), 4.2), squeeze=False, sharey=True)
     for ax, ((variant,), pts) in zip(axes[0], groups.items()):
         for a, apts in _group(pts, ("amplitude_deg",)).items():
             apts = sorted(apts, key=lambda p: p["angular_acceleration_rad_s2"])
             x = [p["angular_acceleration_rad_s2"] for p in apts]
             y = [_nan(p.get("omega_b_pre_mean", p["omega_b_mean"])) for p in apts]
-            line, = ax.plot(x, y, "-", lw=0.8, label=f"{a[0]:g}")
-            for p, xx, yy in zip(apts, x, y):
+            major = [counts_for_peak(p) if "omega_b_pre_seeds" in p else True for p in apts]
+            line, = ax.plot(x, [yy if ok else np.nan for yy, ok in zip(y, major)], "-", lw=0.8, label=f"{a[0]:g}")
+            for p, xx, yy, ok in zip(apts, x, y, major):
+                c = line.get_color() if ok else "0.55"
                 ax.plot(xx, yy, PHASE_MARKER.get(p.get("phase_before_failure", p["phase"]), "."),
-                        color=line.get_color(), ms=4, mfc="none" if p["failure_rate"] > 0 else line.get_color())
+                        color=c, ms=4, mfc="none" if (p["failure_rate"] > 0 or not ok) else c)
         ax.set_xscale("log")
-        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 1.5, 2.0, 3.0, 5.0, 7.0)))
+        xs = [p["angular_acceleration_rad_s2"] for p in pts if p["angular_acceleration_rad_s2"] > 0]
+        span = math.log10(max(xs) / min(xs)) if xs else 1.0
+        subs = (1.0, 1.5, 2.0, 3.0, 5.0, 7.0) if span < 0.8 else (1.0, 2.0, 5.0) if span < 2 else (1.0,)
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=subs))
         ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         wpi = pts[0].get("variant_omega_n_pi")
@@ -154,9 +176,10 @@ def fig13(points: list[dict], path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("pre-failure omega_B [deg/s]")
     axes[0][0].legend(fontsize=6, title="A_p [deg]", title_fontsize=6)
-    fig.suptitle("Fig. 13: omega_B vs plate angular acceleration\n(square sliding, triangle walking, "
-                 "circle running; open: some seeds failed)", fontsize=8)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.suptitle("Fig. 13: omega_B vs plate angular acceleration\nmarkers: square sliding, triangle walking, "
+                 "circle running\nopen: some seeds failed; grey: half of the seeds or fewer last 3 cycles",
+                 fontsize=8)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -223,9 +246,10 @@ def fmt_value(v, spec: str | None = None) -> str:
         v = float(v)
         if not math.isfinite(v):
             return "n/a"
-        if spec:
-            return format(v, spec)
-        return f"{v:.4g}"
+        txt = format(v, spec) if spec else f"{v:.4g}"
+        if txt.startswith("-") and float(txt) == 0.0:
+            txt = txt[1:]  # no "-0.0"
+        return txt
     if isinstance(v, dict):
         return "; ".join(f"{k}: {fmt_value(x)}" for k, x in v.items()) or "–"
     if isinstance(v, (list, tuple)):

@@ -24,7 +24,7 @@
   complete cycles, else None (no pre-failure window).
 - the wander: the centre's time-averaged mean squared displacement MSD(lag) over the path before any
   thrown_off / turned_over, its growth rate (least-squares slope of MSD against lag over MSD_LAGS_S, mm^2/s) and
-  its log-log exponent (1: diffusive, 2: ballistic drift).
+  its log-log exponent (1: diffusive, 2: ballistic drift); None for a path shorter than MIN_MSD_PATH_S.
 """
 from __future__ import annotations
 
@@ -42,6 +42,7 @@ FAILURE_KINDS = ("slip", "turned_over", "thrown_off", "diverged")
 WINDOW_START_S = 0.3       # default start of the pre-failure window (after the 0.2 s ramp and the spin-up)
 MIN_WINDOW_CYCLES = 3      # fewer complete cycles before the failure: no pre-failure omega_B
 MSD_LAGS_S = (0.1, 1.0)    # lag range of the MSD growth-rate fit
+MIN_MSD_PATH_S = 1.0       # shorter paths (lags < 0.5 s) give no MSD growth: the in-cycle oscillation dominates
 
 
 @dataclass
@@ -190,6 +191,43 @@ def thrown_off_now(loc: np.ndarray, half_plate_m: float) -> bool:
     return bool(out.sum() * 2 > len(loc))
 
 
+class FailureTracker:
+    """The first time of each failure kind over a run's samples (paper VI: slip > failure_slip_mm, turned over;
+    here also thrown off: more than half the tiles beyond the plate's edge, or no tile touching the plate for
+    longer than one plate period)."""
+
+    def __init__(self, failure_slip_mm: float, half_plate_m: float, period_s: float):
+        self.slip_m = failure_slip_mm * 1e-3
+        self.half_plate_m = half_plate_m
+        self.period_s = period_s
+        self.times: dict = {}
+        self._air_since = None
+
+    def update(self, t_s: float, sample_dt_s: float, center_slip_m: float, normal_z: float, tiles_in_plate,
+               contacts: int) -> dict:
+        """One sample: t_s its end, contacts the tile-contacts summed over the sample's substeps."""
+        if "slip" not in self.times and center_slip_m > self.slip_m:
+            self.times["slip"] = t_s
+        if "turned_over" not in self.times and normal_z < 0.0:
+            self.times["turned_over"] = t_s
+        if contacts == 0:
+            self._air_since = t_s - sample_dt_s if self._air_since is None else self._air_since
+        else:
+            self._air_since = None
+        if "thrown_off" not in self.times and (
+                thrown_off_now(tiles_in_plate, self.half_plate_m) or
+                (self._air_since is not None and t_s - self._air_since > self.period_s + 1e-12)):
+            self.times["thrown_off"] = t_s
+        return self.times
+
+    def first(self) -> tuple[str | None, float | None]:
+        """(kind, time) of the earliest failure (ties: slip, turned_over, thrown_off, diverged)."""
+        if not self.times:
+            return None, None
+        k = min(self.times, key=lambda kk: (self.times[kk], FAILURE_KINDS.index(kk)))
+        return k, self.times[k]
+
+
 def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int | None = None,
              omega_n_rad_s: float | None = None, record: bool = False, progress=None,
              effects: SheetEffects | None = None, window_start_s: float = WINDOW_START_S,
@@ -224,12 +262,12 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
     loc0 = s.tiles_in_plate()
     yaw[0], cx[0], cy[0], zmax[0], zmin[0] = th0, x0, y0, loc0[:, 2].max(), loc0[:, 2].min()
     contact[0] = 1.0
-    times: dict = {}
+    tracker = FailureTracker(sim.failure_slip_mm, half_plate, period)
+    times = tracker.times
     failure = None
     failure_time = None
     diverged = False
     k_end = n_out + 1
-    air_since = None
     wall0 = time.perf_counter()
     for k in range(1, n_out + 1):
         try:
@@ -247,20 +285,9 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
         loc = s.tiles_in_plate()
         zmax[k], zmin[k] = loc[:, 2].max(), loc[:, 2].min()
         # failure kinds, first time of each (paper VI's two, and thrown off the plate apart)
-        if "slip" not in times and s.center_slip_m() > sim.failure_slip_mm * 1e-3:
-            times["slip"] = s.time_s
-        if "turned_over" not in times and s.object_normal_z() < 0.0:
-            times["turned_over"] = s.time_s
-        if nsum == 0:
-            air_since = s.time_s - sim.output_dt_s if air_since is None else air_since
-        else:
-            air_since = None
-        if "thrown_off" not in times and (thrown_off_now(loc, half_plate) or
-                                          (air_since is not None and s.time_s - air_since > period)):
-            times["thrown_off"] = s.time_s
+        tracker.update(s.time_s, sim.output_dt_s, s.center_slip_m(), s.object_normal_z(), loc, nsum)
         if failure is None and times:
-            failure = min(times, key=lambda kk: (times[kk], FAILURE_KINDS.index(kk)))
-            failure_time = times[failure]
+            failure, failure_time = tracker.first()
             if sim.stop_on_failure:
                 k_end = k + 1
                 break
@@ -309,7 +336,8 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
     t_path_end = min([times[k] for k in ("thrown_off", "turned_over", "diverged") if k in times] + [sim_time])
     psel = (t >= window_start_s) & (t <= t_path_end)
     lags, msd = centre_msd(t[psel], cx[psel], cy[psel])
-    msd_slope, msd_exp = msd_growth(lags, msd)
+    msd_slope, msd_exp = msd_growth(lags, msd) if t_path_end - window_start_s >= MIN_MSD_PATH_S - 1e-9 else \
+        (None, None)
     res = RunResult(
         object=obj.name, amplitude_deg=motion.amplitude_deg, linear_amplitude_mm=motion.linear_amplitude_mm,
         omega_p_rad_s=motion.omega_p_rad_s,

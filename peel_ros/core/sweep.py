@@ -91,6 +91,7 @@ def run_task(task: Task) -> dict:
     row["flight_height_max_mm"] = float(np.nanmax(fh[on])) if on.any() and np.isfinite(fh[on]).any() else None
     row["clearance_max_mm"] = float(np.nanmax(cl[on])) if on.any() and np.isfinite(cl[on]).any() else None
     row["variant"] = task.object_name
+    row["sim_duration_s"] = sim.duration_s  # the run's set length (duration_s: the time it actually ran)
     row["variant_omega_n_pi"] = _nominal_omega_n_pi(obj)
     row["ratio"] = task.ratio
     row["angular_acceleration_rad_s2"] = motion.angular_acceleration_rad_s2
@@ -204,7 +205,8 @@ def aggregate(rows: list[dict]) -> list[dict]:
             variant=variant, variant_omega_n_pi=g[0].get("variant_omega_n_pi"), amplitude_deg=a, ratio=r,
             omega_p_rad_s=g[0]["omega_p_rad_s"],
             omega_n_rad_s=g[0]["omega_n_rad_s"], angular_acceleration_rad_s2=g[0]["angular_acceleration_rad_s2"],
-            n=len(g), omega_b_mean=float(w.mean()) if len(w) else None, omega_b_std=float(w.std(ddof=1)) if len(w) > 1 else 0.0,
+            n=len(g), duration_s=float(g[0]["sim_duration_s"]) if "sim_duration_s" in g[0] else None,
+            omega_b_mean=float(w.mean()) if len(w) else None, omega_b_std=float(w.std(ddof=1)) if len(w) > 1 else 0.0,
             omega_b_min=float(w.min()) if len(w) else None, omega_b_max=float(w.max()) if len(w) else None,
             omega_b_ok_mean=float(ok.mean()) if len(ok) else None,
             failure_rate=float(np.mean([x["failed"] for x in g])),
@@ -247,14 +249,22 @@ def _pre_failure_stats(g: list[dict]) -> dict:
     return d
 
 
-def locate_peak(points: list[dict], n_boot: int = 2000, seed: int = 0, min_seeds: int = 2) -> dict | None:
+def counts_for_peak(p: dict, min_seeds: int = 2, min_share: float = 0.5) -> bool:
+    """A grid point enters the peak search when at least min_seeds and more than min_share of its seeds have a
+    pre-failure value: where most seeds fail before 3 cycles, the few that last are a biased sample."""
+    n_pre = len(p.get("omega_b_pre_seeds") or [])
+    return n_pre >= min_seeds and n_pre > min_share * p.get("n", n_pre)
+
+
+def locate_peak(points: list[dict], n_boot: int = 2000, seed: int = 0, min_seeds: int = 2,
+                min_share: float = 0.5) -> dict | None:
     """Where the pre-failure omega_B curve peaks, with an uncertainty: resample each ratio's seeds with
     replacement, take the ratio of the largest mean and refine it by the vertex of the parabola through it and
-    its two neighbours (kept within them); the 2.5/50/97.5 % quantiles over n_boot resamples. Ratios with fewer
-    than min_seeds pre-failure values are left out (a single seed has no spread to resample) and listed; a peak
-    on the grid's edge is reported as such."""
-    pts = sorted([p for p in points if len(p.get("omega_b_pre_seeds") or []) >= min_seeds], key=lambda p: p["ratio"])
-    left_out = sorted(p["ratio"] for p in points if len(p.get("omega_b_pre_seeds") or []) < min_seeds)
+    its two neighbours (kept within them); the 2.5/50/97.5 % quantiles over n_boot resamples. Only the points
+    that pass counts_for_peak enter (a single seed has no spread to resample; a minority of surviving seeds is a
+    biased sample); the others are listed; a peak on the grid's edge is reported as such."""
+    pts = sorted([p for p in points if counts_for_peak(p, min_seeds, min_share)], key=lambda p: p["ratio"])
+    left_out = sorted(p["ratio"] for p in points if not counts_for_peak(p, min_seeds, min_share))
     if len(pts) < 3:
         return None
     r = np.array([p["ratio"] for p in pts])
@@ -278,7 +288,7 @@ def locate_peak(points: list[dict], n_boot: int = 2000, seed: int = 0, min_seeds
                 bootstrap_median=float(med), n_boot=n_boot, on_edge=bool(j in (0, len(r) - 1)),
                 ratio_range=[float(r[0]), float(r[-1])],
                 share_on_edge=float(np.mean((boot <= r[0] + 1e-12) | (boot >= r[-1] - 1e-12))),
-                ratios_left_out=left_out, min_seeds=min_seeds,
+                ratios_left_out=left_out, min_seeds=min_seeds, min_share=min_share,
                 method="bootstrap over seeds of the parabolic-vertex argmax of the seed-mean pre-failure omega_B")
 
 
@@ -291,7 +301,10 @@ def locate_peaks(points: list[dict], **kw) -> list[dict]:
     for (v, a), g in groups.items():
         pk = locate_peak(g, **kw)
         if pk is not None:
-            out.append(dict(variant=v, amplitude_deg=a, **pk))
+            pk_all = locate_peak(g, **{**kw, "min_share": 0.0})
+            out.append(dict(variant=v, amplitude_deg=a, **pk,
+                            every_point=None if pk_all is None else
+                            {k: pk_all[k] for k in ("ratio", "ci95", "omega_b_deg_s", "on_edge", "ratios_left_out")}))
     return out
 
 
