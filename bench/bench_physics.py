@@ -243,7 +243,8 @@ def msd(args) -> dict:
             return "n/a" if v is None else format(v, fmt)
 
         print(f"  {r:5.2f} | {f(row['msd_slope_median_mm2_s'], '8.0f')} [{f(row['msd_slope_min_mm2_s'], '.0f')}, "
-              f"{f(row['msd_slope_max_mm2_s'], '.0f')}] | {f(row['msd_exponent_median'], '.2f')} | "
+              f"{f(row['msd_slope_max_mm2_s'], '.0f')}] ({len(sl)} runs with >= 1 s on the plate) | "
+              f"{f(row['msd_exponent_median'], '.2f')} | "
               f"{f(ens_slope, '8.0f')} ({span:.2f}) | {f(row['t10_median_s'], '.2f')} [{f(row['t10_min_s'], '.2f')}, "
               f"{f(row['t10_max_s'], '.2f')}] ({len(t10)}/{len(g)}) | {thrown}/{len(g)} | "
               f"{f(row['omega_b_window_mean_deg_s'], '.0f')} +- {f(row['omega_b_window_sd_deg_s'], '.0f')}",
