@@ -6,6 +6,7 @@
     .venv/bin/python bench/bench_physics.py convergence  # halve dt: omega_B change
     .venv/bin/python bench/bench_physics.py paper        # Fig. 11 curve, rigid/pancake/cheese, Fig. 13 variants
     .venv/bin/python bench/bench_physics.py msd          # the centre's wander against the ratio (8 seeds, 3 s)
+    .venv/bin/python bench/bench_physics.py spinup       # per-cycle omega_B of the first cycles (window start)
     .venv/bin/python bench/bench_physics.py all          # everything but msd (~15-25 min on 2 cores)
 
 Figures are printed; ratios are measured within one run (these machines are noisy).
@@ -252,9 +253,29 @@ def msd(args) -> dict:
     return dict(table=table)
 
 
+def spinup(args) -> dict:
+    """Where the pre-failure window may start: the per-cycle omega_B of the first plate cycles (4 seeds, 1 s,
+    ratios 2.0-3.2), with the 0.2 s amplitude ramp."""
+    cfg = replace(SimConfig(), duration_s=1.0, settle_s=0.3, stop_on_failure=False)
+    out = {}
+    print("[spinup] per-cycle omega_B [deg/s], seed mean (min..max over 4 seeds), cycles starting before 0.45 s; "
+          "the ramp ends at 0.2 s")
+    for ratio in (2.0, 2.4, 2.8, 3.2):
+        rs = [simulate(CHEESE, PlateMotion(omega_p_rad_s=ratio * WN), cfg, seed=k) for k in range(4)]
+        n = min(len(r.omega_b_cycles_deg_s) for r in rs)
+        w = np.array([r.omega_b_cycles_deg_s[:n] for r in rs])
+        starts = rs[0].cycle_start_s[:n]
+        out[str(ratio)] = dict(cycle_start_s=starts, omega_b_cycles_deg_s=w.tolist())
+        later = w[:, [k for k, a in enumerate(starts) if a >= 0.3]].mean()
+        cells = "  ".join(f"{a:.2f}s: {w[:, k].mean():.0f} ({w[:, k].min():.0f}..{w[:, k].max():.0f})"
+                          for k, a in enumerate(starts) if a < 0.45)
+        print(f"  ratio {ratio}: {cells}  | mean over the cycles from 0.3 s to 1 s: {later:.0f}", flush=True)
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", nargs="*", default=["all"], choices=["speed", "parallel", "convergence", "paper", "msd", "all"])
+    ap.add_argument("what", nargs="*", default=["all"], choices=["speed", "parallel", "convergence", "paper", "msd", "spinup", "all"])
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--ratios", default="1.6:3.2:0.4", help="msd: omega_p/omega_n range or list")
     ap.add_argument("--duration-s", type=float, default=3.0, help="msd: simulated time per run [s]")

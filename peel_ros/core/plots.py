@@ -57,8 +57,8 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
                     label="grey: half of the seeds or fewer last 3 cycles (not in the peak search)")
         for p, mm in zip(pts, m):
             if not np.isfinite(mm):
-                ax.annotate("no pre-failure\nwindow", (p["ratio"], 0), fontsize=6, ha="center", va="bottom",
-                            color="0.4", rotation=90)
+                ax.annotate("no pre-failure window", (p["ratio"], 0.98), xycoords=("data", "axes fraction"),
+                            fontsize=6, ha="center", va="top", color="0.4", rotation=90)
         window = window or pts[0].get("window_start_s")
         pk = next((q for q in (peaks or []) if q["variant"] == variant and q["amplitude_deg"] == a), None)
         if pk is not None:
