@@ -194,6 +194,7 @@ def test_halving_dt_keeps_omega_b_within_5_percent():
     r2 = simulate(CHEESE, m, replace(base, dt_s=base.dt_s / 2))
     assert r1.omega_b_deg_s > 20
     assert abs(r2.omega_b_deg_s / r1.omega_b_deg_s - 1) < 0.05
+    assert abs(r2.omega_b_window_deg_s / r1.omega_b_window_deg_s - 1) < 0.05  # the pre-failure measure too
 
 
 def test_rigid_directions_do_not_matter():
