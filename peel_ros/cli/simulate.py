@@ -18,6 +18,10 @@ def add_common_sim_args(p) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed of the start perturbation")
     p.add_argument("--sim-config", default=None, help="a SimConfig YAML instead of config/sim.yaml")
     p.add_argument("--no-stop-on-failure", action="store_true", help="keep simulating after a failure")
+
+
+def add_window_args(p) -> None:
+    """The pre-failure window of omega_B (peel simulate, peel sweep)."""
     p.add_argument("--window-start-s", type=float, default=None,
                    help="start of the pre-failure omega_B window [s] (default 0.3: after the 0.2 s ramp and the spin-up)")
     p.add_argument("--window-stop-s", type=float, default=None,
@@ -82,6 +86,7 @@ def add_parser(sub) -> None:
     g.add_argument("--ratio", type=float, default=None, help="omega_p / omega_n (default 2.4)")
     g.add_argument("--frequency-hz", type=float, default=None, help="plate frequency omega_p / 2 pi [Hz]")
     add_common_sim_args(p)
+    add_window_args(p)
     p.add_argument("--json", action="store_true", help="print the result as a JSON object")
     p.add_argument("--record", nargs="?", type=float, const=0.01, default=None, metavar="DT_S",
                    help="put the centre's path (x, y, yaw, tile heights) sampled every DT_S [s] (default 0.01) "

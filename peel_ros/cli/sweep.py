@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from peel_ros.cli import UserError, emit_json
-from peel_ros.cli.simulate import add_common_sim_args, build_common, window_args
+from peel_ros.cli.simulate import add_common_sim_args, add_window_args, build_common, window_args
 
 # the points table of report.html: (key, heading with its unit, format)
 REPORT_COLUMNS = [
@@ -35,6 +35,7 @@ def add_parser(sub) -> None:
     p.add_argument("--scheduler", default=None, help="Dask distributed scheduler address (tcp://host:port)")
     p.add_argument("--out", required=True, help="output directory")
     add_common_sim_args(p)
+    add_window_args(p)
     p.add_argument("--json", action="store_true", help="print the aggregated points as JSON")
     p.set_defaults(func=run)
 
@@ -92,7 +93,7 @@ def run(args) -> int:
                      "Run with e.g. --amplitude-deg 8:20:4 to draw it.")
     plots.html_report(out / "report.html", "peel sweep: omega_B against the plate motion",
                       report_summary(meta, sim), imgs, report_table(points), columns=REPORT_COLUMNS, notes=notes,
-                      captions=FIG_CAPTIONS)
+                      captions=FIG_CAPTIONS, table_note=TABLE_NOTE)
     if args.json:
         emit_json(dict(meta=meta, points=points))
     else:
@@ -107,6 +108,10 @@ def run(args) -> int:
         print(f"{len(rows)} runs in {wall:.1f} s -> {out}/")
     return 0
 
+
+TABLE_NOTE = ("One row per grid point, over its seeds. Flight height: the per-cycle maximum height of the highest "
+              "tile above the plate, averaged over the window; max lift of the whole object: the largest per-cycle "
+              "height of the lowest tile while the object is on the plate (> 0: all of it airborne), mean over seeds.")
 
 FIG_CAPTIONS = {
     "fig11.png": "Fig. 11: pre-failure omega_B against omega_p/omega_n (top) and the share of seeds that failed, by "

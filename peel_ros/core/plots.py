@@ -205,7 +205,7 @@ p.note { background: #fff8e1; border-left: 4px solid #f0b400; padding: 0.5em 0.8
 
 def html_report(path: Path, title: str, summary: dict, images: list, table: list[dict] | None = None,
                 columns: list[tuple] | None = None, notes: list[str] | None = None,
-                captions: dict | None = None) -> Path:
+                captions: dict | None = None, table_note: str | None = None) -> Path:
     """A small self-contained HTML page: a summary table (labels carry their units), the figures (an image may
     be None: the figure was not drawn, and ``notes`` say why), and a table of points.
 
@@ -223,10 +223,8 @@ def html_report(path: Path, title: str, summary: dict, images: list, table: list
         body = "".join("<tr>" + "".join(
             f"<td class='{'text' if isinstance(r.get(k), str) else 'num'}'>{html.escape(fmt_value(r.get(k), f))}</td>"
             for k, _, f in cols) + "</tr>" for r in table)
-        tbl = (f"<h2>Points</h2><p>One row per grid point, over its seeds. Flight height: the per-cycle maximum "
-               f"height of the highest tile above the plate, averaged over the window; max lift of the whole object: the "
-               f"largest per-cycle height of the lowest tile while the object is on the plate (> 0: all of it "
-               f"airborne), mean over seeds.</p><div class='scroll'>"
+        note_html = f"<p>{html.escape(table_note)}</p>" if table_note else ""
+        tbl = (f"<h2>Points</h2>{note_html}<div class='scroll'>"
                f"<table class='points'><tr>{head}</tr>{body}</table></div>")
     path.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
                     f"<style>{CSS}</style></head><body><h1>{html.escape(title)}</h1>"
