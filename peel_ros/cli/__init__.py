@@ -13,7 +13,7 @@ import sys
 
 from peel_ros.config import ConfigError
 
-SUBCOMMANDS = ("simulate", "sweep", "optimize", "estimate", "vision", "gap", "conformance")
+SUBCOMMANDS = ("simulate", "sweep", "optimize", "estimate", "vision", "gap", "conformance", "bag")
 
 
 class UserError(Exception):

@@ -2,14 +2,19 @@
 
 Subscriptions are raw (``raw=True``): the CDR bytes received are written as they are, so the bag holds
 exactly what was on the wire. Timestamps are the receive time on the node's clock (simulation time with
-use_sim_time, as ``ros2 bag record --use-sim-time``). The database is committed every ``flush_period_s``;
-SIGINT/SIGTERM close the bag (metadata.yaml written), so an interrupted recording stays readable.
+use_sim_time, as ``ros2 bag record --use-sim-time``). SIGINT/SIGTERM close the bag (metadata.yaml written).
 
-Parameters: bag_path (default ./peel_bag_<date-time>), storage (sqlite3 | mcap), record_images (bool),
+Crash safety: every ``flush_period_s`` (default 1 s, wall time) what was received is made durable: with MCAP
+(the default) the open chunk is closed, written and fsync'ed; with sqlite3 the transaction is committed
+(SQLite fsyncs). A recorder killed by SIGKILL or a power cut therefore loses at most the last period;
+``peel bag reindex BAG`` rebuilds metadata.yaml (and the MCAP summary) from the storage file.
+
+Parameters: bag_path (default ./peel_bag_<date-time>), storage (mcap | sqlite3), record_images (bool),
 flush_period_s.
 """
 from __future__ import annotations
 
+import os
 import time
 from datetime import datetime
 from pathlib import Path
@@ -49,12 +54,13 @@ class Recorder(Node):
         super().__init__("recorder", **kwargs)
         self.declare_parameter("bag_path", "", ParameterDescriptor(
             description="output directory (must not exist); default ./peel_bag_<date-time>", read_only=True))
-        self.declare_parameter("storage", "sqlite3", ParameterDescriptor(
-            description="rosbag2 storage plugin: sqlite3 or mcap", read_only=True))
+        self.declare_parameter("storage", "mcap", ParameterDescriptor(
+            description="rosbag2 storage plugin: mcap (default) or sqlite3", read_only=True))
         self.declare_parameter("record_images", False, ParameterDescriptor(
             description="also record /camera/image_raw (large)", read_only=True))
         self.declare_parameter("flush_period_s", 1.0, ParameterDescriptor(
-            description="commit the database this often (wall time)",
+            description="make what was received durable this often (wall time, s): MCAP chunk closed and "
+                        "fsync'ed, sqlite3 transaction committed",
             floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
         self.add_on_set_parameters_callback(self._on_set)
         from rosbags.rosbag2 import StoragePlugin, Writer
@@ -71,6 +77,12 @@ class Recorder(Node):
         plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
         self.writer = Writer(self.path, version=9, storage_plugin=plugin)
         self.writer.open()
+        self.storage = storage
+        self.flushes = 0
+        st = getattr(self.writer, "storage", None)
+        if storage == "mcap" and not (hasattr(st, "close_chunk") and hasattr(st, "chunk") and hasattr(st, "bio")):
+            self.get_logger().warning("this rosbags version's MCAP writer has no close_chunk/bio: chunks are "
+                                      "written only when 1 MiB is reached; a crash may lose more than one period")
         self.counts: dict[str, int] = {}
         self._last_flush = time.monotonic()
         self._last_t = 0
@@ -113,14 +125,25 @@ class Recorder(Node):
         return cb
 
     def _flush(self) -> None:
-        """Commit what has been written so far (the sqlite3 storage otherwise commits only on close)."""
+        """Make what has been written so far durable (the writers otherwise buffer until close / 1 MiB)."""
         self._last_flush = time.monotonic()
-        conn = getattr(getattr(self.writer, "storage", None), "conn", None)
-        if conn is not None and not self._closed:
-            try:
-                conn.commit()
-            except Exception as e:  # never lose the recording over a flush
-                self.get_logger().warning(f"flush failed: {e}")
+        if self._closed:
+            return
+        st = getattr(self.writer, "storage", None)
+        try:
+            if self.storage == "sqlite3":
+                conn = getattr(st, "conn", None)
+                if conn is not None:
+                    conn.commit()
+            elif hasattr(st, "close_chunk") and hasattr(st, "bio"):
+                chunk = getattr(st, "chunk", None)
+                if chunk is not None and chunk.msgs:
+                    st.close_chunk()
+                st.bio.flush()
+                os.fsync(st.bio.fileno())
+            self.flushes += 1
+        except Exception as e:  # never lose the recording over a flush
+            self.get_logger().warning(f"flush failed: {e}")
 
     def on_shutdown(self) -> None:
         if not self._closed:
