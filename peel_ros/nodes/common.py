@@ -200,10 +200,17 @@ def trajectory_arrays(msg, names: tuple = JOINT_NAMES):
     return (stamp_to_ns(msg.header.stamp),) + tuple(out)
 
 
+def valid_stamp_ns(stamp, what: str = "header.stamp") -> int:
+    """builtin_interfaces/Time -> ns; InvalidMessage if nanosec is not below 1e9 (not a normalised time)."""
+    if not (0 <= int(stamp.nanosec) < 1_000_000_000):
+        raise InvalidMessage(f"{what}.nanosec {stamp.nanosec} is not in [0, 1e9)")
+    return stamp_to_ns(stamp)
+
+
 def check_stamp(stamp, now_ns_: int, max_age_s: float = 1.0, max_future_s: float = 0.5,
                 allow_zero: bool = False) -> float:
     """Age (s) of a header stamp vs the clock; InvalidMessage if zero (unless allowed), too old or in the future."""
-    ns = stamp_to_ns(stamp)
+    ns = valid_stamp_ns(stamp)
     if ns == 0:
         if allow_zero:
             return 0.0
@@ -214,6 +221,39 @@ def check_stamp(stamp, now_ns_: int, max_age_s: float = 1.0, max_future_s: float
     if age < -max_future_s:
         raise InvalidMessage(f"header.stamp is {-age:.3f} s in the future (> {max_future_s} s)")
     return age
+
+
+class StampGuard:
+    """Header stamps of one input stream: within [now - max_age_s, now + max_future_s] of the node clock and
+    strictly increasing. A zero stamp ("not stamped") passes if ``allow_zero``; the checks against the clock
+    are skipped while it reads 0 (use_sim_time before the first /clock); a clock that jumped backwards (a
+    simulation reset) restarts the ordering. :meth:`check` raises InvalidMessage, :meth:`accept` records a
+    message that passed every other check too."""
+
+    def __init__(self, max_age_s: float = 1.0, max_future_s: float = 0.5, allow_zero: bool = True):
+        self.max_age_s, self.max_future_s, self.allow_zero = float(max_age_s), float(max_future_s), allow_zero
+        self.last_ns: int | None = None
+        self.last_now_ns = 0
+
+    def check(self, stamp, now_ns_: int) -> int:
+        ns = valid_stamp_ns(stamp)
+        if ns == 0:
+            if self.allow_zero:
+                return 0
+            raise InvalidMessage("header.stamp is zero")
+        if now_ns_ < self.last_now_ns:
+            self.last_ns = None  # the clock went back: a new time line
+        if now_ns_ > 0:
+            check_stamp(stamp, now_ns_, self.max_age_s, self.max_future_s)
+        if self.last_ns is not None and ns <= self.last_ns:
+            raise InvalidMessage(f"header.stamp {ns * 1e-9:.6f} s is not after the previous one "
+                                 f"({self.last_ns * 1e-9:.6f} s)")
+        return ns
+
+    def accept(self, ns: int, now_ns_: int) -> None:
+        if ns:
+            self.last_ns = ns
+        self.last_now_ns = now_ns_
 
 
 # ---- messages ------------------------------------------------------------------------------------------------
@@ -256,7 +296,7 @@ def spin_node(node_cls, args=None, **kwargs) -> int:
     code = 0
     try:
         node = node_cls(**kwargs)
-        rclpy.spin(node)
+        _spin_guarded(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as e:  # a construction error (bad config): one clear line, non-zero exit
@@ -274,7 +314,31 @@ def spin_node(node_cls, args=None, **kwargs) -> int:
     return code
 
 
+def _spin_guarded(node) -> None:
+    """rclpy.spin, but an exception raised by a callback (e.g. rclpy's own /clock handler given a negative
+    time) is logged (throttled) and counted in ``node.callback_errors`` instead of ending the process."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    node.callback_errors = 0
+    log = ThrottledLog(node.get_logger(), 2.0)
+    try:
+        while rclpy.ok(context=node.context):
+            try:
+                executor.spin_once(timeout_sec=0.5)
+            except (KeyboardInterrupt, ExternalShutdownException):
+                raise
+            except Exception as e:  # never let one message end the node
+                node.callback_errors += 1
+                log.error("callback", f"a callback raised {type(e).__name__}: {e} (message dropped)")
+    finally:
+        executor.remove_node(node)
+        executor.shutdown(timeout_sec=0.5)
+
+
 __all__ = ["OK", "WARN", "ERROR", "STALE", "InvalidMessage", "ThrottledLog", "diag_status", "diag_array",
            "level_name", "duration_to_float", "float_to_duration", "stamp_to_ns", "stamp_to_float", "ns_to_stamp",
-           "float_to_stamp", "now_ns", "finite_array", "joint_state_arrays", "trajectory_arrays", "check_stamp",
+           "float_to_stamp", "now_ns", "finite_array", "joint_state_arrays", "trajectory_arrays", "check_stamp", "valid_stamp_ns", "StampGuard",
            "chunk_to_msg", "spin_node", "JOINT_NAMES"]

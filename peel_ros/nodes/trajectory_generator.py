@@ -3,7 +3,9 @@
 Publishes trajectory_msgs/JointTrajectory on /joint_trajectory_controller/joint_trajectory: every
 ``chunk_s`` (timer on the node's clock, so use_sim_time works with a slower-than-real-time sim) a chunk of
 points at ``rate_hz`` covering the next ``lookahead_s``, followed by a safety ramp-down tail (see
-core.trajectory). Subscribes /joint_states (validated) to start from the measured position. Services
+core.trajectory). Subscribes /joint_states (validated: joint names, sizes, finite values, and the stamp:
+within 1 s before / 0.5 s after the node clock and increasing; zero = unstamped is accepted) to start from
+the measured position. Services
 ~/start and ~/stop (std_srvs/Trigger). Motion parameters change at run time: a change that would exceed
 a joint limit is rejected with the reason; an accepted one ramps the old motion down and the new one up.
 Publishes /diagnostics (state, commanded rate, limit margins, bad-input counts).
@@ -80,7 +82,9 @@ class TrajectoryGenerator(Node):
         self._q_meas: np.ndarray | None = None
         self._q_meas_ns = 0
         self._bad_js = 0
+        self._good_js = 0
         self._bad_js_reason = ""
+        self._js_stamps = c.StampGuard(max_age_s=1.0, max_future_s=0.5, allow_zero=True)
         self._chunks = 0
         self._points = 0
         self._last_error = ""
@@ -177,13 +181,17 @@ class TrajectoryGenerator(Node):
     def _on_joint_states(self, msg: JointState) -> None:
         try:
             q, _v, _e = c.joint_state_arrays(msg)
-        except c.InvalidMessage as e:
+            now = self._now_ns()
+            ns = self._js_stamps.check(msg.header.stamp, now)
+        except Exception as e:  # InvalidMessage, or anything unforeseen: refused, never a crash
             self._bad_js += 1
-            self._bad_js_reason = str(e)
-            self.tlog.warn("joint_states", f"rejected /joint_states: {e}")
+            self._bad_js_reason = str(e) if isinstance(e, c.InvalidMessage) else f"{type(e).__name__}: {e}"
+            self.tlog.warn("joint_states", f"rejected /joint_states: {self._bad_js_reason}")
             return
+        self._js_stamps.accept(ns, now)
+        self._good_js += 1
         self._q_meas = q
-        self._q_meas_ns = self._now_ns()
+        self._q_meas_ns = now
 
     def _fresh_q(self):
         if self._q_meas is None:
@@ -293,6 +301,8 @@ class TrajectoryGenerator(Node):
             "linear_amplitude_mm": self._p["linear_amplitude_mm"],
             "frequency_hz": self._p["frequency_hz"],
             "bad_joint_states": self._bad_js,
+            "joint_states_accepted": self._good_js,
+            "callback_errors": getattr(self, "callback_errors", 0),
         }
         usage = self._usage
         for qi, qname in enumerate(("position", "velocity", "acceleration")):

@@ -1,7 +1,9 @@
 """vision: the object's pose and angular velocity on the plate from camera frames (core.vision.VisionEstimator).
 
-Subscribes  /camera/image_raw (sensor_msgs/Image: rgb8, bgr8 or mono8; others rejected)
-            /camera/camera_info (sensor_msgs/CameraInfo; until one arrives, config/camera.yaml's intrinsics)
+Subscribes  /camera/image_raw (sensor_msgs/Image: rgb8, bgr8 or mono8; others rejected; layout
+            (step, size, data length) checked, and the size against the intrinsics in use)
+            /camera/camera_info (sensor_msgs/CameraInfo; until one arrives, config/camera.yaml's intrinsics;
+            refused unless K, D and the size make a usable camera; same reliability as the images)
 Publishes   /peel/object_pose (geometry_msgs/PoseStamped, frame "plate": object centre (m), yaw about z)
             /peel/object_velocity (geometry_msgs/TwistStamped, frame "plate": angular.z = omega_B, rad/s)
             /diagnostics (confidence, rates, latency, queue drops, rejects)
@@ -31,7 +33,11 @@ from peel_ros.core.vision.camera import load_camera
 from peel_ros.core.vision.config import load_vision
 from peel_ros.core.vision.estimator import VisionEstimator
 from peel_ros.core.vision.image import image_fields_to_array
-from peel_ros.nodes.common import ERROR, OK, WARN, InvalidMessage, ThrottledLog, diag_array, diag_status, spin_node
+from peel_ros.nodes.common import (ERROR, OK, WARN, InvalidMessage, ThrottledLog, diag_array, diag_status, spin_node,
+                                   valid_stamp_ns)
+
+MAX_SIDE_PX = 16384  # a camera_info larger than this is refused (undistortion maps would not fit in memory)
+DIST_SIZES = {"plumb_bob": (5,), "rational_polynomial": (8,), "equidistant": ()}
 
 # name -> (default, description, range or None, read_only)
 PARAMS = {
@@ -41,9 +47,16 @@ PARAMS = {
     "queue_size": (2, "frames buffered between the image callback and the worker (oldest dropped)", (1, 100), True),
     "min_confidence": (0.5, "publish only estimates at least this confident", (0.0, 1.0), False),
     "diagnostics_period_s": (1.0, "/diagnostics period (node clock: sim time with use_sim_time)", (0.05, 60.0), False),
-    "reliable_image_qos": (True, "subscribe to images with RELIABLE QoS (like sim_robot's publisher); false: "
-                                 "BEST_EFFORT, for sensor-data publishers (large frames may then be lost)", None, True),
+    "reliable_image_qos": (True, "subscribe to images and camera_info with RELIABLE QoS (like sim_robot's "
+                                 "publisher); false: BEST_EFFORT, for sensor-data publishers (large frames may "
+                                 "then be lost)", None, True),
 }
+
+
+def cv2_error():
+    import cv2
+
+    return cv2.error
 
 
 def image_to_array(msg: Image) -> np.ndarray:
@@ -80,6 +93,8 @@ class VisionNode(Node):
         self._intr = (self.cam.K, np.zeros(5), self.cam.width, self.cam.height, "config")
         self._est: VisionEstimator | None = None
         self._est_key = None
+        self._pending_est = None
+        self._info_key_ok = None
         self.stats = collections.Counter()
         self._lat: collections.deque = collections.deque(maxlen=300)       # receive -> publish, ms
         self._proc_ms: collections.deque = collections.deque(maxlen=300)   # estimator alone, ms
@@ -90,7 +105,7 @@ class VisionNode(Node):
         img_qos = QoSProfile(depth=max(2, int(p["queue_size"])), reliability=rel, history=HistoryPolicy.KEEP_LAST)
         self.create_subscription(Image, "/camera/image_raw", self._on_image, img_qos)
         self.create_subscription(CameraInfo, "/camera/camera_info", self._on_info,
-                                 QoSProfile(depth=2, reliability=ReliabilityPolicy.BEST_EFFORT))
+                                 QoSProfile(depth=10, reliability=rel, history=HistoryPolicy.KEEP_LAST))
         self.pub_pose = self.create_publisher(PoseStamped, "/peel/object_pose", 10)
         self.pub_vel = self.create_publisher(TwistStamped, "/peel/object_velocity", 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -128,45 +143,74 @@ class VisionNode(Node):
 
     def _on_info(self, msg: CameraInfo) -> None:
         try:
+            w, h = int(msg.width), int(msg.height)
+            if not (0 < w <= MAX_SIDE_PX and 0 < h <= MAX_SIDE_PX):
+                raise InvalidMessage(f"size {w}x{h} (each side must be in 1..{MAX_SIDE_PX})")
+            valid_stamp_ns(msg.header.stamp)
             K = np.asarray(msg.k, float).reshape(3, 3)
-            if msg.width <= 0 or msg.height <= 0:
-                raise InvalidMessage(f"size {msg.width}x{msg.height}")
             if not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0 or K[2, 2] != 1.0:
                 raise InvalidMessage(f"invalid K {K.reshape(-1).tolist()}")
-            if not (0 <= K[0, 2] < msg.width and 0 <= K[1, 2] < msg.height):
-                raise InvalidMessage(f"principal point ({K[0, 2]:.1f}, {K[1, 2]:.1f}) outside the "
-                                     f"{msg.width}x{msg.height} image")
-            D = np.asarray(msg.d, float)
+            if K[1, 0] != 0 or K[2, 0] != 0 or K[2, 1] != 0:
+                raise InvalidMessage(f"K is not upper triangular {K.reshape(-1).tolist()}")
+            if not (0 <= K[0, 2] < w and 0 <= K[1, 2] < h):
+                raise InvalidMessage(f"principal point ({K[0, 2]:.1f}, {K[1, 2]:.1f}) outside the {w}x{h} image")
+            D = np.asarray(msg.d, float).reshape(-1)
             if D.size and not np.all(np.isfinite(D)):
                 raise InvalidMessage("distortion contains NaN/inf")
-            if D.size and msg.distortion_model not in ("plumb_bob", "rational_polynomial"):
-                raise InvalidMessage(f"unsupported distortion model {msg.distortion_model!r}")
-        except (InvalidMessage, ValueError) as e:
+            if D.size and np.any(D != 0):
+                sizes = DIST_SIZES.get(msg.distortion_model)
+                if not sizes:
+                    raise InvalidMessage(f"unsupported distortion model {msg.distortion_model!r} "
+                                         "(plumb_bob or rational_polynomial)")
+                if D.size not in sizes:
+                    raise InvalidMessage(f"{msg.distortion_model} needs {sizes[0]} coefficients, got {D.size}")
+            D = D if D.size and np.any(D != 0) else np.zeros(5)
+            key = (tuple(np.round(K.reshape(-1), 9)), tuple(np.round(D, 12)), w, h)
+            est = None
+            if key != self._est_key and key != self._info_key_ok:
+                est = VisionEstimator(K, w, h, self.cfg, self.obj, dist=D)  # raises on intrinsics it cannot use
+                self._info_key_ok = key
+        except (InvalidMessage, ValueError, TypeError, cv2_error()) as e:
             self._reject("camera_info", str(e))
             return
+        except Exception as e:  # never a crash
+            self._reject("camera_info", f"{type(e).__name__}: {e}")
+            return
+        self.stats["camera_info_accepted"] += 1
         with self._lock:
-            self._intr = (K, D if D.size else np.zeros(5), int(msg.width), int(msg.height), "camera_info")
+            self._intr = (K, D, w, h, "camera_info")
+            if est is not None:
+                self._pending_est = (key, est)
 
     def _on_image(self, msg: Image) -> None:
         t_rx = time.perf_counter()
         self.stats["frames_in"] += 1
         try:
+            valid_stamp_ns(msg.header.stamp)
             img = image_to_array(msg)
+            t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            item = (img.copy(), msg.encoding, t, msg.header.stamp, t_rx)
         except InvalidMessage as e:
             self._reject("image", str(e))
             return
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        except Exception as e:  # never a crash
+            self._reject("image", f"{type(e).__name__}: {e}")
+            return
         with self._cv:
             if len(self._queue) == self._queue.maxlen:
                 self.stats["dropped_queue"] += 1
-            self._queue.append((img.copy(), msg.encoding, t, msg.header.stamp, t_rx))
+            self._queue.append(item)
             self._cv.notify()
 
     # ---- worker thread -------------------------------------------------------------------------------------
     def _estimator(self):
         with self._lock:
             K, D, w, h, src = self._intr
+            pending, self._pending_est = self._pending_est, None
         key = (tuple(np.round(K.reshape(-1), 9)), tuple(np.round(D, 12)), w, h)
+        if pending is not None and pending[0] == key and key != self._est_key:
+            self._est, self._est_key = pending[1], key  # built (and so checked) by the camera_info callback
+            self._intr_source = src
         if key != self._est_key:
             self._est = VisionEstimator(K, w, h, self.cfg, self.obj, dist=D)
             self._est_key = key
