@@ -43,26 +43,36 @@ class ThrottledLog:
         self._suppressed: dict[str, int] = {}
         self.counts: dict[str, int] = {}
 
-    def _emit(self, fn, key: str, msg: str) -> bool:
+    def _emit(self, key: str, msg: str) -> str | None:
+        """The line to log now, or None (suppressed). The callers log it from their own line: rclpy caches
+        the severity per call site and raises if one site logs at two severities."""
         self.counts[key] = self.counts.get(key, 0) + 1
         now = time.monotonic()
         last = self._last.get(key)
         if last is not None and now - last < self.period_s:
             self._suppressed[key] = self._suppressed.get(key, 0) + 1
-            return False
+            return None
         n = self._suppressed.pop(key, 0)
         self._last[key] = now
-        fn(msg + (f" ({n} similar suppressed)" if n else ""))
-        return True
+        return msg + (f" ({n} similar suppressed)" if n else "")
 
     def warn(self, key: str, msg: str) -> bool:
-        return self._emit(self._logger.warning, key, msg)
+        line = self._emit(key, msg)
+        if line is not None:
+            self._logger.warning(line)
+        return line is not None
 
     def error(self, key: str, msg: str) -> bool:
-        return self._emit(self._logger.error, key, msg)
+        line = self._emit(key, msg)
+        if line is not None:
+            self._logger.error(line)
+        return line is not None
 
     def info(self, key: str, msg: str) -> bool:
-        return self._emit(self._logger.info, key, msg)
+        line = self._emit(key, msg)
+        if line is not None:
+            self._logger.info(line)
+        return line is not None
 
 
 # ---- diagnostics ---------------------------------------------------------------------------------------------
@@ -332,7 +342,8 @@ def _spin_guarded(node) -> None:
                 raise
             except Exception as e:  # never let one message end the node
                 node.callback_errors += 1
-                log.error("callback", f"a callback raised {type(e).__name__}: {e} (message dropped)")
+                log.error(f"callback {type(e).__name__} {str(e)[:40]}",
+                          f"a callback raised {type(e).__name__}: {e} (message dropped)")
     finally:
         executor.remove_node(node)
         executor.shutdown(timeout_sec=0.5)

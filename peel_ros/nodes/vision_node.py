@@ -282,9 +282,10 @@ class VisionNode(Node):
             "omega_B_rad_s": e.omega if e and math.isfinite(e.omega) else "n/a",
             "n_markers": e.n_markers if e else 0,
             "rate_hz": rate,
-            "latency_ms_mean": float(np.mean(lat)) if lat else float("nan"),   # last <= 300 published frames
-            "latency_ms_max": float(np.max(lat)) if lat else float("nan"),
-            "estimator_ms_mean": float(np.mean(pm)) if pm else float("nan"),
+            "latency_ms_mean": float(np.mean(lat)) if lat else "n/a",   # last <= 300 published frames
+            "latency_ms_max": float(np.max(lat)) if lat else "n/a",
+            "estimator_ms_mean": float(np.mean(pm)) if pm else "n/a",
+            "callback_errors": getattr(self, "callback_errors", 0),
             "intrinsics": getattr(self, "_intr_source", self._intr[4]),
             **{k: v for k, v in sorted(self.stats.items())},
         }
