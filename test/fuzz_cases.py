@@ -119,8 +119,10 @@ def _good_trajectory(rng, now_s: float, q_from: np.ndarray):
     with_acc = with_vel and rng.random() < 0.5
     a = ((6 - 12 * u) * (target - q_from)[None, :] / t_end ** 2) if with_acc else None
     stamp_ns = 0 if rng.random() < 0.5 else int(round((now_s + rng.uniform(-0.2, 0.2)) * 1e9))
-    return {"names": list(JOINT_NAMES), "tfs": tfs, "q": q, "v": v, "a": a, "stamp_ns": stamp_ns,
-            "tfs_raw": None, "stamp_raw": None}, target
+    perm = rng.permutation(4)  # any joint order is valid (the JTC maps by name)
+    col = lambda x: None if x is None else x[:, perm]
+    return {"names": [JOINT_NAMES[i] for i in perm], "tfs": tfs, "q": q[:, perm], "v": col(v), "a": col(a),
+            "stamp_ns": stamp_ns, "tfs_raw": None, "stamp_raw": None}, target
 
 
 TRAJ_MUTATIONS = ("nan_position", "nan_velocity", "nan_acceleration", "wrong_name", "duplicate_name",
@@ -143,6 +145,8 @@ def _mutate_trajectory(rng, t: dict, kind: str, now_s: float) -> None:
         return
     k = int(rng.integers(max(m, 1)))
     j = int(rng.integers(max(n, 1)))
+    nm = t["names"][j] if j < len(t["names"]) else ""
+    jl = JOINT_NAMES.index(nm) if nm in JOINT_NAMES else 0  # the limits of the joint in column j
     if kind == "nan_position":
         t["q"] = t["q"].copy()
         t["q"][k, j] = rng.choice(NONFINITE)
@@ -217,12 +221,12 @@ def _mutate_trajectory(rng, t: dict, kind: str, now_s: float) -> None:
     elif kind == "beyond_position_limit":
         t["q"] = t["q"].copy()
         if rng.random() < 0.5:
-            t["q"][k, j] = UPPER[j] + rng.uniform(0.01, 100.0)
+            t["q"][k, j] = UPPER[jl] + rng.uniform(0.01, 100.0)
         else:
-            t["q"][k, j] = LOWER[j] - rng.uniform(0.01, 100.0)
+            t["q"][k, j] = LOWER[jl] - rng.uniform(0.01, 100.0)
     elif kind == "beyond_velocity_limit":
         t["v"] = np.zeros_like(t["q"]) if t["v"] is None else t["v"].copy()
-        t["v"][k, j] = float(rng.choice([-1, 1])) * VMAX[j] * rng.uniform(1.01, 1e6)
+        t["v"][k, j] = float(rng.choice([-1, 1])) * VMAX[jl] * rng.uniform(1.01, 1e6)
     elif kind == "velocities_on_some_points":
         if m == 1:
             t["tfs"] = np.array([t["tfs"][0], t["tfs"][0] + 0.1])
