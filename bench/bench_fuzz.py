@@ -98,7 +98,8 @@ def main(argv=None) -> int:
             print(f"    final good trajectory reached to {r['final_target_error_rad']:.2e} rad")
         bad = [k for k, v in r["checks"].items() if not v]
         if bad:
-            print(f"    FAILED: {', '.join(bad)}  {r.get('nonfinite_detail') or ''}")
+            print(f"    FAILED: {', '.join(bad)}  {r.get('nonfinite_detail') or ''} "
+                  f"{('last refusal: ' + r['last_rejection']) if r.get('last_rejection') else ''}")
     print("all checks passed" if ok else "SOME CHECKS FAILED")
     return 0 if ok else 1
 

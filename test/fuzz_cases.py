@@ -118,7 +118,9 @@ def _good_trajectory(rng, now_s: float, q_from: np.ndarray):
     v = (6 * u * (1 - u)) * (target - q_from)[None, :] / t_end if with_vel else None
     with_acc = with_vel and rng.random() < 0.5
     a = ((6 - 12 * u) * (target - q_from)[None, :] / t_end ** 2) if with_acc else None
-    stamp_ns = 0 if rng.random() < 0.5 else int(round((now_s + rng.uniform(-0.2, 0.2)) * 1e9))
+    # stamped: a little ahead of now_s (the sender's view of the sim time lags the simulation, never leads it;
+    # a lag below 0.5 s keeps this within the JTC's +-1 s and the end in the future)
+    stamp_ns = 0 if rng.random() < 0.5 else int(round((now_s + rng.uniform(0.0, 0.3)) * 1e9))
     perm = rng.permutation(4)  # any joint order is valid (the JTC maps by name)
     col = lambda x: None if x is None else x[:, perm]
     return {"names": [JOINT_NAMES[i] for i in perm], "tfs": tfs, "q": q[:, perm], "v": col(v), "a": col(a),
@@ -302,13 +304,13 @@ def trajectory_case(rng, now_s: float, q_from: np.ndarray, p_bad: float):
 def fuzz_sim_robot(h, n: int, seed: int, p_bad: float = 0.7, batch: int = 6, timeout_s: float = 60.0) -> dict:
     """Fuzz sim_robot's trajectory input with n messages; returns the figures (see module doc)."""
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
     from trajectory_msgs.msg import JointTrajectory
 
     rng = np.random.default_rng(seed)
+    # /joint_states at 100 Hz (not 500): a sender that keeps up knows the sim time to a few ms on a loaded machine
     proc = h.launch("sim_robot", params={"object": "none", "camera_enable": False, "real_time_factor": 1.0,
-                                         "diagnostics_period_s": 0.05})
+                                         "diagnostics_period_s": 0.05, "joint_state_rate_hz": 100.0})
     js = []
     nonfinite = Counter()
 
@@ -318,8 +320,6 @@ def fuzz_sim_robot(h, n: int, seed: int, p_bad: float = 0.7, batch: int = 6, tim
             nonfinite["/joint_states"] += 1
 
     h.node.create_subscription(JointState, "/joint_states", on_js, QoSProfile(depth=500))
-    h.node.create_subscription(Clock, "/clock", lambda m: None,
-                               QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
     diag = Diag(h)
     pub = h.publisher(JointTrajectory, TRAJ_TOPIC, QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
     _wait(h, lambda: len(js) > 10 and pub.get_subscription_count() > 0, 120.0, "sim_robot up", [proc])
@@ -358,13 +358,15 @@ def fuzz_sim_robot(h, n: int, seed: int, p_bad: float = 0.7, batch: int = 6, tim
     _wait(h, lambda: now() >= t_goal, 30.0, "final trajectory to end", [proc])
     q_end = np.array(js[-1].position)
     followed_err = float(np.max(np.abs(q_end[[0, 1, 3]] - target[[0, 1, 3]])))
-    _wait(h, lambda: diag.count(status, "accepted") == acc0 + sent["good"], 10.0, "final count", [proc])
+    _wait(h, lambda: diag.count(status, "accepted") + diag.count(status, "rejected") >= acc0 + rej0 + sum(sent.values()),
+          10.0, "final count", [proc])
     return {"subscriber": "sim_robot " + TRAJ_TOPIC, "sent": sum(sent.values()), "bad_sent": sent["bad"],
             "good_sent": sent["good"], "refused": diag.count(status, "rejected") - rej0,
             "accepted": diag.count(status, "accepted") - acc0, "alive": proc.alive(),
             "nonfinite_outputs": sum(nonfinite.values()) + len(diag.nonfinite),
             "nonfinite_detail": dict(nonfinite) | {f"diag {a}/{b}": c for a, b, c in diag.nonfinite},
             "good_served": followed_err < 2e-3, "final_target_error_rad": followed_err,
+            "last_rejection": diag.value(status, "last_rejection", ""),
             "callback_errors": 0, "send_s": t_send, "kinds": dict(kinds), "proc": proc}
 
 
