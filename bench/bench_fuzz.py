@@ -97,6 +97,8 @@ def main(argv=None) -> int:
         if "final_target_error_rad" in r:
             print(f"    final good trajectory reached to {r['final_target_error_rad']:.2e} rad")
         bad = [k for k, v in r["checks"].items() if not v]
+        for mm in r.get("mismatches", []):
+            print(f"    mismatch: {mm}")
         if bad:
             print(f"    FAILED: {', '.join(bad)}  {r.get('nonfinite_detail') or ''} "
                   f"{('last refusal: ' + r['last_rejection']) if r.get('last_rejection') else ''}")

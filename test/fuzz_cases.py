@@ -308,8 +308,11 @@ def fuzz_sim_robot(h, n: int, seed: int, p_bad: float = 0.7, batch: int = 6, tim
     from trajectory_msgs.msg import JointTrajectory
 
     rng = np.random.default_rng(seed)
-    # /joint_states at 100 Hz (not 500): a sender that keeps up knows the sim time to a few ms on a loaded machine
-    proc = h.launch("sim_robot", params={"object": "none", "camera_enable": False, "real_time_factor": 1.0,
+    # Stamps are absolute: a message delayed on the way (a starved executor on a loaded machine: > 1 s seen at
+    # a load of 20 on 2 cores) is stale on arrival and rightly refused. At real_time_factor 0.25 a wall-time
+    # delay costs a quarter of it in sim time, so "good when sent" stays good on arrival; /joint_states at
+    # 100 Hz keep the sender's view of the sim time fresh.
+    proc = h.launch("sim_robot", params={"object": "none", "camera_enable": False, "real_time_factor": 0.25,
                                          "diagnostics_period_s": 0.05, "joint_state_rate_hz": 100.0})
     js = []
     nonfinite = Counter()
@@ -330,24 +333,27 @@ def fuzz_sim_robot(h, n: int, seed: int, p_bad: float = 0.7, batch: int = 6, tim
     sent = Counter()
     kinds = Counter()
     q_cmd = np.array(js[-1].position)
-    last_target = None
+    mismatches = []  # batches where the node's accepted count moved differently from the good ones sent
     t0 = time.monotonic()
     i = 0
     while i < n:
+        batch_msgs = []
         for _ in range(min(batch, n - i)):
             kind, good, msg, target = trajectory_case(rng, now(), q_cmd, p_bad)
             pub.publish(msg)
             sent["good" if good else "bad"] += 1
             for k in kind.split("+"):
                 kinds[k] += 1
-            if good:
-                last_target = target
+            st = msg.header.stamp
+            batch_msgs.append((kind, good, st.sec + st.nanosec * 1e-9 - now() if st.sec or st.nanosec else 0.0))
             i += 1
         want = (acc0 + sent["good"], rej0 + sent["bad"])
         _wait(h, lambda: diag.count(status, "accepted") + diag.count(status, "rejected") >= sum(want), timeout_s,
               f"sim_robot to account for {i} trajectories", [proc])
-        if last_target is not None:
-            q_cmd = np.array(js[-1].position)
+        if diag.count(status, "accepted") != want[0] and len(mismatches) < 5:
+            mismatches.append({"batch": batch_msgs, "last_rejection": diag.value(status, "last_rejection", ""),
+                               "accepted": diag.count(status, "accepted") - acc0, "good_sent": sent["good"]})
+        q_cmd = np.array(js[-1].position)
     t_send = time.monotonic() - t0
     # a final good trajectory must be followed to its end
     t, target = _good_trajectory(np.random.default_rng(seed + 1), now(), np.array(js[-1].position))
@@ -366,7 +372,7 @@ def fuzz_sim_robot(h, n: int, seed: int, p_bad: float = 0.7, batch: int = 6, tim
             "nonfinite_outputs": sum(nonfinite.values()) + len(diag.nonfinite),
             "nonfinite_detail": dict(nonfinite) | {f"diag {a}/{b}": c for a, b, c in diag.nonfinite},
             "good_served": followed_err < 2e-3, "final_target_error_rad": followed_err,
-            "last_rejection": diag.value(status, "last_rejection", ""),
+            "last_rejection": diag.value(status, "last_rejection", ""), "mismatches": mismatches,
             "callback_errors": 0, "send_s": t_send, "kinds": dict(kinds), "proc": proc}
 
 

@@ -118,6 +118,8 @@ def test_sigkill_mid_run_then_reindex_recovers_up_to_the_last_flush(ros, tmp_pat
         else:
             assert not missing, (topic, len(missing), len(due), rep)
         lost_s = (t_kill - max(t for t, s in lst if s in got))
+        print(f"{storage} {topic}: {len(got)} recovered of {len(lst)} sent; the last recovered was published "
+              f"{lost_s:.3f} s before the kill")
         assert lost_s < FLUSH_S + SLACK_S + 0.1, (topic, lost_s)
     js = [m for m in data["/joint_states"]]
     assert all(list(m.name) == ["joint1", "joint2", "joint3", "joint4"] for m in js)
