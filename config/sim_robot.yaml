@@ -8,3 +8,4 @@ world:
   max_stamp_offset_s: 1.0     # a trajectory stamped further than this from the sim time is refused
   max_phase_window_s: 0.5     # longest "plate cycle" for the sliding/walking/running classification
   failure_check_steps: 10     # sheet failure criteria (slip, turned over) checked every N control steps
+  renderer: fast              # camera: fast (OpenCV from the known poses) or tiny (PyBullet ER_TINY_RENDERER)

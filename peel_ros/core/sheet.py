@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba as nb
 import numpy as np
 
 from peel_ros.core import sheet_kernel as K
@@ -335,6 +336,68 @@ def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0), 
 
 def plate_trajectory(p0: PlateState, p1: PlateState, T: float, nsub: int) -> np.ndarray:
     """(nsub, 24) plate states at the substeps between p0 (s=0) and p1 (s=1), for kernel mode 1."""
+    out = np.empty((nsub, 24))
+    f = np.asarray
+    _plate_trajectory_fill(f(p0.position, np.float64), f(p0.rotation, np.float64), f(p0.velocity, np.float64),
+                           f(p0.angular_velocity, np.float64), f(p1.position, np.float64),
+                           f(p1.rotation, np.float64), f(p1.velocity, np.float64),
+                           f(p1.angular_velocity, np.float64), float(T), out)
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _plate_trajectory_fill(x0, R0, v0, w0, x1, R1, v1, w1, T, out):
+    """Rows of :func:`plate_trajectory`: Hermite position, linear velocities, constant accelerations,
+    rotation exp(s [rv]x) R0 with rv the rotation vector of R1 R0^T (Rodrigues), at s = k / nsub
+    (the formulas of the vectorised numpy form; equal to it to ~1e-15)."""
+    nsub = out.shape[0]
+    M = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            M[a, b] = R1[a, 0] * R0[b, 0] + R1[a, 1] * R0[b, 1] + R1[a, 2] * R0[b, 2]
+    c = max(-1.0, min(1.0, (M[0, 0] + M[1, 1] + M[2, 2] - 1) / 2))
+    th1 = math.acos(c)
+    rv = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
+    if th1 < 1e-9:
+        rv *= 0.5
+    else:
+        rv *= th1 / (2 * math.sin(th1))
+    Kx = np.empty((3, 3))
+    K2 = np.empty((3, 3))
+    Rs = np.empty((3, 3))
+    for k in range(nsub):
+        s = k / nsub
+        h00 = 2 * s**3 - 3 * s**2 + 1
+        h10 = s**3 - 2 * s**2 + s
+        h01 = -2 * s**3 + 3 * s**2
+        h11 = s**3 - s**2
+        for a in range(3):
+            out[k, a] = h00 * x0[a] + h10 * T * v0[a] + h01 * x1[a] + h11 * T * v1[a]
+            out[k, 12 + a] = v0[a] + s * (v1[a] - v0[a])
+            out[k, 15 + a] = w0[a] + s * (w1[a] - w0[a])
+            out[k, 18 + a] = (v1[a] - v0[a]) / T
+            out[k, 21 + a] = (w1[a] - w0[a]) / T
+        r0, r1, r2 = s * rv[0], s * rv[1], s * rv[2]
+        th = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+        d = th if th > 1e-12 else 1.0
+        k0, k1, k2 = r0 / d, r1 / d, r2 / d
+        Kx[0, 0], Kx[0, 1], Kx[0, 2] = 0.0, -k2, k1
+        Kx[1, 0], Kx[1, 1], Kx[1, 2] = k2, 0.0, -k0
+        Kx[2, 0], Kx[2, 1], Kx[2, 2] = -k1, k0, 0.0
+        st, ct = math.sin(th), 1 - math.cos(th)
+        for a in range(3):
+            for b in range(3):
+                K2[a, b] = Kx[a, 0] * Kx[0, b] + Kx[a, 1] * Kx[1, b] + Kx[a, 2] * Kx[2, b]
+        for a in range(3):
+            for b in range(3):
+                Rs[a, b] = (1.0 if a == b else 0.0) + st * Kx[a, b] + ct * K2[a, b]
+        for a in range(3):
+            for b in range(3):
+                out[k, 3 + 3 * a + b] = Rs[a, 0] * R0[0, b] + Rs[a, 1] * R0[1, b] + Rs[a, 2] * R0[2, b]
+
+
+def plate_trajectory_numpy(p0: PlateState, p1: PlateState, T: float, nsub: int) -> np.ndarray:
+    """The vectorised numpy form of :func:`plate_trajectory` (the reference it is tested against)."""
     s = np.arange(nsub) / nsub
     h00 = 2 * s**3 - 3 * s**2 + 1
     h10 = s**3 - 2 * s**2 + s

@@ -420,7 +420,7 @@ def _integrate(x, v, q, wb, F, T, Rt, prm, dt):
         q[i, 3] = nz_ * inv
 
 
-@nb.njit(cache=True, fastmath=FASTMATH)
+@nb.njit(cache=True, fastmath=FASTMATH, nogil=True)
 def run_substeps(x, v, q, wb, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp, traj,
                  F, T, Rt, out_flags, react):
     """Advance nsub substeps of dt from time t0.

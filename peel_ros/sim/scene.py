@@ -4,6 +4,12 @@ Used by the sim_robot node inside its own PyBullet world (pass its physicsClient
 tests/bench in a world of their own. All bodies have mass 0 and no collision shape, so the scene never
 disturbs the physics. Rendering uses ER_TINY_RENDERER (no display needed).
 
+``FastPlateRenderer`` draws the same scene without PyBullet: the board texture warped onto the plate's top
+face by its homography, the plate's sides and the tiles' box faces as filled convex polygons (OpenCV,
+sub-pixel vertices, painter's order by depth), each face shaded with TinyRenderer's light model (ambient +
+diffuse n.l + a specular term). It projects with the same K and pose as camera_info, so the frame is
+consistent with it; it is what sim_robot uses (10-40x cheaper than TinyRenderer at 320x240-640x480).
+
 The plate body's frame is the "plate" frame: origin at the centre of the top face, z the normal.
 Tile poses are the tile centres (mid-thickness) in world, in the layout order of peel_ros.core.layout.
 """
@@ -140,6 +146,146 @@ class PlateScene:
         return np.ascontiguousarray(img[:, :, :3])
 
 
+def _quats_xyzw_to_mats(q: np.ndarray) -> np.ndarray:
+    x, y, z, w = np.asarray(q, float).reshape(-1, 4).T
+    R = np.empty((len(x), 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+    R[:, 1, 0], R[:, 1, 1], R[:, 1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+    R[:, 2, 0], R[:, 2, 1], R[:, 2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+    return R
+
+
+# box faces: (normal axis, sign) and the 4 corner sign patterns, counter-clockwise seen from outside
+_BOX_FACES = []
+for _ax in range(3):
+    for _sg in (1.0, -1.0):
+        _u, _v = [a for a in range(3) if a != _ax]
+        _c = []
+        for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            c = [0.0, 0.0, 0.0]
+            c[_ax], c[_u], c[_v] = _sg, su, sv
+            _c.append(c)
+        n = [0.0, 0.0, 0.0]
+        n[_ax] = _sg
+        _BOX_FACES.append((n, _c))
+_BOX_N = np.array([f[0] for f in _BOX_FACES])            # (6, 3)
+_BOX_C = np.array([f[1] for f in _BOX_FACES])            # (6, 4, 3) corner signs
+
+
+class FastPlateRenderer:
+    """The plate scene drawn with OpenCV from known poses (see the module docstring).
+
+    render(plate_pos, plate_quat_xyzw, tile_pos (N,3) or None, tile_quat_xyzw (N,4) or None) -> (H, W, 3) RGB.
+    """
+
+    SHIFT = 4  # sub-pixel bits of the polygon vertices
+
+    def __init__(self, camera: CameraConfig, obj: ObjectConfig | None = None, board: BoardConfig | None = None,
+                 light_direction=(0.4, 0.3, 1.0), ambient: float = 0.6, diffuse: float = 0.45,
+                 specular: float = 0.05, background=(255, 255, 255)):
+        self.camera = camera
+        self.obj = obj or ObjectConfig()
+        self.board = board or BoardConfig()
+        self.K = camera.K
+        self.Rc, self.tc = camera.world_T_optical()
+        L = np.asarray(light_direction, float)
+        self.light = L / np.linalg.norm(L)
+        self.ambient, self.diffuse, self.specular = float(ambient), float(diffuse), float(specular)
+        self.background = np.array(background, np.uint8)
+        _, self.is_mark = tile_layout(self.obj)
+        self.tile_rgb = np.where(np.asarray(self.is_mark)[:, None], np.array(MARK_RGBA[:3]),
+                                 np.array(CHEESE_RGBA[:3])) * 255.0
+        self.half_tile = np.array([self.obj.tile_m / 2, self.obj.tile_m / 2, self.obj.thickness_m / 2])
+        # the texture, pre-filtered to about the plate's size in the image (bilinear warp after that)
+        h = self.board.plate_mm / 2e3
+        T = self.board.plate_thickness_mm * 1e-3
+        self.plate_top = np.array([(-h, h, 0.0), (h, h, 0.0), (h, -h, 0.0), (-h, -h, 0.0)])
+        self.plate_half = np.array([h, h, T / 2])
+        self.plate_centre_local = np.array([0.0, 0.0, -T / 2])
+        dist = float(np.linalg.norm(np.subtract(camera.look_at_m, camera.position_m)))
+        px = int(np.clip(2 * h * self.K[1, 1] / max(dist, 1e-6) * 1.5, 16, 4096))
+        tex = board_texture(self.board, 8.0)
+        self.texture = cv2.resize(tex, (px, px), interpolation=cv2.INTER_AREA).astype(np.float32)
+        n = px
+        self.tex_corners = np.array([(-0.5, -0.5), (n - 0.5, -0.5), (n - 0.5, n - 0.5), (-0.5, n - 0.5)],
+                                    np.float32)
+        self.side_rgb = self.texture[int(PLATE_SIDE_UV[1] * (n - 1)), int(PLATE_SIDE_UV[0] * (n - 1))].astype(float)
+        self._buf = np.empty((camera.height, camera.width, 3), np.uint8)
+
+    def _shade(self, normals: np.ndarray, centres: np.ndarray) -> np.ndarray:
+        """Light factor per face (Blinn-Phong: ambient + diffuse max(0, n.l) + specular (n.h)^s)."""
+        ndl = np.clip(normals @ self.light, 0.0, None)
+        view = self.tc - centres
+        view /= np.linalg.norm(view, axis=-1, keepdims=True)
+        hv = view + self.light
+        hv /= np.linalg.norm(hv, axis=-1, keepdims=True)
+        spec = np.clip(np.sum(normals * hv, axis=-1), 0.0, None) ** 16
+        return self.ambient + self.diffuse * ndl + self.specular * spec
+
+    def _project(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        pc = (pts - self.tc) @ self.Rc
+        uv = pc @ self.K.T
+        return uv[..., :2] / uv[..., 2:3], pc[..., 2]
+
+    def _boxes(self, centres: np.ndarray, R: np.ndarray, half: np.ndarray):
+        """Visible faces of boxes: (polygons (M, 4, 2) px, depth (M,), normals (M, 3), centres (M, 3), box idx)."""
+        corners = centres[:, None, None, :] + np.einsum("bij,fkj->bfki", R, _BOX_C * half)   # (B, 6, 4, 3)
+        normals = np.einsum("bij,fj->bfi", R, _BOX_N)                                        # (B, 6, 3)
+        fc = corners.mean(axis=2)                                                            # (B, 6, 3)
+        vis = np.sum(normals * (self.tc - fc), axis=-1) > 0
+        b_idx, f_idx = np.nonzero(vis)
+        uv, depth = self._project(corners[b_idx, f_idx])
+        return uv, depth.mean(axis=1), normals[b_idx, f_idx], fc[b_idx, f_idx], b_idx
+
+    def _fill_all(self, img: np.ndarray, uv: np.ndarray, rgb: np.ndarray) -> None:
+        pts = np.round(uv * (1 << self.SHIFT)).astype(np.int32)
+        cols = np.clip(rgb, 0, 255).tolist()
+        for k in range(len(pts)):
+            cv2.fillConvexPoly(img, pts[k], cols[k], lineType=cv2.LINE_AA, shift=self.SHIFT)
+
+    def render(self, plate_pos, plate_quat_xyzw, tile_pos=None, tile_quat_xyzw=None) -> np.ndarray:
+        img = self._buf
+        img[:] = self.background
+        Rp = _quats_xyzw_to_mats(plate_quat_xyzw)[0]
+        pp = np.asarray(plate_pos, float)
+        n_up = Rp[:, 2]
+        tiles = None
+        if tile_pos is not None:
+            tp = np.asarray(tile_pos, float)
+            uv, depth, nrm, fc, bi = self._boxes(tp, _quats_xyzw_to_mats(tile_quat_xyzw), self.half_tile)
+            rgb = self.tile_rgb[bi] * self._shade(nrm, fc)[:, None]
+            order = np.argsort(-depth, kind="stable")
+            under = ((tp[bi] - pp) @ n_up < -self.obj.thickness_m)[order]  # below the plate's top: behind it
+            uv, rgb = uv[order], rgb[order]
+            tiles = (uv[~under], rgb[~under])
+            if under.any():
+                self._fill_all(img, uv[under], rgb[under])
+        # plate: sides (and bottom) as polygons, then the textured top face
+        c = (pp + Rp @ self.plate_centre_local)[None]
+        uv, depth, nrm, fc, _ = self._boxes(c, Rp[None], self.plate_half)
+        is_top = nrm @ n_up > 0.99
+        order = np.argsort(-depth, kind="stable")
+        order = order[~is_top[order]]
+        self._fill_all(img, uv[order], self.side_rgb[None] * self._shade(nrm[order], fc[order])[:, None])
+        if is_top.any():
+            corners = pp + self.plate_top @ Rp.T
+            uvp, _ = self._project(corners)
+            x0, y0 = np.floor(uvp.min(axis=0)).astype(int) - 1
+            x1, y1 = np.ceil(uvp.max(axis=0)).astype(int) + 2
+            x0, y0 = max(x0, 0), max(y0, 0)
+            x1, y1 = min(x1, img.shape[1]), min(y1, img.shape[0])
+            if x1 > x0 and y1 > y0:  # warp into the plate's bounding box only
+                H = cv2.getPerspectiveTransform(self.tex_corners, (uvp - (x0, y0)).astype(np.float32))
+                s = float(self._shade(n_up[None], pp[None])[0])
+                tex = cv2.convertScaleAbs(self.texture, alpha=s)  # uint8, saturated
+                roi = img[y0:y1, x0:x1]
+                cv2.warpPerspective(tex, H, (x1 - x0, y1 - y0), dst=roi, flags=cv2.INTER_LINEAR,
+                                    borderMode=cv2.BORDER_TRANSPARENT)
+        if tiles is not None:
+            self._fill_all(img, *tiles)
+        return img.copy()
+
+
 def plate_pose_world(theta_rad: float, x_m: float, centre=(0.95, 0.0, 0.30)) -> tuple[np.ndarray, np.ndarray]:
     """Plate pose in world for Theta (rotation about world x through the centre) and X (along world x)."""
     c, s = np.cos(theta_rad / 2), np.sin(theta_rad / 2)
@@ -184,5 +330,5 @@ def render_run(motion, camera: CameraConfig, times, exposure_s: float = 0.0, sub
         p.disconnect(physicsClientId=cid)
 
 
-__all__ = ["PlateScene", "plate_assets", "plate_pose_world", "render_synthetic", "render_run", "cache_dir",
+__all__ = ["PlateScene", "FastPlateRenderer", "plate_assets", "plate_pose_world", "render_synthetic", "render_run", "cache_dir",
            "CHEESE_RGBA", "MARK_RGBA"]

@@ -12,8 +12,10 @@ multiple of the sheet substep, dm_control style). One control step:
    accelerations by finite difference of the velocities over the step;
 4. ``SheetSim.step_plate`` with these two plate states (constant acceleration across the step).
 
-The camera scene (``peel_ros.sim.scene``) lives in a second DIRECT client of its own, created on the first
-:meth:`BulletWorld.render`, and is updated (plate pose, tile poses) only when a frame is rendered.
+Only the control step's own work happens every step: the camera frame (``peel_ros.sim.scene``; by default
+``FastPlateRenderer`` from the known plate and tile poses, or TinyRenderer in a second DIRECT client) is
+drawn only when :meth:`BulletWorld.render` is called, the ground truth (Kabsch fit) only when
+:meth:`object_pose` is called, the failure criteria every ``failure_check_steps``.
 """
 from __future__ import annotations
 
@@ -48,6 +50,9 @@ class WorldConfig:
     max_phase_window_s: float = 0.5
     # check the sheet's failure criteria every this many control steps
     failure_check_steps: int = 10
+    # camera renderer: "fast" (peel_ros.sim.scene.FastPlateRenderer, OpenCV from the known poses) or
+    # "tiny" (PyBullet's ER_TINY_RENDERER on a visual copy of the scene; 10-40x slower)
+    renderer: str = "fast"
 
     def __post_init__(self) -> None:
         check_positive(self, "control_dt_s", "position_gain", "velocity_gain", "max_stamp_offset_s",
@@ -57,6 +62,8 @@ class WorldConfig:
               "PyBullet motor gains must be <= 1 (position) and <= 2 (velocity)")
         check(isinstance(self.failure_check_steps, int) and self.failure_check_steps >= 1,
               "WorldConfig.failure_check_steps", "must be an integer >= 1")
+        check(self.renderer in ("fast", "tiny"), "WorldConfig.renderer",
+              f"must be 'fast' or 'tiny', got {self.renderer!r}")
 
 
 def load_world_config(path: str | Path | None = None) -> WorldConfig:
@@ -181,12 +188,13 @@ class BulletWorld:
 
         ls = pb.getLinkState(self.body, self.plate_link, computeLinkVelocity=1, computeForwardKinematics=1,
                              physicsClientId=self.cid)
-        p_com, p_frame = np.array(ls[0]), np.array(ls[4])
-        R = _quat_xyzw_to_mat(ls[5])
-        v_com, w = np.array(ls[6]), np.array(ls[7])
-        v = v_com + np.cross(w, p_frame - p_com)
-        a, al = accel if accel is not None else (np.zeros(3), np.zeros(3))
-        return PlateState(p_frame, R, v, w, np.array(a, float), np.array(al, float))
+        (cx, cy, cz), (px, py, pz), (vx, vy, vz), (wx, wy, wz) = ls[0], ls[4], ls[6], ls[7]
+        rx, ry, rz = px - cx, py - cy, pz - cz
+        # v = v_com + w x (p_frame - p_com), written out (same arithmetic as np.cross, without its overhead)
+        v = np.array([vx + (wy * rz - wz * ry), vy + (wz * rx - wx * rz), vz + (wx * ry - wy * rx)])
+        a, al = accel if accel is not None else ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        return PlateState(np.array(ls[4]), _quat_xyzw_to_mat(ls[5]), v, np.array(ls[7]), np.array(a, float),
+                          np.array(al, float))
 
     # ---- input --------------------------------------------------------------------------------------------
     def submit_trajectory(self, joint_names, points, stamp_s: float) -> str | None:
@@ -287,19 +295,28 @@ class BulletWorld:
     # ---- camera -----------------------------------------------------------------------------------------------
     def render(self) -> np.ndarray:
         """An RGB frame (H, W, 3) uint8 of the camera scene with the current plate and tile poses."""
-        from peel_ros.sim.scene import PlateScene
-
         if self.camera is None:
             from peel_ros.core.vision.camera import CameraConfig
 
             self.camera = CameraConfig()
+        ls = pb.getLinkState(self.body, self.plate_link, computeForwardKinematics=1, physicsClientId=self.cid)
+        tiles = (None, None)
+        if self.sheet is not None and self.failure != "diverged":
+            tiles = (self.sheet.x, self.sheet.q[:, [1, 2, 3, 0]])
+        if self.cfg.renderer == "fast":
+            from peel_ros.sim.scene import FastPlateRenderer
+
+            if self._scene is None or self._scene.camera != self.camera:
+                self._scene = FastPlateRenderer(self.camera, self.obj or ObjectConfig())
+            return self._scene.render(ls[4], ls[5], *tiles)
+        from peel_ros.sim.scene import PlateScene
+
         if self._scene is None:
             self._render_cid = pb.connect(pb.DIRECT)
             self._scene = PlateScene(self._render_cid, self.obj or ObjectConfig())
-        ls = pb.getLinkState(self.body, self.plate_link, computeForwardKinematics=1, physicsClientId=self.cid)
         self._scene.set_plate_pose(ls[4], ls[5])
-        if self.sheet is not None and self.failure != "diverged":
-            self._scene.set_tile_poses(self.sheet.tile_positions(), self.sheet.tile_quaternions_xyzw())
+        if tiles[0] is not None:
+            self._scene.set_tile_poses(*tiles)
         return self._scene.render(self.camera)
 
     def close(self) -> None:
