@@ -3,6 +3,16 @@
 The simulation owns time: it publishes /clock and stamps everything with the simulation time; it runs as
 fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs with use_sim_time.
 
+Threads: the simulation thread steps the world and takes snapshots (joint state, ground truth, what the
+camera sees, diagnostics) at their rates; a publisher thread builds the messages, draws the camera frames
+(``BulletWorld.render_snapshot``) and publishes them, while the simulation thread is inside the compiled
+sheet kernel (which releases the GIL). The snapshot queue is bounded: a slow publisher slows the simulation
+down rather than dropping messages or growing memory.
+
+When the object is lost (off the plate, out of the camera's view, turned over, or the integration diverged:
+``BulletWorld.lost``) the node logs it once, reports it as an ERROR in /diagnostics and stops publishing
+the ground truth (until ~/reset).
+
 Subscribes  /joint_trajectory_controller/joint_trajectory (trajectory_msgs/JointTrajectory; JTC semantics,
             peel_ros.core.jtc; a refused trajectory is logged (throttled), counted in /diagnostics, and the
             current command is left untouched)
@@ -17,6 +27,7 @@ from __future__ import annotations
 
 import collections
 import math
+import queue
 import threading
 import time
 from dataclasses import replace
@@ -69,6 +80,8 @@ PARAMS = {
     "arm_config": ("", "arm YAML (default config/arm.yaml)", None, True),
     "world_config": ("", "world YAML with a 'world' section (default config/sim_robot.yaml)", None, True),
     "camera_config": ("", "camera YAML (default config/camera.yaml)", None, True),
+    "reset_object_on_start": (False, "put the object back (resting, centred) when the first trajectory is accepted, "
+                              "so that its motion starts with the arm's", None, True),
 }
 
 
@@ -122,6 +135,11 @@ class SimRobot(Node):
         self._rejections_period = 0
         self._last_rejection = ""
         self._prev_gt = None
+        self._reset_on_start = bool(p["reset_object_on_start"])
+        self._lost_logged = False
+        self._outq: queue.Queue = queue.Queue(maxsize=64)
+        self._pub_thread = threading.Thread(target=self._publisher, name="sim_robot_publisher", daemon=True)
+        self._pub_thread.start()
         self._thread = threading.Thread(target=self._run, name="sim_robot_loop", daemon=True)
         self._thread.start()
         self.get_logger().info(f"sim_robot: object {p['object']}, camera {'%dx%d @ %g Hz' % (camera.width, camera.height, camera.rate_hz) if camera else 'off'}, "
@@ -209,11 +227,17 @@ class SimRobot(Node):
                     reason = w.submit_trajectory(names, points, stamp)
                     if reason is None:
                         self._counts["accepted"] += 1
+                        if self._reset_on_start and self._counts["accepted"] == 1 and w.sheet is not None:
+                            w.reset_object()
+                            self._prev_gt = None
+                            self.get_logger().info(f"first trajectory at sim time {w.time_s:.3f} s: object "
+                                                   f"put back on the plate (reset_object_on_start)")
                     else:
                         self._reject(reason)
                 while self._reset_requests:
                     w.reset_object()
                     self._prev_gt = None
+                    self._lost_logged = False
                     self._counts["resets"] += 1
                     self._reset_requests.popleft().set()
                 w.step()
@@ -237,26 +261,85 @@ class SimRobot(Node):
             except Exception:
                 pass
 
+    def _put(self, item) -> None:
+        """Hand a snapshot to the publisher thread (blocks when it is 64 behind: back-pressure)."""
+        while not self._stop.is_set():
+            try:
+                self._outq.put(item, timeout=0.5)
+                return
+            except queue.Full:
+                continue
+
     def _publish_step(self, force: bool = False) -> None:
+        """Snapshots at their rates (simulation thread); the publisher thread turns them into messages."""
         w = self.world
         k = w.steps
         t = w.time_s
         if force or k % self.n_clock == 0:
-            self.pub_clock.publish(Clock(clock=_stamp(t)))
+            self._put(("clock", t))
         if force or k % self.n_js == 0:
-            q, qd, eff = w.joint_state()
+            self._put(("js", t, w.joint_state()))
+            self._counts["joint_states"] += 1
+        if w.sheet is not None and (force or k % self.n_gt == 0):
+            self._snapshot_ground_truth(t)
+        if self.camera is not None and (force or k % self.n_cam == 0):
+            if w.cfg.renderer == "fast":
+                self._put(("frame", t, w.camera_snapshot()))
+            else:
+                self._put(("image", t, w.render()))
+            self._counts["frames"] += 1
+        if not force and k % self.n_diag == 0:
+            now = time.monotonic()
+            rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
+            self._diag_wall, self._diag_sim = now, t
+            self._put(("diag", self._diagnostics(rtf)))
+
+    def _snapshot_ground_truth(self, t: float) -> None:
+        w = self.world
+        if w.lost is not None:
+            if not self._lost_logged:
+                self._lost_logged = True
+                self.get_logger().error(f"object lost ({w.lost}): {w.lost_reason}; ground truth stopped "
+                                        f"(~/reset puts the object back)")
+            return
+        pose = w.object_pose()
+        omega = w.object_omega_b()
+        if pose is None or omega is None or not all(map(math.isfinite, (*pose, omega))):
+            return
+        z = float(np.mean(w.sheet.tiles_in_plate()[:, 2]))
+        self._put(("gt", t, pose, omega, z))
+
+    # ---- the publisher thread -------------------------------------------------------------------------------
+    def _publisher(self) -> None:
+        while not self._stop.is_set():
+            try:
+                item = self._outq.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            try:
+                self._publish(item)
+            except Exception as e:  # never let one message stop the publisher
+                if self._stop.is_set() or not rclpy.ok():
+                    return
+                self.log.error("publish", f"publishing {item[0]} failed: {type(e).__name__}: {e}")
+
+    def _publish(self, item) -> None:
+        kind = item[0]
+        if kind == "clock":
+            self.pub_clock.publish(Clock(clock=_stamp(item[1])))
+        elif kind == "js":
+            _, t, (q, qd, eff) = item
             js = JointState()
             js.header.stamp = _stamp(t)
             js.name = list(JOINT_NAMES)
             js.position, js.velocity, js.effort = q.tolist(), qd.tolist(), eff.tolist()
             self.pub_js.publish(js)
-            self._counts["joint_states"] += 1
-        if w.sheet is not None and (force or k % self.n_gt == 0):
-            self._publish_ground_truth(t)
-        if self.camera is not None and (force or k % self.n_cam == 0):
-            img = w.render()
+        elif kind == "gt":
+            self._publish_ground_truth(*item[1:])
+        elif kind in ("frame", "image"):
+            img = self.world.render_snapshot(item[2]) if kind == "frame" else item[2]
             msg = Image()
-            msg.header.stamp = _stamp(t)
+            msg.header.stamp = _stamp(item[1])
             msg.header.frame_id = self.camera.frame_id
             msg.height, msg.width = img.shape[0], img.shape[1]
             msg.encoding = "rgb8"
@@ -266,21 +349,11 @@ class SimRobot(Node):
             self._info.header.stamp = msg.header.stamp
             self.pub_img.publish(msg)
             self.pub_info.publish(self._info)
-            self._counts["frames"] += 1
-        if not force and k % self.n_diag == 0:
-            now = time.monotonic()
-            rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
-            self._diag_wall, self._diag_sim = now, t
-            self.pub_diag.publish(self._diagnostics(rtf))
+        elif kind == "diag":
+            self.pub_diag.publish(item[1])
 
-    def _publish_ground_truth(self, t: float) -> None:
-        w = self.world
-        pose = w.object_pose()
-        omega = w.object_omega_b()
-        if pose is None or omega is None or not all(map(math.isfinite, (*pose, omega))):
-            return
+    def _publish_ground_truth(self, t: float, pose, omega: float, z: float) -> None:
         x, y, yaw = pose
-        z = float(np.mean(w.sheet.tiles_in_plate()[:, 2]))
         ps = PoseStamped()
         ps.header.stamp = _stamp(t)
         ps.header.frame_id = "plate"
@@ -289,10 +362,11 @@ class SimRobot(Node):
         self.pub_pose.publish(ps)
         tw = TwistStamped()
         tw.header = ps.header
-        if self._prev_gt is not None and t > self._prev_gt[0]:
-            dt = t - self._prev_gt[0]
-            tw.twist.linear.x = (x - self._prev_gt[1]) / dt
-            tw.twist.linear.y = (y - self._prev_gt[2]) / dt
+        prev = self._prev_gt
+        if prev is not None and t > prev[0]:
+            dt = t - prev[0]
+            tw.twist.linear.x = (x - prev[1]) / dt
+            tw.twist.linear.y = (y - prev[2]) / dt
         tw.twist.angular.z = float(omega)
         self._prev_gt = (t, x, y)
         self.pub_vel.publish(tw)
@@ -325,11 +399,15 @@ class SimRobot(Node):
         statuses = [robot, traj]
         if w.sheet is not None:
             pose = w.object_pose()
-            ov = {"phase": w.phase or "unknown", "failure": w.failure or "none", "resets": c["resets"]}
+            ov = {"phase": w.phase or "unknown", "failure": w.failure or "none", "lost": w.lost or "no",
+                  "resets": c["resets"]}
             if pose is not None:
                 ov.update({"x_m": pose[0], "y_m": pose[1], "yaw_rad": pose[2], "omega_b_rad_s": w.object_omega_b()})
-            olevel = ERROR if w.failure == "diverged" else (WARN if w.failure else OK)
-            statuses.append(diag_status("sim_robot: object", olevel, w.failure or (w.phase or "starting"), ov))
+            if w.lost is not None:
+                olevel, omsg = ERROR, f"object lost ({w.lost}): {w.lost_reason}; ground truth stopped"
+            else:
+                olevel, omsg = (WARN if w.failure else OK), w.failure or (w.phase or "starting")
+            statuses.append(diag_status("sim_robot: object", olevel, omsg, ov))
         arr = DiagnosticArray()
         arr.header.stamp = _stamp(w.time_s)
         arr.status = statuses
@@ -347,8 +425,9 @@ class SimRobot(Node):
 
     def on_shutdown(self) -> None:
         self._stop.set()
-        if self._thread.is_alive():
-            self._thread.join(timeout=5.0)
+        for th in (self._thread, self._pub_thread):
+            if th.is_alive():
+                th.join(timeout=5.0)
         self.world.close()
 
 

@@ -53,6 +53,10 @@ class WorldConfig:
     # camera renderer: "fast" (peel_ros.sim.scene.FastPlateRenderer, OpenCV from the known poses) or
     # "tiny" (PyBullet's ER_TINY_RENDERER on a visual copy of the scene; 10-40x slower)
     renderer: str = "fast"
+    # the object counts as lost (ground truth stops) when at least this fraction of its tile centres lies
+    # outside the plate's top face ("off_plate") or outside the camera image ("out_of_view")
+    off_plate_fraction: float = 0.1
+    out_of_view_fraction: float = 0.1
 
     def __post_init__(self) -> None:
         check_positive(self, "control_dt_s", "position_gain", "velocity_gain", "max_stamp_offset_s",
@@ -62,6 +66,8 @@ class WorldConfig:
               "PyBullet motor gains must be <= 1 (position) and <= 2 (velocity)")
         check(isinstance(self.failure_check_steps, int) and self.failure_check_steps >= 1,
               "WorldConfig.failure_check_steps", "must be an integer >= 1")
+        check(0.0 < self.off_plate_fraction <= 1.0 and 0.0 < self.out_of_view_fraction <= 1.0,
+              "WorldConfig.off_plate_fraction", "fractions must be in (0, 1]")
         check(self.renderer in ("fast", "tiny"), "WorldConfig.renderer",
               f"must be 'fast' or 'tiny', got {self.renderer!r}")
 
@@ -151,6 +157,8 @@ class BulletWorld:
     def _reset_counters(self) -> None:
         self.steps = 0
         self.failure: str | None = None
+        self.lost: str | None = None
+        self.lost_reason: str | None = None
         self._react = (np.zeros(3), np.zeros(3))
         self._phase_acc = [False, False]
         self._phase_t0 = self.time_s
@@ -172,6 +180,7 @@ class BulletWorld:
         if self.sheet is not None:
             self.sheet.reset(self.plate_state(), seed=self.seed if seed is None else seed)
         self.failure = None
+        self.lost = self.lost_reason = None
         self._react = (np.zeros(3), np.zeros(3))
         self._phase_acc = [False, False]
         self._phase_t0 = self.time_s
@@ -243,6 +252,7 @@ class BulletWorld:
             self.sheet.step_plate(p0, p1, self.dt)
         except DivergenceError:
             self.failure = "diverged"
+            self._set_lost("diverged", f"the sheet integration diverged at sim time {self.time_s:.3f} s")
             self._react = (np.zeros(3), np.zeros(3))
             return
         f, tau = self.sheet.plate_reaction()
@@ -251,8 +261,51 @@ class BulletWorld:
         left, right = self.sheet.phase_flags()[:2]
         self._phase_acc[0] |= bool(left)
         self._phase_acc[1] |= bool(right)
-        if self.steps % self.cfg.failure_check_steps == 0 and self.failure is None:
-            self.failure = self.sheet.check_failure()
+        if self.steps % self.cfg.failure_check_steps == 0:
+            self._check_object()
+
+    def _check_object(self) -> None:
+        """The paper's failure criteria (slip, turned over; on a fresh pose) and whether the object is lost:
+        off the plate, out of the camera's view, turned over or diverged (then the ground truth stops)."""
+        sh = self.sheet
+        if self.failure is None:
+            sh.object_pose_in_plate()  # the slip criterion uses the last fitted pose
+            self.failure = sh.check_failure()
+        if self.lost is not None:
+            return
+        if self.failure == "turned_over":
+            self._set_lost("turned_over", f"the object turned over at sim time {self.time_s:.3f} s")
+            return
+        loc = sh.tiles_in_plate()
+        half = self.simcfg.plate_size_mm * 1e-3 / 2
+        n_off = int(np.count_nonzero((np.abs(loc[:, 0]) > half) | (np.abs(loc[:, 1]) > half)))
+        if n_off >= self.cfg.off_plate_fraction * sh.n:
+            self._set_lost("off_plate", f"the object left the plate at sim time {self.time_s:.3f} s: {n_off} of "
+                                        f"{sh.n} tile centres outside the plate's top face")
+            return
+        if self.camera is not None:
+            uv = self._project(sh.x)
+            W, H = self.camera.width, self.camera.height
+            n_out = int(np.count_nonzero(~np.all(np.isfinite(uv), axis=1) | (uv[:, 0] < -0.5) | (uv[:, 1] < -0.5)
+                                         | (uv[:, 0] > W - 0.5) | (uv[:, 1] > H - 0.5)))
+            if n_out >= self.cfg.out_of_view_fraction * sh.n:
+                self._set_lost("out_of_view", f"the object left the camera's view at sim time {self.time_s:.3f} s: "
+                                              f"{n_out} of {sh.n} tile centres outside the image")
+
+    def _project(self, pts: np.ndarray) -> np.ndarray:
+        if getattr(self, "_cam_proj", None) is None or self._cam_proj[0] is not self.camera:
+            R, t = self.camera.world_T_optical()
+            self._cam_proj = (self.camera, R, t, self.camera.K)
+        _, R, t, K = self._cam_proj
+        pc = (pts - t) @ R
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = pc @ K.T
+            uv = uv[:, :2] / np.where(pc[:, 2:3] > 0, uv[:, 2:3], np.nan)
+        return uv
+
+    def _set_lost(self, kind: str, reason: str) -> None:
+        if self.lost is None:
+            self.lost, self.lost_reason = kind, reason
 
     def _update_phase(self, qd4: float) -> None:
         """Close a plate cycle on an upward zero crossing of the Theta velocity (or after max_phase_window_s)."""
@@ -281,20 +334,44 @@ class BulletWorld:
         return self.cmd[0] - self.joint_state()[0]
 
     def object_pose(self) -> tuple[float, float, float] | None:
-        """Ground truth (x_m, y_m, yaw_rad unwrapped) of the object in the plate frame, or None without one."""
-        if self.sheet is None or self.failure == "diverged":
+        """Ground truth (x_m, y_m, yaw_rad unwrapped) of the object in the plate frame, or None without one
+        or once the object is lost (see :attr:`lost_reason`)."""
+        if self.sheet is None or self.lost is not None:
             return None
         return self.sheet.object_pose_in_plate()
 
     def object_omega_b(self) -> float | None:
-        """Ground-truth omega_B (rad/s) about the plate normal, or None."""
-        if self.sheet is None or self.failure == "diverged":
+        """Ground-truth omega_B (rad/s) about the plate normal, or None (no object, or lost)."""
+        if self.sheet is None or self.lost is not None:
             return None
         return self.sheet.object_omega_b_rad_s()
 
     # ---- camera -----------------------------------------------------------------------------------------------
+    def camera_snapshot(self) -> tuple:
+        """What a frame shows, copied: (plate position, plate quaternion xyzw, tile positions or None, tile
+        quaternions xyzw or None). :meth:`render_snapshot` draws it without touching PyBullet (any thread)."""
+        ls = pb.getLinkState(self.body, self.plate_link, computeForwardKinematics=1, physicsClientId=self.cid)
+        if self.sheet is not None and self.failure != "diverged":
+            return ls[4], ls[5], self.sheet.x.copy(), self.sheet.q[:, [1, 2, 3, 0]]
+        return ls[4], ls[5], None, None
+
+    def render_snapshot(self, snap: tuple) -> np.ndarray:
+        """The frame of a :meth:`camera_snapshot` with the fast renderer (no PyBullet call; one thread at a time)."""
+        from peel_ros.sim.scene import FastPlateRenderer
+
+        if self.camera is None:
+            from peel_ros.core.vision.camera import CameraConfig
+
+            self.camera = CameraConfig()
+        r = getattr(self, "_fast", None)
+        if r is None or r.camera != self.camera:
+            r = self._fast = FastPlateRenderer(self.camera, self.obj or ObjectConfig())
+        return r.render(*snap)
+
     def render(self) -> np.ndarray:
         """An RGB frame (H, W, 3) uint8 of the camera scene with the current plate and tile poses."""
+        if self.cfg.renderer == "fast":
+            return self.render_snapshot(self.camera_snapshot())
         if self.camera is None:
             from peel_ros.core.vision.camera import CameraConfig
 
@@ -303,12 +380,6 @@ class BulletWorld:
         tiles = (None, None)
         if self.sheet is not None and self.failure != "diverged":
             tiles = (self.sheet.x, self.sheet.q[:, [1, 2, 3, 0]])
-        if self.cfg.renderer == "fast":
-            from peel_ros.sim.scene import FastPlateRenderer
-
-            if self._scene is None or self._scene.camera != self.camera:
-                self._scene = FastPlateRenderer(self.camera, self.obj or ObjectConfig())
-            return self._scene.render(ls[4], ls[5], *tiles)
         from peel_ros.sim.scene import PlateScene
 
         if self._scene is None:
