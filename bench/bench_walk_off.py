@@ -6,8 +6,8 @@ The sheet alone (peel_ros.core.sheet.SheetSim, the plate moved by eqs. 10-11: A_
 omega_p/omega_n 2.4, 0.5 s ramp, i.e. ``make demo``'s motion), one run per seed (the object's seeded initial
 perturbation). Per run it records, from the start of the motion: the first time the centre slipped more than
 failure_slip_mm (the paper's failure criterion, section VI), the first time a tile centre lies outside the
-plate's top face, and the first time >= 10 % of the tiles do (``peel_ros.sim.world.off_plate_fraction``,
-sim_robot's "off_plate"). Prints the table and the earliest times over all seeds.
+plate's top face, and the first times >= 10 %, 25 % and 50 % of the tiles do (sim_robot's "off_plate" is
+``world.off_plate_fraction`` of config/sim_robot.yaml). Prints the table and the earliest times over all seeds.
 """
 from __future__ import annotations
 
@@ -25,8 +25,8 @@ from peel_ros.core.sheet import DivergenceError, SheetSim
 def run_seed(obj, sim, motion, seed: int, duration: float, frac: float) -> dict:
     s = SheetSim(obj, sim, seed=seed)
     half = sim.plate_size_mm * 1e-3 / 2
-    out = {"seed": seed, "slip_s": None, "first_tile_off_s": None, "off_plate_s": None, "diverged": False,
-           "omega_b_deg_s": None}
+    out = {"seed": seed, "slip_s": None, "first_tile_off_s": None, "off10_s": None, "off25_s": None,
+           "off50_s": None, "diverged": False, "omega_b_deg_s": None}
     ref = s.object_pose_in_plate()
     n = int(round(duration / 1e-3))
     yaws, ts = [], []
@@ -41,17 +41,18 @@ def run_seed(obj, sim, motion, seed: int, duration: float, frac: float) -> dict:
         off = np.mean((np.abs(loc[:, 0]) > half) | (np.abs(loc[:, 1]) > half))
         if off > 0 and out["first_tile_off_s"] is None:
             out["first_tile_off_s"] = t
-        if off >= frac and out["off_plate_s"] is None:
-            out["off_plate_s"] = t
+        for f, key in ((0.1, "off10_s"), (0.25, "off25_s"), (0.5, "off50_s")):
+            if off >= f and out[key] is None:
+                out[key] = t
         x, y, yaw = s.object_pose_in_plate()
         ts.append(t)
         yaws.append(yaw)
         if out["slip_s"] is None and math.hypot(x - ref[0], y - ref[1]) > sim.failure_slip_mm * 1e-3:
             out["slip_s"] = t
-        if out["off_plate_s"] is not None and t > out["off_plate_s"] + 0.1:
+        if out["off50_s"] is not None:
             break
     ts, yaws = np.array(ts), np.array(yaws)
-    sel = (ts >= 1.0) & (ts <= (out["off_plate_s"] or math.inf))
+    sel = (ts >= 1.0) & (ts <= (out["off10_s"] or math.inf))
     if sel.sum() > 100:
         out["omega_b_deg_s"] = float(np.degrees(np.polyfit(ts[sel], yaws[sel], 1)[0]))
     return out
@@ -63,7 +64,6 @@ def main() -> int:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--duration", type=float, default=6.0, help="simulated seconds per run (6)")
     ap.add_argument("--object", default="cheese")
-    ap.add_argument("--fraction", type=float, default=0.1, help="off-plate tile fraction (0.1)")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON too")
     a = ap.parse_args()
     obj, sim = load_object(a.object), load_sim()
@@ -72,15 +72,17 @@ def main() -> int:
     fmt = lambda v: "-" if v is None else f"{v:.2f}"
     print(f"{a.object}, A_p 12 deg, B_p 3 mm, 12 Hz, ramp 0.5 s, {a.duration:g} s per seed; times from the start "
           f"of the motion (s; '-' = not within the run)", flush=True)
-    print("| seed | slip > 10 mm (s) | first tile off (s) | >= 10 % tiles off (s) | omega_B (deg/s) |")
-    print("|---|---|---|---|---|")
+    print("| seed | slip > 10 mm (s) | first tile off (s) | >= 10 % off (s) | >= 25 % off (s) | >= 50 % off (s) "
+          "| omega_B from 1 s (deg/s) |")
+    print("|---|---|---|---|---|---|---|")
     for seed in range(a.first_seed, a.first_seed + a.seeds):
-        r = run_seed(obj, sim, motion, seed, a.duration, a.fraction)
+        r = run_seed(obj, sim, motion, seed, a.duration, 0.1)
         rows.append(r)
-        print(f"| {seed} | {fmt(r['slip_s'])} | {fmt(r['first_tile_off_s'])} | {fmt(r['off_plate_s'])} | "
-              f"{fmt(r['omega_b_deg_s'])} |", flush=True)
+        print(f"| {seed} | {fmt(r['slip_s'])} | {fmt(r['first_tile_off_s'])} | {fmt(r['off10_s'])} | "
+              f"{fmt(r['off25_s'])} | {fmt(r['off50_s'])} | {fmt(r['omega_b_deg_s'])} |", flush=True)
     for key, name in (("slip_s", "slip > 10 mm"), ("first_tile_off_s", "first tile off the plate"),
-                      ("off_plate_s", ">= 10 % of the tiles off the plate")):
+                      ("off10_s", ">= 10 % of the tiles off the plate"), ("off25_s", ">= 25 % off"),
+                      ("off50_s", ">= 50 % off")):
         v = [r[key] for r in rows if r[key] is not None]
         print(f"{name}: {len(v)} of {len(rows)} seeds within {a.duration:g} s; earliest "
               f"{min(v):.2f} s, median {np.median(v):.2f} s" if v else f"{name}: 0 of {len(rows)} seeds")

@@ -2,13 +2,22 @@
 
 Starts sim_robot (cheese on the PyBullet arm, camera 320x240 @ 30 Hz), trajectory_generator (the paper's
 motion: A_p 12 deg, B_p 3 mm, 12 Hz = omega_p/omega_n 2.4, ramped in) and vision as separate processes on
-ROS_DOMAIN_ID (env, default 42) with LOCALHOST discovery and use_sim_time, averages omega_B from vision
-(/peel/object_velocity) and from the simulator's ground truth (/peel/ground_truth/object_velocity) over the
-last ``--window`` seconds of simulated time, stops everything, and prints as its last line::
+ROS_DOMAIN_ID (env, default 42) with LOCALHOST discovery and use_sim_time. sim_robot puts the object back
+on the plate when the first trajectory arrives (``reset_object_on_start``), so the object's motion starts with
+the arm's and the window below is measured from that instant. The demo averages omega_B from vision
+(/peel/object_velocity) over the estimates stamped in the window [sim_time - window, sim_time] (seconds after
+the start of the motion), and the simulator's ground truth (/peel/ground_truth/object_velocity, 100 Hz)
+linearly interpolated at the same stamps, stops everything, and prints as its last line::
 
     omega_B: vision <v> deg/s, ground truth <t> deg/s
 
-If vision gave no confident estimate in the window, the line says ``vision n/a`` and the exit code is 1.
+The default window, 1.2-1.8 s after the start, ends before the earliest time the model's object was seen
+to leave the plate at this motion over 30 seeds (``bench/bench_walk_off.py``: 1.97 s); the 2.4 motion walks
+the object about the plate chaotically and, for some seeds, off it within 2-4 s.
+
+If the object is lost before the end of the window (sim_robot: off the plate, out of the camera's view,
+turned over, diverged) the last line gives that reason (``omega_B: not measured: ...``); if vision gave too few
+confident estimates it says ``vision n/a (<why>)``. Both exit with code 1.
 """
 from __future__ import annotations
 
@@ -84,6 +93,7 @@ def run(args) -> int:
         return 2
 
     import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import TwistStamped
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
@@ -98,7 +108,7 @@ def run(args) -> int:
 
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
-    data = {"vision": [], "truth": [], "clock": 0.0, "start": None}
+    data = {"vision": [], "truth": [], "clock": 0.0, "start": None, "lost": None, "vision_diag": ""}
 
     def stamp(m) -> float:
         return m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
@@ -107,6 +117,14 @@ def run(args) -> int:
                              lambda m: data["vision"].append((stamp(m), m.twist.angular.z)), 50)
     node.create_subscription(TwistStamped, "/peel/ground_truth/object_velocity",
                              lambda m: data["truth"].append((stamp(m), m.twist.angular.z)), 50)
+    def on_diag(m) -> None:
+        for st in m.status:
+            if st.name == "sim_robot: object" and st.level == b"\x02" and data["lost"] is None:
+                data["lost"] = (data["clock"], st.message)
+            elif st.name.startswith("vision") and st.level != b"\x00":
+                data["vision_diag"] = st.message
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 20)
     node.create_subscription(Clock, "/clock", lambda m: data.__setitem__(
         "clock", m.clock.sec + m.clock.nanosec * 1e-9), QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
     from trajectory_msgs.msg import JointTrajectory
@@ -126,7 +144,8 @@ def run(args) -> int:
             "ramp_s": args.ramp_s}, env, logdir))
         children.append(Child("sim_robot", {
             "object": args.object, "camera_enable": True, "camera_rate_hz": 30.0, "camera_width": 320,
-            "camera_height": 240, "real_time_factor": args.real_time_factor, "seed": 0}, env, logdir))
+            "camera_height": 240, "real_time_factor": args.real_time_factor, "seed": args.seed,
+            "reset_object_on_start": True}, env, logdir))
         _log(f"started sim_robot, trajectory_generator, vision; running {args.sim_time:g} s of simulated time "
              f"from the start of the motion")
         last_report = -1.0
@@ -142,6 +161,8 @@ def run(args) -> int:
             if time.monotonic() - wall0 > args.timeout:
                 raise RuntimeError(f"simulated time reached only {data['clock']:.2f} s of {t_end:g} s in "
                                    f"{args.timeout:g} s wall time")
+            if data["lost"] is not None and data["start"] is not None:
+                break  # the object is gone: nothing more to measure
             if data["clock"] - last_report >= 1.0:
                 last_report = math.floor(data["clock"])
                 _log(f"sim time {data['clock']:.1f} s (wall {time.monotonic() - wall0:.0f} s)")
@@ -162,28 +183,44 @@ def run(args) -> int:
         rclpy.try_shutdown(context=context)
 
     w0 = t_end - float(args.window)
+    import numpy as np
 
-    def mean_deg(samples) -> tuple[float | None, int]:
-        vals = [w for t, w in samples if w0 <= t <= t_end and math.isfinite(w)]
-        return (math.degrees(sum(vals) / len(vals)) if vals else None), len(vals)
-
-    v, nv = mean_deg(data["vision"])
-    g, ng = mean_deg(data["truth"])
-    _log(f"window [{w0:g}, {t_end:g}] s of simulated time: {nv} vision estimates, {ng} ground-truth samples; "
-         f"wall time {time.monotonic() - wall0:.0f} s")
+    vis = [(t, w) for t, w in data["vision"] if w0 <= t <= t_end and math.isfinite(w)]
+    tru = sorted((t, w) for t, w in data["truth"] if math.isfinite(w))
+    v = g = None
+    if vis and len(tru) >= 2:
+        ts = np.array([t for t, _ in vis])
+        tt, tw = np.array([t for t, _ in tru]), np.array([w for _, w in tru])
+        inside = (ts >= tt[0]) & (ts <= tt[-1])  # ground truth covers these stamps
+        if inside.any():
+            v = math.degrees(float(np.mean(np.array([w for _, w in vis])[inside])))
+            g = math.degrees(float(np.mean(np.interp(ts[inside], tt, tw))))
+        nv = int(inside.sum())
+    else:
+        nv = len(vis)
+    _log(f"window [{w0:g}, {t_end:g}] s of simulated time: {nv} vision estimates compared with the ground truth "
+         f"at their stamps ({len(tru)} ground-truth samples in all); wall time {time.monotonic() - wall0:.0f} s")
     min_vision = max(3, int(0.2 * args.window * 30.0))  # at least 20 % of the frames in the window
-    vs = f"{v:.1f} deg/s" if (v is not None and nv >= min_vision) else "n/a (no confident estimate)"
-    gs = f"{g:.1f} deg/s" if g is not None else "n/a"
-    if v is None or nv < min_vision or g is None:
-        code = 1
-    print(f"omega_B: vision {vs}, ground truth {gs}", flush=True)
+    lost = data["lost"]
+    if lost is not None and (data["start"] is None or lost[0] <= t_end + 0.05):
+        print(f"omega_B: not measured: sim_robot lost the object ({lost[1]})", flush=True)
+        return 1
+    if v is None or nv < min_vision:
+        why = data["vision_diag"] or "no confident estimate"
+        gs = "n/a" if not tru else f"{math.degrees(float(np.mean([w for t, w in tru if w0 <= t <= t_end] or [math.nan]))):.1f} deg/s"
+        print(f"omega_B: vision n/a ({nv} confident estimates in the window; vision: {why}), ground truth {gs}",
+              flush=True)
+        return 1
+    print(f"omega_B: vision {v:.1f} deg/s, ground truth {g:.1f} deg/s", flush=True)
     return code
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m peel_ros.demo", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sim-time", type=float, default=4.0, help="simulated seconds to run (default 4)")
-    ap.add_argument("--window", type=float, default=1.5, help="average over the last this many seconds (1.5)")
+    ap.add_argument("--sim-time", type=float, default=1.8,
+                    help="simulated seconds to run from the start of the motion (default 1.8)")
+    ap.add_argument("--window", type=float, default=0.6, help="average over the last this many seconds (0.6)")
+    ap.add_argument("--seed", type=int, default=0, help="sim_robot's seed of the object's initial perturbation")
     ap.add_argument("--object", default="cheese", help="cheese, pancake, rigid or a YAML path")
     ap.add_argument("--amplitude-deg", type=float, default=12.0, help="A_p (deg)")
     ap.add_argument("--linear-amplitude-mm", type=float, default=3.0, help="B_p (mm)")

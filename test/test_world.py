@@ -289,3 +289,121 @@ def test_reset_object_puts_it_back_and_phase_is_classified():
         x, y, yaw = w.object_pose()
         assert math.hypot(x, y) < 1e-3 and abs(yaw) < math.radians(2.5)
         assert w.object_omega_b() == pytest.approx(0.0, abs=1e-6)
+
+
+# ---- the fast paths compute the same physics -------------------------------------------------------------
+
+def _plate_state_reference(w, accel=None):
+    """BulletWorld.plate_state as first written (np.cross), the reference of the faster form."""
+    import pybullet as pb
+
+    from peel_ros.core.sheet import PlateState
+    from peel_ros.sim.world import _quat_xyzw_to_mat
+
+    ls = pb.getLinkState(w.body, w.plate_link, computeLinkVelocity=1, computeForwardKinematics=1,
+                         physicsClientId=w.cid)
+    p_com, p_frame = np.array(ls[0]), np.array(ls[4])
+    R = _quat_xyzw_to_mat(ls[5])
+    v_com, om = np.array(ls[6]), np.array(ls[7])
+    v = v_com + np.cross(om, p_frame - p_com)
+    a, al = accel if accel is not None else (np.zeros(3), np.zeros(3))
+    return PlateState(p_frame, R, v, om, np.array(a, float), np.array(al, float))
+
+
+def test_plate_trajectory_in_numba_equals_the_numpy_form():
+    from peel_ros.core.sheet import PlateState, _rotvec_to_mat, plate_trajectory, plate_trajectory_numpy
+
+    rng = np.random.default_rng(4)
+    for _ in range(50):
+        R0 = _rotvec_to_mat(rng.normal(size=3))
+        p0 = PlateState(rng.normal(size=3), R0, rng.normal(size=3), rng.normal(size=3) * 5)
+        p1 = PlateState(rng.normal(size=3), _rotvec_to_mat(rng.normal(size=3) * 0.02) @ R0, rng.normal(size=3),
+                        rng.normal(size=3) * 5)
+        for p1_ in (p1, PlateState(p1.position, R0.copy(), p1.velocity, p1.angular_velocity)):  # also no rotation
+            a, b = plate_trajectory(p0, p1_, 1e-3, 50), plate_trajectory_numpy(p0, p1_, 1e-3, 50)
+            assert np.abs(a - b).max() < 1e-14
+
+
+def test_fixed_seed_gives_the_same_object_trajectory_as_the_reference_step():
+    """The world with the fast plate_state / plate_trajectory against the same step sequence with the
+    reference forms (numpy plate_trajectory, np.cross plate_state): the same physics, so the same tile
+    trajectory up to rounding (the 2.4 motion is chaotic: 1e-16 differences grow ~e-fold every ~20 ms,
+    so the comparison covers the first 0.3 s, where they stay below 1e-12 m)."""
+    import peel_ros.core.sheet as S
+    from peel_ros.core.params import load_object
+    from peel_ros.sim.world import BulletWorld
+
+    obj = load_object("cheese")
+    traces = []
+    fast_traj = S.plate_trajectory
+    for reference in (False, True):
+        with BulletWorld(obj=obj, seed=3) as w:
+            if reference:
+                S.plate_trajectory = S.plate_trajectory_numpy
+                w.plate_state = lambda accel=None, w=w: _plate_state_reference(w, accel)
+                w._prev_plate = w.plate_state()
+            else:
+                assert np.array_equal(w.plate_state().velocity, _plate_state_reference(w).velocity)
+            try:
+                w.submit_trajectory(list(JOINT_NAMES), sinusoid_points(w.arm, T=0.4), 0.0)
+                tr = []
+                for k in range(300):
+                    w.step()
+                    if k % 10 == 9:
+                        tr.append(np.concatenate([w.sheet.x.ravel(), w.sheet.q.ravel(), w.joint_state()[0]]))
+                traces.append(np.array(tr))
+            finally:
+                S.plate_trajectory = fast_traj
+    fast, ref = traces
+    assert np.abs(ref[-1, :156] - ref[0, :156]).max() > 1e-3  # the object really moved
+    assert np.abs(fast - ref).max() < 1e-12
+
+
+# ---- camera and the object's loss ----------------------------------------------------------------------------
+
+def test_fast_renderer_matches_tiny_renderer_and_vision_reads_it():
+    from peel_ros.core.params import load_object
+    from peel_ros.core.vision.camera import CameraConfig
+    from peel_ros.core.vision.estimator import VisionEstimator
+    from peel_ros.sim.world import BulletWorld, WorldConfig
+
+    obj = load_object("cheese")
+    cam = CameraConfig(width=320, height=240)
+    frames = {}
+    for renderer in ("fast", "tiny"):
+        with BulletWorld(obj=obj, seed=1, camera=cam, cfg=WorldConfig(renderer=renderer)) as w:
+            w.submit_trajectory(list(JOINT_NAMES), sinusoid_points(w.arm, T=0.5), 0.0)
+            w.run(0.27)
+            frames[renderer] = w.render()
+            truth = w.object_pose()
+    fast, tiny = frames["fast"].astype(int), frames["tiny"].astype(int)
+    assert fast.shape == tiny.shape == (240, 320, 3)
+    assert np.mean(np.abs(fast - tiny)) < 4.0  # the same scene, the same shading, to a few grey levels
+    assert np.mean(np.abs(fast - tiny) > 60) < 0.01  # only edge pixels differ much
+    est = VisionEstimator(cam.K, cam.width, cam.height, obj=obj).process(frames["fast"], 0.27)
+    assert est.ok, est.reason
+    assert math.hypot(est.x - truth[0], est.y - truth[1]) < 2e-3
+    assert abs((est.yaw - truth[2] + math.pi) % (2 * math.pi) - math.pi) < math.radians(2)
+
+
+def test_object_off_the_plate_is_reported_and_the_ground_truth_stops():
+    from peel_ros.core.params import load_object
+    from peel_ros.core.vision.camera import CameraConfig
+    from peel_ros.sim.world import BulletWorld
+
+    with BulletWorld(obj=load_object("cheese"), camera=CameraConfig(width=320, height=240)) as w:
+        w.run(0.02)
+        assert w.lost is None and w.object_pose() is not None
+        w.sheet.x[:] += w.plate_state().rotation @ np.array([0.06, 0.0, 0.0])  # push it 60 mm along x
+        w.run(0.02)
+        assert w.lost == "off_plate", w.lost_reason
+        assert "left the plate" in w.lost_reason and "tile centres" in w.lost_reason
+        assert w.object_pose() is None and w.object_omega_b() is None
+        w.reset_object()
+        w.run(0.02)
+        assert w.lost is None and w.object_pose() is not None
+        # out of the camera's view (a camera that sees only the plate's -x half)
+        w.camera = CameraConfig(width=320, height=240, position_m=(0.90, 0.0, 0.40), look_at_m=(0.90, 0.0, 0.30),
+                                fov_y_deg=20.0)
+        w.run(0.02)
+        assert w.lost == "out_of_view", w.lost_reason
