@@ -9,3 +9,5 @@ world:
   max_phase_window_s: 0.5     # longest "plate cycle" for the sliding/walking/running classification
   failure_check_steps: 10     # sheet failure criteria (slip, turned over) checked every N control steps
   renderer: fast              # camera: fast (OpenCV from the known poses) or tiny (PyBullet ER_TINY_RENDERER)
+  off_plate_fraction: 0.25    # object lost ("off_plate") when >= this fraction of its tile centres is off the plate's top
+  out_of_view_fraction: 0.1   # object lost ("out_of_view") when >= this fraction of its tile centres is outside the image

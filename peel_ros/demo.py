@@ -4,10 +4,15 @@ Starts sim_robot (cheese on the PyBullet arm, camera 320x240 @ 30 Hz), trajector
 motion: A_p 12 deg, B_p 3 mm, 12 Hz = omega_p/omega_n 2.4, ramped in) and vision as separate processes on
 ROS_DOMAIN_ID (env, default 42) with LOCALHOST discovery and use_sim_time. sim_robot puts the object back
 on the plate when the first trajectory arrives (``reset_object_on_start``), so the object's motion starts with
-the arm's and the window below is measured from that instant. The demo averages omega_B from vision
-(/peel/object_velocity) over the estimates stamped in the window [sim_time - window, sim_time] (seconds after
-the start of the motion), and the simulator's ground truth (/peel/ground_truth/object_velocity, 100 Hz)
-linearly interpolated at the same stamps, stops everything, and prints as its last line::
+the arm's and the window below is measured from that instant; it waits for the other nodes to be discovered
+before its first step (``wait_for_graph_s``). The demo averages omega_B from vision (/peel/object_velocity)
+over the estimates stamped in the window [sim_time - window, sim_time] (seconds after the start of the
+motion) and the ground truth at the same stamps, computed the way vision computes its estimate: vision's
+omega_B at stamp t is the slope of a line fitted to its yaw over [t - omega_window_s, t] (config/vision.yaml),
+so the ground truth at t is the slope of a line fitted to the simulator's yaw
+(/peel/ground_truth/object_pose, 100 Hz) over the same interval. (The instantaneous ground truth
+interpolated at the stamps is logged too; it differs from a 1 s fit by the walk's own variation, +-5-10 %.)
+It stops everything and prints as its last line::
 
     omega_B: vision <v> deg/s, ground truth <t> deg/s
 
@@ -94,7 +99,7 @@ def run(args) -> int:
 
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import TwistStamped
+    from geometry_msgs.msg import PoseStamped, TwistStamped
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
 
@@ -108,7 +113,7 @@ def run(args) -> int:
 
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(node)
-    data = {"vision": [], "truth": [], "clock": 0.0, "start": None, "lost": None, "vision_diag": ""}
+    data = {"vision": [], "truth": [], "yaw": [], "clock": 0.0, "start": None, "lost": None, "vision_diag": ""}
 
     def stamp(m) -> float:
         return m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
@@ -117,6 +122,9 @@ def run(args) -> int:
                              lambda m: data["vision"].append((stamp(m), m.twist.angular.z)), 50)
     node.create_subscription(TwistStamped, "/peel/ground_truth/object_velocity",
                              lambda m: data["truth"].append((stamp(m), m.twist.angular.z)), 50)
+    node.create_subscription(PoseStamped, "/peel/ground_truth/object_pose", lambda m: data["yaw"].append(
+        (stamp(m), 2.0 * math.atan2(m.pose.orientation.z, m.pose.orientation.w))), 50)
+
     def on_diag(m) -> None:
         for st in m.status:
             if st.name == "sim_robot: object" and st.level == b"\x02" and data["lost"] is None:
@@ -145,7 +153,7 @@ def run(args) -> int:
         children.append(Child("sim_robot", {
             "object": args.object, "camera_enable": True, "camera_rate_hz": 30.0, "camera_width": 320,
             "camera_height": 240, "real_time_factor": args.real_time_factor, "seed": args.seed,
-            "reset_object_on_start": True}, env, logdir))
+            "reset_object_on_start": True, "wait_for_graph_s": 30.0}, env, logdir))
         _log(f"started sim_robot, trajectory_generator, vision; running {args.sim_time:g} s of simulated time "
              f"from the start of the motion")
         last_report = -1.0
@@ -185,21 +193,34 @@ def run(args) -> int:
     w0 = t_end - float(args.window)
     import numpy as np
 
+    from peel_ros.core.vision.config import load_vision
+
+    W = load_vision().omega_window_s
     vis = [(t, w) for t, w in data["vision"] if w0 <= t <= t_end and math.isfinite(w)]
     tru = sorted((t, w) for t, w in data["truth"] if math.isfinite(w))
+    yaw = sorted(data["yaw"])
     v = g = None
-    if vis and len(tru) >= 2:
-        ts = np.array([t for t, _ in vis])
-        tt, tw = np.array([t for t, _ in tru]), np.array([w for _, w in tru])
-        inside = (ts >= tt[0]) & (ts <= tt[-1])  # ground truth covers these stamps
-        if inside.any():
-            v = math.degrees(float(np.mean(np.array([w for _, w in vis])[inside])))
-            g = math.degrees(float(np.mean(np.interp(ts[inside], tt, tw))))
-        nv = int(inside.sum())
-    else:
-        nv = len(vis)
+    nv = 0
+    if vis and len(yaw) >= 10:
+        ty = np.array([t for t, _ in yaw])
+        yy = np.unwrap(np.array([a for _, a in yaw]))
+        vv, gg, gi = [], [], []
+        for t, w in vis:
+            sel = (ty >= t - W - 1e-6) & (ty <= t + 1e-6)
+            if sel.sum() >= 0.8 * W * 100 and ty[sel][0] <= t - 0.9 * W:  # ground truth covers the fit interval
+                vv.append(w)
+                gg.append(np.polyfit(ty[sel], yy[sel], 1)[0])
+                if len(tru) >= 2:
+                    gi.append(np.interp(t, [a for a, _ in tru], [b for _, b in tru]))
+        nv = len(vv)
+        if nv:
+            v, g = math.degrees(float(np.mean(vv))), math.degrees(float(np.mean(gg)))
+            if gi:
+                _log(f"instantaneous ground truth interpolated at the same stamps: "
+                     f"{math.degrees(float(np.mean(gi))):.1f} deg/s")
     _log(f"window [{w0:g}, {t_end:g}] s of simulated time: {nv} vision estimates compared with the ground truth "
-         f"at their stamps ({len(tru)} ground-truth samples in all); wall time {time.monotonic() - wall0:.0f} s")
+         f"at their stamps (yaw fits over {W:g} s; {len(yaw)} ground-truth poses in all); "
+         f"wall time {time.monotonic() - wall0:.0f} s")
     min_vision = max(3, int(0.2 * args.window * 30.0))  # at least 20 % of the frames in the window
     lost = data["lost"]
     if lost is not None and (data["start"] is None or lost[0] <= t_end + 0.05):
@@ -207,7 +228,8 @@ def run(args) -> int:
         return 1
     if v is None or nv < min_vision:
         why = data["vision_diag"] or "no confident estimate"
-        gs = "n/a" if not tru else f"{math.degrees(float(np.mean([w for t, w in tru if w0 <= t <= t_end] or [math.nan]))):.1f} deg/s"
+        gw = [w for t, w in tru if w0 <= t <= t_end]
+        gs = f"{math.degrees(float(np.mean(gw))):.1f} deg/s" if gw else "n/a"
         print(f"omega_B: vision n/a ({nv} confident estimates in the window; vision: {why}), ground truth {gs}",
               flush=True)
         return 1

@@ -80,6 +80,9 @@ PARAMS = {
     "arm_config": ("", "arm YAML (default config/arm.yaml)", None, True),
     "world_config": ("", "world YAML with a 'world' section (default config/sim_robot.yaml)", None, True),
     "camera_config": ("", "camera YAML (default config/camera.yaml)", None, True),
+    "wait_for_graph_s": (0.0, "before the first step, wait (wall time, at most this long) until a trajectory "
+                         "publisher and, with the camera on, an image subscriber are matched (0 = start at once)",
+                         (0.0, 600.0), True),
     "reset_object_on_start": (False, "put the object back (resting, centred) when the first trajectory is accepted, "
                               "so that its motion starts with the arm's", None, True),
 }
@@ -136,6 +139,7 @@ class SimRobot(Node):
         self._last_rejection = ""
         self._prev_gt = None
         self._reset_on_start = bool(p["reset_object_on_start"])
+        self._wait_for_graph_s = float(p["wait_for_graph_s"])
         self._lost_logged = False
         self._outq: queue.Queue = queue.Queue(maxsize=64)
         self._pub_thread = threading.Thread(target=self._publisher, name="sim_robot_publisher", daemon=True)
@@ -218,6 +222,8 @@ class SimRobot(Node):
         w = self.world
         try:
             self._publish_step(force=True)
+            if self._wait_for_graph_s > 0:
+                self._wait_for_graph()
             wall0, sim0 = time.monotonic(), w.time_s
             self._pace_reset = False
             self._diag_wall, self._diag_sim = wall0, sim0
@@ -260,6 +266,21 @@ class SimRobot(Node):
                 self.pub_diag.publish(self._diagnostics(0.0))
             except Exception:
                 pass
+
+    def _wait_for_graph(self) -> None:
+        """Hold at the start (publishing /clock and /joint_states at the start time every 0.1 s of wall time)
+        until the trajectory topic has a publisher and the images a subscriber, so that the motion and the
+        frames do not depend on how quickly discovery happened."""
+        t_end = time.monotonic() + self._wait_for_graph_s
+        def ready() -> bool:
+            return (self.count_publishers(TRAJECTORY_TOPIC) > 0
+                    and (self.camera is None or self.pub_img.get_subscription_count() > 0))
+        while not ready() and time.monotonic() < t_end and not self._stop.is_set() and rclpy.ok():
+            time.sleep(0.1)
+            self._publish_step(force=True)
+        self.get_logger().info("graph ready: starting the simulation" if ready() else
+                               f"wait_for_graph_s: no trajectory publisher / image subscriber after "
+                               f"{self._wait_for_graph_s:g} s; starting anyway")
 
     def _put(self, item) -> None:
         """Hand a snapshot to the publisher thread (blocks when it is 64 behind: back-pressure)."""

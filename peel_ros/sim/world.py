@@ -54,8 +54,9 @@ class WorldConfig:
     # "tiny" (PyBullet's ER_TINY_RENDERER on a visual copy of the scene; 10-40x slower)
     renderer: str = "fast"
     # the object counts as lost (ground truth stops) when at least this fraction of its tile centres lies
-    # outside the plate's top face ("off_plate") or outside the camera image ("out_of_view")
-    off_plate_fraction: float = 0.1
+    # outside the plate's top face ("off_plate": a quarter of the object over the edge) or outside the
+    # camera image ("out_of_view")
+    off_plate_fraction: float = 0.25
     out_of_view_fraction: float = 0.1
 
     def __post_init__(self) -> None:
