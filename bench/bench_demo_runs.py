@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -34,6 +35,7 @@ def main() -> int:
     ap.add_argument("--tolerance", type=float, default=0.05, help="relative |v - t| / |t| to pass (0.05)")
     ap.add_argument("demo_args", nargs="*", help="options passed to peel_ros.demo (after --)")
     a = ap.parse_args()
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))  # clean up on TERM
     busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(a.busy)]
     print(f"{a.busy} busy processes started (pids {[p.pid for p in busy]}); load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)", flush=True)

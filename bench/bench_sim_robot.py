@@ -5,7 +5,7 @@
 
 Runs the paper's motion (12 deg, 3 mm, 12 Hz) through the JTC core. The default mode prints ms per control
 step and the real-time factor for: arm alone, arm + sheet, arm + sheet + camera frames every 33 steps
-(320x240 and 640x480). ``--profile`` runs arm + sheet + camera (30 Hz) + ground truth (100 Hz) + joint
+(320x240 and 640x480; the fast renderer, then TinyRenderer). ``--profile`` runs arm + sheet + camera (30 Hz) + ground truth (100 Hz) + joint
 states (500 Hz) the way sim_robot does, times each part with wrappers (perf_counter, ~0.3 us per call of
 overhead) and prints the table of ms per 1 ms control step; with ``--ros`` it also builds and publishes the
 messages (no subscriber) on a domain of its own.
@@ -39,8 +39,12 @@ def points(arm, T):
     return [(float(x), q[k].tolist(), qd[k].tolist()) for k, x in enumerate(t)]
 
 
-def measure(name, obj, camera, seconds):
-    w = BulletWorld(obj=obj, camera=camera)
+def measure(name, obj, camera, seconds, renderer="fast"):
+    from dataclasses import replace
+
+    from peel_ros.sim.world import load_world_config
+
+    w = BulletWorld(obj=obj, camera=camera, cfg=replace(load_world_config(), renderer=renderer))
     w.submit_trajectory(list(JOINT_NAMES), points(w.arm, seconds + 0.2), 0.0)
     if camera is not None:
         w.render()  # scene assets
@@ -89,14 +93,17 @@ class Timers:
         setattr(owner, attr, timed)
 
 
-def profile(seconds, width, height, ros):
+def profile(seconds, width, height, ros, renderer="fast"):
     import pybullet as pb
 
     import peel_ros.core.sheet as S
     import peel_ros.sim.world as W
 
+    from peel_ros.sim.world import load_world_config
+    from dataclasses import replace
+
     cam = CameraConfig(width=width, height=height, rate_hz=30.0)
-    w = BulletWorld(obj=load_object("cheese"), camera=cam)
+    w = BulletWorld(obj=load_object("cheese"), camera=cam, cfg=replace(load_world_config(), renderer=renderer))
     w.submit_trajectory(list(JOINT_NAMES), points(w.arm, seconds + 0.5), 0.0)
     w.render()
     w.run(0.1)
@@ -126,10 +133,13 @@ def profile(seconds, width, height, ros):
     T.wrap(w, "object_omega_b", "ground truth: omega_B (100 Hz)")
     T.wrap(w.sheet, "tiles_in_plate", "ground truth: tiles_in_plate z (100 Hz)")
     T.wrap(w, "render", "camera: rest of render()")
-    scene_cls = type(w._scene)
-    for a in ("set_plate_pose", "set_tile_poses"):
-        T.wrap(w._scene, a, "camera: scene pose updates")
-    T.wrap(w._scene, "render", "camera: rasterise + image conversion")
+    T.wrap(w, "camera_snapshot", "camera: snapshot of the poses")
+    if w._scene is not None:  # TinyRenderer (renderer: tiny)
+        for a in ("set_plate_pose", "set_tile_poses"):
+            T.wrap(w._scene, a, "camera: scene pose updates")
+        T.wrap(w._scene, "render", "camera: rasterise + image conversion")
+    else:
+        T.wrap(w._fast, "render", "camera: rasterise (FastPlateRenderer)")
     T.wrap(w, "step", "world.step rest (Python glue)")
     pubs = None
     if ros:
@@ -157,7 +167,7 @@ def profile(seconds, width, height, ros):
             _timed_publish(T, pubs, "clock", (s,))
     el = time.perf_counter() - t0
     W.pb = pb
-    print(f"profile: {seconds:g} s of simulated time, cheese, camera {width}x{height} @ 30 Hz, ground truth "
+    print(f"profile: {seconds:g} s of simulated time, cheese, camera {width}x{height} @ 30 Hz ({renderer}), ground truth "
           f"100 Hz, joint states 500 Hz{', ROS messages published' if ros else ''}")
     print(f"| part | ms per 1 ms control step | share |")
     print(f"|---|---|---|")
@@ -238,17 +248,21 @@ def main():
     ap.add_argument("--width", type=int, default=320)
     ap.add_argument("--height", type=int, default=240)
     ap.add_argument("--ros", action="store_true", help="with --profile: also build and publish the messages")
+    ap.add_argument("--renderer", default="fast", choices=("fast", "tiny"), help="with --profile: the camera renderer")
     a = ap.parse_args()
     if a.profile:
-        profile(a.seconds, a.width, a.height, a.ros)
+        profile(a.seconds, a.width, a.height, a.ros, a.renderer)
         return
     cheese = load_object("cheese")
     base = measure("arm only", None, None, a.seconds)
     sheet = measure("arm + sheet (cheese)", cheese, None, a.seconds)
     cam = measure("arm + sheet + camera 320x240 @30Hz", cheese, CameraConfig(width=320, height=240), a.seconds)
     cam6 = measure("arm + sheet + camera 640x480 @30Hz", cheese, CameraConfig(width=640, height=480), a.seconds)
-    print(f"ratios: sheet/arm {sheet / base:.1f}x, camera adds {(cam - sheet) / sheet * 100:.0f} % (320x240), "
-          f"{(cam6 - sheet) / sheet * 100:.0f} % (640x480) to arm+sheet")
+    tiny = measure("same, TinyRenderer 320x240", cheese, CameraConfig(width=320, height=240), a.seconds, "tiny")
+    tiny6 = measure("same, TinyRenderer 640x480", cheese, CameraConfig(width=640, height=480), a.seconds, "tiny")
+    print(f"ratios: sheet/arm {sheet / base:.1f}x; the camera adds to arm+sheet {(cam - sheet) / sheet * 100:.0f} % "
+          f"(320x240), {(cam6 - sheet) / sheet * 100:.0f} % (640x480); with TinyRenderer "
+          f"{(tiny - sheet) / sheet * 100:.0f} % and {(tiny6 - sheet) / sheet * 100:.0f} %")
 
 
 if __name__ == "__main__":

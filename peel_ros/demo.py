@@ -5,7 +5,9 @@ motion: A_p 12 deg, B_p 3 mm, 12 Hz = omega_p/omega_n 2.4, ramped in) and vision
 ROS_DOMAIN_ID (env, default 42) with LOCALHOST discovery and use_sim_time. sim_robot puts the object back
 on the plate when the first trajectory arrives (``reset_object_on_start``), so the object's motion starts with
 the arm's and the window below is measured from that instant; it waits for the other nodes to be discovered
-before its first step (``wait_for_graph_s``). The demo averages omega_B from vision (/peel/object_velocity)
+before its first step (``wait_for_graph_s``) and never runs more than 0.15 s of simulated time past the latest
+trajectory message (``trajectory_sync_s``; the generator streams one every 0.1 s), so a generator starved of
+CPU slows the simulation down instead of letting the arm run out of trajectory. The demo averages omega_B from vision (/peel/object_velocity)
 over the estimates stamped in the window [sim_time - window, sim_time] (seconds after the start of the
 motion) and the ground truth at the same stamps, computed the way vision computes its estimate: vision's
 omega_B at stamp t is the slope of a line fitted to its yaw over [t - omega_window_s, t] (config/vision.yaml),
@@ -150,10 +152,17 @@ def run(args) -> int:
             "use_sim_time": True, "autostart": True, "amplitude_deg": args.amplitude_deg,
             "linear_amplitude_mm": args.linear_amplitude_mm, "frequency_hz": args.frequency_hz,
             "ramp_s": args.ramp_s}, env, logdir))
+        # start the simulation once this node has discovered vision's and the generator's publishers (it then
+        # waits for its own subscribers, wait_for_graph_s): nothing depends on how fast discovery is
+        t_disc = time.monotonic()
+        while time.monotonic() - t_disc < 30.0 and not (
+                node.count_publishers("/peel/object_velocity") > 0
+                and node.count_publishers("/joint_trajectory_controller/joint_trajectory") > 0):
+            ex.spin_once(timeout_sec=0.05)
         children.append(Child("sim_robot", {
             "object": args.object, "camera_enable": True, "camera_rate_hz": 30.0, "camera_width": 320,
             "camera_height": 240, "real_time_factor": args.real_time_factor, "seed": args.seed,
-            "reset_object_on_start": True, "wait_for_graph_s": 30.0}, env, logdir))
+            "reset_object_on_start": True, "wait_for_graph_s": 30.0, "trajectory_sync_s": 0.15}, env, logdir))
         _log(f"started sim_robot, trajectory_generator, vision; running {args.sim_time:g} s of simulated time "
              f"from the start of the motion")
         last_report = -1.0

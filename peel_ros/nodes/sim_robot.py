@@ -81,8 +81,12 @@ PARAMS = {
     "world_config": ("", "world YAML with a 'world' section (default config/sim_robot.yaml)", None, True),
     "camera_config": ("", "camera YAML (default config/camera.yaml)", None, True),
     "wait_for_graph_s": (0.0, "before the first step, wait (wall time, at most this long) until a trajectory "
-                         "publisher and, with the camera on, an image subscriber are matched (0 = start at once)",
+                         "publisher, an image subscriber (camera on) and a ground-truth subscriber (object on) "
+                         "are matched (0 = start at once)",
                          (0.0, 600.0), True),
+    "trajectory_sync_s": (0.0, "once a trajectory was accepted, never run more than this much simulated time past "
+                          "the arrival of the latest one: the simulation waits for a streaming generator that is "
+                          "starved of CPU instead of running out of trajectory (0 = never wait)", (0.0, 10.0), True),
     "reset_object_on_start": (False, "put the object back (resting, centred) when the first trajectory is accepted, "
                               "so that its motion starts with the arm's", None, True),
 }
@@ -140,6 +144,8 @@ class SimRobot(Node):
         self._prev_gt = None
         self._reset_on_start = bool(p["reset_object_on_start"])
         self._wait_for_graph_s = float(p["wait_for_graph_s"])
+        self._sync_s = float(p["trajectory_sync_s"])
+        self._last_accept_t = None
         self._lost_logged = False
         self._outq: queue.Queue = queue.Queue(maxsize=64)
         self._pub_thread = threading.Thread(target=self._publisher, name="sim_robot_publisher", daemon=True)
@@ -233,6 +239,7 @@ class SimRobot(Node):
                     reason = w.submit_trajectory(names, points, stamp)
                     if reason is None:
                         self._counts["accepted"] += 1
+                        self._last_accept_t = w.time_s
                         if self._reset_on_start and self._counts["accepted"] == 1 and w.sheet is not None:
                             w.reset_object()
                             self._prev_gt = None
@@ -246,6 +253,11 @@ class SimRobot(Node):
                     self._lost_logged = False
                     self._counts["resets"] += 1
                     self._reset_requests.popleft().set()
+                if (self._sync_s > 0 and self._last_accept_t is not None
+                        and w.time_s - self._last_accept_t >= self._sync_s - 0.5 * self.dt):
+                    self._counts["sync_waits"] += 1
+                    time.sleep(0.0005)  # wait for the next trajectory (trajectory_sync_s)
+                    continue
                 w.step()
                 self._publish_step()
                 if self._pace_reset:
@@ -269,17 +281,18 @@ class SimRobot(Node):
 
     def _wait_for_graph(self) -> None:
         """Hold at the start (publishing /clock and /joint_states at the start time every 0.1 s of wall time)
-        until the trajectory topic has a publisher and the images a subscriber, so that the motion and the
-        frames do not depend on how quickly discovery happened."""
+        until the trajectory topic has a publisher, the images and the ground truth a subscriber, so that the
+        motion, the frames and what a listener records do not depend on how quickly discovery happened."""
         t_end = time.monotonic() + self._wait_for_graph_s
         def ready() -> bool:
             return (self.count_publishers(TRAJECTORY_TOPIC) > 0
-                    and (self.camera is None or self.pub_img.get_subscription_count() > 0))
+                    and (self.camera is None or self.pub_img.get_subscription_count() > 0)
+                    and (self.world.sheet is None or self.pub_vel.get_subscription_count() > 0))
         while not ready() and time.monotonic() < t_end and not self._stop.is_set() and rclpy.ok():
             time.sleep(0.1)
             self._publish_step(force=True)
         self.get_logger().info("graph ready: starting the simulation" if ready() else
-                               f"wait_for_graph_s: no trajectory publisher / image subscriber after "
+                               f"wait_for_graph_s: no trajectory publisher / image or ground-truth subscriber after "
                                f"{self._wait_for_graph_s:g} s; starting anyway")
 
     def _put(self, item) -> None:
@@ -368,8 +381,8 @@ class SimRobot(Node):
             msg.step = img.shape[1] * 3
             msg.data = img.tobytes()
             self._info.header.stamp = msg.header.stamp
+            self.pub_info.publish(self._info)  # the intrinsics first: a listener can check the image against them
             self.pub_img.publish(msg)
-            self.pub_info.publish(self._info)
         elif kind == "diag":
             self.pub_diag.publish(item[1])
 
@@ -400,7 +413,7 @@ class SimRobot(Node):
         values = {"sim_time_s": round(w.time_s, 6), "real_time_factor": rtf, "real_time_factor_cap": self.rtf_cap,
                   "joint_state_rate_hz": 1.0 / (self.n_js * self.dt), "clock_rate_hz": 1.0 / (self.n_clock * self.dt),
                   "camera_rate_hz": (1.0 / (self.n_cam * self.dt)) if self.camera else 0.0,
-                  "frames": c["frames"], "joint_states": c["joint_states"]}
+                  "frames": c["frames"], "joint_states": c["joint_states"], "trajectory_sync_waits": c["sync_waits"]}
         for i, n in enumerate(JOINT_NAMES):
             values[f"tracking_error_{n}_rad"] = float(err[i])
         values["safety_limited"] = bool(np.any(w.follower.safety.limited))

@@ -1,0 +1,136 @@
+"""Soak of the running graph: sim_robot (cheese, camera 320x240 @ 30 Hz, default real-time cap 1.0),
+trajectory_generator (the paper's 12 Hz motion) and vision for ``--minutes`` of wall time.
+
+    nice -n -5 .venv/bin/python bench/bench_soak.py [--minutes 10] [--warmup 60]
+
+Samples every node process's RSS (psutil) every 5 s, counts /joint_states (distinct stamps) against 500 Hz of
+simulated time, and reads sim_robot's /diagnostics for refused trajectories. The 2.4 motion walks the object
+off the plate after a few seconds: whenever sim_robot reports the object lost, the bench calls
+/sim_robot/reset, so vision and the ground truth keep working throughout. Prints, and checks: RSS growth of
+every node < 5 % from the first 30 s after the warm-up to the last 30 s; /joint_states within 1 % of 500 Hz
+of simulated time; no trajectory refused. Exit code 0 when all hold.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from bench_graph_rtf import Graph, graph_params  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--minutes", type=float, default=10.0)
+    ap.add_argument("--warmup", type=float, default=60.0, help="wall seconds before the RSS baseline (60)")
+    ap.add_argument("--cap", type=float, default=1.0, help="sim_robot real_time_factor (default cap 1.0)")
+    a = ap.parse_args()
+    from diagnostic_msgs.msg import DiagnosticArray
+    from sensor_msgs.msg import JointState
+    from std_srvs.srv import Trigger
+
+    st = {"js": set(), "rejected": 0, "accepted": 0, "lost": False, "lost_events": 0, "last_reason": ""}
+
+    def on_js(m) -> None:
+        st["js"].add(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec)
+
+    def on_diag(m) -> None:
+        for s in m.status:
+            kv = {v.key: v.value for v in s.values}
+            if s.name == "sim_robot: trajectory input":
+                st["rejected"] = int(kv.get("rejected", 0))
+                st["accepted"] = int(kv.get("accepted", 0))
+                if kv.get("last_rejection"):
+                    st["last_reason"] = kv["last_rejection"]
+            elif s.name == "sim_robot: object":
+                lost = s.level == b"\x02"
+                if lost and not st["lost"]:
+                    st["lost_events"] += 1
+                st["lost"] = lost
+
+    logdir = Path(tempfile.mkdtemp(prefix="peel_soak_"))
+    g = Graph(graph_params(320, 240, a.cap), logdir,
+              extra_topics=[(JointState, "/joint_states", on_js), (DiagnosticArray, "/diagnostics", on_diag)])
+    cli = g.node.create_client(Trigger, "/sim_robot/reset")
+    print(f"soak: {a.minutes:g} min wall, warm-up {a.warmup:g} s, cap {a.cap:g}; logs in {logdir}; load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)", flush=True)
+    rss = {name: [] for name in g.procs}
+    resets = 0
+    pending = None
+    try:
+        t0 = time.monotonic()
+        while g.clock < 0.5:
+            g.spin_for(0.1)
+            if time.monotonic() - t0 > 120:
+                raise RuntimeError(f"no /clock within 120 s (logs: {logdir})")
+        t_start = time.monotonic()
+        sim_start = g.clock
+        js_mark = None
+        next_sample = t_start
+        while time.monotonic() - t_start < a.minutes * 60:
+            g.spin_for(0.2)
+            now = time.monotonic()
+            if st["lost"] and pending is None and cli.service_is_ready():
+                pending = cli.call_async(Trigger.Request())
+            if pending is not None and pending.done():
+                resets += 1
+                pending = None
+                st["lost"] = False
+            if js_mark is None and now - t_start >= a.warmup:
+                js_mark = (g.clock, len(st["js"]))
+            if now >= next_sample:
+                next_sample += 5.0
+                for name, p in g.procs.items():
+                    try:
+                        rss[name].append((now - t_start, p.memory_info().rss))
+                    except Exception:
+                        rss[name].append((now - t_start, float("nan")))
+                el = now - t_start
+                if int(el) % 60 < 5:
+                    print(f"  {el / 60:4.1f} min: sim time {g.clock:7.1f} s, joint states {len(st['js'])}, "
+                          f"refused {st['rejected']}, object resets {resets}, RSS " + ", ".join(
+                              f"{n} {v[-1][1] / 2**20:.0f} MiB" for n, v in rss.items()), flush=True)
+        sim_end = g.clock
+        wall = time.monotonic() - t_start
+        js_stamps = sorted(st["js"])
+    finally:
+        g.close()
+    # joint states over the whole run, in simulated time (distinct stamps)
+    lo, hi = int(sim_start * 1e9), int(sim_end * 1e9)
+    n_js = sum(1 for s in js_stamps if lo < s <= hi)
+    rate = n_js / max(sim_end - sim_start, 1e-9)
+    ok_rate = abs(rate - 500.0) <= 5.0
+    print(f"wall {wall:.0f} s, simulated {sim_end - sim_start:.1f} s (real-time factor {(sim_end - sim_start) / wall:.3f}); "
+          f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"/joint_states: {n_js} distinct stamps over {sim_end - sim_start:.1f} s of simulated time = {rate:.2f} Hz "
+          f"(target 500 +- 1 %): {'PASS' if ok_rate else 'FAIL'}")
+    ok_rss = True
+    print("| node | RSS after warm-up (MiB) | RSS at the end (MiB) | growth |")
+    print("|---|---|---|---|")
+    for name, samples in rss.items():
+        base = [v for t, v in samples if a.warmup <= t < a.warmup + 30]
+        end = [v for t, v in samples if t >= wall - 30]
+        if not base or not end:
+            print(f"| {name} | - | - | run too short |")
+            ok_rss = False
+            continue
+        b, e = sum(base) / len(base), sum(end) / len(end)
+        growth = (e - b) / b
+        ok_rss &= growth < 0.05
+        print(f"| {name} | {b / 2**20:.1f} | {e / 2**20:.1f} | {100 * growth:+.2f} % |")
+    print(f"RSS growth < 5 % for every node: {'PASS' if ok_rss else 'FAIL'}")
+    ok_traj = st["rejected"] == 0
+    print(f"trajectories: {st['accepted']} accepted, {st['rejected']} refused"
+          f"{' (last: ' + st['last_reason'] + ')' if st['rejected'] else ''}: {'PASS' if ok_traj else 'FAIL'}")
+    print(f"object lost {st['lost_events']} times, put back {resets} times (/sim_robot/reset)")
+    return 0 if (ok_rate and ok_rss and ok_traj) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
