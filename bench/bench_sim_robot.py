@@ -25,9 +25,8 @@ from peel_ros.core.vision.camera import CameraConfig  # noqa: E402
 from peel_ros.sim.world import BulletWorld  # noqa: E402
 
 
-def points(arm, T):
+def points(arm, T, ramp=0.3):
     t = np.arange(0.0, T, 0.005)
-    ramp = 0.3
     r = np.where(t < ramp, np.sin(0.5 * math.pi * t / ramp) ** 2, 1.0)
     rd = np.where(t < ramp, 0.5 * math.pi / ramp * np.sin(math.pi * t / ramp), 0.0)
     rdd = np.where(t < ramp, 0.5 * (math.pi / ramp) ** 2 * np.cos(math.pi * t / ramp), 0.0)

@@ -1,6 +1,6 @@
 """How soon can the model's object leave the plate at the demo's motion? (chooses the demo's window)
 
-    nice -n 10 .venv/bin/python bench/bench_walk_off.py [--seeds 30] [--duration 6] [--object cheese]
+    nice -n 10 .venv/bin/python bench/bench_walk_off.py [--seeds 40] [--duration 3] [--object cheese] [--world]
 
 The sheet alone (peel_ros.core.sheet.SheetSim, the plate moved by eqs. 10-11: A_p 12 deg, B_p 3 mm, 12 Hz =
 omega_p/omega_n 2.4, 0.5 s ramp, i.e. ``make demo``'s motion), one run per seed (the object's seeded initial
@@ -8,6 +8,8 @@ perturbation). Per run it records, from the start of the motion: the first time 
 failure_slip_mm (the paper's failure criterion, section VI), the first time a tile centre lies outside the
 plate's top face, and the first times >= 10 %, 25 % and 50 % of the tiles do (sim_robot's "off_plate" is
 ``world.off_plate_fraction`` of config/sim_robot.yaml). Prints the table and the earliest times over all seeds.
+With ``--world`` the runs are sim_robot's own simulation instead (``peel_ros.sim.world.BulletWorld``: the
+PyBullet arm following the same motion through the JTC, with the sheet's reaction on the plate).
 """
 from __future__ import annotations
 
@@ -22,8 +24,34 @@ from peel_ros.core.params import PlateMotion, load_object, load_sim
 from peel_ros.core.sheet import DivergenceError, SheetSim
 
 
-def run_seed(obj, sim, motion, seed: int, duration: float, frac: float) -> dict:
-    s = SheetSim(obj, sim, seed=seed)
+class _WorldSheet:
+    """BulletWorld stepped like SheetSim.step_sinusoid (1 ms), exposing the sheet's observations."""
+
+    def __init__(self, obj, seed: int, duration: float):
+        sys.path.insert(0, __file__.rsplit("/", 1)[0])
+        from bench_sim_robot import points
+
+        from peel_ros.core.kinematics import JOINT_NAMES
+        from peel_ros.sim.world import BulletWorld
+
+        self.w = BulletWorld(obj=obj, seed=seed)
+        self.w.submit_trajectory(list(JOINT_NAMES), points(self.w.arm, duration + 0.2, ramp=0.5), 0.0)
+
+    def __getattr__(self, name):
+        return getattr(self.w.sheet, name)
+
+    def step_sinusoid(self, motion, n):
+        self.w.step()
+        if self.w.failure == "diverged":
+            raise DivergenceError("diverged")
+
+    @property
+    def time_s(self):
+        return self.w.time_s
+
+
+def run_seed(obj, sim, motion, seed: int, duration: float, frac: float, world: bool = False) -> dict:
+    s = _WorldSheet(obj, seed, duration) if world else SheetSim(obj, sim, seed=seed)
     half = sim.plate_size_mm * 1e-3 / 2
     out = {"seed": seed, "slip_s": None, "first_tile_off_s": None, "off10_s": None, "off25_s": None,
            "off50_s": None, "diverged": False, "omega_b_deg_s": None}
@@ -65,18 +93,19 @@ def main() -> int:
     ap.add_argument("--duration", type=float, default=6.0, help="simulated seconds per run (6)")
     ap.add_argument("--object", default="cheese")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON too")
+    ap.add_argument("--world", action="store_true", help="sim_robot's BulletWorld instead of the sheet alone")
     a = ap.parse_args()
     obj, sim = load_object(a.object), load_sim()
     motion = PlateMotion(amplitude_deg=12.0, linear_amplitude_mm=3.0, omega_p_rad_s=24 * math.pi, ramp_s=0.5)
     rows = []
     fmt = lambda v: "-" if v is None else f"{v:.2f}"
-    print(f"{a.object}, A_p 12 deg, B_p 3 mm, 12 Hz, ramp 0.5 s, {a.duration:g} s per seed; times from the start "
+    print(f"{'BulletWorld (arm + sheet)' if a.world else 'SheetSim (sheet alone)'}: {a.object}, A_p 12 deg, B_p 3 mm, 12 Hz, ramp 0.5 s, {a.duration:g} s per seed; times from the start "
           f"of the motion (s; '-' = not within the run)", flush=True)
     print("| seed | slip > 10 mm (s) | first tile off (s) | >= 10 % off (s) | >= 25 % off (s) | >= 50 % off (s) "
           "| omega_B from 1 s (deg/s) |")
     print("|---|---|---|---|---|---|---|")
     for seed in range(a.first_seed, a.first_seed + a.seeds):
-        r = run_seed(obj, sim, motion, seed, a.duration, 0.1)
+        r = run_seed(obj, sim, motion, seed, a.duration, 0.1, a.world)
         rows.append(r)
         print(f"| {seed} | {fmt(r['slip_s'])} | {fmt(r['first_tile_off_s'])} | {fmt(r['off10_s'])} | "
               f"{fmt(r['off25_s'])} | {fmt(r['off50_s'])} | {fmt(r['omega_b_deg_s'])} |", flush=True)

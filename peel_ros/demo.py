@@ -18,9 +18,12 @@ It stops everything and prints as its last line::
 
     omega_B: vision <v> deg/s, ground truth <t> deg/s
 
-The default window, 1.2-1.8 s after the start, ends before the earliest time the model's object was seen
-to leave the plate at this motion over 30 seeds (``bench/bench_walk_off.py``: 1.97 s); the 2.4 motion walks
-the object about the plate chaotically and, for some seeds, off it within 2-4 s.
+The default window, 0.7-1.05 s after the start of the motion, ends before the earliest time the model's
+object was seen to leave the plate (a quarter of its tiles off the top face, sim_robot's "off_plate") at this
+motion over 40 seeds: 1.11 s (``bench/bench_walk_off.py``; median 2.25 s for the 4 of 40 seeds that did within
+3 s). The 2.4 motion walks the object about the plate chaotically; the rotation is established by 0.5 s (the
+end of the ramp). Vision runs with ``--vision-omega-window`` (0.5 s) so that its estimates in the window fit
+the rotation after the ramp rather than the spin-up.
 
 If the object is lost before the end of the window (sim_robot: off the plate, out of the camera's view,
 turned over, diverged) the last line gives that reason (``omega_B: not measured: ...``); if vision gave too few
@@ -95,6 +98,16 @@ def run(args) -> int:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     logdir = Path(args.log_dir) if args.log_dir else Path(tempfile.mkdtemp(prefix="peel_demo_"))
     logdir.mkdir(parents=True, exist_ok=True)
+    import yaml
+
+    from peel_ros.config import config_dir
+    from peel_ros.core.vision.config import load_vision
+
+    vcfg = yaml.safe_load((config_dir() / "vision.yaml").read_text())
+    vcfg["omega_window_s"] = float(args.vision_omega_window)
+    vision_yaml = logdir / "vision.yaml"
+    vision_yaml.write_text(yaml.safe_dump(vcfg, sort_keys=False))
+    W = load_vision(vision_yaml).omega_window_s  # validated like the node will
     if not (0 < args.window < args.sim_time):
         print(f"demo: error: --window must be in (0, --sim-time), got {args.window}", file=sys.stderr)
         return 2
@@ -147,7 +160,8 @@ def run(args) -> int:
     t_end = math.inf
     code = 0
     try:
-        children.append(Child("vision", {"use_sim_time": True, "object": args.object}, env, logdir))
+        children.append(Child("vision", {"use_sim_time": True, "object": args.object,
+                                         "vision_config": str(vision_yaml)}, env, logdir))
         children.append(Child("trajectory_generator", {
             "use_sim_time": True, "autostart": True, "amplitude_deg": args.amplitude_deg,
             "linear_amplitude_mm": args.linear_amplitude_mm, "frequency_hz": args.frequency_hz,
@@ -202,9 +216,6 @@ def run(args) -> int:
     w0 = t_end - float(args.window)
     import numpy as np
 
-    from peel_ros.core.vision.config import load_vision
-
-    W = load_vision().omega_window_s
     vis = [(t, w) for t, w in data["vision"] if w0 <= t <= t_end and math.isfinite(w)]
     tru = sorted((t, w) for t, w in data["truth"] if math.isfinite(w))
     yaw = sorted(data["yaw"])
@@ -248,9 +259,11 @@ def run(args) -> int:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m peel_ros.demo", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sim-time", type=float, default=1.8,
-                    help="simulated seconds to run from the start of the motion (default 1.8)")
-    ap.add_argument("--window", type=float, default=0.6, help="average over the last this many seconds (0.6)")
+    ap.add_argument("--sim-time", type=float, default=1.05,
+                    help="simulated seconds to run from the start of the motion (default 1.05)")
+    ap.add_argument("--window", type=float, default=0.35, help="average over the last this many seconds (0.35)")
+    ap.add_argument("--vision-omega-window", type=float, default=0.5,
+                    help="vision's omega_window_s (s) for this run (default 0.5; config/vision.yaml has 1.0)")
     ap.add_argument("--seed", type=int, default=0, help="sim_robot's seed of the object's initial perturbation")
     ap.add_argument("--object", default="cheese", help="cheese, pancake, rigid or a YAML path")
     ap.add_argument("--amplitude-deg", type=float, default=12.0, help="A_p (deg)")
