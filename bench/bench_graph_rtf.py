@@ -4,6 +4,8 @@ motion: 12 deg, 3 mm, 12 Hz, 0.5 s ramp) and vision, three processes, sim_robot 
 
     .venv/bin/python bench/bench_graph_rtf.py [--seconds 15] [--sizes 320x240,640x480] [--cap 0.0]
 
+The 2.4 motion walks the object off the plate after a few seconds: whenever sim_robot reports it lost (ERROR
+in /diagnostics), the bench calls /sim_robot/reset, so the measured load is the object on the plate.
 Prints, per image size: simulated seconds per wall second, the CPU share of each node process over the
 window, the vision estimates received, and the machine's load average (the machine may be shared).
 Own ROS_DOMAIN_ID (test/ros_harness.allocate_domain_id), LOCALHOST discovery.
@@ -23,13 +25,13 @@ sys.path.insert(0, str(HERE.parent / "test"))
 from ros_harness import allocate_domain_id, release_domain_id  # noqa: E402
 
 
-def graph_params(width: int, height: int, cap: float, seed: int = 0) -> dict:
+def graph_params(width: int, height: int, cap: float, seed: int = 0, sync_s: float = 0.0) -> dict:
     motion = {"amplitude_deg": 12.0, "linear_amplitude_mm": 3.0, "frequency_hz": 12.0, "ramp_s": 0.5}
     return {
         "vision": {"use_sim_time": True, "object": "cheese"},
         "trajectory_generator": dict(use_sim_time=True, autostart=True, **motion),
         "sim_robot": {"object": "cheese", "camera_enable": True, "camera_rate_hz": 30.0, "camera_width": width,
-                      "camera_height": height, "real_time_factor": cap, "seed": seed},
+                      "camera_height": height, "real_time_factor": cap, "seed": seed, "trajectory_sync_s": sync_s},
     }
 
 
@@ -61,8 +63,18 @@ class Graph:
         self.node.create_subscription(Clock, "/clock", self._on_clock,
                                       QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
         self.node.create_subscription(TwistStamped, "/peel/object_velocity", self._on_vision, 50)
+        from diagnostic_msgs.msg import DiagnosticArray
+        from std_srvs.srv import Trigger
+
+        self.lost = False
+        self.lost_events = 0
+        self.resets = 0
+        self._reset_future = None
+        self._reset_cli = self.node.create_client(Trigger, "/sim_robot/reset")
+        self._trigger = Trigger
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 20)
         for msg_type, topic, cb in extra_topics:
-            self.node.create_subscription(msg_type, topic, cb, 50)
+            self.node.create_subscription(msg_type, topic, cb, 1000)
         self.children = [Child(name, p, env, logdir) for name, p in params.items()]
         self.procs = {c.name: psutil.Process(c.proc.pid) for c in self.children}
 
@@ -72,10 +84,28 @@ class Graph:
     def _on_vision(self, m) -> None:
         self.n_vision += 1
 
+    def _on_diag(self, m) -> None:
+        for s in m.status:
+            if s.name == "sim_robot: object":
+                lost = s.level == b"\x02"
+                if lost and not self.lost:
+                    self.lost_events += 1
+                self.lost = lost
+
+    def _auto_reset(self) -> None:
+        """Put the object back (/sim_robot/reset) when sim_robot reports it lost."""
+        if self.lost and self._reset_future is None and self._reset_cli.service_is_ready():
+            self._reset_future = self._reset_cli.call_async(self._trigger.Request())
+        if self._reset_future is not None and self._reset_future.done():
+            self.resets += 1
+            self._reset_future = None
+            self.lost = False
+
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             self.ex.spin_once(timeout_sec=0.02)
+            self._auto_reset()
             for c in self.children:
                 if not c.alive():
                     raise RuntimeError(f"{c.name} exited (code {c.proc.returncode}):\n{c.tail()}")
@@ -122,7 +152,7 @@ def measure(width: int, height: int, seconds: float, cap: float, warmup: float) 
     wall = w1 - w0
     return {"size": f"{width}x{height}", "rtf": (c1 - c0) / wall, "sim_s": c1 - c0, "wall_s": wall,
             "cpu": {k: (cpu1[k] - cpu0[k]) / wall for k in cpu0}, "vision_per_sim_s": (nv1 - nv0) / max(c1 - c0, 1e-9),
-            "load": (load0, load1), "logs": str(logdir)}
+            "load": (load0, load1), "logs": str(logdir), "resets": g.resets}
 
 
 def main() -> int:
@@ -141,12 +171,15 @@ def main() -> int:
         cpu = ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["cpu"].items())
         print(f"{r['size']:>8s}: real-time factor {r['rtf']:.2f} ({r['sim_s']:.2f} s simulated in {r['wall_s']:.1f} s "
               f"wall, cap {a.cap:g}); CPU {cpu}; vision estimates {r['vision_per_sim_s']:.1f} per sim s; "
-              f"load average {r['load'][0]:.2f} -> {r['load'][1]:.2f}", flush=True)
-    print("| image | real-time factor | sim_robot CPU | vision CPU | trajectory_generator CPU | vision estimates per sim s |")
-    print("|---|---|---|---|---|---|")
+              f"load average {r['load'][0]:.2f} -> {r['load'][1]:.2f}; object put back {r['resets']} times",
+              flush=True)
+    print("| image | real-time factor | sim_robot CPU | sim s per sim_robot CPU s | vision CPU | trajectory_generator CPU "
+          "| vision estimates per sim s |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         c = r["cpu"]
-        print(f"| {r['size']} | {r['rtf']:.2f} | {100 * c['sim_robot']:.0f} % | {100 * c['vision']:.0f} % | "
+        print(f"| {r['size']} | {r['rtf']:.2f} | {100 * c['sim_robot']:.0f} % | {r['rtf'] / c['sim_robot']:.2f} | "
+              f"{100 * c['vision']:.0f} % | "
               f"{100 * c['trajectory_generator']:.0f} % | {r['vision_per_sim_s']:.1f} |")
     return 0
 

@@ -30,12 +30,13 @@ def main() -> int:
     ap.add_argument("--minutes", type=float, default=10.0)
     ap.add_argument("--warmup", type=float, default=60.0, help="wall seconds before the RSS baseline (60)")
     ap.add_argument("--cap", type=float, default=1.0, help="sim_robot real_time_factor (default cap 1.0)")
+    ap.add_argument("--sync", type=float, default=0.0,
+                    help="sim_robot trajectory_sync_s (default 0 = off, sim_robot's default; make demo uses 0.15)")
     a = ap.parse_args()
     from diagnostic_msgs.msg import DiagnosticArray
     from sensor_msgs.msg import JointState
-    from std_srvs.srv import Trigger
 
-    st = {"js": set(), "rejected": 0, "accepted": 0, "lost": False, "lost_events": 0, "last_reason": ""}
+    st = {"js": set(), "rejected": 0, "accepted": 0, "last_reason": "", "published": None}
 
     def on_js(m) -> None:
         st["js"].add(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec)
@@ -43,45 +44,38 @@ def main() -> int:
     def on_diag(m) -> None:
         for s in m.status:
             kv = {v.key: v.value for v in s.values}
+            if s.name == "sim_robot: simulation":
+                st["published"] = (float(kv.get("sim_time_s", 0.0)), int(kv.get("joint_states", 0)))
             if s.name == "sim_robot: trajectory input":
                 st["rejected"] = int(kv.get("rejected", 0))
                 st["accepted"] = int(kv.get("accepted", 0))
                 if kv.get("last_rejection"):
                     st["last_reason"] = kv["last_rejection"]
-            elif s.name == "sim_robot: object":
-                lost = s.level == b"\x02"
-                if lost and not st["lost"]:
-                    st["lost_events"] += 1
-                st["lost"] = lost
 
     logdir = Path(tempfile.mkdtemp(prefix="peel_soak_"))
-    g = Graph(graph_params(320, 240, a.cap), logdir,
+    g = Graph(graph_params(320, 240, a.cap, sync_s=a.sync), logdir,
               extra_topics=[(JointState, "/joint_states", on_js), (DiagnosticArray, "/diagnostics", on_diag)])
-    cli = g.node.create_client(Trigger, "/sim_robot/reset")
-    print(f"soak: {a.minutes:g} min wall, warm-up {a.warmup:g} s, cap {a.cap:g}; logs in {logdir}; load average "
+    pub0 = None
+    print(f"soak: {a.minutes:g} min wall, warm-up {a.warmup:g} s, cap {a.cap:g}, trajectory_sync_s {a.sync:g}; logs in {logdir}; load average "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)", flush=True)
     rss = {name: [] for name in g.procs}
     resets = 0
-    pending = None
     try:
         t0 = time.monotonic()
         while g.clock < 0.5:
             g.spin_for(0.1)
             if time.monotonic() - t0 > 120:
                 raise RuntimeError(f"no /clock within 120 s (logs: {logdir})")
+        g.spin_for(2.0)
         t_start = time.monotonic()
         sim_start = g.clock
+        pub0 = st["published"]
         js_mark = None
         next_sample = t_start
         while time.monotonic() - t_start < a.minutes * 60:
             g.spin_for(0.2)
             now = time.monotonic()
-            if st["lost"] and pending is None and cli.service_is_ready():
-                pending = cli.call_async(Trigger.Request())
-            if pending is not None and pending.done():
-                resets += 1
-                pending = None
-                st["lost"] = False
+            resets = g.resets
             if js_mark is None and now - t_start >= a.warmup:
                 js_mark = (g.clock, len(st["js"]))
             if now >= next_sample:
@@ -108,7 +102,11 @@ def main() -> int:
     ok_rate = abs(rate - 500.0) <= 5.0
     print(f"wall {wall:.0f} s, simulated {sim_end - sim_start:.1f} s (real-time factor {(sim_end - sim_start) / wall:.3f}); "
           f"load average now {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"/joint_states: {n_js} distinct stamps over {sim_end - sim_start:.1f} s of simulated time = {rate:.2f} Hz "
+    pub1 = st["published"]
+    if pub0 and pub1 and pub1[0] > pub0[0]:
+        prate = (pub1[1] - pub0[1]) / (pub1[0] - pub0[0])
+        print(f"/joint_states published by sim_robot (its /diagnostics count): {prate:.2f} Hz of simulated time")
+    print(f"/joint_states received: {n_js} distinct stamps over {sim_end - sim_start:.1f} s of simulated time = {rate:.2f} Hz "
           f"(target 500 +- 1 %): {'PASS' if ok_rate else 'FAIL'}")
     ok_rss = True
     print("| node | RSS after warm-up (MiB) | RSS at the end (MiB) | growth |")
@@ -128,7 +126,7 @@ def main() -> int:
     ok_traj = st["rejected"] == 0
     print(f"trajectories: {st['accepted']} accepted, {st['rejected']} refused"
           f"{' (last: ' + st['last_reason'] + ')' if st['rejected'] else ''}: {'PASS' if ok_traj else 'FAIL'}")
-    print(f"object lost {st['lost_events']} times, put back {resets} times (/sim_robot/reset)")
+    print(f"object lost {g.lost_events} times, put back {g.resets} times (/sim_robot/reset)")
     return 0 if (ok_rate and ok_rss and ok_traj) else 1
 
 
