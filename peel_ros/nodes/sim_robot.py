@@ -6,7 +6,8 @@ fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs wi
 Threads: the simulation thread steps the world and takes snapshots (joint state, ground truth, what the
 camera sees, diagnostics) at their rates; a publisher thread builds the messages, draws the camera frames
 (``BulletWorld.render_snapshot``) and publishes them, while the simulation thread is inside the compiled
-sheet kernel (which releases the GIL). The snapshot queue is bounded: a slow publisher slows the simulation
+sheet kernel (which releases the GIL; without an object everything is published from the simulation
+thread). The snapshot queue is bounded: a slow publisher slows the simulation
 down rather than dropping messages or growing memory.
 
 When the object is lost (off the plate, out of the camera's view, turned over, or the integration diverged:
@@ -122,7 +123,7 @@ class SimRobot(Node):
         self.dt = self.world.dt
         self._apply_rates(p)
 
-        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=50))
+        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=500))  # 1 s: bursts are not dropped
         self.pub_clock = self.create_publisher(Clock, "/clock", QoSProfile(depth=10))
         self.pub_pose = self.create_publisher(PoseStamped, "/peel/ground_truth/object_pose", 10)
         self.pub_vel = self.create_publisher(TwistStamped, "/peel/ground_truth/object_velocity", 10)
@@ -148,6 +149,8 @@ class SimRobot(Node):
         self._last_accept_t = None
         self._lost_logged = False
         self._outq: queue.Queue = queue.Queue(maxsize=64)
+        # without the sheet there is no GIL-free kernel to overlap with: publish in the simulation thread
+        self._inline = self.world.sheet is None
         self._pub_thread = threading.Thread(target=self._publisher, name="sim_robot_publisher", daemon=True)
         self._pub_thread.start()
         self._thread = threading.Thread(target=self._run, name="sim_robot_loop", daemon=True)
@@ -297,6 +300,9 @@ class SimRobot(Node):
 
     def _put(self, item) -> None:
         """Hand a snapshot to the publisher thread (blocks when it is 64 behind: back-pressure)."""
+        if self._inline:
+            self._publish(item)
+            return
         while not self._stop.is_set():
             try:
                 self._outq.put(item, timeout=0.5)
