@@ -1,4 +1,4 @@
-"""The demo end to end at a short simulated duration: three node processes, the result line, clean exit."""
+"""The demo end to end (its default 1.05 s window): three node processes, the result line, clean exit."""
 import os
 import re
 import subprocess
@@ -19,7 +19,7 @@ def test_demo_short_run(tmp_path):
     did = allocate_domain_id()
     try:
         env = dict(os.environ, ROS_DOMAIN_ID=str(did), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        r = subprocess.run([sys.executable, "-m", "peel_ros.demo", "--sim-time", "1.8", "--window", "0.6",
+        r = subprocess.run([sys.executable, "-m", "peel_ros.demo",
                             "--log-dir", str(tmp_path)], cwd=REPO, env=env, capture_output=True, text=True,
                            timeout=240)
     finally:
