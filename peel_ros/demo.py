@@ -7,13 +7,14 @@ on the plate when the first trajectory arrives (``reset_object_on_start``), so t
 the arm's and the window below is measured from that instant; it waits for the other nodes to be discovered
 before its first step (``wait_for_graph_s``) and never runs more than 0.15 s of simulated time past the latest
 trajectory message (``trajectory_sync_s``; the generator streams one every 0.1 s), so a generator starved of
-CPU slows the simulation down instead of letting the arm run out of trajectory. The demo averages omega_B from vision (/peel/object_velocity)
-over the estimates stamped in the window [sim_time - window, sim_time] (seconds after the start of the
+CPU slows the simulation down instead of letting the arm run out of trajectory. The demo averages omega_B
+from vision (/peel/object_velocity) over the estimates stamped in the window [sim_time - window, sim_time] (seconds after the start of the
 motion) and the ground truth at the same stamps, computed the way vision computes its estimate: vision's
 omega_B at stamp t is the slope of a line fitted to its yaw over [t - omega_window_s, t] (config/vision.yaml),
 so the ground truth at t is the slope of a line fitted to the simulator's yaw
 (/peel/ground_truth/object_pose, 100 Hz) over the same interval. (The instantaneous ground truth
-interpolated at the stamps is logged too; it differs from a 1 s fit by the walk's own variation, +-5-10 %.)
+interpolated at the stamps is logged too; against vision's 1 s fit it differed by -5 % to +6 % in four
+measured runs: the walk's own variation of omega_B.)
 It stops everything and prints as its last line::
 
     omega_B: vision <v> deg/s, ground truth <t> deg/s
@@ -103,11 +104,17 @@ def run(args) -> int:
     from peel_ros.config import config_dir
     from peel_ros.core.vision.config import load_vision
 
+    from peel_ros.config import ConfigError
+
     vcfg = yaml.safe_load((config_dir() / "vision.yaml").read_text())
     vcfg["omega_window_s"] = float(args.vision_omega_window)
     vision_yaml = logdir / "vision.yaml"
     vision_yaml.write_text(yaml.safe_dump(vcfg, sort_keys=False))
-    W = load_vision(vision_yaml).omega_window_s  # validated like the node will
+    try:
+        W = load_vision(vision_yaml).omega_window_s  # validated like the node will
+    except (ConfigError, ValueError) as e:
+        print(f"demo: error: --vision-omega-window: {e}", file=sys.stderr)
+        return 2
     if not (0 < args.window < args.sim_time):
         print(f"demo: error: --window must be in (0, --sim-time), got {args.window}", file=sys.stderr)
         return 2
