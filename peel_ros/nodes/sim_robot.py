@@ -3,6 +3,17 @@
 The simulation owns time: it publishes /clock and stamps everything with the simulation time; it runs as
 fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs with use_sim_time.
 
+Threads: the simulation thread steps the world and takes snapshots (joint state, ground truth, what the
+camera sees, diagnostics) at their rates; a publisher thread builds the messages, draws the camera frames
+(``BulletWorld.render_snapshot``) and publishes them, while the simulation thread is inside the compiled
+sheet kernel (which releases the GIL; without an object everything is published from the simulation
+thread). The snapshot queue is bounded: a slow publisher slows the simulation
+down rather than dropping messages or growing memory.
+
+When the object is lost (off the plate, out of the camera's view, turned over, or the integration diverged:
+``BulletWorld.lost``) the node logs it once, reports it as an ERROR in /diagnostics and stops publishing
+the ground truth (until ~/reset).
+
 Subscribes  /joint_trajectory_controller/joint_trajectory (trajectory_msgs/JointTrajectory; JTC semantics,
             peel_ros.core.jtc; a refused trajectory is logged (throttled), counted in /diagnostics, and the
             current command is left untouched)
@@ -17,6 +28,7 @@ from __future__ import annotations
 
 import collections
 import math
+import queue
 import threading
 import time
 from dataclasses import replace
@@ -69,6 +81,15 @@ PARAMS = {
     "arm_config": ("", "arm YAML (default config/arm.yaml)", None, True),
     "world_config": ("", "world YAML with a 'world' section (default config/sim_robot.yaml)", None, True),
     "camera_config": ("", "camera YAML (default config/camera.yaml)", None, True),
+    "wait_for_graph_s": (0.0, "before the first step, wait (wall time, at most this long) until a trajectory "
+                         "publisher, an image subscriber (camera on) and a ground-truth subscriber (object on) "
+                         "are matched (0 = start at once)",
+                         (0.0, 600.0), True),
+    "trajectory_sync_s": (0.0, "once a trajectory was accepted, never run more than this much simulated time past "
+                          "the arrival of the latest one: the simulation waits for a streaming generator that is "
+                          "starved of CPU instead of running out of trajectory (0 = never wait)", (0.0, 10.0), True),
+    "reset_object_on_start": (False, "put the object back (resting, centred) when the first trajectory is accepted, "
+                              "so that its motion starts with the arm's", None, True),
 }
 
 
@@ -102,7 +123,7 @@ class SimRobot(Node):
         self.dt = self.world.dt
         self._apply_rates(p)
 
-        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=50))
+        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=500))  # 1 s: bursts are not dropped
         self.pub_clock = self.create_publisher(Clock, "/clock", QoSProfile(depth=10))
         self.pub_pose = self.create_publisher(PoseStamped, "/peel/ground_truth/object_pose", 10)
         self.pub_vel = self.create_publisher(TwistStamped, "/peel/ground_truth/object_velocity", 10)
@@ -122,6 +143,16 @@ class SimRobot(Node):
         self._rejections_period = 0
         self._last_rejection = ""
         self._prev_gt = None
+        self._reset_on_start = bool(p["reset_object_on_start"])
+        self._wait_for_graph_s = float(p["wait_for_graph_s"])
+        self._sync_s = float(p["trajectory_sync_s"])
+        self._last_accept_t = None
+        self._lost_logged = False
+        self._outq: queue.Queue = queue.Queue(maxsize=64)
+        # without the sheet there is no GIL-free kernel to overlap with: publish in the simulation thread
+        self._inline = self.world.sheet is None
+        self._pub_thread = threading.Thread(target=self._publisher, name="sim_robot_publisher", daemon=True)
+        self._pub_thread.start()
         self._thread = threading.Thread(target=self._run, name="sim_robot_loop", daemon=True)
         self._thread.start()
         self.get_logger().info(f"sim_robot: object {p['object']}, camera {'%dx%d @ %g Hz' % (camera.width, camera.height, camera.rate_hz) if camera else 'off'}, "
@@ -200,6 +231,8 @@ class SimRobot(Node):
         w = self.world
         try:
             self._publish_step(force=True)
+            if self._wait_for_graph_s > 0:
+                self._wait_for_graph()
             wall0, sim0 = time.monotonic(), w.time_s
             self._pace_reset = False
             self._diag_wall, self._diag_sim = wall0, sim0
@@ -209,13 +242,25 @@ class SimRobot(Node):
                     reason = w.submit_trajectory(names, points, stamp)
                     if reason is None:
                         self._counts["accepted"] += 1
+                        self._last_accept_t = w.time_s
+                        if self._reset_on_start and self._counts["accepted"] == 1 and w.sheet is not None:
+                            w.reset_object()
+                            self._prev_gt = None
+                            self.get_logger().info(f"first trajectory at sim time {w.time_s:.3f} s: object "
+                                                   f"put back on the plate (reset_object_on_start)")
                     else:
                         self._reject(reason)
                 while self._reset_requests:
                     w.reset_object()
                     self._prev_gt = None
+                    self._lost_logged = False
                     self._counts["resets"] += 1
                     self._reset_requests.popleft().set()
+                if (self._sync_s > 0 and self._last_accept_t is not None
+                        and w.time_s - self._last_accept_t >= self._sync_s - 0.5 * self.dt):
+                    self._counts["sync_waits"] += 1
+                    time.sleep(0.0005)  # wait for the next trajectory (trajectory_sync_s)
+                    continue
                 w.step()
                 self._publish_step()
                 if self._pace_reset:
@@ -237,26 +282,104 @@ class SimRobot(Node):
             except Exception:
                 pass
 
+    def _wait_for_graph(self) -> None:
+        """Hold at the start (publishing /clock and /joint_states at the start time every 0.1 s of wall time)
+        until the trajectory topic has a publisher, the images and the ground truth a subscriber, so that the
+        motion, the frames and what a listener records do not depend on how quickly discovery happened."""
+        t_end = time.monotonic() + self._wait_for_graph_s
+        def ready() -> bool:
+            return (self.count_publishers(TRAJECTORY_TOPIC) > 0
+                    and (self.camera is None or self.pub_img.get_subscription_count() > 0)
+                    and (self.world.sheet is None or self.pub_vel.get_subscription_count() > 0))
+        while not ready() and time.monotonic() < t_end and not self._stop.is_set() and rclpy.ok():
+            time.sleep(0.1)
+            self._publish_step(force=True)
+        self.get_logger().info("graph ready: starting the simulation" if ready() else
+                               f"wait_for_graph_s: no trajectory publisher / image or ground-truth subscriber after "
+                               f"{self._wait_for_graph_s:g} s; starting anyway")
+
+    def _put(self, item) -> None:
+        """Hand a snapshot to the publisher thread (blocks when it is 64 behind: back-pressure)."""
+        if self._inline:
+            self._publish(item)
+            return
+        while not self._stop.is_set():
+            try:
+                self._outq.put(item, timeout=0.5)
+                return
+            except queue.Full:
+                continue
+
     def _publish_step(self, force: bool = False) -> None:
+        """Snapshots at their rates (simulation thread); the publisher thread turns them into messages."""
         w = self.world
         k = w.steps
         t = w.time_s
         if force or k % self.n_clock == 0:
-            self.pub_clock.publish(Clock(clock=_stamp(t)))
+            self._put(("clock", t))
         if force or k % self.n_js == 0:
-            q, qd, eff = w.joint_state()
+            self._put(("js", t, w.joint_state()))
+            self._counts["joint_states"] += 1
+        if w.sheet is not None and (force or k % self.n_gt == 0):
+            self._snapshot_ground_truth(t)
+        if self.camera is not None and (force or k % self.n_cam == 0):
+            if w.cfg.renderer == "fast":
+                self._put(("frame", t, w.camera_snapshot()))
+            else:
+                self._put(("image", t, w.render()))
+            self._counts["frames"] += 1
+        if not force and k % self.n_diag == 0:
+            now = time.monotonic()
+            rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
+            self._diag_wall, self._diag_sim = now, t
+            self._put(("diag", self._diagnostics(rtf)))
+
+    def _snapshot_ground_truth(self, t: float) -> None:
+        w = self.world
+        if w.lost is not None:
+            if not self._lost_logged:
+                self._lost_logged = True
+                self.get_logger().error(f"object lost ({w.lost}): {w.lost_reason}; ground truth stopped "
+                                        f"(~/reset puts the object back)")
+            return
+        pose = w.object_pose()
+        omega = w.object_omega_b()
+        if pose is None or omega is None or not all(map(math.isfinite, (*pose, omega))):
+            return
+        z = float(np.mean(w.sheet.tiles_in_plate()[:, 2]))
+        self._put(("gt", t, pose, omega, z))
+
+    # ---- the publisher thread -------------------------------------------------------------------------------
+    def _publisher(self) -> None:
+        while not self._stop.is_set():
+            try:
+                item = self._outq.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            try:
+                self._publish(item)
+            except Exception as e:  # never let one message stop the publisher
+                if self._stop.is_set() or not rclpy.ok():
+                    return
+                self.log.error("publish", f"publishing {item[0]} failed: {type(e).__name__}: {e}")
+
+    def _publish(self, item) -> None:
+        kind = item[0]
+        if kind == "clock":
+            self.pub_clock.publish(Clock(clock=_stamp(item[1])))
+        elif kind == "js":
+            _, t, (q, qd, eff) = item
             js = JointState()
             js.header.stamp = _stamp(t)
             js.name = list(JOINT_NAMES)
             js.position, js.velocity, js.effort = q.tolist(), qd.tolist(), eff.tolist()
             self.pub_js.publish(js)
-            self._counts["joint_states"] += 1
-        if w.sheet is not None and (force or k % self.n_gt == 0):
-            self._publish_ground_truth(t)
-        if self.camera is not None and (force or k % self.n_cam == 0):
-            img = w.render()
+        elif kind == "gt":
+            self._publish_ground_truth(*item[1:])
+        elif kind in ("frame", "image"):
+            img = self.world.render_snapshot(item[2]) if kind == "frame" else item[2]
             msg = Image()
-            msg.header.stamp = _stamp(t)
+            msg.header.stamp = _stamp(item[1])
             msg.header.frame_id = self.camera.frame_id
             msg.height, msg.width = img.shape[0], img.shape[1]
             msg.encoding = "rgb8"
@@ -264,23 +387,13 @@ class SimRobot(Node):
             msg.step = img.shape[1] * 3
             msg.data = img.tobytes()
             self._info.header.stamp = msg.header.stamp
+            self.pub_info.publish(self._info)  # the intrinsics first: a listener can check the image against them
             self.pub_img.publish(msg)
-            self.pub_info.publish(self._info)
-            self._counts["frames"] += 1
-        if not force and k % self.n_diag == 0:
-            now = time.monotonic()
-            rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
-            self._diag_wall, self._diag_sim = now, t
-            self.pub_diag.publish(self._diagnostics(rtf))
+        elif kind == "diag":
+            self.pub_diag.publish(item[1])
 
-    def _publish_ground_truth(self, t: float) -> None:
-        w = self.world
-        pose = w.object_pose()
-        omega = w.object_omega_b()
-        if pose is None or omega is None or not all(map(math.isfinite, (*pose, omega))):
-            return
+    def _publish_ground_truth(self, t: float, pose, omega: float, z: float) -> None:
         x, y, yaw = pose
-        z = float(np.mean(w.sheet.tiles_in_plate()[:, 2]))
         ps = PoseStamped()
         ps.header.stamp = _stamp(t)
         ps.header.frame_id = "plate"
@@ -289,10 +402,11 @@ class SimRobot(Node):
         self.pub_pose.publish(ps)
         tw = TwistStamped()
         tw.header = ps.header
-        if self._prev_gt is not None and t > self._prev_gt[0]:
-            dt = t - self._prev_gt[0]
-            tw.twist.linear.x = (x - self._prev_gt[1]) / dt
-            tw.twist.linear.y = (y - self._prev_gt[2]) / dt
+        prev = self._prev_gt
+        if prev is not None and t > prev[0]:
+            dt = t - prev[0]
+            tw.twist.linear.x = (x - prev[1]) / dt
+            tw.twist.linear.y = (y - prev[2]) / dt
         tw.twist.angular.z = float(omega)
         self._prev_gt = (t, x, y)
         self.pub_vel.publish(tw)
@@ -305,7 +419,7 @@ class SimRobot(Node):
         values = {"sim_time_s": round(w.time_s, 6), "real_time_factor": rtf, "real_time_factor_cap": self.rtf_cap,
                   "joint_state_rate_hz": 1.0 / (self.n_js * self.dt), "clock_rate_hz": 1.0 / (self.n_clock * self.dt),
                   "camera_rate_hz": (1.0 / (self.n_cam * self.dt)) if self.camera else 0.0,
-                  "frames": c["frames"], "joint_states": c["joint_states"]}
+                  "frames": c["frames"], "joint_states": c["joint_states"], "trajectory_sync_waits": c["sync_waits"]}
         for i, n in enumerate(JOINT_NAMES):
             values[f"tracking_error_{n}_rad"] = float(err[i])
         values["safety_limited"] = bool(np.any(w.follower.safety.limited))
@@ -325,11 +439,15 @@ class SimRobot(Node):
         statuses = [robot, traj]
         if w.sheet is not None:
             pose = w.object_pose()
-            ov = {"phase": w.phase or "unknown", "failure": w.failure or "none", "resets": c["resets"]}
+            ov = {"phase": w.phase or "unknown", "failure": w.failure or "none", "lost": w.lost or "no",
+                  "resets": c["resets"]}
             if pose is not None:
                 ov.update({"x_m": pose[0], "y_m": pose[1], "yaw_rad": pose[2], "omega_b_rad_s": w.object_omega_b()})
-            olevel = ERROR if w.failure == "diverged" else (WARN if w.failure else OK)
-            statuses.append(diag_status("sim_robot: object", olevel, w.failure or (w.phase or "starting"), ov))
+            if w.lost is not None:
+                olevel, omsg = ERROR, f"object lost ({w.lost}): {w.lost_reason}; ground truth stopped"
+            else:
+                olevel, omsg = (WARN if w.failure else OK), w.failure or (w.phase or "starting")
+            statuses.append(diag_status("sim_robot: object", olevel, omsg, ov))
         arr = DiagnosticArray()
         arr.header.stamp = _stamp(w.time_s)
         arr.status = statuses
@@ -347,8 +465,9 @@ class SimRobot(Node):
 
     def on_shutdown(self) -> None:
         self._stop.set()
-        if self._thread.is_alive():
-            self._thread.join(timeout=5.0)
+        for th in (self._thread, self._pub_thread):
+            if th.is_alive():
+                th.join(timeout=5.0)
         self.world.close()
 
 
