@@ -49,6 +49,17 @@ def _log(msg: str) -> None:
     print(f"[demo] {msg}", file=sys.stderr, flush=True)
 
 
+def _die_with_parent() -> None:
+    """In the child, before exec: a SIGTERM when the demo process dies, however it dies (Linux prctl), so a
+    killed demo never leaves its nodes running."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _param_args(params: dict) -> list[str]:
     out = ["--ros-args"]
     for k, v in params.items():
@@ -67,7 +78,8 @@ class Child:
         self.logfile = logdir / f"{exe}.log"
         self._fh = open(self.logfile, "w")
         self.proc = subprocess.Popen([str(path)] + _param_args(params), env=env, stdout=self._fh,
-                                     stderr=subprocess.STDOUT, start_new_session=True)
+                                     stderr=subprocess.STDOUT, start_new_session=True,
+                                     preexec_fn=_die_with_parent)
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -281,6 +293,11 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=170.0, help="give up after this many wall seconds")
     ap.add_argument("--log-dir", default="", help="where the nodes' logs go (default: a temp dir)")
     args = ap.parse_args(argv)
+
+    def _terminate(*_):  # a TERM (e.g. from a timeout) stops the nodes through run()'s cleanup, like Ctrl-C
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, _terminate)
     return run(args)
 
 
