@@ -18,6 +18,8 @@ def add_common_sim_args(p) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed of the start perturbation")
     p.add_argument("--sim-config", default=None, help="a SimConfig YAML instead of config/sim.yaml")
     p.add_argument("--no-stop-on-failure", action="store_true", help="keep simulating after a failure")
+    p.add_argument("--effects", default=None, metavar="FILE",
+                   help="effects.yaml written by `peel gap diagnose` (fitted actuation/object effects; docs/gap.md)")
 
 
 def build_common(args):
@@ -100,9 +102,18 @@ def run(args) -> int:
         bar.update(k - last[0])
         last[0] = k
 
-    res = simulate(obj, motion, sim, omega_n_rad_s=wn_ref, progress=prog)
+    fx, names = None, []
+    if args.effects:
+        from peel_ros.core.gap.effects_file import load_effects
+        from peel_ros.core.kinematics import load_arm
+
+        ef = load_effects(args.effects)
+        motion, fx = ef.for_simulation(motion, load_arm())
+        names = ef.names()
+    res = simulate(obj, motion, sim, omega_n_rad_s=wn_ref, progress=prog, effects=fx)
     bar.close()
     out = res.to_json()
+    out["effects"] = names
     out["omega_n_ref_rad_s"] = wn_ref
     out["omega_n_rad_s"] = measured_omega_n(obj)
     out["frequency_hz"] = omega_p / (2 * math.pi)

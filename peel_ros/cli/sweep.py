@@ -49,13 +49,21 @@ def run(args) -> int:
     tasks = build_tasks(variants, amps, ratios, args.seeds, args.linear_amplitude_mm, sim)
     out = Path(args.out)
     t0 = time.perf_counter()
-    rows = run_tasks(run_task, tasks, workers=args.workers, scheduler=args.scheduler, desc="sweep")
+    if getattr(args, "effects", None):
+        from peel_ros.core.gap.effects_file import EffectsTask, effects_to_dict, load_effects, run_effects_task
+
+        efd = effects_to_dict(load_effects(args.effects))
+        tasks = [EffectsTask(t, efd, None) for t in tasks]
+        rows = run_tasks(run_effects_task, tasks, workers=args.workers, scheduler=args.scheduler, desc="sweep")
+    else:
+        rows = run_tasks(run_task, tasks, workers=args.workers, scheduler=args.scheduler, desc="sweep")
     wall = time.perf_counter() - t0
     points = aggregate(rows)
     meta = dict(object=args.object, variants=[(n, w) for n, _, w in variants], amplitudes_deg=amps, ratios=ratios,
                 seeds=args.seeds, linear_amplitude_mm=args.linear_amplitude_mm, dt_s=sim.dt_s,
                 duration_s=sim.duration_s, settle_s=sim.settle_s, runs=len(rows), wall_s=wall,
-                sim_seconds=sum(r["duration_s"] for r in rows), scheduler=args.scheduler)
+                sim_seconds=sum(r["duration_s"] for r in rows), scheduler=args.scheduler,
+                effects=getattr(args, "effects", None))
     write_outputs(out, rows, points, meta)
     imgs = [plots.fig11(points, out / "fig11.png"), plots.fig12(points, out / "fig12.png"),
             plots.fig13(points, out / "fig13.png")]

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from peel_ros.core.gap import effects as E
+from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
 from peel_ros.core.sweep import run_tasks
@@ -188,6 +189,8 @@ class Candidate:
     params_all: object  # fitted on all runs
     params_loo: list   # per held-out run
     params_boot: list
+    form: str | None = None
+    plates: list | None = None   # actuation: the held-out predicted plate motion per run
 
 
 def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, scheduler=None, progress=True,
@@ -245,18 +248,18 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     cands["none"] = Candidate("none", "-", [base_z(i) for i in range(R)], nom, None, [None] * R, [])
     W = 1.0 / Hsig ** 2
 
-    # actuation effects (closed form on the joints)
+    # actuation family (servo up to second order + delay, fitted on the joint ratios of all runs together)
+    act_fam = _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) if (
+        "actuator_lag" in effects or "command_latency" in effects) else None
     phase2 = {}
-    for name in ("actuator_lag", "command_latency"):
-        if name not in effects:
+    for name in ("command_latency", "actuator_lag"):
+        if act_fam is None or name not in effects:
             continue
-        fitf = (lambda idx: E.fit_lag(omegas[idx], H[idx], W[idx])) if name == "actuator_lag" else \
-            (lambda idx: E.fit_delay(omegas[idx], H[idx], W[idx]))
-        Hf = (lambda w, p: E.lag_H(w, p)) if name == "actuator_lag" else (lambda w, p: E.delay_H(w, p))
-        loo = [fitf(np.array([j for j in range(R) if j != i])) for i in range(R)]
+        form = "delay" if name == "command_latency" else act_fam["servo_form"]
+        f = act_fam["forms"][form]
         zs, preds = [], []
         for i in range(R):
-            Hp = Hf(omegas[i], loo[i])
+            Hp = f["loo"][i].H(omegas[i])
             zs.append(base_z(i, Hp=Hp))
             pp = _predicted_plate(p_cmd[i], runs[i].c_cmd, Hp, gx)
             if pp.close_to(p_obj[i], cfg.snap_amplitude_frac, cfg.snap_phase_deg):
@@ -265,11 +268,14 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
                 preds.append(("cmd", i))
             else:
                 preds.append(("new", bank.request(i, pp)))
-        phase2[name] = preds
-        pb = [fitf(b) for b in boots[:100]]
-        cands[name] = Candidate(name, "actuation", zs, None, fitf(np.arange(R)), loo, pb)
+        phase2[name] = (preds, [_predicted_plate(p_cmd[i], runs[i].c_cmd, f["loo"][i].H(omegas[i]), gx)
+                                for i in range(R)])
+        c = Candidate(name, "actuation", zs, None, f["full"]["model"], [m for m in f["loo"]], f["boot"])
+        c.form = form
+        c.plates = phase2[name][1]
+        cands[name] = c
     bank.run("gap: actuation predictions")
-    for name, preds in phase2.items():
+    for name, (preds, _) in phase2.items():
         cands[name].pred = [nom[i] if kind == "nom" else cmd[i] if kind == "cmd" else bank.summary(i)
                             for kind, i in preds]
 
@@ -306,7 +312,301 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         pb = [float(fine[int(np.argmin(Z2[b].sum(axis=0)))]) for b in boots[:100]]
         cands[name] = Candidate(name, "object_dynamics", zs, preds, float(fine[int(np.argmin(tot))]), loo_u, pb)
 
-    return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank)
+    # object side: an object effect with a camera latency fitted on top of it (closed form, no new simulations)
+    combos = {}
+    if "camera_latency" in effects:
+        for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
+            combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, R)
+    stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas)
+    # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
+    e2e_keys = {}
+    obj_name = stage_v["object_dynamics"]["effect"]
+    if obj_name in grid_keys:
+        for an in ("command_latency", "actuator_lag"):
+            if an in cands and stage_v["actuation"]["significant"]:
+                nodes = E.grid(cfg, obj_name)
+                e2e_keys[an] = [[bank.request(i, E.apply_plate_effect(obj_name, u, cands[an].plates[i], omegas[i], cfg),
+                                              E.sheet_effects(obj_name, u)) for u in nodes] for i in range(R)]
+    bank.run("gap: end-to-end predictions")
+    e2e_models = {an: [[bank.summary(k) for k in ks[i]] for i in range(R)] for an, ks in e2e_keys.items()}
+    overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R)
+    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos)
+    return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
+
+
+def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R) -> "Candidate":
+    """Candidate c with a camera latency fitted (leave-one-run-out) on top of its held-out predictions."""
+    has_truth = all(s is not None for s in sens)
+    if has_truth:
+        C_obs = np.array([[complex(s["vision"][k + "_re"], s["vision"][k + "_im"]) for k in ("cx", "cy")] for s in sens])
+        C_ref = np.array([[complex(s["truth"][k + "_re"], s["truth"][k + "_im"]) for k in ("cx", "cy")] for s in sens])
+        Wc = np.ones_like(C_obs.real)
+    else:
+        C_obs = np.array([[complex(rr[k + "_re"], rr[k + "_im"]) for k in ("cx", "cy")] for rr in real])
+        C_ref = np.array([[complex(m[k + "_re"], m[k + "_im"]) for k in ("cx", "cy")] for m in c.pred])
+        Wc = 1.0 / np.array([[m[k + "_re_var"] + m[k + "_im_var"] + cfg.floor_cyc_mm ** 2 for k in ("cx", "cy")]
+                             for m in c.pred])
+    loo = [E.fit_camera_delay(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx])
+           for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
+    preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
+    zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
+    out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", zs, preds,
+                    (c.params_all, E.fit_camera_delay(omegas, C_obs, C_ref, Wc)), list(zip(c.params_loo, loo)), [])
+    out.form = c.form
+    return out
+
+
+def _stage_test(zs0, zs1, stage, cfg) -> dict:
+    """Held-out significance and explanation of one stage: paper's model zs0 vs candidate zs1."""
+    ms0 = _stage_ms(zs0).get(stage, 0.0)
+    ms1 = _stage_ms(zs1).get(stage, 0.0) if zs1 is not None else ms0
+    g0, g1 = math.sqrt(ms0), math.sqrt(ms1)
+    x0, x1 = max(ms0 - 1.0, 0.0), max(ms1 - 1.0, 0.0)
+    red = (1.0 - x1 / x0) if x0 > 0 else 0.0
+    sig = g0 > cfg.significant_gap or (ms0 - ms1) >= cfg.min_heldout_improvement
+    expl = red >= cfg.min_reduction and g1 <= cfg.max_after_factor * cfg.significant_gap
+    return dict(gap_before=g0, gap_after=g1, reduction=red, significant=bool(sig), explained=bool(expl),
+                ms_before=ms0, ms_after=ms1)
+
+
+def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> dict:
+    """One verdict per stage. Actuation: the family's chosen form (named by which end dominates). Object side:
+    object effects, camera latency and their pairs compete on the object (+ sensing) statistics; a pair must
+    beat the best single by min_heldout_improvement."""
+    none_z = cands["none"].z
+    out = {}
+    # actuation
+    st = dict(effect="none", effects=[], dominant=None, form=None, best_candidate=None, candidate=None)
+    if act_fam is not None:
+        form = act_fam["chosen"]
+        cname = "command_latency" if form == "delay" else "actuator_lag"
+        if cname not in cands:
+            cname = next(n for n in ("command_latency", "actuator_lag") if n in cands)
+            form = cands[cname].form
+        t = _stage_test(none_z, cands[cname].z, "actuation", cfg)
+        model = act_fam["forms"][form]["full"]["model"]
+        share = 1.0 if form == "delay" else SV.delay_share(model, omegas, np.array([r.c_cmd for r in runs]))
+        dom = "delay" if share >= 0.75 else "bandwidth" if share <= 0.25 else "both"
+        names = {"delay": ["command_latency"], "bandwidth": ["actuator_lag"],
+                 "both": ["command_latency", "actuator_lag"] if share >= 0.5 else ["actuator_lag", "command_latency"]}[dom]
+        st.update(t, best_candidate=names[0], candidate=cname, form=form, delay_share=share)
+        if t["significant"] and t["explained"]:
+            st.update(effect=names[0], effects=names, dominant=dom)
+        elif t["significant"]:
+            st.update(effect="unexplained")
+    else:
+        st.update(_stage_test(none_z, None, "actuation", cfg))
+    out["actuation"] = st
+    # object side
+    pool = {n: c for n, c in cands.items() if c.stage in ("object_dynamics", "sensing")}
+
+    def side_ms(c):
+        ms = _stage_ms(c.z)
+        return ms.get("object_dynamics", 0.0) + ms.get("sensing", 0.0)
+
+    def side_runs(c):
+        return np.array([sum(float(np.sum(z ** 2)) for k, z in c.z[i].items() if k != "actuation")
+                         for i in range(len(c.z))])
+
+    best = min(pool, key=lambda n: side_ms(pool[n])) if pool else None
+    chosen = best
+    if best is not None and combos:
+        cb = min(combos, key=lambda n: side_ms(combos[n]))
+        single_ms = side_ms(pool[best])
+        d = side_runs(combos[cb]) - side_runs(pool[best])
+        se = float(d.std(ddof=1) / math.sqrt(len(d))) if len(d) > 1 else 0.0
+        if single_ms - side_ms(combos[cb]) >= cfg.min_heldout_improvement and d.mean() < -cfg.ambiguity_se * se:
+            chosen = cb
+    cc = (combos.get(chosen) or pool.get(chosen)) if chosen else None
+    parts = chosen.split("+") if chosen else []
+    obj_part = next((n for n in parts if n != "camera_latency"), None)
+    cam_part = "camera_latency" in parts
+    for stage, part, cand_names in (("object_dynamics", obj_part, [n for n in pool if pool[n].stage == "object_dynamics"]),
+                                    ("sensing", "camera_latency" if cam_part else None, ["camera_latency"])):
+        t = _stage_test(none_z, cc.z if cc is not None else None, stage, cfg)
+        sv = dict(effect="none", effects=[], dominant=None, form=None, best_candidate=None, candidate=None)
+        has_stats = any(len(z.get(stage, ())) for z in none_z)
+        if stage == "sensing" and not has_stats:
+            # without ground truth the camera's delay is seen only in the object statistics
+            t = _stage_test(none_z, cc.z if cc is not None else None, "object_dynamics", cfg)
+        sv.update(t)
+        best_in = [n for n in cand_names if n in pool]
+        if best_in:
+            sv["best_candidate"] = min(best_in, key=lambda n: side_ms(pool[n]))
+        if part is not None and t["significant"] and t["explained"]:
+            sv.update(effect=part, effects=[part], candidate=chosen, form=pool[part].form or _obj_form(part),
+                      best_candidate=part)
+        elif stage == "object_dynamics" and t["significant"] and not (cam_part and t["explained"]):
+            sv.update(effect="unexplained", candidate=chosen)
+        elif stage == "sensing" and has_stats and t["significant"] and part is None and \
+                _stage_test(none_z, None, "sensing", cfg)["gap_before"] > cfg.significant_gap:
+            sv.update(effect="unexplained", candidate=chosen)
+        if stage == "object_dynamics" and part is None and sv["best_candidate"]:
+            sv["candidate"] = sv["best_candidate"] if sv["effect"] == "unexplained" else sv["candidate"]
+        out[stage] = sv
+    out["_object_side"] = dict(chosen=chosen, cand=cc)
+    return out
+
+
+def _obj_form(name: str) -> str:
+    return {"adhesion": "adhesion", "air_drag": "air_drag", "viscous_friction": "viscous",
+            "plate_compliance": "compliance", "camera_latency": "delay"}.get(name, name)
+
+
+def _units(real, models) -> dict:
+    rw = np.array([r["omega_deg_s"] for r in real])
+    rd = np.array([r["drift_mm"] for r in real])
+    return dict(omega_B_deg_s=_rms(rw - np.array([m["omega_deg_s"] for m in models])),
+                drift_mm=_rms(rd - np.array([m["drift_mm"] for m in models])),
+                cycle_phase_deg=float(np.mean([_phase_err_deg(r, m) for r, m in zip(real, models)])))
+
+
+def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R) -> dict:
+    """End to end: every combination of an actuation option (none / each end of the family) and the object-side
+    choice, its held-out predictions of the measured object from the COMMANDED motion; the best by object excess."""
+    side = stage_v["_object_side"]
+    obj = stage_v["object_dynamics"]["effect"]
+    cam = stage_v["sensing"]["effect"] == "camera_latency"
+    act_named = stage_v["actuation"]["effect"] not in ("none", "unexplained")
+    obj_named = obj not in ("none", "unexplained")
+    S_ = cfg.seeds
+
+    def cam_shift(models, names):
+        if not cam:
+            return models
+        c = side["cand"]
+        loo = [p[1] if isinstance(p, tuple) else p for p in c.params_loo]
+        return [shifted(m, omegas[i], loo[i]) for i, m in enumerate(models)], names + ["camera_latency"]
+
+    opts = []
+    act_opts = [None] + [n for n in ("command_latency", "actuator_lag") if n in cands and cands[n].pred is not None]
+    for a in act_opts:
+        names = [] if a is None else [a]
+        if obj_named:
+            oc = cands[obj]
+            if a is None:
+                if stage_v["actuation"]["significant"]:
+                    continue  # the object effect alone would be driven by the measured, not the commanded, plate
+                models = list(oc.pred)
+            elif a in e2e_models:
+                nodes = np.array(E.grid(cfg, obj))
+                models = [interp_model(e2e_models[a][i], nodes, oc.params_loo[i]) for i in range(R)]
+            else:
+                continue
+            names = names + [obj]
+        else:
+            models = list(cmd) if a is None else list(cands[a].pred)
+        if cam:
+            models, names = cam_shift(models, names)
+        z2 = np.array([float(np.mean(object_z(real[i], models[i], cfg, S_) ** 2)) for i in range(R)])
+        opts.append(dict(effects=names, models=models, ms=float(z2.mean()), per_run=z2, **_units(real, models)))
+    # the per-stage choice first; another actuation end replaces it only when it is clearly better end to end
+    want = ([stage_v["actuation"]["candidate"]] if act_named else []) + ([obj] if obj_named else []) + \
+           (["camera_latency"] if cam else [])
+    base = next((o for o in opts if o["effects"] == want), None)
+    if base is None:
+        base = next((o for o in opts if set(o["effects"]) >= set(want) - {"command_latency", "actuator_lag"}), opts[0])
+    chosen = base
+    if act_named:
+        for o in opts:
+            if o is base or not any(n in o["effects"] for n in ("command_latency", "actuator_lag")):
+                continue
+            d = o["per_run"] - base["per_run"]
+            se = float(d.std(ddof=1) / math.sqrt(R)) if R > 1 else 0.0
+            if d.mean() < -max(cfg.ambiguity_se * se, 0.1 * base["ms"]):
+                chosen = o
+    before = _units(real, cmd)
+    combos_out = sorted([dict(effects=o["effects"], omega_B_deg_s=o["omega_B_deg_s"], drift_mm=o["drift_mm"],
+                              cycle_phase_deg=o["cycle_phase_deg"], object_gap=math.sqrt(o["ms"])) for o in opts],
+                        key=lambda o: o["object_gap"])
+    names = chosen["effects"]
+    # the actuation end that is named end to end is the one the stage verdict calls dominant when both fit
+    if act_named:
+        act_in = [n for n in names if n in ("command_latency", "actuator_lag")]
+        effs = stage_v["actuation"]["effects"]
+        if act_in and act_in[0] not in effs:
+            effs = act_in
+        names = effs + [n for n in names if n not in ("command_latency", "actuator_lag")]
+    return dict(effects=names if (act_named or obj_named or cam) else [],
+                end_to_end={k: {"before": before[k], "after": chosen[k]} for k in before},
+                combinations=combos_out, models=chosen["models"])
+
+
+def _distinct(omegas, rel=0.01) -> int:
+    o = np.sort(np.asarray(omegas, float))
+    return int(1 + np.sum(np.diff(o) > rel * o[1:])) if len(o) else 0
+
+
+def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) -> dict:
+    """Every form of the servo family: fit on all runs, leave-one-run-out fits and z, bootstrap, AIC; the form
+    chosen by held-out actuation error (fewer parameters when within 1 SE of the best)."""
+    R = len(runs)
+    mv = SV.moving_joints(np.array([r.c_cmd for r in runs]))
+    nf = _distinct(omegas)
+    forms = {}
+    for form in SV.FORMS:
+        full = SV.fit_servo(form, omegas, H, Hsig, mv)
+        x0 = full.get("x")
+        loo = []
+        for i in range(R):
+            idx = np.array([j for j in range(R) if j != i])
+            loo.append(SV.fit_servo(form, omegas[idx], H[idx], Hsig[idx], mv, start=x0)["model"])
+        zs = [act_z(i, loo[i].H(omegas[i])) for i in range(R)]
+        per_run = np.array([float(np.mean(z ** 2)) for z in zs])
+        boot = [SV.fit_servo(form, omegas[b], H[b], Hsig[b], mv, start=x0)["model"] for b in boots[:50]] \
+            if full["n_par"] else []
+        forms[form] = dict(full=full, loo=loo, z=zs, per_run=per_run, ms=float(per_run.mean()),
+                           aic=full["chi2"] + 2 * full["n_par"], boot=boot,
+                           fitted=full["n_par"] <= full["n_res"] and not (SV.order(form) == 2 and nf < 2))
+
+    def choose(names):
+        names = [n for n in names if forms[n]["fitted"]] or list(names)
+        best = min(names, key=lambda n: forms[n]["ms"])
+        for n in sorted(names, key=lambda n: forms[n]["full"]["n_par"]):
+            d = forms[n]["per_run"] - forms[best]["per_run"]
+            se = float(d.std(ddof=1) / math.sqrt(R)) if R > 1 else 0.0
+            if forms[n]["ms"] - forms[best]["ms"] <= cfg.ambiguity_se * se:
+                return n
+        return best
+
+    servo_form = choose([f for f in SV.FORMS if f != "delay"])
+    chosen = choose(["delay", servo_form])
+    return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf)
+
+
+def _servo_parameters(fam: dict, form: str) -> dict:
+    """{param: {value, uncertainty, unit, identifiable, note}} of a fitted form (display units: ms, Hz)."""
+    f = fam["forms"][form]
+    m = f["full"]["model"]
+    mv = fam["moving"]
+    out = {}
+    boot = f["boot"]
+
+    def put(key, name, j, val, bvals, scale, unit):
+        se = f["full"]["se"].get((name, j), float("inf"))
+        ok, note = SV.identifiable(name, val, se)
+        if SV.order(form) == 2 and fam["n_freq"] < 2 and name in ("f_n_hz", "damping_ratio"):
+            ok, note = False, "one frequency point: f_n and damping ratio are not separable"
+        unc = float(np.std(bvals)) * scale if len(bvals) > 1 else None
+        out[key] = dict(value=val * scale if ok else None, uncertainty=unc if ok else None, unit=unit,
+                        identifiable=bool(ok), note=note, fitted_value=val * scale)
+
+    if SV.has_delay(form):
+        put("delay", "delay_s", None, m.delay_s, [b.delay_s for b in boot], 1e3, "ms")
+    for j in range(len(mv)):
+        if SV.order(form) == 0:
+            break
+        if not mv[j]:
+            out[f"joint{j + 1}"] = dict(value=None, uncertainty=None, unit="", identifiable=False,
+                                        note="the joint does not move in these runs", fitted_value=None)
+            continue
+        if SV.order(form) == 1:
+            put(f"tau_joint{j + 1}", "tau_s", j, m.joints[j][0], [b.joints[j][0] for b in boot], 1e3, "ms")
+        else:
+            put(f"f_n_joint{j + 1}", "f_n_hz", j, m.joints[j][0], [b.joints[j][0] for b in boot], 1.0, "Hz")
+            put(f"damping_ratio_joint{j + 1}", "damping_ratio", j, m.joints[j][1], [b.joints[j][1] for b in boot],
+                1.0, "1")
+    return out
 
 
 def _predicted_plate(pc: E.Plate, c_cmd: np.ndarray, Hp: np.ndarray, gx: np.ndarray) -> E.Plate:
@@ -368,7 +668,7 @@ def cycle_part(b: int) -> str:
     return CYCLE_PARTS[b % 8]
 
 
-def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) -> dict:
+def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra) -> dict:
     R = len(runs)
     names = list(cands)
     G = {n: _gap(cands[n].z) for n in names}
@@ -393,12 +693,20 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
                 ties.append(n)
     explained = (best is not None and red[best] >= cfg.min_reduction
                  and G[best] <= cfg.max_after_factor * cfg.significant_gap)
-    if not significant:
-        effect = "none"
-    elif explained:
-        effect = best
-    else:
+    stage_v, overall = extra["stage_v"], extra["overall"]
+    st_names = ("actuation", "object_dynamics", "sensing")
+    named_st = [st for st in st_names if stage_v[st]["effect"] not in ("none", "unexplained")]
+    any_sig = significant or any(stage_v[st]["significant"] for st in st_names)
+    if named_st:
+        lead = max(named_st, key=lambda st: stage_v[st]["gap_before"])
+        effect = stage_v[lead]["effect"]
+        if overall["effects"] and effect not in overall["effects"]:
+            effect = overall["effects"][0]
+    elif any_sig:
         effect = "unexplained"
+    else:
+        effect = "none"
+    significant = bool(any_sig)
 
     # user-unit gaps (held-out): omega_B RMS, drift RMS, cycle-phase error
     real_w = np.array([r["omega_deg_s"] for r in real])
@@ -416,27 +724,45 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
         after = units(c.pred)
         pa = c.params_all
         pb = c.params_boot
+        if isinstance(pa, SV.ServoModel):
+            pb = [_servo_raw(m) for m in pb]
+            loo_p = [_servo_raw(m) for m in c.params_loo]
+            pa = _servo_raw(pa)
+            parameters = _servo_parameters(extra["act_fam"], c.form)
+        else:
+            loo_p = [p.tolist() if isinstance(p, np.ndarray) else p for p in c.params_loo]
+            parameters = _grid_parameters(n, pa, pb)
         unc = None
-        if pb:
+        if pb and not isinstance(pb[0], dict):
             arr = np.array(pb, float)
             unc = np.std(arr, axis=0).tolist() if arr.ndim > 1 else float(np.std(arr))
+        named = E.params_of(n, pa) if not isinstance(pa, dict) else {k: v["fitted_value"] for k, v in parameters.items()}
         cand_out.append(dict(
-            effect=n, stage=c.stage, params=E.params_of(n, pa if not isinstance(pa, np.ndarray) else pa.tolist()),
+            effect=n, stage=c.stage, form=c.form or _obj_form(n), params=named, parameters=parameters,
             raw_param=pa.tolist() if isinstance(pa, np.ndarray) else pa, raw_param_sd=unc,
-            loo_params=[p.tolist() if isinstance(p, np.ndarray) else p for p in c.params_loo],
+            loo_params=loo_p,
+            end_to_end_omega_rms_deg_s=(after["omega_rms_deg_s"] if c.stage == "actuation" else None),
             heldout_gap=G[n], heldout_gap_sd=float(Gb[n].std()), heldout_excess=X[n], reduction=red[n],
             reduction_ci90=[float(np.percentile(red_b[n], 5)), float(np.percentile(red_b[n], 95))],
             heldout_stage_gap={st: _gap(c.z, stage=st) for st in ("actuation", "object_dynamics", "sensing")},
             heldout_omega_rms_deg_s=after["omega_rms_deg_s"], heldout_drift_rms_mm=after["drift_rms_mm"],
             heldout_cycle_phase_err_deg=after["cycle_phase_err_deg"]))
-    if best is not None and effect not in ("none", "unexplained"):
-        after_best = units(cands[best].pred)
-        zs_after = cands[best].z
-    else:
-        after_best = before if effect != "none" or best is None else units(cands[best].pred)
-        zs_after = cands["none"].z
-    if effect == "none":
-        after_best = before
+    # after: each stage with its own named effect (the paper's model where a stage names none)
+    side_c = stage_v["_object_side"]["cand"]
+    act_c = cands.get(stage_v["actuation"].get("candidate") or "")
+    zs_after = []
+    for i in range(R):
+        zi = dict(cands["none"].z[i])
+        if "actuation" in named_st and act_c is not None:
+            zi["actuation"] = act_c.z[i]["actuation"]
+        if ("object_dynamics" in named_st or "sensing" in named_st) and side_c is not None:
+            zi["object_dynamics"] = side_c.z[i]["object_dynamics"]
+            zi["sensing"] = side_c.z[i]["sensing"]
+        zs_after.append(zi)
+    e2e = overall["models"] if overall["effects"] else None
+    after_best = units(e2e) if e2e is not None else before
+    best_models = e2e if e2e is not None else (cands[best].pred if best else None)
+    stage_out = _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R)
     # per-run, per-stage table
     per_run = []
     for i, r in enumerate(runs):
@@ -463,7 +789,8 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
             sensing=(None if sens[i] is None else dict(
                 omega_err_deg_s=sens[i]["d_omega_deg_s"], gap=_rms(zr["sensing"]),
                 significant=bool(_rms(zr["sensing"]) > cfg.run_significant_z))),
-            after=dict(omega_deg_s=(cands[best].pred[i]["omega_deg_s"] if best else None),
+            after=dict(omega_deg_s=(e2e[i]["omega_deg_s"] if e2e is not None else None),
+                       omega_best_deg_s=(best_models[i]["omega_deg_s"] if best_models is not None else None),
                        gap=_gap(zs_after, [i])),
             omega_cmd_sim_deg_s=cmd[i]["omega_deg_s"]))
     where = _where(per_run, cfg)
@@ -478,16 +805,147 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank) ->
     stages["sensing"]["has_ground_truth"] = all(s is not None for s in sens)
     verdict = dict(
         effect=effect, best_candidate=best, equally_well=ties if effect not in ("none", "unexplained") else [],
-        significant_gap=bool(significant), gap_before=G0, excess_before=X['none'], heldout_improvement=improvement, gap_after=(G[best] if effect not in ("none", "unexplained") else G0),
+        effects=overall["effects"], stages=stage_out,
+        overall=dict(effects=overall["effects"], end_to_end=overall["end_to_end"],
+                     combinations=overall["combinations"]),
+        significant_gap=bool(significant), gap_before=G0, excess_before=X['none'], heldout_improvement=improvement,
+        gap_after=(_gap(zs_after) if named_st else G0),
         gap_reduction=(red[best] if best else 0.0),
         heldout_gap_before=before["omega_rms_deg_s"], heldout_gap_after=after_best["omega_rms_deg_s"],
         heldout_drift_before_mm=before["drift_rms_mm"], heldout_drift_after_mm=after_best["drift_rms_mm"],
         heldout_cycle_phase_err_before_deg=before["cycle_phase_err_deg"],
         heldout_cycle_phase_err_after_deg=after_best["cycle_phase_err_deg"],
-        summary=_summary(effect, best, ties, G0, G, red, cands, where, before, after_best, cfg))
-    return dict(schema="peel_ros/gap-report/1", verdict=verdict, candidates=cand_out, stages=stages, runs=per_run,
-                where=where, config=asdict(cfg),
+        summary=_summary(effect, best, ties, G0, G, red, cands, where, before, after_best, cfg, stage_out,
+                         overall, _gap(zs_after)))
+    rep = dict(schema="peel_ros/gap-report/2", verdict=verdict)
+    fam = extra["act_fam"]
+    fits = {"actuation": (fam["forms"][stage_v["actuation"]["form"]]["full"]["model"]
+                          if fam is not None and stage_v["actuation"].get("form") else None)}
+    on = stage_v["object_dynamics"]["effect"]
+    fits["object_dynamics"] = (cands[on].params_all, cfg) if on in cands else None
+    sc = stage_v["_object_side"]["cand"]
+    if stage_v["sensing"]["effect"] == "camera_latency" and sc is not None:
+        fits["sensing"] = sc.params_all[1] if isinstance(sc.params_all, tuple) else sc.params_all
+    from peel_ros.core.gap.effects_file import effects_from_report, effects_to_dict
+
+    effects_dict = effects_to_dict(effects_from_report(rep, fits))
+    return dict(schema="peel_ros/gap-report/2", verdict=verdict, candidates=cand_out, stages=stages, runs=per_run,
+                where=where, config=asdict(cfg), effects=effects_dict, effects_file="effects.yaml",
                 compute=dict(simulations=len(bank.done), sim_wall_s=bank.wall_s, seeds=cfg.seeds, runs=R))
+
+
+def _servo_raw(m: "SV.ServoModel"):
+    """The old raw parameter of an actuation candidate: delay d (s); per-joint tau (s) for a first-order lag;
+    else {form, delay_s, joints}."""
+    if m.form == "delay":
+        return float(m.delay_s)
+    if m.form == "first_order":
+        return [float(p[0]) if p is not None else 0.0 for p in m.joints]
+    return dict(form=m.form, delay_s=float(m.delay_s), joints=[list(p) if p is not None else None for p in m.joints])
+
+
+GRID_UNITS = {"adhesion": ("adhesion", 1e3, "mN per tile"), "air_drag": ("drag", 1.0, "N s/m per tile"),
+              "viscous_friction": ("viscous", 1.0, "N s/m per tile")}
+
+
+def _grid_parameters(name: str, val, boot) -> dict:
+    """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
+    if name == "camera_latency":
+        b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
+        unc = float(b.std()) if len(b) > 1 else None
+        ok = unc is not None and unc < max(0.5 * val * 1e3, 2.0)
+        return {"delay": dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
+                              note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)}
+    if name == "plate_compliance":
+        f = E.COMPLIANCE_REF_HZ / math.sqrt(val) if val > 0 else None
+        fb = [E.COMPLIANCE_REF_HZ / math.sqrt(u) for u in boot if u > 0]
+        unc = float(np.std(fb)) if len(fb) > 1 else None
+        return {"f_n": dict(value=f, uncertainty=unc, unit="Hz", identifiable=f is not None, fitted_value=f,
+                            note="" if f is not None else "no compliance fitted"),
+                "damping_ratio": dict(value=None, uncertainty=None, unit="1", identifiable=False, fitted_value=None,
+                                      note="held at GapConfig.compliance_damping_ratio: not fitted")}
+    key, sc, unit = GRID_UNITS[name]
+    b = np.array(boot, float) * sc if boot else np.zeros(0)
+    unc = float(b.std()) if len(b) > 1 else None
+    ok = val > 0 and unc is not None and unc < 0.5 * val * sc
+    return {key: dict(value=val * sc, uncertainty=unc, unit=unit, identifiable=bool(ok), fitted_value=val * sc,
+                      note="" if ok else ("zero: the paper's model" if val <= 0 else "bootstrap SD exceeds half the value"))}
+
+
+def _timing_ms(real_or_vis: list, models: list, omegas) -> float:
+    """RMS over runs of the time shift (ms, + = observed late) of the centre's x cycle motion against models."""
+    v = []
+    for r, m, w in zip(real_or_vis, models, omegas):
+        a, b = complex(r["cx_re"], r["cx_im"]), complex(m["cx_re"], m["cx_im"])
+        if abs(a) > 1e-9 and abs(b) > 1e-9:
+            v.append(-float(np.angle(a / b)) / w * 1e3)
+    return _rms(v)
+
+
+def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
+    """verdict.stages: per stage effect, form, parameters, shrinkage in the stage's units (docs/gap.md)."""
+    omegas = np.array([r.omega_p_rad_s for r in runs])
+    out = {}
+    keys = ("effect", "effects", "dominant", "form", "best_candidate", "significant", "gap_before", "gap_after",
+            "reduction")
+    # actuation
+    a = stage_v["actuation"]
+    fam = extra["act_fam"]
+    st = {k: a.get(k) for k in keys}
+    cname = a.get("candidate")
+    amp0, ph0 = S.amp_phase(H)
+    sh = dict(amplitude_err_pct=dict(before=np.sqrt(np.mean(amp0 ** 2, axis=0)).tolist(), after=None),
+              phase_err_deg=dict(before=np.sqrt(np.mean(ph0 ** 2, axis=0)).tolist(), after=None))
+    if fam is not None and a.get("form"):
+        f = fam["forms"][a["form"]]
+        Hr = np.array([H[i] / f["loo"][i].H(omegas[i]) for i in range(R)])
+        amp1, ph1 = S.amp_phase(Hr)
+        sh["amplitude_err_pct"]["after"] = np.sqrt(np.mean(amp1 ** 2, axis=0)).tolist()
+        sh["phase_err_deg"]["after"] = np.sqrt(np.mean(ph1 ** 2, axis=0)).tolist()
+        st["parameters"] = _servo_parameters(fam, a["form"])
+        st["delay_share"] = a.get("delay_share")
+        st["forms"] = [dict(form=fm, heldout_gap=math.sqrt(v["ms"]), heldout_excess=max(v["ms"] - 1.0, 0.0),
+                            n_params=v["full"]["n_par"], aic=v["aic"], fitted=bool(v["fitted"]),
+                            note="" if v["fitted"] else "more parameters than the runs' frequency points determine")
+                       for fm, v in fam["forms"].items()]
+        st["n_frequencies"] = fam["n_freq"]
+        st["moving_joints"] = [int(j + 1) for j in np.flatnonzero(fam["moving"])]
+    else:
+        st["parameters"] = {}
+    if st["effect"] in ("none", "unexplained"):
+        st["form"] = None if st["effect"] == "none" else st["form"]
+    st["shrinkage"] = sh
+    out["actuation"] = st
+    # object dynamics and sensing
+    side = stage_v["_object_side"]["cand"]
+    for stage in ("object_dynamics", "sensing"):
+        v = stage_v[stage]
+        st = {k: v.get(k) for k in keys}
+        name = v["effect"] if v["effect"] not in ("none", "unexplained") else v.get("best_candidate")
+        c = cands.get(name) if name else None
+        st["parameters"] = _grid_parameters(name, c.params_all, c.params_boot) if c is not None else {}
+        pred = side.pred if (side is not None and v["effect"] not in ("none", "unexplained")) else None
+        if stage == "object_dynamics":
+            b = _units(real, nom)
+            aft = _units(real, pred) if pred is not None else (_units(real, c.pred) if c is not None else None)
+            st["shrinkage"] = {k: dict(before=b[k], after=(aft[k] if aft else None)) for k in b}
+        else:
+            truth = all(x is not None for x in sens)
+            if truth:
+                vis = [x["vision"] for x in sens]
+                ref = [x["truth"] for x in sens]
+                d = (c.params_loo if c is not None else [0.0] * R)
+                d = [p[1] if isinstance(p, tuple) else p for p in d]
+                st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(vis, ref, omegas),
+                                                      after=_timing_ms(vis, [shifted(ref[i], omegas[i], d[i])
+                                                                             for i in range(R)], omegas)))
+            else:
+                aft = pred if pred is not None else (c.pred if c is not None else None)
+                st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(real, nom, omegas),
+                                                      after=_timing_ms(real, aft, omegas) if aft else None))
+            st["has_ground_truth"] = truth
+        out[stage] = st
+    return out
 
 
 def _where(per_run: list, cfg) -> dict:
@@ -513,8 +971,14 @@ def _where(per_run: list, cfg) -> dict:
     return out
 
 
-def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg) -> str:
+def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, stage_out=None, overall=None,
+             g_after=None) -> str:
     parts = []
+    if stage_out is not None:
+        per = [f"{st}: {stage_out[st]['effect']}" + (f" ({stage_out[st]['form']})" if stage_out[st].get("form") and
+                                                      stage_out[st]["effect"] not in ("none",) else "")
+               for st in ("actuation", "object_dynamics", "sensing")]
+        parts.append("; ".join(per))
     od = where["object_dynamics"]
     if od["onset_ratio"] is not None:
         parts.append(f"the object dynamics gap appears from omega_p/omega_n = {od['onset_ratio']:.2f} "
@@ -533,9 +997,10 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg) -
                 f"{red[best]:.0%} of the held-out excess and leaves RMS z {G[best]:.2f} (needs >= "
                 f"{cfg.min_reduction:.0%} and <= {cfg.max_after_factor * cfg.significant_gap:.1f})")
     else:
-        head = (f"{effect} explains the gap: held-out worst-stage RMS z {G0:.2f} -> {G[effect]:.2f} "
-                f"({red[effect]:.0%} of the excess removed), "
-                f"omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
+        eff = " + ".join(overall["effects"]) if overall and overall["effects"] else effect
+        head = (f"{eff} explain(s) the gap: held-out worst-stage RMS z {G0:.2f} -> "
+                f"{g_after if g_after is not None else G[effect]:.2f}, "
+                f"end to end omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
         if ties:
             head += f"; {', '.join(ties)} explain(s) it equally well (within 1 bootstrap SE)"
     return "; ".join([head] + parts)

@@ -157,6 +157,10 @@ def write_report(rep: dict, out_dir: str | Path, with_plots: bool = True) -> Pat
     try:
         with open(tmp / "report.json", "w", encoding="utf-8") as fh:
             json.dump(_clean(json.loads(json.dumps(rep, default=_json_default))), fh, indent=1)
+        if rep.get("effects") is not None:
+            from peel_ros.core.gap.effects_file import dump_effects, parse_effects
+
+            dump_effects(parse_effects(rep["effects"], where="effects"), tmp / "effects.yaml")
         figs = plots(rep, tmp) if with_plots else []
         write_html(rep, tmp, figs)
         if out.exists():

@@ -1,0 +1,336 @@
+"""effects.yaml: the effects a gap diagnosis named, with their fitted forms and parameters, as typed frozen
+dataclasses that ``peel simulate``, ``peel sweep`` and sim_robot take (schema in docs/gap.md).
+
+Unknown keys, unknown effect names or forms and out-of-range parameters are refused naming the key. The ranges
+are the physical ones of the families (docs/gap.md), not the fit grids.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from peel_ros.config import ConfigError
+from peel_ros.core.gap import servo as SV
+
+SCHEMA = "peel_ros/effects/1"
+ACT_EFFECTS = ("actuator_lag", "command_latency")
+OBJ_EFFECTS = ("adhesion", "air_drag", "viscous_friction", "plate_compliance")
+SENS_EFFECTS = ("camera_latency",)
+# object parameter keys and their physical ranges (tile weight M/52 g = 2.6 mN for the cheese: adhesion up to
+# ~20 tile weights; a drag or viscous coefficient of 1 N s/m per tile would stop a tile in ~10 ms)
+OBJ_PARAMS = {"adhesion": {"adhesion_mn_per_tile": (0.0, 50.0)},
+              "air_drag": {"drag_n_s_per_m_per_tile": (0.0, 1.0)},
+              "viscous_friction": {"viscous_n_s_per_m_per_tile": (0.0, 1.0)},
+              "plate_compliance": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
+OBJ_FORMS = {"adhesion": "adhesion", "air_drag": "air_drag", "viscous_friction": "viscous",
+             "plate_compliance": "compliance"}
+DELAY_MS_MAX = {"actuation": 200.0, "sensing": 500.0}
+
+
+def _num(where: str, v, lo: float, hi: float) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+        raise ConfigError(f"{where}: expected a number, got {v!r}")
+    if not lo <= float(v) <= hi:
+        raise ConfigError(f"{where}: {v} is outside the physical range [{lo:g}, {hi:g}]")
+    return float(v)
+
+
+def _keys(where: str, d, allowed) -> dict:
+    if not isinstance(d, dict):
+        raise ConfigError(f"{where}: expected a mapping, got {type(d).__name__}")
+    for k in d:
+        if k not in allowed:
+            raise ConfigError(f"{where}.{k}: unknown key (allowed: {', '.join(allowed)})")
+    return d
+
+
+@dataclass(frozen=True)
+class JointServo:
+    """One joint's servo: first order (tau_ms) or second order (f_n_hz, damping_ratio)."""
+
+    tau_ms: float | None = None
+    f_n_hz: float | None = None
+    damping_ratio: float | None = None
+
+
+@dataclass(frozen=True)
+class ActuationEffect:
+    effect: str
+    form: str
+    delay_ms: float
+    joints: tuple   # 4 x (JointServo | None); None = that joint is not modelled (passes the command through)
+
+    def servo_model(self) -> SV.ServoModel:
+        o = SV.order(self.form)
+        js = []
+        for j in self.joints:
+            if j is None or o == 0:
+                js.append(None)
+            elif o == 1:
+                js.append((j.tau_ms * 1e-3,))
+            else:
+                js.append((j.f_n_hz, j.damping_ratio))
+        return SV.ServoModel(self.form, self.delay_ms * 1e-3, tuple(js))
+
+
+@dataclass(frozen=True)
+class ObjectEffect:
+    effect: str
+    form: str
+    parameters: tuple  # ((key, value), ...)
+
+    def get(self, key: str) -> float:
+        return dict(self.parameters)[key]
+
+
+@dataclass(frozen=True)
+class SensingEffect:
+    effect: str
+    form: str
+    delay_ms: float
+
+
+@dataclass(frozen=True)
+class EffectsFile:
+    actuation: ActuationEffect | None = None
+    object_dynamics: ObjectEffect | None = None
+    sensing: SensingEffect | None = None
+
+    def names(self) -> list[str]:
+        return [e.effect for e in (self.actuation, self.object_dynamics, self.sensing) if e is not None]
+
+    def sheet_effects(self):
+        """The kernel's SheetEffects of the object-stage effect (the paper's model otherwise)."""
+        from peel_ros.core.params import SheetEffects
+
+        o = self.object_dynamics
+        if o is None or o.effect == "plate_compliance":
+            return SheetEffects()
+        if o.effect == "adhesion":
+            return SheetEffects(adhesion_n=o.get("adhesion_mn_per_tile") * 1e-3)
+        if o.effect == "air_drag":
+            return SheetEffects(drag_lin_n_s_per_m=o.get("drag_n_s_per_m_per_tile"))
+        return SheetEffects(viscous_n_s_per_m=o.get("viscous_n_s_per_m_per_tile"))
+
+    def plate_motion(self, motion, arm):
+        """(PlateMotion, x_phase_deg): the steady plate motion the object sees when ``motion`` is commanded: through
+        the fitted servo (A_p, B_p, X phase), then the plate's compliance (Theta only, invisible to encoders)."""
+        A, Bmm, xph = motion.amplitude_deg, motion.linear_amplitude_mm, 0.0
+        if self.actuation is not None:
+            A, Bmm, xph = SV.plate_through_servo(arm, self.actuation.servo_model(), A, Bmm, motion.omega_p_rad_s)
+        o = self.object_dynamics
+        if o is not None and o.effect == "plate_compliance":
+            r = motion.omega_p_rad_s / (2 * math.pi * o.get("f_n_hz"))
+            Hc = 1.0 / complex(1.0 - r * r, 2.0 * o.get("damping_ratio") * r)
+            A *= abs(Hc)
+            xph -= math.degrees(math.atan2(Hc.imag, Hc.real))
+        return replace(motion, amplitude_deg=A, linear_amplitude_mm=Bmm), xph
+
+    def for_simulation(self, motion, arm):
+        """(PlateMotion, SheetEffects) for core.simulation.simulate: the object's truth (the sensing effect only
+        changes what a camera would see, not the object)."""
+        m, xph = self.plate_motion(motion, arm)
+        return m, replace(self.sheet_effects(), x_phase_deg=xph)
+
+
+def parse_effects(data, where: str = "effects") -> EffectsFile:
+    d = _keys(where, data, ("schema", "actuation", "object_dynamics", "sensing"))
+    if d.get("schema", SCHEMA) != SCHEMA:
+        raise ConfigError(f"{where}.schema: {d.get('schema')!r}, expected {SCHEMA!r}")
+    act = obj = sens = None
+    if d.get("actuation") is not None:
+        w = f"{where}.actuation"
+        a = _keys(w, d["actuation"], ("effect", "form", "delay_ms", "joints"))
+        if a.get("effect") not in ACT_EFFECTS:
+            raise ConfigError(f"{w}.effect: unknown actuation effect {a.get('effect')!r} "
+                              f"(choose {', '.join(ACT_EFFECTS)})")
+        if a.get("form") not in SV.FORMS:
+            raise ConfigError(f"{w}.form: unknown form {a.get('form')!r} (choose {', '.join(SV.FORMS)})")
+        form = a["form"]
+        delay = _num(f"{w}.delay_ms", a.get("delay_ms", 0.0), 0.0, DELAY_MS_MAX["actuation"])
+        if SV.has_delay(form) and "delay_ms" not in a:
+            raise ConfigError(f"{w}.delay_ms: required by the form {form!r}")
+        if not SV.has_delay(form) and delay != 0.0:
+            raise ConfigError(f"{w}.delay_ms: the form {form!r} has no delay (got {delay} ms)")
+        joints = []
+        o = SV.order(form)
+        jl = a.get("joints", [None] * 4 if o == 0 else None)
+        if not isinstance(jl, list) or len(jl) != 4:
+            raise ConfigError(f"{w}.joints: expected a list of 4 entries (joint1..joint4; null = not modelled)")
+        for k, j in enumerate(jl):
+            wj = f"{w}.joints[{k}]"
+            if j is None or o == 0:
+                if j is not None:
+                    raise ConfigError(f"{wj}: the form 'delay' has no joint servo parameters")
+                joints.append(None)
+                continue
+            if o == 1:
+                _keys(wj, j, ("tau_ms",))
+                if "tau_ms" not in j:
+                    raise ConfigError(f"{wj}.tau_ms: required by the form {form!r}")
+                joints.append(JointServo(tau_ms=_num(f"{wj}.tau_ms", j["tau_ms"], 0.0, 200.0)))
+            else:
+                _keys(wj, j, ("f_n_hz", "damping_ratio"))
+                for key in ("f_n_hz", "damping_ratio"):
+                    if key not in j:
+                        raise ConfigError(f"{wj}.{key}: required by the form {form!r}")
+                lo, hi = SV.RANGES["f_n_hz"]
+                zl, zh = SV.RANGES["damping_ratio"]
+                joints.append(JointServo(f_n_hz=_num(f"{wj}.f_n_hz", j["f_n_hz"], lo, hi),
+                                         damping_ratio=_num(f"{wj}.damping_ratio", j["damping_ratio"], zl, zh)))
+        act = ActuationEffect(a["effect"], form, delay, tuple(joints))
+    if d.get("object_dynamics") is not None:
+        w = f"{where}.object_dynamics"
+        a = _keys(w, d["object_dynamics"], ("effect", "form", "parameters"))
+        e = a.get("effect")
+        if e not in OBJ_EFFECTS:
+            raise ConfigError(f"{w}.effect: unknown object-dynamics effect {e!r} (choose {', '.join(OBJ_EFFECTS)})")
+        if a.get("form", OBJ_FORMS[e]) != OBJ_FORMS[e]:
+            raise ConfigError(f"{w}.form: {a.get('form')!r}; the effect {e} has the form {OBJ_FORMS[e]!r}")
+        p = _keys(f"{w}.parameters", a.get("parameters", {}), tuple(OBJ_PARAMS[e]))
+        vals = []
+        for key, (lo, hi) in OBJ_PARAMS[e].items():
+            if key not in p:
+                raise ConfigError(f"{w}.parameters.{key}: required by the effect {e}")
+            vals.append((key, _num(f"{w}.parameters.{key}", p[key], lo, hi)))
+        obj = ObjectEffect(e, OBJ_FORMS[e], tuple(vals))
+    if d.get("sensing") is not None:
+        w = f"{where}.sensing"
+        a = _keys(w, d["sensing"], ("effect", "form", "parameters"))
+        if a.get("effect") not in SENS_EFFECTS:
+            raise ConfigError(f"{w}.effect: unknown sensing effect {a.get('effect')!r} (choose camera_latency)")
+        if a.get("form", "delay") != "delay":
+            raise ConfigError(f"{w}.form: {a.get('form')!r}; camera_latency has the form 'delay'")
+        p = _keys(f"{w}.parameters", a.get("parameters", {}), ("delay_ms",))
+        if "delay_ms" not in p:
+            raise ConfigError(f"{w}.parameters.delay_ms: required by camera_latency")
+        sens = SensingEffect("camera_latency", "delay", _num(f"{w}.parameters.delay_ms", p["delay_ms"], 0.0,
+                                                             DELAY_MS_MAX["sensing"]))
+    return EffectsFile(act, obj, sens)
+
+
+def load_effects(path: str | Path) -> EffectsFile:
+    import yaml
+
+    p = Path(path)
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: no such effects file") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{p}: not valid YAML ({e})") from None
+    return parse_effects(data if data is not None else {}, where=str(p))
+
+
+def effects_to_dict(ef: EffectsFile) -> dict:
+    out: dict = {"schema": SCHEMA, "actuation": None, "object_dynamics": None, "sensing": None}
+    if ef.actuation is not None:
+        a = ef.actuation
+        js = []
+        for j in a.joints:
+            if j is None:
+                js.append(None)
+            elif j.tau_ms is not None:
+                js.append({"tau_ms": _round(j.tau_ms)})
+            else:
+                js.append({"f_n_hz": _round(j.f_n_hz), "damping_ratio": _round(j.damping_ratio)})
+        out["actuation"] = {"effect": a.effect, "form": a.form, "delay_ms": _round(a.delay_ms), "joints": js}
+    if ef.object_dynamics is not None:
+        o = ef.object_dynamics
+        out["object_dynamics"] = {"effect": o.effect, "form": o.form,
+                                  "parameters": {k: _round(v) for k, v in o.parameters}}
+    if ef.sensing is not None:
+        out["sensing"] = {"effect": "camera_latency", "form": "delay",
+                          "parameters": {"delay_ms": _round(ef.sensing.delay_ms)}}
+    return out
+
+
+def _round(v: float) -> float:
+    """4 significant digits (far below the fits' uncertainty)."""
+    return float(f"{v:.4g}")
+
+
+def dump_effects(ef: EffectsFile, path: str | Path) -> None:
+    import yaml
+
+    text = ("# effects named by `peel gap diagnose` (docs/gap.md); take it with peel simulate/sweep --effects FILE\n"
+            + yaml.safe_dump(effects_to_dict(ef), sort_keys=False))
+    Path(path).write_text(text, encoding="utf-8")
+
+
+def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
+    """The EffectsFile of a diagnosis: each stage's named effect with its form and parameters fitted on all runs.
+
+    fits: {"actuation": ServoModel | None, "object_dynamics": raw value | None, "sensing": delay_s | None}."""
+    st = rep["verdict"]["stages"]
+    act = obj = sens = None
+    a = st["actuation"]
+    if a["effect"] not in ("none", "unexplained") and fits.get("actuation") is not None:
+        m = fits["actuation"]
+        o = SV.order(m.form)
+        js = []
+        for p in m.joints:
+            if p is None or o == 0:
+                js.append(None)
+            elif o == 1:
+                js.append(JointServo(tau_ms=p[0] * 1e3))
+            else:
+                js.append(JointServo(f_n_hz=p[0], damping_ratio=p[1]))
+        act = ActuationEffect(a["effect"], m.form, m.delay_s * 1e3 if SV.has_delay(m.form) else 0.0, tuple(js))
+    od = st["object_dynamics"]
+    if od["effect"] not in ("none", "unexplained") and fits.get("object_dynamics") is not None:
+        u, cfg = fits["object_dynamics"]
+        e = od["effect"]
+        if e == "adhesion":
+            params = (("adhesion_mn_per_tile", u * 1e3),)
+        elif e == "air_drag":
+            params = (("drag_n_s_per_m_per_tile", u),)
+        elif e == "viscous_friction":
+            params = (("viscous_n_s_per_m_per_tile", u),)
+        else:
+            from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ
+
+            params = (("f_n_hz", COMPLIANCE_REF_HZ / math.sqrt(u)), ("damping_ratio", cfg.compliance_damping_ratio))
+        obj = ObjectEffect(e, OBJ_FORMS[e], params)
+    s = st["sensing"]
+    if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
+        sens = SensingEffect("camera_latency", "delay", fits["sensing"] * 1e3)
+    ef = EffectsFile(act, obj, sens)
+    return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file
+
+
+# ---- peel sweep with effects --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class EffectsTask:
+    """A sweep task plus the effects (dict form) and the arm YAML path (picklable)."""
+
+    task: object
+    effects: dict
+    arm_path: str | None
+
+
+def run_effects_task(et: EffectsTask) -> dict:
+    """Worker: one sweep simulation with the effects file applied (same row as core.sweep.run_task)."""
+    from peel_ros.core.kinematics import load_arm
+    from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig
+    from peel_ros.core.simulation import simulate
+    from peel_ros.core.sweep import _nominal_omega_n_pi
+
+    task = et.task
+    ef = parse_effects(et.effects)
+    obj = ObjectConfig(**{k: (tuple(tuple(x) for x in v) if k == "mark_tiles" else v) for k, v in task.obj.items()})
+    sim = SimConfig(**task.sim)
+    motion = PlateMotion(amplitude_deg=task.amplitude_deg, linear_amplitude_mm=task.linear_amplitude_mm,
+                         omega_p_rad_s=task.ratio * task.omega_n_rad_s)
+    m, fx = ef.for_simulation(motion, load_arm(et.arm_path))
+    r = simulate(obj, m, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s, effects=fx)
+    row = r.to_json()
+    row["variant"] = task.object_name
+    row["variant_omega_n_pi"] = _nominal_omega_n_pi(obj)
+    row["ratio"] = task.ratio
+    row["angular_acceleration_rad_s2"] = motion.angular_acceleration_rad_s2
+    for k, v in row.pop("phase_fractions").items():
+        row[f"frac_{k}"] = v
+    return row

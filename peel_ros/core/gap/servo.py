@@ -1,0 +1,304 @@
+"""The actuation family: per-joint linear servo up to second order plus a pure delay shared by the whole command.
+
+    H_j(w) = exp(-i w d) * S_j(w),   S_j = 1                                   (form "delay")
+                                      S_j = 1 / (1 + i w tau_j)                (first order)
+                                      S_j = 1 / (1 - (w/w_j)^2 + 2 i zeta_j w/w_j),  w_j = 2 pi f_n_j  (second order)
+
+identified from the measured/commanded joint ratios H_j of every run together (one run = one frequency point).
+``command_latency`` and ``actuator_lag`` are the delay- and bandwidth-dominated ends of the family.
+``ActuationFilter`` is the same model in discrete time, for a joint command stream (sim_robot), and
+``plate_through_servo`` the steady plate motion a commanded sinusoid becomes through it (peel simulate).
+
+Parameter ranges (physical, docs/gap.md): delay 0-200 ms (a ROS command pipeline is 1-50 ms; 200 ms is far beyond
+any controller that still tracks the motion); tau 0-200 ms; f_n 0.5-200 Hz (joint servos of light arms sit at
+2-30 Hz; above 200 Hz a servo is indistinguishable from ideal at omega_p <= 15 Hz); damping ratio 0.05-3 (a
+lightly damped gear resonance to an overdamped loop that is nearly first order).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+FORMS = ("delay", "first_order", "first_order+delay", "second_order", "second_order+delay")
+N_PARAMS_JOINT = {"delay": 0, "first_order": 1, "first_order+delay": 1, "second_order": 2, "second_order+delay": 2}
+RANGES = {"delay_s": (0.0, 0.2), "tau_s": (0.0, 0.2), "f_n_hz": (0.5, 200.0), "damping_ratio": (0.05, 3.0)}
+MOVING_FRAC = 0.02   # a joint whose commanded amplitude is below 2 % of the largest one is "not moving"
+
+
+def has_delay(form: str) -> bool:
+    return form == "delay" or form.endswith("+delay")
+
+
+def order(form: str) -> int:
+    return 0 if form == "delay" else 1 if form.startswith("first") else 2
+
+
+@dataclass(frozen=True)
+class ServoModel:
+    """Fitted actuation: form, shared delay (s), per joint None (ideal / not identified) or (tau_s,) or
+    (f_n_hz, damping_ratio)."""
+
+    form: str
+    delay_s: float
+    joints: tuple
+
+    def __post_init__(self):
+        if self.form not in FORMS:
+            raise ValueError(f"actuation form {self.form!r}: choose one of {', '.join(FORMS)}")
+
+    def joint_H(self, omega: float, j: int) -> complex:
+        p = self.joints[j]
+        if p is None or order(self.form) == 0:
+            return 1.0 + 0j
+        if order(self.form) == 1:
+            return 1.0 / complex(1.0, omega * p[0])
+        r = omega / (2 * math.pi * p[0])
+        return 1.0 / complex(1.0 - r * r, 2.0 * p[1] * r)
+
+    def H(self, omega: float) -> np.ndarray:
+        """(4,) complex joint transfer functions at omega (rad/s)."""
+        dl = np.exp(-1j * omega * self.delay_s)
+        return np.array([dl * self.joint_H(omega, j) for j in range(len(self.joints))])
+
+    # ---- parameter vector <-> model (for the fit) -------------------------------------------------------
+    @staticmethod
+    def layout(form: str, moving) -> list:
+        names = []
+        if has_delay(form):
+            names.append(("delay_s", None))
+        for j, mv in enumerate(moving):
+            if not mv:
+                continue
+            if order(form) == 1:
+                names.append(("tau_s", j))
+            elif order(form) == 2:
+                names += [("f_n_hz", j), ("damping_ratio", j)]
+        return names
+
+    @classmethod
+    def from_vector(cls, form: str, moving, x) -> "ServoModel":
+        d = 0.0
+        joints = [None] * len(moving)
+        k = 0
+        if has_delay(form):
+            d = float(x[0])
+            k = 1
+        for j, mv in enumerate(moving):
+            if not mv or order(form) == 0:
+                continue
+            n = order(form)
+            joints[j] = tuple(float(v) for v in x[k:k + n])
+            k += n
+        return cls(form, d, tuple(joints))
+
+    def vector(self, moving) -> np.ndarray:
+        x = [self.delay_s] if has_delay(self.form) else []
+        for j, mv in enumerate(moving):
+            if mv and order(self.form) > 0:
+                x += list(self.joints[j])
+        return np.array(x, float)
+
+
+def moving_joints(c_cmd: np.ndarray) -> np.ndarray:
+    """(4,) bool: joints whose commanded amplitude (median over runs) is >= 2 % of the largest joint's."""
+    a = np.median(np.abs(np.atleast_2d(c_cmd)), axis=0)
+    return a >= MOVING_FRAC * max(float(a.max()), 1e-12)
+
+
+def _starts(form: str, moving, omegas):
+    nm = int(np.sum(moving))
+    dl = [0.0, 0.02, 0.06] if has_delay(form) else [None]
+    per = {0: [()], 1: [(0.003,), (0.02,), (0.08,)],
+           2: [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)]}[order(form)]
+    for d in dl:
+        for p in per:
+            yield np.array(([d] if d is not None else []) + list(p) * nm, float)
+
+
+def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, moving, start=None) -> dict:
+    """Weighted least squares of the form on the runs' joint ratios H (runs, 4), SE sig (runs, 4).
+
+    Returns model, chi2, n_res, n_par, se {param: SE} (from the Jacobian), identifiable {param: bool}."""
+    from scipy.optimize import least_squares
+
+    moving = np.asarray(moving, bool)
+    lay = ServoModel.layout(form, moving)
+    lo = np.array([RANGES[n][0] for n, _ in lay])
+    hi = np.array([RANGES[n][1] for n, _ in lay])
+    js = np.flatnonzero(moving)
+
+    def resid(x):
+        m = ServoModel.from_vector(form, moving, x)
+        e = np.array([(H[i, js] - m.H(omegas[i])[js]) / sig[i, js] for i in range(len(omegas))])
+        return np.concatenate([e.real.ravel(), e.imag.ravel()])
+
+    n_res = 2 * len(omegas) * len(js)
+    if not lay:
+        r = resid(np.zeros(0))
+        return dict(model=ServoModel.from_vector(form, moving, []), chi2=float(r @ r), n_res=n_res, n_par=0,
+                    se={}, layout=lay)
+    starts = [np.clip(start, lo, hi)] if start is not None else list(_starts(form, moving, omegas))
+    best = None
+    for x0 in starts:
+        x0 = np.clip(x0, lo + 1e-12 * (hi - lo), hi - 1e-12 * (hi - lo))
+        try:
+            res = least_squares(resid, x0, bounds=(lo, hi), method="trf", x_scale=np.maximum(np.abs(x0), 1e-3),
+                                max_nfev=200)
+        except ValueError:
+            continue
+        if best is None or res.cost < best.cost:
+            best = res
+    x = best.x
+    J = best.jac
+    chi2 = float(2 * best.cost)
+    dof = n_res - len(x)
+    s2 = max(1.0, chi2 / dof) if dof > 0 else float("inf")
+    try:
+        cov = np.linalg.pinv(J.T @ J, rcond=1e-10) * s2
+        se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        # a direction the data do not see (singular J^T J) has infinite SE, not the pinv's 0
+        w, V = np.linalg.eigh(J.T @ J)
+        null = w < 1e-10 * max(float(w.max()), 1e-300)
+        if null.any():
+            se = np.where(np.any(np.abs(V[:, null]) > 1e-3, axis=1), np.inf, se)
+    except np.linalg.LinAlgError:
+        se = np.full(len(x), np.inf)
+    if dof < 0:
+        se = np.full(len(x), np.inf)
+    return dict(model=ServoModel.from_vector(form, moving, x), chi2=chi2, n_res=n_res, n_par=len(x),
+                se={(n, j): float(s) for (n, j), s in zip(lay, se)}, layout=lay, x=x)
+
+
+def identifiable(name: str, value: float, se: float) -> tuple[bool, str]:
+    """Whether a fitted parameter is determined by the data (SE from the Jacobian), and why not."""
+    if not math.isfinite(se):
+        return False, "the data do not constrain it (too few frequency points for the form)"
+    lo, hi = RANGES[name]
+    if name in ("delay_s", "tau_s"):
+        ok = se < max(0.5 * abs(value), 0.002)
+        return ok, "" if ok else f"SE {se * 1e3:.1f} ms exceeds half the value"
+    ok = se < 0.5 * abs(value)
+    if not ok:
+        return False, f"SE {se:.3g} exceeds half the value"
+    if name == "f_n_hz" and value > 0.9 * hi:
+        return False, "only a lower bound (the servo is far faster than the motion)"
+    return True, ""
+
+
+def delay_share(model: ServoModel, omegas, c_cmd) -> float:
+    """Share of the actuation phase lag (at the runs' frequencies, moving joints weighted by amplitude) that is
+    pure delay: 1 = command latency only, 0 = servo bandwidth only."""
+    num = den = 0.0
+    for i, w in enumerate(omegas):
+        a = np.abs(np.atleast_2d(c_cmd)[min(i, len(np.atleast_2d(c_cmd)) - 1)])
+        for j in range(len(model.joints)):
+            pd = w * model.delay_s
+            ps = -float(np.angle(model.joint_H(w, j)))
+            num += a[j] * pd
+            den += a[j] * (pd + max(ps, 0.0))
+    return num / den if den > 0 else 1.0
+
+
+# ---- discrete-time servo for a joint command stream --------------------------------------------------------
+
+class ActuationFilter:
+    """The fitted actuation in discrete time at the control period dt_s: per joint, the command is delayed by
+    delay_s (linear interpolation between samples) and passed through the joint's servo, discretised with the
+    bilinear transform pre-warped at the servo's natural frequency (first order: at 1/tau). Unit DC gain.
+
+    step(q_cmd) -> the joint positions the arm reaches (feed them to the simulated joints)."""
+
+    def __init__(self, model: ServoModel, dt_s: float, q0) -> None:
+        if dt_s <= 0:
+            raise ValueError("ActuationFilter: dt_s must be > 0")
+        self.model, self.dt = model, float(dt_s)
+        q0 = np.asarray(q0, float)
+        self.nj = len(q0)
+        nd = model.delay_s / self.dt
+        self._nd0 = int(math.floor(nd))
+        self._frac = nd - self._nd0
+        self._buf = [q0.copy() for _ in range(self._nd0 + 2)]
+        self._coef = [self._design(j) for j in range(self.nj)]
+        self._x1 = q0.copy()   # previous input
+        self._x2 = q0.copy()
+        self._y1 = q0.copy()   # previous output
+        self._y2 = q0.copy()
+
+    def _design(self, j):
+        p = self.model.joints[j] if j < len(self.model.joints) else None
+        T = self.dt
+        if p is None or order(self.model.form) == 0:
+            return None
+        if order(self.model.form) == 1:
+            tau = p[0]
+            if tau <= 0:
+                return None
+            # y/x = 1/(1 + tau s), s = k (z-1)/(z+1), k pre-warped at 1/tau
+            wc = 1.0 / tau
+            k = wc / math.tan(wc * T / 2) if wc * T < math.pi * 0.99 else 2.0 / T
+            a0 = 1 + tau * k
+            return ("1", (1 / a0, 1 / a0), ((1 - tau * k) / a0,))
+        wn = 2 * math.pi * p[0]
+        z = p[1]
+        k = wn / math.tan(wn * T / 2) if wn * T < math.pi * 0.99 else 2.0 / T
+        # H = wn^2 / (s^2 + 2 z wn s + wn^2)
+        a0 = k * k + 2 * z * wn * k + wn * wn
+        a1 = 2 * (wn * wn - k * k)
+        a2 = k * k - 2 * z * wn * k + wn * wn
+        g = wn * wn
+        return ("2", (g / a0, 2 * g / a0, g / a0), (a1 / a0, a2 / a0))
+
+    def step(self, q_cmd) -> np.ndarray:
+        x = np.asarray(q_cmd, float)
+        self._buf.append(x.copy())
+        self._buf.pop(0)
+        # delayed input: buf[-1] is now, buf[-1-n] is n steps ago
+        a = self._buf[-1 - self._nd0]
+        b = self._buf[-2 - self._nd0]
+        u = (1 - self._frac) * a + self._frac * b
+        y = u.copy()
+        for j, c in enumerate(self._coef):
+            if c is None:
+                continue
+            kind, bb, aa = c
+            if kind == "1":
+                y[j] = bb[0] * u[j] + bb[1] * self._x1[j] - aa[0] * self._y1[j]
+            else:
+                y[j] = (bb[0] * u[j] + bb[1] * self._x1[j] + bb[2] * self._x2[j]
+                        - aa[0] * self._y1[j] - aa[1] * self._y2[j])
+        self._x2, self._x1 = self._x1, u
+        self._y2, self._y1 = self._y1, y
+        return y.copy()
+
+
+# ---- the plate motion a commanded sinusoid becomes ---------------------------------------------------------
+
+def commanded_joint_amplitudes(arm, amplitude_deg: float, linear_amplitude_mm: float, omega_p: float) -> np.ndarray:
+    """(4,) complex joint amplitudes (phase referred to sin(omega t)) of eqs. (10)-(11) about the nominal pose
+    (inverse kinematics sampled over one period)."""
+    from peel_ros.core.kinematics import ik, nominal_q, plate_xtheta
+
+    q0 = nominal_q(arm)
+    X0, T0 = plate_xtheta(arm, q0)
+    t = np.linspace(0, 2 * math.pi / omega_p, 64, endpoint=False)
+    s = np.sin(omega_p * t)
+    q = np.array([ik(arm, float(X0) + linear_amplitude_mm * 1e-3 * si, float(T0) - math.radians(amplitude_deg) * si)
+                  for si in s])
+    e = np.exp(-1j * omega_p * t)
+    return np.array([2 * np.mean((q[:, j] - q[:, j].mean()) * e) * 1j for j in range(q.shape[1])])
+
+
+def plate_through_servo(arm, model: ServoModel, amplitude_deg: float, linear_amplitude_mm: float,
+                        omega_p: float):
+    """(A_p deg, B_p mm, X phase deg) of the steady plate motion the arm reaches when commanded eqs. (10)-(11)."""
+    from peel_ros.core.gap import effects as E
+
+    c = commanded_joint_amplitudes(arm, amplitude_deg, linear_amplitude_mm, omega_p)
+    gx = E.x_gradient(arm)
+    Hp = model.H(omega_p)
+    cx0 = complex(np.dot(gx, c))
+    hx = complex(np.dot(gx, c * Hp)) / cx0 if abs(cx0) > 1e-12 else 1.0
+    h4 = complex(Hp[3])
+    return (amplitude_deg * abs(h4), linear_amplitude_mm * abs(hx), math.degrees(np.angle(hx / h4)))
