@@ -791,6 +791,9 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
                 significant=bool(_rms(zr["sensing"]) > cfg.run_significant_z))),
             after=dict(omega_deg_s=(e2e[i]["omega_deg_s"] if e2e is not None else None),
                        omega_best_deg_s=(best_models[i]["omega_deg_s"] if best_models is not None else None),
+                       end_to_end_object_gap=(_rms(object_z(real[i], e2e[i], cfg, cfg.seeds))
+                                              if e2e is not None else None),
+                       end_to_end_object_gap_before=_rms(object_z(real[i], cmd[i], cfg, cfg.seeds)),
                        gap=_gap(zs_after, [i])),
             omega_cmd_sim_deg_s=cmd[i]["omega_deg_s"]))
     where = _where(per_run, cfg)

@@ -1,0 +1,268 @@
+"""Gap diagnosis effect families: the servo family's fit and identifiability, the discrete-time ActuationFilter
+against its frequency response, effects.yaml checks, ``peel simulate --effects``, and one small blind case (a
+second-order servo with a delay applied in the time domain, plus a camera latency) whose effects.yaml reproduces
+the report's held-out end-to-end gap."""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from peel_ros.config import ConfigError
+from peel_ros.core.gap import bags as B
+from peel_ros.core.gap import servo as SV
+from peel_ros.core.gap.config import load_gap_config
+from peel_ros.core.gap.effects_file import effects_to_dict, load_effects, parse_effects
+from peel_ros.core.kinematics import ik, load_arm, nominal_q, plate_xtheta
+
+ARM = load_arm()
+CFG = replace(load_gap_config(), sim_duration_s=1.0, settle_s=0.4, seeds=2, bootstrap=60)
+WN = CFG.omega_n_rad_s
+TRUE = SV.ServoModel("second_order+delay", 0.012, ((14.0, 0.5), (14.0, 0.5), (14.0, 0.5), (11.0, 0.45)))
+
+
+def _noisy_H(model, omegas, sig=0.004, seed=0):
+    rng = np.random.default_rng(seed)
+    H = np.array([model.H(w) for w in omegas])
+    return H + sig * (rng.normal(size=H.shape) + 1j * rng.normal(size=H.shape)), np.full(H.shape, sig)
+
+
+def test_servo_fit_recovers_second_order_and_delay():
+    om = np.array([1.5, 1.8, 2.1, 2.4, 2.7]) * WN
+    H, sig = _noisy_H(TRUE, om)
+    r = SV.fit_servo("second_order+delay", om, H, sig, np.ones(4, bool))
+    m = r["model"]
+    assert m.delay_s == pytest.approx(0.012, abs=0.002)
+    for j, (f, z) in enumerate(TRUE.joints):
+        assert m.joints[j][0] == pytest.approx(f, rel=0.05) and m.joints[j][1] == pytest.approx(z, rel=0.1)
+        ok, _ = SV.identifiable("f_n_hz", m.joints[j][0], r["se"][("f_n_hz", j)])
+        assert ok
+    # the delay-only and first-order ends cannot reach the scatter (chi2 per residual >> 1)
+    for form in ("delay", "first_order"):
+        f = SV.fit_servo(form, om, H, sig, np.ones(4, bool))
+        assert f["chi2"] / f["n_res"] > 20 * r["chi2"] / r["n_res"]
+
+
+def test_family_choice_and_unidentifiable_at_one_frequency():
+    from peel_ros.core.gap.fit import _actuation_family, _servo_parameters
+
+    def fam(om, model, seed):
+        H, sig = _noisy_H(model, om, seed=seed)
+        runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17])) for _ in om]
+        boots = [np.random.default_rng(k).integers(0, len(om), len(om)) for k in range(20)]
+        act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
+        return _actuation_family(runs, om, H, sig, boots, CFG, act_z)
+
+    om = np.array([1.5, 1.8, 2.1, 2.4, 2.7]) * WN
+    f = fam(om, TRUE, 1)
+    assert f["chosen"] == "second_order+delay"
+    f = fam(om, SV.ServoModel("delay", 0.02, (None,) * 4), 2)
+    assert f["chosen"] == "delay"   # the richer forms fit as well but do not beat it held out
+    # five runs at one frequency: the damping ratio cannot be told from the natural frequency
+    f = fam(np.full(5, 2.0 * WN), TRUE, 3)
+    p = _servo_parameters(f, "second_order+delay")
+    assert not p["f_n_joint4"]["identifiable"] and p["f_n_joint4"]["value"] is None
+    assert "one frequency" in p["damping_ratio_joint4"]["note"]
+    assert not f["forms"]["second_order"]["fitted"]
+
+
+def test_actuation_filter_matches_its_frequency_response():
+    """The discrete-time filter (time domain, 1 kHz) against the analytic H of the same model."""
+    dt = 1e-3
+    for model in (TRUE, SV.ServoModel("first_order", 0.0, ((0.01,), (0.02,), (0.0,), (0.03,))),
+                  SV.ServoModel("delay", 0.0237, (None,) * 4)):
+        for w in (0.5 * WN, 2.0 * WN):
+            f = SV.ActuationFilter(model, dt, np.full(4, 0.3))
+            t = np.arange(0, 3.0, dt)
+            u = 0.3 + np.sin(w * t)[:, None] * np.ones(4)
+            y = np.array([f.step(ui) for ui in u])
+            T = 2 * math.pi / w
+            m = t >= t[-1] - 4 * T   # a whole number of periods after the transient
+            e = np.exp(-1j * w * t[m])
+            for j in range(4):
+                h = np.mean((y[m, j] - 0.3) * e) / np.mean((u[m, j] - 0.3) * e)
+                assert abs(h - model.H(w)[j]) < 0.01 + 0.02 * abs(model.H(w)[j]), (model.form, w, j)
+
+
+def test_plate_through_servo():
+    w = 2.0 * WN
+    # a delay common to every joint shifts X and Theta alike: same amplitudes, no relative phase
+    A, Bmm, xph = SV.plate_through_servo(ARM, SV.ServoModel("delay", 0.02, (None,) * 4), 10.0, 3.0, w)
+    assert (A, Bmm) == (pytest.approx(10.0, rel=1e-3), pytest.approx(3.0, rel=1e-3)) and abs(xph) < 0.1
+    # a lag on joint4 only (Theta): A_p falls by |H4|, X leads Theta by its phase
+    tau = 0.01
+    A, Bmm, xph = SV.plate_through_servo(ARM, SV.ServoModel("first_order", 0.0, (None, None, None, (tau,))),
+                                         10.0, 3.0, w)
+    assert A == pytest.approx(10.0 / math.hypot(1, w * tau), rel=1e-3)
+    assert xph == pytest.approx(math.degrees(math.atan(w * tau)), abs=0.5)
+
+
+GOOD = {"schema": "peel_ros/effects/1",
+        "actuation": {"effect": "actuator_lag", "form": "second_order+delay", "delay_ms": 12.0,
+                      "joints": [{"f_n_hz": 14.0, "damping_ratio": 0.5}] * 3 + [None]},
+        "object_dynamics": {"effect": "adhesion", "form": "adhesion", "parameters": {"adhesion_mn_per_tile": 3.0}},
+        "sensing": {"effect": "camera_latency", "form": "delay", "parameters": {"delay_ms": 30.0}}}
+
+
+def test_effects_file_round_trip_and_refusals(tmp_path):
+    import yaml
+
+    ef = parse_effects(GOOD)
+    assert ef.names() == ["actuator_lag", "adhesion", "camera_latency"]
+    assert ef.sheet_effects().adhesion_n == pytest.approx(0.003)
+    assert parse_effects(effects_to_dict(ef)) == ef
+    p = tmp_path / "e.yaml"
+    p.write_text(yaml.safe_dump(GOOD))
+    assert load_effects(p) == ef
+
+    def bad(path, value, key):
+        d = json.loads(json.dumps(GOOD))
+        cur = d
+        for k in path[:-1]:
+            cur = cur[k]
+        cur[path[-1]] = value
+        with pytest.raises(ConfigError) as e:
+            parse_effects(d)
+        assert key in str(e.value)
+
+    bad(("actuation", "effect"), "magic_lag", "actuation.effect")
+    bad(("object_dynamics", "effect"), "glue", "object_dynamics.effect")
+    bad(("actuation", "joints"), [{"f_n_hz": 900.0, "damping_ratio": 0.5}] * 4, "joints[0].f_n_hz")
+    bad(("actuation", "joints"), [{"tau_ms": 3.0}] * 4, "joints[0].tau_ms")   # wrong key for the form
+    bad(("object_dynamics", "parameters"), {"adhesion_mn_per_tile": -1.0}, "adhesion_mn_per_tile")
+    bad(("sensing", "parameters"), {"delay_ms": 30.0, "jitter": 1}, "sensing.parameters.jitter")
+    bad(("extra",), 1, "effects.extra")
+    with pytest.raises(ConfigError, match="no such effects file"):
+        load_effects(tmp_path / "missing.yaml")
+
+
+def test_cli_simulate_with_effects(tmp_path, capsys):
+    import yaml
+
+    from peel_ros.cli import main
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({"actuation": {"effect": "actuator_lag", "form": "first_order",
+                                                 "joints": [{"tau_ms": 500.0}] * 4}}))
+    assert main(["simulate", "--effects", str(bad), "--duration-s", "0.05", "--settle-s", "0.02"]) == 2
+    assert "joints[0].tau_ms" in capsys.readouterr().err
+    good = tmp_path / "good.yaml"
+    good.write_text(yaml.safe_dump(GOOD))
+    assert main(["simulate", "--effects", str(good), "--duration-s", "0.05", "--settle-s", "0.02", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["effects"] == ["actuator_lag", "adhesion", "camera_latency"]
+
+
+# ---- a small blind case: time-domain servo + camera latency ------------------------------------------------
+
+def _servo_bag(path, model, runs, d_cam, obj, seed=0):
+    """Runs (ratio, A_deg) commanded as eqs. (10)-(11); the joints reach the command through ActuationFilter at
+    1 kHz (time domain); the object is simulated on the plate motion the joints actually make (its steady
+    fundamental); the camera sees it d_cam late."""
+    from peel_ros.core.params import PlateMotion, SheetEffects, SimConfig
+    from peel_ros.core.simulation import simulate
+
+    rng = np.random.default_rng(seed)
+    q0 = nominal_q(ARM)
+    bw = B.BagWriter(path, "sqlite3")
+    t_run, Bmm, ramp = 1.0, 3.0, 0.2
+    dur = CFG.sim_duration_s + 0.25
+    try:
+        for k, (ratio, A) in enumerate(runs):
+            w = ratio * WN
+            tc = np.arange(0.0, dur + ramp + 1e-9, 1e-3)
+            env = np.clip(tc / ramp, 0, 1) * np.clip((dur + ramp - tc) / ramp, 0, 1)
+            env = 0.5 * (1 - np.cos(np.pi * env))
+            s = env * np.sin(w * tc)
+            qc = ik(ARM, Bmm * 1e-3 * s, -math.radians(A) * s)
+            for c0 in range(0, len(tc), 250):
+                sl = slice(c0, min(c0 + 251, len(tc)))
+                bw.trajectory(t_run + tc[sl][0], tc[sl] - tc[sl][0], qc[sl])
+            f = SV.ActuationFilter(model, 1e-3, q0)
+            pre = np.arange(-0.5, 0.0, 1e-3)
+            qa = np.array([f.step(q0) for _ in pre] + [f.step(q) for q in qc] + [f.step(q0) for _ in range(500)])
+            ta = np.concatenate([pre, tc, tc[-1] + 1e-3 * np.arange(1, 501)])
+            tj = np.arange(-0.5, ta[-1], 2e-3)
+            for ti in tj:
+                qi = np.array([np.interp(ti, ta, qa[:, j]) for j in range(4)]) + rng.normal(0, 1e-4, 4)
+                bw.joint_state(t_run + ti, qi)
+            # the plate motion actually made (steady part), relative to the commanded one
+            m = (tc > ramp + 0.3) & (tc < dur)
+            Xc, Tc = plate_xtheta(ARM, qc[m])
+            Xa, Ta = plate_xtheta(ARM, qa[(ta > ramp + 0.3) & (ta < dur)][:m.sum()])
+            fit = lambda v: B.fit_sinusoid(tc[m], v, w, 0.0)[2]
+            hx, h4 = fit(Xa) / fit(Xc), fit(Ta) / fit(Tc)
+            sim = SimConfig(dt_s=CFG.sim_dt_s, duration_s=dur, settle_s=0.4, stop_on_failure=False, seed=100 + k)
+            pm = PlateMotion(amplitude_deg=A * abs(h4), linear_amplitude_mm=Bmm * abs(hx), omega_p_rad_s=w,
+                             ramp_s=ramp)
+            r = simulate(obj, pm, sim, seed=100 + k, record=True,
+                         effects=SheetEffects(x_phase_deg=math.degrees(np.angle(hx / h4))))
+            st = r.samples["t"]
+            tv = np.arange(-0.4, dur, 1 / 60) + rng.uniform(0, 1 / 60)
+            tau = tv - d_cam + float(np.angle(h4)) / w
+            xs, ys, yw = (np.interp(tau, st, r.samples[c], left=r.samples[c][0]) for c in ("x", "y", "yaw"))
+            for i in range(len(tv)):
+                bw.pose(t_run + tv[i], xs[i] + rng.normal(0, 3e-4), ys[i] + rng.normal(0, 3e-4),
+                        yw[i] + rng.normal(0, 0.005))
+                bw.velocity(t_run + tv[i], 0.0, 0.0, 0.0)
+            t_run += dur + ramp + 1.5
+    finally:
+        bw.close()
+
+
+def test_servo_and_camera_case_both_named_and_effects_file_reproduces_heldout(tmp_path):
+    from peel_ros.core.gap import effects as E
+    from peel_ros.core.gap.fit import SimBank, diagnose, object_z
+    from peel_ros.core.gap import stages as S
+    from peel_ros.core.gap.report import write_report
+    from peel_ros.core.params import load_object
+
+    obj = load_object("cheese")
+    bag = tmp_path / "servo_bag"
+    _servo_bag(bag, TRUE, [(1.5, 10.0), (1.8, 12.0), (2.1, 10.0), (2.3, 12.0)], 0.03, obj)
+    runs = B.load_runs([bag], ARM, CFG)
+    assert len(runs) == 4
+    rep = diagnose(runs, obj, CFG, ARM, workers=2, progress=False,
+                   effects=("actuator_lag", "command_latency", "adhesion", "camera_latency"))
+    v = rep["verdict"]
+    st = v["stages"]
+    assert st["actuation"]["effect"] == "actuator_lag", v["summary"]
+    assert st["actuation"]["form"].startswith("second_order"), st["actuation"]["forms"]
+    f4 = st["actuation"]["parameters"]["f_n_joint4"]
+    assert f4["identifiable"] and f4["value"] == pytest.approx(11.0, rel=0.15) and f4["unit"] == "Hz"
+    assert st["sensing"]["effect"] == "camera_latency", v["summary"]
+    assert st["sensing"]["parameters"]["delay"]["value"] == pytest.approx(30.0, abs=10.0)
+    assert set(v["effects"]) >= {"actuator_lag", "camera_latency"} and v["effect"] in v["effects"]
+    assert st["actuation"]["shrinkage"]["phase_err_deg"]["after"][3] < 0.2 * st["actuation"]["shrinkage"]["phase_err_deg"]["before"][3]
+    out = write_report(rep, tmp_path / "report")
+    assert json.loads((out / "report.json").read_text())["verdict"]["stages"]["actuation"]["effect"] == "actuator_lag"
+    ef = load_effects(out / "effects.yaml")
+    assert ef.names() == ["actuator_lag", "camera_latency"]
+    # the file drives the simulator: a held-out run simulated through it matches the report's end-to-end gap
+    k = 2
+    run = runs[k]
+    m, fx = ef.for_simulation(_motion(run), ARM)
+    bank = SimBank(obj, runs, CFG, workers=2, progress=False)
+    keys = bank.request(k, E.Plate(m.amplitude_deg, m.linear_amplitude_mm, fx.x_phase_deg), replace(fx, x_phase_deg=0.0))
+    bank.run()
+    model = bank.summary(keys)
+    from peel_ros.core.gap.fit import shifted
+
+    model = shifted(model, run.omega_p_rad_s, ef.sensing.delay_ms * 1e-3)
+    g_file = float(np.sqrt(np.mean(object_z(S.real_object_stats(run, CFG), model, CFG, CFG.seeds) ** 2)))
+    r = rep["runs"][k]["after"]
+    assert r["end_to_end_object_gap"] < 0.5 * rep["runs"][k]["after"]["end_to_end_object_gap_before"] or \
+        rep["runs"][k]["after"]["end_to_end_object_gap_before"] < 2.0
+    assert g_file == pytest.approx(r["end_to_end_object_gap"], abs=0.5 + 0.3 * r["end_to_end_object_gap"])
+    assert model["omega_deg_s"] == pytest.approx(r["omega_deg_s"], abs=max(4.0, 0.08 * abs(r["omega_deg_s"])))
+
+
+def _motion(run):
+    from peel_ros.core.params import PlateMotion
+
+    return PlateMotion(amplitude_deg=run.plate_cmd[0], linear_amplitude_mm=run.plate_cmd[1],
+                       omega_p_rad_s=run.omega_p_rad_s, ramp_s=run.ramp_s)
