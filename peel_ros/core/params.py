@@ -197,10 +197,11 @@ class SheetEffects:
     viscous_n_s_per_m: float = 0.0
     stribeck_velocity_m_s: float = 0.0
     x_phase_deg: float = 0.0
+    adhesion_range_m: float = 0.0   # > 0: the adhesion pull reaches beyond contact, decaying as exp(-gap / range)
 
     def __post_init__(self) -> None:
         check_positive(self, "adhesion_n", "drag_lin_n_s_per_m", "drag_quad_n_s2_per_m2", "viscous_n_s_per_m",
-                       "stribeck_velocity_m_s", allow_zero=True)
+                       "stribeck_velocity_m_s", "adhesion_range_m", allow_zero=True)
 
 
 OBJECT_VARIANTS = ("cheese", "pancake", "rigid")

@@ -113,6 +113,7 @@ def kernel_params(obj: ObjectConfig, sim: SimConfig, effects: SheetEffects | Non
     p[K.P_DRAG_QUAD] = fx.drag_quad_n_s2_per_m2
     p[K.P_VISC] = fx.viscous_n_s_per_m
     p[K.P_STRIBECK_V] = fx.stribeck_velocity_m_s
+    p[K.P_ADHESION_RANGE] = fx.adhesion_range_m
     return p
 
 

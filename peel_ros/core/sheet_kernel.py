@@ -34,7 +34,9 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': Na
 (P_M, P_IXX, P_IYY, P_IZZ, P_KC, P_CC, P_KSH, P_CSH, P_KB, P_CB, P_KYAW, P_CYAW, P_KCON, P_CCON, P_EXP,
  P_MUS, P_MUK, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE,
  # unmodelled effects for the sim-to-real gap library (all 0 = the paper's model)
- P_ADHESION, P_DRAG_LIN, P_DRAG_QUAD, P_VISC, P_STRIBECK_V, P_NPARAM) = range(29)
+ P_ADHESION, P_DRAG_LIN, P_DRAG_QUAD, P_VISC, P_STRIBECK_V,
+ # adhesion range (m): > 0 lets the pull reach beyond contact, decaying as exp(-gap / range)
+ P_ADHESION_RANGE, P_NPARAM) = range(30)
 
 # indices of the sinusoid plate-motion vector
 # S_PHASE_X: extra phase of X(t) relative to Theta(t) (0 in eqs. (10)-(11); actuation effects shift it)
@@ -260,6 +262,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
     half_d = prm[P_HALF_D]
     half_plate = prm[P_HALF_PLATE]
     adhesion = prm[P_ADHESION]
+    adh_range = prm[P_ADHESION_RANGE]
     visc = prm[P_VISC]
     stribeck_v = prm[P_STRIBECK_V]
     # object centre's plate-frame y (for the two "legs")
@@ -293,6 +296,19 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
         if a <= 0.0 or a > 2.0 * half_d or abs(lx) > half_plate or abs(ly) > half_plate:
             if update_friction:
                 fslide[i] = 0
+            if adh_range > 0.0 and a <= 0.0 and a > -8.0 * adh_range and abs(lx) <= half_plate \
+                    and abs(ly) <= half_plate:
+                # effect "adhesion" with a range: a pull toward the plate that decays with the gap
+                fp = -adhesion * math.exp(a / adh_range)
+                F[i, 0] += fp * nx
+                F[i, 1] += fp * ny
+                F[i, 2] += fp * nz
+                react[0] -= fp * nx
+                react[1] -= fp * ny
+                react[2] -= fp * nz
+                react[3] -= fp * (r1 * nz - r2 * ny)
+                react[4] -= fp * (r2 * nx - r0 * nz)
+                react[5] -= fp * (r0 * ny - r1 * nx)
             continue
         # plate surface point velocity and acceleration at the node
         vs0 = vp[0] + wp[1] * r2 - wp[2] * r1
