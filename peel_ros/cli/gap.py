@@ -2,6 +2,7 @@
 (``validate --cases N --seed S``). See docs/gap.md."""
 from __future__ import annotations
 
+import html
 import sys
 from pathlib import Path
 
@@ -79,11 +80,20 @@ def run_diagnose(args) -> int:
     else:
         v = rep["verdict"]
         print(f"verdict: {v['effect']}  ({v['summary']})")
-        print(f"held-out omega_B RMS error: {v['heldout_gap_before']:.1f} -> {v['heldout_gap_after']:.1f} deg/s")
+        from peel_ros.core.gap.report import fmt_params
+
+        for st in ("actuation", "object_dynamics", "sensing"):
+            sv = v["stages"][st]
+            form = f" [{sv['form']}]" if sv.get("form") and sv["effect"] != "none" else ""
+            par = fmt_params(sv.get("parameters") or {}) if sv["effect"] not in ("none",) else ""
+            print(f"  {st:16s} {sv['effect']}{form}  RMS z {sv['gap_before']:.2f} -> {sv['gap_after']:.2f}"
+                  + (f"  {html.unescape(par)}" if par and par != "—" else ""))
+        print(f"held-out omega_B RMS error (end to end): {v['heldout_gap_before']:.1f} -> "
+              f"{v['heldout_gap_after']:.1f} deg/s")
         for c in rep["candidates"]:
             print(f"  {c['effect']:17s} held-out gap {c['heldout_gap']:6.2f} +- {c['heldout_gap_sd']:.2f}  "
                   f"removed {c['reduction']:6.0%}  omega_B RMS {c['heldout_omega_rms_deg_s']:6.1f} deg/s")
-        print(f"report: {out / 'report.html'}")
+        print(f"report: {out / 'report.html'}; effects: {out / 'effects.yaml'}")
     return 0
 
 

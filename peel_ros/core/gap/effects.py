@@ -171,3 +171,45 @@ def fit_camera_delay(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w
     d0 = ds[int(np.argmin(c))]
     fine = np.linspace(max(0.0, d0 - d_max / 600), d0 + d_max / 600, 41)
     return float(fine[int(np.argmin([cost(d) for d in fine]))])
+
+
+class CamFit(float):
+    """A fitted camera: the delay d (s; the float value, so it reads as the old latency) and the SD sigma (s) of
+    the frame times' jitter. The observed cycle motion is the true one times exp(-i w d) exp(-(w sigma)^2 / 2)
+    (a Gaussian timing error averages the fundamental down; the frame rate itself is in the vision's stamps,
+    at which the simulator is sampled)."""
+
+    def __new__(cls, d: float, sigma: float = 0.0):
+        o = float.__new__(cls, d)
+        o.sigma = float(sigma)
+        return o
+
+    def __reduce__(self):
+        return (CamFit, (float(self), self.sigma))
+
+
+def camera_H(omega: float, d) -> complex:
+    s = getattr(d, "sigma", 0.0)
+    return complex(np.exp(-1j * omega * float(d)) * math.exp(-0.5 * (omega * s) ** 2))
+
+
+JITTER_MAX_S = 0.02   # 20 ms SD: beyond a frame period at 60 Hz, a camera that bad would be noticed
+
+
+def fit_camera(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray, jitter: bool,
+               d_max: float = 0.15) -> CamFit:
+    """(d, sigma) minimising sum w |C_obs - C_ref camera_H|^2 on a grid (d 0.25 ms steps then fine; sigma 0-20 ms)."""
+    sig = np.linspace(0.0, JITTER_MAX_S, 41) if jitter else np.zeros(1)
+    om = omegas[:, None]
+
+    def cost(d, s):
+        return float(np.sum(w * np.abs(C_obs - C_ref * np.exp(-1j * om * d) * np.exp(-0.5 * (om * s) ** 2)) ** 2))
+
+    ds = np.linspace(0.0, d_max, 601)
+    best = min(((cost(d, s), d, s) for d in ds for s in sig))
+    _, d0, s0 = best
+    fine_d = np.linspace(max(0.0, d0 - d_max / 600), d0 + d_max / 600, 21)
+    fine_s = np.linspace(max(0.0, s0 - JITTER_MAX_S / 40), min(JITTER_MAX_S, s0 + JITTER_MAX_S / 40), 9) if jitter \
+        else np.zeros(1)
+    _, d1, s1 = min(((cost(d, s), d, s) for d in fine_d for s in fine_s))
+    return CamFit(d1, s1)

@@ -89,6 +89,7 @@ class SensingEffect:
     effect: str
     form: str
     delay_ms: float
+    jitter_ms: float = 0.0   # SD of the frame times (form delay+jitter)
 
 
 @dataclass(frozen=True)
@@ -200,13 +201,17 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         a = _keys(w, d["sensing"], ("effect", "form", "parameters"))
         if a.get("effect") not in SENS_EFFECTS:
             raise ConfigError(f"{w}.effect: unknown sensing effect {a.get('effect')!r} (choose camera_latency)")
-        if a.get("form", "delay") != "delay":
-            raise ConfigError(f"{w}.form: {a.get('form')!r}; camera_latency has the form 'delay'")
-        p = _keys(f"{w}.parameters", a.get("parameters", {}), ("delay_ms",))
-        if "delay_ms" not in p:
-            raise ConfigError(f"{w}.parameters.delay_ms: required by camera_latency")
-        sens = SensingEffect("camera_latency", "delay", _num(f"{w}.parameters.delay_ms", p["delay_ms"], 0.0,
-                                                             DELAY_MS_MAX["sensing"]))
+        form = a.get("form", "delay")
+        if form not in ("delay", "delay+jitter"):
+            raise ConfigError(f"{w}.form: {form!r}; camera_latency has the forms 'delay', 'delay+jitter'")
+        keys = ("delay_ms", "jitter_ms") if form == "delay+jitter" else ("delay_ms",)
+        p = _keys(f"{w}.parameters", a.get("parameters", {}), keys)
+        for key in keys:
+            if key not in p:
+                raise ConfigError(f"{w}.parameters.{key}: required by camera_latency ({form})")
+        sens = SensingEffect("camera_latency", form, _num(f"{w}.parameters.delay_ms", p["delay_ms"], 0.0,
+                                                          DELAY_MS_MAX["sensing"]),
+                             _num(f"{w}.parameters.jitter_ms", p["jitter_ms"], 0.0, 20.0) if "jitter_ms" in p else 0.0)
     return EffectsFile(act, obj, sens)
 
 
@@ -241,8 +246,10 @@ def effects_to_dict(ef: EffectsFile) -> dict:
         out["object_dynamics"] = {"effect": o.effect, "form": o.form,
                                   "parameters": {k: _round(v) for k, v in o.parameters}}
     if ef.sensing is not None:
-        out["sensing"] = {"effect": "camera_latency", "form": "delay",
-                          "parameters": {"delay_ms": _round(ef.sensing.delay_ms)}}
+        sp = {"delay_ms": _round(ef.sensing.delay_ms)}
+        if ef.sensing.form == "delay+jitter":
+            sp["jitter_ms"] = _round(ef.sensing.jitter_ms)
+        out["sensing"] = {"effect": "camera_latency", "form": ef.sensing.form, "parameters": sp}
     return out
 
 
@@ -295,7 +302,9 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
         obj = ObjectEffect(e, OBJ_FORMS[e], params)
     s = st["sensing"]
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
-        sens = SensingEffect("camera_latency", "delay", fits["sensing"] * 1e3)
+        sg = getattr(fits["sensing"], "sigma", 0.0)
+        sens = SensingEffect("camera_latency", "delay+jitter" if sg > 0 else "delay", float(fits["sensing"]) * 1e3,
+                             sg * 1e3)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file
 

@@ -134,7 +134,7 @@ def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
 def shifted(model: dict, omega: float, d: float) -> dict:
     """Model summary with the centre fundamental delayed by d (camera latency)."""
     m = dict(model)
-    rot = np.exp(-1j * omega * d)
+    rot = E.camera_H(omega, d)
     for c in ("cx", "cy"):
         v = complex(m[c + "_re"], m[c + "_im"]) * rot
         m[c + "_re"], m[c + "_im"] = v.real, v.imag
@@ -145,7 +145,7 @@ def sensing_z(sens: dict | None, omega: float, d: float, cfg) -> np.ndarray:
     if sens is None:
         return np.zeros(0)
     g = sens["truth"]
-    rot = np.exp(-1j * omega * d) - 1.0
+    rot = E.camera_H(omega, d) - 1.0
     pred = {"d_omega_deg_s": 0.0}
     for c in ("cx", "cy"):
         v = complex(g[c + "_re"], g[c + "_im"]) * rot
@@ -291,12 +291,23 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
             C_ref = np.array([[complex(m[c + "_re"], m[c + "_im"]) for c in ("cx", "cy")] for m in nom])
             Wc = 1.0 / np.array([[m[c + "_re_var"] + m[c + "_im_var"] + cfg.floor_cyc_mm ** 2 for c in ("cx", "cy")]
                                  for m in nom])
-        fitc = lambda idx: E.fit_camera_delay(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx])
-        loo = [fitc(np.array([j for j in range(R) if j != i])) for i in range(R)]
-        zs = [base_z(i, model=shifted(nom[i], omegas[i], loo[i]), d_cam=loo[i]) for i in range(R)]
-        preds = [shifted(nom[i], omegas[i], loo[i]) for i in range(R)]
-        cands["camera_latency"] = Candidate("camera_latency", "sensing", zs, preds, fitc(np.arange(R)), loo,
-                                            [fitc(b) for b in boots[:100]])
+        cam = {}
+        for form, jit in (("delay", False), ("delay+jitter", True)):
+            fitc = lambda idx, jit=jit: E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jit)
+            loo = [fitc(np.array([j for j in range(R) if j != i])) for i in range(R)]
+            zs = [base_z(i, model=shifted(nom[i], omegas[i], loo[i]), d_cam=loo[i]) for i in range(R)]
+            preds = [shifted(nom[i], omegas[i], loo[i]) for i in range(R)]
+            per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
+            cam[form] = (zs, preds, fitc, loo, per)
+        d = cam["delay+jitter"][4] - cam["delay"][4]
+        se = float(d.std(ddof=1) / math.sqrt(R)) if R > 1 else 0.0
+        form = "delay+jitter" if d.mean() < -max(cfg.ambiguity_se * se, 1e-9) and \
+            -d.mean() >= cfg.min_heldout_improvement else "delay"
+        zs, preds, fitc, loo, _ = cam[form]
+        c = Candidate("camera_latency", "sensing", zs, preds, fitc(np.arange(R)), loo,
+                      [fitc(b) for b in boots[:50]])
+        c.form = form
+        cands["camera_latency"] = c
 
     # object-stage grid effects: 1-D scan, interpolated
     for name, keys in grid_keys.items():
@@ -316,7 +327,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     combos = {}
     if "camera_latency" in effects:
         for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
-            combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, R)
+            combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, R,
+                                                            cands["camera_latency"].form == "delay+jitter")
     stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas)
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
@@ -334,7 +346,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
-def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R) -> "Candidate":
+def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, jitter: bool = False) -> "Candidate":
     """Candidate c with a camera latency fitted (leave-one-run-out) on top of its held-out predictions."""
     has_truth = all(s is not None for s in sens)
     if has_truth:
@@ -346,12 +358,12 @@ def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R) -> "Candida
         C_ref = np.array([[complex(m[k + "_re"], m[k + "_im"]) for k in ("cx", "cy")] for m in c.pred])
         Wc = 1.0 / np.array([[m[k + "_re_var"] + m[k + "_im_var"] + cfg.floor_cyc_mm ** 2 for k in ("cx", "cy")]
                              for m in c.pred])
-    loo = [E.fit_camera_delay(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx])
+    loo = [E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jitter)
            for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
     preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
     zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
     out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", zs, preds,
-                    (c.params_all, E.fit_camera_delay(omegas, C_obs, C_ref, Wc)), list(zip(c.params_loo, loo)), [])
+                    (c.params_all, E.fit_camera(omegas, C_obs, C_ref, Wc, jitter)), list(zip(c.params_loo, loo)), [])
     out.form = c.form
     return out
 
@@ -857,8 +869,16 @@ def _grid_parameters(name: str, val, boot) -> dict:
         b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
         unc = float(b.std()) if len(b) > 1 else None
         ok = unc is not None and unc < max(0.5 * val * 1e3, 2.0)
-        return {"delay": dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
-                              note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)}
+        out = {"delay": dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
+                             note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)}
+        sg = getattr(val, "sigma", None)
+        if sg is not None and sg > 0:
+            bs = np.array([getattr(x, "sigma", 0.0) for x in boot]) * 1e3 if boot else np.zeros(0)
+            us = float(bs.std()) if len(bs) > 1 else None
+            oks = us is not None and us < 0.5 * sg * 1e3
+            out["jitter"] = dict(value=sg * 1e3, uncertainty=us, unit="ms (SD)", identifiable=bool(oks),
+                                 fitted_value=sg * 1e3, note="" if oks else "bootstrap SD exceeds half the value")
+        return out
     if name == "plate_compliance":
         f = E.COMPLIANCE_REF_HZ / math.sqrt(val) if val > 0 else None
         fb = [E.COMPLIANCE_REF_HZ / math.sqrt(u) for u in boot if u > 0]

@@ -62,26 +62,38 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     fig.savefig(d / "gap_per_stage.png", dpi=90)
     plt.close(fig)
     out.append(("gap_per_stage.png", "Gap per stage and run (RMS z against the simulator's scatter + floors)"))
-    # 2. omega_B vs ratio: real, sim, sim + effect
-    fig, ax = plt.subplots(figsize=(6, 4))
+    # 2. omega_B vs ratio: real, sim, sim + effect; one series per A_p
+    fig, ax = plt.subplots(figsize=(7, 4.5))
     ratio = np.array([r["ratio"] for r in runs])
-    o = np.argsort(ratio)
+    amps = np.array([round(r["amplitude_deg"], 1) for r in runs])
     real = np.array([r["object_dynamics"]["real_omega_deg_s"] for r in runs])
     sim = np.array([r["omega_cmd_sim_deg_s"] for r in runs])
     sd = np.array([r["object_dynamics"]["sim_omega_sd_deg_s"] for r in runs])
-    ax.errorbar(ratio[o], sim[o], yerr=sd[o], fmt="s-", label="sim (paper's model)", capsize=3)
-    eff = rep["verdict"]["best_candidate"]
-    after = [r["after"]["omega_deg_s"] for r in runs]
-    if eff and all(a is not None for a in after):
-        ax.plot(ratio[o], np.array(after)[o], "^-", label=f"sim + {eff} (held-out)")
-    ax.plot(ratio[o], real[o], "o", color="k", label="real")
-    ax.set_xlabel("omega_p / omega_n")
+    after = [r["after"].get("omega_best_deg_s", r["after"].get("omega_deg_s")) for r in runs]
+    v = rep["verdict"]
+    named = v.get("effects") or []
+    lab = (" + ".join(named) + " (held-out)") if named else (
+        f"best candidate {v.get('best_candidate')} (held-out; verdict {v['effect']})" if v.get("best_candidate") else None)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, A in enumerate(sorted(set(amps))):
+        sel = np.flatnonzero(amps == A)
+        sel = sel[np.argsort(ratio[sel])]
+        c = colors[k % len(colors)]
+        ax.errorbar(ratio[sel], sim[sel], yerr=sd[sel], fmt="s-", color=c, alpha=0.6, capsize=3,
+                    label=f"sim, paper's model, A_p {A:g} deg")
+        if lab and all(after[i] is not None for i in sel):
+            ax.plot(ratio[sel], np.array([after[i] for i in sel]), "^--", color=c, label=f"sim + {lab}, A_p {A:g} deg")
+        ax.plot(ratio[sel], real[sel], "o", color=c, mec="k", ms=8, label=f"measured, A_p {A:g} deg")
+    ax.set_xlabel("omega_p / omega_n (1)")
     ax.set_ylabel("omega_B (deg/s)")
-    ax.legend(fontsize=8)
+    ax.set_title("Object rotation speed: measured vs simulated from the commanded motion")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(d / "omega_vs_ratio.png", dpi=90)
     plt.close(fig)
-    out.append(("omega_vs_ratio.png", "omega_B against omega_p/omega_n: real, simulated, simulated + best effect"))
+    out.append(("omega_vs_ratio.png", "omega_B against omega_p/omega_n, one series per A_p: measured, simulated "
+                                      "(paper's model, commanded motion; bars = SD over seeded starts), simulated "
+                                      "with the fitted effects end to end (held-out)"))
     # 3. phase-averaged residuals
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.5))
     bins = np.array(rep["where"]["cycle"]["bins_deg"]) + 180.0 / len(rep["where"]["cycle"]["bins_deg"])
@@ -118,32 +130,145 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     return out
 
 
+def _sig(x: float, n: int = 3) -> str:
+    """x with n significant digits, no exponent for everyday magnitudes."""
+    if x is None or not math.isfinite(x):
+        return "n/a"
+    if x == 0:
+        return "0"
+    d = max(0, n - 1 - int(math.floor(math.log10(abs(x)))))
+    return f"{x:.{d}f}"
+
+
+def fmt_value(value, unc=None, unit="") -> str:
+    """'20.4 ± 0.8 ms': the value rounded to the uncertainty's first significant digit."""
+    if value is None:
+        return "not identifiable"
+    u = f" {unit}" if unit and unit != "1" else ""
+    if unc is not None and math.isfinite(unc) and unc > 0:
+        ex = int(math.floor(math.log10(unc)))
+        d = max(0, -ex + (1 if unc / 10 ** ex < 2 else 0))   # one significant digit (two when it starts with 1)
+        return f"{value:.{d}f} ± {unc:.{d}f}{u}"
+    return f"{_sig(value)}{u}"
+
+
+PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "viscous": "viscous friction",
+               "f_n": "f_n", "damping_ratio": "damping ratio"}
+
+
+def fmt_params(params: dict) -> str:
+    """Human-readable fitted parameters: 'delay 20.4 ± 0.8 ms; joint4 f_n 9.1 ± 0.2 Hz, damping ratio 0.55 ± 0.02'."""
+    if not params:
+        return "—"
+    joints: dict = {}
+    plain = []
+    for k, p in params.items():
+        txt = fmt_value(p.get("value"), p.get("uncertainty"), p.get("unit", ""))
+        if not p.get("identifiable", True) and p.get("note"):
+            txt = f"not identifiable ({p['note']})" if p.get("value") is None else f"{txt} (uncertain: {p['note']})"
+        if "_joint" in k or k.startswith("joint"):
+            base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
+            label = {"tau": "tau", "f_n": "f_n", "damping_ratio": "damping ratio", "": ""}.get(base, base)
+            joints.setdefault(j, []).append(f"{label} {txt}".strip())
+        else:
+            plain.append(f"{PARAM_LABEL.get(k, k)} {txt}")
+    parts = plain + [f"joint{j}: " + ", ".join(v) for j, v in sorted(joints.items())]
+    return html.escape("; ".join(parts))
+
+
+def _shrink_html(stage: str, sh: dict) -> str:
+    if not sh:
+        return "—"
+    e = html.escape
+    if stage == "actuation":
+        def j4(v):
+            return "/".join(_sig(x, 2) for x in v) if v else "n/a"
+        return e(f"amplitude error per joint {j4(sh['amplitude_err_pct']['before'])} → "
+                 f"{j4(sh['amplitude_err_pct']['after'])} %; phase error {j4(sh['phase_err_deg']['before'])} → "
+                 f"{j4(sh['phase_err_deg']['after'])} deg")
+    if stage == "object_dynamics":
+        f = lambda k, u: f"{_sig(sh[k]['before'], 2)} → {_sig(sh[k]['after'], 2) if sh[k]['after'] is not None else 'n/a'} {u}"
+        return e(f"omega_B {f('omega_B_deg_s', 'deg/s')}; drift {f('drift_mm', 'mm')}; cycle phase "
+                 f"{f('cycle_phase_deg', 'deg')}")
+    t = sh.get("timing_ms") or {}
+    return e(f"timing {_sig(t.get('before'), 2)} → {_sig(t.get('after'), 2) if t.get('after') is not None else 'n/a'} ms")
+
+
+STAGE_LABEL = {"actuation": "actuation (joint encoders vs command)",
+               "object_dynamics": "object dynamics (object vs sim on the measured plate)",
+               "sensing": "sensing (vision vs truth / timing)"}
+
+
 def write_html(rep: dict, d: Path, figs: list) -> None:
+    e = html.escape
     v = rep["verdict"]
+    st = v.get("stages", {})
+    srows = ""
+    for name in ("actuation", "object_dynamics", "sensing"):
+        s = st.get(name)
+        if not s:
+            continue
+        eff = s["effect"] + (f" (dominant: {s['dominant']})" if s.get("dominant") else "")
+        if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
+            eff += f"; best candidate {s['best_candidate']}"
+        srows += (f"<tr><td>{e(STAGE_LABEL[name])}</td><td><b>{e(eff)}</b></td><td>{e(s.get('form') or '—')}</td>"
+                  f"<td>{fmt_params(s.get('parameters') or {})}</td>"
+                  f"<td>{s['gap_before']:.2f} → {s['gap_after']:.2f}</td>"
+                  f"<td>{_shrink_html(name, s.get('shrinkage'))}</td></tr>")
+    ov = v.get("overall") or {}
+    e2e = ov.get("end_to_end") or {}
+    crow = "".join(
+        f"<tr><td>{e(' + '.join(c['effects']) or 'paper model')}</td><td>{c['omega_B_deg_s']:.1f}</td>"
+        f"<td>{c['drift_mm']:.2f}</td><td>{c['cycle_phase_deg']:.1f}</td><td>{c['object_gap']:.2f}</td></tr>"
+        for c in ov.get("combinations", []))
+    forms = (st.get("actuation") or {}).get("forms") or []
+    frow = "".join(
+        f"<tr><td>{e(f['form'])}</td><td>{f['n_params']}</td><td>{f['heldout_gap']:.2f}</td><td>{f['aic']:.0f}</td>"
+        f"<td>{'yes' if f['form'] == (st['actuation'].get('form')) else ''}</td><td>{e(f['note'])}</td></tr>"
+        for f in forms)
     rows = "".join(
-        f"<tr><td>{html.escape(c['effect'])}</td><td>{c['stage']}</td><td>{c['heldout_gap']:.2f} ± {c['heldout_gap_sd']:.2f}</td>"
-        f"<td>{c['reduction']:.0%}</td><td>{c['heldout_omega_rms_deg_s']:.1f}</td>"
-        f"<td>{html.escape(json.dumps(c['params'], default=_json_default))}</td></tr>" for c in rep["candidates"])
-        
+        f"<tr><td>{e(c['effect'])}</td><td>{e(c['stage'])}</td><td>{e(c.get('form') or '')}</td>"
+        f"<td>{c['heldout_gap']:.2f} ± {c['heldout_gap_sd']:.2f}</td><td>{c['reduction']:.0%}</td>"
+        f"<td>{c['heldout_omega_rms_deg_s']:.1f}</td><td>{fmt_params(c.get('parameters') or {})}</td></tr>"
+        for c in rep["candidates"])
     runs = "".join(
-        f"<tr><td>{html.escape(r['run'])}</td><td>{r['ratio']:.2f}</td><td>{r['amplitude_deg']:.1f}</td>"
-        f"<td>{r['actuation']['gap']:.2f}</td><td>{r['object_dynamics']['gap']:.2f}</td>"
-        f"<td>{'' if r['sensing'] is None else format(r['sensing']['gap'], '.2f')}</td>"
+        f"<tr><td>{e(r['run'])}</td><td>{r['ratio']:.2f}</td><td>{r['amplitude_deg']:.1f}</td>"
+        f"<td>{r['linear_amplitude_mm']:.1f}</td>"
+        f"<td>{r['actuation']['gap']:.1f}</td><td>{r['object_dynamics']['gap']:.1f}</td>"
+        f"<td>{'—' if r['sensing'] is None else format(r['sensing']['gap'], '.1f')}</td>"
         f"<td>{r['object_dynamics']['real_omega_deg_s']:.1f}</td><td>{r['omega_cmd_sim_deg_s']:.1f} ± "
-        f"{r['object_dynamics']['sim_omega_sd_deg_s']:.1f}</td><td>{r['object_dynamics']['sim_locomotion_phase']}</td></tr>"
+        f"{r['object_dynamics']['sim_omega_sd_deg_s']:.1f}</td>"
+        f"<td>{'—' if r['after'].get('omega_deg_s') is None else format(r['after']['omega_deg_s'], '.1f')}</td>"
+        f"<td>{e(str(r['object_dynamics']['sim_locomotion_phase']))}</td></tr>"
         for r in rep["runs"])
-    imgs = "".join(f"<h3>{html.escape(t)}</h3><img src='{f}'>" for f, t in figs)
+    imgs = "".join(f"<h3>{e(t)}</h3><img src='{f}' style='max-width:100%'>" for f, t in figs)
+    names = " + ".join(v.get("effects") or []) or v["effect"]
+    e2e_txt = ""
+    if e2e:
+        e2e_txt = (f"<p>End to end (simulator driven by the commanded motion through the fitted actuation, against "
+                   f"the measured object; held-out): omega_B RMS error {e2e['omega_B_deg_s']['before']:.1f} → "
+                   f"{e2e['omega_B_deg_s']['after']:.1f} deg/s; drift RMS {e2e['drift_mm']['before']:.2f} → "
+                   f"{e2e['drift_mm']['after']:.2f} mm; cycle-phase error {e2e['cycle_phase_deg']['before']:.1f} → "
+                   f"{e2e['cycle_phase_deg']['after']:.1f} deg. Worst-stage RMS z {v['gap_before']:.2f} → "
+                   f"{v['gap_after']:.2f}.</p>")
     doc = f"""<!doctype html><html><head><meta charset="utf-8"><title>peel gap diagnosis</title>
-<style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}td,th{{padding:2px 8px;border-bottom:1px solid #ddd}}</style>
+<style>body{{font-family:sans-serif;max-width:1150px;margin:auto;padding:0 1em}}table{{border-collapse:collapse;margin-bottom:1em}}
+td,th{{padding:3px 8px;border-bottom:1px solid #ddd;text-align:left;vertical-align:top;font-size:14px}}
+th{{background:#f3f3f3}} .v{{font-size:20px}}</style>
 </head><body><h1>Sim-to-real gap diagnosis</h1>
-<p><b>Verdict: {html.escape(v['effect'])}</b> — {html.escape(v['summary'])}</p>
-<p>Held-out omega_B RMS error: {v['heldout_gap_before']:.1f} → {v['heldout_gap_after']:.1f} deg/s;
-drift RMS {v['heldout_drift_before_mm']:.2f} → {v['heldout_drift_after_mm']:.2f} mm;
-cycle-phase error {v['heldout_cycle_phase_err_before_deg']:.1f} → {v['heldout_cycle_phase_err_after_deg']:.1f} deg.</p>
-<h2>Candidates (held-out, leave-one-run-out)</h2><table><tr><th>effect</th><th>stage</th><th>gap (RMS z)</th>
-<th>removed</th><th>omega_B RMS (deg/s)</th><th>parameters (all runs)</th></tr>{rows}</table>
-<h2>Runs (paper's model)</h2><table><tr><th>run</th><th>ratio</th><th>A_p</th><th>actuation</th><th>object</th>
-<th>sensing</th><th>omega_B real</th><th>omega_B sim</th><th>sim phase</th></tr>{runs}</table>
+<p class="v"><b>Verdict: {e(names)}</b></p><p>{e(v['summary'])}</p>{e2e_txt}
+<h2>Per stage (held-out, leave-one-run-out)</h2>
+<table><tr><th>stage</th><th>verdict</th><th>fitted form</th><th>parameters (fit on all runs ± bootstrap SD)</th>
+<th>gap, RMS z (before → after)</th><th>shrinkage in the stage's units (RMS over runs, before → after)</th></tr>{srows}</table>
+<h2>End-to-end combinations (held-out)</h2><table><tr><th>effects</th><th>omega_B RMS error (deg/s)</th>
+<th>drift RMS error (mm)</th><th>cycle-phase error (deg)</th><th>object statistics, RMS z</th></tr>{crow}</table>
+<h2>Actuation model order</h2><table><tr><th>form</th><th>parameters (count)</th><th>held-out RMS z</th>
+<th>AIC (1)</th><th>chosen</th><th>note</th></tr>{frow}</table>
+<h2>Candidates (held-out)</h2><table><tr><th>effect</th><th>stage</th><th>form</th><th>worst-stage gap (RMS z ± SD)</th>
+<th>excess removed (%)</th><th>omega_B RMS error (deg/s)</th><th>parameters (all runs)</th></tr>{rows}</table>
+<h2>Runs (paper's model)</h2><table><tr><th>run</th><th>omega_p/omega_n (1)</th><th>A_p (deg)</th><th>B_p (mm)</th>
+<th>actuation RMS z</th><th>object RMS z</th><th>sensing RMS z</th><th>omega_B measured (deg/s)</th>
+<th>omega_B sim (deg/s, ± SD over seeds)</th><th>omega_B sim + effects (deg/s, held-out)</th><th>sim locomotion phase</th></tr>{runs}</table>
 {imgs}</body></html>"""
     (d / "report.html").write_text(doc, encoding="utf-8")
 
