@@ -30,11 +30,14 @@ bootstrap: 400
 snap_amplitude_frac: 0.004
 snap_phase_deg: 0.5
 # Fit grids (the paper's model, 0, is always the first node; values between nodes are interpolated)
-adhesion_grid_n: [0.0015, 0.004]           # N per tile (tile weight 2.6 mN)
+adhesion_grid_n: [0.001, 0.004, 0.012]     # N per tile: 0.4, 1.5, 4.6 x a tile's weight (M/52 g = 2.6 mN)
+adhesion_range_mm: 0.5                     # reaching form: pull ~ exp(-gap / 0.5 mm) (a wet/fatty film's meniscus)
+stribeck_grid_m_s: [0.003, 0.015]          # Stribeck velocity: friction falls from mu_s to mu_k over 3-15 mm/s
 air_drag_grid_n_s_per_m: [0.008, 0.025]    # N s/m per tile, along its normal
 viscous_grid_n_s_per_m: [0.004, 0.012]     # N s/m per tile, added to kinetic friction
 compliance_grid_hz: [32.0, 22.0]           # torsional natural frequency of bar + plate
-compliance_damping_ratio: 0.1
+compliance_damping_ratio: 0.1              # lightly damped form (bare aluminium bar)
+compliance_damped_ratio: 0.4               # well-damped form (bolted joints, rubber-lined mount)
 fine_points: 41
 min_vision_samples: 30
 min_joint_samples: 200

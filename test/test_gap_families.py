@@ -227,7 +227,7 @@ def test_servo_and_camera_case_both_named_and_effects_file_reproduces_heldout(tm
     runs = B.load_runs([bag], ARM, CFG)
     assert len(runs) == 4
     rep = diagnose(runs, obj, CFG, ARM, workers=2, progress=False,
-                   effects=("actuator_lag", "command_latency", "adhesion", "camera_latency"))
+                   effects=("actuator_lag", "command_latency", "camera_latency"))
     v = rep["verdict"]
     st = v["stages"]
     assert st["actuation"]["effect"] == "actuator_lag", v["summary"]

@@ -39,11 +39,14 @@ class GapConfig:
     snap_amplitude_frac: float = 0.004   # measured plate motion this close to the commanded one = commanded
     snap_phase_deg: float = 0.5
     # --- fit grids (1-D per candidate; 0 = the paper's model is always the first point) ---------------------
-    adhesion_grid_n: tuple[float, ...] = (0.0015, 0.004)
+    adhesion_grid_n: tuple[float, ...] = (0.001, 0.004, 0.012)
+    adhesion_range_mm: float = 0.5       # the range of the reaching form of adhesion (pull ~ exp(-gap / range))
+    stribeck_grid_m_s: tuple[float, ...] = (0.003, 0.015)
     air_drag_grid_n_s_per_m: tuple[float, ...] = (0.008, 0.025)
     viscous_grid_n_s_per_m: tuple[float, ...] = (0.004, 0.012)
     compliance_grid_hz: tuple[float, ...] = (32.0, 22.0)
     compliance_damping_ratio: float = 0.1
+    compliance_damped_ratio: float = 0.4
     fine_points: int = 41                # interpolation points between grid nodes for the 1-D fit
     # --- bag checks -------------------------------------------------------------------------------------------
     min_vision_samples: int = 30
@@ -56,13 +59,15 @@ class GapConfig:
                        "floor_omega_deg_s", "floor_drift_mm", "floor_cyc_mm", "floor_joint_ratio",
                        "floor_sensing_mm", "floor_sensing_omega_deg_s", "significant_gap", "run_significant_z",
                        "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
-                       "compliance_damping_ratio", "max_sinusoid_residual", "max_relative_phase_deg")
+                       "compliance_damping_ratio", "compliance_damped_ratio", "adhesion_range_mm",
+                       "max_sinusoid_residual", "max_relative_phase_deg")
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", allow_zero=True)
         check(self.settle_s + 0.3 <= self.sim_duration_s, "GapConfig.settle_s",
               f"needs >= 0.3 s of window before sim_duration_s ({self.sim_duration_s})")
         check(isinstance(self.seeds, int) and self.seeds >= 2, "GapConfig.seeds", "must be an integer >= 2")
         check(self.min_reduction < 1.0, "GapConfig.min_reduction", "must be < 1")
-        for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz"):
+        for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz",
+                  "stribeck_grid_m_s"):
             g = getattr(self, n)
             check(len(g) >= 1 and all(v > 0 for v in g), f"GapConfig.{n}", "needs >= 1 positive value")
         check(self.fine_points >= 5, "GapConfig.fine_points", "must be >= 5")

@@ -31,6 +31,15 @@ STAGE = {"actuator_lag": "actuation", "command_latency": "actuation", "adhesion"
          "camera_latency": "sensing"}
 GRID_EFFECTS = ("adhesion", "air_drag", "viscous_friction", "plate_compliance")
 COMPLIANCE_REF_HZ = 10.0
+# the forms of each object-stage family, each a 1-D grid in its strength (the fit picks form and strength):
+#   adhesion: contact-only pull ("adhesion") or a pull reaching beyond contact, decaying over a range
+#   viscous_friction: kinetic friction + c * slip speed ("viscous"), or a Stribeck fall from mu_s to mu_k
+#   plate_compliance: torsional resonance of bar + plate driven by the angular acceleration, lightly or well
+#   damped, or a bending mode driven by the linear acceleration (X)
+FORMS = {"adhesion": ("adhesion", "adhesion_range"), "air_drag": ("air_drag",),
+         "viscous_friction": ("viscous", "stribeck"),
+         "plate_compliance": ("compliance", "compliance_damped", "bending")}
+FORM_EFFECT = {f: e for e, fs in FORMS.items() for f in fs}
 
 
 @dataclass(frozen=True)
@@ -48,28 +57,39 @@ class Plate:
 
 
 def grid(cfg, name: str) -> tuple[float, ...]:
-    """Strength nodes u of a grid effect (0 = the paper's model first). plate_compliance: u = (10 Hz / f_c)^2."""
-    if name == "adhesion":
+    """Strength nodes u of a grid effect or form (0 = the paper's model first). Compliance: u = (10 Hz / f_c)^2;
+    Stribeck: u = the Stribeck velocity (m/s)."""
+    if name in ("adhesion", "adhesion_range"):
         g = cfg.adhesion_grid_n
     elif name == "air_drag":
         g = cfg.air_drag_grid_n_s_per_m
-    elif name == "viscous_friction":
+    elif name in ("viscous_friction", "viscous"):
         g = cfg.viscous_grid_n_s_per_m
-    elif name == "plate_compliance":
+    elif name == "stribeck":
+        g = cfg.stribeck_grid_m_s
+    elif name in ("plate_compliance", "compliance", "compliance_damped", "bending"):
         g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.compliance_grid_hz)
     else:
         raise KeyError(name)
     return (0.0,) + tuple(sorted(g))
 
 
-def sheet_effects(name: str, u: float) -> SheetEffects:
+def sheet_effects(name: str, u: float, cfg=None) -> SheetEffects:
     if name == "adhesion":
         return SheetEffects(adhesion_n=u)
+    if name == "adhesion_range":
+        return SheetEffects(adhesion_n=u, adhesion_range_m=cfg.adhesion_range_mm * 1e-3)
     if name == "air_drag":
         return SheetEffects(drag_lin_n_s_per_m=u)
-    if name == "viscous_friction":
+    if name in ("viscous_friction", "viscous"):
         return SheetEffects(viscous_n_s_per_m=u)
+    if name == "stribeck":
+        return SheetEffects(stribeck_velocity_m_s=u)
     return SheetEffects()
+
+
+def form_damping(cfg, name: str) -> float:
+    return cfg.compliance_damped_ratio if name == "compliance_damped" else cfg.compliance_damping_ratio
 
 
 def compliance_H(omega: float, u: float, zeta: float) -> complex:
@@ -81,10 +101,14 @@ def compliance_H(omega: float, u: float, zeta: float) -> complex:
 
 
 def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> Plate:
-    """The plate the object sees under a plate-side object-stage effect (plate_compliance)."""
-    if name != "plate_compliance" or u <= 0:
+    """The plate the object sees under a plate-side object-stage effect: a torsional resonance on Theta
+    (plate_compliance / compliance / compliance_damped) or a bending mode on X (bending)."""
+    if name not in ("plate_compliance", "compliance", "compliance_damped", "bending") or u <= 0:
         return plate
-    H = compliance_H(omega, u, cfg.compliance_damping_ratio)
+    H = compliance_H(omega, u, form_damping(cfg, name))
+    if name == "bending":
+        return Plate(plate.amplitude_deg, plate.linear_amplitude_mm * abs(H),
+                     plate.x_phase_deg + math.degrees(np.angle(H)))
     return Plate(plate.amplitude_deg * abs(H), plate.linear_amplitude_mm,
                  plate.x_phase_deg - math.degrees(np.angle(H)))
 

@@ -19,12 +19,19 @@ OBJ_EFFECTS = ("adhesion", "air_drag", "viscous_friction", "plate_compliance")
 SENS_EFFECTS = ("camera_latency",)
 # object parameter keys and their physical ranges (tile weight M/52 g = 2.6 mN for the cheese: adhesion up to
 # ~20 tile weights; a drag or viscous coefficient of 1 N s/m per tile would stop a tile in ~10 ms)
-OBJ_PARAMS = {"adhesion": {"adhesion_mn_per_tile": (0.0, 50.0)},
-              "air_drag": {"drag_n_s_per_m_per_tile": (0.0, 1.0)},
-              "viscous_friction": {"viscous_n_s_per_m_per_tile": (0.0, 1.0)},
-              "plate_compliance": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
-OBJ_FORMS = {"adhesion": "adhesion", "air_drag": "air_drag", "viscous_friction": "viscous",
-             "plate_compliance": "compliance"}
+# per form: (adhesion range: a meniscus of a wet/fatty film, 0.05-5 mm; Stribeck velocity 0.1-100 mm/s)
+FORM_PARAMS = {"adhesion": {"adhesion_mn_per_tile": (0.0, 50.0)},
+               "adhesion_range": {"adhesion_mn_per_tile": (0.0, 50.0), "range_mm": (0.05, 5.0)},
+               "air_drag": {"drag_n_s_per_m_per_tile": (0.0, 1.0)},
+               "viscous": {"viscous_n_s_per_m_per_tile": (0.0, 1.0)},
+               "stribeck": {"stribeck_velocity_mm_s": (0.1, 100.0)},
+               "compliance": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
+               "compliance_damped": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
+               "bending": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
+EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range"), "air_drag": ("air_drag",),
+                "viscous_friction": ("viscous", "stribeck"),
+                "plate_compliance": ("compliance", "compliance_damped", "bending")}
+OBJ_FORMS = {e: f[0] for e, f in EFFECT_FORMS.items()}
 DELAY_MS_MAX = {"actuation": 200.0, "sensing": 500.0}
 
 
@@ -108,10 +115,14 @@ class EffectsFile:
         o = self.object_dynamics
         if o is None or o.effect == "plate_compliance":
             return SheetEffects()
-        if o.effect == "adhesion":
+        if o.form == "adhesion":
             return SheetEffects(adhesion_n=o.get("adhesion_mn_per_tile") * 1e-3)
-        if o.effect == "air_drag":
+        if o.form == "adhesion_range":
+            return SheetEffects(adhesion_n=o.get("adhesion_mn_per_tile") * 1e-3, adhesion_range_m=o.get("range_mm") * 1e-3)
+        if o.form == "air_drag":
             return SheetEffects(drag_lin_n_s_per_m=o.get("drag_n_s_per_m_per_tile"))
+        if o.form == "stribeck":
+            return SheetEffects(stribeck_velocity_m_s=o.get("stribeck_velocity_mm_s") * 1e-3)
         return SheetEffects(viscous_n_s_per_m=o.get("viscous_n_s_per_m_per_tile"))
 
     def plate_motion(self, motion, arm):
@@ -124,8 +135,12 @@ class EffectsFile:
         if o is not None and o.effect == "plate_compliance":
             r = motion.omega_p_rad_s / (2 * math.pi * o.get("f_n_hz"))
             Hc = 1.0 / complex(1.0 - r * r, 2.0 * o.get("damping_ratio") * r)
-            A *= abs(Hc)
-            xph -= math.degrees(math.atan2(Hc.imag, Hc.real))
+            if o.form == "bending":   # a bending mode moves X, not Theta
+                Bmm *= abs(Hc)
+                xph += math.degrees(math.atan2(Hc.imag, Hc.real))
+            else:
+                A *= abs(Hc)
+                xph -= math.degrees(math.atan2(Hc.imag, Hc.real))
         return replace(motion, amplitude_deg=A, linear_amplitude_mm=Bmm), xph
 
     def for_simulation(self, motion, arm):
@@ -187,15 +202,16 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         e = a.get("effect")
         if e not in OBJ_EFFECTS:
             raise ConfigError(f"{w}.effect: unknown object-dynamics effect {e!r} (choose {', '.join(OBJ_EFFECTS)})")
-        if a.get("form", OBJ_FORMS[e]) != OBJ_FORMS[e]:
-            raise ConfigError(f"{w}.form: {a.get('form')!r}; the effect {e} has the form {OBJ_FORMS[e]!r}")
-        p = _keys(f"{w}.parameters", a.get("parameters", {}), tuple(OBJ_PARAMS[e]))
+        form = a.get("form", OBJ_FORMS[e])
+        if form not in EFFECT_FORMS[e]:
+            raise ConfigError(f"{w}.form: {form!r}; the effect {e} has the forms {', '.join(EFFECT_FORMS[e])}")
+        p = _keys(f"{w}.parameters", a.get("parameters", {}), tuple(FORM_PARAMS[form]))
         vals = []
-        for key, (lo, hi) in OBJ_PARAMS[e].items():
+        for key, (lo, hi) in FORM_PARAMS[form].items():
             if key not in p:
-                raise ConfigError(f"{w}.parameters.{key}: required by the effect {e}")
+                raise ConfigError(f"{w}.parameters.{key}: required by the form {form} of {e}")
             vals.append((key, _num(f"{w}.parameters.{key}", p[key], lo, hi)))
-        obj = ObjectEffect(e, OBJ_FORMS[e], tuple(vals))
+        obj = ObjectEffect(e, form, tuple(vals))
     if d.get("sensing") is not None:
         w = f"{where}.sensing"
         a = _keys(w, d["sensing"], ("effect", "form", "parameters"))
@@ -287,19 +303,24 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
         act = ActuationEffect(a["effect"], m.form, m.delay_s * 1e3 if SV.has_delay(m.form) else 0.0, tuple(js))
     od = st["object_dynamics"]
     if od["effect"] not in ("none", "unexplained") and fits.get("object_dynamics") is not None:
-        u, cfg = fits["object_dynamics"]
+        u, cfg, form = fits["object_dynamics"]
         e = od["effect"]
-        if e == "adhesion":
+        form = form or OBJ_FORMS[e]
+        if form == "adhesion":
             params = (("adhesion_mn_per_tile", u * 1e3),)
-        elif e == "air_drag":
+        elif form == "adhesion_range":
+            params = (("adhesion_mn_per_tile", u * 1e3), ("range_mm", cfg.adhesion_range_mm))
+        elif form == "air_drag":
             params = (("drag_n_s_per_m_per_tile", u),)
-        elif e == "viscous_friction":
+        elif form == "viscous":
             params = (("viscous_n_s_per_m_per_tile", u),)
+        elif form == "stribeck":
+            params = (("stribeck_velocity_mm_s", u * 1e3),)
         else:
-            from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ
+            from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ, form_damping
 
-            params = (("f_n_hz", COMPLIANCE_REF_HZ / math.sqrt(u)), ("damping_ratio", cfg.compliance_damping_ratio))
-        obj = ObjectEffect(e, OBJ_FORMS[e], params)
+            params = (("f_n_hz", COMPLIANCE_REF_HZ / math.sqrt(u)), ("damping_ratio", form_damping(cfg, form)))
+        obj = ObjectEffect(e, form, params)
     s = st["sensing"]
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
         sg = getattr(fits["sensing"], "sigma", 0.0)

@@ -191,6 +191,7 @@ class Candidate:
     params_boot: list
     form: str | None = None
     plates: list | None = None   # actuation: the held-out predicted plate motion per run
+    forms_tried: list | None = None
 
 
 def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, scheduler=None, progress=True,
@@ -222,10 +223,11 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     for name in E.GRID_EFFECTS:
         if name not in effects:
             continue
-        nodes = E.grid(cfg, name)
-        grid_keys[name] = [[k_nom[i]] + [bank.request(i, E.apply_plate_effect(name, u, p_obj[i], omegas[i], cfg),
-                                                      E.sheet_effects(name, u)) for u in nodes[1:]]
-                           for i in range(R)]
+        for form in E.FORMS[name]:
+            nodes = E.grid(cfg, form)
+            grid_keys[form] = [[k_nom[i]] + [bank.request(i, E.apply_plate_effect(form, u, p_obj[i], omegas[i], cfg),
+                                                          E.sheet_effects(form, u, cfg)) for u in nodes[1:]]
+                               for i in range(R)]
     bank.run("gap: simulations")
     nom = [bank.summary(k) for k in k_nom]
     cmd = [bank.summary(k) for k in k_cmd]
@@ -309,7 +311,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         c.form = form
         cands["camera_latency"] = c
 
-    # object-stage grid effects: 1-D scan, interpolated
+    # object-stage families: a 1-D scan per form, interpolated; the form with the smaller held-out object error
+    forms_obj = {}
     for name, keys in grid_keys.items():
         nodes = np.array(E.grid(cfg, name))
         models = [[bank.summary(k) for k in keys[i]] for i in range(R)]
@@ -321,7 +324,15 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         preds = [interp_model(models[i], nodes, loo_u[i]) for i in range(R)]
         zs = [base_z(i, model=preds[i]) for i in range(R)]
         pb = [float(fine[int(np.argmin(Z2[b].sum(axis=0)))]) for b in boots[:100]]
-        cands[name] = Candidate(name, "object_dynamics", zs, preds, float(fine[int(np.argmin(tot))]), loo_u, pb)
+        c = Candidate(E.FORM_EFFECT[name], "object_dynamics", zs, preds, float(fine[int(np.argmin(tot))]), loo_u, pb)
+        c.form = name
+        forms_obj.setdefault(E.FORM_EFFECT[name], []).append(c)
+    for eff, cs in forms_obj.items():
+        ms = [sum(_stage_ms(c.z).get(st, 0.0) for st in ("object_dynamics", "sensing")) for c in cs]
+        best_c = cs[int(np.argmin(ms))]
+        best_c.forms_tried = [dict(form=c.form, heldout_gap=math.sqrt(_stage_ms(c.z).get("object_dynamics", 0.0)),
+                                   value=c.params_all) for c in cs]
+        cands[eff] = best_c
 
     # object side: an object effect with a camera latency fitted on top of it (closed form, no new simulations)
     combos = {}
@@ -333,16 +344,17 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
     obj_name = stage_v["object_dynamics"]["effect"]
-    if obj_name in grid_keys:
+    if obj_name in cands and cands[obj_name].form in grid_keys:
+        gform = cands[obj_name].form
         for an in ("command_latency", "actuator_lag"):
             if an in cands and stage_v["actuation"]["significant"]:
-                nodes = E.grid(cfg, obj_name)
-                e2e_keys[an] = [[bank.request(i, E.apply_plate_effect(obj_name, u, cands[an].plates[i], omegas[i], cfg),
-                                              E.sheet_effects(obj_name, u)) for u in nodes] for i in range(R)]
+                nodes = E.grid(cfg, gform)
+                e2e_keys[an] = [[bank.request(i, E.apply_plate_effect(gform, u, cands[an].plates[i], omegas[i], cfg),
+                                              E.sheet_effects(gform, u, cfg)) for u in nodes] for i in range(R)]
     bank.run("gap: end-to-end predictions")
     e2e_models = {an: [[bank.summary(k) for k in ks[i]] for i in range(R)] for an, ks in e2e_keys.items()}
     overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R)
-    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos)
+    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg)
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
@@ -501,7 +513,7 @@ def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R) -> d
                     continue  # the object effect alone would be driven by the measured, not the commanded, plate
                 models = list(oc.pred)
             elif a in e2e_models:
-                nodes = np.array(E.grid(cfg, obj))
+                nodes = np.array(E.grid(cfg, oc.form))
                 models = [interp_model(e2e_models[a][i], nodes, oc.params_loo[i]) for i in range(R)]
             else:
                 continue
@@ -743,7 +755,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
             parameters = _servo_parameters(extra["act_fam"], c.form)
         else:
             loo_p = [p.tolist() if isinstance(p, np.ndarray) else p for p in c.params_loo]
-            parameters = _grid_parameters(n, pa, pb)
+            parameters = _grid_parameters(n, pa, pb, c.form, cfg)
         unc = None
         if pb and not isinstance(pb[0], dict):
             arr = np.array(pb, float)
@@ -837,7 +849,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     fits = {"actuation": (fam["forms"][stage_v["actuation"]["form"]]["full"]["model"]
                           if fam is not None and stage_v["actuation"].get("form") else None)}
     on = stage_v["object_dynamics"]["effect"]
-    fits["object_dynamics"] = (cands[on].params_all, cfg) if on in cands else None
+    fits["object_dynamics"] = (cands[on].params_all, cfg, cands[on].form) if on in cands else None
     sc = stage_v["_object_side"]["cand"]
     if stage_v["sensing"]["effect"] == "camera_latency" and sc is not None:
         fits["sensing"] = sc.params_all[1] if isinstance(sc.params_all, tuple) else sc.params_all
@@ -863,7 +875,7 @@ GRID_UNITS = {"adhesion": ("adhesion", 1e3, "mN per tile"), "air_drag": ("drag",
               "viscous_friction": ("viscous", 1.0, "N s/m per tile")}
 
 
-def _grid_parameters(name: str, val, boot) -> dict:
+def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) -> dict:
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
         b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
@@ -883,16 +895,32 @@ def _grid_parameters(name: str, val, boot) -> dict:
         f = E.COMPLIANCE_REF_HZ / math.sqrt(val) if val > 0 else None
         fb = [E.COMPLIANCE_REF_HZ / math.sqrt(u) for u in boot if u > 0]
         unc = float(np.std(fb)) if len(fb) > 1 else None
+        z = E.form_damping(cfg, form or "compliance") if cfg is not None else None
         return {"f_n": dict(value=f, uncertainty=unc, unit="Hz", identifiable=f is not None, fitted_value=f,
                             note="" if f is not None else "no compliance fitted"),
-                "damping_ratio": dict(value=None, uncertainty=None, unit="1", identifiable=False, fitted_value=None,
-                                      note="held at GapConfig.compliance_damping_ratio: not fitted")}
+                "damping_ratio": dict(value=z, uncertainty=None, unit="1", identifiable=False, fitted_value=z,
+                                      note="fixed by the form (chosen among the forms, not fitted continuously)"),
+                "mode": dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
+                             note="bending, driven by the linear acceleration (X)" if form == "bending" else
+                             "torsional, driven by the angular acceleration (Theta)")}
+    if form == "stribeck":
+        b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
+        unc = float(b.std()) if len(b) > 1 else None
+        ok = val > 0 and unc is not None and unc < 0.5 * val * 1e3
+        return {"stribeck_velocity": dict(value=val * 1e3, uncertainty=unc, unit="mm/s", identifiable=bool(ok),
+                                          fitted_value=val * 1e3,
+                                          note="" if ok else "bootstrap SD exceeds half the value")}
     key, sc, unit = GRID_UNITS[name]
     b = np.array(boot, float) * sc if boot else np.zeros(0)
     unc = float(b.std()) if len(b) > 1 else None
     ok = val > 0 and unc is not None and unc < 0.5 * val * sc
-    return {key: dict(value=val * sc, uncertainty=unc, unit=unit, identifiable=bool(ok), fitted_value=val * sc,
-                      note="" if ok else ("zero: the paper's model" if val <= 0 else "bootstrap SD exceeds half the value"))}
+    out = {key: dict(value=val * sc, uncertainty=unc, unit=unit, identifiable=bool(ok), fitted_value=val * sc,
+                     note="" if ok else ("zero: the paper's model" if val <= 0 else "bootstrap SD exceeds half the value"))}
+    if form == "adhesion_range" and cfg is not None:
+        out["range"] = dict(value=cfg.adhesion_range_mm, uncertainty=None, unit="mm", identifiable=False,
+                            fitted_value=cfg.adhesion_range_mm,
+                            note="fixed by the form (reaching vs contact-only adhesion chosen, not fitted continuously)")
+    return out
 
 
 def _timing_ms(real_or_vis: list, models: list, omegas) -> float:
@@ -946,8 +974,12 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
         st = {k: v.get(k) for k in keys}
         name = v["effect"] if v["effect"] not in ("none", "unexplained") else v.get("best_candidate")
         c = cands.get(name) if name else None
-        st["parameters"] = _grid_parameters(name, c.params_all, c.params_boot) if c is not None else {}
-        pred = side.pred if (side is not None and v["effect"] not in ("none", "unexplained")) else None
+        st["parameters"] = (_grid_parameters(name, c.params_all, c.params_boot, c.form, extra.get("cfg"))
+                            if c is not None else {})
+        if c is not None and c.forms_tried:
+            st["forms"] = [dict(form=f["form"], heldout_gap=f["heldout_gap"]) for f in c.forms_tried]
+        side_named = any(stage_v[x]["effect"] not in ("none", "unexplained") for x in ("object_dynamics", "sensing"))
+        pred = side.pred if (side is not None and side_named) else None
         if stage == "object_dynamics":
             b = _units(real, nom)
             aft = _units(real, pred) if pred is not None else (_units(real, c.pred) if c is not None else None)

@@ -53,6 +53,9 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
         vals = [(r[st] or {}).get("gap", 0.0) or 0.0 for r in runs]
         ax.bar(x + (k - 1) * 0.27, vals, 0.27, label=st)
     ax.axhline(rep["config"]["run_significant_z"], color="k", ls="--", lw=0.8, label="stands clear of scatter")
+    allv = [(r[st] or {}).get("gap", 0.0) or 0.0 for r in runs for st in stg]
+    if max(allv) > 50 * max(min(v for v in allv if v > 0) if any(v > 0 for v in allv) else 1.0, 0.3):
+        ax.set_yscale("log")   # one stage far above the others: keep the small ones readable
     ax.set_xticks(x, labels, fontsize=7)
     ax.set_xlabel("run (omega_p/omega_n, A_p)")
     ax.set_ylabel("RMS z (paper's model)")
@@ -138,6 +141,10 @@ def _sig(x: float, n: int = 3) -> str:
         return "0"
     d = max(0, n - 1 - int(math.floor(math.log10(abs(x)))))
     return f"{x:.{d}f}"
+
+
+def _pct(r: float) -> str:
+    return f"{(r if abs(r) >= 0.005 else 0.0) * 100:.0f}"
 
 
 def fmt_value(value, unc=None, unit="") -> str:
@@ -228,7 +235,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         for f in forms)
     rows = "".join(
         f"<tr><td>{e(c['effect'])}</td><td>{e(c['stage'])}</td><td>{e(c.get('form') or '')}</td>"
-        f"<td>{c['heldout_gap']:.2f} ± {c['heldout_gap_sd']:.2f}</td><td>{c['reduction']:.0%}</td>"
+        f"<td>{c['heldout_gap']:.2f} ± {c['heldout_gap_sd']:.2f}</td><td>{_pct(c['reduction'])}</td>"
         f"<td>{c['heldout_omega_rms_deg_s']:.1f}</td><td>{fmt_params(c.get('parameters') or {})}</td></tr>"
         for c in rep["candidates"])
     runs = "".join(
