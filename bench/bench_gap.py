@@ -68,6 +68,9 @@ def main() -> int:
             print(f"simulations {c['simulations']} = {sim_s:.0f} simulated s; {sim_s / t_diag:.2f} simulated s per wall s "
                   f"(per-process sim wall {c['sim_wall_s']:.0f} s, parallel speed-up {c['sim_wall_s'] / t_diag:.2f}x)")
             print(f"verdict: {v['effect']} -- {v['summary']}")
+            for st, sv in v["stages"].items():
+                print(f"  {st:16s} {sv['effect']:12s} form {sv.get('form')}  RMS z {sv['gap_before']:.2f} -> "
+                      f"{sv['gap_after']:.2f}")
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
     if a.validate:
