@@ -266,3 +266,29 @@ def _motion(run):
 
     return PlateMotion(amplitude_deg=run.plate_cmd[0], linear_amplitude_mm=run.plate_cmd[1],
                        omega_p_rad_s=run.omega_p_rad_s, ramp_s=run.ramp_s)
+
+
+def test_sweep_task_with_effects_and_bad_file_refused(tmp_path, capsys):
+    """peel sweep --effects: a worker row carries the changed plate motion; a bad file exits 2, writes nothing."""
+    import yaml
+
+    from peel_ros.cli import main
+    from peel_ros.core.gap.effects_file import EffectsTask, run_effects_task
+    from peel_ros.core.params import load_object, load_sim
+    from peel_ros.core.sweep import build_tasks
+
+    sim = load_sim(duration_s=0.05, settle_s=0.02)
+    obj = load_object("cheese")
+    t = build_tasks([("cheese", obj, WN)], [10.0], [2.0], 1, 3.0, sim)[0]
+    ef = dict(GOOD, object_dynamics=None)
+    row = run_effects_task(EffectsTask(t, ef, None))
+    assert row["ratio"] == 2.0 and "omega_b_deg_s" in row
+    # joints 1-3 at 14 Hz, damping 0.5, driven at 10 Hz: X amplified by |H| = 1.15; joint4 (Theta) not modelled
+    assert row["effects_amplitude_deg"] == pytest.approx(10.0, rel=1e-3)
+    assert row["effects_linear_amplitude_mm"] == pytest.approx(3.0 * 1.155, rel=0.02)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(dict(GOOD, sensing={"effect": "camera_latency", "parameters": {"delay_ms": 900}})))
+    out = tmp_path / "sweep_out"
+    assert main(["sweep", "--effects", str(bad), "--ratios", "2.0", "--seeds", "1", "--duration-s", "0.05",
+                 "--settle-s", "0.02", "--out", str(out)]) == 2
+    assert "sensing.parameters.delay_ms" in capsys.readouterr().err and not out.exists()

@@ -361,6 +361,8 @@ def run_effects_task(et: EffectsTask) -> dict:
     row["variant_omega_n_pi"] = _nominal_omega_n_pi(obj)
     row["ratio"] = task.ratio
     row["angular_acceleration_rad_s2"] = motion.angular_acceleration_rad_s2
+    row.update(effects=ef.names(), effects_amplitude_deg=m.amplitude_deg, effects_linear_amplitude_mm=m.linear_amplitude_mm,
+               effects_x_phase_deg=fx.x_phase_deg)   # the plate motion the object saw
     for k, v in row.pop("phase_fractions").items():
         row[f"frac_{k}"] = v
     return row
