@@ -108,6 +108,13 @@ class EffectsFile:
     def names(self) -> list[str]:
         return [e.effect for e in (self.actuation, self.object_dynamics, self.sensing) if e is not None]
 
+    def actuation_filter(self, dt_s: float, q0):
+        """The servo as a joint-command filter for sim_robot (None without an actuation effect): call
+        ``.step(q_cmd)`` once per control period and drive the simulated joints with the result."""
+        if self.actuation is None:
+            return None
+        return SV.ActuationFilter(self.actuation.servo_model(), dt_s, q0)
+
     def sheet_effects(self):
         """The kernel's SheetEffects of the object-stage effect (the paper's model otherwise)."""
         from peel_ros.core.params import SheetEffects

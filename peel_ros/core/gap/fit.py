@@ -551,6 +551,8 @@ def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R) -> d
         if act_in and act_in[0] not in effs:
             effs = act_in
         names = effs + [n for n in names if n not in ("command_latency", "actuator_lag")]
+    else:  # an actuation fit may drive the object end to end, but the stage did not name it
+        names = [n for n in names if n not in ("command_latency", "actuator_lag")]
     return dict(effects=names if (act_named or obj_named or cam) else [],
                 end_to_end={k: {"before": before[k], "after": chosen[k]} for k in before},
                 combinations=combos_out, models=chosen["models"])
