@@ -54,11 +54,13 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
         ax.bar(x + (k - 1) * 0.27, vals, 0.27, label=st)
     ax.axhline(rep["config"]["run_significant_z"], color="k", ls="--", lw=0.8, label="stands clear of scatter")
     allv = [(r[st] or {}).get("gap", 0.0) or 0.0 for r in runs for st in stg]
-    if max(allv) > 50 * max(min(v for v in allv if v > 0) if any(v > 0 for v in allv) else 1.0, 0.3):
+    if max(allv) > 10 * max(min(v for v in allv if v > 0) if any(v > 0 for v in allv) else 1.0, 0.3):
         ax.set_yscale("log")   # one stage far above the others: keep the small ones readable
+        ax.set_ylabel("RMS z (paper's model; log scale)")
     ax.set_xticks(x, labels, fontsize=7)
     ax.set_xlabel("run (omega_p/omega_n, A_p)")
-    ax.set_ylabel("RMS z (paper's model)")
+    if ax.get_yscale() != "log":
+        ax.set_ylabel("RMS z (paper's model)")
     ax.legend(fontsize=7)
     ax.set_title("Gap per stage per run")
     fig.tight_layout()
@@ -219,7 +221,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
             eff += f"; best candidate {s['best_candidate']}"
         srows += (f"<tr><td>{e(STAGE_LABEL[name])}</td><td><b>{e(eff)}</b></td><td>{e(s.get('form') or '—')}</td>"
-                  f"<td>{fmt_params(s.get('parameters') or {})}</td>"
+                  f"<td>{('best candidate (not named): ' if s['effect'] in ('none', 'unexplained') and s.get('parameters') else '') + fmt_params(s.get('parameters') or {})}</td>"
                   f"<td>{s['gap_before']:.2f} → {s['gap_after']:.2f}</td>"
                   f"<td>{_shrink_html(name, s.get('shrinkage'))}</td></tr>")
     ov = v.get("overall") or {}
