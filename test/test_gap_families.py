@@ -292,3 +292,25 @@ def test_sweep_task_with_effects_and_bad_file_refused(tmp_path, capsys):
     assert main(["sweep", "--effects", str(bad), "--ratios", "2.0", "--seeds", "1", "--duration-s", "0.05",
                  "--settle-s", "0.02", "--out", str(out)]) == 2
     assert "sensing.parameters.delay_ms" in capsys.readouterr().err and not out.exists()
+
+
+def test_camera_family_latency_and_jitter():
+    """Latency with frame-time jitter: the fundamental is delayed by d and averaged down by exp(-(w sigma)^2/2);
+    the jitter is checked against a Monte Carlo of jittered sampling (not the formula it fits)."""
+    from peel_ros.core.gap import effects as E
+
+    rng = np.random.default_rng(4)
+    om = np.array([1.5, 1.9, 2.3, 2.7]) * WN
+    d, sig = 0.025, 0.008
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (4, 2))) * 0.8
+    t = np.arange(0.0, 4.0, 1 / 60)
+    C_obs = np.zeros_like(C_ref)
+    for i, w in enumerate(om):
+        for k in range(2):
+            # frame i shows the state at t - d + jitter; fit the fundamental at the stamped times
+            v = np.imag(C_ref[i, k] * np.exp(1j * w * (t - d + rng.normal(0, sig, len(t)))))
+            C_obs[i, k] = B.fit_sinusoid(t, v, w, 0.0)[2]
+    f = E.fit_camera(om, C_obs, C_ref, np.ones((4, 2)), jitter=True)
+    assert float(f) == pytest.approx(d, abs=0.0015) and f.sigma == pytest.approx(sig, abs=0.002)
+    f0 = E.fit_camera(om, C_obs, C_ref, np.ones((4, 2)), jitter=False)
+    assert f0.sigma == 0.0 and float(f0) == pytest.approx(d, abs=0.002)
