@@ -18,7 +18,8 @@ from peel_ros.core.kinematics import ik, load_arm, nominal_q
 from peel_ros.core.params import load_object
 
 ARM = load_arm()
-CFG = replace(load_gap_config(), sim_duration_s=1.0, settle_s=0.4, seeds=2, bootstrap=60)
+# short windows, 2 seeds and one adhesion node per form keep the blind checks to ~24 simulations
+CFG = replace(load_gap_config(), sim_duration_s=1.0, settle_s=0.4, seeds=2, bootstrap=60, adhesion_grid_n=(0.004,))
 WN = CFG.omega_n_rad_s
 
 
