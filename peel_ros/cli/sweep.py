@@ -71,6 +71,13 @@ def run(args) -> int:
                         window_stop_s=w1)
     out = Path(args.out)
     t0 = time.perf_counter()
+    if getattr(args, "effects", None):
+        from dataclasses import replace
+
+        from peel_ros.core.gap.effects_file import effects_to_dict, load_effects
+
+        efd = effects_to_dict(load_effects(args.effects))
+        tasks = [replace(t, effects=efd) for t in tasks]
     rows = run_tasks(run_task, tasks, workers=args.workers, scheduler=args.scheduler, desc="sweep")
     wall = time.perf_counter() - t0
     points = aggregate(rows)
@@ -82,7 +89,8 @@ def run(args) -> int:
                 seeds=args.seeds, linear_amplitude_mm=args.linear_amplitude_mm, dt_s=sim.dt_s,
                 duration_s=sim.duration_s, settle_s=sim.settle_s, runs=len(rows), wall_s=wall,
                 sim_seconds=sum(r["duration_s"] for r in rows), scheduler=args.scheduler,
-                window=window, peaks=peaks, stop_on_failure=sim.stop_on_failure)
+                window=window, peaks=peaks, stop_on_failure=sim.stop_on_failure,
+                effects=getattr(args, "effects", None))
     write_outputs(out, rows, points, meta)
     f12 = plots.fig12(points, out / "fig12.png")
     imgs = [plots.fig11(points, out / "fig11.png", peaks), f12, plots.fig13(points, out / "fig13.png")]

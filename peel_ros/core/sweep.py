@@ -59,6 +59,8 @@ class Task:
     window_start_s: float | None = None   # pre-failure window start (None: simulation.WINDOW_START_S)
     window_stop_s: float | None = None
     path_dt_s: float | None = None        # keep the centre's path in the row (key "path")
+    effects: dict | None = None           # an effects file in dict form (peel_ros.core.gap.effects_file)
+    arm_path: str | None = None           # arm YAML the effects' actuation is mapped through (None: config/arm.yaml)
 
 
 def run_task(task: Task) -> dict:
@@ -71,10 +73,20 @@ def run_task(task: Task) -> dict:
                          omega_p_rad_s=task.ratio * task.omega_n_rad_s)
     from peel_ros.core.simulation import FAILURE_KINDS, WINDOW_START_S
 
-    r = simulate(obj, motion, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s,
+    fx, seen = None, None
+    if task.effects is not None:  # the fitted effects: the plate motion the object sees and the sheet's additions
+        from peel_ros.core.gap.effects_file import parse_effects
+        from peel_ros.core.kinematics import load_arm
+
+        ef = parse_effects(task.effects)
+        seen, fx = ef.for_simulation(motion, load_arm(task.arm_path))
+    r = simulate(obj, seen or motion, sim, seed=task.seed, omega_n_rad_s=task.omega_n_rad_s,
                  window_start_s=WINDOW_START_S if task.window_start_s is None else task.window_start_s,
-                 window_stop_s=task.window_stop_s, path_dt_s=task.path_dt_s)
+                 window_stop_s=task.window_stop_s, path_dt_s=task.path_dt_s, effects=fx)
     row = r.to_json()
+    if seen is not None:  # the plate motion the object saw
+        row.update(effects=ef.names(), effects_amplitude_deg=seen.amplitude_deg,
+                   effects_linear_amplitude_mm=seen.linear_amplitude_mm, effects_x_phase_deg=fx.x_phase_deg)
     # flat columns for the CSV: per-cycle lists summarised, the failure kinds one column each
     times = row.pop("failure_times_s")
     for k in FAILURE_KINDS:

@@ -31,6 +31,15 @@ STAGE = {"actuator_lag": "actuation", "command_latency": "actuation", "adhesion"
          "camera_latency": "sensing"}
 GRID_EFFECTS = ("adhesion", "air_drag", "viscous_friction", "plate_compliance")
 COMPLIANCE_REF_HZ = 10.0
+# the forms of each object-stage family, each a 1-D grid in its strength (the fit picks form and strength):
+#   adhesion: contact-only pull ("adhesion") or a pull reaching beyond contact, decaying over a range
+#   viscous_friction: kinetic friction + c * slip speed ("viscous"), or a Stribeck fall from mu_s to mu_k
+#   plate_compliance: torsional resonance of bar + plate driven by the angular acceleration, lightly or well
+#   damped, or a bending mode driven by the linear acceleration (X)
+FORMS = {"adhesion": ("adhesion", "adhesion_range"), "air_drag": ("air_drag",),
+         "viscous_friction": ("viscous", "stribeck"),
+         "plate_compliance": ("compliance", "compliance_damped", "bending")}
+FORM_EFFECT = {f: e for e, fs in FORMS.items() for f in fs}
 
 
 @dataclass(frozen=True)
@@ -48,28 +57,39 @@ class Plate:
 
 
 def grid(cfg, name: str) -> tuple[float, ...]:
-    """Strength nodes u of a grid effect (0 = the paper's model first). plate_compliance: u = (10 Hz / f_c)^2."""
-    if name == "adhesion":
+    """Strength nodes u of a grid effect or form (0 = the paper's model first). Compliance: u = (10 Hz / f_c)^2;
+    Stribeck: u = the Stribeck velocity (m/s)."""
+    if name in ("adhesion", "adhesion_range"):
         g = cfg.adhesion_grid_n
     elif name == "air_drag":
         g = cfg.air_drag_grid_n_s_per_m
-    elif name == "viscous_friction":
+    elif name in ("viscous_friction", "viscous"):
         g = cfg.viscous_grid_n_s_per_m
-    elif name == "plate_compliance":
+    elif name == "stribeck":
+        g = cfg.stribeck_grid_m_s
+    elif name in ("plate_compliance", "compliance", "compliance_damped", "bending"):
         g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.compliance_grid_hz)
     else:
         raise KeyError(name)
     return (0.0,) + tuple(sorted(g))
 
 
-def sheet_effects(name: str, u: float) -> SheetEffects:
+def sheet_effects(name: str, u: float, cfg=None) -> SheetEffects:
     if name == "adhesion":
         return SheetEffects(adhesion_n=u)
+    if name == "adhesion_range":
+        return SheetEffects(adhesion_n=u, adhesion_range_m=cfg.adhesion_range_mm * 1e-3)
     if name == "air_drag":
         return SheetEffects(drag_lin_n_s_per_m=u)
-    if name == "viscous_friction":
+    if name in ("viscous_friction", "viscous"):
         return SheetEffects(viscous_n_s_per_m=u)
+    if name == "stribeck":
+        return SheetEffects(stribeck_velocity_m_s=u)
     return SheetEffects()
+
+
+def form_damping(cfg, name: str) -> float:
+    return cfg.compliance_damped_ratio if name == "compliance_damped" else cfg.compliance_damping_ratio
 
 
 def compliance_H(omega: float, u: float, zeta: float) -> complex:
@@ -81,10 +101,14 @@ def compliance_H(omega: float, u: float, zeta: float) -> complex:
 
 
 def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> Plate:
-    """The plate the object sees under a plate-side object-stage effect (plate_compliance)."""
-    if name != "plate_compliance" or u <= 0:
+    """The plate the object sees under a plate-side object-stage effect: a torsional resonance on Theta
+    (plate_compliance / compliance / compliance_damped) or a bending mode on X (bending)."""
+    if name not in ("plate_compliance", "compliance", "compliance_damped", "bending") or u <= 0:
         return plate
-    H = compliance_H(omega, u, cfg.compliance_damping_ratio)
+    H = compliance_H(omega, u, form_damping(cfg, name))
+    if name == "bending":
+        return Plate(plate.amplitude_deg, plate.linear_amplitude_mm * abs(H),
+                     plate.x_phase_deg + math.degrees(np.angle(H)))
     return Plate(plate.amplitude_deg * abs(H), plate.linear_amplitude_mm,
                  plate.x_phase_deg - math.degrees(np.angle(H)))
 
@@ -171,3 +195,45 @@ def fit_camera_delay(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w
     d0 = ds[int(np.argmin(c))]
     fine = np.linspace(max(0.0, d0 - d_max / 600), d0 + d_max / 600, 41)
     return float(fine[int(np.argmin([cost(d) for d in fine]))])
+
+
+class CamFit(float):
+    """A fitted camera: the delay d (s; the float value, so it reads as the old latency) and the SD sigma (s) of
+    the frame times' jitter. The observed cycle motion is the true one times exp(-i w d) exp(-(w sigma)^2 / 2)
+    (a Gaussian timing error averages the fundamental down; the frame rate itself is in the vision's stamps,
+    at which the simulator is sampled)."""
+
+    def __new__(cls, d: float, sigma: float = 0.0):
+        o = float.__new__(cls, d)
+        o.sigma = float(sigma)
+        return o
+
+    def __reduce__(self):
+        return (CamFit, (float(self), self.sigma))
+
+
+def camera_H(omega: float, d) -> complex:
+    s = getattr(d, "sigma", 0.0)
+    return complex(np.exp(-1j * omega * float(d)) * math.exp(-0.5 * (omega * s) ** 2))
+
+
+JITTER_MAX_S = 0.02   # 20 ms SD: beyond a frame period at 60 Hz, a camera that bad would be noticed
+
+
+def fit_camera(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray, jitter: bool,
+               d_max: float = 0.15) -> CamFit:
+    """(d, sigma) minimising sum w |C_obs - C_ref camera_H|^2 on a grid (d 0.25 ms steps then fine; sigma 0-20 ms)."""
+    sig = np.linspace(0.0, JITTER_MAX_S, 41) if jitter else np.zeros(1)
+    om = omegas[:, None]
+
+    def cost(d, s):
+        return float(np.sum(w * np.abs(C_obs - C_ref * np.exp(-1j * om * d) * np.exp(-0.5 * (om * s) ** 2)) ** 2))
+
+    ds = np.linspace(0.0, d_max, 601)
+    best = min(((cost(d, s), d, s) for d in ds for s in sig))
+    _, d0, s0 = best
+    fine_d = np.linspace(max(0.0, d0 - d_max / 600), d0 + d_max / 600, 21)
+    fine_s = np.linspace(max(0.0, s0 - JITTER_MAX_S / 40), min(JITTER_MAX_S, s0 + JITTER_MAX_S / 40), 9) if jitter \
+        else np.zeros(1)
+    _, d1, s1 = min(((cost(d, s), d, s) for d in fine_d for s in fine_s))
+    return CamFit(d1, s1)
