@@ -32,7 +32,7 @@ CHEESE = ObjectConfig()
 
 
 def speed(args) -> dict:
-    from peel_ros.core.bullet_backend import BulletSheetSim
+    from peel_ros.sim.bullet_sheet import BulletSheet as BulletSheetSim
     from peel_ros.core.sheet import SheetSim
 
     cfg = replace(SimConfig(), duration_s=3.0, stop_on_failure=False)

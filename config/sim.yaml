@@ -7,6 +7,8 @@ gravity_m_s2: 9.81
 plate_size_mm: 100.0
 stick_velocity_m_s: 1.0e-4
 contact_point: lowest_point
+# integrator of the sheet: kernel (compiled, fast) | bullet (each tile a PyBullet body, ~50-60x slower)
+sheet_backend: kernel
 failure_slip_mm: 10.0
 stop_on_failure: true
 perturb_position_mm: 0.5

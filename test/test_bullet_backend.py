@@ -4,7 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from peel_ros.core.bullet_backend import BulletSheetSim
+from peel_ros.sim.bullet_sheet import BulletSheet as BulletSheetSim
 from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig
 from peel_ros.core.sheet import SheetSim
 

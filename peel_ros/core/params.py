@@ -21,6 +21,7 @@ from peel_ros.config import ConfigError, check, check_positive, config_dir, from
 
 DEG = math.pi / 180.0
 G = 9.81
+SHEET_BACKENDS = ("kernel", "bullet")
 
 
 @dataclass(frozen=True)
@@ -157,6 +158,9 @@ class SimConfig:
     # the paper's "distance between the surface of the plate and the surface of the virtual link") or "node"
     # (under the node only). The force is applied at the node either way (paper IV).
     contact_point: str = "lowest_point"
+    # the sheet's integrator: "kernel" (the compiled loop, peel_ros.core.sheet.SheetSim) or "bullet" (every tile a
+    # PyBullet body integrated by Bullet under the same laws, peel_ros.sim.bullet_sheet; ~50-60x slower)
+    sheet_backend: str = "kernel"
     # failure criteria (paper VI): centre slips more than this, or the object turns over
     failure_slip_mm: float = 10.0
     stop_on_failure: bool = True
@@ -176,6 +180,8 @@ class SimConfig:
         check(self.seed >= 0, "SimConfig.seed", "must be >= 0")
         check(self.contact_point in ("lowest_point", "node"), "SimConfig.contact_point",
               f"must be 'lowest_point' or 'node', got {self.contact_point!r}")
+        check(self.sheet_backend in SHEET_BACKENDS, "SimConfig.sheet_backend",
+              f"must be one of {', '.join(SHEET_BACKENDS)}, got {self.sheet_backend!r}")
 
     @property
     def substeps(self) -> int:
@@ -227,4 +233,4 @@ def load_sim(path: str | None = None, **overrides) -> SimConfig:
 
 
 __all__ = ["ObjectConfig", "PlateMotion", "SimConfig", "SheetEffects", "ConfigError", "load_object", "load_sim", "from_dict",
-           "DEG", "G", "OBJECT_VARIANTS"]
+           "DEG", "G", "OBJECT_VARIANTS", "SHEET_BACKENDS"]

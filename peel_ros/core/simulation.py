@@ -82,10 +82,18 @@ def classify_cycles(t: np.ndarray, both_air: np.ndarray, one_air: np.ndarray, om
 
 def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int | None = None,
              omega_n_rad_s: float | None = None, record: bool = False, progress=None,
-             effects: SheetEffects | None = None) -> RunResult:
-    """Run the object on the plate under eqs. (10)-(11) for sim.duration_s and measure it."""
+             effects: SheetEffects | None = None, sheet_factory=None) -> RunResult:
+    """Run the object on the plate under eqs. (10)-(11) for sim.duration_s and measure it.
+
+    sheet_factory(obj, sim, seed=, effects=) builds the sheet (default: by ``sim.sheet_backend``, the kernel's
+    ``SheetSim`` or, loaded only when asked for, ``peel_ros.sim.sheet_backends.make_sheet``)."""
     seed = sim.seed if seed is None else seed
-    s = SheetSim(obj, sim, seed=seed, effects=effects)
+    if sheet_factory is None and sim.sheet_backend != "kernel":
+        from peel_ros.sim.sheet_backends import make_sheet  # PyBullet lives outside core/
+
+        def sheet_factory(o, c, seed=None, effects=None):
+            return make_sheet(c.sheet_backend, o, c, seed=seed, effects=effects)
+    s = (sheet_factory or SheetSim)(obj, sim, seed=seed, effects=effects)  # a BulletSheet closes when collected
     n_out = int(round(sim.duration_s / sim.output_dt_s))
     t = np.zeros(n_out)
     yaw = np.zeros(n_out)
