@@ -45,7 +45,6 @@ VARIANTS = {
     "kernel_dt1e-5": ("kernel", {"dt_s": 1e-5}, {}),
     "bullet_dt1e-5": ("bullet", {"dt_s": 1e-5}, {}),
     "node": ("kernel", {"contact_point": "node"}, {}),
-    "lowest_point_at_node": ("kernel", {"contact_point": "lowest_point_at_node"}, {}),
     "lowest_point": ("kernel", {"contact_point": "lowest_point"}, {}),
     "corners": ("kernel", {"contact_point": "corners"}, {}),
     "ramp1s": ("kernel", {}, {"ramp_s": 1.0}),

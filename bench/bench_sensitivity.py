@@ -31,8 +31,9 @@ def variants():
     """(name, object, plate motion, sim-config overrides, effects) — one change each."""
     m = PlateMotion(omega_p_rad_s=2.4 * WN)
     return [
-        ("baseline (paper values, lowest-point overlap)", C, m, {}, None),
-        ("overlap under the node (a at the node)", C, m, {"contact_point": "node"}, None),
+        ("baseline (paper values, overlap under the node)", C, m, {}, None),
+        ("overlap at the lowest corner, force at the node (not conservative)", C, m, {"contact_point": "lowest_point"}, None),
+        ("4 corner contact points (k/4, c/4 each)", C, m, {"contact_point": "corners"}, None),
         ("ramp-in 1.0 s instead of 0.2 s", C, replace(m, ramp_s=1.0), {}, None),
         ("mass 0.285 g/tile (paper's test link, 14.8 g)", replace(C, mass_g=0.285 * 52), m, {}, None),
         ("k_b x 0.5 (omega_n / sqrt 2)", replace(C, bending_stiffness_scale=0.5), m, {}, None),

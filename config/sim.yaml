@@ -6,7 +6,8 @@ settle_s: 1.0
 gravity_m_s2: 9.81
 plate_size_mm: 100.0
 stick_velocity_m_s: 1.0e-4
-contact_point: lowest_point
+# eq. (1) contact: node (paper, conservative) | corners | lowest_point (not conservative; docs/physics.md)
+contact_point: node
 # integrator of the sheet: kernel (compiled, fast) | bullet (each tile a PyBullet body, ~50-60x slower)
 sheet_backend: kernel
 failure_slip_mm: 10.0

@@ -18,6 +18,9 @@ def add_common_sim_args(p) -> None:
     p.add_argument("--seed", type=int, default=None, help="seed of the start perturbation")
     p.add_argument("--sim-config", default=None, help="a SimConfig YAML instead of config/sim.yaml")
     p.add_argument("--no-stop-on-failure", action="store_true", help="keep simulating after a failure")
+    p.add_argument("--sheet-backend", default=None, metavar="NAME",
+                   help="integrator of the sheet: kernel (compiled, fast) | bullet (every tile a PyBullet body, "
+                        "~50-60x slower) (default: config/sim.yaml)")
 
 
 def build_common(args):
@@ -52,6 +55,13 @@ def build_common(args):
         over["settle_s"] = over["duration_s"] / 3
     if args.no_stop_on_failure:
         over["stop_on_failure"] = False
+    if getattr(args, "sheet_backend", None) is not None:
+        from peel_ros.core.params import SHEET_BACKENDS
+
+        if args.sheet_backend not in SHEET_BACKENDS:
+            raise UserError(f"--sheet-backend (sheet_backend): unknown backend {args.sheet_backend!r}; "
+                            f"choose one of {', '.join(SHEET_BACKENDS)}")
+        over["sheet_backend"] = args.sheet_backend
     sim = replace(sim, **over) if over else sim
     return obj, wn_ref, sim
 

@@ -22,6 +22,7 @@ from peel_ros.config import ConfigError, check, check_positive, config_dir, from
 DEG = math.pi / 180.0
 G = 9.81
 SHEET_BACKENDS = ("kernel", "bullet")
+CONTACT_POINTS = ("lowest_point", "node", "corners")
 
 
 @dataclass(frozen=True)
@@ -154,10 +155,14 @@ class SimConfig:
     # below this slip speed a sliding node's kinetic friction opposes the net force instead of the (ill-defined)
     # slip direction
     stick_velocity_m_s: float = 1.0e-4
-    # where eq. (1)'s overlap a is measured: "lowest_point" (the tile's lower surface point nearest the plate,
-    # the paper's "distance between the surface of the plate and the surface of the virtual link") or "node"
-    # (under the node only). The force is applied at the node either way (paper IV).
-    contact_point: str = "lowest_point"
+    # where eq. (1)'s overlap a is measured and where its force acts (docs/physics.md, "At and above the peak"):
+    # "node" (default): a = the link's lower surface under the node, force at the node (paper IV: "the contact
+    #   force applied to the node"); conservative;
+    # "corners": each of the tile's 4 lower corners carries k/4, c/4 of eq. (1), force at the corner (with its
+    #   torque); conservative; a variant (the force is no longer applied to the node);
+    # "lowest_point": a at the tile's lowest corner, force at the node without the torque that pairs with it:
+    #   NOT conservative (a tile turning while it touches gains energy); kept as a documented variant only.
+    contact_point: str = "node"
     # the sheet's integrator: "kernel" (the compiled loop, peel_ros.core.sheet.SheetSim) or "bullet" (every tile a
     # PyBullet body integrated by Bullet under the same laws, peel_ros.sim.bullet_sheet; ~50-60x slower)
     sheet_backend: str = "kernel"
@@ -178,8 +183,8 @@ class SimConfig:
               f"must be an integer multiple of dt_s ({self.dt_s}), got ratio {n:.4f}")
         check(self.settle_s < self.duration_s, "SimConfig.settle_s", "must be shorter than duration_s")
         check(self.seed >= 0, "SimConfig.seed", "must be >= 0")
-        check(self.contact_point in ("lowest_point", "node"), "SimConfig.contact_point",
-              f"must be 'lowest_point' or 'node', got {self.contact_point!r}")
+        check(self.contact_point in CONTACT_POINTS, "SimConfig.contact_point",
+              f"must be one of {', '.join(CONTACT_POINTS)}, got {self.contact_point!r}")
         check(self.sheet_backend in SHEET_BACKENDS, "SimConfig.sheet_backend",
               f"must be one of {', '.join(SHEET_BACKENDS)}, got {self.sheet_backend!r}")
 

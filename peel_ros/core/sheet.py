@@ -106,7 +106,7 @@ def kernel_params(obj: ObjectConfig, sim: SimConfig, effects: SheetEffects | Non
     p[K.P_HALF_L] = l / 2
     p[K.P_HALF_PLATE] = sim.plate_size_mm * 1e-3 / 2
     p[K.P_G] = sim.gravity_m_s2
-    p[K.P_CONTACT_MODE] = 1.0 if sim.contact_point == "lowest_point" else 0.0
+    p[K.P_CONTACT_MODE] = float(K.CONTACT_MODES[sim.contact_point])
     fx = effects or SheetEffects()
     p[K.P_ADHESION] = fx.adhesion_n
     p[K.P_DRAG_LIN] = fx.drag_lin_n_s_per_m

@@ -6,7 +6,7 @@ per-step Python crossings (state reads, NumPy forces, force application) cost 55
 tens of microseconds. So the tile dynamics -- the joint unit, the paper's contact law (1) and Coulomb
 friction (2) -- are integrated here, in one compiled loop over many substeps per Python call. PyBullet
 keeps the arm, the plate and the tile bodies (rendering, the robot interface): see peel_ros/sim/world.py.
-A cross-check backend integrates the very same forces with Bullet itself (peel_ros/core/bullet_backend.py).
+A second backend integrates the very same forces with Bullet itself (peel_ros/sim/bullet_sheet.py).
 
 State per tile i: position x (world, m), velocity v, orientation quaternion q = (w, x, y, z) (body->world),
 angular velocity wb in the BODY frame, and a slide flag (friction state).
@@ -15,11 +15,14 @@ Joint unit between neighbours i, j (direction e from i to j in the tiles' rest f
   - compression/tension (Kelvin-Voigt k_c, c_c) along e,
   - the two shear directions: stiff springs (the paper's joint is rigid there),
   - bending (Kelvin-Voigt k_b, c_b) about b = n x e, torsion about e: free (paper), yaw about n: stiff.
-Contact (eq. 1), per tile node: f = k a^p + c da/dt for overlap a >= 0 of the tile's lower surface with the
-plate's top surface, clamped at f >= 0; the damping term is integrated implicitly (backward Euler in the
-node's normal velocity), which is exact for one node and stable at any dt. Friction (eq. 2): Coulomb with
-mu_s (stick) and mu_k (slide), opposite to the node's slip velocity; the stick phase is solved implicitly at
-velocity level (no spring, no creep below mu_s).
+Contact (eq. 1), per tile (SimConfig.contact_point): f = k a^p + c da/dt for overlap a >= 0 of the link's lower
+surface with the plate's top surface, clamped at f >= 0. "node" (default): a under the node, force at the node;
+"corners": each lower corner carries k/4, c/4 with its own a, force (and torque) at the corner; "lowest_point":
+a at the lowest corner, force at the node without the paired torque (not conservative, a documented variant).
+The damping term is integrated implicitly (backward Euler in the contact point's normal velocity, with its
+effective mass), stable at any dt. Friction (eq. 2): Coulomb with mu_s (stick) and mu_k (slide), opposite to
+the contact point's slip velocity; the stick phase is solved implicitly at velocity level (no spring, no creep
+below mu_s).
 """
 from __future__ import annotations
 
@@ -35,6 +38,12 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': Na
  P_MUS, P_MUK, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE,
  # unmodelled effects for the sim-to-real gap library (all 0 = the paper's model)
  P_ADHESION, P_DRAG_LIN, P_DRAG_QUAD, P_VISC, P_STRIBECK_V, P_NPARAM) = range(29)
+
+# P_CONTACT_MODE values: where eq. (1)'s overlap is measured and where its force acts
+CONTACT_NODE = 0                  # under the node, force at the node
+CONTACT_LOWEST_POINT_AT_NODE = 1  # at the tile's lowest corner, force at the node (no contact torque)
+CONTACT_CORNERS = 2               # at each of the 4 lower corners (k/4, c/4 each), force at the corner
+CONTACT_MODES = {"node": CONTACT_NODE, "lowest_point": CONTACT_LOWEST_POINT_AT_NODE, "corners": CONTACT_CORNERS}
 
 # indices of the sinusoid plate-motion vector
 # S_PHASE_X: extra phase of X(t) relative to Theta(t) (0 in eqs. (10)-(11); actuation effects shift it)
@@ -271,8 +280,170 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
     right = 0
     ncon = 0
     nx, ny, nz = Rp[0, 2], Rp[1, 2], Rp[2, 2]
-    lowest_point = prm[P_CONTACT_MODE] > 0.5
+    mode = int(prm[P_CONTACT_MODE] + 0.5)
+    I0 = prm[P_IXX]
+    I1 = prm[P_IYY]
+    I2 = prm[P_IZZ]
+    lowest_point = mode == CONTACT_LOWEST_POINT_AT_NODE
     for i in range(n):
+        if mode == CONTACT_CORNERS:
+            # the four corners of the tile's lower face, each a contact point carrying a quarter of eq. (1)
+            touch = 0
+            Ri = Rt[i]
+            for cc_ in range(4):
+                sx = half_l if (cc_ & 1) else -half_l
+                sy = half_l if (cc_ & 2) else -half_l
+                # cheap test first: the corner's height above the plate
+                hz = ((x[i, 0] - pp[0]) * nx + (x[i, 1] - pp[1]) * ny + (x[i, 2] - pp[2]) * nz
+                      + sx * (Ri[0, 0] * nx + Ri[1, 0] * ny + Ri[2, 0] * nz)
+                      + sy * (Ri[0, 1] * nx + Ri[1, 1] * ny + Ri[2, 1] * nz)
+                      - half_d * (Ri[0, 2] * nx + Ri[1, 2] * ny + Ri[2, 2] * nz))
+                if hz >= 0.0:
+                    if update_friction:
+                        fslide[i] &= ~(1 << cc_)
+                    continue
+                c = cc_
+                sz = -half_d
+                ks = 0.25 * kcon
+                cs = 0.25 * ccon
+                R = Ri
+                rw0 = R[0, 0] * sx + R[0, 1] * sy + R[0, 2] * sz
+                rw1 = R[1, 0] * sx + R[1, 1] * sy + R[1, 2] * sz
+                rw2 = R[2, 0] * sx + R[2, 1] * sy + R[2, 2] * sz
+                r0 = x[i, 0] + rw0 - pp[0]
+                r1 = x[i, 1] + rw1 - pp[1]
+                r2 = x[i, 2] + rw2 - pp[2]
+                lx = Rp[0, 0] * r0 + Rp[1, 0] * r1 + Rp[2, 0] * r2
+                ly = Rp[0, 1] * r0 + Rp[1, 1] * r1 + Rp[2, 1] * r2
+                lz = Rp[0, 2] * r0 + Rp[1, 2] * r1 + Rp[2, 2] * r2
+                a = -lz
+                hp = half_plate
+                if a <= 0.0 or a > 2.0 * half_d or abs(lx) > hp or abs(ly) > hp:
+                    if update_friction:
+                        fslide[i] &= ~(1 << c)
+                    continue
+                touch = 1
+                # tile angular velocity (world), angular acceleration from the torques already on it (body -> world)
+                w0, w1, w2 = wb[i, 0], wb[i, 1], wb[i, 2]
+                tb0 = R[0, 0] * T[i, 0] + R[1, 0] * T[i, 1] + R[2, 0] * T[i, 2]
+                tb1 = R[0, 1] * T[i, 0] + R[1, 1] * T[i, 1] + R[2, 1] * T[i, 2]
+                tb2 = R[0, 2] * T[i, 0] + R[1, 2] * T[i, 1] + R[2, 2] * T[i, 2]
+                al0 = (tb0 - (w1 * I2 * w2 - w2 * I1 * w1)) / I0
+                al1 = (tb1 - (w2 * I0 * w0 - w0 * I2 * w2)) / I1
+                al2 = (tb2 - (w0 * I1 * w1 - w1 * I0 * w0)) / I2
+                # rotational part of the point's acceleration in the body frame: al x rb + w x (w x rb)
+                c0 = w1 * sz - w2 * sy
+                c1 = w2 * sx - w0 * sz
+                c2 = w0 * sy - w1 * sx
+                qb0 = al1 * sz - al2 * sy + w1 * c2 - w2 * c1
+                qb1 = al2 * sx - al0 * sz + w2 * c0 - w0 * c2
+                qb2 = al0 * sy - al1 * sx + w0 * c1 - w1 * c0
+                ao0 = F[i, 0] / m + R[0, 0] * qb0 + R[0, 1] * qb1 + R[0, 2] * qb2
+                ao1 = F[i, 1] / m + R[1, 0] * qb0 + R[1, 1] * qb1 + R[1, 2] * qb2
+                ao2 = F[i, 2] / m + R[2, 0] * qb0 + R[2, 1] * qb1 + R[2, 2] * qb2
+                # the point's velocity (world): v + w x rw (w x rb in the body frame, rotated)
+                vq0 = v[i, 0] + R[0, 0] * c0 + R[0, 1] * c1 + R[0, 2] * c2
+                vq1 = v[i, 1] + R[1, 0] * c0 + R[1, 1] * c1 + R[1, 2] * c2
+                vq2 = v[i, 2] + R[2, 0] * c0 + R[2, 1] * c1 + R[2, 2] * c2
+                # plate surface velocity and acceleration at the point
+                vs0 = vp[0] + wp[1] * r2 - wp[2] * r1
+                vs1 = vp[1] + wp[2] * r0 - wp[0] * r2
+                vs2 = vp[2] + wp[0] * r1 - wp[1] * r0
+                d0 = wp[1] * r2 - wp[2] * r1
+                d1 = wp[2] * r0 - wp[0] * r2
+                d2 = wp[0] * r1 - wp[1] * r0
+                as0 = ap[0] + alp[1] * r2 - alp[2] * r1 + wp[1] * d2 - wp[2] * d1
+                as1 = ap[1] + alp[2] * r0 - alp[0] * r2 + wp[2] * d0 - wp[0] * d2
+                as2 = ap[2] + alp[0] * r1 - alp[1] * r0 + wp[0] * d1 - wp[1] * d0
+                vr0 = vq0 - vs0
+                vr1 = vq1 - vs1
+                vr2 = vq2 - vs2
+                ra0 = ao0 - as0
+                ra1 = ao1 - as1
+                ra2 = ao2 - as2
+                # inverse effective masses along the plate normal and the two plate axes: 1/m + sum_k ((rb x d_b)_k)^2 / I_k
+                db0 = R[0, 0] * Rp[0, 0] + R[1, 0] * Rp[1, 0] + R[2, 0] * Rp[2, 0]
+                db1 = R[0, 1] * Rp[0, 0] + R[1, 1] * Rp[1, 0] + R[2, 1] * Rp[2, 0]
+                db2 = R[0, 2] * Rp[0, 0] + R[1, 2] * Rp[1, 0] + R[2, 2] * Rp[2, 0]
+                e0 = sy * db2 - sz * db1
+                e1 = sz * db0 - sx * db2
+                e2 = sx * db1 - sy * db0
+                imx = 1.0 / m + e0 * e0 / I0 + e1 * e1 / I1 + e2 * e2 / I2
+                db0 = R[0, 0] * Rp[0, 1] + R[1, 0] * Rp[1, 1] + R[2, 0] * Rp[2, 1]
+                db1 = R[0, 1] * Rp[0, 1] + R[1, 1] * Rp[1, 1] + R[2, 1] * Rp[2, 1]
+                db2 = R[0, 2] * Rp[0, 1] + R[1, 2] * Rp[1, 1] + R[2, 2] * Rp[2, 1]
+                e0 = sy * db2 - sz * db1
+                e1 = sz * db0 - sx * db2
+                e2 = sx * db1 - sy * db0
+                imy = 1.0 / m + e0 * e0 / I0 + e1 * e1 / I1 + e2 * e2 / I2
+                db0 = R[0, 0] * Rp[0, 2] + R[1, 0] * Rp[1, 2] + R[2, 0] * Rp[2, 2]
+                db1 = R[0, 1] * Rp[0, 2] + R[1, 1] * Rp[1, 2] + R[2, 1] * Rp[2, 2]
+                db2 = R[0, 2] * Rp[0, 2] + R[1, 2] * Rp[1, 2] + R[2, 2] * Rp[2, 2]
+                e0 = sy * db2 - sz * db1
+                e1 = sz * db0 - sx * db2
+                e2 = sx * db1 - sy * db0
+                imz = 1.0 / m + e0 * e0 / I0 + e1 * e1 / I1 + e2 * e2 / I2
+                vtx = vr0 * Rp[0, 0] + vr1 * Rp[1, 0] + vr2 * Rp[2, 0]
+                vty = vr0 * Rp[0, 1] + vr1 * Rp[1, 1] + vr2 * Rp[2, 1]
+                u = vr0 * Rp[0, 2] + vr1 * Rp[1, 2] + vr2 * Rp[2, 2]
+                rax = ra0 * Rp[0, 0] + ra1 * Rp[1, 0] + ra2 * Rp[2, 0]
+                ray = ra0 * Rp[0, 1] + ra1 * Rp[1, 1] + ra2 * Rp[2, 1]
+                raz = ra0 * Rp[0, 2] + ra1 * Rp[1, 2] + ra2 * Rp[2, 2]
+                fnrm = (ks * a ** pexp - cs * (u + dt * raz)) / (1.0 + cs * dt * imz)
+                fadh = 0.0
+                if fnrm < 0.0:
+                    fadh = max(fnrm, -adhesion)
+                    fnrm = 0.0
+                # eq. (2) at the point: stick = the force that zeroes the point's slip at the end of the step
+                ftx = (-vtx / dt - rax) / imx
+                fty = (-vty / dt - ray) / imy
+                ftm = math.sqrt(ftx * ftx + fty * fty)
+                slide = (fslide[i] >> c) & 1
+                vm = math.sqrt(vtx * vtx + vty * vty)
+                mukv = muk
+                if stribeck_v > 0.0:
+                    mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
+                lim = (mukv if slide == 1 else mus) * fnrm
+                if ftm <= lim:
+                    slide = 0
+                else:
+                    slide = 1
+                    if vm > vstick:
+                        ftx = -(mukv * fnrm + visc * vm) * vtx / vm
+                        fty = -(mukv * fnrm + visc * vm) * vty / vm
+                    else:
+                        sc2 = mukv * fnrm / ftm
+                        ftx *= sc2
+                        fty *= sc2
+                if update_friction:
+                    if slide == 1:
+                        fslide[i] |= (1 << c)
+                    else:
+                        fslide[i] &= ~(1 << c)
+                fnrm += fadh
+                fc0 = fnrm * Rp[0, 2] + ftx * Rp[0, 0] + fty * Rp[0, 1]
+                fc1 = fnrm * Rp[1, 2] + ftx * Rp[1, 0] + fty * Rp[1, 1]
+                fc2 = fnrm * Rp[2, 2] + ftx * Rp[2, 0] + fty * Rp[2, 1]
+                F[i, 0] += fc0
+                F[i, 1] += fc1
+                F[i, 2] += fc2
+                T[i, 0] += rw1 * fc2 - rw2 * fc1
+                T[i, 1] += rw2 * fc0 - rw0 * fc2
+                T[i, 2] += rw0 * fc1 - rw1 * fc0
+                react[0] -= fc0
+                react[1] -= fc1
+                react[2] -= fc2
+                react[3] -= r1 * fc2 - r2 * fc1
+                react[4] -= r2 * fc0 - r0 * fc2
+                react[5] -= r0 * fc1 - r1 * fc0
+            if touch:
+                ncon += 1
+                ly = Rp[0, 1] * (x[i, 0] - pp[0]) + Rp[1, 1] * (x[i, 1] - pp[1]) + Rp[2, 1] * (x[i, 2] - pp[2])
+                if ly > ymean:
+                    left = 1
+                else:
+                    right = 1
+            continue
         r0 = x[i, 0] - pp[0]
         r1 = x[i, 1] - pp[1]
         r2 = x[i, 2] - pp[2]
