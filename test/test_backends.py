@@ -132,3 +132,34 @@ def test_bullet_tiles_are_not_clamped_at_100_rad_s():
         assert np.abs(b.wb[:, 2] - 300.0).max() < 30.0
     finally:
         b.close()
+
+
+SMALL = replace(ObjectConfig(), radius_mm=7.5, mass_g=4 * ObjectConfig().mass_g / 52, mark_tiles=())  # 2 x 2 tiles
+
+
+def _incline(beta_deg):
+    from peel_ros.core.sheet import PlateState
+
+    b = math.radians(beta_deg)
+    return PlateState(rotation=np.array([[1, 0, 0], [0, math.cos(b), -math.sin(b)], [0, math.sin(b), math.cos(b)]]))
+
+
+@pytest.mark.parametrize("beta_deg, sticks", [(20.0, True), (45.0, False)])
+def test_corner_contacts_keep_coulomb_friction(beta_deg, sticks):
+    """With 4 contact points per tile the slide law is still eq. (2), g (sin b - mu_k cos b) above atan(mu_s), and a
+    tile well below it sticks. (Near atan(mu_s), at 36.5 deg, this variant creeps: its stick is not exact; the
+    default "node" contact holds there, test_physics.py::test_tile_sticks_below_atan_mu_s.)"""
+    cfg = replace(SimConfig(), perturb_position_mm=0.0, perturb_yaw_deg=0.0, contact_point="corners")
+    p = _incline(beta_deg)
+    s = SheetSim(SMALL, cfg, plate=p)
+    ys = []
+    for _ in range(100):
+        s.step_plate(p, p, 1e-3)
+        ys.append(s.tiles_in_plate()[:, 1].mean())
+    if sticks:
+        assert abs(ys[-1] - ys[0]) < 1e-8
+    else:
+        t = np.arange(1, 101) * 1e-3
+        acc = 2 * np.polyfit(t[20:], np.array(ys)[20:], 2)[0]
+        b = math.radians(beta_deg)
+        assert acc == pytest.approx(-9.81 * (math.sin(b) - 0.4 * math.cos(b)), rel=1e-2)

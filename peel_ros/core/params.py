@@ -163,6 +163,9 @@ class SimConfig:
     # "lowest_point": a at the tile's lowest corner, force at the node without the torque that pairs with it:
     #   NOT conservative (a tile turning while it touches gains energy); kept as a documented variant only.
     contact_point: str = "node"
+    # the normal force f of eq. (2)'s mu f: "total" (eq. (1) whole, elastic + damping: the paper) or "elastic"
+    # (k a^2.2 only, a variant: landings then transmit no damping-sized friction impulse)
+    friction_normal: str = "total"
     # the sheet's integrator: "kernel" (the compiled loop, peel_ros.core.sheet.SheetSim) or "bullet" (every tile a
     # PyBullet body integrated by Bullet under the same laws, peel_ros.sim.bullet_sheet; ~50-60x slower)
     sheet_backend: str = "kernel"
@@ -185,6 +188,8 @@ class SimConfig:
         check(self.seed >= 0, "SimConfig.seed", "must be >= 0")
         check(self.contact_point in CONTACT_POINTS, "SimConfig.contact_point",
               f"must be one of {', '.join(CONTACT_POINTS)}, got {self.contact_point!r}")
+        check(self.friction_normal in ("total", "elastic"), "SimConfig.friction_normal",
+              f"must be 'total' or 'elastic', got {self.friction_normal!r}")
         check(self.sheet_backend in SHEET_BACKENDS, "SimConfig.sheet_backend",
               f"must be one of {', '.join(SHEET_BACKENDS)}, got {self.sheet_backend!r}")
 

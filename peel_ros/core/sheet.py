@@ -107,6 +107,7 @@ def kernel_params(obj: ObjectConfig, sim: SimConfig, effects: SheetEffects | Non
     p[K.P_HALF_PLATE] = sim.plate_size_mm * 1e-3 / 2
     p[K.P_G] = sim.gravity_m_s2
     p[K.P_CONTACT_MODE] = float(K.CONTACT_MODES[sim.contact_point])
+    p[K.P_FRICTION_ELASTIC] = 1.0 if sim.friction_normal == "elastic" else 0.0
     fx = effects or SheetEffects()
     p[K.P_ADHESION] = fx.adhesion_n
     p[K.P_DRAG_LIN] = fx.drag_lin_n_s_per_m

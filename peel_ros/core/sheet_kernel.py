@@ -37,7 +37,9 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': Na
 (P_M, P_IXX, P_IYY, P_IZZ, P_KC, P_CC, P_KSH, P_CSH, P_KB, P_CB, P_KYAW, P_CYAW, P_KCON, P_CCON, P_EXP,
  P_MUS, P_MUK, P_VSTICK, P_HALF_D, P_HALF_L, P_HALF_PLATE, P_G, P_CONTACT_MODE,
  # unmodelled effects for the sim-to-real gap library (all 0 = the paper's model)
- P_ADHESION, P_DRAG_LIN, P_DRAG_QUAD, P_VISC, P_STRIBECK_V, P_NPARAM) = range(29)
+ P_ADHESION, P_DRAG_LIN, P_DRAG_QUAD, P_VISC, P_STRIBECK_V,
+ # 1: eq. (2)'s mu f uses the elastic part of eq. (1) only (a variant; 0 = the whole contact force, the paper)
+ P_FRICTION_ELASTIC, P_NPARAM) = range(30)
 
 # P_CONTACT_MODE values: where eq. (1)'s overlap is measured and where its force acts
 CONTACT_NODE = 0                  # under the node, force at the node
@@ -281,6 +283,8 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
     ncon = 0
     nx, ny, nz = Rp[0, 2], Rp[1, 2], Rp[2, 2]
     mode = int(prm[P_CONTACT_MODE] + 0.5)
+    fric_elastic = prm[P_FRICTION_ELASTIC] > 0.5
+    cbuf = np.zeros((4, 12))  # per corner: touching, f, slip velocity (2), surface acceleration (2), lever, position
     I0 = prm[P_IXX]
     I1 = prm[P_IYY]
     I2 = prm[P_IZZ]
@@ -290,14 +294,36 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
             # the four corners of the tile's lower face, each a contact point carrying a quarter of eq. (1)
             touch = 0
             Ri = Rt[i]
+            hn = (x[i, 0] - pp[0]) * nx + (x[i, 1] - pp[1]) * ny + (x[i, 2] - pp[2]) * nz
+            hu = Ri[0, 0] * nx + Ri[1, 0] * ny + Ri[2, 0] * nz
+            hw = Ri[0, 1] * nx + Ri[1, 1] * ny + Ri[2, 1] * nz
+            ht = Ri[0, 2] * nx + Ri[1, 2] * ny + Ri[2, 2] * nz
+            # the tile's slip at the node and the plate surface's acceleration there: eq. (2) acts on the tile's
+            # translation (its friction forces act at the corners, with their torques)
+            q0 = x[i, 0] - pp[0]
+            q1 = x[i, 1] - pp[1]
+            q2 = x[i, 2] - pp[2]
+            g0 = wp[1] * q2 - wp[2] * q1
+            g1 = wp[2] * q0 - wp[0] * q2
+            g2 = wp[0] * q1 - wp[1] * q0
+            sv0 = v[i, 0] - vp[0] - g0
+            sv1 = v[i, 1] - vp[1] - g1
+            sv2 = v[i, 2] - vp[2] - g2
+            sa0 = ap[0] + alp[1] * q2 - alp[2] * q1 + wp[1] * g2 - wp[2] * g1
+            sa1 = ap[1] + alp[2] * q0 - alp[0] * q2 + wp[2] * g0 - wp[0] * g2
+            sa2 = ap[2] + alp[0] * q1 - alp[1] * q0 + wp[0] * g1 - wp[1] * g0
+            nvx = sv0 * Rp[0, 0] + sv1 * Rp[1, 0] + sv2 * Rp[2, 0]
+            nvy = sv0 * Rp[0, 1] + sv1 * Rp[1, 1] + sv2 * Rp[2, 1]
+            nax = sa0 * Rp[0, 0] + sa1 * Rp[1, 0] + sa2 * Rp[2, 0]
+            nay = sa0 * Rp[0, 1] + sa1 * Rp[1, 1] + sa2 * Rp[2, 1]
+            # the tangential forces on the tile before its contacts
+            f0x = F[i, 0] * Rp[0, 0] + F[i, 1] * Rp[1, 0] + F[i, 2] * Rp[2, 0]
+            f0y = F[i, 0] * Rp[0, 1] + F[i, 1] * Rp[1, 1] + F[i, 2] * Rp[2, 1]
             for cc_ in range(4):
                 sx = half_l if (cc_ & 1) else -half_l
                 sy = half_l if (cc_ & 2) else -half_l
                 # cheap test first: the corner's height above the plate
-                hz = ((x[i, 0] - pp[0]) * nx + (x[i, 1] - pp[1]) * ny + (x[i, 2] - pp[2]) * nz
-                      + sx * (Ri[0, 0] * nx + Ri[1, 0] * ny + Ri[2, 0] * nz)
-                      + sy * (Ri[0, 1] * nx + Ri[1, 1] * ny + Ri[2, 1] * nz)
-                      - half_d * (Ri[0, 2] * nx + Ri[1, 2] * ny + Ri[2, 2] * nz))
+                hz = hn + sx * hu + sy * hw - half_d * ht
                 if hz >= 0.0:
                     if update_friction:
                         fslide[i] &= ~(1 << cc_)
@@ -361,21 +387,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                 ra0 = ao0 - as0
                 ra1 = ao1 - as1
                 ra2 = ao2 - as2
-                # inverse effective masses along the plate normal and the two plate axes: 1/m + sum_k ((rb x d_b)_k)^2 / I_k
-                db0 = R[0, 0] * Rp[0, 0] + R[1, 0] * Rp[1, 0] + R[2, 0] * Rp[2, 0]
-                db1 = R[0, 1] * Rp[0, 0] + R[1, 1] * Rp[1, 0] + R[2, 1] * Rp[2, 0]
-                db2 = R[0, 2] * Rp[0, 0] + R[1, 2] * Rp[1, 0] + R[2, 2] * Rp[2, 0]
-                e0 = sy * db2 - sz * db1
-                e1 = sz * db0 - sx * db2
-                e2 = sx * db1 - sy * db0
-                imx = 1.0 / m + e0 * e0 / I0 + e1 * e1 / I1 + e2 * e2 / I2
-                db0 = R[0, 0] * Rp[0, 1] + R[1, 0] * Rp[1, 1] + R[2, 0] * Rp[2, 1]
-                db1 = R[0, 1] * Rp[0, 1] + R[1, 1] * Rp[1, 1] + R[2, 1] * Rp[2, 1]
-                db2 = R[0, 2] * Rp[0, 1] + R[1, 2] * Rp[1, 1] + R[2, 2] * Rp[2, 1]
-                e0 = sy * db2 - sz * db1
-                e1 = sz * db0 - sx * db2
-                e2 = sx * db1 - sy * db0
-                imy = 1.0 / m + e0 * e0 / I0 + e1 * e1 / I1 + e2 * e2 / I2
+                # inverse effective mass along the plate normal: 1/m + sum_k ((rb x n_b)_k)^2 / I_k
                 db0 = R[0, 0] * Rp[0, 2] + R[1, 0] * Rp[1, 2] + R[2, 0] * Rp[2, 2]
                 db1 = R[0, 1] * Rp[0, 2] + R[1, 1] * Rp[1, 2] + R[2, 1] * Rp[2, 2]
                 db2 = R[0, 2] * Rp[0, 2] + R[1, 2] * Rp[1, 2] + R[2, 2] * Rp[2, 2]
@@ -386,33 +398,78 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                 vtx = vr0 * Rp[0, 0] + vr1 * Rp[1, 0] + vr2 * Rp[2, 0]
                 vty = vr0 * Rp[0, 1] + vr1 * Rp[1, 1] + vr2 * Rp[2, 1]
                 u = vr0 * Rp[0, 2] + vr1 * Rp[1, 2] + vr2 * Rp[2, 2]
-                rax = ra0 * Rp[0, 0] + ra1 * Rp[1, 0] + ra2 * Rp[2, 0]
-                ray = ra0 * Rp[0, 1] + ra1 * Rp[1, 1] + ra2 * Rp[2, 1]
                 raz = ra0 * Rp[0, 2] + ra1 * Rp[1, 2] + ra2 * Rp[2, 2]
                 fnrm = (ks * a ** pexp - cs * (u + dt * raz)) / (1.0 + cs * dt * imz)
                 fadh = 0.0
                 if fnrm < 0.0:
                     fadh = max(fnrm, -adhesion)
                     fnrm = 0.0
-                # eq. (2) at the point: stick = the force that zeroes the point's slip at the end of the step
-                ftx = (-vtx / dt - rax) / imx
-                fty = (-vty / dt - ray) / imy
+                ffr = min(fnrm, ks * a ** pexp) if fric_elastic else fnrm
+                # the normal force now (its torque included); eq. (2) below, once the tile's corners are known
+                fn = fnrm + fadh
+                fc0 = fn * Rp[0, 2]
+                fc1 = fn * Rp[1, 2]
+                fc2 = fn * Rp[2, 2]
+                F[i, 0] += fc0
+                F[i, 1] += fc1
+                F[i, 2] += fc2
+                T[i, 0] += rw1 * fc2 - rw2 * fc1
+                T[i, 1] += rw2 * fc0 - rw0 * fc2
+                T[i, 2] += rw0 * fc1 - rw1 * fc0
+                react[0] -= fc0
+                react[1] -= fc1
+                react[2] -= fc2
+                react[3] -= r1 * fc2 - r2 * fc1
+                react[4] -= r2 * fc0 - r0 * fc2
+                react[5] -= r0 * fc1 - r1 * fc0
+                cb = cbuf[c]
+                cb[0] = 1.0
+                cb[1] = ffr
+                cb[2] = vtx
+                cb[3] = vty
+                cb[4] = as0 * Rp[0, 0] + as1 * Rp[1, 0] + as2 * Rp[2, 0]
+                cb[5] = as0 * Rp[0, 1] + as1 * Rp[1, 1] + as2 * Rp[2, 1]
+                cb[6] = rw0
+                cb[7] = rw1
+                cb[8] = rw2
+                cb[9] = r0
+                cb[10] = r1
+                cb[11] = r2
+            # eq. (2) at the corners: the stick force that zeroes the tile's slip at the end of the step, shared in
+            # proportion to the corners' normal forces (so the corners hold together what mu_s sum f can hold:
+            # Coulomb for the tile), each corner sliding with mu_k f_c opposite to the tile's slip otherwise
+            fsum = 0.0
+            for cc_ in range(4):
+                if cbuf[cc_, 0] > 0.0:
+                    fsum += cbuf[cc_, 1]
+            for cc_ in range(4):
+                cb = cbuf[cc_]
+                if cb[0] == 0.0:
+                    continue
+                cb[0] = 0.0
+                c = cc_
+                ffr = cb[1]
+                vtx = nvx
+                vty = nvy
+                share = ffr / fsum if fsum > 0.0 else 0.25
+                ftx = share * (m * (nax - vtx / dt) - f0x)
+                fty = share * (m * (nay - vty / dt) - f0y)
                 ftm = math.sqrt(ftx * ftx + fty * fty)
                 slide = (fslide[i] >> c) & 1
                 vm = math.sqrt(vtx * vtx + vty * vty)
                 mukv = muk
                 if stribeck_v > 0.0:
                     mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
-                lim = (mukv if slide == 1 else mus) * fnrm
+                lim = (mukv if slide == 1 else mus) * ffr
                 if ftm <= lim:
                     slide = 0
                 else:
                     slide = 1
                     if vm > vstick:
-                        ftx = -(mukv * fnrm + visc * vm) * vtx / vm
-                        fty = -(mukv * fnrm + visc * vm) * vty / vm
+                        ftx = -(mukv * ffr + visc * vm) * vtx / vm
+                        fty = -(mukv * ffr + visc * vm) * vty / vm
                     else:
-                        sc2 = mukv * fnrm / ftm
+                        sc2 = mukv * ffr / ftm
                         ftx *= sc2
                         fty *= sc2
                 if update_friction:
@@ -420,10 +477,10 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                         fslide[i] |= (1 << c)
                     else:
                         fslide[i] &= ~(1 << c)
-                fnrm += fadh
-                fc0 = fnrm * Rp[0, 2] + ftx * Rp[0, 0] + fty * Rp[0, 1]
-                fc1 = fnrm * Rp[1, 2] + ftx * Rp[1, 0] + fty * Rp[1, 1]
-                fc2 = fnrm * Rp[2, 2] + ftx * Rp[2, 0] + fty * Rp[2, 1]
+                fc0 = ftx * Rp[0, 0] + fty * Rp[0, 1]
+                fc1 = ftx * Rp[1, 0] + fty * Rp[1, 1]
+                fc2 = ftx * Rp[2, 0] + fty * Rp[2, 1]
+                rw0, rw1, rw2, r0, r1, r2 = cb[6], cb[7], cb[8], cb[9], cb[10], cb[11]
                 F[i, 0] += fc0
                 F[i, 1] += fc1
                 F[i, 2] += fc2
@@ -488,6 +545,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
             # effect "adhesion": the contact may pull, up to P_ADHESION newtons per node, while overlapping
             fadh = max(fnrm, -adhesion)
             fnrm = 0.0
+        ffr = min(fnrm, kcon * a ** pexp) if fric_elastic else fnrm
         ncon += 1
         if ly > ymean:
             left = 1
@@ -512,16 +570,16 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
         if stribeck_v > 0.0:
             # effect "viscous_friction" (Stribeck part): kinetic friction falls from mu_s to mu_k with speed
             mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
-        lim = (mukv if slide == 1 else mus) * fnrm
+        lim = (mukv if slide == 1 else mus) * ffr
         if ftm <= lim:
             slide = 0
         else:
             slide = 1
             if vm > vstick:
-                ftx = -(mukv * fnrm + visc * vm) * vtx / vm
-                fty = -(mukv * fnrm + visc * vm) * vty / vm
+                ftx = -(mukv * ffr + visc * vm) * vtx / vm
+                fty = -(mukv * ffr + visc * vm) * vty / vm
             else:
-                sc2 = mukv * fnrm / ftm
+                sc2 = mukv * ffr / ftm
                 ftx *= sc2
                 fty *= sc2
         if update_friction:
