@@ -163,3 +163,10 @@ def test_corner_contacts_keep_coulomb_friction(beta_deg, sticks):
         acc = 2 * np.polyfit(t[20:], np.array(ys)[20:], 2)[0]
         b = math.radians(beta_deg)
         assert acc == pytest.approx(-9.81 * (math.sin(b) - 0.4 * math.cos(b)), rel=1e-2)
+
+
+def test_cli_refuses_a_bad_sheet_backend_naming_it(capsys):
+    from peel_ros.cli import main
+
+    assert main(["simulate", "--sheet-backend", "ode", "--duration-s", "0.01"]) == 2
+    assert "sheet_backend" in capsys.readouterr().err
