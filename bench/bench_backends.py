@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time
 from dataclasses import replace
@@ -153,7 +152,6 @@ def run_diag(variant: str, ratio: float, seed: int, duration_s: float, settle_s:
 
 
 def _task(a):
-    os.nice(0)
     return run_diag(*a)
 
 
