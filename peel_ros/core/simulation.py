@@ -231,11 +231,13 @@ class FailureTracker:
 def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int | None = None,
              omega_n_rad_s: float | None = None, record: bool = False, progress=None,
              effects: SheetEffects | None = None, window_start_s: float = WINDOW_START_S,
-             window_stop_s: float | None = None, path_dt_s: float | None = None) -> RunResult:
+             window_stop_s: float | None = None, path_dt_s: float | None = None, sheet_factory=None) -> RunResult:
     """Run the object on the plate under eqs. (10)-(11) for sim.duration_s and measure it.
 
     window_start_s / window_stop_s: the pre-failure window of omega_B (its stop is also cut at the first failure);
-    path_dt_s: put the centre's path (and yaw, heights), sampled every path_dt_s, in ``RunResult.path``."""
+    path_dt_s: put the centre's path (and yaw, heights), sampled every path_dt_s, in ``RunResult.path``;
+    sheet_factory(obj, sim, seed=, effects=) builds the sheet (default: by ``sim.sheet_backend``, the kernel's
+    ``SheetSim`` or, loaded only when asked for, ``peel_ros.sim.sheet_backends.make_sheet``)."""
     if not (math.isfinite(window_start_s) and window_start_s >= 0):
         raise ValueError(f"window_start_s: must be a finite number >= 0, got {window_start_s}")
     if window_stop_s is not None and not (window_stop_s > window_start_s):
@@ -243,7 +245,12 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
     if path_dt_s is not None and not (math.isfinite(path_dt_s) and path_dt_s > 0):
         raise ValueError(f"path_dt_s: must be a finite number > 0, got {path_dt_s}")
     seed = sim.seed if seed is None else seed
-    s = SheetSim(obj, sim, seed=seed, effects=effects)
+    if sheet_factory is None and sim.sheet_backend != "kernel":
+        from peel_ros.sim.sheet_backends import make_sheet  # PyBullet lives outside core/
+
+        def sheet_factory(o, c, seed=None, effects=None):
+            return make_sheet(c.sheet_backend, o, c, seed=seed, effects=effects)
+    s = (sheet_factory or SheetSim)(obj, sim, seed=seed, effects=effects)  # a BulletSheet closes when collected
     n_out = int(round(sim.duration_s / sim.output_dt_s))
     period = 2 * math.pi / motion.omega_p_rad_s if motion.omega_p_rad_s > 0 else math.inf
     half_plate = sim.plate_size_mm * 1e-3 / 2
