@@ -81,6 +81,10 @@ PARAMS = {
     "arm_config": ("", "arm YAML (default config/arm.yaml)", None, True),
     "world_config": ("", "world YAML with a 'world' section (default config/sim_robot.yaml)", None, True),
     "camera_config": ("", "camera YAML (default config/camera.yaml)", None, True),
+    "sheet_backend": ("", "integrator of the sheet: kernel (compiled) | bullet (every tile a PyBullet body, ~50x "
+                          "slower); empty = config/sim.yaml", None, True),
+    "effects": ("", "effects.yaml from `peel gap diagnose`: the fitted servo filters the joint commands, the "
+                    "object effect goes into the sheet, the camera latency delays the image stamps", None, True),
     "wait_for_graph_s": (0.0, "before the first step, wait (wall time, at most this long) until a trajectory "
                          "publisher, an image subscriber (camera on) and a ground-truth subscriber (object on) "
                          "are matched (0 = start at once)",
@@ -118,7 +122,20 @@ class SimRobot(Node):
             base = load_camera(p["camera_config"] or None)
             camera = replace(base, width=int(p["camera_width"]), height=int(p["camera_height"]),
                              rate_hz=float(p["camera_rate_hz"]))
-        self.world = BulletWorld(arm=arm, obj=obj, simcfg=load_sim(), cfg=wcfg, camera=camera, seed=int(p["seed"]))
+        simcfg = load_sim(**({"sheet_backend": p["sheet_backend"]} if p["sheet_backend"] else {}))
+        effects = None
+        self._cam_delay_s, self._cam_jitter_s = 0.0, 0.0
+        if p["effects"]:
+            from peel_ros.core.gap.effects_file import load_effects
+
+            effects = load_effects(p["effects"])
+            if effects.sensing is not None:
+                self._cam_delay_s = effects.sensing.delay_ms * 1e-3
+                self._cam_jitter_s = effects.sensing.jitter_ms * 1e-3
+        self._cam_rng = np.random.default_rng(int(p["seed"]))
+        self._last_cam_stamp = -math.inf
+        self.world = BulletWorld(arm=arm, obj=obj, simcfg=simcfg, cfg=wcfg, camera=camera, seed=int(p["seed"]),
+                                 effects=effects)
         self.camera = camera
         self.dt = self.world.dt
         self._apply_rates(p)
@@ -159,12 +176,31 @@ class SimRobot(Node):
                                f"real_time_factor {p['real_time_factor']}, control step {self.dt * 1e3:g} ms")
 
     # ---- parameters -------------------------------------------------------------------------------------
+    def _camera_stamp(self, t_capture: float) -> float:
+        """The image's stamp: the capture time plus the effects file's camera latency (and jitter), increasing."""
+        if self._cam_delay_s == 0.0 and self._cam_jitter_s == 0.0:
+            return t_capture
+        t = t_capture + self._cam_delay_s + (self._cam_jitter_s * float(self._cam_rng.standard_normal())
+                                             if self._cam_jitter_s > 0 else 0.0)
+        t = max(t, t_capture, self._last_cam_stamp + 1e-6)
+        self._last_cam_stamp = t
+        return t
+
     def _check_params(self, p: dict) -> None:
         obj = p.get("object")
         if obj is not None and obj != "none":
             if not (obj in ("cheese", "pancake", "rigid") or Path(obj).suffix in (".yaml", ".yml")):
                 raise ConfigError(f"object: {obj!r} is not cheese, pancake, rigid, none or a .yaml path")
             load_object(obj)  # raises ConfigError naming the problem
+        if p.get("sheet_backend") not in (None, "", "kernel", "bullet"):
+            raise ConfigError(f"sheet_backend: {p['sheet_backend']!r} is not kernel or bullet")
+        if p.get("effects"):
+            from peel_ros.core.gap.effects_file import load_effects
+
+            ef = load_effects(p["effects"])  # raises ConfigError naming the key
+            if ef.object_dynamics is not None and ef.object_dynamics.effect == "plate_compliance":
+                raise ConfigError(f"effects: {p['effects']}: object_dynamics plate_compliance is not available in "
+                                  "sim_robot (its arm has no bar mode); use it with peel simulate / peel sweep")
         for n in ("arm_config", "world_config", "camera_config"):
             v = p.get(n)
             if v and not Path(v).is_file():
@@ -379,7 +415,7 @@ class SimRobot(Node):
         elif kind in ("frame", "image"):
             img = self.world.render_snapshot(item[2]) if kind == "frame" else item[2]
             msg = Image()
-            msg.header.stamp = _stamp(item[1])
+            msg.header.stamp = _stamp(self._camera_stamp(item[1]))
             msg.header.frame_id = self.camera.frame_id
             msg.height, msg.width = img.shape[0], img.shape[1]
             msg.encoding = "rgb8"

@@ -110,7 +110,7 @@ class BulletWorld:
 
     def __init__(self, arm: ArmConfig | None = None, obj: ObjectConfig | None = None,
                  simcfg: SimConfig | None = None, cfg: WorldConfig | None = None, camera=None, seed: int = 0,
-                 urdf: str | Path | None = None) -> None:
+                 urdf: str | Path | None = None, effects=None) -> None:
         self.arm = arm or load_arm()
         self.cfg = cfg or load_world_config()
         self.simcfg = simcfg or load_sim()
@@ -144,14 +144,23 @@ class BulletWorld:
         self.limits = JointLimits.from_arm(self.arm)
         self.q0 = nominal_q(self.arm)
         self.follower = JointTrajectoryFollower(self.limits, self.q0, dt, self.cfg.max_stamp_offset_s)
+        # fitted unmodelled effects (peel gap diagnose's effects.yaml, peel_ros.core.gap.effects_file.EffectsFile):
+        # the servo filters the joint commands, the object-stage effect goes into the sheet
+        self.effects = effects
+        if effects is not None and effects.object_dynamics is not None \
+                and effects.object_dynamics.effect == "plate_compliance":
+            raise ValueError("effects: object_dynamics plate_compliance is not available in the simulated robot "
+                             "(its arm has no bar mode); use it with peel simulate / peel sweep")
+        self.actuation = None
         self.sheet = None
         self._scene = None
         self._render_cid = None
         self.reset_arm()
         if obj is not None:
-            from peel_ros.core.sheet import SheetSim
+            from peel_ros.sim.sheet_backends import make_sheet
 
-            self.sheet = SheetSim(obj, self.simcfg, self.plate_state(), seed=self.seed)
+            self.sheet = make_sheet(self.simcfg.sheet_backend, obj, self.simcfg, plate=self.plate_state(),
+                                    seed=self.seed, effects=effects.sheet_effects() if effects is not None else None)
         self._reset_counters()
 
     # ---- state ------------------------------------------------------------------------------------------
@@ -175,6 +184,9 @@ class BulletWorld:
             pb.resetJointState(self.body, j, float(self.q0[i]), 0.0, physicsClientId=c)
         self.time_s = 0.0
         self.follower.reset(self.q0)
+        if self.effects is not None:
+            self.actuation = self.effects.actuation_filter(self.dt, self.q0)
+            self._q_act = self.q0.copy()
 
     def reset_object(self, seed: int | None = None) -> None:
         """Put the object back, resting centred on the plate where the plate is now (the arm keeps going)."""
@@ -220,6 +232,11 @@ class BulletWorld:
         v_cmd = v_cmd.copy()
         q_cmd[2], v_cmd[2] = -(q_cmd[0] + q_cmd[1]), -(v_cmd[0] + v_cmd[1])  # the linear guide
         self.cmd = (q_cmd, v_cmd)
+        if self.actuation is not None:  # the fitted servo + delay between the command and the joints
+            q_act = self.actuation.step(q_cmd)
+            q_act[2] = -(q_act[0] + q_act[1])
+            q_cmd, v_cmd = q_act, (q_act - self._q_act) / dt
+            self._q_act = q_act
         # Bullet's position motor ends the step at about target + v_target dt: aim one step back so the
         # joint is at q_cmd at the end of this step (measured: one-step lead otherwise)
         q_target = q_cmd - v_cmd * dt
@@ -392,6 +409,10 @@ class BulletWorld:
         return self._scene.render(self.camera)
 
     def close(self) -> None:
+        if getattr(self, "sheet", None) is not None:
+            from peel_ros.sim.sheet_backends import close_sheet
+
+            close_sheet(self.sheet)
         for attr in ("cid", "_render_cid"):
             cid = getattr(self, attr, None)
             if cid is not None:
