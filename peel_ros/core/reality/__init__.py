@@ -1,0 +1,12 @@
+"""The blind validation's "reality": an independently written simulator of the paper's sheet model
+(section IV) and its own implementations of the unmodelled effects, used by ``peel gap validate``.
+
+It shares no code with the diagnosis' effect library (``peel_ros.core.gap.effects``/``fit``) nor with the
+nominal simulator's force code (``peel_ros.core.sheet_kernel``/``sheet``); ``test/test_gap_reality.py``
+walks these modules' imports and fails if one appears. Allowed: the typed configs (``params``), the tile
+layout and the arm kinematics.
+
+Modules: ``kernel`` (numba force + integrator loop), ``sheet`` (state, plate trajectory, recording),
+``effects`` (actuation, bar/plate compliance, contact and sensing forms), ``cases`` (drawing cases and
+writing their rosbag2 recordings).
+"""

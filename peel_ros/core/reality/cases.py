@@ -1,0 +1,201 @@
+"""Blind cases drawn from the reality: which effect(s) in which form, the runs' conditions, and their
+recordings as rosbag2 bags in the contract's format (commanded trajectory, /joint_states through the
+reality's actuation, /peel/object_pose and /peel/object_velocity from the reality's sensing; no ground truth
+unless asked).
+
+A case's runs: omega_p/omega_n stratified in [1.6, 2.8], A_p uniform in [8, 12] deg, B_p = 3 mm; the real
+object is the nominal one with +-3 % on mu_s, mu_k, k_b, c_b, k_c and the mass (the nominal model is never
+exactly right), plus an out-of-library change where the case has one.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from peel_ros.core.kinematics import ik, nominal_q, plate_xtheta
+from peel_ros.core.params import DEG, ObjectConfig
+from peel_ros.core.reality import effects as RE
+from peel_ros.core.reality.sheet import ContactForms, RealityNumerics, pose_from_tiles, simulate_reality
+
+KINDS = ("single", "two", "none", "outside")
+KIND_P = (0.45, 0.2, 0.15, 0.2)
+RATIO_RANGE = (1.6, 2.8)
+AMPLITUDE_RANGE_DEG = (8.0, 12.0)
+LINEAR_AMPLITUDE_MM = 3.0
+RAMP_S = 0.2
+T_START_S = -0.45          # the reality starts at rest this long before the motion
+JOINT_NOISE_RAD = 1e-4
+VISION_POS_NOISE_M = 3e-4
+VISION_YAW_NOISE_RAD = 0.3 * DEG
+JS_HZ = 500.0
+
+
+def draw_case(rng: np.random.Generator, split: str, n_runs: int = 5, kind: str | None = None) -> dict:
+    """One blind case of the split ('calibration' or 'heldout'); kind drawn with KIND_P unless given."""
+    kind = kind or str(rng.choice(KINDS, p=KIND_P))
+    eff = []
+    if kind == "single":
+        pool = [f for f in RE.forms(split=split) if RE.FORMS[f][0] != "outside"]
+        eff = [str(rng.choice(pool))]
+    elif kind == "two":
+        stages = list(rng.choice(RE.STAGES, 2, replace=False))
+        for st in stages:
+            pool = [f for f in RE.forms(split=split, stage=st) if RE.FORMS[f][0] != "outside"]
+            eff.append(str(rng.choice(pool)))
+    elif kind == "outside":
+        eff = [str(rng.choice(RE.forms(split=split, family="outside")))]
+    effects = [dict(form=f, family=RE.FORMS[f][0], stage=RE.FORMS[f][1], params=RE.draw_params(f, rng)) for f in eff]
+    lo, hi = RATIO_RANGE
+    edges = np.linspace(lo, hi, n_runs + 1)
+    ratios = [float(rng.uniform(edges[i], edges[i + 1])) for i in range(n_runs)]
+    amps = [float(rng.uniform(*AMPLITUDE_RANGE_DEG)) for _ in range(n_runs)]
+    perturb = {k: float(rng.uniform(-0.03, 0.03)) for k in ("mu_s", "mu_k", "k_b_nmm_per_deg", "c_b_nmm_s_per_deg",
+                                                             "k_c_n_per_mm", "mass_g")}
+    return dict(split=split, kind=kind, effects=effects, ratios=ratios, amplitudes_deg=amps,
+                linear_amplitude_mm=LINEAR_AMPLITUDE_MM, perturb=perturb,
+                run_seeds=[int(s) for s in rng.integers(100, 10 ** 6, n_runs)],
+                noise_seed=int(rng.integers(0, 2 ** 31)))
+
+
+def _form(case: dict, stage_or_family: str):
+    for e in case["effects"]:
+        if e["family"] == stage_or_family or e["form"] == stage_or_family:
+            return e["form"], e["params"]
+    return None, None
+
+
+def real_object(nominal: ObjectConfig, case: dict) -> ObjectConfig:
+    kw = {k: getattr(nominal, k) * (1.0 + v) for k, v in case["perturb"].items()}
+    obj = replace(nominal, **{k: v for k, v in kw.items() if k != "mu_k"}, mu_k=min(kw["mu_k"], kw["mu_s"]))
+    for e in case["effects"]:
+        p = e["params"]
+        if e["form"] == "softer_sheet":
+            obj = replace(obj, bending_stiffness_scale=obj.bending_stiffness_scale * p["k_b_scale"])
+        elif e["form"] == "heavier_sheet":
+            obj = replace(obj, mass_g=obj.mass_g * p["mass_scale"])
+        elif e["form"] == "lower_mu_s":
+            mus = obj.mu_s * p["mu_s_scale"]
+            obj = replace(obj, mu_s=mus, mu_k=min(obj.mu_k, 0.95 * mus))
+    return obj
+
+
+def contact_forms(case: dict) -> ContactForms:
+    cf = ContactForms()
+    for e in case["effects"]:
+        f, p = e["form"], e["params"]
+        if f == "adhesion_exp":
+            cf = replace(cf, adhesion="exp_decay", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
+        elif f == "adhesion_breakoff":
+            cf = replace(cf, adhesion="break_off", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
+        elif f == "stribeck_lorentz":
+            cf = replace(cf, friction="stribeck_lorentz", friction_a=p["v_s_m_s"])
+        elif f == "log_strengthening":
+            cf = replace(cf, friction="log_strengthening", friction_a=p["beta"], friction_b=p["v_ref_m_s"])
+        elif f == "load_dependent_mu":
+            cf = replace(cf, friction="load_dependent", friction_a=p["gamma"])
+        elif f == "squeeze_film":
+            cf = replace(cf, squeeze_c_n_s_per_m=p["c_n_s_per_m"])
+    return cf
+
+
+def envelope(t: np.ndarray, ramp: float, t_stop: float) -> np.ndarray:
+    """Cosine ramp up over [0, ramp], hold, cosine ramp down over [t_stop, t_stop + ramp] (eqs. 10-11's amplitude)."""
+    e = np.where(t < ramp, 0.5 * (1 - np.cos(np.pi * np.clip(t, 0, ramp) / ramp)), 1.0)
+    down = t > t_stop
+    e = np.where(down, np.where(t < t_stop + ramp, 0.5 * (1 + np.cos(np.pi * np.clip(t - t_stop, 0, ramp) / ramp)),
+                                0.0), e)
+    return np.where(t < 0, 0.0, e)
+
+
+def simulate_run(task) -> dict:
+    """One real run of a case: commanded motion -> reality's actuation -> plate (with its compliance) -> sheet ->
+    reality's camera. Times are relative to the start of the commanded motion."""
+    obj, case, k, arm, omega_n, dur, num = task
+    num = num or RealityNumerics()
+    w = case["ratios"][k] * omega_n
+    A = case["amplitudes_deg"][k] * DEG
+    B = case["linear_amplitude_mm"] * 1e-3
+    q0 = nominal_q(arm)
+
+    def cmd(tq):
+        e = envelope(tq, RAMP_S, dur)
+        return ik(arm, B * e * np.sin(w * tq), -A * e * np.sin(w * tq)) - q0
+
+    t_end = dur + RAMP_S + 0.5
+    t = T_START_S + np.arange(int(round((t_end - T_START_S) / num.dt_s)) + 1) * num.dt_s
+    f_act, p_act = _form(case, "actuation")
+    dq = RE.actuate(f_act, p_act, t, cmd)
+    q = q0 + dq
+    ns = int(round((dur - T_START_S) / num.dt_s)) + 1
+    X, th = plate_xtheta(arm, q[:ns])
+    f_c, p_c = _form(case, "plate_compliance")
+    _, p_tilt = _form(case, "plate_tilt")
+    traj = RE.plate_trajectory(t[:ns], X, th, f_c, p_c, arm.bar_length_m,
+                               tilt_deg=p_tilt["tilt_deg"] if p_tilt else 0.0)
+    r = simulate_reality(obj, traj, num, contact_forms(case), seed=case["run_seeds"][k])
+    rec_t = r["t"] + T_START_S
+    f_s, p_s = _form(case, "sensing")
+    rng = np.random.default_rng(case["noise_seed"] + 7919 * k)
+    stamps, x, y, yaw = RE.observe(f_s, p_s, rec_t, r["tiles"], r["layout"], -0.4, dur, rng, pose_from_tiles)
+    keep = stamps <= dur
+    tj = np.arange(-0.4, t_end, 1.0 / JS_HZ)
+    qj = np.column_stack([np.interp(tj, t, q[:, j]) for j in range(4)])
+    # ground truth (exposure-time pose, for optional truth topics)
+    gx, gy, gyaw = pose_from_tiles(r["layout"], np.stack([np.column_stack([np.interp(stamps[keep], rec_t,
+                                                                                     r["tiles"][:, i, a])
+                                                                           for a in range(2)])
+                                                          for i in range(r["tiles"].shape[1])], axis=1))
+    return dict(w=w, A=A, B=B, tj=tj, qj=qj, tv=stamps[keep], x=x[keep], y=y[keep], yaw=yaw[keep],
+                gt=(gx, gy, gyaw), dur=dur)
+
+
+def write_bag(path: Path, case: dict, runs: list[dict], arm, storage: str = "sqlite3", ground_truth: bool = False,
+              writer_cls=None) -> None:
+    """All runs of a case, one after the other, in one bag (the diagnosis splits it at the rests)."""
+    rng = np.random.default_rng(case["noise_seed"])
+    q0 = nominal_q(arm)
+    bw = writer_cls(path, storage, ground_truth)
+    try:
+        t_run = 1.0
+        for r in runs:
+            dur = r["dur"]
+            w, A, B = r["w"], r["A"], r["B"]
+            tc = np.arange(0.0, dur + RAMP_S + 1e-9, 1e-3)
+            e = envelope(tc, RAMP_S, dur)
+            qc = ik(arm, B * e * np.sin(w * tc), -A * e * np.sin(w * tc))
+            for c0 in range(0, len(tc), 250):
+                sl = slice(c0, min(c0 + 251, len(tc)))
+                bw.trajectory(t_run + tc[sl][0], tc[sl] - tc[sl][0], qc[sl])
+            qj = r["qj"] + rng.normal(0, JOINT_NOISE_RAD, r["qj"].shape)
+            for ti, qi in zip(r["tj"], qj):
+                bw.joint_state(t_run + ti, qi)
+            tv = r["tv"]
+            xn = r["x"] + rng.normal(0, VISION_POS_NOISE_M, len(tv))
+            yn = r["y"] + rng.normal(0, VISION_POS_NOISE_M, len(tv))
+            yawn = r["yaw"] + rng.normal(0, VISION_YAW_NOISE_RAD, len(tv))
+            wz = np.gradient(np.unwrap(yawn), tv)
+            gx, gy, gyaw = r["gt"]
+            for i in range(len(tv)):
+                bw.pose(t_run + tv[i], xn[i], yn[i], yawn[i])
+                bw.velocity(t_run + tv[i], 0.0, 0.0, wz[i])
+                if ground_truth:
+                    bw.pose(t_run + tv[i], gx[i], gy[i], gyaw[i], truth=True)
+            t_run += r["tj"][-1] + 1.0
+    finally:
+        bw.close()
+
+
+def describe(case: dict) -> str:
+    if not case["effects"]:
+        return "none"
+    return " + ".join(f"{e['form']}({', '.join(f'{k}={_r(v)}' for k, v in e['params'].items() if 'phase' not in k)})"
+                      for e in case["effects"])
+
+
+def _r(v):
+    if isinstance(v, list):
+        return "[" + ",".join(_r(x) for x in v) + "]"
+    return f"{v:.3g}"

@@ -1,0 +1,289 @@
+"""The reality's own unmodelled effects, each in forms other than the diagnosis library's, with physically
+motivated ranges. Written from their physics, not from the library (which this module never imports).
+
+Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
+to one of two splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+never are (the validation reports them in a separate table).
+
+Ranges (drawn uniformly) and why:
+
+actuation (joints 1-3 and joint 4 drawn separately; the plate follows the actuated joints)
+  servo2_resonant   H = w_n^2 / (s^2 + 2 zeta w_n s + w_n^2), f_n 12-30 Hz, zeta 0.25-0.6: a position loop
+                    on a compliant transmission; zeta < 0.7 gives the resonant peak (up to +60 % at w = w_n)
+  slew_limited      first-order loop (tau 1.5-4 ms) whose joint speed saturates at v_max (joint 4:
+                    10-20 rad/s, i.e. 0.6-1.3 x the fastest commanded Theta rate; joints 1-3: 2-4 rad/s):
+                    amplitude-dependent, not linear
+  lag3              H = 1 / (1 + s tau)^3, tau 1-3 ms per group (a cascade: current, velocity, filter)
+  delay_jitter      q(t) = q_cmd(t - d(t)), d = d0 (5-30 ms) + a smooth random jitter (SD 1-3 ms,
+                    2-6 Hz): bus/servo-cycle latency that wanders
+adhesion (pull per tile, tile weight m g = 2.57 mN; applied per contact point)
+  adhesion_exp      F0 exp(-h / lambda) at a gap h (full F0 while touching), F0 0.3-3 x m g,
+                    lambda 0.05-0.3 mm (a moist, sticky food surface)
+  adhesion_breakoff constant F0 (0.3-3 x m g) while the gap is below a break-off distance 0.05-0.4 mm
+plate_compliance (invisible to the encoders)
+  torsion_kv        torsional mode of bar + plate driven through a Kelvin-Voigt coupling:
+                    phi'' + 2 zeta w_c phi' + w_c^2 phi = -Theta_joint'', Theta_plate = Theta_joint + phi;
+                    f_c 18-35 Hz, zeta 0.02-0.3 (the library fixes another transfer function and zeta)
+  bar_bending       vertical bending mode of the bar, tip deflection u:
+                    u'' + 2 zeta w_b u' + w_b^2 u = -(e Theta'' + s X''), the plate rises by u and pitches by
+                    -1.5 u / L_bar; f_b 18-35 Hz, zeta 0.02-0.08, e 3-10 mm (lateral offset of the plate's
+                    and object's centre of mass from the bar axis), s 0.05-0.15 (bar misalignment 3-9 deg)
+friction (eq. 2 replaced)
+  stribeck_lorentz  mu_k(v) = mu_k + (mu_s - mu_k) / (1 + (v / v_s)^2), v_s 5-40 mm/s
+  log_strengthening mu_k(v) = mu_k (1 + beta ln(1 + v / v_ref)), beta 0.03-0.10, v_ref 1 mm/s
+                    (rate strengthening of soft materials; +20-70 % at 0.3 m/s)
+  load_dependent_mu mu_s, mu_k x (N / N0)^-gamma, N0 the resting load, gamma 0.1-0.3 (Hertzian contact of a
+                    soft body: friction ~ area ~ N^(2/3)), clipped to x0.5-2
+air_drag
+  squeeze_film      air squeezed between sheet and plate: -c (h_ref / h)^3 v_n, h >= 0.05 mm, c 2-10 mN s/m
+                    per tile at h_ref = 0.2 mm (3 pi mu R^4 / (2 h^3) for a tile-sized film gives ~10 mN s/m)
+sensing (the vision pose)
+  frame_latency     frames at 50/60/90/120 fps, stamped latency 10-50 ms late with a per-frame jitter of
+                    SD 1-4 ms (processing time varies)
+  rolling_shutter   rows read out over 8-25 ms along the plate's y, each tile seen at its row's time, the
+                    frame stamped at its first row plus a latency of 0-20 ms
+outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
+  softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
+  heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from scipy import signal
+
+# form -> (family, stage, split)
+FORMS = {
+    "servo2_resonant": ("actuation", "actuation", "heldout"),
+    "slew_limited": ("actuation", "actuation", "heldout"),
+    "lag3": ("actuation", "actuation", "calibration"),
+    "delay_jitter": ("actuation", "actuation", "calibration"),
+    "adhesion_exp": ("adhesion", "object_dynamics", "calibration"),
+    "adhesion_breakoff": ("adhesion", "object_dynamics", "heldout"),
+    "torsion_kv": ("plate_compliance", "object_dynamics", "calibration"),
+    "bar_bending": ("plate_compliance", "object_dynamics", "heldout"),
+    "stribeck_lorentz": ("friction", "object_dynamics", "calibration"),
+    "log_strengthening": ("friction", "object_dynamics", "heldout"),
+    "load_dependent_mu": ("friction", "object_dynamics", "heldout"),
+    "squeeze_film": ("air_drag", "object_dynamics", "heldout"),
+    "frame_latency": ("sensing", "sensing", "calibration"),
+    "rolling_shutter": ("sensing", "sensing", "heldout"),
+    "softer_sheet": ("outside", "object_dynamics", "calibration"),
+    "lower_mu_s": ("outside", "object_dynamics", "calibration"),
+    "heavier_sheet": ("outside", "object_dynamics", "heldout"),
+    "plate_tilt": ("outside", "object_dynamics", "heldout"),
+}
+STAGES = ("actuation", "object_dynamics", "sensing")
+TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
+
+
+def forms(split: str | None = None, family: str | None = None, stage: str | None = None) -> list[str]:
+    return [f for f, (fa, st, sp) in FORMS.items()
+            if (split is None or sp == split) and (family is None or fa == family) and (stage is None or st == stage)]
+
+
+def draw_params(form: str, rng: np.random.Generator) -> dict:
+    """Parameters of one form, drawn in its documented range."""
+    u = lambda a, b: float(rng.uniform(a, b))
+    if form == "servo2_resonant":
+        return dict(f_n_hz=[u(12, 30), u(12, 30)], zeta=[u(0.25, 0.6), u(0.25, 0.6)])
+    if form == "slew_limited":
+        return dict(tau_s=[u(1.5e-3, 4e-3), u(1.5e-3, 4e-3)], v_max_rad_s=[u(2.0, 4.0), u(10.0, 20.0)])
+    if form == "lag3":
+        return dict(tau_s=[u(1e-3, 3e-3), u(1e-3, 3e-3)])
+    if form == "delay_jitter":
+        return dict(delay_s=u(0.005, 0.030), jitter_sd_s=u(0.001, 0.003), jitter_hz=[u(2, 6) for _ in range(3)],
+                    jitter_phase=[u(0, 2 * math.pi) for _ in range(3)])
+    if form == "adhesion_exp":
+        return dict(force_n=u(0.3, 3.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4))
+    if form == "adhesion_breakoff":
+        return dict(force_n=u(0.3, 3.0) * TILE_WEIGHT_N, length_m=u(5e-5, 4e-4))
+    if form == "torsion_kv":
+        return dict(f_c_hz=u(18, 35), zeta=u(0.02, 0.3))
+    if form == "bar_bending":
+        return dict(f_b_hz=u(18, 35), zeta=u(0.02, 0.08), e_m=u(0.003, 0.010), s=u(0.05, 0.15))
+    if form == "stribeck_lorentz":
+        return dict(v_s_m_s=u(0.005, 0.040))
+    if form == "log_strengthening":
+        return dict(beta=u(0.03, 0.10), v_ref_m_s=1e-3)
+    if form == "load_dependent_mu":
+        return dict(gamma=u(0.1, 0.3))
+    if form == "squeeze_film":
+        return dict(c_n_s_per_m=u(0.002, 0.010))
+    if form == "frame_latency":
+        return dict(fps=float(rng.choice([50.0, 60.0, 90.0, 120.0])), latency_s=u(0.010, 0.050),
+                    jitter_sd_s=u(0.001, 0.004))
+    if form == "rolling_shutter":
+        return dict(readout_s=u(0.008, 0.025), latency_s=u(0.0, 0.020))
+    if form == "softer_sheet":
+        return dict(k_b_scale=u(0.3, 0.5))
+    if form == "lower_mu_s":
+        return dict(mu_s_scale=u(0.6, 0.8))
+    if form == "heavier_sheet":
+        return dict(mass_scale=u(1.3, 1.6))
+    if form == "plate_tilt":
+        return dict(tilt_deg=u(1.5, 4.0) * float(rng.choice([-1.0, 1.0])))
+    raise ValueError(f"unknown reality form {form!r}")
+
+
+# ---- actuation ------------------------------------------------------------------------------------------
+
+def servo2_H(omega: float, f_n_hz: float, zeta: float) -> complex:
+    """Frequency response of the second-order servo at omega (rad/s)."""
+    wn = 2 * math.pi * f_n_hz
+    return wn * wn / (wn * wn - omega * omega + 2j * zeta * wn * omega)
+
+
+def lag3_H(omega: float, tau_s: float) -> complex:
+    return 1.0 / (1.0 + 1j * omega * tau_s) ** 3
+
+
+def _lfilter_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
+    """Continuous transfer function num/den applied to x (sampled at dt, at rest before x[0]), bilinear."""
+    b, a = signal.bilinear(num, den, fs=1.0 / dt)
+    return signal.lfilter(b, a, x)
+
+
+@nb.njit(cache=True)
+def _slew(x, dt, tau, vmax):
+    y = np.zeros_like(x)
+    for i in range(1, len(x)):
+        # midpoint step of y' = clip((x - y) / tau, -vmax, vmax)
+        r = (x[i - 1] - y[i - 1]) / tau
+        r = min(max(r, -vmax), vmax)
+        ym = y[i - 1] + 0.5 * dt * r
+        r = (0.5 * (x[i - 1] + x[i]) - ym) / tau
+        r = min(max(r, -vmax), vmax)
+        y[i] = y[i - 1] + dt * r
+    return y
+
+
+def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
+    """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
+    (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
+    dq = cmd(t)
+    if form is None:
+        return dq
+    dt = float(t[1] - t[0])
+    out = np.empty_like(dq)
+    grp = (0, 0, 0, 1)
+    if form == "delay_jitter":
+        d = np.full_like(t, p["delay_s"])
+        amp = p["jitter_sd_s"] * math.sqrt(2.0 / 3.0)
+        for f, ph in zip(p["jitter_hz"], p["jitter_phase"]):
+            d += amp * np.sin(2 * math.pi * f * t + ph)
+        return cmd(t - np.maximum(d, 0.0))
+    for j in range(4):
+        g = grp[j]
+        if form == "servo2_resonant":
+            wn = 2 * math.pi * p["f_n_hz"][g]
+            out[:, j] = _lfilter_ct([wn * wn], [1.0, 2 * p["zeta"][g] * wn, wn * wn], dq[:, j], dt)
+        elif form == "lag3":
+            tau = p["tau_s"][g]
+            out[:, j] = _lfilter_ct([1.0], [tau ** 3, 3 * tau ** 2, 3 * tau, 1.0], dq[:, j], dt)
+        elif form == "slew_limited":
+            out[:, j] = _slew(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], p["v_max_rad_s"][g])
+        else:
+            raise ValueError(f"{form!r} is not an actuation form")
+    return out
+
+
+# ---- plate compliance -----------------------------------------------------------------------------------
+
+@nb.njit(cache=True)
+def _mode(force, dt, wn, zeta):
+    """u'' + 2 zeta wn u' + wn^2 u = force(t) from rest (RK2 midpoint, force linear between samples).
+    Returns u, u', u''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    for i in range(1, n):
+        f0 = force[i - 1]
+        fm = 0.5 * (force[i - 1] + force[i])
+        a0 = f0 - 2 * zeta * wn * du[i - 1] - wn * wn * u[i - 1]
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        am = fm - 2 * zeta * wn * vm - wn * wn * um
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        ddu[i] = force[i] - 2 * zeta * wn * du[i] - wn * wn * u[i]
+    ddu[0] = force[0]
+    return u, du, ddu
+
+
+def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str | None = None, p: dict | None = None,
+                     bar_length_m: float = 0.5, tilt_deg: float = 0.0) -> np.ndarray:
+    """Rows (X, Y, Z, Theta, beta, first derivatives, second derivatives) of the plate top surface on the grid t
+    from the joint-side X, Theta; with a compliance form the plate moves off the joints."""
+    dt = float(t[1] - t[0])
+    out = np.zeros((len(t), 15))
+    dX = np.gradient(X, dt)
+    ddX = np.gradient(dX, dt)
+    dth = np.gradient(theta, dt)
+    ddth = np.gradient(dth, dt)
+    out[:, 0], out[:, 5], out[:, 10] = X, dX, ddX
+    out[:, 3], out[:, 8], out[:, 13] = theta, dth, ddth
+    out[:, 4] = tilt_deg * math.pi / 180.0
+    if form == "torsion_kv":
+        wn = 2 * math.pi * p["f_c_hz"]
+        phi, dphi, ddphi = _mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"])
+        out[:, 3] += phi
+        out[:, 8] += dphi
+        out[:, 13] += ddphi
+    elif form == "bar_bending":
+        wn = 2 * math.pi * p["f_b_hz"]
+        u, du, ddu = _mode(np.ascontiguousarray(-(p["e_m"] * ddth + p["s"] * ddX)), dt, wn, p["zeta"])
+        k = -1.5 / bar_length_m
+        out[:, 2], out[:, 7], out[:, 12] = u, du, ddu
+        out[:, 4] += k * u
+        out[:, 9] += k * du
+        out[:, 14] += k * ddu
+    elif form is not None:
+        raise ValueError(f"{form!r} is not a compliance form")
+    return out
+
+
+# ---- sensing --------------------------------------------------------------------------------------------
+
+def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
+            t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
+    """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
+
+    Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
+    is the rigid fit of the layout to (..., n, 2) tile centres."""
+    fps = p["fps"] if form == "frame_latency" else 60.0
+    t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
+    t_exp = t_exp[t_exp <= rec_t[-1]]
+
+    def tiles_at(tq):  # tile centres (len(tq), n, 2) at times tq (scalar per frame or (frames, n))
+        tq = np.clip(tq, rec_t[0], rec_t[-1])
+        k = np.clip(np.searchsorted(rec_t, tq) - 1, 0, len(rec_t) - 2)
+        a = ((tq - rec_t[k]) / (rec_t[k + 1] - rec_t[k]))[..., None]
+        if tq.ndim == 1:
+            return tiles[k, :, :2] * (1 - a[..., None]) + tiles[k + 1, :, :2] * a[..., None]
+        n = tiles.shape[1]
+        idx = np.arange(n)[None, :]
+        return tiles[k, idx, :2] * (1 - a) + tiles[k + 1, idx, :2] * a
+
+    if form == "rolling_shutter":
+        # each tile at its image row's read time; rows along the plate's y (at the frame's mean pose)
+        P0 = tiles_at(t_exp)
+        yrel = (P0[..., 1] - P0[..., 1].min(axis=1, keepdims=True))
+        span = np.maximum(P0[..., 1].max(axis=1, keepdims=True) - P0[..., 1].min(axis=1, keepdims=True), 1e-6)
+        tq = t_exp[:, None] + p["readout_s"] * yrel / span
+        x, y, yaw = pose_fn(layout, tiles_at(tq))
+        stamps = t_exp + p["latency_s"]
+    else:
+        x, y, yaw = pose_fn(layout, tiles_at(t_exp))
+        stamps = t_exp.copy()
+        if form == "frame_latency":
+            stamps = t_exp + p["latency_s"] + np.maximum(rng.normal(0, p["jitter_sd_s"], len(t_exp)),
+                                                         -0.5 * p["latency_s"])
+            o = np.argsort(stamps)
+            stamps, x, y, yaw = stamps[o], x[o], y[o], yaw[o]
+        elif form is not None:
+            raise ValueError(f"{form!r} is not a sensing form")
+    return stamps, x, y, np.unwrap(yaw)

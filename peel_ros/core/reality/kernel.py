@@ -1,0 +1,357 @@
+"""Compiled integrator of the reality's sheet (paper section IV), written apart from the nominal kernel.
+
+Same physical model -- 52 rigid tiles (virtual links) joined by viscoelastic joint units (compression k_c,
+c_c; bending k_b, c_b; torsion free; shear and yaw stiff) on a plate with the contact law (1) and friction
+(2) -- but discretised differently on purpose, so that a "no effect" case carries a realistic structural
+difference from the nominal simulator:
+
+* contact: each tile touches the plate at FOUR points of its lower face (the 2x2 Gauss points
+  (+-l/(2 sqrt 3), +-l/(2 sqrt 3), -d/2) of the face), each with a quarter of eq. (1), k/4 a^2.2 + c/4 da/dt
+  (same static overlap as one node with k), applied at the point (so contact exerts torques on the tile);
+  the damping term is explicit;
+* friction: eq. (2) regularised with a tangential stick spring (a bristle per contact point, k_t, c_t):
+  the point sticks while the spring force stays within mu_s f (mu_k f once sliding), else it slides with
+  mu_k f against the slip velocity and the bristle's anchor is dragged along;
+* integrator: velocity Verlet (kick-drift-kick), angular velocity in the WORLD frame, dt 25 us;
+* the plate's motion is a sampled trajectory (position, rotation about x then y, and their derivatives at
+  every step) computed in the time domain from the actuated joints, not a steady sinusoid.
+
+Effects on the contact (all 0 = the paper) are selected by mode parameters; see ``reality.effects``.
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+(R_M, R_I0, R_I1, R_I2, R_KC, R_CC, R_KSH, R_CSH, R_KB, R_CB, R_KYAW, R_CYAW, R_KCON, R_CCON, R_EXP,
+ R_MUS, R_MUK, R_KT, R_CT, R_HALF_D, R_HALF_L, R_GAUSS, R_HALF_PLATE, R_G,
+ R_ADH_MODE, R_ADH_F, R_ADH_LEN,            # adhesion: 1 = exp(-h / len), 2 = constant up to h < len
+ R_FRIC_MODE, R_FRIC_A, R_FRIC_B,           # friction: 1 Stribeck-Lorentz (v_s), 2 log-strengthening (beta,
+                                            # v_ref), 3 load-dependent (gamma, N0)
+ R_SQ_C, R_SQ_HREF, R_SQ_HMIN,              # squeeze-film air: c (h_ref / h)^3 on the normal velocity
+ R_NPARAM) = range(34)
+
+# plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
+P_COLS = 15  # value(5), first derivative(5), second derivative(5)
+
+
+@nb.njit(cache=True)
+def _qmat(q, R):
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    R[0, 0] = 1 - 2 * (y * y + z * z)
+    R[0, 1] = 2 * (x * y - z * w)
+    R[0, 2] = 2 * (x * z + y * w)
+    R[1, 0] = 2 * (x * y + z * w)
+    R[1, 1] = 1 - 2 * (x * x + z * z)
+    R[1, 2] = 2 * (y * z - x * w)
+    R[2, 0] = 2 * (x * z - y * w)
+    R[2, 1] = 2 * (y * z + x * w)
+    R[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@nb.njit(cache=True)
+def plate_frame(row, pp, Rp, vp, wp):
+    """Plate origin, rotation Rx(Theta) Ry(beta), linear and angular velocity (world) of one trajectory row."""
+    th, be = row[3], row[4]
+    dth, dbe = row[8], row[9]
+    ct, st, cb, sb = math.cos(th), math.sin(th), math.cos(be), math.sin(be)
+    pp[0], pp[1], pp[2] = row[0], row[1], row[2]
+    Rp[0, 0], Rp[0, 1], Rp[0, 2] = cb, 0.0, sb
+    Rp[1, 0], Rp[1, 1], Rp[1, 2] = st * sb, ct, -st * cb
+    Rp[2, 0], Rp[2, 1], Rp[2, 2] = -ct * sb, st, ct * cb
+    vp[0], vp[1], vp[2] = row[5], row[6], row[7]
+    wp[0] = dth
+    wp[1] = dbe * ct
+    wp[2] = dbe * st
+
+
+@nb.njit(cache=True)
+def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
+    """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
+    the bristle anchors anc (plate frame), slide and contact flags of the 4 contact points per tile."""
+    n = x.shape[0]
+    m = prm[R_M]
+    for i in range(n):
+        _qmat(q[i], Rt[i])
+        F[i, 0] = 0.0
+        F[i, 1] = 0.0
+        F[i, 2] = -m * prm[R_G]
+        T[i, 0] = 0.0
+        T[i, 1] = 0.0
+        T[i, 2] = 0.0
+    h = prm[R_HALF_L]
+    kc, cc, ksh, csh = prm[R_KC], prm[R_CC], prm[R_KSH], prm[R_CSH]
+    kb, cb, kyaw, cyaw = prm[R_KB], prm[R_CB], prm[R_KYAW], prm[R_CYAW]
+    ri = np.empty(3)
+    rj = np.empty(3)
+    e = np.empty(3)
+    nn = np.empty(3)
+    b = np.empty(3)
+    d = np.empty(3)
+    vd = np.empty(3)
+    f = np.empty(3)
+    A = np.empty((3, 3))
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        Ri = Rt[i]
+        Rj = Rt[j]
+        for a in range(3):
+            ri[a] = h * (Ri[a, 0] * eloc[k, 0] + Ri[a, 1] * eloc[k, 1] + Ri[a, 2] * eloc[k, 2])
+            rj[a] = -h * (Rj[a, 0] * eloc[k, 0] + Rj[a, 1] * eloc[k, 1] + Rj[a, 2] * eloc[k, 2])
+            e[a] = ri[a] - rj[a]
+            nn[a] = Ri[a, 2] + Rj[a, 2]
+        s = math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+        for a in range(3):
+            e[a] /= s
+        dn = nn[0] * e[0] + nn[1] * e[1] + nn[2] * e[2]
+        for a in range(3):
+            nn[a] -= dn * e[a]
+        s = math.sqrt(nn[0] ** 2 + nn[1] ** 2 + nn[2] ** 2)
+        for a in range(3):
+            nn[a] /= s
+        b[0] = nn[1] * e[2] - nn[2] * e[1]
+        b[1] = nn[2] * e[0] - nn[0] * e[2]
+        b[2] = nn[0] * e[1] - nn[1] * e[0]
+        # attachment points' separation and its rate (angular velocities are world-frame here)
+        d[0] = x[j, 0] + rj[0] - x[i, 0] - ri[0]
+        d[1] = x[j, 1] + rj[1] - x[i, 1] - ri[1]
+        d[2] = x[j, 2] + rj[2] - x[i, 2] - ri[2]
+        vd[0] = v[j, 0] + w[j, 1] * rj[2] - w[j, 2] * rj[1] - v[i, 0] - (w[i, 1] * ri[2] - w[i, 2] * ri[1])
+        vd[1] = v[j, 1] + w[j, 2] * rj[0] - w[j, 0] * rj[2] - v[i, 1] - (w[i, 2] * ri[0] - w[i, 0] * ri[2])
+        vd[2] = v[j, 2] + w[j, 0] * rj[1] - w[j, 1] * rj[0] - v[i, 2] - (w[i, 0] * ri[1] - w[i, 1] * ri[0])
+        fe = -(kc * (d[0] * e[0] + d[1] * e[1] + d[2] * e[2]) + cc * (vd[0] * e[0] + vd[1] * e[1] + vd[2] * e[2]))
+        fb = -(ksh * (d[0] * b[0] + d[1] * b[1] + d[2] * b[2]) + csh * (vd[0] * b[0] + vd[1] * b[1] + vd[2] * b[2]))
+        fn = -(ksh * (d[0] * nn[0] + d[1] * nn[1] + d[2] * nn[2])
+               + csh * (vd[0] * nn[0] + vd[1] * nn[1] + vd[2] * nn[2]))
+        for a in range(3):
+            f[a] = fe * e[a] + fb * b[a] + fn * nn[a]
+            F[j, a] += f[a]
+            F[i, a] -= f[a]
+        T[j, 0] += rj[1] * f[2] - rj[2] * f[1]
+        T[j, 1] += rj[2] * f[0] - rj[0] * f[2]
+        T[j, 2] += rj[0] * f[1] - rj[1] * f[0]
+        T[i, 0] -= ri[1] * f[2] - ri[2] * f[1]
+        T[i, 1] -= ri[2] * f[0] - ri[0] * f[2]
+        T[i, 2] -= ri[0] * f[1] - ri[1] * f[0]
+        # relative rotation Ri^T Rj -> rotation vector (log map of the matrix), to world
+        for a in range(3):
+            for c in range(3):
+                A[a, c] = Ri[0, a] * Rj[0, c] + Ri[1, a] * Rj[1, c] + Ri[2, a] * Rj[2, c]
+        vx = 0.5 * (A[2, 1] - A[1, 2])
+        vy = 0.5 * (A[0, 2] - A[2, 0])
+        vz = 0.5 * (A[1, 0] - A[0, 1])
+        sn = math.sqrt(vx * vx + vy * vy + vz * vz)
+        cs = 0.5 * (A[0, 0] + A[1, 1] + A[2, 2] - 1.0)
+        sc = math.atan2(sn, cs) / sn if sn > 1e-12 else 1.0
+        px = sc * (Ri[0, 0] * vx + Ri[0, 1] * vy + Ri[0, 2] * vz)
+        py = sc * (Ri[1, 0] * vx + Ri[1, 1] * vy + Ri[1, 2] * vz)
+        pz = sc * (Ri[2, 0] * vx + Ri[2, 1] * vy + Ri[2, 2] * vz)
+        wr0 = w[j, 0] - w[i, 0]
+        wr1 = w[j, 1] - w[i, 1]
+        wr2 = w[j, 2] - w[i, 2]
+        tb = -(kb * (px * b[0] + py * b[1] + pz * b[2]) + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
+        tn = -(kyaw * (px * nn[0] + py * nn[1] + pz * nn[2]) + cyaw * (wr0 * nn[0] + wr1 * nn[1] + wr2 * nn[2]))
+        for a in range(3):
+            tt = tb * b[a] + tn * nn[a]
+            T[j, a] += tt
+            T[i, a] -= tt
+
+    # ---- contact at 4 points per tile: eq. (1) split in quarters, eq. (2) with a stick spring ----------
+    pp = np.empty(3)
+    Rp = np.empty((3, 3))
+    vp = np.empty(3)
+    wp = np.empty(3)
+    plate_frame(row, pp, Rp, vp, wp)
+    kq = 0.25 * prm[R_KCON]
+    cq = 0.25 * prm[R_CCON]
+    pex = prm[R_EXP]
+    mus, muk = prm[R_MUS], prm[R_MUK]
+    kt, ct = prm[R_KT], prm[R_CT]
+    hd = prm[R_HALF_D]
+    g = prm[R_GAUSS]
+    hp = prm[R_HALF_PLATE]
+    adh_mode = int(prm[R_ADH_MODE])
+    adh_f = 0.25 * prm[R_ADH_F]
+    adh_len = prm[R_ADH_LEN]
+    fr_mode = int(prm[R_FRIC_MODE])
+    fa_, fb_ = prm[R_FRIC_A], prm[R_FRIC_B]
+    sq_c = 0.25 * prm[R_SQ_C]
+    sq_href, sq_hmin = prm[R_SQ_HREF], prm[R_SQ_HMIN]
+    reach = 2e-3 if sq_c > 0.0 else 0.0
+    if adh_mode == 1:
+        reach = max(reach, 8.0 * adh_len)
+    elif adh_mode == 2:
+        reach = max(reach, adh_len)
+    P = np.empty(3)
+    rp = np.empty(3)
+    for i in range(n):
+        Ri = Rt[i]
+        for c in range(4):
+            gx = g if (c & 1) else -g
+            gy = g if (c & 2) else -g
+            for a in range(3):
+                rp[a] = Ri[a, 0] * gx + Ri[a, 1] * gy - Ri[a, 2] * hd
+                P[a] = x[i, a] + rp[a]
+            r0, r1, r2 = P[0] - pp[0], P[1] - pp[1], P[2] - pp[2]
+            lx = Rp[0, 0] * r0 + Rp[1, 0] * r1 + Rp[2, 0] * r2
+            ly = Rp[0, 1] * r0 + Rp[1, 1] * r1 + Rp[2, 1] * r2
+            lz = Rp[0, 2] * r0 + Rp[1, 2] * r1 + Rp[2, 2] * r2
+            ov = -lz  # overlap a of eq. (1) at this point
+            ic = i * 4 + c
+            if abs(lx) > hp or abs(ly) > hp or ov > 4.0 * hd or ov < -reach or (ov <= 0.0 and reach == 0.0):
+                incont[ic] = 0
+                continue
+            # relative velocity of the point with respect to the plate surface, plate frame
+            vr0 = v[i, 0] + w[i, 1] * rp[2] - w[i, 2] * rp[1] - (vp[0] + wp[1] * r2 - wp[2] * r1)
+            vr1 = v[i, 1] + w[i, 2] * rp[0] - w[i, 0] * rp[2] - (vp[1] + wp[2] * r0 - wp[0] * r2)
+            vr2 = v[i, 2] + w[i, 0] * rp[1] - w[i, 1] * rp[0] - (vp[2] + wp[0] * r1 - wp[1] * r0)
+            vtx = Rp[0, 0] * vr0 + Rp[1, 0] * vr1 + Rp[2, 0] * vr2
+            vty = Rp[0, 1] * vr0 + Rp[1, 1] * vr1 + Rp[2, 1] * vr2
+            un = Rp[0, 2] * vr0 + Rp[1, 2] * vr1 + Rp[2, 2] * vr2  # separating speed = -da/dt
+            fnc = 0.0
+            if ov > 0.0:
+                fnc = kq * ov ** pex - cq * un
+                if fnc < 0.0:
+                    fnc = 0.0
+            fz = fnc
+            gap = -ov if ov < 0.0 else 0.0
+            if adh_mode == 1:
+                fz -= adh_f * math.exp(-gap / adh_len)
+            elif adh_mode == 2 and gap < adh_len:
+                fz -= adh_f
+            if sq_c > 0.0:
+                hh = gap if gap > sq_hmin else sq_hmin
+                fz -= sq_c * (sq_href / hh) ** 3 * un
+            ftx = 0.0
+            fty = 0.0
+            if fnc > 0.0:
+                if incont[ic] == 0:
+                    anc[ic, 0] = lx
+                    anc[ic, 1] = ly
+                    incont[ic] = 1
+                    slide[ic] = 0
+                vm = math.sqrt(vtx * vtx + vty * vty)
+                mus_e, muk_e = mus, muk
+                if fr_mode == 1:      # Stribeck, Lorentzian fall from mu_s to mu_k over v_s
+                    muk_e = muk + (mus - muk) / (1.0 + (vm / fa_) ** 2)
+                elif fr_mode == 2:    # velocity strengthening, logarithmic (rate-dependent)
+                    muk_e = muk * (1.0 + fa_ * math.log(1.0 + vm / fb_))
+                    if muk_e > mus_e:
+                        mus_e = muk_e
+                elif fr_mode == 3:    # load dependent: mu ~ (N / N0)^-gamma (soft Hertzian contact)
+                    fac = (fnc / fb_) ** (-fa_)
+                    fac = min(max(fac, 0.5), 2.0)
+                    mus_e *= fac
+                    muk_e *= fac
+                dx = lx - anc[ic, 0]
+                dy = ly - anc[ic, 1]
+                ftx = -kt * dx - ct * vtx
+                fty = -kt * dy - ct * vty
+                fm = math.sqrt(ftx * ftx + fty * fty)
+                lim = (muk_e if slide[ic] == 1 else mus_e) * fnc
+                if fm <= lim:
+                    slide[ic] = 0
+                else:
+                    slide[ic] = 1
+                    if vm > 1e-5:
+                        ux, uy = -vtx / vm, -vty / vm
+                    else:
+                        ux, uy = ftx / fm, fty / fm
+                    ftx = muk_e * fnc * ux
+                    fty = muk_e * fnc * uy
+                    anc[ic, 0] = lx + ftx / kt
+                    anc[ic, 1] = ly + fty / kt
+            else:
+                incont[ic] = 0
+            fw0 = Rp[0, 0] * ftx + Rp[0, 1] * fty + Rp[0, 2] * fz
+            fw1 = Rp[1, 0] * ftx + Rp[1, 1] * fty + Rp[1, 2] * fz
+            fw2 = Rp[2, 0] * ftx + Rp[2, 1] * fty + Rp[2, 2] * fz
+            F[i, 0] += fw0
+            F[i, 1] += fw1
+            F[i, 2] += fw2
+            T[i, 0] += rp[1] * fw2 - rp[2] * fw1
+            T[i, 1] += rp[2] * fw0 - rp[0] * fw2
+            T[i, 2] += rp[0] * fw1 - rp[1] * fw0
+
+
+@nb.njit(cache=True)
+def _kick(v, w, F, T, Rt, prm, h):
+    """Half kick: v += h F/m, w += h I_w^-1 (T - w x I_w w), I_w = R diag(I) R^T (world frame)."""
+    m = prm[R_M]
+    I = (prm[R_I0], prm[R_I1], prm[R_I2])
+    for i in range(v.shape[0]):
+        R = Rt[i]
+        for a in range(3):
+            v[i, a] += h * F[i, a] / m
+        # body-frame angular velocity and torque
+        wb0 = R[0, 0] * w[i, 0] + R[1, 0] * w[i, 1] + R[2, 0] * w[i, 2]
+        wb1 = R[0, 1] * w[i, 0] + R[1, 1] * w[i, 1] + R[2, 1] * w[i, 2]
+        wb2 = R[0, 2] * w[i, 0] + R[1, 2] * w[i, 1] + R[2, 2] * w[i, 2]
+        tb0 = R[0, 0] * T[i, 0] + R[1, 0] * T[i, 1] + R[2, 0] * T[i, 2]
+        tb1 = R[0, 1] * T[i, 0] + R[1, 1] * T[i, 1] + R[2, 1] * T[i, 2]
+        tb2 = R[0, 2] * T[i, 0] + R[1, 2] * T[i, 1] + R[2, 2] * T[i, 2]
+        a0 = (tb0 - (wb1 * I[2] * wb2 - wb2 * I[1] * wb1)) / I[0]
+        a1 = (tb1 - (wb2 * I[0] * wb0 - wb0 * I[2] * wb2)) / I[1]
+        a2 = (tb2 - (wb0 * I[1] * wb1 - wb1 * I[0] * wb0)) / I[2]
+        for a in range(3):
+            w[i, a] += h * (R[a, 0] * a0 + R[a, 1] * a1 + R[a, 2] * a2)
+
+
+@nb.njit(cache=True)
+def _drift(x, v, q, w, dt):
+    for i in range(x.shape[0]):
+        for a in range(3):
+            x[i, a] += dt * v[i, a]
+        # q <- exp(w_world dt) * q
+        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+        om = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+        if om * dt > 1e-14:
+            s = math.sin(0.5 * om * dt) / om
+            dw, dx, dy, dz = math.cos(0.5 * om * dt), w0 * s, w1 * s, w2 * s
+        else:
+            dw, dx, dy, dz = 1.0, 0.5 * w0 * dt, 0.5 * w1 * dt, 0.5 * w2 * dt
+        qw, qx, qy, qz = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        nw = dw * qw - dx * qx - dy * qy - dz * qz
+        nx = dw * qx + dx * qw + dy * qz - dz * qy
+        ny = dw * qy - dx * qz + dy * qw + dz * qx
+        nz = dw * qz + dx * qy - dy * qx + dz * qw
+        inv = 1.0 / math.sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+        q[i, 0], q[i, 1], q[i, 2], q[i, 3] = nw * inv, nx * inv, ny * inv, nz * inv
+
+
+@nb.njit(cache=True)
+def run(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt):
+    """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time).
+
+    Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
+    number of records written, or -1 if the state became non-finite (the caller raises)."""
+    nsteps = traj.shape[0] - 1
+    n = x.shape[0]
+    forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj[0], F, T, Rt)
+    pp = np.empty(3)
+    Rp = np.empty((3, 3))
+    vp = np.empty(3)
+    wp = np.empty(3)
+    nrec = 0
+    for k in range(nsteps):
+        _kick(v, w, F, T, Rt, prm, 0.5 * dt)
+        _drift(x, v, q, w, dt)
+        forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj[k + 1], F, T, Rt)
+        _kick(v, w, F, T, Rt, prm, 0.5 * dt)
+        if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
+            plate_frame(traj[k + 1], pp, Rp, vp, wp)
+            for i in range(n):
+                r0, r1, r2 = x[i, 0] - pp[0], x[i, 1] - pp[1], x[i, 2] - pp[2]
+                for a in range(3):
+                    rec[nrec, i, a] = Rp[0, a] * r0 + Rp[1, a] * r1 + Rp[2, a] * r2
+            nrec += 1
+            if not (math.isfinite(x[0, 0]) and math.isfinite(w[0, 0])):
+                return -1
+    for i in range(n):
+        if not (math.isfinite(x[i, 0]) and math.isfinite(x[i, 1]) and math.isfinite(x[i, 2])
+                and math.isfinite(w[i, 0])):
+            return -1
+    return nrec

@@ -1,0 +1,161 @@
+"""The reality's sheet simulator: parameters from the typed object config, the initial state, the run over a
+sampled plate trajectory, and the object's pose (Kabsch fit of the layout onto the recorded tile centres)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from peel_ros.core.layout import tile_grid_indices, tile_layout
+from peel_ros.core.params import DEG, ObjectConfig
+from peel_ros.core.reality import kernel as K
+
+
+@dataclass(frozen=True)
+class RealityNumerics:
+    """Discretisation of the reality (deliberately not the nominal simulator's)."""
+
+    dt_s: float = 2.5e-5
+    record_dt_s: float = 1.0e-3
+    stick_frequency_hz: float = 400.0     # bristle: k_t from sqrt(4 k_t / m) = 2 pi f (4 points per tile)
+    stick_damping_ratio: float = 0.7
+    plate_size_mm: float = 100.0
+    gravity_m_s2: float = 9.81
+    perturb_position_mm: float = 0.5      # seeded start: the real object is never placed exactly
+    perturb_yaw_deg: float = 2.0
+
+
+@dataclass(frozen=True)
+class ContactForms:
+    """The reality's contact-side effects (see reality.effects for the ranges and their reasons)."""
+
+    adhesion: str = "none"                # none | exp_decay | break_off
+    adhesion_n: float = 0.0               # pull per tile at contact (N)
+    adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off)
+    friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent
+    friction_a: float = 0.0               # v_s (m/s) | beta | gamma
+    friction_b: float = 0.0               # - | v_ref (m/s) | N0 (N, set from the tile's weight)
+    squeeze_c_n_s_per_m: float = 0.0      # squeeze-film air between sheet and plate, c at h_ref
+    squeeze_href_m: float = 2e-4
+    squeeze_hmin_m: float = 5e-5
+
+
+ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2}
+FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3}
+
+
+def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
+    cf = cf or ContactForms()
+    n = len(tile_grid_indices(obj))
+    m = obj.mass_kg / n
+    l, d = obj.tile_m, obj.thickness_m
+    p = np.zeros(K.R_NPARAM)
+    p[K.R_M] = m
+    p[K.R_I0] = p[K.R_I1] = m * (l * l + d * d) / 12.0
+    p[K.R_I2] = m * 2 * l * l / 12.0
+    p[K.R_KC], p[K.R_CC] = obj.k_c_si, obj.c_c_si
+    p[K.R_KSH] = obj.shear_stiffness_factor * obj.k_c_si
+    p[K.R_CSH] = 2.0 * obj.shear_damping_ratio * math.sqrt(p[K.R_KSH] * m)
+    p[K.R_KB], p[K.R_CB] = obj.k_b_si, obj.c_b_si
+    p[K.R_KYAW] = p[K.R_KSH] * (l / 2) ** 2
+    p[K.R_CYAW] = p[K.R_CSH] * (l / 2) ** 2
+    p[K.R_KCON], p[K.R_CCON], p[K.R_EXP] = obj.k_contact_si, obj.c_contact_si, obj.contact_exponent
+    p[K.R_MUS], p[K.R_MUK] = obj.mu_s, obj.mu_k
+    wt = 2 * math.pi * num.stick_frequency_hz
+    p[K.R_KT] = m * wt * wt / 4.0
+    p[K.R_CT] = 2.0 * num.stick_damping_ratio * math.sqrt(4.0 * p[K.R_KT] * m) / 4.0
+    p[K.R_HALF_D], p[K.R_HALF_L] = d / 2, l / 2
+    p[K.R_GAUSS] = l / (2.0 * math.sqrt(3.0))
+    p[K.R_HALF_PLATE] = num.plate_size_mm * 1e-3 / 2
+    p[K.R_G] = num.gravity_m_s2
+    p[K.R_ADH_MODE] = ADHESION_MODES[cf.adhesion]
+    p[K.R_ADH_F], p[K.R_ADH_LEN] = cf.adhesion_n, cf.adhesion_len_m
+    p[K.R_FRIC_MODE] = FRICTION_MODES[cf.friction]
+    p[K.R_FRIC_A] = cf.friction_a
+    p[K.R_FRIC_B] = cf.friction_b if cf.friction != "load_dependent" else m * num.gravity_m_s2 / 4.0
+    p[K.R_SQ_C], p[K.R_SQ_HREF], p[K.R_SQ_HMIN] = cf.squeeze_c_n_s_per_m, cf.squeeze_href_m, cf.squeeze_hmin_m
+    return p
+
+
+def _pairs(obj: ObjectConfig):
+    idx = tile_grid_indices(obj)
+    where = {tuple(c): k for k, c in enumerate(idx.tolist())}
+    pi, pj, e = [], [], []
+    for k, (ix, iy) in enumerate(idx.tolist()):
+        for dx, dy in ((1, 0), (0, 1)):
+            j = where.get((ix + dx, iy + dy))
+            if j is not None:
+                pi.append(k)
+                pj.append(j)
+                e.append((dx, dy, 0.0))
+    return np.array(pi, np.int64), np.array(pj, np.int64), np.array(e, float)
+
+
+def _rot_to_quat(R: np.ndarray) -> np.ndarray:
+    w = math.sqrt(max(1e-12, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
+    q = np.array([w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w)])
+    return q / np.linalg.norm(q)
+
+
+class DivergedError(RuntimeError):
+    """The reality's integration became non-finite (reported, never turned into a number)."""
+
+
+def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics | None = None,
+                     cf: ContactForms | None = None, seed: int = 0) -> dict:
+    """Run the sheet over the plate trajectory ``traj`` (one row per dt step, columns: X, Y, Z, Theta, beta,
+    their first and second derivatives). Returns the record times (s from row 0), the tiles' centres in the
+    plate frame (nrec, n, 3) and the object pose (x, y, yaw unwrapped) of each record."""
+    num = num or RealityNumerics()
+    prm = reality_params(obj, num, cf)
+    xy0, _ = tile_layout(obj)
+    n = len(xy0)
+    rng = np.random.default_rng(seed)
+    dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
+    dyaw = rng.uniform(-1, 1) * num.perturb_yaw_deg * DEG
+    c, s = math.cos(dyaw), math.sin(dyaw)
+    xy = xy0 @ np.array([[c, s], [-s, c]]) + dxy
+    m = prm[K.R_M]
+    a0 = (m * num.gravity_m_s2 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
+    pp, Rp, vp, wp = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3)
+    K.plate_frame(np.ascontiguousarray(traj[0]), pp, Rp, vp, wp)
+    loc = np.column_stack([xy, np.full(n, obj.thickness_m / 2 - a0)])
+    x = np.ascontiguousarray(loc @ Rp.T + pp)
+    v = np.ascontiguousarray(vp + np.cross(wp, x - pp))
+    Rt = Rp @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    q = np.ascontiguousarray(np.tile(_rot_to_quat(Rt), (n, 1)))
+    w = np.ascontiguousarray(np.tile(wp, (n, 1)))
+    anc = np.zeros((4 * n, 2))
+    slide = np.zeros(4 * n, np.int64)
+    incont = np.zeros(4 * n, np.int64)
+    every = int(round(num.record_dt_s / num.dt_s))
+    nrec = (len(traj) - 1) // every
+    rec = np.zeros((nrec, n, 3))
+    pi, pj, eloc = _pairs(obj)
+    F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+    got = K.run(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every,
+                rec, F, T, Rw)
+    if got < 0:
+        raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
+    t = (np.arange(1, got + 1) * every) * num.dt_s
+    px, py, yaw = pose_from_tiles(xy0, rec[:got, :, :2])
+    return dict(t=t, tiles=rec[:got], x=px, y=py, yaw=yaw, layout=xy0)
+
+
+def pose_from_tiles(ref: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Least-squares 2-D rigid fit of the layout ``ref`` (n, 2) onto tile centres P (..., n, 2), vectorised;
+    yaw unwrapped along the first axis."""
+    cs = ref.mean(axis=0)
+    cd = P.mean(axis=-2)
+    a = ref - cs
+    bq = P - cd[..., None, :]
+    sn = np.sum(a[:, 0] * bq[..., 1] - a[:, 1] * bq[..., 0], axis=-1)
+    cn = np.sum(a[:, 0] * bq[..., 0] + a[:, 1] * bq[..., 1], axis=-1)
+    yaw = np.arctan2(sn, cn)
+    if yaw.ndim == 1:
+        yaw = np.unwrap(yaw)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    tx = cd[..., 0] - (cy * cs[0] - sy * cs[1])
+    ty = cd[..., 1] - (sy * cs[0] + cy * cs[1])
+    return tx, ty, yaw
