@@ -19,8 +19,15 @@ def add_parser(subparsers) -> None:
     _common(d)
     d.add_argument("--no-plots", action="store_true", help="skip the PNGs (report.html without figures)")
     d.set_defaults(func=run_diagnose)
-    v = sub.add_parser("validate", help="blind cases with a withheld effect: identification figures")
+    v = sub.add_parser("validate", help="blind cases from an independent reality (its own simulator and effect "
+                                        "forms): identification figures per split (docs/gap_validation.md)")
     v.add_argument("--cases", type=int, default=20)
+    v.add_argument("--split", choices=("both", "calibration", "heldout"), default="both",
+                   help="which effect forms to draw (both: alternate; heldout forms never set a threshold)")
+    v.add_argument("--kinds", default=None,
+                   help="comma list of case kinds to draw from: single,two,none,outside (default: all)")
+    v.add_argument("--sim-duration", type=float, default=None,
+                   help="seconds simulated per run (default: the gap config's; shorter only for smoke tests)")
     v.add_argument("--seed", type=int, default=0)
     v.add_argument("--runs", type=int, default=5, help="runs per case")
     v.add_argument("--object", default="cheese", help="nominal object (the diagnosis gets only this)")
@@ -88,29 +95,27 @@ def run_diagnose(args) -> int:
 
 
 def run_validate(args) -> int:
-    from peel_ros.core.gap.validate import run_validation
+    from peel_ros.core.gap.validate import format_tables, run_validation
+    from peel_ros.core.reality.cases import KINDS
 
     if args.cases < 1 or args.runs < 3:
         raise UserError("--cases must be >= 1 and --runs >= 3")
+    kinds = None
+    if args.kinds:
+        kinds = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
+        bad = [k for k in kinds if k not in KINDS]
+        if bad or not kinds:
+            raise UserError(f"--kinds: unknown kind {bad[0] if bad else args.kinds!r}; choose from {', '.join(KINDS)}")
+    if args.sim_duration is not None and not 0.8 <= args.sim_duration <= 5.0:
+        raise UserError(f"--sim-duration must be in [0.8, 5] s, got {args.sim_duration}")
     cfg, arm, obj = _setup(args)
     log = None if args.json else (lambda s: print(s, flush=True))
     res = run_validation(args.cases, args.seed, obj, arm, cfg, workdir=args.workdir, n_runs=args.runs,
                          workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress,
-                         keep=args.workdir is not None, ground_truth=args.ground_truth, log=log)
+                         keep=args.workdir is not None, ground_truth=args.ground_truth, log=log, split=args.split,
+                         kinds=kinds, sim_duration_s=args.sim_duration)
     if args.json:
         emit_json(res)
         return 0
-    conf = res["confusion"]
-    preds = sorted({p for row in conf.values() for p in row})
-    print("\nconfusion (rows: withheld effect, columns: verdict)")
-    print(f"{'':22s}" + "".join(f"{p[:10]:>11s}" for p in preds))
-    for t in sorted(conf):
-        print(f"{t:22s}" + "".join(f"{conf[t].get(p, 0):>11d}" for p in preds))
-    f = lambda v: "n/a" if v is None else f"{v:.0%}"
-    print(f"\ntop-1 identification (in-library, n={res['n_in_library']}): {f(res['top1_in_library'])}  (goal >= 90%)")
-    print(f"false alarms (no effect, n={res['n_none']}): {f(res['false_alarm_rate'])}  (goal <= 10%)")
-    print(f"out-of-library reported unexplained (n={res['n_out']}): {f(res['out_of_library_unexplained'])}")
-    print(f"median held-out gap shrinkage with the right effect (goal >= 70%): worst-stage RMS z "
-          f"{f(res['median_shrinkage'])}, systematic part (excess over the scatter) {f(res['median_shrinkage_excess'])}, "
-          f"RMS omega_B error {f(res['median_shrinkage_omega'])} (n={res['n_shrinkage_omega']}, effects that change omega_B)")
+    print(format_tables(res))
     return 0

@@ -1,7 +1,14 @@
-"""Blind cases: "real" runs recorded with the simulator plus a withheld effect, written as bags, diagnosed
-without being told (diagnose reads only the bags and the nominal object YAML).
+"""Blind validation of the gap diagnosis.
 
-Per case (all drawn from the seed, none fixed in the code): an effect (a library one with probability 0.6,
+``run_validation`` (``peel gap validate``) draws its cases from the independent reality
+(``peel_ros.core.reality``: its own sheet simulator and its own effect forms, none of them the library's),
+writes them as bags, diagnoses them blind and scores the verdicts per split (calibration forms vs held-out
+forms, see ``reality.effects.FORMS``). The held-out forms are never used to set any threshold.
+
+``draw_case`` / ``write_case_bag`` below are the older generator that draws each effect from the library's own
+forms (used by the tests to make bags with a known library effect; it cannot fail on a form mismatch).
+
+Per case of the older generator (all drawn from the seed, none fixed in the code): an effect (a library one with probability 0.6,
 none 0.2, an out-of-library one 0.2: lower friction coefficients or a softer sheet), its strength, the
 runs' conditions (omega_p/omega_n stratified in [1.0, 2.4], A_p in [10, 13] deg), the real object's
 parameters (nominal +-3 %: mu_s, mu_k, k_b, c_b, k_c, mass), sensor noise, and the real run's seed.
@@ -211,93 +218,271 @@ def _real_run(task):
     return s, w, A, B, (phi_th if eff != "command_latency" else -w * case["strength"])
 
 
-def score(cases: list[dict]) -> dict:
-    """Confusion table and the figures of merit over diagnosed cases (each with 'truth' and 'report').
 
-    Shrinkage with the right effect (held-out, that effect's candidate entry): of the worst-stage RMS z
-    (1 - G_after / G_before), of the systematic part (the excess over the scatter), and of the RMS omega_B
-    error (only where the effect changes omega_B: not for command/camera latency, a pure delay leaves it)."""
-    conf: dict = {}
-    inlib, none, out, shrink, shrink_x, shrink_w = [], [], [], [], [], []
-    for c in cases:
-        t, p = c["truth"]["effect"], c["report"]["verdict"]["effect"]
-        conf.setdefault(t, {}).setdefault(p, 0)
-        conf[t][p] += 1
-        if t in E.EFFECTS:
-            inlib.append(p == t)
-            cand = next((x for x in c["report"]["candidates"] if x["effect"] == t), None)
-            v = c["report"]["verdict"]
-            if cand is not None and v["gap_before"] > 0:
-                shrink.append(1.0 - cand["heldout_gap"] / v["gap_before"])
-                shrink_x.append(cand["reduction"])
-                if t not in ("command_latency", "camera_latency") and v["heldout_gap_before"] > 0:
-                    shrink_w.append(1.0 - cand["heldout_omega_rms_deg_s"] / v["heldout_gap_before"])
-        elif t == "none":
-            none.append(p != "none")
-        else:
-            out.append(p == "unexplained")
-    f = lambda a: (float(np.mean(a)) if a else None)
-    m = lambda a: (float(np.median(a)) if a else None)
-    return dict(cases=len(cases), confusion=conf, top1_in_library=f(inlib), n_in_library=len(inlib),
-                false_alarm_rate=f(none), n_none=len(none), out_of_library_unexplained=f(out), n_out=len(out),
-                median_shrinkage=m(shrink), median_shrinkage_excess=m(shrink_x), median_shrinkage_omega=m(shrink_w),
-                n_shrinkage_omega=len(shrink_w))
+# ---- scoring of the reality cases ---------------------------------------------------------------------------
+
+# which reality family each library effect name belongs to (names the diagnosis may add are classified by
+# their words, see family_of)
+LIBRARY_FAMILY = {"actuator_lag": "actuation", "command_latency": "actuation", "adhesion": "adhesion",
+                  "air_drag": "air_drag", "viscous_friction": "friction", "plate_compliance": "plate_compliance",
+                  "camera_latency": "sensing"}
+FAMILY_STAGE = {"actuation": "actuation", "adhesion": "object_dynamics", "air_drag": "object_dynamics",
+                "friction": "object_dynamics", "plate_compliance": "object_dynamics", "sensing": "sensing",
+                "outside": "object_dynamics"}
+NOT_NAMES = ("none", "unexplained", None)
+
+
+def family_of(name: str | None) -> str | None:
+    """Family of an effect name in a report (None for none/unexplained)."""
+    if name in NOT_NAMES:
+        return None
+    if name in LIBRARY_FAMILY:
+        return LIBRARY_FAMILY[name]
+    n = name.lower()
+    for words, fam in ((("camera", "vision", "sensing"), "sensing"), (("friction", "stribeck"), "friction"),
+                       (("adhesion",), "adhesion"), (("compliance", "bending", "torsion", "resonance"),
+                                                      "plate_compliance"),
+                       (("drag", "air"), "air_drag"), (("servo", "actuat", "lag", "latency", "delay"), "actuation")):
+        if any(w in n for w in words):
+            return fam
+    return "unknown:" + name
+
+
+def read_report(rep: dict) -> dict:
+    """What a report says, in one shape: the overall effect, the names it gives (per stage when the report has
+    per-stage verdicts, ``verdict.stages.<stage>.effect``), the stages it flags, and per stage the shrinkage.
+
+    Today's reports (no ``verdict.stages``): one name (``verdict.effect``), flagged stage = that effect's stage,
+    or the significant stages (``stages.<stage>.significant``) when the verdict is ``unexplained``."""
+    v = rep["verdict"]
+    overall = v.get("effect")
+    per = v.get("stages")
+    out = dict(overall=overall, per_stage=None, names=set(), flagged=set(), shrinkage={})
+    if isinstance(per, dict) and per and all(isinstance(x, dict) and "effect" in x for x in per.values()):
+        out["per_stage"] = {st: x["effect"] for st, x in per.items()}
+        for st, x in per.items():
+            if x["effect"] not in ("none", None):
+                out["flagged"].add(st)
+            if x["effect"] not in NOT_NAMES:
+                out["names"].add(x["effect"])
+            sh = x.get("shrinkage")
+            if isinstance(sh, dict):
+                sh = sh.get("heldout", sh.get("value"))
+            if isinstance(sh, (int, float)):
+                out["shrinkage"][st] = float(sh)
+        return out
+    cands = {c["effect"]: c for c in rep.get("candidates", [])}
+    if overall not in NOT_NAMES:
+        out["names"].add(overall)
+        st = cands.get(overall, {}).get("stage") or FAMILY_STAGE.get(family_of(overall) or "", None)
+        if st:
+            out["flagged"].add(st)
+    elif overall == "unexplained":
+        out["flagged"] = {st for st, x in rep.get("stages", {}).items() if x.get("significant")}
+    return out
+
+
+def stage_shrinkage(rep: dict, family: str, stage: str, read: dict) -> float | None:
+    """Held-out shrinkage of the stage's gap with the true family's effect: the per-stage verdict's figure when
+    there is one, else 1 - (held-out stage RMS z of the family's best candidate) / (the paper model's)."""
+    if stage in read["shrinkage"] and family_of(read["per_stage"].get(stage)) == family:
+        return read["shrinkage"][stage]
+    before = rep.get("stages", {}).get(stage, {}).get("gap_before")
+    cs = [c for c in rep.get("candidates", []) if family_of(c["effect"]) == family]
+    if not cs or not before:
+        return None
+    after = min(c["heldout_stage_gap"][stage] for c in cs)
+    return float(1.0 - after / before)
+
+
+def score_reality(results: list[dict]) -> dict:
+    """Figures of merit and confusion tables of diagnosed reality cases (each: case, report), per split."""
+    out = {}
+    for split in ("calibration", "heldout"):
+        rs = [r for r in results if r["case"]["split"] == split]
+        conf_eff: dict = {}
+        conf_stage: dict = {}
+        top1, fa, outside_ok, stage_ok, shrink, both = [], [], [], [], [], []
+        for r in rs:
+            case, rd = r["case"], r["read"]
+            true_forms = "+".join(e["form"] for e in case["effects"]) or "none"
+            said = ("+".join(sorted(rd["names"])) if rd["names"] else rd["overall"]) or "none"
+            conf_eff.setdefault(true_forms, {}).setdefault(said, 0)
+            conf_eff[true_forms][said] += 1
+            true_st = sorted({e["stage"] for e in case["effects"]})
+            ts, fs = "+".join(true_st) or "none", "+".join(sorted(rd["flagged"])) or "none"
+            conf_stage.setdefault(ts, {}).setdefault(fs, 0)
+            conf_stage[ts][fs] += 1
+            stage_ok.append(set(true_st) == rd["flagged"])
+            fams = {family_of(n) for n in rd["names"]}
+            if case["kind"] == "single":
+                fam = case["effects"][0]["family"]
+                top1.append(family_of(rd["overall"]) == fam)
+                sh = r.get("shrink")
+                if sh is not None:
+                    shrink.append(sh)
+            elif case["kind"] == "none":
+                fa.append(rd["overall"] != "none" or bool(rd["flagged"]))
+            elif case["kind"] == "outside":
+                outside_ok.append(not rd["names"])
+            elif case["kind"] == "two":
+                both.append(all(e["family"] in fams for e in case["effects"]))
+        f = lambda a: (float(np.mean(a)) if a else None)
+        out[split] = dict(cases=len(rs), confusion_effect=conf_eff, confusion_stage=conf_stage,
+                          top1_in_library=f(top1), n_in_library=len(top1), false_alarm_rate=f(fa), n_none=len(fa),
+                          outside_not_blamed=f(outside_ok), n_outside=len(outside_ok), right_stage=f(stage_ok),
+                          n_stage=len(stage_ok), median_stage_shrinkage=(float(np.median(shrink)) if shrink else None),
+                          n_shrinkage=len(shrink), both_named=f(both), n_two=len(both))
+    return out
+
+
+TARGETS = dict(top1_in_library=(">=", 0.90), false_alarm_rate=("<=", 0.10), outside_not_blamed=(">=", 0.80),
+               right_stage=(">=", 0.95), median_stage_shrinkage=(">=", 0.70), both_named=(">=", 0.80))
+
+
+def case_splits(n_cases: int, split: str) -> list[str]:
+    if split == "both":
+        return [("calibration", "heldout")[i % 2] for i in range(n_cases)]
+    return [split] * n_cases
 
 
 def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, workdir: Path | None = None,
                    n_runs: int = 5, workers=None, scheduler=None, progress=True, keep: bool = False,
-                   ground_truth: bool = False, log=None) -> dict:
+                   ground_truth: bool = False, log=None, split: str = "both", kinds=None,
+                   sim_duration_s: float | None = None, first_case: int = 0, on_case=None,
+                   diagnose_effects=None) -> dict:
+    """Draw n_cases from the reality (case i from the seed (seed, i): reproducible whatever n_cases), write each
+    as one bag, diagnose it with only the bag and the nominal object YAML, then score (see score_reality).
+
+    kinds: restrict the case kinds (e.g. ("single",)); sim_duration_s: shorter runs for smoke tests;
+    first_case: index of the first case (a bench can run cases one by one); on_case(result): called after each
+    case with its compact result (case, read, shrink, verdict); diagnose_effects: restrict the library (tests)."""
+    import time
+
     from peel_ros.core.gap.bags import load_runs
     from peel_ros.core.gap.fit import diagnose
+    from peel_ros.core.params import load_object
+    from peel_ros.core.reality import cases as RC
+    from peel_ros.core.sweep import run_tasks
 
-    rng = np.random.default_rng(seed)
+    if sim_duration_s is not None:
+        cfg = replace(cfg, sim_duration_s=sim_duration_s, settle_s=min(cfg.settle_s, 0.4 * sim_duration_s))
     base = Path(workdir) if workdir else Path(tempfile.mkdtemp(prefix="peel_gap_validate_"))
     base.mkdir(parents=True, exist_ok=True)
     obj_yaml = base / "object.yaml"
     with open(obj_yaml, "w") as fh:
         yaml.safe_dump({k: (list(map(list, v)) if k == "mark_tiles" else v) for k, v in asdict(nominal).items()}, fh)
-    from peel_ros.core.params import load_object
-
     obj_for_diag = load_object(str(obj_yaml))
     results = []
+    splits = case_splits(first_case + n_cases, split)[first_case:]
     try:
-        for ci in range(n_cases):
-            case = draw_case(rng, n_runs)
+        for ci, sp in enumerate(splits, start=first_case):
+            t0 = time.perf_counter()
+            rng = np.random.default_rng([seed, ci])
+            kind = str(rng.choice(kinds)) if kinds else None
+            case = RC.draw_case(rng, sp, n_runs, kind=kind)
             cdir = base / f"case_{ci:03d}"
             bag = cdir / "bag"
             cdir.mkdir(exist_ok=True)
             if bag.exists():
                 shutil.rmtree(bag)
-            write_case_bag(bag, case, nominal, arm, cfg, ground_truth=ground_truth, workers=workers)
-            # the diagnosis sees only the bag and the object YAML
+            obj = RC.real_object(nominal, case)
+            tasks = [(obj, case, k, arm, cfg.omega_n_rad_s, cfg.sim_duration_s + 0.25, None) for k in range(n_runs)]
+            runs_sim = run_tasks(RC.simulate_run, tasks, workers=workers, scheduler=scheduler, progress=progress,
+                                 desc=f"case {ci + 1}/{first_case + n_cases}: reality runs")
+            RC.write_bag(bag, case, runs_sim, arm, ground_truth=ground_truth, writer_cls=BagWriter)
+            t_sim = time.perf_counter() - t0
+            # the diagnosis sees only the bag and the object YAML; the truth is written after it
             runs = load_runs([bag], arm, cfg)
-            cache: dict = {}
-            rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress,
-                           sim_cache=cache)
-            if keep:
-                import pickle
-
-                with open(cdir / "sims.pkl", "wb") as fh:
-                    pickle.dump(cache, fh)
-            truth = dict(effect=case["effect"], strength=case["strength"], ratios=case["ratios"])
-            results.append(dict(case=ci, truth=truth, report=rep))
+            kw = {} if diagnose_effects is None else dict(effects=tuple(diagnose_effects))
+            rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress, **kw)
+            rd = read_report(rep)
+            sh = None
+            if case["kind"] == "single":
+                sh = stage_shrinkage(rep, case["effects"][0]["family"], case["effects"][0]["stage"], rd)
+            res_c = dict(index=ci, case=case, report=rep, read=rd, shrink=sh, wall_s=time.perf_counter() - t0)
+            results.append(res_c)
+            if on_case:
+                on_case(res_c)
             (base / "truth").mkdir(exist_ok=True)
             with open(base / "truth" / f"case_{ci:03d}.json", "w") as fh:
-                json.dump(dict(truth=truth, verdict=rep["verdict"]), fh, indent=1, default=float)
+                json.dump(dict(case=case, verdict=rep["verdict"], read={k: (sorted(v) if isinstance(v, set) else v)
+                                                                        for k, v in rd.items()}),
+                          fh, indent=1, default=float)
             if log:
                 v = rep["verdict"]
-                log(f"case {ci}: truth {case['effect']} ({case['strength']}) -> {v['effect']} "
-                    f"(gap {v['gap_before']:.2f} -> {v['gap_after']:.2f}; best {v['best_candidate']})")
+                log(f"case {ci + 1}/{first_case + n_cases} [{sp}] truth {RC.describe(case)} -> {v['effect']} "
+                    f"(names {sorted(rd['names']) or '-'}, stages {sorted(rd['flagged']) or '-'}; "
+                    f"gap {v['gap_before']:.2f} -> {v['gap_after']:.2f}, best {v['best_candidate']}; "
+                    f"{t_sim:.0f} s reality + {time.perf_counter() - t0 - t_sim:.0f} s diagnosis)")
             if not keep:
                 shutil.rmtree(bag, ignore_errors=True)
     finally:
         if not keep and workdir is None:
             shutil.rmtree(base, ignore_errors=True)
-    out = score(results)
+    out = score_reality(results)
     out["seed"] = seed
-    out["per_case"] = [dict(case=r["case"], truth=r["truth"]["effect"], strength=r["truth"]["strength"],
-                            verdict=r["report"]["verdict"]["effect"], best=r["report"]["verdict"]["best_candidate"],
+    out["n_cases"] = n_cases
+    out["runs_per_case"] = n_runs
+    out["sim_duration_s"] = cfg.sim_duration_s
+    out["per_case"] = [dict(case=r["index"], split=r["case"]["split"], kind=r["case"]["kind"],
+                            truth=[e["form"] for e in r["case"]["effects"]],
+                            truth_families=[e["family"] for e in r["case"]["effects"]],
+                            params=[e["params"] for e in r["case"]["effects"]],
+                            verdict=r["report"]["verdict"]["effect"], names=sorted(r["read"]["names"]),
+                            flagged=sorted(r["read"]["flagged"]), best=r["report"]["verdict"]["best_candidate"],
                             gap_before=r["report"]["verdict"]["gap_before"],
-                            candidates={c["effect"]: round(c["heldout_gap"], 3) for c in r["report"]["candidates"]})
+                            gap_after=r["report"]["verdict"]["gap_after"])
                        for r in results]
     return out
+
+
+def compact(res_c: dict) -> dict:
+    """A JSON-able record of one diagnosed case, enough for score_reality (what a bench stores per line)."""
+    rep = res_c["report"]
+    return dict(index=res_c["index"], case=res_c["case"], shrink=res_c["shrink"], wall_s=res_c["wall_s"],
+                read={k: (sorted(v) if isinstance(v, set) else v) for k, v in res_c["read"].items()},
+                verdict={k: rep["verdict"].get(k) for k in ("effect", "best_candidate", "gap_before", "gap_after",
+                                                            "gap_reduction", "equally_well", "stages")},
+                candidates=[{k: c.get(k) for k in ("effect", "stage", "heldout_gap", "reduction", "heldout_stage_gap",
+                                                   "params")} for c in rep.get("candidates", [])],
+                stages={st: {k: x.get(k) for k in ("gap_before", "gap_after", "significant")}
+                        for st, x in rep.get("stages", {}).items()})
+
+
+def from_compact(rec: dict) -> dict:
+    rd = dict(rec["read"])
+    rd["names"], rd["flagged"] = set(rd["names"]), set(rd["flagged"])
+    return dict(index=rec["index"], case=rec["case"], read=rd, shrink=rec["shrink"], wall_s=rec.get("wall_s"))
+
+
+def format_tables(res: dict) -> str:
+    """The per-split tables as Markdown (for people: the CLI and the bench print it)."""
+    lines = []
+    f = lambda v: "n/a" if v is None else f"{v:.0%}"
+    for split in ("calibration", "heldout"):
+        s = res.get(split)
+        if not s or not s["cases"]:
+            continue
+        title = "calibration forms" if split == "calibration" else "held-out forms (never used for any threshold)"
+        lines.append(f"\n### {title}: {s['cases']} cases\n")
+        for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
+            conf = s[key]
+            cols = sorted({p for row in conf.values() for p in row})
+            lines.append("| " + head + " | " + " | ".join(cols) + " |")
+            lines.append("|---" * (len(cols) + 1) + "|")
+            for t in sorted(conf):
+                lines.append(f"| {t} | " + " | ".join(str(conf[t].get(c, "")) for c in cols) + " |")
+            lines.append("")
+        rows = [("top-1 named (in-library, one effect)", "top1_in_library", "n_in_library"),
+                ("false alarms (no effect)", "false_alarm_rate", "n_none"),
+                ("out-of-library never blamed on a library effect", "outside_not_blamed", "n_outside"),
+                ("right stage(s) flagged (all cases)", "right_stage", "n_stage"),
+                ("median held-out shrinkage of the true stage's gap", "median_stage_shrinkage", "n_shrinkage"),
+                ("both named (two effects)", "both_named", "n_two")]
+        lines.append("| figure | measured | n | target |")
+        lines.append("|---|---|---|---|")
+        for label, k, nk in rows:
+            op, tv = TARGETS[k]
+            lines.append(f"| {label} | {f(s[k])} | {s[nk]} | {op} {tv:.0%} |")
+    return "\n".join(lines)

@@ -1,0 +1,158 @@
+"""Blind validation of ``peel gap diagnose`` against the independent reality (docs/gap_validation.md).
+
+Two parts:
+
+1. ``--baseline``: the reality's no-effect sheet against the nominal simulator at omega_p/omega_n 1.6, 2.0, 2.4
+   (A_p 12 deg, B_p 3 mm, omega_B = slope of yaw over [0.5, 1.4] s, seed means), and the reality at dt/2.
+2. ``--cases N``: N blind cases (case i drawn from the seed (seed, i)), diagnosed one by one; each finished case
+   is appended to ``--out`` (JSON lines), so an interrupted bench keeps what it did and a rerun resumes. The
+   tables per split (calibration forms vs held-out forms) are scored over every case in the file with the same
+   seed and split.
+
+    nice -n 10 .venv/bin/python bench/bench_gap_validate.py --baseline --seeds-baseline 3
+    nice -n 10 .venv/bin/python bench/bench_gap_validate.py --cases 30 --split heldout --seed 0 --out out/val.jsonl
+    .venv/bin/python bench/bench_gap_validate.py --score out/val.jsonl          # tables only
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def baseline(seeds: int, dt_check: bool) -> None:
+    from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SimConfig
+    from peel_ros.core.reality.cases import envelope
+    from peel_ros.core.reality.effects import plate_trajectory
+    from peel_ros.core.reality.sheet import RealityNumerics, simulate_reality
+    from peel_ros.core.simulation import simulate
+
+    obj = ObjectConfig()
+
+    def reality(ratio, seed, dt=2.5e-5):
+        w = ratio * 10 * math.pi
+        t = -0.2 + np.arange(int(round(1.6 / dt)) + 1) * dt
+        e = envelope(t, 0.2, 10.0)
+        tr = plate_trajectory(t, 3e-3 * e * np.sin(w * t), -12 * DEG * e * np.sin(w * t))
+        t0 = time.perf_counter()
+        r = simulate_reality(obj, tr, RealityNumerics(dt_s=dt), seed=seed)
+        wall = time.perf_counter() - t0
+        tt = r["t"] + t[0]
+        sel = tt >= 0.5
+        return float(np.polyfit(tt[sel], r["yaw"][sel], 1)[0] / DEG), wall
+
+    print("| omega_p/omega_n | reality omega_B (deg/s) | nominal omega_B (deg/s) | reality / nominal | "
+          "reality wall (s) | nominal wall (s) |")
+    print("|---|---|---|---|---|---|")
+    for ratio in (1.6, 2.0, 2.4):
+        rr, nn, wr, wn = [], [], 0.0, 0.0
+        for s in range(seeds):
+            om, wall = reality(ratio, 100 + s)
+            rr.append(om)
+            wr += wall
+            sim = SimConfig(duration_s=1.4, settle_s=0.5, stop_on_failure=False, seed=100 + s)
+            t0 = time.perf_counter()
+            res = simulate(obj, PlateMotion(amplitude_deg=12, linear_amplitude_mm=3, omega_p_rad_s=ratio * 10 * math.pi,
+                                            ramp_s=0.2), sim, seed=100 + s)
+            wn += time.perf_counter() - t0
+            nn.append(res.omega_b_deg_s)
+        print(f"| {ratio:.1f} | {np.mean(rr):.1f} +- {np.std(rr):.1f} | {np.mean(nn):.1f} +- {np.std(nn):.1f} | "
+              f"{np.mean(rr) / np.mean(nn):.3f} | {wr:.1f} | {wn:.1f} |", flush=True)
+    if dt_check:
+        print("\n| omega_p/omega_n | reality dt 25 us | reality dt 12.5 us | change |")
+        print("|---|---|---|---|")
+        for ratio in (1.6, 2.0, 2.4):
+            a = [reality(ratio, 100 + s)[0] for s in range(seeds)]
+            b = [reality(ratio, 100 + s, dt=1.25e-5)[0] for s in range(seeds)]
+            print(f"| {ratio:.1f} | {np.mean(a):.1f} | {np.mean(b):.1f} | {np.mean(b) / np.mean(a) - 1:+.1%} |", flush=True)
+
+
+def load_records(path: Path, seed: int | None = None, split: str | None = None) -> list[dict]:
+    recs = []
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                if (seed is None or r["seed"] == seed) and (split is None or r["split_arg"] == split):
+                    recs.append(r)
+    return recs
+
+
+def score(recs: list[dict]) -> None:
+    from peel_ros.core.gap.validate import format_tables, from_compact, score_reality
+
+    res = score_reality([from_compact(r) for r in recs])
+    print(format_tables(res))
+    print("\n| case | split | kind | true form(s) | verdict | names | flagged stages | gap before -> after (RMS z) | "
+          "best candidate | stage shrinkage | wall (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in sorted(recs, key=lambda r: (r["split_arg"], r["index"])):
+        c, v = r["case"], r["verdict"]
+        sh = "" if r["shrink"] is None else f"{r['shrink']:.0%}"
+        print(f"| {r['index']} | {c['split']} | {c['kind']} | {' + '.join(e['form'] for e in c['effects']) or 'none'} | "
+              f"{v['effect']} | {', '.join(r['read']['names']) or '-'} | {', '.join(r['read']['flagged']) or '-'} | "
+              f"{v['gap_before']:.2f} -> {v['gap_after']:.2f} | {v['best_candidate']} | {sh} | {r['wall_s']:.0f} |")
+    walls = [r["wall_s"] for r in recs if r.get("wall_s")]
+    if walls:
+        print(f"\n{len(recs)} cases, median {np.median(walls):.0f} s per case (shared 2-core machine)")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--baseline", action="store_true", help="reality vs nominal at ratios 1.6, 2.0, 2.4")
+    ap.add_argument("--seeds-baseline", type=int, default=3)
+    ap.add_argument("--no-dt-check", action="store_true")
+    ap.add_argument("--cases", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--split", choices=("both", "calibration", "heldout"), default="heldout")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--seeds", type=int, default=2, help="simulator starts per run in the diagnosis")
+    ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--out", default="out/gap_validate.jsonl")
+    ap.add_argument("--score", default=None, help="only print the tables of this JSON-lines file")
+    a = ap.parse_args()
+    if a.score:
+        score(load_records(Path(a.score)))
+        return 0
+    if a.baseline:
+        baseline(a.seeds_baseline, not a.no_dt_check)
+    if a.cases:
+        from dataclasses import replace
+
+        from peel_ros.core.gap.config import load_gap_config
+        from peel_ros.core.gap.validate import compact, run_validation
+        from peel_ros.core.kinematics import load_arm
+        from peel_ros.core.params import load_object
+
+        cfg = replace(load_gap_config(None), seeds=a.seeds)
+        arm, obj = load_arm(None), load_object("cheese")
+        out = Path(a.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        done = {r["index"] for r in load_records(out, a.seed, a.split)}
+        t0 = time.perf_counter()
+        for ci in range(a.cases):
+            if ci in done:
+                continue
+
+            def keep(res_c):
+                rec = compact(res_c)
+                rec.update(seed=a.seed, split_arg=a.split, runs=a.runs, seeds=a.seeds)
+                with open(out, "a") as fh:
+                    fh.write(json.dumps(rec, default=float) + "\n")
+
+            run_validation(1, a.seed, obj, arm, cfg, n_runs=a.runs, workers=a.workers, progress=False,
+                           log=lambda s: print(s, flush=True), split=a.split, first_case=ci, on_case=keep)
+        print(f"\ncases run now: {a.cases - len(done)} in {time.perf_counter() - t0:.0f} s")
+        score(load_records(out, a.seed, a.split))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
