@@ -1,0 +1,314 @@
+"""The blind validation's reality (peel_ros.core.reality): kept apart from the library and the nominal force code,
+its baseline close to but not equal to the nominal model, and each of its effects doing what its physics says."""
+from __future__ import annotations
+
+import ast
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from peel_ros.core.params import DEG, ObjectConfig
+from peel_ros.core.reality import effects as RE
+from peel_ros.core.reality.cases import envelope
+from peel_ros.core.reality.sheet import ContactForms, RealityNumerics, pose_from_tiles, simulate_reality
+
+ROOT = Path(__file__).resolve().parents[1]
+REALITY = ROOT / "peel_ros" / "core" / "reality"
+FORBIDDEN = ("peel_ros.core.gap.effects", "peel_ros.core.gap.fit", "peel_ros.core.sheet_kernel", "peel_ros.core.sheet")
+
+
+def _imports(path: Path) -> set[str]:
+    """Modules a source file imports (absolute names; relative imports resolved against its package)."""
+    tree = ast.parse(path.read_text())
+    pkg = ".".join(path.relative_to(ROOT).with_suffix("").parts[:-1])
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = pkg.split(".")
+                base = ".".join(parts[:len(parts) - node.level + 1] + ([base] if base else []))
+            out.add(base)
+            out.update(f"{base}.{a.name}" for a in node.names)  # "from pkg import module"
+    return out
+
+
+def _module_file(name: str) -> Path | None:
+    p = ROOT / Path(*name.split("."))
+    if p.with_suffix(".py").exists():
+        return p.with_suffix(".py")
+    if (p / "__init__.py").exists():
+        return p / "__init__.py"
+    return None
+
+
+def _closure(files: list[Path]) -> dict[str, set[str]]:
+    """peel_ros modules reached from the files (transitively), each with what it imports."""
+    seen: dict[str, set[str]] = {}
+    todo = list(files)
+    while todo:
+        f = todo.pop()
+        key = str(f)
+        if key in seen:
+            continue
+        seen[key] = _imports(f)
+        for name in seen[key]:
+            if name.startswith("peel_ros"):
+                parts = name.split(".")
+                for k in range(1, len(parts) + 1):  # a package's __init__ runs too
+                    mf = _module_file(".".join(parts[:k]))
+                    if mf is not None and str(mf) not in seen:
+                        todo.append(mf)
+    return seen
+
+
+def _violations(graph: dict[str, set[str]]) -> list[str]:
+    return [f"{Path(f).relative_to(ROOT)} imports {n}" for f, names in graph.items() for n in names
+            if any(n == b or n.startswith(b + ".") for b in FORBIDDEN)]
+
+
+def test_reality_imports_nothing_from_the_library_effects_or_the_nominal_force_code():
+    files = sorted(REALITY.glob("*.py"))
+    assert len(files) >= 5
+    bad = _violations(_closure(files))
+    assert not bad, "\n".join(bad)
+    # and at run time: importing the whole reality loads none of them
+    code = ("import sys, peel_ros.core.reality.cases, peel_ros.core.reality.effects; "
+            f"print([m for m in sys.modules if m in {FORBIDDEN!r}])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
+
+
+def test_import_check_catches_a_forbidden_import(tmp_path):
+    # the checker itself can fail: a module importing the nominal kernel (directly or via a package) is caught
+    pkg = ROOT / "peel_ros" / "core" / "reality"
+    f = pkg / "_tmp_forbidden_probe.py"
+    try:
+        f.write_text("from peel_ros.core import sheet_kernel as K\nfrom ..gap.fit import diagnose\n")
+        bad = _violations(_closure([f]))
+        assert any("sheet_kernel" in b for b in bad) and any("gap.fit" in b for b in bad), bad
+    finally:
+        f.unlink()
+
+
+# ---- baseline -----------------------------------------------------------------------------------------------
+
+def _sinusoid_traj(ratio, A_deg=12.0, B_mm=3.0, dur=1.0, dt=2.5e-5, t0=-0.1):
+    w = ratio * 10 * math.pi
+    t = t0 + np.arange(int(round((dur - t0) / dt)) + 1) * dt
+    e = envelope(t, 0.2, 100.0)
+    return t, RE.plate_trajectory(t, B_mm * 1e-3 * e * np.sin(w * t), -A_deg * DEG * e * np.sin(w * t))
+
+
+def _omega_b(t, r, t_from=0.4):
+    tt = r["t"] + t[0]
+    sel = tt >= t_from
+    return float(np.polyfit(tt[sel], r["yaw"][sel], 1)[0] / DEG)
+
+
+def test_no_effect_baseline_close_to_but_not_the_nominal_model():
+    from peel_ros.core.params import PlateMotion, SimConfig
+    from peel_ros.core.simulation import simulate
+
+    obj = ObjectConfig()
+    t, tr = _sinusoid_traj(1.6)
+    r = simulate_reality(obj, tr, seed=101)
+    om_r = _omega_b(t, r)
+    sim = SimConfig(duration_s=1.0, settle_s=0.4, stop_on_failure=False, seed=101)
+    om_n = simulate(obj, PlateMotion(amplitude_deg=12, linear_amplitude_mm=3, omega_p_rad_s=16 * math.pi, ramp_s=0.2),
+                    sim, seed=101).omega_b_deg_s
+    rel = om_r / om_n - 1.0
+    # a structural difference (contact points, friction regularisation, integrator), bounded
+    assert 0.003 < abs(rel) < 0.25, (om_r, om_n)
+    assert om_r > 30.0
+
+
+# ---- contact effects against closed forms ---------------------------------------------------------------------
+
+def _accel_traj(ax, az=0.0, dur=0.04, dt=2.5e-5, rest=0.02):
+    t = -rest + np.arange(int(round((dur + rest) / dt)) + 1) * dt
+    tp = np.clip(t, 0.0, None)
+    tr = np.zeros((len(t), 15))
+    tr[:, 0], tr[:, 5], tr[:, 10] = 0.5 * ax * tp ** 2, ax * tp, np.where(t > 0, ax, 0.0)
+    tr[:, 2], tr[:, 7], tr[:, 12] = 0.5 * az * tp ** 2, az * tp, np.where(t > 0, az, 0.0)
+    return t, tr
+
+
+def _slip_ode(ax, geff, mu_of_v, dur=0.04, n=20000):
+    """Slip of a rigid block on a plate accelerating at ax: dv/dt = ax - mu(v) g_eff, x = int v."""
+    h = dur / n
+    v = x = 0.0
+    for _ in range(n):
+        a = ax - mu_of_v(v) * geff
+        v = max(v + h * a, 0.0)
+        x += h * v
+    return x
+
+
+@pytest.mark.parametrize("cf, mu", [
+    (ContactForms(), lambda v, N: 0.4),
+    (ContactForms(friction="log_strengthening", friction_a=0.08, friction_b=1e-3), lambda v, N: 0.4 * (1 + 0.08 * math.log1p(v / 1e-3))),
+    (ContactForms(friction="stribeck_lorentz", friction_a=0.05), lambda v, N: 0.4 + 0.35 / (1 + (v / 0.05) ** 2)),
+    (ContactForms(friction="load_dependent", friction_a=0.3), lambda v, N: 0.4 * min(max(N ** -0.3, 0.5), 2.0)),
+])
+def test_friction_forms_slide_as_their_law_says(cf, mu):
+    obj = ObjectConfig()
+    ax, az = 14.0, 4.9   # beyond static friction (mu_s (g + az) = 11 m/s^2): the sheet slides at once
+    t, tr = _accel_traj(ax, az)
+    r = simulate_reality(obj, tr, cf=cf, seed=0, num=RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0))
+    # the sheet lags the plate: its slip (plate frame, -x) after 0.04 s of acceleration
+    slip = -(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)])
+    g = 9.81 + az
+    expect = _slip_ode(ax, g, lambda v: mu(v, g / 9.81))
+    assert slip == pytest.approx(expect, rel=0.04), (slip, expect)
+
+
+def test_adhesion_pulls_the_sheet_into_the_contact():
+    obj = ObjectConfig()
+    t, tr = _accel_traj(0.0, dur=0.08)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    m = obj.mass_kg / 52
+    z = {}
+    for name, cf in (("none", ContactForms()),
+                     ("exp", ContactForms(adhesion="exp_decay", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4)),
+                     ("breakoff", ContactForms(adhesion="break_off", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4))):
+        r = simulate_reality(obj, tr, num, cf, seed=0)
+        z[name] = float(r["tiles"][-1, :, 2].mean())
+    for name, F in (("none", 0.0), ("exp", 2 * m * 9.81), ("breakoff", 2 * m * 9.81)):
+        a = ((m * 9.81 + F) / obj.k_contact_si) ** (1 / obj.contact_exponent)
+        assert z[name] == pytest.approx(obj.thickness_m / 2 - a, abs=0.03 * a), name
+
+
+# ---- actuation and compliance against their transfer functions ---------------------------------------------------
+
+def _fit(t, y, w, t_from):
+    sel = t >= t_from
+    M = np.column_stack([np.sin(w * t[sel]), np.cos(w * t[sel]), np.ones(sel.sum())])
+    c = np.linalg.lstsq(M, y[sel], rcond=None)[0]
+    return complex(c[0], c[1])  # y ~ Im-part convention: a sin + b cos = Re((a - i b) e^{i w t}) -> ratio below
+
+
+def _ratio(t, y, x, w, t_from=0.6):
+    a, b = _fit(t, y, w, t_from), _fit(t, x, w, t_from)
+    # a sin + b cos = |.| sin(w t + phi), phi = atan2(b, a): the complex "a + i b" carries gain and phase
+    return a / b
+
+
+def test_actuation_forms_match_their_transfer_functions():
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(1.2 / dt)) * dt
+    w = 2.2 * 10 * math.pi
+    amp = np.array([0.01, -0.02, 0.01, 0.15])
+
+    def cmd(tq):
+        return envelope(tq, 0.2, 100.0)[:, None] * np.sin(w * tq)[:, None] * amp
+
+    p = dict(f_n_hz=[15.0, 20.0], zeta=[0.3, 0.45])
+    q = RE.actuate("servo2_resonant", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        H = _ratio(t, q[:, j], cmd(t)[:, j], w)
+        Hx = RE.servo2_H(w, p["f_n_hz"][g], p["zeta"][g])
+        assert abs(H) == pytest.approx(abs(Hx), rel=0.005)
+        assert math.degrees(np.angle(H)) == pytest.approx(math.degrees(np.angle(Hx)), abs=0.5)
+    q = RE.actuate("lag3", dict(tau_s=[2e-3, 3e-3]), t, cmd)
+    H = _ratio(t, q[:, 3], cmd(t)[:, 3], w)
+    assert H == pytest.approx(RE.lag3_H(w, 3e-3), abs=0.005)
+    # slew limit: linear first-order lag when the limit is far, a clipped (smaller) swing when it bites
+    far = RE.actuate("slew_limited", dict(tau_s=[2e-3, 2e-3], v_max_rad_s=[100.0, 1e3]), t, cmd)
+    H = _ratio(t, far[:, 3], cmd(t)[:, 3], w)
+    assert H == pytest.approx(1 / (1 + 1j * w * 2e-3), abs=0.005)
+    v_pk = 0.15 * w
+    tight = RE.actuate("slew_limited", dict(tau_s=[2e-3, 2e-3], v_max_rad_s=[100.0, 0.7 * v_pk]), t, cmd)
+    assert np.abs(np.gradient(tight[:, 3], dt)).max() <= 0.7 * v_pk * 1.001
+    assert abs(_ratio(t, tight[:, 3], cmd(t)[:, 3], w)) < 0.9 * abs(H)
+    dj = RE.actuate("delay_jitter", dict(delay_s=0.02, jitter_sd_s=0.002, jitter_hz=[3.0, 4.0, 5.0],
+                                         jitter_phase=[0.0, 1.0, 2.0]), t, cmd)
+    ph = -np.angle(_ratio(t, dj[:, 3], cmd(t)[:, 3], w)) / w
+    assert ph == pytest.approx(0.02, abs=0.002)
+
+
+def test_compliance_forms_move_the_plate_off_the_joints():
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(1.5 / dt)) * dt
+    w = 2.4 * 10 * math.pi
+    th = -0.2 * envelope(t, 0.2, 100.0) * np.sin(w * t)
+    X = np.zeros_like(t)
+    p = dict(f_c_hz=25.0, zeta=0.15)
+    tr = RE.plate_trajectory(t, X, th, "torsion_kv", p)
+    wc = 2 * math.pi * 25.0
+    Hx = (wc ** 2 + 2j * 0.15 * wc * w) / (wc ** 2 - w ** 2 + 2j * 0.15 * wc * w)
+    H = _ratio(t, tr[:, 3], th, w, t_from=0.8)
+    assert abs(H) == pytest.approx(abs(Hx), rel=0.01)
+    assert np.angle(H) == pytest.approx(np.angle(Hx), abs=0.01)
+    pb = dict(f_b_hz=30.0, zeta=0.05, e_m=0.006, s=0.1)
+    tr = RE.plate_trajectory(t, X, th, "bar_bending", pb, bar_length_m=0.5)
+    wb = 2 * math.pi * 30.0
+    Hu = 0.006 * w ** 2 / (wb ** 2 - w ** 2 + 2j * 0.05 * wb * w)   # u / Theta
+    assert _ratio(t, tr[:, 2], th, w, t_from=0.8) == pytest.approx(Hu, abs=0.01 * abs(Hu))
+    assert np.allclose(tr[:, 4], -1.5 / 0.5 * tr[:, 2])
+    assert np.allclose(tr[:, 3], th)   # the bending mode leaves Theta to the joint
+
+
+# ---- sensing -----------------------------------------------------------------------------------------------------
+
+def _moving_tiles(v=0.05, T=1.0):
+    obj = ObjectConfig()
+    from peel_ros.core.layout import tile_layout
+
+    xy, _ = tile_layout(obj)
+    rt = np.arange(0, T, 1e-3)
+    tiles = np.zeros((len(rt), len(xy), 3))
+    tiles[:, :, 0] = xy[:, 0] + v * rt[:, None]
+    tiles[:, :, 1] = xy[:, 1]
+    return rt, tiles, xy
+
+
+def test_sensing_forms_see_the_object_late_or_skewed():
+    v = 0.05
+    rt, tiles, xy = _moving_tiles(v)
+    rng = np.random.default_rng(0)
+    st, x, y, yaw = RE.observe(None, None, rt, tiles, xy, 0.1, 0.9, rng, pose_from_tiles)
+    assert np.allclose(x, v * st, atol=1e-9) and np.allclose(yaw, 0, atol=1e-9)
+    assert np.diff(st).mean() == pytest.approx(1 / 60, rel=1e-6)
+    st, x, y, yaw = RE.observe("frame_latency", dict(fps=90.0, latency_s=0.03, jitter_sd_s=0.002), rt, tiles, xy,
+                               0.1, 0.9, rng, pose_from_tiles)
+    lag = st - x / v
+    assert lag.mean() == pytest.approx(0.03, abs=0.001) and 0.001 < lag.std() < 0.003
+    assert np.all(np.diff(st) > 0) and np.diff(st).mean() == pytest.approx(1 / 90, rel=0.05)
+    st, x, y, yaw = RE.observe("rolling_shutter", dict(readout_s=0.02, latency_s=0.005), rt, tiles, xy, 0.1, 0.9,
+                               rng, pose_from_tiles)
+    # rows read over 20 ms: the centre is seen ~10 ms after the first row; the frame stamped 5 ms after it
+    assert (x / v - (st - 0.005)).mean() == pytest.approx(0.010, abs=0.001)
+
+
+# ---- end to end -----------------------------------------------------------------------------------------------
+
+def test_tiny_validation_end_to_end(tmp_path):
+    from dataclasses import replace
+
+    from peel_ros.core.gap.config import load_gap_config
+    from peel_ros.core.gap.validate import format_tables, run_validation
+    from peel_ros.core.kinematics import load_arm
+
+    cfg = replace(load_gap_config(None), seeds=2)
+    lines = []
+    res = run_validation(1, 3, ObjectConfig(), load_arm(None), cfg, workdir=tmp_path, n_runs=3, workers=2,
+                         progress=False, keep=True, log=lines.append, split="heldout", kinds=("single",),
+                         sim_duration_s=1.0, diagnose_effects=("command_latency", "camera_latency"))
+    assert res["heldout"]["cases"] == 1 and res["calibration"]["cases"] == 0
+    pc = res["per_case"][0]
+    assert pc["split"] == "heldout" and pc["truth"][0] in RE.forms(split="heldout")
+    assert pc["verdict"] in ("none", "unexplained", "command_latency", "camera_latency")
+    assert (tmp_path / "truth" / "case_000.json").exists() and (tmp_path / "case_000" / "bag").exists()
+    assert "held-out forms" in format_tables(res) and len(lines) == 1
+    # no ground-truth topics in the blind bag
+    from peel_ros.core.gap.bags import read_bag
+
+    bd = read_bag(tmp_path / "case_000" / "bag")
+    assert getattr(bd, "gt_pose", None) is None or len(bd.gt_pose[0]) == 0
