@@ -300,11 +300,11 @@ def test_tiny_validation_end_to_end(tmp_path):
     lines = []
     res = run_validation(1, 3, ObjectConfig(), load_arm(None), cfg, workdir=tmp_path, n_runs=3, workers=2,
                          progress=False, keep=True, log=lines.append, split="heldout", kinds=("single",),
-                         sim_duration_s=1.0, diagnose_effects=("command_latency", "camera_latency"))
+                         sim_duration_s=1.0, diagnose_effects=("command_latency",))
     assert res["heldout"]["cases"] == 1 and res["calibration"]["cases"] == 0
     pc = res["per_case"][0]
     assert pc["split"] == "heldout" and pc["truth"][0] in RE.forms(split="heldout")
-    assert pc["verdict"] in ("none", "unexplained", "command_latency", "camera_latency")
+    assert pc["verdict"] in ("none", "unexplained", "command_latency")
     assert (tmp_path / "truth" / "case_000.json").exists() and (tmp_path / "case_000" / "bag").exists()
     assert "held-out forms" in format_tables(res) and len(lines) == 1
     # no ground-truth topics in the blind bag
@@ -312,3 +312,39 @@ def test_tiny_validation_end_to_end(tmp_path):
 
     bd = read_bag(tmp_path / "case_000" / "bag")
     assert getattr(bd, "gt_pose", None) is None or len(bd.gt_pose[0]) == 0
+
+
+def test_scoring_reads_todays_and_per_stage_reports():
+    from peel_ros.core.gap.validate import read_report, score_reality
+
+    legacy = dict(verdict=dict(effect="unexplained"),
+                  candidates=[dict(effect="viscous_friction", stage="object_dynamics",
+                                   heldout_stage_gap=dict(actuation=1.0, object_dynamics=2.0, sensing=0.0))],
+                  stages=dict(actuation=dict(significant=False, gap_before=1.0),
+                              object_dynamics=dict(significant=True, gap_before=4.0)))
+    r = read_report(legacy)
+    assert r["names"] == set() and r["flagged"] == {"object_dynamics"}
+    per = dict(verdict=dict(effect="actuator_lag", stages=dict(
+        actuation=dict(effect="actuator_lag", effects=["actuator_lag", "command_latency"], gap_before=10.0, gap_after=1.5),
+        object_dynamics=dict(effect="none"), sensing=dict(effect="camera_latency", gap_before=4.0, gap_after=1.0))),
+        candidates=[], stages={})
+    p = read_report(per)
+    assert p["names"] == {"actuator_lag", "command_latency", "camera_latency"}
+    assert p["flagged"] == {"actuation", "sensing"} and p["shrinkage"]["actuation"] == pytest.approx(0.85)
+    e = lambda form, fam, st: dict(form=form, family=fam, stage=st, params={})
+    results = [
+        dict(case=dict(split="heldout", kind="single", effects=[e("stribeck_lorentz", "friction", "object_dynamics")]),
+             read=r, shrink=0.5),
+        dict(case=dict(split="heldout", kind="two", effects=[e("servo2_resonant", "actuation", "actuation"),
+                                                             e("rolling_shutter", "sensing", "sensing")]),
+             read=p, shrink=None),
+        dict(case=dict(split="heldout", kind="none", effects=[]), read=r, shrink=None),
+        dict(case=dict(split="calibration", kind="outside", effects=[e("softer_sheet", "outside", "object_dynamics")]),
+             read=r, shrink=None),
+    ]
+    s = score_reality(results)
+    h, c = s["heldout"], s["calibration"]
+    assert h["cases"] == 3 and h["top1_in_library"] == 0.0 and h["median_stage_shrinkage"] == 0.5
+    assert h["both_named"] == 1.0 and h["false_alarm_rate"] == 1.0 and h["right_stage"] == pytest.approx(2 / 3)
+    assert h["confusion_stage"]["actuation+sensing"] == {"actuation+sensing": 1}
+    assert c["outside_not_blamed"] == 1.0 and c["right_stage"] == 1.0

@@ -259,17 +259,17 @@ def read_report(rep: dict) -> dict:
     per = v.get("stages")
     out = dict(overall=overall, per_stage=None, names=set(), flagged=set(), shrinkage={})
     if isinstance(per, dict) and per and all(isinstance(x, dict) and "effect" in x for x in per.values()):
+        # per-stage verdicts (docs/gap.md, STAGE_VERDICT): effect, effects [names], gap_before/gap_after (held-out
+        # RMS z of the stage); the stage's shrinkage here is 1 - gap_after / gap_before of a stage that names one
         out["per_stage"] = {st: x["effect"] for st, x in per.items()}
         for st, x in per.items():
             if x["effect"] not in ("none", None):
                 out["flagged"].add(st)
             if x["effect"] not in NOT_NAMES:
-                out["names"].add(x["effect"])
-            sh = x.get("shrinkage")
-            if isinstance(sh, dict):
-                sh = sh.get("heldout", sh.get("value"))
-            if isinstance(sh, (int, float)):
-                out["shrinkage"][st] = float(sh)
+                out["names"].update(n for n in (x.get("effects") or [x["effect"]]) if n not in NOT_NAMES)
+                b, a = x.get("gap_before"), x.get("gap_after")
+                if isinstance(b, (int, float)) and isinstance(a, (int, float)) and b > 0:
+                    out["shrinkage"][st] = float(1.0 - a / b)
         return out
     cands = {c["effect"]: c for c in rep.get("candidates", [])}
     if overall not in NOT_NAMES:
@@ -286,6 +286,7 @@ def stage_shrinkage(rep: dict, family: str, stage: str, read: dict) -> float | N
     """Held-out shrinkage of the stage's gap with the true family's effect: the per-stage verdict's figure when
     there is one, else 1 - (held-out stage RMS z of the family's best candidate) / (the paper model's)."""
     if stage in read["shrinkage"] and family_of(read["per_stage"].get(stage)) == family:
+        # the stage names the true family's effect: its own held-out figure
         return read["shrinkage"][stage]
     before = rep.get("stages", {}).get(stage, {}).get("gap_before")
     cs = [c for c in rep.get("candidates", []) if family_of(c["effect"]) == family]
