@@ -99,6 +99,16 @@ def score(recs: list[dict]) -> None:
         print(f"| {r['index']} | {c['split']} | {c['kind']} | {' + '.join(e['form'] for e in c['effects']) or 'none'} | "
               f"{v['effect']} | {', '.join(r['read']['names']) or '-'} | {', '.join(r['read']['flagged']) or '-'} | "
               f"{v['gap_before']:.2f} -> {v['gap_after']:.2f} | {v['best_candidate']} | {sh} | {r['wall_s']:.0f} |")
+    nones = [r for r in recs if r["case"]["kind"] == "none" and r.get("runs")]
+    if nones:
+        print("\nno-effect cases: the reality's omega_B against the nominal model's (driven by the measured plate)")
+        print("| case | omega_p/omega_n | real omega_B (deg/s) | nominal omega_B (deg/s) | real / nominal |")
+        print("|---|---|---|---|---|")
+        for r in nones:
+            for u in r["runs"]:
+                if u["real_omega_deg_s"] is not None and u["sim_omega_deg_s"]:
+                    print(f"| {r['index']} | {u['ratio']:.2f} | {u['real_omega_deg_s']:.1f} | {u['sim_omega_deg_s']:.1f} | "
+                          f"{u['real_omega_deg_s'] / u['sim_omega_deg_s']:.3f} |")
     walls = [r["wall_s"] for r in recs if r.get("wall_s")]
     if walls:
         print(f"\n{len(recs)} cases, median {np.median(walls):.0f} s per case (shared 2-core machine)")

@@ -448,7 +448,12 @@ def compact(res_c: dict) -> dict:
                 candidates=[{k: c.get(k) for k in ("effect", "stage", "heldout_gap", "reduction", "heldout_stage_gap",
                                                    "params")} for c in rep.get("candidates", [])],
                 stages={st: {k: x.get(k) for k in ("gap_before", "gap_after", "significant")}
-                        for st, x in rep.get("stages", {}).items()})
+                        for st, x in rep.get("stages", {}).items()},
+                runs=[dict(ratio=r.get("ratio"), amplitude_deg=r.get("amplitude_deg"),
+                           real_omega_deg_s=r.get("object_dynamics", {}).get("real_omega_deg_s"),
+                           sim_omega_deg_s=r.get("object_dynamics", {}).get("sim_omega_deg_s"),
+                           sim_omega_sd_deg_s=r.get("object_dynamics", {}).get("sim_omega_sd_deg_s"))
+                      for r in rep.get("runs", [])])
 
 
 def from_compact(rec: dict) -> dict:
