@@ -99,7 +99,8 @@ def score(recs: list[dict]) -> None:
         print(f"| {r['index']} | {c['split']} | {c['kind']} | {' + '.join(e['form'] for e in c['effects']) or 'none'} | "
               f"{v['effect']} | {', '.join(r['read']['names']) or '-'} | {', '.join(r['read']['flagged']) or '-'} | "
               f"{v['gap_before']:.2f} -> {v['gap_after']:.2f} | {v['best_candidate']} | {sh} | {r['wall_s']:.0f} |")
-    nones = [r for r in recs if r["case"]["kind"] == "none" and r.get("runs")]
+    # records of an earlier format carry only the number of runs, not the per-run figures
+    nones = [r for r in recs if r["case"]["kind"] == "none" and isinstance(r.get("runs"), list)]
     if nones:
         print("\nno-effect cases: the reality's omega_B against the nominal model's (driven by the measured plate)")
         print("| case | omega_p/omega_n | real omega_B (deg/s) | nominal omega_B (deg/s) | real / nominal |")
