@@ -21,10 +21,12 @@ the nodes' message checks (``peel_ros.nodes.common.trajectory_arrays``) and the 
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Sequence
 
+import numba as nb
 import numpy as np
 
 from peel_ros.core.kinematics import JOINT_NAMES
@@ -203,13 +205,38 @@ def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], sta
     return traj, None
 
 
+@nb.njit(cache=True)
+def _hermite5_at(t, t0, t1, p0, v0, a0, p1, v1, a1):
+    """trajectory.hermite5 at one time t for (n,) states, compiled (the follower samples it every control step);
+    the same formulas in the same order, so the same numbers."""
+    T = t1 - t0
+    u = min(max((t - t0) / T, 0.0), 1.0)
+    n = p0.shape[0]
+    p = np.empty(n)
+    dp = np.empty(n)
+    ddp = np.empty(n)
+    for j in range(n):
+        D = p1[j] - p0[j]
+        V0 = v0[j] * T
+        V1 = v1[j] * T
+        A0 = a0[j] * T * T
+        A1 = a1[j] * T * T
+        c3 = 10 * D - 6 * V0 - 4 * V1 - 1.5 * A0 + 0.5 * A1
+        c4 = -15 * D + 8 * V0 + 7 * V1 + 1.5 * A0 - A1
+        c5 = 6 * D - 3 * V0 - 3 * V1 - 0.5 * A0 + 0.5 * A1
+        p[j] = p0[j] + u * (V0 + u * (0.5 * A0 + u * (c3 + u * (c4 + u * c5))))
+        dp[j] = (V0 + u * (A0 + u * (3 * c3 + u * (4 * c4 + u * 5 * c5)))) / T
+        ddp[j] = (A0 + u * (6 * c3 + u * (12 * c4 + u * 20 * c5))) / (T * T)
+    return p, dp, ddp
+
+
 def _segment(t: float, t0: float, y0: tuple, t1: float, y1: tuple, order: int):
     """(q, qd, qdd) at t between states y0 = (q, qd, qdd) at t0 and y1 at t1: quintic (order 5), cubic
     Hermite (3) or linear (1)."""
     if t1 <= t0:
         return y1[0].copy(), np.zeros_like(y1[0]), np.zeros_like(y1[0])
     if order == 5:
-        return hermite5(t, t0, t1, y0, y1)
+        return _hermite5_at(float(t), float(t0), float(t1), y0[0], y0[1], y0[2], y1[0], y1[1], y1[2])
     if order == 3:
         return hermite3(t, t0, t1, y0[:2], y1[:2])
     u = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
@@ -224,10 +251,14 @@ class _Active:
         self.t_before = float(t_before)
         self.before = tuple(np.asarray(x, float).copy() for x in before)
         self.order = 5 if traj.qdd is not None else (3 if traj.qd is not None else 1)
+        self._t_list = traj.t.tolist()  # bisect on floats: the per-step search without NumPy's call overhead
+        z = np.zeros_like(traj.q)
+        self._qd = z if traj.qd is None else np.ascontiguousarray(traj.qd, np.float64)
+        self._qdd = z if traj.qdd is None else np.ascontiguousarray(traj.qdd, np.float64)
+        self._q = np.ascontiguousarray(traj.q, np.float64)
 
     def _point(self, k: int) -> tuple:
-        tr, z = self.traj, np.zeros(self.traj.q.shape[1])
-        return (tr.q[k], z if tr.qd is None else tr.qd[k], z if tr.qdd is None else tr.qdd[k])
+        return (self._q[k], self._qd[k], self._qdd[k])
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         tr = self.traj
@@ -240,7 +271,7 @@ class _Active:
         if rel < tr.t[0]:
             t_first = tr.start_time_s + float(tr.t[0])
             return _segment(t, self.t_before, self.before, t_first, self._point(0), self.order)
-        k = int(np.searchsorted(tr.t, rel, side="right")) - 1
+        k = bisect.bisect_right(self._t_list, rel) - 1
         return _segment(rel, float(tr.t[k]), self._point(k), float(tr.t[k + 1]), self._point(k + 1), self.order)
 
 
@@ -270,21 +301,42 @@ class SafetyFilter:
 
     def step(self, q_des: np.ndarray, v_des: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance one step towards (q_des, v_des) at the end of the step; returns the safe (q, v)."""
-        dt = self.dt
-        q_des = np.clip(np.asarray(q_des, float), self.lo, self.hi)
-        v_des = np.clip(np.asarray(v_des, float), -self.vmax, self.vmax)
-        e = q_des - self.q
+        q_des = np.asarray(q_des, np.float64)
+        v_des = np.asarray(v_des, np.float64)
+        n = self.lim.n
+        q, v, v_cmd, vdes_c = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        ok = np.empty(n, np.bool_)
+        if not _safety_step(q_des, v_des, self.q, self.v, self.v_des_prev, self.lo, self.hi, self.vmax, self.amax,
+                            float(self.kp), float(self.kd), self.dt, q, v, v_cmd, vdes_c, ok):
+            raise FloatingPointError(f"non-finite reference q={q_des.tolist()} qd={v_des.tolist()}")
+        self.q, self.v, self.v_des_prev, self.limited = q, v, vdes_c, ~ok
+        return q.copy(), v_cmd
+
+
+@nb.njit(cache=True)
+def _safety_step(q_des, v_des, q0, v0, v_des_prev, lo, hi, vmax, amax, kp, kd, dt, q, v, v_cmd, vdes_c, ok):
+    """SafetyFilter.step per joint, compiled: a reference within the limits is followed dead-beat (lands on
+    q_des), otherwise a stiff critically damped law with clamped acceleration and velocity. False (and nothing
+    written) for a non-finite reference."""
+    for j in range(q0.shape[0]):
+        if not (math.isfinite(q_des[j]) and math.isfinite(v_des[j])):
+            return False
+    for j in range(q0.shape[0]):
+        qd = min(max(q_des[j], lo[j]), hi[j])
+        vd = min(max(v_des[j], -vmax[j]), vmax[j])
+        e = qd - q0[j]
         v_db = e / dt  # lands exactly on q_des
-        ok = (np.abs(v_db - self.v) <= self.amax * dt * (1 + 1e-9)) & (np.abs(v_db) <= self.vmax * (1 + 1e-9))
-        a_ff = (v_des - self.v_des_prev) / dt
-        a = np.clip(self.kp * (e - self.v * dt) + self.kd * (v_des - self.v) + a_ff, -self.amax, self.amax)
-        v_pd = np.clip(self.v + a * dt, -self.vmax, self.vmax)
-        q_pd = np.clip(self.q + v_pd * dt, self.lo, self.hi)
-        self.q = np.where(ok, q_des, q_pd)
-        self.v = np.where(ok, v_db, v_pd)
-        self.v_des_prev = v_des
-        self.limited = ~ok
-        return self.q.copy(), np.where(ok, v_des, v_pd)
+        okj = (abs(v_db - v0[j]) <= amax[j] * dt * (1 + 1e-9)) and (abs(v_db) <= vmax[j] * (1 + 1e-9))
+        a_ff = (vd - v_des_prev[j]) / dt
+        a = min(max(kp * (e - v0[j] * dt) + kd * (vd - v0[j]) + a_ff, -amax[j]), amax[j])
+        v_pd = min(max(v0[j] + a * dt, -vmax[j]), vmax[j])
+        q_pd = min(max(q0[j] + v_pd * dt, lo[j]), hi[j])
+        q[j] = qd if okj else q_pd
+        v[j] = v_db if okj else v_pd
+        v_cmd[j] = vd if okj else v_pd
+        vdes_c[j] = vd
+        ok[j] = okj
+    return True
 
 
 class JointTrajectoryFollower:
@@ -365,10 +417,8 @@ class JointTrajectoryFollower:
         """The safe command (q, qd) for time t (call once per control step, t advancing by dt)."""
         try:
             q, v = self.desired(t)
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-                raise FloatingPointError("non-finite reference")
+            out = self.safety.step(q, v)  # raises FloatingPointError on a non-finite reference, writes nothing
             self._last = (q, v)
-            out = self.safety.step(q, v)
         except Exception as e:  # stop path: hold the last safe command
             self.internal_errors += 1
             self.last_reason = f"internal error, holding: {type(e).__name__}: {e}"

@@ -26,8 +26,10 @@ Services    ~/reset (std_srvs/Trigger): put the object back on the plate, centre
 """
 from __future__ import annotations
 
+import array
 import collections
 import math
+import os
 import queue
 import threading
 import time
@@ -421,7 +423,9 @@ class SimRobot(Node):
             msg.encoding = "rgb8"
             msg.is_bigendian = 0
             msg.step = img.shape[1] * 3
-            msg.data = img.tobytes()
+            # an array.array('B') is taken as it is; bytes would be checked element by element in Python
+            # by the message's setter (~14 ms a 320x240 frame, holding the GIL)
+            msg.data = array.array("B", img.tobytes())
             self._info.header.stamp = msg.header.stamp
             self.pub_info.publish(self._info)  # the intrinsics first: a listener can check the image against them
             self.pub_img.publish(msg)
@@ -508,6 +512,11 @@ class SimRobot(Node):
 
 
 def main(args=None) -> int:
+    import sys
+
+    # the simulation thread takes the GIL back within 0.2 ms (not the default 5 ms) when the publisher or the
+    # executor thread holds it: the kernel runs without the GIL, and every step waits for its Python part
+    sys.setswitchinterval(float(os.environ.get("PEEL_SWITCH_INTERVAL_S", "2e-4")))
     return spin_node(SimRobot, args=args)
 
 
