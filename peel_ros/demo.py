@@ -19,12 +19,13 @@ It stops everything and prints as its last line::
 
     omega_B: vision <v> deg/s, ground truth <t> deg/s
 
-The default window, 0.7-1.05 s after the start of the motion, ends before the earliest time the model's
+The default window, 1.0-1.35 s after the start of the motion, ends before the earliest time the model's
 object was seen to leave the plate (a quarter of its tiles off the top face, sim_robot's "off_plate") at this
-motion over 40 seeds: 1.11 s (``bench/bench_walk_off.py``; median 2.25 s for the 4 of 40 seeds that did within
-3 s). The 2.4 motion walks the object about the plate chaotically; the rotation is established by 0.5 s (the
-end of the ramp). Vision runs with ``--vision-omega-window`` (0.5 s) so that its estimates in the window fit
-the rotation after the ramp rather than the spin-up.
+motion over 40 seeds: 1.68 s (``bench/bench_walk_off.py --seeds 40 --duration 3``; median 2.25 s for the 25 of
+40 seeds that did within 3 s). The 2.4 motion walks the object about the plate chaotically. Vision runs with
+``--vision-omega-window`` (0.5 s), so its estimates in the window fit [0.5 s, 1.35 s]: the rotation after the
+0.5 s ramp and its spin-up, not the spin-up itself (an earlier window, 0.7-1.05 s, left vision without a
+confident estimate in 4 of 20 runs: its line fit straddled the spin-up).
 
 If the object is lost before the end of the window (sim_robot: off the plate, out of the camera's view,
 turned over, diverged) the last line gives that reason (``omega_B: not measured: ...``); if vision gave too few
@@ -278,8 +279,8 @@ def run(args) -> int:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m peel_ros.demo", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sim-time", type=float, default=1.05,
-                    help="simulated seconds to run from the start of the motion (default 1.05)")
+    ap.add_argument("--sim-time", type=float, default=1.35,
+                    help="simulated seconds to run from the start of the motion (default 1.35)")
     ap.add_argument("--window", type=float, default=0.35, help="average over the last this many seconds (0.35)")
     ap.add_argument("--vision-omega-window", type=float, default=0.5,
                     help="vision's omega_window_s (s) for this run (default 0.5; config/vision.yaml has 1.0)")

@@ -1,4 +1,4 @@
-"""The demo end to end (its default 1.05 s window): three node processes, the result line, clean exit."""
+"""The demo end to end (its default window, 1.0-1.35 s after the start of the motion): three node processes, the result line, clean exit."""
 import os
 import re
 import subprocess
