@@ -127,6 +127,27 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
     alp[2] = 0.0
 
 
+@nb.njit(cache=True, fastmath=FASTMATH, inline="always")
+def _coulomb(ftx, fty, vtx, vty, ffr, slide, mus, muk, stribeck_v, vstick, visc):
+    """Eq. (2) at one contact: the stick force (ftx, fty) that zeroes the slip (vtx, vty) at the end of the step
+    is kept while it stays within mu f (mu_s from stick, mu_k while sliding: re-stick when kinetic friction can
+    stop the slip); otherwise slide with mu_k f (+ the viscous term) opposite to the slip. Returns
+    (ftx, fty, slide)."""
+    ftm = math.sqrt(ftx * ftx + fty * fty)
+    vm = math.sqrt(vtx * vtx + vty * vty)
+    mukv = muk
+    if stribeck_v > 0.0:
+        # effect "viscous_friction" (Stribeck part): kinetic friction falls from mu_s to mu_k with speed
+        mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
+    lim = (mukv if slide == 1 else mus) * ffr
+    if ftm <= lim:
+        return ftx, fty, 0
+    if vm > vstick:
+        return -(mukv * ffr + visc * vm) * vtx / vm, -(mukv * ffr + visc * vm) * vty / vm, 1
+    sc2 = mukv * ffr / ftm
+    return ftx * sc2, fty * sc2, 1
+
+
 @nb.njit(cache=True, fastmath=FASTMATH)
 def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, alp, dt,
                    F, T, Rt, flags, react, update_friction):
@@ -457,24 +478,8 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                 share = ffr / fsum if fsum > 0.0 else 0.25
                 ftx = share * (m * (nax - vtx / dt) - f0x)
                 fty = share * (m * (nay - vty / dt) - f0y)
-                ftm = math.sqrt(ftx * ftx + fty * fty)
-                slide = (fslide[i] >> c) & 1
-                vm = math.sqrt(vtx * vtx + vty * vty)
-                mukv = muk
-                if stribeck_v > 0.0:
-                    mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
-                lim = (mukv if slide == 1 else mus) * ffr
-                if ftm <= lim:
-                    slide = 0
-                else:
-                    slide = 1
-                    if vm > vstick:
-                        ftx = -(mukv * ffr + visc * vm) * vtx / vm
-                        fty = -(mukv * ffr + visc * vm) * vty / vm
-                    else:
-                        sc2 = mukv * ffr / ftm
-                        ftx *= sc2
-                        fty *= sc2
+                ftx, fty, slide = _coulomb(ftx, fty, vtx, vty, ffr, (fslide[i] >> c) & 1, mus, muk, stribeck_v,
+                                           vstick, visc)
                 if update_friction:
                     if slide == 1:
                         fslide[i] |= (1 << c)
@@ -579,25 +584,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
         asy = as0 * Rp[0, 1] + as1 * Rp[1, 1] + as2 * Rp[2, 1]
         ftx = m * (asx - vtx / dt) - fox
         fty = m * (asy - vty / dt) - foy
-        ftm = math.sqrt(ftx * ftx + fty * fty)
-        slide = fslide[i]
-        vm = math.sqrt(vtx * vtx + vty * vty)
-        mukv = muk
-        if stribeck_v > 0.0:
-            # effect "viscous_friction" (Stribeck part): kinetic friction falls from mu_s to mu_k with speed
-            mukv = muk + (mus - muk) * math.exp(-(vm / stribeck_v) ** 2)
-        lim = (mukv if slide == 1 else mus) * ffr
-        if ftm <= lim:
-            slide = 0
-        else:
-            slide = 1
-            if vm > vstick:
-                ftx = -(mukv * ffr + visc * vm) * vtx / vm
-                fty = -(mukv * ffr + visc * vm) * vty / vm
-            else:
-                sc2 = mukv * ffr / ftm
-                ftx *= sc2
-                fty *= sc2
+        ftx, fty, slide = _coulomb(ftx, fty, vtx, vty, ffr, fslide[i], mus, muk, stribeck_v, vstick, visc)
         if update_friction:
             fslide[i] = slide
         fnrm += fadh
