@@ -192,6 +192,12 @@ class RosHarness:
     def wait_for_subscriber(self, pub, timeout: float = 5.0) -> None:
         self.spin_until(lambda: pub.get_subscription_count() > 0, timeout, f"a subscriber on {pub.topic_name}")
 
+    def wait_for_publisher(self, topic: str, timeout: float = 5.0) -> None:
+        """Spin until a publisher on ``topic`` is discovered (then a little more for the match): a collector
+        created after the node started must not miss output published right after."""
+        self.spin_until(lambda: self.node.count_publishers(topic) > 0, timeout, f"a publisher on {topic}")
+        self.spin_for(0.2)
+
     def call(self, srv_type, name: str, request, timeout: float = 5.0):
         cli = self.node.create_client(srv_type, name)
         self.spin_until(lambda: cli.service_is_ready(), timeout, f"service {name}")

@@ -85,6 +85,8 @@ def test_node_estimates_pose_and_omega(ros, vision, frames):
     cam, motion, times, sharp = frames
     proc, pub_img, pub_info = vision
     poses, vels, diags = _collect(ros)
+    for topic in ("/peel/object_pose", "/peel/object_velocity"):
+        ros.wait_for_publisher(topic, timeout=10.0)  # every estimate comes within ~1 s of the frames
     for f, t in zip(sharp, times):
         pub_info.publish(_info_msg(cam))
         pub_img.publish(_image_msg(f, t))
