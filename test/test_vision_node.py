@@ -132,23 +132,31 @@ def test_node_rejects_bad_frames_without_inventing(ros, vision, frames):
     bad.append(_image_msg(np.zeros((0, 0, 3), np.uint8), 0.0))               # empty
     bad.append(_image_msg(rng.integers(0, 256, good.shape, dtype=np.uint8), 0.01))  # noise: no plate
     bad.append(_image_msg(np.full_like(good, 200), 0.02))                     # blank: no plate
+
+    def handled(v=None):
+        """Frames the node has accounted for: refused in its callback, processed without an estimate, dropped."""
+        if v is None:
+            if not diags:
+                return 0
+            _, v = _diag_values(diags)
+        return sum(int(v.get(k, 0)) for k in ("rejected", "no_plate", "unreliable", "not_confident", "dropped_queue"))
+
+    ros.wait_for_publisher("/diagnostics", timeout=10.0)
+    ros.spin_until(lambda: bool(diags), timeout=10.0, what="a first /diagnostics from the vision node")
+    # one frame at a time, each waited for: a burst can overflow the subscription's keep-last history on a loaded
+    # machine, and this test is about what the node does with each bad frame, not about throughput
     for k, b in enumerate(bad):
         pub_img.publish(b)
-        ros.spin_for(0.05)
+        ros.spin_until(lambda: handled() >= k + 1, timeout=10.0, what=f"the node to account for bad frame {k}")
     # a camera_info with garbage must be rejected too, and not replace the good intrinsics
     badinfo = _info_msg(cam)
     badinfo.k = [float("nan")] * 9
     pub_info.publish(badinfo)
-    ros.spin_for(0.5)
+    ros.spin_until(lambda: handled() >= len(bad) + 1, timeout=10.0, what="the node to reject the bad camera_info")
     assert proc.alive(), proc.output()[-2000:]
     assert poses == [] and vels == [], "an estimate was published from bad frames"
-
-    def seen():
-        if not diags:
-            return False
-        _, v = _diag_values(diags)
-        return int(v.get("rejected", 0)) >= 6 and int(v.get("no_plate", 0)) >= 2
-    ros.spin_until(seen, timeout=5.0, what="diagnostics counting the rejects")
+    _, v = _diag_values(diags)
+    assert int(v.get("rejected", 0)) == 6 and int(v.get("no_plate", 0)) == 2, v
     st, vals = _diag_values(diags)
     assert int(vals["rejected_image"]) >= 5 and int(vals["rejected_camera_info"]) >= 1
     # still works afterwards
