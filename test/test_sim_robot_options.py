@@ -117,3 +117,37 @@ def test_sim_robot_refuses_a_bad_effects_file_naming_the_key(ros, tmp_path):
     while proc2.alive() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not proc2.alive() and "sheet_backend" in proc2.output()
+
+
+@pytest.mark.ros
+def test_sim_robot_keeps_publishing_when_its_publisher_process_dies(ros):
+    """sim_robot publishes from a child process; if that child is killed, it says so and goes on publishing
+    /joint_states, /clock and the ground truth from its own process within seconds (what was in the pipe to the
+    dead child is lost; the stamps still only increase)."""
+    import os
+    import signal
+    import time
+
+    import psutil
+    from geometry_msgs.msg import PoseStamped
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    proc = ros.launch("sim_robot", params={"object": "cheese", "camera_enable": False, "real_time_factor": 1.0})
+    js = ros.collect(JointState, "/joint_states", 200)
+    clock = ros.collect(Clock, "/clock", 50)
+    pose = ros.collect(PoseStamped, "/peel/ground_truth/object_pose", 50)
+    ros.spin_until(lambda: len(js) >= 50 and len(pose) >= 3, 60.0, "joint states and ground truth from the child")
+    kids = [c for c in psutil.Process(proc.proc.pid).children(recursive=True) if "sim_robot_io" in " ".join(c.cmdline())]
+    assert len(kids) == 1, "sim_robot publishes from one child process"
+    os.kill(kids[0].pid, signal.SIGKILL)
+    t_kill = time.monotonic()
+    n_js, n_clock, n_pose = len(js), len(clock), len(pose)
+    ros.spin_until(lambda: "publisher process ended" in proc.output(), 20.0, "sim_robot to notice its child died")
+    ros.spin_until(lambda: len(js) >= n_js + 200 and len(clock) >= n_clock + 50 and len(pose) >= n_pose + 20,
+                   30.0, "joint states, clock and ground truth published in-process after the child died")
+    assert proc.alive(), proc.output()[-2000:]
+    after = [t for t, _ in js if t > t_kill]
+    assert after and after[0] - t_kill < 5.0
+    stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, m in js]
+    assert all(b > a for a, b in zip(stamps, stamps[1:])), "joint state stamps not increasing across the switch"

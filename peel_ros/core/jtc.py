@@ -24,7 +24,7 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numba as nb
 import numpy as np
@@ -121,13 +121,16 @@ def check_trajectory(joint_names, time_from_start, positions, velocities=None, a
     order = [names.index(j) for j in expected]
 
     def arr(x, what, required):
-        try:
-            a = [] if x is None else [list(p) for p in x]
-        except TypeError:
-            raise InvalidTrajectory(f"{what} are not sequences of numbers") from None
+        if isinstance(x, np.ndarray) and x.ndim == 2:  # one row per point: the same checks without a loop
+            a, sizes = x, [x.shape[1]] * x.shape[0]
+        else:
+            try:
+                a = [] if x is None else [list(p) for p in x]
+            except TypeError:
+                raise InvalidTrajectory(f"{what} are not sequences of numbers") from None
+            sizes = [len(p) for p in a]
         if len(a) not in (0, m):
             raise InvalidTrajectory(f"{len(a)} {what} entries for {m} points")
-        sizes = [len(p) for p in a]
         if not any(sizes):
             if required:
                 raise InvalidTrajectory(f"{what} missing")
@@ -155,16 +158,30 @@ def check_trajectory(joint_names, time_from_start, positions, velocities=None, a
     return tfs, pos, vel, acc
 
 
+class PointArrays(NamedTuple):
+    """A trajectory's points as arrays, which :func:`validate_trajectory` takes in place of a list of points:
+    time_from_start (M,) s, positions (M, n), velocities and accelerations (M, n) or (M, 0)."""
+
+    time_from_start: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+
+
 def validate_trajectory(joint_names: Sequence[str], points: Sequence[tuple], stamp_s: float, now_s: float,
                         limits: "JointLimits", max_stamp_offset_s: float = 1.0, position_tolerance: float = 1e-6
                         ) -> tuple[Trajectory | None, str | None]:
     """:func:`check_trajectory` plus stamp, end-in-the-past and limit checks, mapped to ``limits.names``.
 
-    ``points``: sequence of ``(time_from_start_s, positions, velocities[, accelerations])`` (velocities and
+    ``points``: a :class:`PointArrays`, or a sequence of ``(time_from_start_s, positions, velocities[, accelerations])`` (velocities and
     accelerations may be empty); ``stamp_s``: header.stamp in seconds (0 = now).
     Returns ``(trajectory, None)`` or ``(None, reason)``.
     """
-    tfs, pos, vel, acc = [], [], [], []
+    if isinstance(points, PointArrays):
+        tfs, pos, vel, acc = points
+        points = ()
+    else:
+        tfs, pos, vel, acc = [], [], [], []
     for k, p in enumerate(points):
         try:
             if len(p) not in (3, 4):

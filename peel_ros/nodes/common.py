@@ -10,7 +10,7 @@
 """
 from __future__ import annotations
 
-import math
+import os
 import sys
 import time
 from typing import Iterable, Mapping
@@ -330,7 +330,13 @@ def _spin_guarded(node) -> None:
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-    executor = SingleThreadedExecutor(context=node.context)
+    kind = os.environ.get("PEEL_EXECUTOR") or getattr(node, "EXECUTOR", "single")
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        executor = EventsExecutor(context=node.context)
+    else:
+        executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
     node.callback_errors = 0
     log = ThrottledLog(node.get_logger(), 2.0)

@@ -3,12 +3,13 @@
 The simulation owns time: it publishes /clock and stamps everything with the simulation time; it runs as
 fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs with use_sim_time.
 
-Threads: the simulation thread steps the world and takes snapshots (joint state, ground truth, what the
-camera sees, diagnostics) at their rates; a publisher thread builds the messages, draws the camera frames
-(``BulletWorld.render_snapshot``) and publishes them, while the simulation thread is inside the compiled
-sheet kernel (which releases the GIL; without an object everything is published from the simulation
-thread). The snapshot queue is bounded: a slow publisher slows the simulation
-down rather than dropping messages or growing memory.
+Threads and processes: the simulation thread steps the world and takes snapshots (joint state, ground truth,
+what the camera sees, diagnostics) at their rates; they go, one batch per step, down a pipe to a child process
+(``peel_ros.nodes.sim_robot_io``, node ``<name>_publisher``) that builds the messages, draws the camera frames
+and publishes them, so that neither the DDS writes nor the drawing hold the simulation's GIL
+(``publisher_process:=false``, or a child that cannot start or dies: the same publishers inside this process,
+called from the simulation thread). The pipe is bounded: a slow publisher slows the simulation down rather
+than dropping messages or growing memory.
 
 When the object is lost (off the plate, out of the camera's view, turned over, or the integration diverged:
 ``BulletWorld.lost``) the node logs it once, reports it as an ERROR in /diagnostics and stops publishing
@@ -26,11 +27,11 @@ Services    ~/reset (std_srvs/Trigger): put the object back on the plate, centre
 """
 from __future__ import annotations
 
-import array
 import collections
+import fcntl
 import math
 import os
-import queue
+import sys
 import threading
 import time
 from dataclasses import replace
@@ -39,20 +40,18 @@ from pathlib import Path
 import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, TwistStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image, JointState
+from rclpy.serialization import deserialize_message
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from peel_ros.config import ConfigError
 from peel_ros.core.kinematics import JOINT_NAMES, load_arm
 from peel_ros.core.params import load_object, load_sim
-from peel_ros.nodes.common import ERROR, OK, WARN, ThrottledLog, diag_status, spin_node
+from peel_ros.nodes.cdr import parse_joint_trajectory
+from peel_ros.nodes.common import ERROR, OK, WARN, ThrottledLog, spin_node
+from peel_ros.nodes.sim_robot_io import PublisherProcess, SimPublishers, ros_remaps
 from peel_ros.sim.world import BulletWorld, load_world_config
 
 TRAJECTORY_TOPIC = "/joint_trajectory_controller/joint_trajectory"
@@ -94,12 +93,16 @@ PARAMS = {
     "trajectory_sync_s": (0.0, "once a trajectory was accepted, never run more than this much simulated time past "
                           "the arrival of the latest one: the simulation waits for a streaming generator that is "
                           "starved of CPU instead of running out of trajectory (0 = never wait)", (0.0, 10.0), True),
+    "publisher_process": (True, "publish from a child process (DDS writes and frame drawing off the simulation's "
+                          "GIL, on the second core); false: from the simulation thread", None, True),
     "reset_object_on_start": (False, "put the object back (resting, centred) when the first trajectory is accepted, "
                               "so that its motion starts with the arm's", None, True),
 }
 
 
 class SimRobot(Node):
+    EXECUTOR = "events"
+
     def __init__(self, **kwargs) -> None:
         super().__init__("sim_robot", **kwargs)
         for name, (default, desc, rng, ro) in PARAMS.items():
@@ -142,16 +145,24 @@ class SimRobot(Node):
         self.dt = self.world.dt
         self._apply_rates(p)
 
-        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=500))  # 1 s: bursts are not dropped
-        self.pub_clock = self.create_publisher(Clock, "/clock", QoSProfile(depth=10))
-        self.pub_pose = self.create_publisher(PoseStamped, "/peel/ground_truth/object_pose", 10)
-        self.pub_vel = self.create_publisher(TwistStamped, "/peel/ground_truth/object_velocity", 10)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        if camera is not None:
-            self.pub_img = self.create_publisher(Image, "/camera/image_raw", QoSProfile(depth=5))
-            self.pub_info = self.create_publisher(CameraInfo, "/camera/camera_info", QoSProfile(depth=5))
-            self._info = self._camera_info_msg(camera)
-        self.create_subscription(JointTrajectory, TRAJECTORY_TOPIC, self._on_trajectory, 10)
+        self._obj = self.world.obj
+        self._pubs: SimPublishers | None = None
+        self._io: PublisherProcess | None = None
+        if p["publisher_process"]:
+            try:
+                self._io = PublisherProcess(self.get_name(), self.get_namespace(), camera, self.world.obj, JOINT_NAMES,
+                                            ros_remaps(sys.argv))
+                try:  # at most ~0.1 s of simulated output in flight: a lagging child slows the simulation
+                    fcntl.fcntl(self._io.proc.stdin.fileno(), 1031, 32768)  # F_SETPIPE_SZ
+                except OSError:
+                    pass
+            except Exception as e:
+                self.get_logger().warn(f"publisher_process: {e}; publishing from the simulation thread")
+        if self._io is None:
+            self._pubs = SimPublishers(self, camera, self.world.obj, JOINT_NAMES)
+        self._batch: list = []
+        # raw: the bytes, read by peel_ros.nodes.cdr without a Python object per point
+        self.create_subscription(JointTrajectory, TRAJECTORY_TOPIC, self._on_trajectory_cdr, 10, raw=True)
         self.create_service(Trigger, "~/reset", self._on_reset)
 
         self._inbox: collections.deque = collections.deque(maxlen=100)
@@ -161,21 +172,16 @@ class SimRobot(Node):
         self._counts = collections.Counter()
         self._rejections_period = 0
         self._last_rejection = ""
-        self._prev_gt = None
         self._reset_on_start = bool(p["reset_object_on_start"])
         self._wait_for_graph_s = float(p["wait_for_graph_s"])
         self._sync_s = float(p["trajectory_sync_s"])
         self._last_accept_t = None
         self._lost_logged = False
-        self._outq: queue.Queue = queue.Queue(maxsize=64)
-        # without the sheet there is no GIL-free kernel to overlap with: publish in the simulation thread
-        self._inline = self.world.sheet is None
-        self._pub_thread = threading.Thread(target=self._publisher, name="sim_robot_publisher", daemon=True)
-        self._pub_thread.start()
         self._thread = threading.Thread(target=self._run, name="sim_robot_loop", daemon=True)
         self._thread.start()
         self.get_logger().info(f"sim_robot: object {p['object']}, camera {'%dx%d @ %g Hz' % (camera.width, camera.height, camera.rate_hz) if camera else 'off'}, "
-                               f"real_time_factor {p['real_time_factor']}, control step {self.dt * 1e3:g} ms")
+                               f"real_time_factor {p['real_time_factor']}, control step {self.dt * 1e3:g} ms, publishing "
+                               f"{'from a child process (pid %d)' % self._io.proc.pid if self._io else 'in-process'}")
 
     # ---- parameters -------------------------------------------------------------------------------------
     def _camera_stamp(self, t_capture: float) -> float:
@@ -235,6 +241,17 @@ class SimRobot(Node):
         self._pace_reset = True
 
     # ---- callbacks (executor thread): hand over to the simulation thread ---------------------------------
+    def _on_trajectory_cdr(self, data: bytes) -> None:
+        try:
+            self._inbox.append(parse_joint_trajectory(data))
+        except Exception as e:  # CdrError, or anything unforeseen: refused, never a crash
+            try:
+                msg = deserialize_message(data, JointTrajectory)
+            except Exception:
+                self._reject(f"malformed trajectory ({type(e).__name__}: {e})")
+                return
+            self._on_trajectory(msg)  # rclpy reads what the fast path did not: the same checks follow
+
     def _on_trajectory(self, msg: JointTrajectory) -> None:
         try:
             stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
@@ -283,14 +300,14 @@ class SimRobot(Node):
                         self._last_accept_t = w.time_s
                         if self._reset_on_start and self._counts["accepted"] == 1 and w.sheet is not None:
                             w.reset_object()
-                            self._prev_gt = None
+                            self._put(("gt_reset",))
                             self.get_logger().info(f"first trajectory at sim time {w.time_s:.3f} s: object "
                                                    f"put back on the plate (reset_object_on_start)")
                     else:
                         self._reject(reason)
                 while self._reset_requests:
                     w.reset_object()
-                    self._prev_gt = None
+                    self._put(("gt_reset",))
                     self._lost_logged = False
                     self._counts["resets"] += 1
                     self._reset_requests.popleft().set()
@@ -316,7 +333,8 @@ class SimRobot(Node):
             self.get_logger().error(f"simulation loop stopped: {type(e).__name__}: {e}")
             self._sim_error = f"{type(e).__name__}: {e}"
             try:
-                self.pub_diag.publish(self._diagnostics(0.0))
+                self._put(("diag", w.time_s, self._diagnostics(0.0)))
+                self._flush()
             except Exception:
                 pass
 
@@ -327,8 +345,9 @@ class SimRobot(Node):
         t_end = time.monotonic() + self._wait_for_graph_s
         def ready() -> bool:
             return (self.count_publishers(TRAJECTORY_TOPIC) > 0
-                    and (self.camera is None or self.pub_img.get_subscription_count() > 0)
-                    and (self.world.sheet is None or self.pub_vel.get_subscription_count() > 0))
+                    and (self.camera is None or self.count_subscribers("/camera/image_raw") > 0)
+                    and (self.world.sheet is None
+                         or self.count_subscribers("/peel/ground_truth/object_velocity") > 0))
         while not ready() and time.monotonic() < t_end and not self._stop.is_set() and rclpy.ok():
             time.sleep(0.1)
             self._publish_step(force=True)
@@ -337,16 +356,32 @@ class SimRobot(Node):
                                f"{self._wait_for_graph_s:g} s; starting anyway")
 
     def _put(self, item) -> None:
-        """Hand a snapshot to the publisher thread (blocks when it is 64 behind: back-pressure)."""
-        if self._inline:
-            self._publish(item)
+        """Queue a snapshot item for this step's batch (see peel_ros.nodes.sim_robot_io for the kinds)."""
+        self._batch.append(item)
+
+    def _flush(self) -> None:
+        """Hand this step's batch to the publishers: down the pipe to the child (blocks while the pipe is full:
+        back-pressure), or published here. A child that died is replaced by in-process publishers."""
+        batch, self._batch = self._batch, []
+        if not batch:
             return
-        while not self._stop.is_set():
+        if self._io is not None:
             try:
-                self._outq.put(item, timeout=0.5)
+                self._io.send(batch)
                 return
-            except queue.Full:
-                continue
+            except OSError as e:
+                self.get_logger().error(f"publisher process ended ({type(e).__name__}: {e}, exit code "
+                                        f"{self._io.proc.poll()}); publishing from the simulation thread")
+                self._io.close(timeout_s=0.5)
+                self._io = None
+                self._pubs = SimPublishers(self, self.camera, self._obj, JOINT_NAMES)
+        for item in batch:
+            try:
+                self._pubs.publish(item)
+            except Exception as e:  # never let one message stop the simulation
+                if self._stop.is_set() or not rclpy.ok():
+                    return
+                self.log.error("publish", f"publishing {item[0]} failed: {type(e).__name__}: {e}")
 
     def _publish_step(self, force: bool = False) -> None:
         """Snapshots at their rates (simulation thread); the publisher thread turns them into messages."""
@@ -356,21 +391,23 @@ class SimRobot(Node):
         if force or k % self.n_clock == 0:
             self._put(("clock", t))
         if force or k % self.n_js == 0:
-            self._put(("js", t, w.joint_state()))
+            q, qd, eff = w.joint_state()
+            self._put(("js", t, q.tolist(), qd.tolist(), eff.tolist()))
             self._counts["joint_states"] += 1
         if w.sheet is not None and (force or k % self.n_gt == 0):
             self._snapshot_ground_truth(t)
         if self.camera is not None and (force or k % self.n_cam == 0):
             if w.cfg.renderer == "fast":
-                self._put(("frame", t, w.camera_snapshot()))
+                self._put(("frame", t, self._camera_stamp(t), w.camera_snapshot()))
             else:
-                self._put(("image", t, w.render()))
+                self._put(("image", t, self._camera_stamp(t), w.render()))
             self._counts["frames"] += 1
         if not force and k % self.n_diag == 0:
             now = time.monotonic()
             rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
             self._diag_wall, self._diag_sim = now, t
-            self._put(("diag", self._diagnostics(rtf)))
+            self._put(("diag", t, self._diagnostics(rtf)))
+        self._flush()
 
     def _snapshot_ground_truth(self, t: float) -> None:
         w = self.world
@@ -387,71 +424,8 @@ class SimRobot(Node):
         z = float(np.mean(w.sheet.tiles_in_plate()[:, 2]))
         self._put(("gt", t, pose, omega, z))
 
-    # ---- the publisher thread -------------------------------------------------------------------------------
-    def _publisher(self) -> None:
-        while not self._stop.is_set():
-            try:
-                item = self._outq.get(timeout=0.2)
-            except queue.Empty:
-                continue
-            try:
-                self._publish(item)
-            except Exception as e:  # never let one message stop the publisher
-                if self._stop.is_set() or not rclpy.ok():
-                    return
-                self.log.error("publish", f"publishing {item[0]} failed: {type(e).__name__}: {e}")
-
-    def _publish(self, item) -> None:
-        kind = item[0]
-        if kind == "clock":
-            self.pub_clock.publish(Clock(clock=_stamp(item[1])))
-        elif kind == "js":
-            _, t, (q, qd, eff) = item
-            js = JointState()
-            js.header.stamp = _stamp(t)
-            js.name = list(JOINT_NAMES)
-            js.position, js.velocity, js.effort = q.tolist(), qd.tolist(), eff.tolist()
-            self.pub_js.publish(js)
-        elif kind == "gt":
-            self._publish_ground_truth(*item[1:])
-        elif kind in ("frame", "image"):
-            img = self.world.render_snapshot(item[2]) if kind == "frame" else item[2]
-            msg = Image()
-            msg.header.stamp = _stamp(self._camera_stamp(item[1]))
-            msg.header.frame_id = self.camera.frame_id
-            msg.height, msg.width = img.shape[0], img.shape[1]
-            msg.encoding = "rgb8"
-            msg.is_bigendian = 0
-            msg.step = img.shape[1] * 3
-            # an array.array('B') is taken as it is; bytes would be checked element by element in Python
-            # by the message's setter (~14 ms a 320x240 frame, holding the GIL)
-            msg.data = array.array("B", img.tobytes())
-            self._info.header.stamp = msg.header.stamp
-            self.pub_info.publish(self._info)  # the intrinsics first: a listener can check the image against them
-            self.pub_img.publish(msg)
-        elif kind == "diag":
-            self.pub_diag.publish(item[1])
-
-    def _publish_ground_truth(self, t: float, pose, omega: float, z: float) -> None:
-        x, y, yaw = pose
-        ps = PoseStamped()
-        ps.header.stamp = _stamp(t)
-        ps.header.frame_id = "plate"
-        ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = float(x), float(y), z
-        ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        self.pub_pose.publish(ps)
-        tw = TwistStamped()
-        tw.header = ps.header
-        prev = self._prev_gt
-        if prev is not None and t > prev[0]:
-            dt = t - prev[0]
-            tw.twist.linear.x = (x - prev[1]) / dt
-            tw.twist.linear.y = (y - prev[2]) / dt
-        tw.twist.angular.z = float(omega)
-        self._prev_gt = (t, x, y)
-        self.pub_vel.publish(tw)
-
-    def _diagnostics(self, rtf: float) -> DiagnosticArray:
+    def _diagnostics(self, rtf: float) -> list:
+        """The statuses of /diagnostics: (name, level, message, values) each."""
         w = self.world
         err = w.tracking_error()
         c = self._counts
@@ -469,13 +443,13 @@ class SimRobot(Node):
             level, msg = WARN, f"slower than real time x{self.rtf_cap:g} (x{rtf:.2f})"
         if sim_err:
             level, msg = ERROR, f"simulation stopped: {sim_err}"
-        robot = diag_status("sim_robot: simulation", level, msg, values)
+        robot = ("sim_robot: simulation", level, msg, values)
         tv = {"accepted": c["accepted"], "rejected": c["rejected"], "rejected_last_period": self._rejections_period,
               "last_rejection": self._last_rejection, "following": w.follower.active}
         tlevel = WARN if self._rejections_period else OK
         tmsg = f"{self._rejections_period} refused in the last period" if self._rejections_period else "ok"
         self._rejections_period = 0
-        traj = diag_status("sim_robot: trajectory input", tlevel, tmsg, tv)
+        traj = ("sim_robot: trajectory input", tlevel, tmsg, tv)
         statuses = [robot, traj]
         if w.sheet is not None:
             pose = w.object_pose()
@@ -487,33 +461,19 @@ class SimRobot(Node):
                 olevel, omsg = ERROR, f"object lost ({w.lost}): {w.lost_reason}; ground truth stopped"
             else:
                 olevel, omsg = (WARN if w.failure else OK), w.failure or (w.phase or "starting")
-            statuses.append(diag_status("sim_robot: object", olevel, omsg, ov))
-        arr = DiagnosticArray()
-        arr.header.stamp = _stamp(w.time_s)
-        arr.status = statuses
-        return arr
-
-    @staticmethod
-    def _camera_info_msg(camera) -> CameraInfo:
-        d = camera.camera_info()
-        m = CameraInfo()
-        m.header.frame_id = d["frame_id"]
-        m.width, m.height = int(d["width"]), int(d["height"])
-        m.distortion_model = d["distortion_model"]
-        m.d, m.k, m.r, m.p = list(d["d"]), list(d["k"]), list(d["r"]), list(d["p"])
-        return m
+            statuses.append(("sim_robot: object", olevel, omsg, ov))
+        return statuses
 
     def on_shutdown(self) -> None:
         self._stop.set()
-        for th in (self._thread, self._pub_thread):
-            if th.is_alive():
-                th.join(timeout=5.0)
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
+        if self._io is not None:
+            self._io.close()
         self.world.close()
 
 
 def main(args=None) -> int:
-    import sys
-
     # the simulation thread takes the GIL back within 0.2 ms (not the default 5 ms) when the publisher or the
     # executor thread holds it: the kernel runs without the GIL, and every step waits for its Python part
     sys.setswitchinterval(float(os.environ.get("PEEL_SWITCH_INTERVAL_S", "2e-4")))

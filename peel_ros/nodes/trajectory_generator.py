@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
 from sensor_msgs.msg import JointState
@@ -29,6 +29,7 @@ from peel_ros.core.kinematics import JOINT_NAMES, load_arm
 from peel_ros.core.trajectory import (LimitError, MotionPlan, Oscillation, check_oscillation, make_chunk,
                                       MIN_RATE_HZ)
 from peel_ros.nodes import common as c
+from peel_ros.nodes.cdr import chunk_to_cdr
 
 TRAJ_TOPIC = "/joint_trajectory_controller/joint_trajectory"
 
@@ -253,7 +254,9 @@ class TrajectoryGenerator(Node):
         if ch is None or len(ch) == 0:
             return False
         stamp_ns = self._origin_ns + int(round(ch.start_s * 1e9))
-        self.pub.publish(c.chunk_to_msg(ch, stamp_ns))
+        # the serialized message (peel_ros.nodes.cdr: the bytes rclpy would send for chunk_to_msg's message,
+        # without a Python object per point)
+        self.pub.publish(chunk_to_cdr(ch, stamp_ns))
         self._chunks += 1
         self._points += len(ch)
         return True
