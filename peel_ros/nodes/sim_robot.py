@@ -4,12 +4,13 @@ The simulation owns time: it publishes /clock and stamps everything with the sim
 fast as it can up to ``real_time_factor`` (0 = no cap). Every other node runs with use_sim_time.
 
 Threads and processes: the simulation thread steps the world and takes snapshots (joint state, ground truth,
-what the camera sees, diagnostics) at their rates; they go, one batch per step, down a pipe to a child process
-(``peel_ros.nodes.sim_robot_io``, node ``<name>_publisher``) that builds the messages, draws the camera frames
-and publishes them, so that neither the DDS writes nor the drawing hold the simulation's GIL
-(``publisher_process:=false``, or a child that cannot start or dies: the same publishers inside this process,
-called from the simulation thread). The pipe is bounded: a slow publisher slows the simulation down rather
-than dropping messages or growing memory.
+what the camera sees, diagnostics) at their rates; they go, in one batch per /clock tick (at most 5 ms of
+simulated time), down a pipe to a child process (``peel_ros.nodes.sim_robot_io``, node ``<name>_publisher``)
+that builds the messages, draws the camera frames and publishes them, so that neither the DDS writes nor the
+drawing hold the simulation's GIL (``publisher_process:=false``, or a child that cannot start or dies: the same
+publishers inside this process, called from the simulation thread). The pipe is bounded: a slow publisher
+slows the simulation down rather than dropping messages or growing memory. The trajectory input is read from
+its serialized bytes (``peel_ros.nodes.cdr``), on rclpy's EventsExecutor.
 
 When the object is lost (off the plate, out of the camera's view, turned over, or the integration diverged:
 ``BulletWorld.lost``) the node logs it once, reports it as an ERROR in /diagnostics and stops publishing
@@ -238,6 +239,9 @@ class SimRobot(Node):
         self.n_gt = _rate_to_steps(float(p["ground_truth_rate_hz"]), dt)
         self.n_cam = _rate_to_steps(float(p["camera_rate_hz"]), dt)
         self.n_diag = _rate_to_steps(1.0 / float(p["diagnostics_period_s"]), dt)
+        # the publishers get a batch with every /clock, at least every 5 ms of simulated time (one write and
+        # one wake-up of the publisher process per batch, not per message)
+        self.n_flush = min(self.n_clock, _rate_to_steps(200.0, dt))
         self._pace_reset = True
 
     # ---- callbacks (executor thread): hand over to the simulation thread ---------------------------------
@@ -407,7 +411,8 @@ class SimRobot(Node):
             rtf = (t - self._diag_sim) / max(now - self._diag_wall, 1e-9)
             self._diag_wall, self._diag_sim = now, t
             self._put(("diag", t, self._diagnostics(rtf)))
-        self._flush()
+        if force or k % self.n_flush == 0:
+            self._flush()
 
     def _snapshot_ground_truth(self, t: float) -> None:
         w = self.world

@@ -15,7 +15,7 @@ Items (tuples, plain Python and numpy only):
     ("image", t, stamp, rgb)                  a frame already drawn (H, W, 3) uint8
     ("diag", t, [(name, level, message, values), ...])   /diagnostics
 
-The pipe to the child carries length-prefixed pickles of item batches (one batch per simulation step); a
+The pipe to the child carries length-prefixed pickles of item batches (one batch per /clock tick); a
 full pipe blocks the simulation (back-pressure, as a bounded queue would), it never drops a message. The
 child ends when the pipe closes (sim_robot stopped, or died).
 """
