@@ -153,8 +153,9 @@ class SimRobot(Node):
             try:
                 self._io = PublisherProcess(self.get_name(), self.get_namespace(), camera, self.world.obj, JOINT_NAMES,
                                             ros_remaps(sys.argv))
-                try:  # at most ~0.1 s of simulated output in flight: a lagging child slows the simulation
-                    fcntl.fcntl(self._io.proc.stdin.fileno(), 1031, 32768)  # F_SETPIPE_SZ
+                try:  # one page in flight (~10 batches, <= ~50 ms of simulated time): a lagging child slows
+                    # the simulation down at once, and what is published is never far behind the simulation
+                    fcntl.fcntl(self._io.proc.stdin.fileno(), 1031, 4096)  # F_SETPIPE_SZ
                 except OSError:
                     pass
             except Exception as e:
@@ -344,14 +345,19 @@ class SimRobot(Node):
 
     def _wait_for_graph(self) -> None:
         """Hold at the start (publishing /clock and /joint_states at the start time every 0.1 s of wall time)
-        until the trajectory topic has a publisher, the images and the ground truth a subscriber, so that the
+        until the trajectory topic has a publisher, and the images, the camera_info and the ground truth are
+        matched with a subscriber by their publishers (in the publisher process), so that the
         motion, the frames and what a listener records do not depend on how quickly discovery happened."""
         t_end = time.monotonic() + self._wait_for_graph_s
         def ready() -> bool:
-            return (self.count_publishers(TRAJECTORY_TOPIC) > 0
-                    and (self.camera is None or self.count_subscribers("/camera/image_raw") > 0)
-                    and (self.world.sheet is None
-                         or self.count_subscribers("/peel/ground_truth/object_velocity") > 0))
+            if self.count_publishers(TRAJECTORY_TOPIC) == 0:
+                return False
+            # matched by the publishers themselves (in the publisher process: its own discovery)
+            m = self._io.matched() if self._io is not None else self._pubs.matched()
+            if m is None:
+                return False
+            return ((self.camera is None or (m["image"] > 0 and m["camera_info"] > 0))
+                    and (self.world.sheet is None or m["object_velocity"] > 0))
         while not ready() and time.monotonic() < t_end and not self._stop.is_set() and rclpy.ok():
             time.sleep(0.1)
             self._publish_step(force=True)

@@ -14,6 +14,8 @@ Items (tuples, plain Python and numpy only):
     ("frame", t, stamp, snapshot)             a fast-renderer snapshot (BulletWorld.camera_snapshot), drawn here
     ("image", t, stamp, rgb)                  a frame already drawn (H, W, 3) uint8
     ("diag", t, [(name, level, message, values), ...])   /diagnostics
+    ("matched",)                              (child only) answer on stdout with a JSON line: the subscriptions
+                                              matched by each of its publishers (what discovery has reached)
 
 The pipe to the child carries length-prefixed pickles of item batches (one batch per /clock tick); a
 full pipe blocks the simulation (back-pressure, as a bounded queue would), it never drops a message. The
@@ -82,6 +84,12 @@ class SimPublishers:
         m.distortion_model = d["distortion_model"]
         m.d, m.k, m.r, m.p = list(d["d"]), list(d["k"]), list(d["r"]), list(d["p"])
         return m
+
+    def matched(self) -> dict:
+        """Subscriptions matched by each publisher (DDS matching of these writers, not the graph's view)."""
+        pubs = {"joint_states": self.pub_js, "clock": self.pub_clock, "object_pose": self.pub_pose,
+                "object_velocity": self.pub_vel, "image": self.pub_img, "camera_info": self.pub_info}
+        return {k: (p.get_subscription_count() if p is not None else 0) for k, p in pubs.items()}
 
     def render(self, snapshot):
         """The frame of a BulletWorld.camera_snapshot, drawn by the fast renderer (no PyBullet call)."""
@@ -194,7 +202,6 @@ class PublisherProcess:
             if self.proc.poll() is not None:
                 break
         sel.close()
-        self.proc.stdout.close()
         if line != READY:
             self.close(timeout_s=0.5)
             raise RuntimeError(f"the publisher process did not start (exit code {self.proc.poll()}, said {line!r})")
@@ -209,6 +216,27 @@ class PublisherProcess:
                 n = os.write(self._fd, buf)
                 buf = buf[n:]
 
+    def matched(self, timeout_s: float = 2.0) -> dict | None:
+        """The child's :meth:`SimPublishers.matched` (None if it does not answer within ``timeout_s``)."""
+        import json
+        import selectors
+
+        self.send([("matched",)])
+        line = b""
+        deadline = time.monotonic() + timeout_s
+        with selectors.DefaultSelector() as sel:
+            sel.register(self.proc.stdout, selectors.EVENT_READ)
+            while not line.endswith(b"\n") and time.monotonic() < deadline:
+                if sel.select(timeout=0.1):
+                    ch = self.proc.stdout.read(1)
+                    if not ch:
+                        return None
+                    line += ch
+        try:
+            return json.loads(line)
+        except ValueError:
+            return None
+
     def alive(self) -> bool:
         return self.proc.poll() is None
 
@@ -216,10 +244,11 @@ class PublisherProcess:
         if self.closed:
             return
         self.closed = True
-        try:
-            self.proc.stdin.close()  # EOF: the child publishes what it has and ends
-        except OSError:
-            pass
+        for f in (self.proc.stdin, self.proc.stdout):  # EOF: the child publishes what it has and ends
+            try:
+                f.close()
+            except OSError:
+                pass
         try:
             self.proc.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
@@ -274,6 +303,12 @@ def child_main() -> int:
                 break
             for item in batch:
                 try:
+                    if item[0] == "matched":
+                        import json
+
+                        out.write(json.dumps(pubs.matched()).encode() + b"\n")
+                        out.flush()
+                        continue
                     pubs.publish(item)
                 except Exception as e:  # never let one message stop the publishing
                     errors += 1
