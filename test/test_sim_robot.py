@@ -124,11 +124,13 @@ def test_clock_and_joint_states(arm_sim):
 
 def test_tracks_a_commanded_trajectory_then_holds(arm_sim):
     s = arm_sim
-    t0 = s.now() + 0.2  # stamped in the near future: the whole reference is known to this test
+    # stamped in the future: the whole reference is known to this test. The lead covers how far this test's
+    # newest /joint_states (its "now") can be behind the simulation: up to its 200-message queue, 0.4 s
+    t0 = s.now() + 0.6
     tfs = np.arange(0.0, 1.2, 0.005)
     q, qd = motion(tfs)
     s.pub.publish(traj_msg(t0, tfs, q, qd))
-    s.spin_sim(1.7)
+    s.spin_sim(2.1)
     msgs = [m for _, m in s.js if t0 + 0.05 <= t_of(m.header.stamp) <= t0 + tfs[-1]]
     assert len(msgs) > 400
     ts = np.array([t_of(m.header.stamp) for m in msgs]) - t0
@@ -226,11 +228,11 @@ def test_ground_truth_camera_and_reset(ros):
     imgs = ros.collect(Image, "/camera/image_raw", 5)
     infos = ros.collect(CameraInfo, "/camera/camera_info", 5)
     # rotate the object: the paper's oscillation (12 deg, 3 mm, 12 Hz) for 1.5 s
-    t0 = s.now() + 0.1
+    t0 = s.now() + 0.5  # ahead of what the simulation may already have reached (see the tracking test)
     tfs = np.arange(0.0, 1.5, 0.002)
     q, qd = motion(tfs, A_deg=12.0, B_mm=3.0, f=12.0, ramp=0.3)
     s.pub.publish(traj_msg(t0, tfs, q, qd))
-    s.spin_sim(1.9, timeout=60.0)  # past the motion's end (t0 + 1.5 s): the reset below must not be shaken again
+    s.spin_sim(2.3, timeout=60.0)  # past the motion's end (t0 + 1.5 s): the reset below must not be shaken again
     assert pose and vel and imgs and infos
     assert all(m.header.frame_id == "plate" for _, m in pose[-5:]) and vel[-1][1].header.frame_id == "plate"
     yaw = [2 * math.atan2(m.pose.orientation.z, m.pose.orientation.w) for _, m in pose]
