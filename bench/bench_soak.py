@@ -67,6 +67,11 @@ def main() -> int:
             if time.monotonic() - t0 > 120:
                 raise RuntimeError(f"no /clock within 120 s (logs: {logdir})")
         g.spin_for(2.0)
+        procs = dict(g.procs)  # and sim_robot's publisher process
+        for c in g.procs["sim_robot"].children(recursive=True):
+            if "sim_robot_io" in " ".join(c.cmdline()):
+                procs["sim_robot_publisher"] = c
+                rss["sim_robot_publisher"] = []
         t_start = time.monotonic()
         sim_start = g.clock
         pub0 = st["published"]
@@ -80,7 +85,7 @@ def main() -> int:
                 js_mark = (g.clock, len(st["js"]))
             if now >= next_sample:
                 next_sample += 5.0
-                for name, p in g.procs.items():
+                for name, p in procs.items():
                     try:
                         rss[name].append((now - t_start, p.memory_info().rss))
                     except Exception:

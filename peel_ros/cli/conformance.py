@@ -214,6 +214,8 @@ def run(args) -> int:
         try:
             from tqdm import tqdm
             progress = tqdm(total=round(t_end + 0.5, 1), unit="s", desc="conformance", file=sys.stderr,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s of motion "
+                                       "[{elapsed}<{remaining}]",
                             disable=args.json and not sys.stderr.isatty())
         except ImportError:  # pragma: no cover
             pass
