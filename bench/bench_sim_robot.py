@@ -168,8 +168,8 @@ def profile(seconds, width, height, ros, renderer="fast"):
     W.pb = pb
     print(f"profile: {seconds:g} s of simulated time, cheese, camera {width}x{height} @ 30 Hz ({renderer}), ground truth "
           f"100 Hz, joint states 500 Hz{', ROS messages published' if ros else ''}")
-    print(f"| part | ms per 1 ms control step | share |")
-    print(f"|---|---|---|")
+    print("| part | ms per 1 ms control step | share |")
+    print("|---|---|---|")
     tot = el / n * 1e3
     acc = 0.0
     for key, v in sorted(T.t.items(), key=lambda kv: -kv[1]):
@@ -202,7 +202,7 @@ def _ros_publishers():
 
 
 def _timed_publish(T, pubs, kind, args):
-    from peel_ros.nodes.sim_robot import _stamp
+    from peel_ros.nodes.common import float_to_stamp as _stamp
 
     JointState, Clock, PoseStamped, TwistStamped, Image = pubs["types"]
     t0 = time.perf_counter()

@@ -40,7 +40,6 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
-from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -56,11 +55,6 @@ from peel_ros.nodes.sim_robot_io import PublisherProcess, SimPublishers, ros_rem
 from peel_ros.sim.world import BulletWorld, load_world_config
 
 TRAJECTORY_TOPIC = "/joint_trajectory_controller/joint_trajectory"
-
-
-def _stamp(t: float) -> Time:
-    ns = int(round(t * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 def _rate_to_steps(rate_hz: float, dt: float) -> int:

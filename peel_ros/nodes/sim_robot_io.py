@@ -24,9 +24,11 @@ child ends when the pipe closes (sim_robot stopped, or died).
 from __future__ import annotations
 
 import array
+import json
 import math
 import os
 import pickle
+import selectors
 import signal
 import struct
 import subprocess
@@ -34,15 +36,10 @@ import sys
 import threading
 import time
 
+from peel_ros.nodes.common import diag_status, float_to_stamp
+
 _HEADER = struct.Struct("<I")
 READY = b"peel_ros.sim_robot_io ready\n"
-
-
-def _stamp(t: float):
-    from builtin_interfaces.msg import Time
-
-    ns = int(round(t * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 class SimPublishers:
@@ -104,10 +101,10 @@ class SimPublishers:
         kind = item[0]
         T = self._types
         if kind == "clock":
-            self.pub_clock.publish(T["Clock"](clock=_stamp(item[1])))
+            self.pub_clock.publish(T["Clock"](clock=float_to_stamp(item[1])))
         elif kind == "js":
             js = T["JointState"]()
-            js.header.stamp = _stamp(item[1])
+            js.header.stamp = float_to_stamp(item[1])
             js.name = self.joint_names
             js.position, js.velocity, js.effort = item[2], item[3], item[4]
             self.pub_js.publish(js)
@@ -118,7 +115,7 @@ class SimPublishers:
         elif kind in ("frame", "image"):
             img = self.render(item[3]) if kind == "frame" else item[3]
             msg = T["Image"]()
-            msg.header.stamp = _stamp(item[2])
+            msg.header.stamp = float_to_stamp(item[2])
             msg.header.frame_id = self.camera.frame_id
             msg.height, msg.width = img.shape[0], img.shape[1]
             msg.encoding = "rgb8"
@@ -131,10 +128,8 @@ class SimPublishers:
             self.pub_info.publish(self._info)  # the intrinsics first: a listener can check the image against them
             self.pub_img.publish(msg)
         elif kind == "diag":
-            from peel_ros.nodes.common import diag_status
-
             arr = T["DiagnosticArray"]()
-            arr.header.stamp = _stamp(item[1])
+            arr.header.stamp = float_to_stamp(item[1])
             arr.status = [diag_status(*s) for s in item[2]]
             self.pub_diag.publish(arr)
         else:
@@ -143,7 +138,7 @@ class SimPublishers:
     def _publish_ground_truth(self, t: float, pose, omega: float, z: float) -> None:
         x, y, yaw = pose
         ps = self._types["PoseStamped"]()
-        ps.header.stamp = _stamp(t)
+        ps.header.stamp = float_to_stamp(t)
         ps.header.frame_id = "plate"
         ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = float(x), float(y), float(z)
         ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
@@ -189,8 +184,6 @@ class PublisherProcess:
         # the child says when its publishers exist; until then nothing could be published
         deadline = time.monotonic() + timeout_s
         line = b""
-        import selectors
-
         sel = selectors.DefaultSelector()
         sel.register(self.proc.stdout, selectors.EVENT_READ)
         while not line.endswith(b"\n") and time.monotonic() < deadline:
@@ -218,9 +211,6 @@ class PublisherProcess:
 
     def matched(self, timeout_s: float = 2.0) -> dict | None:
         """The child's :meth:`SimPublishers.matched` (None if it does not answer within ``timeout_s``)."""
-        import json
-        import selectors
-
         self.send([("matched",)])
         line = b""
         deadline = time.monotonic() + timeout_s
@@ -304,8 +294,6 @@ def child_main() -> int:
             for item in batch:
                 try:
                     if item[0] == "matched":
-                        import json
-
                         out.write(json.dumps(pubs.matched()).encode() + b"\n")
                         out.flush()
                         continue
