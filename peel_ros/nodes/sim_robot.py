@@ -388,7 +388,7 @@ class SimRobot(Node):
                 self.log.error("publish", f"publishing {item[0]} failed: {type(e).__name__}: {e}")
 
     def _publish_step(self, force: bool = False) -> None:
-        """Snapshots at their rates (simulation thread); the publisher thread turns them into messages."""
+        """Snapshots at their rates (simulation thread); the publishers (the child process, or in-process) turn them into messages."""
         w = self.world
         k = w.steps
         t = w.time_s
