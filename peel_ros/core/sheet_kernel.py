@@ -128,6 +128,40 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
 
 
 @nb.njit(cache=True, fastmath=FASTMATH, inline="always")
+def _apply_at_node(F, react, i, fc0, fc1, fc2, r0, r1, r2):
+    """Contact force (fc0, fc1, fc2) on node i, and its reaction (force, and moment about the plate frame's
+    origin, the node at r) on the plate."""
+    F[i, 0] += fc0
+    F[i, 1] += fc1
+    F[i, 2] += fc2
+    react[0] -= fc0
+    react[1] -= fc1
+    react[2] -= fc2
+    react[3] -= r1 * fc2 - r2 * fc1
+    react[4] -= r2 * fc0 - r0 * fc2
+    react[5] -= r0 * fc1 - r1 * fc0
+
+
+@nb.njit(cache=True, fastmath=FASTMATH, inline="always")
+def _apply_at_corner(F, T, react, i, fc0, fc1, fc2, rw0, rw1, rw2, r0, r1, r2):
+    """Contact force at a corner of tile i: on the node with its torque about the node (lever rw), and its
+    reaction on the plate (the corner at r in the plate frame). The corner contact mode's twin of
+    :func:`_apply_at_node`."""
+    F[i, 0] += fc0
+    F[i, 1] += fc1
+    F[i, 2] += fc2
+    T[i, 0] += rw1 * fc2 - rw2 * fc1
+    T[i, 1] += rw2 * fc0 - rw0 * fc2
+    T[i, 2] += rw0 * fc1 - rw1 * fc0
+    react[0] -= fc0
+    react[1] -= fc1
+    react[2] -= fc2
+    react[3] -= r1 * fc2 - r2 * fc1
+    react[4] -= r2 * fc0 - r0 * fc2
+    react[5] -= r0 * fc1 - r1 * fc0
+
+
+@nb.njit(cache=True, fastmath=FASTMATH, inline="always")
 def _coulomb(ftx, fty, vtx, vty, ffr, slide, mus, muk, stribeck_v, vstick, visc):
     """Eq. (2) at one contact: the stick force (ftx, fty) that zeroes the slip (vtx, vty) at the end of the step
     is kept while it stays within mu f (mu_s from stick, mu_k while sliding: re-stick when kinetic friction can
@@ -434,18 +468,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                 fc0 = fn * Rp[0, 2]
                 fc1 = fn * Rp[1, 2]
                 fc2 = fn * Rp[2, 2]
-                F[i, 0] += fc0
-                F[i, 1] += fc1
-                F[i, 2] += fc2
-                T[i, 0] += rw1 * fc2 - rw2 * fc1
-                T[i, 1] += rw2 * fc0 - rw0 * fc2
-                T[i, 2] += rw0 * fc1 - rw1 * fc0
-                react[0] -= fc0
-                react[1] -= fc1
-                react[2] -= fc2
-                react[3] -= r1 * fc2 - r2 * fc1
-                react[4] -= r2 * fc0 - r0 * fc2
-                react[5] -= r0 * fc1 - r1 * fc0
+                _apply_at_corner(F, T, react, i, fc0, fc1, fc2, rw0, rw1, rw2, r0, r1, r2)
                 cb = cbuf[c]
                 cb[0] = 1.0
                 cb[1] = ffr
@@ -489,18 +512,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                 fc1 = ftx * Rp[1, 0] + fty * Rp[1, 1]
                 fc2 = ftx * Rp[2, 0] + fty * Rp[2, 1]
                 rw0, rw1, rw2, r0, r1, r2 = cb[6], cb[7], cb[8], cb[9], cb[10], cb[11]
-                F[i, 0] += fc0
-                F[i, 1] += fc1
-                F[i, 2] += fc2
-                T[i, 0] += rw1 * fc2 - rw2 * fc1
-                T[i, 1] += rw2 * fc0 - rw0 * fc2
-                T[i, 2] += rw0 * fc1 - rw1 * fc0
-                react[0] -= fc0
-                react[1] -= fc1
-                react[2] -= fc2
-                react[3] -= r1 * fc2 - r2 * fc1
-                react[4] -= r2 * fc0 - r0 * fc2
-                react[5] -= r0 * fc1 - r1 * fc0
+                _apply_at_corner(F, T, react, i, fc0, fc1, fc2, rw0, rw1, rw2, r0, r1, r2)
             if touch:
                 ncon += 1
                 ly = Rp[0, 1] * (x[i, 0] - pp[0]) + Rp[1, 1] * (x[i, 1] - pp[1]) + Rp[2, 1] * (x[i, 2] - pp[2])
@@ -591,15 +603,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
         fc0 = fnrm * nx + ftx * Rp[0, 0] + fty * Rp[0, 1]
         fc1 = fnrm * ny + ftx * Rp[1, 0] + fty * Rp[1, 1]
         fc2 = fnrm * nz + ftx * Rp[2, 0] + fty * Rp[2, 1]
-        F[i, 0] += fc0
-        F[i, 1] += fc1
-        F[i, 2] += fc2
-        react[0] -= fc0
-        react[1] -= fc1
-        react[2] -= fc2
-        react[3] -= r1 * fc2 - r2 * fc1
-        react[4] -= r2 * fc0 - r0 * fc2
-        react[5] -= r0 * fc1 - r1 * fc0
+        _apply_at_node(F, react, i, fc0, fc1, fc2, r0, r1, r2)
     flags[0] = left
     flags[1] = right
     flags[2] = ncon
