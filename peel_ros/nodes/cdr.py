@@ -79,26 +79,17 @@ def chunk_to_cdr(chunk, stamp_ns: int, frame_id: str = "") -> bytes:
                                                                   chunk.accelerations))
     sizes = (pos.shape[1], vel.shape[1], acc.shape[1], 0)
     fmts = {0: _point_format(0, sizes), 4: _point_format(4, sizes)}
-    total = 0
     par = o % 8
-    for _ in range(m):
-        s, nxt = fmts[par]
-        total += s.size
-        par = nxt
-    start = len(out)
-    out.extend(bytes(total))
-    par, off = o % 8, start
     vals = np.concatenate([pos, vel, acc], axis=1).tolist()
+    a, b = sizes[0], sizes[0] + sizes[1]
+    parts = [out]
     for k in range(m):
-        s, nxt = fmts[par]
+        st, par = fmts[par]
         ns = int(tfs_ns[k])
         v = vals[k]
-        a, b = sizes[0], sizes[0] + sizes[1]
-        args = [sizes[0], *v[:a], sizes[1], *v[a:b], sizes[2], *v[b:], 0, ns // 1_000_000_000, ns % 1_000_000_000]
-        s.pack_into(out, off, *args)
-        off += s.size
-        par = nxt
-    return bytes(out)
+        parts.append(st.pack(sizes[0], *v[:a], sizes[1], *v[a:b], sizes[2], *v[b:], 0,
+                             ns // 1_000_000_000, ns % 1_000_000_000))
+    return b"".join(parts)
 
 
 def _point_layout(parity: int, sizes: tuple[int, ...]):
