@@ -128,6 +128,11 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--out", default="out/gap_validate.jsonl")
     ap.add_argument("--score", default=None, help="only print the tables of this JSON-lines file")
+    ap.add_argument("--cache", default=None,
+                    help="keep each case's bag and simulations in this directory; a rerun with a new --out "
+                         "re-diagnoses the same bags from the cached simulations")
+    ap.add_argument("--cached-only", action="store_true",
+                    help="with --cache: only the cases whose simulations are already cached (a re-score)")
     a = ap.parse_args()
     if a.score:
         score(load_records(Path(a.score)))
@@ -151,15 +156,19 @@ def main() -> int:
         for ci in range(a.cases):
             if ci in done:
                 continue
+            if a.cached_only and not (Path(a.cache) / f"{a.split}_s{a.seed}_r{a.runs}" / f"case_{ci:03d}" /
+                                      "sims.pkl").exists():
+                continue
 
             def keep(res_c):
                 rec = compact(res_c)
-                rec.update(seed=a.seed, split_arg=a.split, runs=a.runs, seeds=a.seeds)
+                rec.update(seed=a.seed, split_arg=a.split, n_runs=a.runs, seeds=a.seeds)
                 with open(out, "a") as fh:
                     fh.write(json.dumps(rec, default=float) + "\n")
 
             run_validation(1, a.seed, obj, arm, cfg, n_runs=a.runs, workers=a.workers, progress=False,
-                           log=lambda s: print(s, flush=True), split=a.split, first_case=ci, on_case=keep)
+                           log=lambda s: print(s, flush=True), split=a.split, first_case=ci, on_case=keep,
+                           cache_dir=Path(a.cache) if a.cache else None)
         print(f"\ncases run now: {a.cases - len(done)} in {time.perf_counter() - t0:.0f} s")
         score(load_records(out, a.seed, a.split))
     return 0

@@ -19,6 +19,12 @@ floor_cyc_frac: 0.05
 floor_joint_ratio: 0.004           # 0.4 % of a joint's amplitude: encoder resolution + tracking tolerance
 floor_sensing_mm: 0.15
 floor_sensing_omega_deg_s: 1.5
+# Structural uncertainty: the paper does not pin down where on a tile eq. (1) acts. Each run is also simulated
+# with the contact at the tiles' four lower corners (SimConfig.contact_point: corners); every object statistic's
+# SD gets floor_structural_factor x |node - corners| in quadrature (docs/gap.md, "Structural uncertainty").
+floor_structural_factor: 1.0
+structural_contact: corners
+thrown_off_mm: 40.0                # the object has left the 100 mm plate: nothing after the throw is comparable
 # Decisions
 significant_gap: 2.0               # RMS z > 2 over >= 30 statistics is far beyond chance (p << 0.001 under the null)
 run_significant_z: 2.5             # one run's stage stands clear of the scatter
@@ -32,8 +38,14 @@ snap_phase_deg: 0.5
 # Fit grids (the paper's model, 0, is always the first node; values between nodes are interpolated)
 adhesion_grid_n: [0.001, 0.004, 0.012]     # N per tile: 0.4, 1.5, 4.6 x a tile's weight (M/52 g = 2.6 mN)
 adhesion_range_mm: 0.5                     # reaching form: pull ~ exp(-gap / 0.5 mm) (a wet/fatty film's meniscus)
+adhesion_load_range_mm: 0.1                # load form: the pull loads the contact while it touches (friction on weight + pull,
+                                           # Derjaguin) and reaches 0.1 mm beyond it (a thin film)
 stribeck_grid_m_s: [0.003, 0.015]          # Stribeck velocity: friction falls from mu_s to mu_k over 3-15 mm/s
 air_drag_grid_n_s_per_m: [0.008, 0.025]    # N s/m per tile, along its normal
+# squeeze film between a 10 mm tile and the plate (Reynolds: c = 3 pi mu_air R^4 / (2 h^3) = 0.08 N s/m at
+# h = 0.1 mm, 0.7 at 0.05 mm): c at contact, falling as exp(-gap / film_range_mm)
+film_grid_n_s_per_m: [0.03, 0.1, 0.3]
+film_range_mm: 0.1
 viscous_grid_n_s_per_m: [0.004, 0.012]     # N s/m per tile, added to kinetic friction
 compliance_grid_hz: [32.0, 22.0]           # torsional natural frequency of bar + plate
 compliance_damping_ratio: 0.1              # lightly damped form (bare aluminium bar)

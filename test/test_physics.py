@@ -120,6 +120,29 @@ def test_tile_slides_with_mu_k_above_atan_mu_s(beta_deg):
     assert acc == pytest.approx(-9.81 * (math.sin(b) - 0.4 * math.cos(b)), rel=2e-3)
 
 
+@pytest.mark.parametrize("load,sticks", [(True, True), (False, False)])
+def test_adhesion_load_form_loads_the_friction_derjaguin(load, sticks):
+    """Load form: the pull A acts on the touching tile, so the contact carries m g cos b + A and static friction
+    holds up to mu_s (m g cos b + A) (Derjaguin). On a 45 deg incline (tan 45 > mu_s 0.75) with A = m g:
+    0.75 (0.707 + 1) m g = 1.28 m g > m g sin 45 = 0.707 m g, so it sticks; the tensile-cap form slides."""
+    w = SMALL.mass_kg / 4 * 9.81
+    p = _incline(45.0)
+    s = SheetSim(SMALL, QUIET, plate=p, effects=SheetEffects(adhesion_n=w, adhesion_load=load))
+    for _ in range(200):
+        s.step_plate(p, p, 1e-3)
+    creep = abs(s.tiles_in_plate()[:, 1].mean())
+    assert (creep < 1e-7) == sticks, creep
+    # the contact now carries weight + pull: its overlap is eq. (1)'s for m g cos b + A
+    if load:
+        a = SMALL.thickness_m / 2 - s.tiles_in_plate()[:, 2]
+        assert np.allclose(SMALL.k_contact_si * a ** 2.2, w * math.cos(math.radians(45)) + w, rtol=2e-3)
+
+
+def test_adhesion_load_form_is_refused_off_the_node_contact():
+    with pytest.raises(ValueError, match="adhesion_load"):
+        SheetSim(SMALL, replace(QUIET, contact_point="corners"), effects=SheetEffects(adhesion_n=1e-3, adhesion_load=True))
+
+
 def test_contact_never_pulls_without_adhesion_and_pulls_with_it():
     """Eq. (1) is clamped at f >= 0; the adhesion effect (gap library) lets it pull, bounded."""
     p0 = PlateState()
@@ -137,6 +160,32 @@ def test_contact_never_pulls_without_adhesion_and_pulls_with_it():
             pulled |= f[2] > 1e-6  # the sheet pulls the plate up
         assert pulled == expect_pull
         assert (s.tiles_in_plate()[:, 2].mean() > SMALL.thickness_m) == (not expect_pull)
+
+
+def test_squeeze_film_resists_separation_and_fades_with_the_gap():
+    """Film form of air drag: -c exp(-gap / range) v_n on the plate-relative normal velocity. With the plate
+    dropping away at 3 g, the film pulls the tiles after it (the plate feels a pull, like adhesion) but, unlike
+    adhesion, only while they separate, and it fades within a few ranges: the tiles still leave the plate."""
+    out = {}
+    for c in (0.0, 0.3):
+        s = SheetSim(SMALL, QUIET, effects=SheetEffects(film_n_s_per_m=c, film_range_m=1e-4))
+        pulled, gaps = False, []
+        for k in range(40):
+            t0, t1 = k * 1e-3, (k + 1) * 1e-3
+            pa = PlateState(position=np.array([0, 0, -0.5 * 30 * t0 ** 2]), velocity=np.array([0, 0, -30 * t0]),
+                            acceleration=np.array([0, 0, -30.0]))
+            pb = PlateState(position=np.array([0, 0, -0.5 * 30 * t1 ** 2]), velocity=np.array([0, 0, -30 * t1]),
+                            acceleration=np.array([0, 0, -30.0]))
+            s.step_plate(pa, pb, 1e-3)
+            f, _ = s.plate_reaction()
+            pulled |= f[2] > 1e-6
+            gaps.append(s.tiles_in_plate()[:, 2].mean() - SMALL.thickness_m / 2)
+        out[c] = (pulled, np.array(gaps))
+    assert not out[0.0][0] and out[0.3][0]
+    g0, g1 = out[0.0][1], out[0.3][1]
+    assert g1[10] < g0[10]                # held back while close to the plate
+    assert g1[-1] > 8 * 1e-4              # ... and gone beyond a few ranges: the tiles leave anyway
+    assert np.all(np.diff(g1[5:]) > 0)
 
 
 # ---- integrator: determinism, independence, modes, convergence -----------------------------------------------

@@ -214,10 +214,17 @@ class SheetEffects:
     stribeck_velocity_m_s: float = 0.0
     x_phase_deg: float = 0.0
     adhesion_range_m: float = 0.0   # > 0: the adhesion pull reaches beyond contact, decaying as exp(-gap / range)
+    # True: the pull acts on a touching node as a force of its own, so the contact carries weight + pull and
+    # friction grows with it (Derjaguin, F = mu (N + A)); False: it only lets the contact pull (a tensile cap)
+    adhesion_load: bool = False
+    # squeeze film: -film_c exp(-gap / film_range) v_n on each tile's plate-relative normal velocity (N s/m per tile)
+    film_n_s_per_m: float = 0.0
+    film_range_m: float = 1.0e-4
 
     def __post_init__(self) -> None:
         check_positive(self, "adhesion_n", "drag_lin_n_s_per_m", "drag_quad_n_s2_per_m2", "viscous_n_s_per_m",
-                       "stribeck_velocity_m_s", "adhesion_range_m", allow_zero=True)
+                       "stribeck_velocity_m_s", "adhesion_range_m", "film_n_s_per_m", allow_zero=True)
+        check_positive(self, "film_range_m")
 
 
 OBJECT_VARIANTS = ("cheese", "pancake", "rigid")

@@ -116,6 +116,15 @@ def kernel_params(obj: ObjectConfig, sim: SimConfig, effects: SheetEffects | Non
     p[K.P_VISC] = fx.viscous_n_s_per_m
     p[K.P_STRIBECK_V] = fx.stribeck_velocity_m_s
     p[K.P_ADHESION_RANGE] = fx.adhesion_range_m
+    if fx.adhesion_load and fx.adhesion_n > 0 and sim.contact_point != "node":
+        raise ValueError("SheetEffects.adhesion_load: implemented for contact_point 'node' only, "
+                         f"got {sim.contact_point!r}")
+    p[K.P_ADHESION_LOAD] = 1.0 if fx.adhesion_load else 0.0
+    if fx.film_n_s_per_m > 0 and sim.contact_point != "node":
+        raise ValueError("SheetEffects.film_n_s_per_m: implemented for contact_point 'node' only, "
+                         f"got {sim.contact_point!r}")
+    p[K.P_FILM_C] = fx.film_n_s_per_m
+    p[K.P_FILM_RANGE] = fx.film_range_m
     return p
 
 

@@ -41,7 +41,13 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no 'nnan'/'ninf': Na
  # adhesion range (m): > 0 lets the pull reach beyond contact, decaying as exp(-gap / range)
  P_ADHESION_RANGE,
  # 1: eq. (2)'s mu f uses the elastic part of eq. (1) only (a variant; 0 = the whole contact force, the paper)
- P_FRICTION_ELASTIC, P_NPARAM) = range(31)
+ P_FRICTION_ELASTIC,
+ # 1: the adhesion pull P_ADHESION acts on a touching node as a force of its own (the contact then carries weight
+ # + pull, so friction grows with it: Derjaguin's F = mu (N + A)); 0: it only lets the contact pull (tensile cap)
+ P_ADHESION_LOAD,
+ # squeeze film: air squeezed between a tile and the plate resists its plate-relative normal velocity,
+ # -c exp(-gap / range) v_n (N s/m per tile at contact; range in m)
+ P_FILM_C, P_FILM_RANGE, P_NPARAM) = range(34)
 
 # P_CONTACT_MODE values: where eq. (1)'s overlap is measured and where its force acts
 CONTACT_NODE = 0                  # under the node, force at the node
@@ -329,6 +335,9 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
     half_plate = prm[P_HALF_PLATE]
     adhesion = prm[P_ADHESION]
     adh_range = prm[P_ADHESION_RANGE]
+    adh_load = prm[P_ADHESION_LOAD] > 0.5
+    film_c = prm[P_FILM_C]
+    film_range = prm[P_FILM_RANGE]
     visc = prm[P_VISC]
     stribeck_v = prm[P_STRIBECK_V]
     # object centre's plate-frame y (for the two "legs")
@@ -554,6 +563,14 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                 react[3] -= fp * (r1 * nz - r2 * ny)
                 react[4] -= fp * (r2 * nx - r0 * nz)
                 react[5] -= fp * (r0 * ny - r1 * nx)
+            if film_c > 0.0 and a <= 0.0 and a > -8.0 * film_range and abs(lx) <= half_plate \
+                    and abs(ly) <= half_plate:
+                # effect "air_drag", squeeze-film form: the film resists the node's plate-relative normal speed
+                un_f = (v[i, 0] - (vp[0] + wp[1] * r2 - wp[2] * r1)) * nx \
+                    + (v[i, 1] - (vp[1] + wp[2] * r0 - wp[0] * r2)) * ny \
+                    + (v[i, 2] - (vp[2] + wp[0] * r1 - wp[1] * r0)) * nz
+                ff = -film_c * math.exp(a / film_range) * un_f
+                _apply_at_node(F, react, i, ff * nx, ff * ny, ff * nz, r0, r1, r2)
             continue
         # plate surface point velocity and acceleration at the node
         vs0 = vp[0] + wp[1] * r2 - wp[2] * r1
@@ -569,6 +586,12 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
         vr1 = v[i, 1] - vs1
         vr2 = v[i, 2] - vs2
         u = vr0 * nx + vr1 * ny + vr2 * nz          # separating normal velocity (= -da/dt)
+        if adh_load and adhesion > 0.0:
+            # effect "adhesion", load form: the pull acts on the touching node (before eq. (1) is solved for it)
+            _apply_at_node(F, react, i, -adhesion * nx, -adhesion * ny, -adhesion * nz, r0, r1, r2)
+        if film_c > 0.0:
+            # effect "air_drag", squeeze-film form, at contact (gap 0)
+            _apply_at_node(F, react, i, -film_c * u * nx, -film_c * u * ny, -film_c * u * nz, r0, r1, r2)
         fo = F[i, 0] * nx + F[i, 1] * ny + F[i, 2] * nz
         asn = as0 * nx + as1 * ny + as2 * nz
         # eq. (1), damping implicit in the node's normal velocity at the end of the step
@@ -576,7 +599,8 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
         fadh = 0.0
         if fnrm < 0.0:
             # effect "adhesion": the contact may pull, up to P_ADHESION newtons per node, while overlapping
-            fadh = max(fnrm, -adhesion)
+            # (the load form's pull is already on the node)
+            fadh = 0.0 if adh_load else max(fnrm, -adhesion)
             fnrm = 0.0
         ffr = min(fnrm, kcon * a ** pexp) if fric_elastic else fnrm
         ncon += 1

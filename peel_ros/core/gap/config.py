@@ -27,6 +27,11 @@ class GapConfig:
     floor_joint_ratio: float = 0.004     # |H - 1| of a joint (0.4 %: encoder + tracking tolerance)
     floor_sensing_mm: float = 0.15
     floor_sensing_omega_deg_s: float = 1.5
+    # structural uncertainty: every object statistic's SD also gets factor x |nominal - alternative| where the
+    # alternative is the paper's model with another admissible contact discretisation (SimConfig.contact_point)
+    floor_structural_factor: float = 1.0
+    structural_contact: str = "corners"
+    thrown_off_mm: float = 40.0          # the object left the 100 mm plate: its centre walked this far
     # --- decisions -------------------------------------------------------------------------------------------
     significant_gap: float = 2.0         # overall RMS z above this = a gap (z ~ N(0,1) under the null)
     run_significant_z: float = 3.0       # a run/stage "stands clear" of the scatter when its RMS z exceeds this
@@ -41,8 +46,11 @@ class GapConfig:
     # --- fit grids (1-D per candidate; 0 = the paper's model is always the first point) ---------------------
     adhesion_grid_n: tuple[float, ...] = (0.001, 0.004, 0.012)
     adhesion_range_mm: float = 0.5       # the range of the reaching form of adhesion (pull ~ exp(-gap / range))
+    adhesion_load_range_mm: float = 0.1  # the load form's pull beyond contact (a thin film's meniscus)
     stribeck_grid_m_s: tuple[float, ...] = (0.003, 0.015)
     air_drag_grid_n_s_per_m: tuple[float, ...] = (0.008, 0.025)
+    film_grid_n_s_per_m: tuple[float, ...] = (0.03, 0.1, 0.3)  # squeeze film at contact, N s/m per tile
+    film_range_mm: float = 0.1           # the film's coefficient falls as exp(-gap / range)
     viscous_grid_n_s_per_m: tuple[float, ...] = (0.004, 0.012)
     compliance_grid_hz: tuple[float, ...] = (32.0, 22.0)
     compliance_damping_ratio: float = 0.1
@@ -60,13 +68,18 @@ class GapConfig:
                        "floor_sensing_mm", "floor_sensing_omega_deg_s", "significant_gap", "run_significant_z",
                        "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
                        "compliance_damping_ratio", "compliance_damped_ratio", "adhesion_range_mm",
+                       "adhesion_load_range_mm", "film_range_mm",
                        "max_sinusoid_residual", "max_relative_phase_deg")
-        check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", allow_zero=True)
+        check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", "floor_structural_factor",
+                       allow_zero=True)
+        check_positive(self, "thrown_off_mm")
+        check(self.structural_contact in ("node", "corners", "lowest_point"), "GapConfig.structural_contact",
+              f"must be node, corners or lowest_point, got {self.structural_contact!r}")
         check(self.settle_s + 0.3 <= self.sim_duration_s, "GapConfig.settle_s",
               f"needs >= 0.3 s of window before sim_duration_s ({self.sim_duration_s})")
         check(isinstance(self.seeds, int) and self.seeds >= 2, "GapConfig.seeds", "must be an integer >= 2")
         check(self.min_reduction < 1.0, "GapConfig.min_reduction", "must be < 1")
-        for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz",
+        for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "film_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz",
                   "stribeck_grid_m_s"):
             g = getattr(self, n)
             check(len(g) >= 1 and all(v > 0 for v in g), f"GapConfig.{n}", "needs >= 1 positive value")

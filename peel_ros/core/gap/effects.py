@@ -36,7 +36,10 @@ COMPLIANCE_REF_HZ = 10.0
 #   viscous_friction: kinetic friction + c * slip speed ("viscous"), or a Stribeck fall from mu_s to mu_k
 #   plate_compliance: torsional resonance of bar + plate driven by the angular acceleration, lightly or well
 #   damped, or a bending mode driven by the linear acceleration (X)
-FORMS = {"adhesion": ("adhesion", "adhesion_range"), "air_drag": ("air_drag",),
+#   adhesion: ... or a pull that loads the contact while it touches (friction on weight + pull, Derjaguin)
+#   air_drag: still air on each tile's normal velocity ("air_drag"), or the film squeezed between sheet and plate,
+#   resisting the plate-relative normal velocity within ~0.1 mm of the plate ("film")
+FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "air_drag": ("air_drag", "film"),
          "viscous_friction": ("viscous", "stribeck"),
          "plate_compliance": ("compliance", "compliance_damped", "bending")}
 FORM_EFFECT = {f: e for e, fs in FORMS.items() for f in fs}
@@ -59,10 +62,12 @@ class Plate:
 def grid(cfg, name: str) -> tuple[float, ...]:
     """Strength nodes u of a grid effect or form (0 = the paper's model first). Compliance: u = (10 Hz / f_c)^2;
     Stribeck: u = the Stribeck velocity (m/s)."""
-    if name in ("adhesion", "adhesion_range"):
+    if name in ("adhesion", "adhesion_range", "adhesion_load"):
         g = cfg.adhesion_grid_n
     elif name == "air_drag":
         g = cfg.air_drag_grid_n_s_per_m
+    elif name == "film":
+        g = cfg.film_grid_n_s_per_m
     elif name in ("viscous_friction", "viscous"):
         g = cfg.viscous_grid_n_s_per_m
     elif name == "stribeck":
@@ -79,8 +84,12 @@ def sheet_effects(name: str, u: float, cfg=None) -> SheetEffects:
         return SheetEffects(adhesion_n=u)
     if name == "adhesion_range":
         return SheetEffects(adhesion_n=u, adhesion_range_m=cfg.adhesion_range_mm * 1e-3)
+    if name == "adhesion_load":
+        return SheetEffects(adhesion_n=u, adhesion_range_m=cfg.adhesion_load_range_mm * 1e-3, adhesion_load=True)
     if name == "air_drag":
         return SheetEffects(drag_lin_n_s_per_m=u)
+    if name == "film":
+        return SheetEffects(film_n_s_per_m=u, film_range_m=cfg.film_range_mm * 1e-3)
     if name in ("viscous_friction", "viscous"):
         return SheetEffects(viscous_n_s_per_m=u)
     if name == "stribeck":

@@ -22,13 +22,15 @@ SENS_EFFECTS = ("camera_latency",)
 # per form: (adhesion range: a meniscus of a wet/fatty film, 0.05-5 mm; Stribeck velocity 0.1-100 mm/s)
 FORM_PARAMS = {"adhesion": {"adhesion_mn_per_tile": (0.0, 50.0)},
                "adhesion_range": {"adhesion_mn_per_tile": (0.0, 50.0), "range_mm": (0.05, 5.0)},
+               "adhesion_load": {"adhesion_mn_per_tile": (0.0, 50.0), "range_mm": (0.0, 5.0)},
                "air_drag": {"drag_n_s_per_m_per_tile": (0.0, 1.0)},
+               "film": {"film_n_s_per_m_per_tile": (0.0, 5.0), "range_mm": (0.01, 5.0)},
                "viscous": {"viscous_n_s_per_m_per_tile": (0.0, 1.0)},
                "stribeck": {"stribeck_velocity_mm_s": (0.1, 100.0)},
                "compliance": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
                "compliance_damped": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
                "bending": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
-EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range"), "air_drag": ("air_drag",),
+EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "air_drag": ("air_drag", "film"),
                 "viscous_friction": ("viscous", "stribeck"),
                 "plate_compliance": ("compliance", "compliance_damped", "bending")}
 OBJ_FORMS = {e: f[0] for e, f in EFFECT_FORMS.items()}
@@ -126,8 +128,13 @@ class EffectsFile:
             return SheetEffects(adhesion_n=o.get("adhesion_mn_per_tile") * 1e-3)
         if o.form == "adhesion_range":
             return SheetEffects(adhesion_n=o.get("adhesion_mn_per_tile") * 1e-3, adhesion_range_m=o.get("range_mm") * 1e-3)
+        if o.form == "adhesion_load":
+            return SheetEffects(adhesion_n=o.get("adhesion_mn_per_tile") * 1e-3,
+                                adhesion_range_m=o.get("range_mm") * 1e-3, adhesion_load=True)
         if o.form == "air_drag":
             return SheetEffects(drag_lin_n_s_per_m=o.get("drag_n_s_per_m_per_tile"))
+        if o.form == "film":
+            return SheetEffects(film_n_s_per_m=o.get("film_n_s_per_m_per_tile"), film_range_m=o.get("range_mm") * 1e-3)
         if o.form == "stribeck":
             return SheetEffects(stribeck_velocity_m_s=o.get("stribeck_velocity_mm_s") * 1e-3)
         return SheetEffects(viscous_n_s_per_m=o.get("viscous_n_s_per_m_per_tile"))
@@ -317,8 +324,12 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
             params = (("adhesion_mn_per_tile", u * 1e3),)
         elif form == "adhesion_range":
             params = (("adhesion_mn_per_tile", u * 1e3), ("range_mm", cfg.adhesion_range_mm))
+        elif form == "adhesion_load":
+            params = (("adhesion_mn_per_tile", u * 1e3), ("range_mm", cfg.adhesion_load_range_mm))
         elif form == "air_drag":
             params = (("drag_n_s_per_m_per_tile", u),)
+        elif form == "film":
+            params = (("film_n_s_per_m_per_tile", u), ("range_mm", cfg.film_range_mm))
         elif form == "viscous":
             params = (("viscous_n_s_per_m_per_tile", u),)
         elif form == "stribeck":

@@ -26,6 +26,9 @@ from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimCon
 
 # ---- simulations -----------------------------------------------------------------------------------------------
 
+LATER_EFFECT_FIELDS = ("adhesion_load", "film_n_s_per_m", "film_range_m")
+SHEET_DEFAULTS = asdict(SheetEffects())
+
 @dataclass(frozen=True)
 class SimTask:
     run: int
@@ -37,12 +40,19 @@ class SimTask:
     seed: int
     t_obs: tuple
     cfg: object
+    contact: str = "node"   # SimConfig.contact_point: the nominal discretisation, or the structural check's
 
     @property
     def key(self):
         p = self.plate
-        return (self.run, round(p.amplitude_deg, 4), round(p.linear_amplitude_mm, 4), round(p.x_phase_deg, 3),
-                tuple(round(v, 9) for v in asdict(self.effects).values()), self.seed)
+        fx = asdict(self.effects)
+        # fields added to SheetEffects later enter the key only when set (older caches stay valid)
+        extra = tuple((f, fx.pop(f)) for f in LATER_EFFECT_FIELDS if fx[f] != SHEET_DEFAULTS[f])
+        for f in LATER_EFFECT_FIELDS:
+            fx.pop(f, None)
+        k = (self.run, round(p.amplitude_deg, 4), round(p.linear_amplitude_mm, 4), round(p.x_phase_deg, 3),
+             tuple(round(v, 9) for v in fx.values()), self.seed)
+        return k + extra + (() if self.contact == "node" else (self.contact,))
 
 
 def sim_worker(task: SimTask) -> dict:
@@ -51,7 +61,7 @@ def sim_worker(task: SimTask) -> dict:
 
     cfg = task.cfg
     sim = SimConfig(dt_s=cfg.sim_dt_s, duration_s=cfg.sim_duration_s, settle_s=cfg.settle_s, stop_on_failure=False,
-                    seed=task.seed)
+                    seed=task.seed, contact_point=task.contact)
     m = PlateMotion(amplitude_deg=task.plate.amplitude_deg, linear_amplitude_mm=task.plate.linear_amplitude_mm,
                     omega_p_rad_s=task.omega, ramp_s=task.ramp_s)
     fx = replace(task.effects, x_phase_deg=task.plate.x_phase_deg)
@@ -73,11 +83,12 @@ class SimBank:
         self.pending: dict = {}
         self.wall_s = 0.0
 
-    def request(self, r: int, plate: E.Plate, fx: SheetEffects = SheetEffects()) -> tuple:
+    def request(self, r: int, plate: E.Plate, fx: SheetEffects = SheetEffects(), contact: str = "node") -> tuple:
         run = self.runs[r]
         keys = []
         for s in range(self.cfg.seeds):
-            t = SimTask(r, self.obj, run.omega_p_rad_s, run.ramp_s, plate, fx, s, tuple(run.pose[:, 0]), self.cfg)
+            t = SimTask(r, self.obj, run.omega_p_rad_s, run.ramp_s, plate, fx, s, tuple(run.pose[:, 0]), self.cfg,
+                        contact)
             if t.key not in self.done:
                 self.pending[t.key] = t
             keys.append(t.key)
@@ -105,6 +116,8 @@ class SimBank:
             out[s] = float(a.mean())
             out[s + "_var"] = float(a.var(ddof=1)) if len(a) > 1 else 0.0
         out["omega_sd"] = math.sqrt(out["omega_deg_s_var"])
+        # share of the seeds whose object left the plate (centre beyond thrown_off_mm from its start)
+        out["thrown"] = float(np.mean([v["drift_mm"] > self.cfg.thrown_off_mm for v in vals]))
         with warnings.catch_warnings():  # a phase bin without vision samples stays NaN
             warnings.simplefilter("ignore", RuntimeWarning)
             out["prof_rate"] = np.nanmean([v["prof_rate"] for v in vals], axis=0).tolist()
@@ -116,8 +129,16 @@ class SimBank:
 # ---- z-scores ------------------------------------------------------------------------------------------------
 
 def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
-    """z of the object-stage statistics (6,) of one run against a model summary."""
+    """z of the object-stage statistics (6,) of one run against a model summary.
+
+    The variance is the seeds' scatter (1 + 1/S) + the floor^2 + the structural part real["struct"] (the
+    difference between two admissible discretisations of the paper's model at this run, see
+    structural_sd). A run whose object left the plate in reality (drift > thrown_off_mm) agrees with a model
+    that throws it off in some of its seeds: nothing after the throw is comparable, so its z is 0."""
     k = 1.0 + 1.0 / max(nseeds, 1)
+    if real["drift_mm"] > cfg.thrown_off_mm and model.get("thrown", 0.0) > 0.0:
+        return np.zeros(len(S.OBJ_STATS))
+    st = real.get("struct") or {}
     z = []
     for s in S.OBJ_STATS:
         if s == "omega_deg_s":
@@ -127,8 +148,19 @@ def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
         else:
             c = "cx" if s.startswith("cx") else "cy"
             fl = max(cfg.floor_cyc_mm, cfg.floor_cyc_frac * abs(complex(model[c + "_re"], model[c + "_im"])))
-        z.append((real[s] - model[s]) / math.sqrt(model[s + "_var"] * k + fl * fl))
+        z.append((real[s] - model[s]) / math.sqrt(model[s + "_var"] * k + fl * fl + st.get(s, 0.0) ** 2))
     return np.array(z)
+
+
+def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
+    """Per-statistic SD of the model's structural uncertainty at one run: factor x |nominal - alternative| (seed
+    means; the centre's fundamental as |dc| / sqrt 2 on each component). The paper does not pin the contact
+    discretisation down; where two admissible ones disagree, a gap of that size is not evidence of an effect."""
+    out = {s: factor * abs(nom[s] - alt[s]) for s in ("omega_deg_s", "drift_mm")}
+    for c in ("cx", "cy"):
+        d = abs(complex(nom[c + "_re"], nom[c + "_im"]) - complex(alt[c + "_re"], alt[c + "_im"]))
+        out[c + "_re"] = out[c + "_im"] = factor * d / math.sqrt(2.0)
+    return out
 
 
 def shifted(model: dict, omega: float, d: float) -> dict:
@@ -170,6 +202,7 @@ def interp_model(models: list[dict], nodes: np.ndarray, u: float) -> dict:
     out["prof_x"] = ((1 - a) * np.array(m0["prof_x"]) + a * np.array(m1["prof_x"])).tolist()
     out["phase"] = m0["phase"] if a < 0.5 else m1["phase"]
     out["n"] = min(m0["n"], m1["n"])
+    out["thrown"] = (1 - a) * m0.get("thrown", 0.0) + a * m1.get("thrown", 0.0)
     return out
 
 
@@ -219,6 +252,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         bank.done = sim_cache
     k_nom = [bank.request(i, p_obj[i]) for i in range(R)]
     k_cmd = [bank.request(i, p_cmd[i]) for i in range(R)]
+    k_alt = [bank.request(i, p_obj[i], contact=cfg.structural_contact) for i in range(R)] \
+        if cfg.floor_structural_factor > 0 else None
     grid_keys = {}
     for name in E.GRID_EFFECTS:
         if name not in effects:
@@ -231,6 +266,9 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     bank.run("gap: simulations")
     nom = [bank.summary(k) for k in k_nom]
     cmd = [bank.summary(k) for k in k_cmd]
+    alt = [bank.summary(k) for k in k_alt] if k_alt else None
+    for i in range(R):
+        real[i]["struct"] = structural_sd(nom[i], alt[i], cfg.floor_structural_factor) if alt else {}
     S_ = cfg.seeds
     rng = np.random.default_rng(rng_seed)
     boots = [rng.integers(0, R, R) for _ in range(cfg.bootstrap)]
@@ -913,15 +951,23 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
                                           fitted_value=val * 1e3,
                                           note="" if ok else "bootstrap SD exceeds half the value")}
     key, sc, unit = GRID_UNITS[name]
+    if form == "film":
+        key, unit = "film", "N s/m per tile at contact"
     b = np.array(boot, float) * sc if boot else np.zeros(0)
     unc = float(b.std()) if len(b) > 1 else None
     ok = val > 0 and unc is not None and unc < 0.5 * val * sc
     out = {key: dict(value=val * sc, uncertainty=unc, unit=unit, identifiable=bool(ok), fitted_value=val * sc,
                      note="" if ok else ("zero: the paper's model" if val <= 0 else "bootstrap SD exceeds half the value"))}
-    if form == "adhesion_range" and cfg is not None:
-        out["range"] = dict(value=cfg.adhesion_range_mm, uncertainty=None, unit="mm", identifiable=False,
-                            fitted_value=cfg.adhesion_range_mm,
-                            note="fixed by the form (reaching vs contact-only adhesion chosen, not fitted continuously)")
+    if form in ("adhesion_range", "adhesion_load") and cfg is not None:
+        rng = cfg.adhesion_range_mm if form == "adhesion_range" else cfg.adhesion_load_range_mm
+        out["range"] = dict(value=rng, uncertainty=None, unit="mm", identifiable=False, fitted_value=rng,
+                            note="fixed by the form (the forms are chosen among, not fitted continuously)")
+    if form == "film" and cfg is not None:
+        out["range"] = dict(value=cfg.film_range_mm, uncertainty=None, unit="mm", identifiable=False,
+                            fitted_value=cfg.film_range_mm, note="fixed by the form")
+    if form == "adhesion_load":
+        out["load"] = dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
+                           note="the pull loads the contact: friction on weight + pull (Derjaguin)")
     return out
 
 

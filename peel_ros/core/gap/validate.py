@@ -351,13 +351,18 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                    n_runs: int = 5, workers=None, scheduler=None, progress=True, keep: bool = False,
                    ground_truth: bool = False, log=None, split: str = "both", kinds=None,
                    sim_duration_s: float | None = None, first_case: int = 0, on_case=None,
-                   diagnose_effects=None) -> dict:
+                   diagnose_effects=None, cache_dir: Path | None = None) -> dict:
     """Draw n_cases from the reality (case i from the seed (seed, i): reproducible whatever n_cases), write each
     as one bag, diagnose it with only the bag and the nominal object YAML, then score (see score_reality).
 
     kinds: restrict the case kinds (e.g. ("single",)); sim_duration_s: shorter runs for smoke tests;
     first_case: index of the first case (a bench can run cases one by one); on_case(result): called after each
-    case with its compact result (case, read, shrink, verdict); diagnose_effects: restrict the library (tests)."""
+    case with its compact result (case, read, shrink, verdict); diagnose_effects: restrict the library (tests);
+    cache_dir: keep each case's bag, drawn case and finished simulations there (case_NNN/): a later call with the
+    same cache_dir re-diagnoses the same bags with the cached simulations (only new ones are computed), so a
+    change to the diagnosis' decisions is re-scored in seconds per case. The cache is keyed by the case's seed,
+    split and number of runs; a case drawn differently is simulated anew."""
+    import pickle
     import time
 
     from peel_ros.core.gap.bags import load_runs
@@ -382,21 +387,45 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
             rng = np.random.default_rng([seed, ci])
             kind = str(rng.choice(kinds)) if kinds else None
             case = RC.draw_case(rng, sp, n_runs, kind=kind)
-            cdir = base / f"case_{ci:03d}"
+            cdir = (Path(cache_dir) / f"{split}_s{seed}_r{n_runs}" if cache_dir else base) / f"case_{ci:03d}"
             bag = cdir / "bag"
-            cdir.mkdir(exist_ok=True)
-            if bag.exists():
-                shutil.rmtree(bag)
-            obj = RC.real_object(nominal, case)
-            tasks = [(obj, case, k, arm, cfg.omega_n_rad_s, cfg.sim_duration_s + 0.25, None) for k in range(n_runs)]
-            runs_sim = run_tasks(RC.simulate_run, tasks, workers=workers, scheduler=scheduler, progress=progress,
-                                 desc=f"case {ci + 1}/{first_case + n_cases}: reality runs")
-            RC.write_bag(bag, case, runs_sim, arm, ground_truth=ground_truth, writer_cls=BagWriter)
+            cdir.mkdir(parents=True, exist_ok=True)
+            stamp = dict(case=case, sim_duration_s=cfg.sim_duration_s, ground_truth=ground_truth)
+            cached = cache_dir is not None and bag.exists() and (cdir / "case.json").exists() and \
+                json.loads((cdir / "case.json").read_text()) == json.loads(json.dumps(stamp, default=float))
+            sim_cache: dict = {}
+            # what a cached simulation's statistics depend on besides its key (run, plate, effects, seed)
+            sim_key = dict(dt=cfg.sim_dt_s, duration=cfg.sim_duration_s, settle=cfg.settle_s,
+                           tail=cfg.drift_tail_s, omega_n=cfg.omega_n_rad_s, adhesion_range=cfg.adhesion_range_mm,
+                           damping=(cfg.compliance_damping_ratio, cfg.compliance_damped_ratio))
+            if cached and (cdir / "sims.pkl").exists():
+                with open(cdir / "sims.pkl", "rb") as fh:
+                    stored = pickle.load(fh)
+                if stored.get("sim_key") == sim_key:
+                    sim_cache = stored["done"]
+            if not cached:
+                if bag.exists():
+                    shutil.rmtree(bag)
+                obj = RC.real_object(nominal, case)
+                tasks = [(obj, case, k, arm, cfg.omega_n_rad_s, cfg.sim_duration_s + 0.25, None)
+                         for k in range(n_runs)]
+                runs_sim = run_tasks(RC.simulate_run, tasks, workers=workers, scheduler=scheduler, progress=progress,
+                                     desc=f"case {ci + 1}/{first_case + n_cases}: reality runs")
+                RC.write_bag(bag, case, runs_sim, arm, ground_truth=ground_truth, writer_cls=BagWriter)
+                if cache_dir is not None:
+                    (cdir / "case.json").write_text(json.dumps(stamp, default=float))
             t_sim = time.perf_counter() - t0
             # the diagnosis sees only the bag and the object YAML; the truth is written after it
             runs = load_runs([bag], arm, cfg)
             kw = {} if diagnose_effects is None else dict(effects=tuple(diagnose_effects))
-            rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress, **kw)
+            n_cached = len(sim_cache)
+            rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress,
+                           sim_cache=sim_cache, **kw)
+            if cache_dir is not None and len(sim_cache) > n_cached:
+                tmp = cdir / "sims.pkl.tmp"
+                with open(tmp, "wb") as fh:
+                    pickle.dump(dict(sim_key=sim_key, done=sim_cache), fh)
+                tmp.replace(cdir / "sims.pkl")
             rd = read_report(rep)
             sh = None
             if case["kind"] == "single":
@@ -416,7 +445,7 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                     f"(names {sorted(rd['names']) or '-'}, stages {sorted(rd['flagged']) or '-'}; "
                     f"gap {v['gap_before']:.2f} -> {v['gap_after']:.2f}, best {v['best_candidate']}; "
                     f"{t_sim:.0f} s reality + {time.perf_counter() - t0 - t_sim:.0f} s diagnosis)")
-            if not keep:
+            if not keep and cache_dir is None:
                 shutil.rmtree(bag, ignore_errors=True)
     finally:
         if not keep and workdir is None:
