@@ -219,3 +219,47 @@ def test_camera_latency_seen_against_ground_truth(tmp_path):
 def test_stamps_round_across_whole_seconds():
     assert B.BagWriter._split_ns(15.9999999997) == (16, 0)
     assert B.BagWriter._split_ns(2.25) == (2, 250000000)
+
+
+def _stats(**kw):
+    base = dict(omega_deg_s=100.0, drift_mm=2.0, cx_re=1.0, cx_im=0.0, cy_re=0.5, cy_im=0.0)
+    base.update(kw)
+    return base
+
+
+def _model(**kw):
+    m = _stats(**kw)
+    for s in list(m):
+        m[s + "_var"] = 0.0
+    m["thrown"] = 0.0
+    return m
+
+
+def test_structural_uncertainty_widens_the_object_z_by_the_discretisations_difference():
+    from peel_ros.core.gap.fit import object_z, structural_sd
+
+    cfg = load_gap_config(None)
+    real, nom = _stats(omega_deg_s=140.0), _model()
+    z0 = object_z(real, nom, cfg, 2)
+    # the other discretisation puts omega_B 30 deg/s higher at this run: a 40 deg/s gap is now ~1.3 sigma, not ~8
+    sd = structural_sd(nom, _model(omega_deg_s=130.0), 1.0)
+    assert sd["omega_deg_s"] == pytest.approx(30.0) and sd["drift_mm"] == 0.0
+    z1 = object_z(dict(real, struct=sd), nom, cfg, 2)
+    assert abs(z0[0]) == pytest.approx(40.0 / max(cfg.floor_omega_deg_s, cfg.floor_omega_frac * 100.0))
+    assert abs(z1[0]) == pytest.approx(40.0 / math.hypot(5.0, 30.0))
+    assert np.allclose(z0[1:], z1[1:])
+    # a complex difference of the centre fundamental is shared by its two components
+    sd = structural_sd(nom, _model(cx_re=1.3, cx_im=0.4), 2.0)
+    assert sd["cx_re"] == sd["cx_im"] == pytest.approx(2.0 * 0.5 / math.sqrt(2.0))
+
+
+def test_a_real_throw_agrees_only_with_a_model_that_throws():
+    from peel_ros.core.gap.fit import object_z
+
+    cfg = load_gap_config(None)
+    real = _stats(omega_deg_s=1500.0, drift_mm=cfg.thrown_off_mm + 100.0)
+    throws = dict(_model(), thrown=0.5)
+    assert np.all(object_z(real, throws, cfg, 2) == 0.0)
+    assert np.max(np.abs(object_z(real, _model(), cfg, 2))) > 50.0
+    # the model throwing the object off while the real one stays is a gap too
+    assert np.max(np.abs(object_z(_stats(), dict(_model(drift_mm=200.0), thrown=1.0), cfg, 2))) > 2 * cfg.run_significant_z

@@ -329,8 +329,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         else:
             C_obs = np.array([[complex(rr[c + "_re"], rr[c + "_im"]) for c in ("cx", "cy")] for rr in real])
             C_ref = np.array([[complex(m[c + "_re"], m[c + "_im"]) for c in ("cx", "cy")] for m in nom])
-            Wc = 1.0 / np.array([[m[c + "_re_var"] + m[c + "_im_var"] + cfg.floor_cyc_mm ** 2 for c in ("cx", "cy")]
-                                 for m in nom])
+            Wc = 1.0 / np.array([[m[c + "_re_var"] + m[c + "_im_var"] + cfg.floor_cyc_mm ** 2 + _struct2(rr, c)
+                                  for c in ("cx", "cy")] for m, rr in zip(nom, real)])
         cam = {}
         for form, jit in (("delay", False), ("delay+jitter", True)):
             fitc = lambda idx, jit=jit: E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jit)
@@ -392,7 +392,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     bank.run("gap: end-to-end predictions")
     e2e_models = {an: [[bank.summary(k) for k in ks[i]] for i in range(R)] for an, ks in e2e_keys.items()}
     overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R)
-    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg)
+    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg, alt=alt)
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
@@ -406,8 +406,8 @@ def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, jitter: boo
     else:
         C_obs = np.array([[complex(rr[k + "_re"], rr[k + "_im"]) for k in ("cx", "cy")] for rr in real])
         C_ref = np.array([[complex(m[k + "_re"], m[k + "_im"]) for k in ("cx", "cy")] for m in c.pred])
-        Wc = 1.0 / np.array([[m[k + "_re_var"] + m[k + "_im_var"] + cfg.floor_cyc_mm ** 2 for k in ("cx", "cy")]
-                             for m in c.pred])
+        Wc = 1.0 / np.array([[m[k + "_re_var"] + m[k + "_im_var"] + cfg.floor_cyc_mm ** 2 + _struct2(rr, k)
+                              for k in ("cx", "cy")] for m, rr in zip(c.pred, real)])
     loo = [E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jitter)
            for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
     preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
@@ -416,6 +416,12 @@ def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, jitter: boo
                     (c.params_all, E.fit_camera(omegas, C_obs, C_ref, Wc, jitter)), list(zip(c.params_loo, loo)), [])
     out.form = c.form
     return out
+
+
+def _struct2(real: dict, c: str) -> float:
+    """The structural variance of the centre fundamental c ('cx' or 'cy') of one run (both components)."""
+    st = real.get("struct") or {}
+    return st.get(c + "_re", 0.0) ** 2 + st.get(c + "_im", 0.0) ** 2
 
 
 def _stage_test(zs0, zs1, stage, cfg) -> dict:
@@ -842,6 +848,9 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
             object_dynamics=dict(
                 real_omega_deg_s=real[i]["omega_deg_s"], sim_omega_deg_s=nom[i]["omega_deg_s"],
                 sim_omega_sd_deg_s=nom[i]["omega_sd"], real_drift_mm=real[i]["drift_mm"],
+                sim_alt_omega_deg_s=(extra["alt"][i]["omega_deg_s"] if extra.get("alt") else None),
+                structural_sd_omega_deg_s=(real[i].get("struct") or {}).get("omega_deg_s"),
+                real_thrown_off=bool(real[i]["drift_mm"] > cfg.thrown_off_mm),
                 sim_drift_mm=nom[i]["drift_mm"], cycle_phase_err_deg=_phase_err_deg(real[i], nom[i]),
                 sim_locomotion_phase=nom[i]["phase"], gap=_rms(zr["object_dynamics"]),
                 z=zr["object_dynamics"].tolist(),

@@ -247,8 +247,10 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         f"<td>{'—' if r['sensing'] is None else format(r['sensing']['gap'], '.1f')}</td>"
         f"<td>{r['object_dynamics']['real_omega_deg_s']:.1f}</td><td>{r['omega_cmd_sim_deg_s']:.1f} ± "
         f"{r['object_dynamics']['sim_omega_sd_deg_s']:.1f}</td>"
+        f"<td>{'—' if r['object_dynamics'].get('sim_alt_omega_deg_s') is None else format(r['object_dynamics']['sim_alt_omega_deg_s'], '.1f')}</td>"
         f"<td>{'—' if r['after'].get('omega_deg_s') is None else format(r['after']['omega_deg_s'], '.1f')}</td>"
-        f"<td>{e(str(r['object_dynamics']['sim_locomotion_phase']))}</td></tr>"
+        f"<td>{e(str(r['object_dynamics']['sim_locomotion_phase']))}"
+        f"{' (thrown off in reality)' if r['object_dynamics'].get('real_thrown_off') else ''}</td></tr>"
         for r in rep["runs"])
     imgs = "".join(f"<h3>{e(t)}</h3><img src='{f}' style='max-width:100%'>" for f, t in figs)
     names = " + ".join(v.get("effects") or []) or v["effect"]
@@ -277,7 +279,8 @@ th{{background:#f3f3f3}} .v{{font-size:20px}}</style>
 <th>excess removed (%)</th><th>omega_B RMS error (deg/s)</th><th>parameters (all runs)</th></tr>{rows}</table>
 <h2>Runs (paper's model)</h2><table><tr><th>run</th><th>omega_p/omega_n (1)</th><th>A_p (deg)</th><th>B_p (mm)</th>
 <th>actuation RMS z</th><th>object RMS z</th><th>sensing RMS z</th><th>omega_B measured (deg/s)</th>
-<th>omega_B sim (deg/s, ± SD over seeds)</th><th>omega_B sim + effects (deg/s, held-out)</th><th>sim locomotion phase</th></tr>{runs}</table>
+<th>omega_B sim (deg/s, ± SD over seeds)</th><th>omega_B sim, other contact discretisation (deg/s; structural check)</th>
+<th>omega_B sim + effects (deg/s, held-out)</th><th>sim locomotion phase</th></tr>{runs}</table>
 {imgs}</body></html>"""
     (d / "report.html").write_text(doc, encoding="utf-8")
 
