@@ -140,6 +140,32 @@ def test_effects_file_round_trip_and_refusals(tmp_path):
         load_effects(tmp_path / "missing.yaml")
 
 
+@pytest.mark.parametrize("form,params,check", [
+    ("adhesion_load", {"adhesion_mn_per_tile": 5.0, "range_mm": 0.1},
+     lambda fx: fx.adhesion_load and fx.adhesion_n == pytest.approx(5e-3) and fx.adhesion_range_m == pytest.approx(1e-4)),
+])
+def test_effects_file_carries_the_newer_object_forms(form, params, check):
+    d = json.loads(json.dumps(GOOD))
+    d["object_dynamics"] = {"effect": "adhesion", "form": form, "parameters": params}
+    ef = parse_effects(d)
+    assert check(ef.sheet_effects())
+    assert parse_effects(effects_to_dict(ef)) == ef
+    d["object_dynamics"]["parameters"] = dict(params, range_mm=9.0)
+    with pytest.raises(ConfigError, match="range_mm"):
+        parse_effects(d)
+
+
+def test_effects_file_carries_the_film_form():
+    d = json.loads(json.dumps(GOOD))
+    d["object_dynamics"] = {"effect": "air_drag", "form": "film",
+                            "parameters": {"film_n_s_per_m_per_tile": 0.1, "range_mm": 0.1}}
+    fx = parse_effects(d).sheet_effects()
+    assert fx.film_n_s_per_m == pytest.approx(0.1) and fx.film_range_m == pytest.approx(1e-4)
+    d["object_dynamics"]["form"] = "adhesion_load"   # a form of another effect
+    with pytest.raises(ConfigError, match="form"):
+        parse_effects(d)
+
+
 def test_cli_simulate_with_effects(tmp_path, capsys):
     import yaml
 
