@@ -341,3 +341,23 @@ def test_camera_family_latency_and_jitter():
     assert float(f) == pytest.approx(d, abs=0.0015) and f.sigma == pytest.approx(sig, abs=0.002)
     f0 = E.fit_camera(om, C_obs, C_ref, np.ones((4, 2)), jitter=False)
     assert f0.sigma == 0.0 and float(f0) == pytest.approx(d, abs=0.002)
+
+
+def test_camera_stamped_early_fits_a_negative_offset():
+    """A frame stamped at the start of a rolling readout is early against the rows' mean capture time: the
+    camera family fits a negative offset (down to -30 ms), from sampling, not from its own formula."""
+    from peel_ros.core.gap import effects as E
+
+    rng = np.random.default_rng(5)
+    om = np.array([1.6, 2.0, 2.4, 2.8]) * WN
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (4, 2))) * 0.8
+    t = np.arange(0.0, 4.0, 1 / 60)
+    C_obs = np.zeros_like(C_ref)
+    early = 0.012     # rows read over 24 ms after the stamp: the mean row is 12 ms after it
+    for i, w in enumerate(om):
+        for k in range(2):
+            v = np.imag(C_ref[i, k] * np.exp(1j * w * (t + early)))
+            C_obs[i, k] = B.fit_sinusoid(t, v, w, 0.0)[2]
+    f = E.fit_camera(om, C_obs, C_ref, np.ones((4, 2)), jitter=False)
+    assert float(f) == pytest.approx(-early, abs=5e-4)
+    assert E.fit_camera(om, C_ref * np.exp(1j * om[:, None] * 0.05), C_ref, np.ones((4, 2)), False) >= E.CAMERA_OFFSET_MIN_S

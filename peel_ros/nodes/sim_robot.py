@@ -181,12 +181,13 @@ class SimRobot(Node):
 
     # ---- parameters -------------------------------------------------------------------------------------
     def _camera_stamp(self, t_capture: float) -> float:
-        """The image's stamp: the capture time plus the effects file's camera latency (and jitter), increasing."""
+        """The image's stamp: the capture time plus the effects file's camera offset (late > 0, early < 0) and
+        jitter, never earlier than the offset alone allows, increasing."""
         if self._cam_delay_s == 0.0 and self._cam_jitter_s == 0.0:
             return t_capture
         t = t_capture + self._cam_delay_s + (self._cam_jitter_s * float(self._cam_rng.standard_normal())
                                              if self._cam_jitter_s > 0 else 0.0)
-        t = max(t, t_capture, self._last_cam_stamp + 1e-6)
+        t = max(t, t_capture + min(self._cam_delay_s, 0.0), self._last_cam_stamp + 1e-6)
         self._last_cam_stamp = t
         return t
 

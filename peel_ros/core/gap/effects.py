@@ -227,21 +227,27 @@ def camera_H(omega: float, d) -> complex:
 
 
 JITTER_MAX_S = 0.02   # 20 ms SD: beyond a frame period at 60 Hz, a camera that bad would be noticed
+# the stamp may also be EARLY against the mean capture time: a frame stamped at the start of its exposure or of
+# its readout (a rolling shutter reads the rows over 10-30 ms) is early by half the exposure plus half the
+# readout, up to ~30 ms at 30 fps; so the fitted offset d spans -30 ms (early) to +150 ms (late)
+CAMERA_OFFSET_MIN_S = -0.03
 
 
 def fit_camera(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray, jitter: bool,
                d_max: float = 0.15) -> CamFit:
-    """(d, sigma) minimising sum w |C_obs - C_ref camera_H|^2 on a grid (d 0.25 ms steps then fine; sigma 0-20 ms)."""
+    """(d, sigma) minimising sum w |C_obs - C_ref camera_H|^2 on a grid (d from CAMERA_OFFSET_MIN_S to d_max in
+    0.25 ms steps then fine; sigma 0-20 ms)."""
     sig = np.linspace(0.0, JITTER_MAX_S, 41) if jitter else np.zeros(1)
     om = omegas[:, None]
 
     def cost(d, s):
         return float(np.sum(w * np.abs(C_obs - C_ref * np.exp(-1j * om * d) * np.exp(-0.5 * (om * s) ** 2)) ** 2))
 
-    ds = np.linspace(0.0, d_max, 601)
+    d_min = CAMERA_OFFSET_MIN_S
+    ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2.5e-4)) + 1)
     best = min(((cost(d, s), d, s) for d in ds for s in sig))
     _, d0, s0 = best
-    fine_d = np.linspace(max(0.0, d0 - d_max / 600), d0 + d_max / 600, 21)
+    fine_d = np.linspace(max(d_min, d0 - 2.5e-4), d0 + 2.5e-4, 21)
     fine_s = np.linspace(max(0.0, s0 - JITTER_MAX_S / 40), min(JITTER_MAX_S, s0 + JITTER_MAX_S / 40), 9) if jitter \
         else np.zeros(1)
     _, d1, s1 = min(((cost(d, s), d, s) for d in fine_d for s in fine_s))

@@ -35,6 +35,7 @@ EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "ai
                 "plate_compliance": ("compliance", "compliance_damped", "bending")}
 OBJ_FORMS = {e: f[0] for e, f in EFFECT_FORMS.items()}
 DELAY_MS_MAX = {"actuation": 200.0, "sensing": 500.0}
+CAMERA_EARLY_MS_MAX = -30.0   # a stamp may be early by up to half an exposure + half a rolling readout
 
 
 def _num(where: str, v, lo: float, hi: float) -> float:
@@ -239,8 +240,9 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         for key in keys:
             if key not in p:
                 raise ConfigError(f"{w}.parameters.{key}: required by camera_latency ({form})")
-        sens = SensingEffect("camera_latency", form, _num(f"{w}.parameters.delay_ms", p["delay_ms"], 0.0,
-                                                          DELAY_MS_MAX["sensing"]),
+        # negative: stamped early against the mean capture time (start of exposure or of a rolling readout)
+        sens = SensingEffect("camera_latency", form, _num(f"{w}.parameters.delay_ms", p["delay_ms"],
+                                                          CAMERA_EARLY_MS_MAX, DELAY_MS_MAX["sensing"]),
                              _num(f"{w}.parameters.jitter_ms", p["jitter_ms"], 0.0, 20.0) if "jitter_ms" in p else 0.0)
     return EffectsFile(act, obj, sens)
 

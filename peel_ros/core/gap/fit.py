@@ -929,7 +929,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     if name == "camera_latency":
         b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
         unc = float(b.std()) if len(b) > 1 else None
-        ok = unc is not None and unc < max(0.5 * val * 1e3, 2.0)
+        ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
         out = {"delay": dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
                              note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)}
         sg = getattr(val, "sigma", None)
