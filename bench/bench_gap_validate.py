@@ -122,7 +122,7 @@ def main() -> int:
     ap.add_argument("--no-dt-check", action="store_true")
     ap.add_argument("--cases", type=int, default=0)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--split", choices=("both", "calibration", "heldout"), default="heldout")
+    ap.add_argument("--split", choices=("both", "calibration", "heldout", "fresh"), default="heldout")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--seeds", type=int, default=2, help="simulator starts per run in the diagnosis")
     ap.add_argument("--workers", type=int, default=None)

@@ -156,6 +156,8 @@ def _slip_ode(ax, geff, mu_of_v, dur=0.04, n=20000):
     (ContactForms(friction="log_strengthening", friction_a=0.08, friction_b=1e-3), lambda v, N: 0.4 * (1 + 0.08 * math.log1p(v / 1e-3))),
     (ContactForms(friction="stribeck_lorentz", friction_a=0.05), lambda v, N: 0.4 + 0.35 / (1 + (v / 0.05) ** 2)),
     (ContactForms(friction="load_dependent", friction_a=0.3), lambda v, N: 0.4 * min(max(N ** -0.3, 0.5), 2.0)),
+    (ContactForms(friction="stribeck_exp", friction_a=0.01, friction_b=0.7),
+     lambda v, N: 0.4 + 0.35 * math.exp(-((v / 0.01) ** 0.7))),
 ])
 def test_friction_forms_slide_as_their_law_says(cf, mu):
     obj = ObjectConfig()
@@ -177,10 +179,11 @@ def test_adhesion_pulls_the_sheet_into_the_contact():
     z = {}
     for name, cf in (("none", ContactForms()),
                      ("exp", ContactForms(adhesion="exp_decay", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4)),
-                     ("breakoff", ContactForms(adhesion="break_off", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4))):
+                     ("breakoff", ContactForms(adhesion="break_off", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4)),
+                     ("meniscus", ContactForms(adhesion="meniscus", adhesion_n=2 * m * 9.81, adhesion_len_m=3e-4))):
         r = simulate_reality(obj, tr, num, cf, seed=0)
         z[name] = float(r["tiles"][-1, :, 2].mean())
-    for name, F in (("none", 0.0), ("exp", 2 * m * 9.81), ("breakoff", 2 * m * 9.81)):
+    for name, F in (("none", 0.0), ("exp", 2 * m * 9.81), ("breakoff", 2 * m * 9.81), ("meniscus", 2 * m * 9.81)):
         a = ((m * 9.81 + F) / obj.k_contact_si) ** (1 / obj.contact_exponent)
         assert z[name] == pytest.approx(obj.thickness_m / 2 - a, abs=0.03 * a), name
 
@@ -231,6 +234,14 @@ def test_actuation_forms_match_their_transfer_functions():
                                          jitter_phase=[0.0, 1.0, 2.0]), t, cmd)
     ph = -np.angle(_ratio(t, dj[:, 3], cmd(t)[:, 3], w)) / w
     assert ph == pytest.approx(0.02, abs=0.002)
+    # backlash after a lag: the output never leaves the input by more than half the play, and (describing
+    # function of a play of half width h on an amplitude A) its fundamental loses amplitude and phase
+    pl = RE.actuate("backlash_lag", dict(tau_s=[3e-3, 3e-3], play_frac=[0.1, 0.1]), t, cmd)
+    lag = RE.actuate("backlash_lag", dict(tau_s=[3e-3, 3e-3], play_frac=[0.0, 0.0]), t, cmd)
+    assert np.abs(pl[:, 3] - lag[:, 3]).max() <= 0.1 * 0.15 + 1e-12
+    Hb, Hl = _ratio(t, pl[:, 3], cmd(t)[:, 3], w), _ratio(t, lag[:, 3], cmd(t)[:, 3], w)
+    assert Hl == pytest.approx(1 / (1 + 1j * w * 3e-3), abs=0.005)
+    assert abs(Hb) < abs(Hl) - 0.03 and np.angle(Hb) < np.angle(Hl) - 0.02
 
 
 def test_compliance_forms_move_the_plate_off_the_joints():
@@ -285,6 +296,11 @@ def test_sensing_forms_see_the_object_late_or_skewed():
                                rng, pose_from_tiles)
     # rows read over 20 ms: the centre is seen ~10 ms after the first row; the frame stamped 5 ms after it
     assert (x / v - (st - 0.005)).mean() == pytest.approx(0.010, abs=0.001)
+    # motion blur: the pose is the mean over the exposure, i.e. of mid-exposure; stamped at its start + latency
+    st, x, y, yaw = RE.observe("motion_blur", dict(fps=30.0, exposure_s=0.012, latency_s=0.02), rt, tiles, xy,
+                               0.1, 0.9, rng, pose_from_tiles)
+    assert np.diff(st).mean() == pytest.approx(1 / 30, rel=1e-6)
+    assert (x / v - (st - 0.02)).mean() == pytest.approx(0.006, abs=2e-4)
 
 
 # ---- end to end -----------------------------------------------------------------------------------------------

@@ -299,7 +299,7 @@ def stage_shrinkage(rep: dict, family: str, stage: str, read: dict) -> float | N
 def score_reality(results: list[dict]) -> dict:
     """Figures of merit and confusion tables of diagnosed reality cases (each: case, report), per split."""
     out = {}
-    for split in ("calibration", "heldout"):
+    for split in ("calibration", "heldout", "fresh"):
         rs = [r for r in results if r["case"]["split"] == split]
         conf_eff: dict = {}
         conf_stage: dict = {}
@@ -495,11 +495,12 @@ def format_tables(res: dict) -> str:
     """The per-split tables as Markdown (for people: the CLI and the bench print it)."""
     lines = []
     f = lambda v: "n/a" if v is None else f"{v:.0%}"
-    for split in ("calibration", "heldout"):
+    for split in ("calibration", "heldout", "fresh"):
         s = res.get(split)
         if not s or not s["cases"]:
             continue
-        title = "calibration forms" if split == "calibration" else "held-out forms (never used for any threshold)"
+        title = {"calibration": "calibration forms", "heldout": "held-out forms (never used for any threshold)",
+                 "fresh": "fresh forms (written after the library's latest forms; never seen by its design)"}[split]
         lines.append(f"\n### {title}: {s['cases']} cases\n")
         for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
             conf = s[key]

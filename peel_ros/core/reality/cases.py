@@ -74,7 +74,7 @@ def real_object(nominal: ObjectConfig, case: dict) -> ObjectConfig:
         p = e["params"]
         if e["form"] == "softer_sheet":
             obj = replace(obj, bending_stiffness_scale=obj.bending_stiffness_scale * p["k_b_scale"])
-        elif e["form"] == "heavier_sheet":
+        elif e["form"] in ("heavier_sheet", "lighter_sheet"):
             obj = replace(obj, mass_g=obj.mass_g * p["mass_scale"])
         elif e["form"] == "lower_mu_s":
             mus = obj.mu_s * p["mu_s_scale"]
@@ -90,6 +90,10 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, adhesion="exp_decay", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
         elif f == "adhesion_breakoff":
             cf = replace(cf, adhesion="break_off", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
+        elif f == "adhesion_meniscus":
+            cf = replace(cf, adhesion="meniscus", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
+        elif f == "stribeck_exp":
+            cf = replace(cf, friction="stribeck_exp", friction_a=p["v_s_m_s"], friction_b=p["delta"])
         elif f == "stribeck_lorentz":
             cf = replace(cf, friction="stribeck_lorentz", friction_a=p["v_s_m_s"])
         elif f == "log_strengthening":

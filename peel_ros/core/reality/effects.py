@@ -2,8 +2,10 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of two splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
-never are (the validation reports them in a separate table).
+to one of three splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+never are (the validation reports them in a separate table), and ``fresh`` forms were written after the
+library's latest forms (some of which were added after looking at held-out failures), so that no decision of
+the diagnosis' design has seen them.
 
 Ranges (drawn uniformly) and why:
 
@@ -42,6 +44,16 @@ sensing (the vision pose)
                     SD 1-4 ms (processing time varies)
   rolling_shutter   rows read out over 8-25 ms along the plate's y, each tile seen at its row's time, the
                     frame stamped at its first row plus a latency of 0-20 ms
+fresh (written after the library's adhesion load form, squeeze-film form and signed camera offset)
+  backlash_lag      first-order loop (tau 2-6 ms) followed by a play of width b x the joint's commanded
+                    amplitude, b 0.03-0.12 (worn gears; describing function: amplitude and phase both fall)
+  adhesion_meniscus a capillary meniscus: F0 (1 - h / h_r) for h < h_r (full F0 while touching), F0 0.3-3 x m g,
+                    rupture distance h_r 0.1-0.5 mm
+  stribeck_exp      mu_k(v) = mu_k + (mu_s - mu_k) exp(-(v / v_s)^delta), v_s 3-30 mm/s, delta 0.5-2
+                    (Armstrong-Helouvry's generalised Stribeck curve)
+  motion_blur       30 or 60 fps, exposure 4-16 ms: the pose is that of the tiles averaged over the exposure,
+                    stamped at its start plus a latency of 0-30 ms
+  lighter_sheet     (outside) mass x 0.6-0.8
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -74,6 +86,11 @@ FORMS = {
     "lower_mu_s": ("outside", "object_dynamics", "calibration"),
     "heavier_sheet": ("outside", "object_dynamics", "heldout"),
     "plate_tilt": ("outside", "object_dynamics", "heldout"),
+    "backlash_lag": ("actuation", "actuation", "fresh"),
+    "adhesion_meniscus": ("adhesion", "object_dynamics", "fresh"),
+    "stribeck_exp": ("friction", "object_dynamics", "fresh"),
+    "motion_blur": ("sensing", "sensing", "fresh"),
+    "lighter_sheet": ("outside", "object_dynamics", "fresh"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -125,6 +142,16 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(mass_scale=u(1.3, 1.6))
     if form == "plate_tilt":
         return dict(tilt_deg=u(1.5, 4.0) * float(rng.choice([-1.0, 1.0])))
+    if form == "backlash_lag":
+        return dict(tau_s=[u(2e-3, 6e-3), u(2e-3, 6e-3)], play_frac=[u(0.03, 0.12), u(0.03, 0.12)])
+    if form == "adhesion_meniscus":
+        return dict(force_n=u(0.3, 3.0) * TILE_WEIGHT_N, length_m=u(1e-4, 5e-4))
+    if form == "stribeck_exp":
+        return dict(v_s_m_s=u(0.003, 0.030), delta=u(0.5, 2.0))
+    if form == "motion_blur":
+        return dict(fps=float(rng.choice([30.0, 60.0])), exposure_s=u(0.004, 0.016), latency_s=u(0.0, 0.030))
+    if form == "lighter_sheet":
+        return dict(mass_scale=u(0.6, 0.8))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -144,6 +171,16 @@ def _lfilter_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
     """Continuous transfer function num/den applied to x (sampled at dt, at rest before x[0]), bilinear."""
     b, a = signal.bilinear(num, den, fs=1.0 / dt)
     return signal.lfilter(b, a, x)
+
+
+@nb.njit(cache=True)
+def _play(x, width):
+    """Backlash (play) of total width: the output stays until the input pushes it from one side."""
+    y = np.zeros_like(x)
+    h = 0.5 * width
+    for i in range(1, len(x)):
+        y[i] = min(max(y[i - 1], x[i] - h), x[i] + h)
+    return y
 
 
 @nb.njit(cache=True)
@@ -185,6 +222,10 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             out[:, j] = _lfilter_ct([1.0], [tau ** 3, 3 * tau ** 2, 3 * tau, 1.0], dq[:, j], dt)
         elif form == "slew_limited":
             out[:, j] = _slew(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], p["v_max_rad_s"][g])
+        elif form == "backlash_lag":
+            tau = p["tau_s"][g]
+            lag = _lfilter_ct([1.0], [tau, 1.0], dq[:, j], dt)
+            out[:, j] = _play(np.ascontiguousarray(lag), p["play_frac"][g] * 2.0 * float(np.max(np.abs(dq[:, j]))))
         else:
             raise ValueError(f"{form!r} is not an actuation form")
     return out
@@ -254,7 +295,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
 
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
-    fps = p["fps"] if form == "frame_latency" else 60.0
+    fps = p["fps"] if form in ("frame_latency", "motion_blur") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
 
@@ -275,6 +316,12 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         span = np.maximum(P0[..., 1].max(axis=1, keepdims=True) - P0[..., 1].min(axis=1, keepdims=True), 1e-6)
         tq = t_exp[:, None] + p["readout_s"] * yrel / span
         x, y, yaw = pose_fn(layout, tiles_at(tq))
+        stamps = t_exp + p["latency_s"]
+    elif form == "motion_blur":
+        # the image integrates the exposure: the tiles' mean position over it (9 sub-samples)
+        sub = np.linspace(0.0, p["exposure_s"], 9)
+        P = np.mean([tiles_at(t_exp + s) for s in sub], axis=0)
+        x, y, yaw = pose_fn(layout, P)
         stamps = t_exp + p["latency_s"]
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))

@@ -27,9 +27,11 @@ import numpy as np
 
 (R_M, R_I0, R_I1, R_I2, R_KC, R_CC, R_KSH, R_CSH, R_KB, R_CB, R_KYAW, R_CYAW, R_KCON, R_CCON, R_EXP,
  R_MUS, R_MUK, R_KT, R_CT, R_HALF_D, R_HALF_L, R_GAUSS, R_HALF_PLATE, R_G,
- R_ADH_MODE, R_ADH_F, R_ADH_LEN,            # adhesion: 1 = exp(-h / len), 2 = constant up to h < len
+ R_ADH_MODE, R_ADH_F, R_ADH_LEN,            # adhesion: 1 = exp(-h / len), 2 = constant up to h < len,
+                                            # 3 = meniscus F (1 - h / len) up to its rupture at h = len
  R_FRIC_MODE, R_FRIC_A, R_FRIC_B,           # friction: 1 Stribeck-Lorentz (v_s), 2 log-strengthening (beta,
-                                            # v_ref), 3 load-dependent (gamma, N0)
+                                            # v_ref), 3 load-dependent (gamma, N0), 4 generalised Stribeck
+                                            # exp(-(v / v_s)^delta) (v_s, delta)
  R_SQ_C, R_SQ_HREF, R_SQ_HMIN,              # squeeze-film air: c (h_ref / h)^3 on the normal velocity
  R_NPARAM) = range(34)
 
@@ -183,7 +185,7 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
     reach = 2e-3 if sq_c > 0.0 else 0.0
     if adh_mode == 1:
         reach = max(reach, 8.0 * adh_len)
-    elif adh_mode == 2:
+    elif adh_mode == 2 or adh_mode == 3:
         reach = max(reach, adh_len)
     P = np.empty(3)
     rp = np.empty(3)
@@ -222,6 +224,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
                 fz -= adh_f * math.exp(-gap / adh_len)
             elif adh_mode == 2 and gap < adh_len:
                 fz -= adh_f
+            elif adh_mode == 3 and gap < adh_len:
+                fz -= adh_f * (1.0 - gap / adh_len)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -241,6 +245,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
                     muk_e = muk * (1.0 + fa_ * math.log(1.0 + vm / fb_))
                     if muk_e > mus_e:
                         mus_e = muk_e
+                elif fr_mode == 4:    # generalised Stribeck (Armstrong-Helouvry): exp(-(v / v_s)^delta)
+                    muk_e = muk + (mus - muk) * math.exp(-((vm / fa_) ** fb_))
                 elif fr_mode == 3:    # load dependent: mu ~ (N / N0)^-gamma (soft Hertzian contact)
                     fac = (fnc / fb_) ** (-fa_)
                     fac = min(max(fac, 0.5), 2.0)
