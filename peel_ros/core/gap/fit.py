@@ -974,9 +974,6 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     if form == "film" and cfg is not None:
         out["range"] = dict(value=cfg.film_range_mm, uncertainty=None, unit="mm", identifiable=False,
                             fitted_value=cfg.film_range_mm, note="fixed by the form")
-    if form == "adhesion_load":
-        out["load"] = dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
-                           note="the pull loads the contact: friction on weight + pull (Derjaguin)")
     return out
 
 
