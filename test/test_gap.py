@@ -260,6 +260,7 @@ def test_a_real_throw_agrees_only_with_a_model_that_throws():
     real = _stats(omega_deg_s=1500.0, drift_mm=cfg.thrown_off_mm + 100.0)
     throws = dict(_model(), thrown=0.5)
     assert np.all(object_z(real, throws, cfg, 2) == 0.0)
+    assert np.all(object_z(real, dict(_model(), failed=0.5), cfg, 2) == 0.0)   # fails the paper's criterion
     assert np.max(np.abs(object_z(real, _model(), cfg, 2))) > 50.0
     # the model throwing the object off while the real one stays is a gap too
     assert np.max(np.abs(object_z(_stats(), dict(_model(drift_mm=200.0), thrown=1.0), cfg, 2))) > 2 * cfg.run_significant_z

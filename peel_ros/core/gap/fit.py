@@ -118,6 +118,8 @@ class SimBank:
         out["omega_sd"] = math.sqrt(out["omega_deg_s_var"])
         # share of the seeds whose object left the plate (centre beyond thrown_off_mm from its start)
         out["thrown"] = float(np.mean([v["drift_mm"] > self.cfg.thrown_off_mm for v in vals]))
+        # share of the seeds that fail the paper's criterion (slip > 10 mm, turned over, thrown) in the window
+        out["failed"] = float(np.mean([v["phase"] == "failure" for v in vals]))
         with warnings.catch_warnings():  # a phase bin without vision samples stays NaN
             warnings.simplefilter("ignore", RuntimeWarning)
             out["prof_rate"] = np.nanmean([v["prof_rate"] for v in vals], axis=0).tolist()
@@ -134,9 +136,10 @@ def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
     The variance is the seeds' scatter (1 + 1/S) + the floor^2 + the structural part real["struct"] (the
     difference between two admissible discretisations of the paper's model at this run, see
     structural_sd). A run whose object left the plate in reality (drift > thrown_off_mm) agrees with a model
-    that throws it off in some of its seeds: nothing after the throw is comparable, so its z is 0."""
+    that throws it off, or fails the paper's criterion, in some of its seeds: nothing after the throw is
+    comparable, so its z is 0."""
     k = 1.0 + 1.0 / max(nseeds, 1)
-    if real["drift_mm"] > cfg.thrown_off_mm and model.get("thrown", 0.0) > 0.0:
+    if real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0):
         return np.zeros(len(S.OBJ_STATS))
     st = real.get("struct") or {}
     z = []
@@ -203,6 +206,7 @@ def interp_model(models: list[dict], nodes: np.ndarray, u: float) -> dict:
     out["phase"] = m0["phase"] if a < 0.5 else m1["phase"]
     out["n"] = min(m0["n"], m1["n"])
     out["thrown"] = (1 - a) * m0.get("thrown", 0.0) + a * m1.get("thrown", 0.0)
+    out["failed"] = (1 - a) * m0.get("failed", 0.0) + a * m1.get("failed", 0.0)
     return out
 
 
