@@ -23,8 +23,9 @@ def add_parser(subparsers) -> None:
     v = sub.add_parser("validate", help="blind cases from an independent reality (its own simulator and effect "
                                         "forms): identification figures per split (docs/gap_validation.md)")
     v.add_argument("--cases", type=int, default=20)
-    v.add_argument("--split", choices=("both", "calibration", "heldout"), default="both",
-                   help="which effect forms to draw (both: alternate; heldout forms never set a threshold)")
+    v.add_argument("--split", choices=("both", "calibration", "heldout", "fresh"), default="both",
+                   help="which effect forms to draw (both: alternate calibration and heldout; heldout forms never "
+                        "set a threshold; fresh forms were written after the library's latest forms)")
     v.add_argument("--kinds", default=None,
                    help="comma list of case kinds to draw from: single,two,none,outside (default: all)")
     v.add_argument("--sim-duration", type=float, default=None,
