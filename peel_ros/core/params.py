@@ -14,7 +14,7 @@ k = 11.86 * 1000**2.2 N/m^2.2, c = 7.65 N/(m/s). The force is clamped at f >= 0 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from peel_ros.config import ConfigError, check, check_positive, config_dir, from_dict, load_yaml

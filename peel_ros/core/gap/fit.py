@@ -290,7 +290,6 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     cands: dict[str, Candidate] = {}
     # paper's model: object stage driven by the measured plate motion
     cands["none"] = Candidate("none", "-", [base_z(i) for i in range(R)], nom, None, [None] * R, [])
-    W = 1.0 / Hsig ** 2
 
     # actuation family (servo up to second order + delay, fitted on the joint ratios of all runs together)
     act_fam = _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) if (
@@ -765,8 +764,6 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
             se = float(d.std()) or 1e-12
             if X[n] - X[best] < cfg.ambiguity_se * se:
                 ties.append(n)
-    explained = (best is not None and red[best] >= cfg.min_reduction
-                 and G[best] <= cfg.max_after_factor * cfg.significant_gap)
     stage_v, overall = extra["stage_v"], extra["overall"]
     st_names = ("actuation", "object_dynamics", "sensing")
     named_st = [st for st in st_names if stage_v[st]["effect"] not in ("none", "unexplained")]
@@ -1001,7 +998,6 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
     a = stage_v["actuation"]
     fam = extra["act_fam"]
     st = {k: a.get(k) for k in keys}
-    cname = a.get("candidate")
     amp0, ph0 = S.amp_phase(H)
     sh = dict(amplitude_err_pct=dict(before=np.sqrt(np.mean(amp0 ** 2, axis=0)).tolist(), after=None),
               phase_err_deg=dict(before=np.sqrt(np.mean(ph0 ** 2, axis=0)).tolist(), after=None))

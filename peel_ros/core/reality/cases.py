@@ -9,7 +9,6 @@ exactly right), plus an out-of-library change where the case has one.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from pathlib import Path
 

@@ -3,7 +3,7 @@ sampled plate trajectory, and the object's pose (Kabsch fit of the layout onto t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
