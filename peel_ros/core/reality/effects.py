@@ -51,8 +51,8 @@ fresh (written after the library's adhesion load form, squeeze-film form and sig
                     rupture distance h_r 0.1-0.5 mm
   stribeck_exp      mu_k(v) = mu_k + (mu_s - mu_k) exp(-(v / v_s)^delta), v_s 3-30 mm/s, delta 0.5-2
                     (Armstrong-Helouvry's generalised Stribeck curve)
-  motion_blur       30 or 60 fps, exposure 4-16 ms: the pose is that of the tiles averaged over the exposure,
-                    stamped at its start plus a latency of 0-30 ms
+  motion_blur       40 or 60 fps (the diagnosis needs >= 30 frames in its 0.9 s window), exposure 4-16 ms: the
+                    pose is that of the tiles averaged over the exposure, stamped at its start + 0-30 ms
   lighter_sheet     (outside) mass x 0.6-0.8
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
@@ -149,7 +149,7 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
     if form == "stribeck_exp":
         return dict(v_s_m_s=u(0.003, 0.030), delta=u(0.5, 2.0))
     if form == "motion_blur":
-        return dict(fps=float(rng.choice([30.0, 60.0])), exposure_s=u(0.004, 0.016), latency_s=u(0.0, 0.030))
+        return dict(fps=float(rng.choice([40.0, 60.0])), exposure_s=u(0.004, 0.016), latency_s=u(0.0, 0.030))
     if form == "lighter_sheet":
         return dict(mass_scale=u(0.6, 0.8))
     raise ValueError(f"unknown reality form {form!r}")
