@@ -131,6 +131,9 @@ def main() -> int:
     ap.add_argument("--cache", default=None,
                     help="keep each case's bag and simulations in this directory; a rerun with a new --out "
                          "re-diagnoses the same bags from the cached simulations")
+    ap.add_argument("--stride", type=int, default=1, help="run only the cases i with i %% stride == offset "
+                                                         "(several processes on one split)")
+    ap.add_argument("--offset", type=int, default=0)
     ap.add_argument("--cached-only", action="store_true",
                     help="with --cache: only the cases whose simulations are already cached (a re-score)")
     a = ap.parse_args()
@@ -154,7 +157,7 @@ def main() -> int:
         done = {r["index"] for r in load_records(out, a.seed, a.split)}
         t0 = time.perf_counter()
         for ci in range(a.cases):
-            if ci in done:
+            if ci in done or ci % a.stride != a.offset:
                 continue
             if a.cached_only and not (Path(a.cache) / f"{a.split}_s{a.seed}_r{a.runs}" / f"case_{ci:03d}" /
                                       "sims.pkl").exists():
