@@ -15,6 +15,8 @@ flush_period_s.
 from __future__ import annotations
 
 import os
+import signal
+import threading
 import time
 from datetime import datetime
 from pathlib import Path
@@ -102,6 +104,18 @@ class Recorder(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(topics)} topics to {self.path} ({storage})")
         self._closed = False
+        # a Ctrl-C that lands inside a write would leave a message in the bag that metadata.yaml does not count:
+        # it is held until the write is done, then ends the spin like any Ctrl-C
+        self._writing = False
+        self._sigint_pending = False
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, self._on_sigint)
+
+    def _on_sigint(self, signum, frame) -> None:
+        if self._writing:
+            self._sigint_pending = True
+            return
+        raise KeyboardInterrupt
 
     def _on_set(self, params) -> SetParametersResult:
         for p in params:
@@ -116,8 +130,14 @@ class Recorder(Node):
             t = int(self.get_clock().now().nanoseconds)
             t = max(t, self._last_t)  # monotonic (the sim clock starts at 0 before the first /clock)
             self._last_t = t
-            self.writer.write(conn, t, data)
-            self.counts[topic] += 1
+            self._writing = True
+            try:
+                self.writer.write(conn, t, data)
+                self.counts[topic] += 1
+            finally:
+                self._writing = False
+            if self._sigint_pending:
+                raise KeyboardInterrupt
             if self.counts[topic] == 1:
                 self.get_logger().info(f"first message on {topic}")
             if time.monotonic() - self._last_flush > self.get_parameter("flush_period_s").value:
