@@ -152,19 +152,11 @@ def _apply_at_node(F, react, i, fc0, fc1, fc2, r0, r1, r2):
 def _apply_at_corner(F, T, react, i, fc0, fc1, fc2, rw0, rw1, rw2, r0, r1, r2):
     """Contact force at a corner of tile i: on the node with its torque about the node (lever rw), and its
     reaction on the plate (the corner at r in the plate frame). The corner contact mode's twin of
-    :func:`_apply_at_node`."""
-    F[i, 0] += fc0
-    F[i, 1] += fc1
-    F[i, 2] += fc2
+    :func:`_apply_at_node` plus the torque."""
     T[i, 0] += rw1 * fc2 - rw2 * fc1
     T[i, 1] += rw2 * fc0 - rw0 * fc2
     T[i, 2] += rw0 * fc1 - rw1 * fc0
-    react[0] -= fc0
-    react[1] -= fc1
-    react[2] -= fc2
-    react[3] -= r1 * fc2 - r2 * fc1
-    react[4] -= r2 * fc0 - r0 * fc2
-    react[5] -= r0 * fc1 - r1 * fc0
+    _apply_at_node(F, react, i, fc0, fc1, fc2, r0, r1, r2)
 
 
 @nb.njit(cache=True, fastmath=FASTMATH, inline="always")
@@ -554,15 +546,7 @@ def compute_forces(x, v, q, wb, fslide, pi, pj, eloc, prm, pp, Rp, vp, wp, ap, a
                     and abs(ly) <= half_plate:
                 # effect "adhesion" with a range: a pull toward the plate that decays with the gap
                 fp = -adhesion * math.exp(a / adh_range)
-                F[i, 0] += fp * nx
-                F[i, 1] += fp * ny
-                F[i, 2] += fp * nz
-                react[0] -= fp * nx
-                react[1] -= fp * ny
-                react[2] -= fp * nz
-                react[3] -= fp * (r1 * nz - r2 * ny)
-                react[4] -= fp * (r2 * nx - r0 * nz)
-                react[5] -= fp * (r0 * ny - r1 * nx)
+                _apply_at_node(F, react, i, fp * nx, fp * ny, fp * nz, r0, r1, r2)
             if film_c > 0.0 and a <= 0.0 and a > -8.0 * film_range and abs(lx) <= half_plate \
                     and abs(ly) <= half_plate:
                 # effect "air_drag", squeeze-film form: the film resists the node's plate-relative normal speed
