@@ -143,19 +143,24 @@ def test_adhesion_load_form_is_refused_off_the_node_contact():
         SheetSim(SMALL, replace(QUIET, contact_point="corners"), effects=SheetEffects(adhesion_n=1e-3, adhesion_load=True))
 
 
+def _drop_away(s, steps=40):
+    """Step the sheet while the plate drops away at 3 g (1 ms steps); yields after each step."""
+    for k in range(steps):
+        t0, t1 = k * 1e-3, (k + 1) * 1e-3
+        pa = PlateState(position=np.array([0, 0, -0.5 * 30 * t0 ** 2]), velocity=np.array([0, 0, -30 * t0]),
+                        acceleration=np.array([0, 0, -30.0]))
+        pb = PlateState(position=np.array([0, 0, -0.5 * 30 * t1 ** 2]), velocity=np.array([0, 0, -30 * t1]),
+                        acceleration=np.array([0, 0, -30.0]))
+        s.step_plate(pa, pb, 1e-3)
+        yield k
+
+
 def test_contact_never_pulls_without_adhesion_and_pulls_with_it():
     """Eq. (1) is clamped at f >= 0; the adhesion effect (gap library) lets it pull, bounded."""
-    p0 = PlateState()
     for adh, expect_pull in ((0.0, False), (2e-2, True)):  # 2e-2 N > the 5.3e-3 N a tile needs at 3 g
         s = SheetSim(SMALL, QUIET, effects=SheetEffects(adhesion_n=adh))
         pulled = False
-        for k in range(40):  # the plate drops away at 3 g: the tiles must leave it unless adhesion holds them
-            t0, t1 = k * 1e-3, (k + 1) * 1e-3
-            pa = PlateState(position=np.array([0, 0, -0.5 * 30 * t0 ** 2]), velocity=np.array([0, 0, -30 * t0]),
-                            acceleration=np.array([0, 0, -30.0]))
-            pb = PlateState(position=np.array([0, 0, -0.5 * 30 * t1 ** 2]), velocity=np.array([0, 0, -30 * t1]),
-                            acceleration=np.array([0, 0, -30.0]))
-            s.step_plate(pa, pb, 1e-3)
+        for _ in _drop_away(s):  # the plate drops away at 3 g: the tiles must leave it unless adhesion holds them
             f, _ = s.plate_reaction()
             pulled |= f[2] > 1e-6  # the sheet pulls the plate up
         assert pulled == expect_pull
@@ -170,13 +175,7 @@ def test_squeeze_film_resists_separation_and_fades_with_the_gap():
     for c in (0.0, 0.3):
         s = SheetSim(SMALL, QUIET, effects=SheetEffects(film_n_s_per_m=c, film_range_m=1e-4))
         pulled, gaps = False, []
-        for k in range(40):
-            t0, t1 = k * 1e-3, (k + 1) * 1e-3
-            pa = PlateState(position=np.array([0, 0, -0.5 * 30 * t0 ** 2]), velocity=np.array([0, 0, -30 * t0]),
-                            acceleration=np.array([0, 0, -30.0]))
-            pb = PlateState(position=np.array([0, 0, -0.5 * 30 * t1 ** 2]), velocity=np.array([0, 0, -30 * t1]),
-                            acceleration=np.array([0, 0, -30.0]))
-            s.step_plate(pa, pb, 1e-3)
+        for _ in _drop_away(s):
             f, _ = s.plate_reaction()
             pulled |= f[2] > 1e-6
             gaps.append(s.tiles_in_plate()[:, 2].mean() - SMALL.thickness_m / 2)
