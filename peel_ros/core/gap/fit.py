@@ -47,9 +47,8 @@ class SimTask:
         p = self.plate
         fx = asdict(self.effects)
         # fields added to SheetEffects later enter the key only when set (older caches stay valid)
-        extra = tuple((f, fx.pop(f)) for f in LATER_EFFECT_FIELDS if fx[f] != SHEET_DEFAULTS[f])
-        for f in LATER_EFFECT_FIELDS:
-            fx.pop(f, None)
+        later = {f: fx.pop(f) for f in LATER_EFFECT_FIELDS}
+        extra = tuple((f, v) for f, v in later.items() if v != SHEET_DEFAULTS[f])
         k = (self.run, round(p.amplitude_deg, 4), round(p.linear_amplitude_mm, 4), round(p.x_phase_deg, 3),
              tuple(round(v, 9) for v in fx.values()), self.seed)
         return k + extra + (() if self.contact == "node" else (self.contact,))
@@ -324,16 +323,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
 
     # camera latency (closed form against the simulation, or against the truth when there is one)
     if "camera_latency" in effects:
-        has_truth = all(s is not None for s in sens)
-        if has_truth:
-            C_obs = np.array([[complex(s["vision"][c + "_re"], s["vision"][c + "_im"]) for c in ("cx", "cy")] for s in sens])
-            C_ref = np.array([[complex(s["truth"][c + "_re"], s["truth"][c + "_im"]) for c in ("cx", "cy")] for s in sens])
-            Wc = np.ones_like(C_obs.real)
-        else:
-            C_obs = np.array([[complex(rr[c + "_re"], rr[c + "_im"]) for c in ("cx", "cy")] for rr in real])
-            C_ref = np.array([[complex(m[c + "_re"], m[c + "_im"]) for c in ("cx", "cy")] for m in nom])
-            Wc = 1.0 / np.array([[m[c + "_re_var"] + m[c + "_im_var"] + cfg.floor_cyc_mm ** 2 + _struct2(rr, c)
-                                  for c in ("cx", "cy")] for m, rr in zip(nom, real)])
+        C_obs, C_ref, Wc = _camera_arrays(real, sens, nom, cfg)
         cam = {}
         for form, jit in (("delay", False), ("delay+jitter", True)):
             fitc = lambda idx, jit=jit: E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jit)
@@ -401,16 +391,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
 
 def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, jitter: bool = False) -> "Candidate":
     """Candidate c with a camera latency fitted (leave-one-run-out) on top of its held-out predictions."""
-    has_truth = all(s is not None for s in sens)
-    if has_truth:
-        C_obs = np.array([[complex(s["vision"][k + "_re"], s["vision"][k + "_im"]) for k in ("cx", "cy")] for s in sens])
-        C_ref = np.array([[complex(s["truth"][k + "_re"], s["truth"][k + "_im"]) for k in ("cx", "cy")] for s in sens])
-        Wc = np.ones_like(C_obs.real)
-    else:
-        C_obs = np.array([[complex(rr[k + "_re"], rr[k + "_im"]) for k in ("cx", "cy")] for rr in real])
-        C_ref = np.array([[complex(m[k + "_re"], m[k + "_im"]) for k in ("cx", "cy")] for m in c.pred])
-        Wc = 1.0 / np.array([[m[k + "_re_var"] + m[k + "_im_var"] + cfg.floor_cyc_mm ** 2 + _struct2(rr, k)
-                              for k in ("cx", "cy")] for m, rr in zip(c.pred, real)])
+    C_obs, C_ref, Wc = _camera_arrays(real, sens, c.pred, cfg)
     loo = [E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jitter)
            for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
     preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
@@ -419,6 +400,21 @@ def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, jitter: boo
                     (c.params_all, E.fit_camera(omegas, C_obs, C_ref, Wc, jitter)), list(zip(c.params_loo, loo)), [])
     out.form = c.form
     return out
+
+
+def _camera_arrays(real, sens, models, cfg) -> tuple:
+    """The centre fundamentals (runs, 2: cx, cy) a camera delay is fitted on, and their weights: vision against the
+    ground truth when every run has it (unit weights), else the measured object against the models, weighted by
+    1 / (the models' seed variance + floor^2 + structural variance)."""
+    if all(s is not None for s in sens):
+        C_obs = np.array([[complex(s["vision"][k + "_re"], s["vision"][k + "_im"]) for k in ("cx", "cy")] for s in sens])
+        C_ref = np.array([[complex(s["truth"][k + "_re"], s["truth"][k + "_im"]) for k in ("cx", "cy")] for s in sens])
+        return C_obs, C_ref, np.ones_like(C_obs.real)
+    C_obs = np.array([[complex(rr[k + "_re"], rr[k + "_im"]) for k in ("cx", "cy")] for rr in real])
+    C_ref = np.array([[complex(m[k + "_re"], m[k + "_im"]) for k in ("cx", "cy")] for m in models])
+    Wc = 1.0 / np.array([[m[k + "_re_var"] + m[k + "_im_var"] + cfg.floor_cyc_mm ** 2 + _struct2(rr, k)
+                          for k in ("cx", "cy")] for m, rr in zip(models, real)])
+    return C_obs, C_ref, Wc
 
 
 def _struct2(real: dict, c: str) -> float:
