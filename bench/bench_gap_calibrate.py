@@ -51,7 +51,7 @@ def main() -> int:
     from peel_ros.core.gap import fit as F
     from peel_ros.core.gap.bags import load_runs
     from peel_ros.core.gap.config import load_gap_config
-    from peel_ros.core.gap.validate import read_report, score_reality, stage_shrinkage
+    from peel_ros.core.gap.validate import case_cache_dir, read_report, score_reality, stage_shrinkage
     from peel_ros.core.kinematics import load_arm
     from peel_ros.core.params import load_object
 
@@ -61,7 +61,7 @@ def main() -> int:
         grid[k] = tuple(float(x) for x in v.split(","))
     base = replace(load_gap_config(None), seeds=a.seeds)
     arm, obj = load_arm(None), load_object("cheese")
-    root = Path(a.cache) / f"calibration_s{a.seed}_r{a.runs}"
+    root = case_cache_dir(a.cache, "calibration", a.seed, a.runs, 0).parent
     dirs = sorted(d for d in root.glob("case_*") if (d / "sims.pkl").exists())
     if not dirs:
         print(f"no cached calibration cases under {root}", file=sys.stderr)

@@ -146,7 +146,7 @@ def main() -> int:
         from dataclasses import replace
 
         from peel_ros.core.gap.config import load_gap_config
-        from peel_ros.core.gap.validate import compact, run_validation
+        from peel_ros.core.gap.validate import case_cache_dir, compact, run_validation
         from peel_ros.core.kinematics import load_arm
         from peel_ros.core.params import load_object
 
@@ -159,8 +159,7 @@ def main() -> int:
         for ci in range(a.cases):
             if ci in done or ci % a.stride != a.offset:
                 continue
-            if a.cached_only and not (Path(a.cache) / f"{a.split}_s{a.seed}_r{a.runs}" / f"case_{ci:03d}" /
-                                      "sims.pkl").exists():
+            if a.cached_only and not (case_cache_dir(a.cache, a.split, a.seed, a.runs, ci) / "sims.pkl").exists():
                 continue
 
             def keep(res_c):

@@ -341,6 +341,11 @@ TARGETS = dict(top1_in_library=(">=", 0.90), false_alarm_rate=("<=", 0.10), outs
                right_stage=(">=", 0.95), median_stage_shrinkage=(">=", 0.70), both_named=(">=", 0.80))
 
 
+def case_cache_dir(cache_dir: Path, split: str, seed: int, n_runs: int, index: int) -> Path:
+    """Where run_validation keeps case ``index``'s bag, drawn case and simulations under cache_dir."""
+    return Path(cache_dir) / f"{split}_s{seed}_r{n_runs}" / f"case_{index:03d}"
+
+
 def case_splits(n_cases: int, split: str) -> list[str]:
     if split == "both":
         return [("calibration", "heldout")[i % 2] for i in range(n_cases)]
@@ -387,7 +392,7 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
             rng = np.random.default_rng([seed, ci])
             kind = str(rng.choice(kinds)) if kinds else None
             case = RC.draw_case(rng, sp, n_runs, kind=kind)
-            cdir = (Path(cache_dir) / f"{split}_s{seed}_r{n_runs}" if cache_dir else base) / f"case_{ci:03d}"
+            cdir = case_cache_dir(cache_dir, split, seed, n_runs, ci) if cache_dir else base / f"case_{ci:03d}"
             bag = cdir / "bag"
             cdir.mkdir(parents=True, exist_ok=True)
             stamp = dict(case=case, sim_duration_s=cfg.sim_duration_s, ground_truth=ground_truth)
