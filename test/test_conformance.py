@@ -11,7 +11,7 @@ pytest.importorskip("rclpy")
 from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
-from peel_ros.cli.conformance import fit_sinusoid  # noqa: E402
+from peel_ros.cli.conformance import arrivals_on_clock, fit_sinusoid  # noqa: E402
 from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower  # noqa: E402
 from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q  # noqa: E402
 from peel_ros.nodes.common import trajectory_arrays  # noqa: E402
@@ -26,6 +26,15 @@ def test_fit_sinusoid_recovers_amplitude_and_phase():
     assert abs(a - 0.02) < 1e-12 and abs(ph - 0.4) < 1e-10 and r < 1e-12
 
 
+def test_arrivals_outside_the_clock_span_get_no_simulated_time():
+    """A burst of /joint_states that arrives before the first /clock has no simulated arrival time (it was
+    clamped to the first /clock once, and a latency of 0.3 s was reported for a sim that was 2 ms behind)."""
+    clock = [(1000.0, 5.0e6), (2000.0, 10.0e6), (3000.0, 15.0e6)]
+    sim = arrivals_on_clock([500.0, 1000.0, 1500.0, 3000.0, 3500.0], clock)
+    assert np.isnan(sim[0]) and np.isnan(sim[4])
+    assert np.allclose(sim[1:4], [5.0e6, 7.5e6, 15.0e6])
+
+
 def run_conformance(ros, *extra, timeout=90):
     proc = subprocess.Popen([str(BIN_DIR / "peel"), "conformance", "--json", "--duration-s", "3", *extra],
                             env=ros.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -38,7 +47,9 @@ def run_conformance(ros, *extra, timeout=90):
 def test_passes_against_sim_robot(ros):
     sim = ros.launch("sim_robot", params={"object": "none", "camera_enable": False})
     code, rep = run_conformance(ros)
-    assert code == 0 and rep["pass"], rep["checks"]
+    failed = [k for k, v in rep["checks"].items() if not v]
+    assert code == 0 and rep["pass"], (failed, rep["joint_states"], rep["latency_ms"], rep["joints"],
+                                       rep["final_error_rad"])
     assert rep["motion"]["sim_time"] is True
     assert rep["joint_states"]["rate_hz"] >= 495
     for name in JOINT_NAMES:

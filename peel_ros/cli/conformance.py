@@ -59,6 +59,18 @@ def fit_sinusoid(t, y, omega):
     return float(math.hypot(a, b)), float(math.atan2(b, a)), float(np.sqrt(np.mean(res ** 2)))
 
 
+def arrivals_on_clock(recv_ns, clock) -> np.ndarray:
+    """Arrival system times (ns) -> simulated times (ns), interpolated between the /clock arrivals
+    ``clock`` = [(arrival system ns, clock ns), ...]; NaN for an arrival before the first or after the last
+    /clock arrival (np.interp would clamp it to the end value and make up a latency)."""
+    ck = np.asarray(clock, float).reshape(-1, 2)
+    if len(ck) < 2:
+        raise UserError("too few /clock messages received")
+    recv = np.asarray(recv_ns, float)
+    inside = (recv >= ck[0, 0]) & (recv <= ck[-1, 0])
+    return np.where(inside, np.interp(recv, ck[:, 0], ck[:, 1]), np.nan)
+
+
 def analyse(t_cmd0: float, osc, plan, stamps, recv, pos, vel, t_window, q_nominal, th: dict) -> dict:
     """The report from recorded /joint_states (stamps, receipt times in s on the clock; pos (n, 4))."""
     from peel_ros.core.kinematics import JOINT_NAMES
@@ -78,9 +90,12 @@ def analyse(t_cmd0: float, osc, plan, stamps, recv, pos, vel, t_window, q_nomina
         "count": n, "rate_hz": rate, "jitter_ms": float(np.std(dts) * 1e3), "max_gap_ms": float(dts.max() * 1e3),
         "non_increasing_stamps": int(np.sum(dts <= 0)),
     }
-    lat = (recv - stamps) * 1e3
+    lat = (recv - stamps)[np.isfinite(recv)] * 1e3
+    if len(lat) < 10:
+        raise UserError(f"only {len(lat)} /joint_states arrivals could be put on the clock (too few /clock "
+                        f"messages around them)")
     out["latency_ms"] = {"median": float(np.median(lat)), "p95": float(np.percentile(lat, 95)),
-                         "min": float(lat.min())}
+                         "min": float(lat.min()), "samples": int(len(lat))}
     checks["rate"] = rate >= 0.995 * th["min_rate_hz"]   # 0.5 % for the finite window
     checks["jitter"] = out["joint_states"]["jitter_ms"] <= th["max_jitter_ms"]
     checks["gaps"] = out["joint_states"]["max_gap_ms"] <= th["max_gap_ms"]
@@ -242,10 +257,7 @@ def run(args) -> int:
         window = (osc_t0 + osc.ramp_s + 0.25, osc_t0 + osc.duration_s - osc.ramp_s - 0.25)
         recv = np.asarray(rec["recv"], float)
         if use_sim:  # arrival system time -> simulated time through the /clock arrivals
-            ck = np.asarray(rec["clock"], float).reshape(-1, 2)
-            if len(ck) < 2:
-                raise UserError("too few /clock messages received")
-            recv = np.interp(recv, ck[:, 0], ck[:, 1])
+            recv = arrivals_on_clock(recv, rec["clock"])
         report = analyse(origin_ns * 1e-9, osc, plan, rec["stamps"], recv * 1e-9, rec["pos"], rec["vel"], window,
                          nominal_q(arm), th)
         report["invalid_joint_states"] = rec["bad"] - n_bad0

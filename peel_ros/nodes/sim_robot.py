@@ -55,6 +55,10 @@ from peel_ros.nodes.sim_robot_io import PublisherProcess, SimPublishers, ros_rem
 from peel_ros.sim.world import BulletWorld, load_world_config
 
 TRAJECTORY_TOPIC = "/joint_trajectory_controller/joint_trajectory"
+# a loop that fell further behind its real-time pace than this goes on from where it is (counted as an
+# overrun in /diagnostics), as a real controller's loop does: catching up would publish a burst of stamps
+# faster than real time, which a listener's keep-last queue may drop and which no real arm produces
+MAX_CATCH_UP_S = 0.02
 
 
 def _rate_to_steps(rate_hz: float, dt: float) -> int:
@@ -325,8 +329,9 @@ class SimRobot(Node):
                     ahead = (w.time_s - sim0) / self.rtf_cap - (time.monotonic() - wall0)
                     if ahead > 0.002:
                         time.sleep(ahead)
-                    elif ahead < -0.5:  # far behind: do not try to catch up in a burst
+                    elif ahead < -MAX_CATCH_UP_S:  # behind: go on from here, never catch up in a burst
                         wall0, sim0 = time.monotonic(), w.time_s
+                        self._counts["overruns"] += 1
         except Exception as e:  # the simulation died: say so loudly, keep the node up for diagnostics
             if self._stop.is_set() or not rclpy.ok():
                 return  # shutting down
@@ -439,7 +444,8 @@ class SimRobot(Node):
         values = {"sim_time_s": round(w.time_s, 6), "real_time_factor": rtf, "real_time_factor_cap": self.rtf_cap,
                   "joint_state_rate_hz": 1.0 / (self.n_js * self.dt), "clock_rate_hz": 1.0 / (self.n_clock * self.dt),
                   "camera_rate_hz": (1.0 / (self.n_cam * self.dt)) if self.camera else 0.0,
-                  "frames": c["frames"], "joint_states": c["joint_states"], "trajectory_sync_waits": c["sync_waits"]}
+                  "frames": c["frames"], "joint_states": c["joint_states"], "trajectory_sync_waits": c["sync_waits"],
+                  "overruns": c["overruns"]}
         for i, n in enumerate(JOINT_NAMES):
             values[f"tracking_error_{n}_rad"] = float(err[i])
         values["safety_limited"] = bool(np.any(w.follower.safety.limited))
