@@ -526,7 +526,6 @@ def fuzz_trajectory_generator(h, n: int, seed: int, p_bad: float = 0.7, batch: i
           [proc])
     acc0, rej0 = diag.count(status, "joint_states_accepted"), diag.count(status, "bad_joint_states")
     sent, kinds = Counter(), Counter()
-    last_q = None
     t0 = time.monotonic()
     i = 0
     while i < n:
@@ -536,8 +535,6 @@ def fuzz_trajectory_generator(h, n: int, seed: int, p_bad: float = 0.7, batch: i
             sent["good" if good else "bad"] += 1
             for k in kind.split("+"):
                 kinds[k] += 1
-            if good:
-                last_q = q
             i += 1
         want = sent["good"] + sent["bad"] + acc0 + rej0
         _wait(h, lambda: diag.count(status, "joint_states_accepted") + diag.count(status, "bad_joint_states") >= want,

@@ -12,7 +12,7 @@ import pytest
 
 from peel_ros.config import ConfigError, from_dict, load_yaml
 from peel_ros.core.layout import tile_layout
-from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, load_object, load_sim
+from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, load_object
 from peel_ros.core.sheet import DivergenceError, PlateState, SheetSim, plate_state_sinusoid, resting_overlap_m
 from peel_ros.core.simulation import simulate
 

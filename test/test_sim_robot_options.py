@@ -79,14 +79,13 @@ def test_sim_robot_runs_with_the_bullet_sheet_and_an_effects_file(ros, tmp_path)
     """Topic level: sim_robot with sheet_backend:=bullet and effects:=FILE publishes ground truth of an object at
     rest on the plate and camera frames stamped 30 ms after their capture (the file's camera latency)."""
     from geometry_msgs.msg import PoseStamped
-    from sensor_msgs.msg import Image, JointState
+    from sensor_msgs.msg import Image
 
     p = tmp_path / "effects.yaml"
     p.write_text(yaml.safe_dump(DELAY))
     proc = ros.launch("sim_robot", params={"object": "cheese", "camera_enable": True, "camera_rate_hz": 50.0,
                                            "real_time_factor": 0.0, "sheet_backend": "bullet",
                                            "effects": str(p)})
-    js = ros.collect(JointState, "/joint_states", 200)
     pose = ros.collect(PoseStamped, "/peel/ground_truth/object_pose", 50)
     imgs = ros.collect(Image, "/camera/image_raw", 5)
     ros.spin_until(lambda: len(pose) >= 3 and len(imgs) >= 2, 120.0, "ground truth and images (bullet sheet)")

@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower, SafetyFilter, Trajectory, validate_trajectory
-from peel_ros.core.kinematics import JOINT_NAMES, fk, ik_derivatives, load_arm
+from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower, SafetyFilter, Trajectory
+from peel_ros.core.kinematics import JOINT_NAMES, fk, ik_derivatives
 
 DT = 1e-3
 LIM = JointLimits(("a", "b"), (-1.0, -1.0), (1.0, 1.0), (2.0, 2.0), (1000.0, 1000.0))

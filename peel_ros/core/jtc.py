@@ -30,7 +30,7 @@ import numba as nb
 import numpy as np
 
 from peel_ros.core.kinematics import JOINT_NAMES
-from peel_ros.core.trajectory import hermite3, hermite5
+from peel_ros.core.trajectory import hermite3
 
 
 class InvalidTrajectory(ValueError):

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from peel_ros.config import ConfigError, check, check_positive, config_dir, from_dict, load_yaml
+from peel_ros.config import check, check_positive, config_dir, from_dict, load_yaml
 
 JOINT_NAMES: tuple[str, str, str, str] = ("joint1", "joint2", "joint3", "joint4")
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from peel_ros.config import ConfigError, check
+from peel_ros.config import check
 from peel_ros.core.kinematics import JOINT_NAMES, ArmConfig, ik_derivatives, nominal_q
 
 DEG = math.pi / 180.0
@@ -367,12 +367,9 @@ class MotionPlan:
         qd = np.zeros_like(q)
         qdd = np.zeros_like(q)
         q[:] = self.q_rest0
-        hold = self.q_rest0
         for i, s in enumerate(self.segments):
             t_next = self.segments[i + 1].t0 if i + 1 < len(self.segments) else math.inf
             m = (t >= s.t0) & (t < t_next)
-            if isinstance(s, _Move):
-                hold = s.q_to
             if np.any(m):
                 a, b, c = s.sample(self.arm, t[m])
                 q[m], qd[m], qdd[m] = a, b, c

@@ -326,7 +326,8 @@ def spin_node(node_cls, args=None, **kwargs) -> int:
 
 def _spin_guarded(node) -> None:
     """rclpy.spin, but an exception raised by a callback (e.g. rclpy's own /clock handler given a negative
-    time) is logged (throttled) and counted in ``node.callback_errors`` instead of ending the process."""
+    time) is logged (throttled) and counted in ``node.callback_errors`` instead of ending the process. A node
+    whose ``stop_requested`` turns true (its own signal handler) ends the spin after the current callback."""
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
@@ -341,9 +342,9 @@ def _spin_guarded(node) -> None:
     node.callback_errors = 0
     log = ThrottledLog(node.get_logger(), 2.0)
     try:
-        while rclpy.ok(context=node.context):
+        while rclpy.ok(context=node.context) and not getattr(node, "stop_requested", False):
             try:
-                executor.spin_once(timeout_sec=0.5)
+                executor.spin_once(timeout_sec=0.1)
             except (KeyboardInterrupt, ExternalShutdownException):
                 raise
             except Exception as e:  # never let one message end the node

@@ -104,18 +104,16 @@ class Recorder(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(topics)} topics to {self.path} ({storage})")
         self._closed = False
-        # a Ctrl-C that lands inside a write would leave a message in the bag that metadata.yaml does not count:
-        # it is held until the write is done, then ends the spin like any Ctrl-C
-        self._writing = False
-        self._sigint_pending = False
+        # Ctrl-C only asks the spin to end (spin_node checks ``stop_requested`` between callbacks): a
+        # KeyboardInterrupt raised wherever the signal lands could cut a write (a message in the bag that
+        # metadata.yaml does not count) or land inside rclpy's own argument conversion, where it turns into a
+        # RuntimeError that a callback guard drops, and the recorder would never stop
+        self.stop_requested = False
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, self._on_sigint)
 
     def _on_sigint(self, signum, frame) -> None:
-        if self._writing:
-            self._sigint_pending = True
-            return
-        raise KeyboardInterrupt
+        self.stop_requested = True
 
     def _on_set(self, params) -> SetParametersResult:
         for p in params:
@@ -125,19 +123,13 @@ class Recorder(Node):
 
     def _make_cb(self, topic, conn):
         def cb(data: bytes) -> None:
-            if self._closed:
+            if self._closed or self.stop_requested:
                 return
             t = int(self.get_clock().now().nanoseconds)
             t = max(t, self._last_t)  # monotonic (the sim clock starts at 0 before the first /clock)
             self._last_t = t
-            self._writing = True
-            try:
-                self.writer.write(conn, t, data)
-                self.counts[topic] += 1
-            finally:
-                self._writing = False
-            if self._sigint_pending:
-                raise KeyboardInterrupt
+            self.writer.write(conn, t, data)
+            self.counts[topic] += 1
             if self.counts[topic] == 1:
                 self.get_logger().info(f"first message on {topic}")
             if time.monotonic() - self._last_flush > self.get_parameter("flush_period_s").value:

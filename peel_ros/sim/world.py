@@ -19,7 +19,6 @@ drawn only when :meth:`BulletWorld.render` is called, the ground truth (Kabsch f
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 

@@ -259,7 +259,6 @@ def split_runs(bd: BagData, arm: ArmConfig, cfg) -> list[RunData]:
         ts, qs = t[a:b + 1], q[a:b + 1]
         if ts[-1] - ts[0] < 0.2:
             continue
-        th = qs[:, 3]
         # oscillation or a single move? count reversals of joint4 (and of joint1)
         d = np.diff(qs, axis=0)
         rev = max(int(np.sum(np.diff(np.sign(d[np.abs(d[:, j]) > 1e-9, j])) != 0)) for j in (0, 3))

@@ -159,7 +159,6 @@ def write_bag(path: Path, case: dict, runs: list[dict], arm, storage: str = "sql
               writer_cls=None) -> None:
     """All runs of a case, one after the other, in one bag (the diagnosis splits it at the rests)."""
     rng = np.random.default_rng(case["noise_seed"])
-    q0 = nominal_q(arm)
     bw = writer_cls(path, storage, ground_truth)
     try:
         t_run = 1.0
