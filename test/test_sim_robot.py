@@ -130,7 +130,7 @@ def test_tracks_a_commanded_trajectory_then_holds(arm_sim):
     tfs = np.arange(0.0, 1.2, 0.005)
     q, qd = motion(tfs)
     s.pub.publish(traj_msg(t0, tfs, q, qd))
-    s.spin_sim(2.1)
+    s.spin_sim(2.4)  # 0.6 s after the last point: ~200 samples of the hold more than 0.2 s after it
     msgs = [m for _, m in s.js if t0 + 0.05 <= t_of(m.header.stamp) <= t0 + tfs[-1]]
     assert len(msgs) > 400
     ts = np.array([t_of(m.header.stamp) for m in msgs]) - t0
@@ -144,7 +144,8 @@ def test_tracks_a_commanded_trajectory_then_holds(arm_sim):
     assert np.degrees(np.ptp(theta_m)) > 15.0  # it really moved
     # after the last point: hold it, at rest
     late = [m for _, m in s.js if t_of(m.header.stamp) > t0 + tfs[-1] + 0.2]
-    assert len(late) > 50
+    st = np.array([t_of(m.header.stamp) for _, m in s.js])
+    assert len(late) > 50, (len(late), "s of hold received:", st[-1] - t0 - tfs[-1], "longest gap s:", np.diff(st).max())
     qh = np.array([m.position for m in late])
     assert np.abs(qh - q[-1]).max() < 1e-4
     assert np.abs(np.array([m.velocity for m in late])).max() < 1e-3
