@@ -230,6 +230,16 @@ class Candidate:
     forms_tried: list | None = None
 
 
+def object_plates(runs: list[RunData], cfg) -> list[E.Plate]:
+    """The plate motion the object stage is simulated with, per run: the measured one, or the commanded one
+    where the two agree within the snap tolerances (the same simulation then serves both)."""
+    out = []
+    for r in runs:
+        pc, pm = E.Plate(*r.plate_cmd), E.Plate(*r.plate_meas)
+        out.append(pc if pm.close_to(pc, cfg.snap_amplitude_frac, cfg.snap_phase_deg) else pm)
+    return out
+
+
 def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, scheduler=None, progress=True,
              effects: tuple = E.EFFECTS, rng_seed: int = 0, sim_cache: dict | None = None) -> dict:
     """Diagnose the gap of the runs (bags already split); returns the report dict (see docs/gap.md).
@@ -247,9 +257,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     Hsig = np.array([S.actuation_sigma(r, cfg) for r in runs])
     gx = E.x_gradient(arm)
     p_cmd = [E.Plate(*r.plate_cmd) for r in runs]
-    p_meas = [E.Plate(*r.plate_meas) for r in runs]
-    p_obj = [pc if pm.close_to(pc, cfg.snap_amplitude_frac, cfg.snap_phase_deg) else pm
-             for pc, pm in zip(p_cmd, p_meas)]
+    p_obj = object_plates(runs, cfg)
     bank = SimBank(obj, runs, cfg, workers, scheduler, progress)
     if sim_cache is not None:
         bank.done = sim_cache
