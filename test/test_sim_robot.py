@@ -1,6 +1,8 @@
 """sim_robot at topic level (a real process, its own DDS domain): clock, joint states, tracking, hold,
 fuzzed input, ground truth, camera, reset, parameter validation."""
 import math
+import os
+import signal
 import time
 
 import numpy as np
@@ -211,6 +213,33 @@ def test_fuzzed_trajectories_are_refused_and_the_last_command_held(arm_sim):
     s.pub.publish(traj_msg(0.0, [0.3], target[None, :]))
     s.spin_sim(0.6)
     assert abs(s.js[-1][1].position[3] - 0.2) < 1e-4
+
+
+def test_a_stalled_simulation_goes_on_at_real_time_without_a_burst(arm_sim):
+    """sim_robot stopped for 0.4 s (SIGSTOP: the machine busy, the publisher blocked): after it resumes, its
+    simulated time advances at real time from where it is; it does not catch up the 0.4 s in a burst of stamps
+    faster than real time (a listener's keep-last queue would drop them, and no real arm does that)."""
+    s = arm_sim
+    s.spin_sim(0.3)
+    overruns0 = int(s.diag_value("sim_robot: simulation", "overruns") or 0)
+    s.h.spin_for(0.05)
+    sim_stop = s.now()
+    os.kill(s.proc.proc.pid, signal.SIGSTOP)
+    try:
+        time.sleep(0.4)
+    finally:
+        os.kill(s.proc.proc.pid, signal.SIGCONT)
+    t_resume = time.monotonic()
+    s.h.spin_for(1.0)
+    sim_advance = s.now() - sim_stop
+    wall = time.monotonic() - t_resume
+    # paced at real time: no more simulated time than the wall time since the resume (plus the catch-up
+    # allowance of 20 ms and a few ms of receipt lag); a catch-up would add the 0.4 s of the stop
+    assert sim_advance <= wall + 0.08, (sim_advance, wall)
+    assert sim_advance > 0.5 * wall, (sim_advance, wall)  # and it runs again
+    s.spin_sim(1.1)  # a diagnostics period
+    assert int(s.diag_value("sim_robot: simulation", "overruns")) > overruns0
+    assert s.proc.alive()
 
 
 def test_rejects_bad_parameters(ros):
