@@ -14,6 +14,9 @@ nominal model's seed scatter, the floors and the structural term of the same run
   simulators on this case;
 - ``diagnosed``: with-effect reality against the nominal model: what the diagnosis saw (its stage gap).
 
+A run whose object the effect throws off the plate counts as agreeing when the effect-free reality's object
+was thrown off too or slipped more than the paper's 10 mm (the diagnosis' throw rule, ``object_z``).
+
 and the mean relative change of omega_B the effect causes. No threshold is set from these figures.
 
     nice -n 10 .venv/bin/python bench/bench_gap_effect_size.py --cache out/gapcache --split fresh --seed 1 \\
@@ -34,6 +37,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+PAPER_SLIP_MM = 10.0  # the paper's failure criterion (section VI): the centre slipped more than 10 mm
 
 
 def rms(a) -> float:
@@ -118,8 +123,10 @@ def main() -> int:
             ref = dict(nom[i])
             for s in S.OBJ_STATS:
                 ref[s] = real0[s]
+            # the diagnosis' throw rule with the effect-free reality as the model: a thrown-off object agrees
+            # with one that was thrown off too or failed the paper's criterion (centre slip > 10 mm)
             ref["thrown"] = float(real0["drift_mm"] > cfg.thrown_off_mm)
-            ref["failed"] = 0.0
+            ref["failed"] = float(real0["drift_mm"] > PAPER_SLIP_MM)
             z_eff.append(F.object_z(real, ref, cfg, cfg.seeds))
             z_eff0.append(F.object_z(dict(real, struct={}), ref, cfg, cfg.seeds))
             z_base.append(F.object_z(real0, nom[i], cfg, cfg.seeds))
