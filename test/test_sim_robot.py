@@ -75,7 +75,9 @@ class Sim:
         base.update(params)
         self.proc = h.launch("sim_robot", params=base)
         self.clock = h.collect(Clock, "/clock", QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT))
-        self.js = h.collect(JointState, "/joint_states", 200)
+        # 4 s of history: the rate test below counts what sim_robot published, so a test process that falls
+        # behind for a moment (2 cores shared with the simulation and its publisher) must not drop any
+        self.js = h.collect(JointState, "/joint_states", 2000)
         self.diag = h.collect(DiagnosticArray, "/diagnostics", 50)
         self.pub = h.publisher(JointTrajectory, TOPIC, 10)
         h.spin_until(lambda: len(self.js) > 10, 90.0, "/joint_states from sim_robot")  # first start compiles numba kernels
@@ -126,8 +128,9 @@ def test_clock_and_joint_states(arm_sim):
 
 def test_tracks_a_commanded_trajectory_then_holds(arm_sim):
     s = arm_sim
+    s.h.spin_for(0.05)  # take what is queued, so that "now" (the newest /joint_states) is current
     # stamped in the future: the whole reference is known to this test. The lead covers how far this test's
-    # newest /joint_states (its "now") can be behind the simulation: up to its 200-message queue, 0.4 s
+    # newest /joint_states can still be behind the simulation (this process' lag: tens of ms)
     t0 = s.now() + 0.6
     tfs = np.arange(0.0, 1.2, 0.005)
     q, qd = motion(tfs)

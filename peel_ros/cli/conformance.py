@@ -190,7 +190,8 @@ def run(args) -> int:
         return until() if until is not None else True
 
     try:
-        node.create_subscription(JointState, "/joint_states", on_js, 200)
+        # 2 s of history at 500 Hz: a moment of lag in this process must not look like a gap in the driver's stream
+        node.create_subscription(JointState, "/joint_states", on_js, 1000)
         pub = node.create_publisher(JointTrajectory, TRAJ_TOPIC, 10)
         ok = spin_wall(args.timeout_s, lambda: len(rec["pos"]) >= 5 and pub.get_subscription_count() > 0)
         if not ok:
