@@ -14,10 +14,9 @@ nominal model's seed scatter, the floors and the structural term of the same run
   simulators on this case;
 - ``diagnosed``: with-effect reality against the nominal model: what the diagnosis saw (its stage gap).
 
-A run whose object the effect throws off the plate counts as agreeing when the effect-free reality's object
-was thrown off too or slipped more than the paper's 10 mm (the diagnosis' throw rule, ``object_z``).
-
-and the mean relative change of omega_B the effect causes. No threshold is set from these figures.
+and the mean relative change of omega_B the effect causes. No threshold is set from these figures. A run whose
+object the effect throws off the plate counts as agreeing when the effect-free reality's object was thrown off
+too or slipped more than the paper's 10 mm (the diagnosis' throw rule, ``object_z``).
 
     nice -n 10 .venv/bin/python bench/bench_gap_effect_size.py --cache out/gapcache --split fresh --seed 1 \\
         --out bench/results/gap_effect_size_fresh.jsonl
@@ -37,13 +36,6 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-PAPER_SLIP_MM = 10.0  # the paper's failure criterion (section VI): the centre slipped more than 10 mm
-
-
-def rms(a) -> float:
-    a = np.asarray(a, float)
-    return float(math.sqrt(np.mean(a ** 2))) if a.size else 0.0
 
 
 def main() -> int:
@@ -69,11 +61,12 @@ def main() -> int:
     from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.validate import case_cache_dir, family_of
     from peel_ros.core.kinematics import load_arm
-    from peel_ros.core.params import load_object
+    from peel_ros.core.params import SimConfig, load_object
     from peel_ros.core.reality import cases as RC
     from peel_ros.core.sweep import run_tasks
 
     cfg = replace(load_gap_config(None), seeds=a.seeds)
+    slip_mm = SimConfig().failure_slip_mm  # the paper's failure criterion (section VI)
     arm, obj = load_arm(None), load_object("cheese")
     done = set()
     if a.out and Path(a.out).exists():
@@ -126,18 +119,20 @@ def main() -> int:
             # the diagnosis' throw rule with the effect-free reality as the model: a thrown-off object agrees
             # with one that was thrown off too or failed the paper's criterion (centre slip > 10 mm)
             ref["thrown"] = float(real0["drift_mm"] > cfg.thrown_off_mm)
-            ref["failed"] = float(real0["drift_mm"] > PAPER_SLIP_MM)
+            ref["failed"] = float(real0["drift_mm"] > slip_mm)
             z_eff.append(F.object_z(real, ref, cfg, cfg.seeds))
             z_eff0.append(F.object_z(dict(real, struct={}), ref, cfg, cfg.seeds))
             z_base.append(F.object_z(real0, nom[i], cfg, cfg.seeds))
             z_diag.append(F.object_z(real, nom[i], cfg, cfg.seeds))
             d_omega.append((real["omega_deg_s"] - real0["omega_deg_s"]) / max(abs(real0["omega_deg_s"]), 1e-9))
+        effect = F._rms(z_eff)
         row = dict(index=ci, split=a.split, seed=a.seed, kind=case["kind"],
                    forms=[e["form"] for e in case["effects"]], object_form=obj_eff[0]["form"],
                    family=obj_eff[0]["family"], params=obj_eff[0]["params"],
-                   effect_rms_z=rms(z_eff), effect_rms_z_without_structural=rms(z_eff0), baseline_rms_z=rms(z_base), diagnosed_rms_z=rms(z_diag),
+                   effect_rms_z=effect, effect_rms_z_without_structural=F._rms(z_eff0),
+                   baseline_rms_z=F._rms(z_base), diagnosed_rms_z=F._rms(z_diag),
                    omega_change=float(np.mean(d_omega)), omega_change_abs=float(np.mean(np.abs(d_omega))),
-                   visible=bool(rms(z_eff) > cfg.significant_gap), wall_s=time.perf_counter() - t0)
+                   visible=bool(effect > cfg.significant_gap), wall_s=time.perf_counter() - t0)
         rows.append(row)
         print(f"case {ci:2d} {row['object_form']:20s} effect RMS z {row['effect_rms_z']:6.2f} "
               f"({row['effect_rms_z_without_structural']:6.2f} without the structural term)  baseline "
