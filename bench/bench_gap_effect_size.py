@@ -37,11 +37,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from peel_ros.core.reality import SPLITS  # noqa: E402
+
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cache", required=True)
-    ap.add_argument("--split", required=True, choices=("calibration", "heldout", "fresh"))
+    ap.add_argument("--split", required=True, choices=SPLITS)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--seeds", type=int, default=2)

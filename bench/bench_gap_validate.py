@@ -26,6 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from peel_ros.core.reality import SPLITS  # noqa: E402
+
 
 def baseline(seeds: int, dt_check: bool) -> None:
     from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SimConfig
@@ -122,7 +124,7 @@ def main() -> int:
     ap.add_argument("--no-dt-check", action="store_true")
     ap.add_argument("--cases", type=int, default=0)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--split", choices=("both", "calibration", "heldout", "fresh"), default="heldout")
+    ap.add_argument("--split", choices=("both",) + SPLITS, default="heldout")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--seeds", type=int, default=2, help="simulator starts per run in the diagnosis")
     ap.add_argument("--workers", type=int, default=None)

@@ -361,3 +361,56 @@ def test_camera_stamped_early_fits_a_negative_offset():
     f = E.fit_camera(om, C_obs, C_ref, np.ones((4, 2)), jitter=False)
     assert float(f) == pytest.approx(-early, abs=5e-4)
     assert E.fit_camera(om, C_ref * np.exp(1j * om[:, None] * 0.05), C_ref, np.ones((4, 2)), False) >= E.CAMERA_OFFSET_MIN_S
+
+
+def _actuation_verdict(H, sig, om):
+    """The actuation stage's verdict from joint ratios alone (the object side empty)."""
+    from peel_ros.core.gap.fit import Candidate, _actuation_family, _stage_verdicts
+    R = len(om)
+    runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17])) for _ in om]
+    boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
+    act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
+    fam = _actuation_family(runs, om, H, sig, boots, CFG, act_z)
+    z = lambda i, Hp: {"actuation": act_z(i, Hp), "object_dynamics": np.zeros(6), "sensing": np.zeros(0)}
+    cands = {"none": Candidate("none", "-", [z(i, np.ones(4)) for i in range(R)], None, None, [None] * R, [])}
+    for name in ("command_latency", "actuator_lag"):
+        form = "delay" if name == "command_latency" else fam["servo_form"]
+        f = fam["forms"][form]
+        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i])) for i in range(R)], None, f["full"]["model"],
+                      list(f["loo"]), f["boot"])
+        c.form = form
+        cands[name] = c
+    return _stage_verdicts(cands, {}, CFG, fam, runs, om)["actuation"]
+
+
+def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    H, sig = _noisy_H(SV.ServoModel("first_order", 0.0, ((0.004,),) * 4), om, seed=4)
+    v = _actuation_verdict(H, sig, om)   # in the family: explained to the scatter, no residual
+    assert v["effect"] == "actuator_lag" and not v["form_residual"] and v["gap_after"] < 3.0
+    # the same lag whose gain also falls with the run's speed, as a rate limit's does: no linear form has that
+    # shape, the family removes most of the excess and leaves a residual far above the encoders' scatter
+    v = _actuation_verdict(H * np.array([1.0, 0.96, 0.93, 0.88, 0.85])[:, None], sig, om)
+    assert v["effect"] == "actuator_lag" and v["form_residual"]
+    assert v["gap_after"] > 3.0 and 0.6 <= v["reduction"] < 0.99
+    # per-run errors with no frequency structure: the family removes little, the stage stays unexplained
+    rng = np.random.default_rng(7)
+    Hn = 1 + 0.03 * (rng.normal(size=(5, 4)) + 1j * rng.normal(size=(5, 4)))
+    v = _actuation_verdict(Hn, np.full(Hn.shape, 0.004), om)
+    assert v["significant"] and v["effect"] == "unexplained" and not v["form_residual"] and v["reduction"] < 0.6
+
+
+def test_a_held_out_improvement_counts_only_when_it_is_consistent_over_the_runs():
+    from peel_ros.core.gap.fit import _consistent, _stage_test
+    # one run improved by a lot, the others not at all: what a noisy no-effect case produces
+    assert not _consistent(np.array([5.0, 0.1, -0.2, 0.0, 0.1]), CFG)
+    assert _consistent(np.array([1.1, 0.9, 1.3, 0.8, 1.0]), CFG)
+    assert not _consistent(np.array([-1.0, -0.5, -0.7]), CFG)
+    # the stage test: the same mean improvement (>= 1 in mean z^2, RMS z below 2), only the consistent one counts
+    z = lambda v: [{"object_dynamics": np.full(6, math.sqrt(x))} for x in v]
+    before = z([2.0, 2.0, 2.0, 2.0, 7.0])
+    lucky = _stage_test(before, z([2.0, 2.0, 2.0, 2.0, 1.5]), "object_dynamics", CFG)
+    steady = _stage_test(before, z([0.9, 0.9, 0.9, 0.9, 5.9]), "object_dynamics", CFG)
+    assert lucky["gap_before"] < CFG.significant_gap
+    assert lucky["ms_before"] - lucky["ms_after"] == pytest.approx(steady["ms_before"] - steady["ms_after"], abs=0.2)
+    assert not lucky["significant"] and steady["significant"]

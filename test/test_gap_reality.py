@@ -158,6 +158,8 @@ def _slip_ode(ax, geff, mu_of_v, dur=0.04, n=20000):
     (ContactForms(friction="load_dependent", friction_a=0.3), lambda v, N: 0.4 * min(max(N ** -0.3, 0.5), 2.0)),
     (ContactForms(friction="stribeck_exp", friction_a=0.01, friction_b=0.7),
      lambda v, N: 0.4 + 0.35 * math.exp(-((v / 0.01) ** 0.7))),
+    # a plate grooved along its x: sliding along the grooves, friction x (1 - a)
+    (ContactForms(friction="anisotropic", friction_a=0.2), lambda v, N: 0.4 * 0.8),
 ])
 def test_friction_forms_slide_as_their_law_says(cf, mu):
     obj = ObjectConfig()
@@ -171,6 +173,18 @@ def test_friction_forms_slide_as_their_law_says(cf, mu):
     assert slip == pytest.approx(expect, rel=0.04), (slip, expect)
 
 
+def test_anisotropic_friction_is_higher_across_the_grooves():
+    obj = ObjectConfig()
+    ax, az = 14.0, 4.9
+    t, tr = _accel_traj(ax, az)
+    tr[:, [1, 6, 11]] = tr[:, [0, 5, 10]]   # the same acceleration along the plate's y, across the grooves
+    tr[:, [0, 5, 10]] = 0.0
+    r = simulate_reality(obj, tr, cf=ContactForms(friction="anisotropic", friction_a=0.2), seed=0,
+                         num=RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0))
+    slip = -(r["y"][-1] - r["y"][np.searchsorted(r["t"] + t[0], 0.0)])
+    assert slip == pytest.approx(_slip_ode(ax, 9.81 + az, lambda v: 0.4 * 1.2), rel=0.04)
+
+
 def test_adhesion_pulls_the_sheet_into_the_contact():
     obj = ObjectConfig()
     t, tr = _accel_traj(0.0, dur=0.08)
@@ -180,10 +194,12 @@ def test_adhesion_pulls_the_sheet_into_the_contact():
     for name, cf in (("none", ContactForms()),
                      ("exp", ContactForms(adhesion="exp_decay", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4)),
                      ("breakoff", ContactForms(adhesion="break_off", adhesion_n=2 * m * 9.81, adhesion_len_m=1e-4)),
-                     ("meniscus", ContactForms(adhesion="meniscus", adhesion_n=2 * m * 9.81, adhesion_len_m=3e-4))):
+                     ("meniscus", ContactForms(adhesion="meniscus", adhesion_n=2 * m * 9.81, adhesion_len_m=3e-4)),
+                     ("power", ContactForms(adhesion="power_law", adhesion_n=2 * m * 9.81, adhesion_len_m=5e-5))):
         r = simulate_reality(obj, tr, num, cf, seed=0)
         z[name] = float(r["tiles"][-1, :, 2].mean())
-    for name, F in (("none", 0.0), ("exp", 2 * m * 9.81), ("breakoff", 2 * m * 9.81), ("meniscus", 2 * m * 9.81)):
+    for name, F in (("none", 0.0), ("exp", 2 * m * 9.81), ("breakoff", 2 * m * 9.81), ("meniscus", 2 * m * 9.81),
+                    ("power", 2 * m * 9.81)):
         a = ((m * 9.81 + F) / obj.k_contact_si) ** (1 / obj.contact_exponent)
         assert z[name] == pytest.approx(obj.thickness_m / 2 - a, abs=0.03 * a), name
 
@@ -242,6 +258,17 @@ def test_actuation_forms_match_their_transfer_functions():
     Hb, Hl = _ratio(t, pl[:, 3], cmd(t)[:, 3], w), _ratio(t, lag[:, 3], cmd(t)[:, 3], w)
     assert Hl == pytest.approx(1 / (1 + 1j * w * 3e-3), abs=0.005)
     assert abs(Hb) < abs(Hl) - 0.03 and np.angle(Hb) < np.angle(Hl) - 0.02
+    # a zero-order hold at the update rate, then the lag: the servo's input is a staircase, and its fundamental
+    # is the sampled sinusoid's, (1 - exp(-i w T)) / (i w T) (a mean delay of T / 2), times the lag's
+    T = 1 / 150.0
+    zl = RE.actuate("zoh_lag", dict(update_hz=150.0, hold_phase=0.3, tau_s=[2e-3, 3e-3]), t, cmd)
+    Hz = _ratio(t, zl[:, 3], cmd(t)[:, 3], w)
+    Hx = (1 - np.exp(-1j * w * T)) / (1j * w * T) / (1 + 1j * w * 3e-3)
+    assert Hz == pytest.approx(Hx, abs=0.01)
+    # ... and it is not a pure delay of T / 2: the staircase leaves ripple at the update rate on the output
+    lagged = RE.actuate("backlash_lag", dict(tau_s=[2e-3, 3e-3], play_frac=[0.0, 0.0]), t - T / 2, cmd)
+    ripple = (zl[:, 3] - lagged[:, 3])[t > 0.5]
+    assert 0.002 * 0.15 < np.abs(ripple).max() < 0.15 * w * T
 
 
 def test_compliance_forms_move_the_plate_off_the_joints():
@@ -257,6 +284,13 @@ def test_compliance_forms_move_the_plate_off_the_joints():
     H = _ratio(t, tr[:, 3], th, w, t_from=0.8)
     assert abs(H) == pytest.approx(abs(Hx), rel=0.01)
     assert np.angle(H) == pytest.approx(np.angle(Hx), abs=0.01)
+    # the offset mode: driven by Theta'' + (e / r_g^2) X'' (here X in phase with Theta: the drive adds up)
+    X2 = -0.003 * envelope(t, 0.2, 100.0) * np.sin(w * t)
+    po = dict(f_c_hz=25.0, zeta=0.1, e_m=0.006, r_g_m=0.035)
+    tr = RE.plate_trajectory(t, X2, th, "torsion_offset", po)
+    k = 0.006 / 0.035 ** 2 * 0.003 / 0.2          # X'' / Theta'' amplitude ratio times e / r_g^2
+    Hphi = w ** 2 * (1 + k) / (wc ** 2 - w ** 2 + 2j * 0.1 * wc * w)   # phi / Theta
+    assert _ratio(t, tr[:, 3] - th, th, w, t_from=0.8) == pytest.approx(Hphi, abs=0.01 * abs(Hphi))
     pb = dict(f_b_hz=30.0, zeta=0.05, e_m=0.006, s=0.1)
     tr = RE.plate_trajectory(t, X, th, "bar_bending", pb, bar_length_m=0.5)
     wb = 2 * math.pi * 30.0
@@ -301,6 +335,14 @@ def test_sensing_forms_see_the_object_late_or_skewed():
                                0.1, 0.9, rng, pose_from_tiles)
     assert np.diff(st).mean() == pytest.approx(1 / 30, rel=1e-6)
     assert (x / v - (st - 0.02)).mean() == pytest.approx(0.006, abs=2e-4)
+    # a lossy link: about drop_p of the frames lost, the rest late by the latency + an exponential transport time
+    rt, tiles, xy = _moving_tiles(v, T=10.0)
+    st, x, y, yaw = RE.observe("frame_drops", dict(drop_p=0.2, latency_s=0.02, transport_mean_s=0.003), rt, tiles,
+                               xy, 0.1, 9.9, rng, pose_from_tiles)
+    assert len(st) / (9.8 * 60) == pytest.approx(0.8, abs=0.04)
+    lag = st - x / v
+    assert lag.mean() == pytest.approx(0.023, abs=5e-4) and lag.min() >= 0.02 - 1e-9
+    assert lag.std() == pytest.approx(0.003, rel=0.15) and np.all(np.diff(st) >= 0)
 
 
 # ---- end to end -----------------------------------------------------------------------------------------------

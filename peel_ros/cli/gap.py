@@ -6,6 +6,7 @@ import html
 from pathlib import Path
 
 from peel_ros.cli import UserError, emit_json
+from peel_ros.core.reality import SPLITS
 
 
 def add_parser(subparsers) -> None:
@@ -22,9 +23,10 @@ def add_parser(subparsers) -> None:
     v = sub.add_parser("validate", help="blind cases from an independent reality (its own simulator and effect "
                                         "forms): identification figures per split (docs/gap_validation.md)")
     v.add_argument("--cases", type=int, default=20)
-    v.add_argument("--split", choices=("both", "calibration", "heldout", "fresh"), default="both",
+    v.add_argument("--split", choices=("both",) + SPLITS, default="both",
                    help="which effect forms to draw (both: alternate calibration and heldout; heldout forms never "
-                        "set a threshold; fresh forms were written after the library's latest forms)")
+                        "set a threshold; fresh and fresh2 forms were written after the library's latest "
+                        "changes)")
     v.add_argument("--kinds", default=None,
                    help="comma list of case kinds to draw from: single,two,none,outside (default: all)")
     v.add_argument("--sim-duration", type=float, default=None,

@@ -431,6 +431,24 @@ def _struct2(real: dict, c: str) -> float:
     return st.get(c + "_re", 0.0) ** 2 + st.get(c + "_im", 0.0) ** 2
 
 
+def _per_run_ms(zs: list, stages) -> np.ndarray:
+    """Per run: the sum over the stages of that run's mean z^2."""
+    return np.array([sum(float(np.mean(z[st] ** 2)) for st in stages if len(z.get(st, ()))) for z in zs])
+
+
+def _consistent(d: np.ndarray, cfg) -> bool:
+    """Whether per-run held-out improvements d are consistent across the runs: the paired one-sided t of their
+    mean reaches Student's t at cfg.improvement_confidence with R - 1 degrees of freedom (one run's large
+    improvement, which a noisy no-effect case produces, is not enough)."""
+    from scipy.stats import t as student_t
+
+    R = len(d)
+    if R < 3 or d.mean() <= 0.0:
+        return False
+    se = float(d.std(ddof=1)) / math.sqrt(R)
+    return se == 0.0 or d.mean() / se >= float(student_t.ppf(cfg.improvement_confidence, R - 1))
+
+
 def _stage_test(zs0, zs1, stage, cfg) -> dict:
     """Held-out significance and explanation of one stage: paper's model zs0 vs candidate zs1."""
     ms0 = _stage_ms(zs0).get(stage, 0.0)
@@ -438,7 +456,9 @@ def _stage_test(zs0, zs1, stage, cfg) -> dict:
     g0, g1 = math.sqrt(ms0), math.sqrt(ms1)
     x0, x1 = max(ms0 - 1.0, 0.0), max(ms1 - 1.0, 0.0)
     red = (1.0 - x1 / x0) if x0 > 0 else 0.0
-    sig = g0 > cfg.significant_gap or (ms0 - ms1) >= cfg.min_heldout_improvement
+    improved = zs1 is not None and (ms0 - ms1) >= cfg.min_heldout_improvement and \
+        _consistent(_per_run_ms(zs0, (stage,)) - _per_run_ms(zs1, (stage,)), cfg)
+    sig = g0 > cfg.significant_gap or improved
     expl = red >= cfg.min_reduction and g1 <= cfg.max_after_factor * cfg.significant_gap
     return dict(gap_before=g0, gap_after=g1, reduction=red, significant=bool(sig), explained=bool(expl),
                 ms_before=ms0, ms_after=ms1)
@@ -464,9 +484,14 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
         dom = "delay" if share >= 0.75 else "bandwidth" if share <= 0.25 else "both"
         names = {"delay": ["command_latency"], "bandwidth": ["actuator_lag"],
                  "both": ["command_latency", "actuator_lag"] if share >= 0.5 else ["actuator_lag", "command_latency"]}[dom]
-        st.update(t, best_candidate=names[0], candidate=cname, form=form, delay_share=share)
+        st.update(t, best_candidate=names[0], candidate=cname, form=form, delay_share=share, form_residual=False)
         if t["significant"] and t["explained"]:
             st.update(effect=names[0], effects=names, dominant=dom)
+        elif t["significant"] and t["reduction"] >= cfg.min_reduction:
+            # the joints are measured to encoder precision, so a real servo whose form lies outside the linear
+            # family (a rate limit, a play) leaves a residual far above the scatter even where the family removes
+            # nearly all of the excess; the stage has no other family to blame, so it is named, residual stated
+            st.update(effect=names[0], effects=names, dominant=dom, form_residual=True)
         elif t["significant"]:
             st.update(effect="unexplained")
     else:
@@ -758,7 +783,10 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     best = order[0] if order else None
     # held-out improvement of the best candidate (sum over stages of the drop in mean z^2)
     improvement = (MS["none"] - MS[best]) if best else 0.0
-    significant = G0 > cfg.significant_gap or improvement >= cfg.min_heldout_improvement
+    all_st = ("actuation", "object_dynamics", "sensing")
+    significant = G0 > cfg.significant_gap or (best is not None and improvement >= cfg.min_heldout_improvement and
+                                               _consistent(_per_run_ms(cands["none"].z, all_st) -
+                                                           _per_run_ms(cands[best].z, all_st), cfg))
     red = {n: (1.0 - X[n] / X["none"]) if X["none"] > 0 else 0.0 for n in names}
     red_b = {n: 1.0 - Xb[n] / np.maximum(Xb["none"], 1e-12) for n in names}
     ties = []
@@ -1002,6 +1030,7 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
     a = stage_v["actuation"]
     fam = extra["act_fam"]
     st = {k: a.get(k) for k in keys}
+    st["form_residual"] = bool(a.get("form_residual", False))
     amp0, ph0 = S.amp_phase(H)
     sh = dict(amplitude_err_pct=dict(before=np.sqrt(np.mean(amp0 ** 2, axis=0)).tolist(), after=None),
               phase_err_deg=dict(before=np.sqrt(np.mean(ph0 ** 2, axis=0)).tolist(), after=None))
@@ -1089,7 +1118,10 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
     parts = []
     if stage_out is not None:
         per = [f"{st}: {stage_out[st]['effect']}" + (f" ({stage_out[st]['form']})" if stage_out[st].get("form") and
-                                                      stage_out[st]["effect"] not in ("none",) else "")
+                                                      stage_out[st]["effect"] not in ("none",) else "") +
+               (f" with a form residual (held-out RMS z {stage_out[st]['gap_after']:.1f} left after "
+                f"{stage_out[st]['reduction']:.0%} of the excess: the servo's form lies outside the linear family)"
+                if stage_out[st].get("form_residual") else "")
                for st in ("actuation", "object_dynamics", "sensing")]
         parts.append("; ".join(per))
     od = where["object_dynamics"]
@@ -1104,7 +1136,7 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         parts.append(f"actuation differs from the command in {len(where['actuation']['runs'])} run(s)")
     if effect == "none":
         head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
-                f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")
+                f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2 consistently over the runs)")
     elif effect == "unexplained":
         head = (f"gap (worst stage RMS z {G0:.2f}) unexplained by the library: the best, {best}, removes "
                 f"{red[best]:.0%} of the held-out excess and leaves RMS z {G[best]:.2f} (needs >= "

@@ -220,6 +220,9 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         eff = s["effect"] + (f" (dominant: {s['dominant']})" if s.get("dominant") else "")
         if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
             eff += f"; best candidate {s['best_candidate']}"
+        if s.get("form_residual"):
+            eff += (f"; form residual: {s['reduction']:.0%} of the excess removed, the rest lies outside the linear "
+                    f"servo family")
         srows += (f"<tr><td>{e(STAGE_LABEL[name])}</td><td><b>{e(eff)}</b></td><td>{e(s.get('form') or '—')}</td>"
                   f"<td>{('best candidate (not named): ' if s['effect'] in ('none', 'unexplained') and s.get('parameters') else '') + fmt_params(s.get('parameters') or {})}</td>"
                   f"<td>{s['gap_before']:.2f} → {s['gap_after']:.2f}</td>"

@@ -29,6 +29,7 @@ from peel_ros.core.gap import effects as E
 from peel_ros.core.gap.bags import BagWriter
 from peel_ros.core.kinematics import ik, nominal_q
 from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
+from peel_ros.core.reality import SPLITS
 
 OUTSIDE = ("friction_decrease", "softer_sheet")
 # strength ranges of the generator (the library's fit grids span them; see docs/gap.md)
@@ -299,7 +300,7 @@ def stage_shrinkage(rep: dict, family: str, stage: str, read: dict) -> float | N
 def score_reality(results: list[dict]) -> dict:
     """Figures of merit and confusion tables of diagnosed reality cases (each: case, report), per split."""
     out = {}
-    for split in ("calibration", "heldout", "fresh"):
+    for split in SPLITS:
         rs = [r for r in results if r["case"]["split"] == split]
         conf_eff: dict = {}
         conf_stage: dict = {}
@@ -500,12 +501,14 @@ def format_tables(res: dict) -> str:
     """The per-split tables as Markdown (for people: the CLI and the bench print it)."""
     lines = []
     f = lambda v: "n/a" if v is None else f"{v:.0%}"
-    for split in ("calibration", "heldout", "fresh"):
+    for split in SPLITS:
         s = res.get(split)
         if not s or not s["cases"]:
             continue
         title = {"calibration": "calibration forms", "heldout": "held-out forms (never used for any threshold)",
-                 "fresh": "fresh forms (written after the library's latest forms; never seen by its design)"}[split]
+                 "fresh": "fresh forms (written after the library's latest forms; never seen by its design)",
+                 "fresh2": "fresh2 forms (written after the actuation form-residual rule; never seen by any "
+                           "decision of the diagnosis)"}[split]
         lines.append(f"\n### {title}: {s['cases']} cases\n")
         for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
             conf = s[key]

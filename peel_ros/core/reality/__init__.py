@@ -10,3 +10,7 @@ Modules: ``kernel`` (numba force + integrator loop), ``sheet`` (state, plate tra
 ``effects`` (actuation, bar/plate compliance, contact and sensing forms), ``cases`` (drawing cases and
 writing their rosbag2 recordings).
 """
+
+# the splits of the effect forms (reality.effects.FORMS): calibration forms may set the diagnosis' thresholds,
+# the others never do; fresh and fresh2 were written after library changes that had seen earlier splits
+SPLITS = ("calibration", "heldout", "fresh", "fresh2")

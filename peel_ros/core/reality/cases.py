@@ -33,7 +33,7 @@ JS_HZ = 500.0
 
 
 def draw_case(rng: np.random.Generator, split: str, n_runs: int = 5, kind: str | None = None) -> dict:
-    """One blind case of the split ('calibration' or 'heldout'); kind drawn with KIND_P unless given."""
+    """One blind case of the split (reality.effects.SPLITS); kind drawn with KIND_P unless given."""
     kind = kind or str(rng.choice(KINDS, p=KIND_P))
     eff = []
     if kind == "single":
@@ -71,7 +71,7 @@ def real_object(nominal: ObjectConfig, case: dict) -> ObjectConfig:
     obj = replace(nominal, **{k: v for k, v in kw.items() if k != "mu_k"}, mu_k=min(kw["mu_k"], kw["mu_s"]))
     for e in case["effects"]:
         p = e["params"]
-        if e["form"] == "softer_sheet":
+        if e["form"] in ("softer_sheet", "stiffer_sheet"):
             obj = replace(obj, bending_stiffness_scale=obj.bending_stiffness_scale * p["k_b_scale"])
         elif e["form"] in ("heavier_sheet", "lighter_sheet"):
             obj = replace(obj, mass_g=obj.mass_g * p["mass_scale"])
@@ -91,6 +91,10 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, adhesion="break_off", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
         elif f == "adhesion_meniscus":
             cf = replace(cf, adhesion="meniscus", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
+        elif f == "adhesion_power":
+            cf = replace(cf, adhesion="power_law", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
+        elif f == "anisotropic_mu":
+            cf = replace(cf, friction="anisotropic", friction_a=p["a"])
         elif f == "stribeck_exp":
             cf = replace(cf, friction="stribeck_exp", friction_a=p["v_s_m_s"], friction_b=p["delta"])
         elif f == "stribeck_lorentz":

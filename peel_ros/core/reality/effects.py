@@ -2,10 +2,12 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of three splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
-never are (the validation reports them in a separate table), and ``fresh`` forms were written after the
+to one of four splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
-the diagnosis' design has seen them.
+the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
+form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
+them.
 
 Ranges (drawn uniformly) and why:
 
@@ -54,6 +56,25 @@ fresh (written after the library's adhesion load form, squeeze-film form and sig
   motion_blur       40 or 60 fps (the diagnosis needs >= 30 frames in its 0.9 s window), exposure 4-16 ms: the
                     pose is that of the tiles averaged over the exposure, stamped at its start + 0-30 ms
   lighter_sheet     (outside) mass x 0.6-0.8
+fresh2 (written after the actuation stage's form-residual rule)
+  zoh_lag           the command reaches the servo through a zero-order hold at an update rate of 100-250 Hz
+                    (a fieldbus or a vendor's external-control interface), then a first-order loop, tau 1-4 ms:
+                    the hold adds a staircase and a mean delay of half an update period
+  adhesion_power    a pull that falls off as a power of the gap: F0 / (1 + h / lambda)^2 (full F0 while
+                    touching, cut at h = 20 lambda), F0 0.3-3 x m g, lambda 0.02-0.1 mm: a long tail, unlike
+                    the exponential, the step and the meniscus
+  anisotropic_mu    a plate machined or brushed along the bar: mu_s, mu_k x (1 - a cos 2 phi), phi the angle of
+                    the friction force to the plate's x (the bar), a 0.15-0.4 (grooves: friction along them is
+                    lower, across them higher)
+  torsion_offset    the torsional mode of bar + plate, its plate's centre of mass off the bar's axis by e, so the
+                    linear acceleration drives it too: phi'' + 2 zeta w_c phi' + w_c^2 phi = -(Theta_joint''
+                    + (e / r_g^2) X''), Theta_plate = Theta_joint + phi (the library's compliance is driven by
+                    Theta'' alone, its bending mode by X'' alone); f_c 18-35 Hz, zeta 0.03-0.2, e 2-8 mm,
+                    r_g 30-40 mm (radius of gyration of the plate about the bar)
+  frame_drops       a camera over a lossy link: 60 fps, each frame lost with probability 0.05-0.2, the rest
+                    stamped on arrival: 5-35 ms latency + an exponential transport time of mean 1-5 ms
+                    (queueing), reordered by stamp
+  stiffer_sheet     (outside) k_b x 2-3 (a thicker or colder slice)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -65,6 +86,8 @@ import math
 import numba as nb
 import numpy as np
 from scipy import signal
+
+from peel_ros.core.reality import SPLITS  # noqa: F401  (the splits FORMS draws on)
 
 # form -> (family, stage, split)
 FORMS = {
@@ -91,6 +114,12 @@ FORMS = {
     "stribeck_exp": ("friction", "object_dynamics", "fresh"),
     "motion_blur": ("sensing", "sensing", "fresh"),
     "lighter_sheet": ("outside", "object_dynamics", "fresh"),
+    "zoh_lag": ("actuation", "actuation", "fresh2"),
+    "adhesion_power": ("adhesion", "object_dynamics", "fresh2"),
+    "anisotropic_mu": ("friction", "object_dynamics", "fresh2"),
+    "torsion_offset": ("plate_compliance", "object_dynamics", "fresh2"),
+    "frame_drops": ("sensing", "sensing", "fresh2"),
+    "stiffer_sheet": ("outside", "object_dynamics", "fresh2"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -152,6 +181,18 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(fps=float(rng.choice([40.0, 60.0])), exposure_s=u(0.004, 0.016), latency_s=u(0.0, 0.030))
     if form == "lighter_sheet":
         return dict(mass_scale=u(0.6, 0.8))
+    if form == "zoh_lag":
+        return dict(update_hz=u(100.0, 250.0), hold_phase=u(0.0, 1.0), tau_s=[u(1e-3, 4e-3), u(1e-3, 4e-3)])
+    if form == "adhesion_power":
+        return dict(force_n=u(0.3, 3.0) * TILE_WEIGHT_N, length_m=u(2e-5, 1e-4))
+    if form == "anisotropic_mu":
+        return dict(a=u(0.15, 0.4))
+    if form == "torsion_offset":
+        return dict(f_c_hz=u(18, 35), zeta=u(0.03, 0.2), e_m=u(0.002, 0.008), r_g_m=u(0.030, 0.040))
+    if form == "frame_drops":
+        return dict(drop_p=u(0.05, 0.2), latency_s=u(0.005, 0.035), transport_mean_s=u(0.001, 0.005))
+    if form == "stiffer_sheet":
+        return dict(k_b_scale=u(2.0, 3.0))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -206,6 +247,15 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     dt = float(t[1] - t[0])
     out = np.empty_like(dq)
     grp = (0, 0, 0, 1)
+    if form == "zoh_lag":
+        # the servo sees the command sampled at the update instants (phase drawn) and held until the next
+        T = 1.0 / p["update_hz"]
+        t_hold = (np.floor((t - p["hold_phase"] * T) / T) + p["hold_phase"]) * T
+        dq = cmd(t_hold)
+        for j in range(4):
+            tau = p["tau_s"][grp[j]]
+            out[:, j] = _lfilter_ct([1.0], [tau, 1.0], dq[:, j], dt)
+        return out
     if form == "delay_jitter":
         d = np.full_like(t, p["delay_s"])
         amp = p["jitter_sd_s"] * math.sqrt(2.0 / 3.0)
@@ -274,6 +324,13 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         out[:, 3] += phi
         out[:, 8] += dphi
         out[:, 13] += ddphi
+    elif form == "torsion_offset":
+        wn = 2 * math.pi * p["f_c_hz"]
+        drive = -(ddth + p["e_m"] / p["r_g_m"] ** 2 * ddX)
+        phi, dphi, ddphi = _mode(np.ascontiguousarray(drive), dt, wn, p["zeta"])
+        out[:, 3] += phi
+        out[:, 8] += dphi
+        out[:, 13] += ddphi
     elif form == "bar_bending":
         wn = 2 * math.pi * p["f_b_hz"]
         u, du, ddu = _mode(np.ascontiguousarray(-(p["e_m"] * ddth + p["s"] * ddX)), dt, wn, p["zeta"])
@@ -298,6 +355,8 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     fps = p["fps"] if form in ("frame_latency", "motion_blur") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
+    if form == "frame_drops":
+        t_exp = t_exp[rng.random(len(t_exp)) >= p["drop_p"]]
 
     def tiles_at(tq):  # tile centres (len(tq), n, 2) at times tq (scalar per frame or (frames, n))
         tq = np.clip(tq, rec_t[0], rec_t[-1])
@@ -329,6 +388,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         if form == "frame_latency":
             stamps = t_exp + p["latency_s"] + np.maximum(rng.normal(0, p["jitter_sd_s"], len(t_exp)),
                                                          -0.5 * p["latency_s"])
+            o = np.argsort(stamps)
+            stamps, x, y, yaw = stamps[o], x[o], y[o], yaw[o]
+        elif form == "frame_drops":
+            stamps = t_exp + p["latency_s"] + rng.exponential(p["transport_mean_s"], len(t_exp))
             o = np.argsort(stamps)
             stamps, x, y, yaw = stamps[o], x[o], y[o], yaw[o]
         elif form is not None:

@@ -28,10 +28,12 @@ import numpy as np
 (R_M, R_I0, R_I1, R_I2, R_KC, R_CC, R_KSH, R_CSH, R_KB, R_CB, R_KYAW, R_CYAW, R_KCON, R_CCON, R_EXP,
  R_MUS, R_MUK, R_KT, R_CT, R_HALF_D, R_HALF_L, R_GAUSS, R_HALF_PLATE, R_G,
  R_ADH_MODE, R_ADH_F, R_ADH_LEN,            # adhesion: 1 = exp(-h / len), 2 = constant up to h < len,
-                                            # 3 = meniscus F (1 - h / len) up to its rupture at h = len
+                                            # 3 = meniscus F (1 - h / len) up to its rupture at h = len,
+                                            # 4 = power law F / (1 + h / len)^2, cut at h = 20 len
  R_FRIC_MODE, R_FRIC_A, R_FRIC_B,           # friction: 1 Stribeck-Lorentz (v_s), 2 log-strengthening (beta,
                                             # v_ref), 3 load-dependent (gamma, N0), 4 generalised Stribeck
-                                            # exp(-(v / v_s)^delta) (v_s, delta)
+                                            # exp(-(v / v_s)^delta) (v_s, delta), 5 anisotropic: mu_s, mu_k
+                                            # x (1 - a cos 2 phi), phi the force's angle to the plate's x (a)
  R_SQ_C, R_SQ_HREF, R_SQ_HMIN,              # squeeze-film air: c (h_ref / h)^3 on the normal velocity
  R_NPARAM) = range(34)
 
@@ -187,6 +189,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
         reach = max(reach, 8.0 * adh_len)
     elif adh_mode == 2 or adh_mode == 3:
         reach = max(reach, adh_len)
+    elif adh_mode == 4:
+        reach = max(reach, 20.0 * adh_len)
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -226,6 +230,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
                 fz -= adh_f
             elif adh_mode == 3 and gap < adh_len:
                 fz -= adh_f * (1.0 - gap / adh_len)
+            elif adh_mode == 4 and gap < 20.0 * adh_len:
+                fz -= adh_f / (1.0 + gap / adh_len) ** 2
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -257,6 +263,11 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
                 ftx = -kt * dx - ct * vtx
                 fty = -kt * dy - ct * vty
                 fm = math.sqrt(ftx * ftx + fty * fty)
+                muk_b = muk_e
+                if fr_mode == 5 and fm > 0.0:   # grooved plate: the cap depends on the force's direction
+                    c2 = (ftx * ftx - fty * fty) / (fm * fm)   # cos 2 phi
+                    mus_e *= 1.0 - fa_ * c2
+                    muk_e *= 1.0 - fa_ * c2
                 lim = (muk_e if slide[ic] == 1 else mus_e) * fnc
                 if fm <= lim:
                     slide[ic] = 0
@@ -266,6 +277,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
                         ux, uy = -vtx / vm, -vty / vm
                     else:
                         ux, uy = ftx / fm, fty / fm
+                    if fr_mode == 5:   # sliding: the cap along the slip direction
+                        muk_e = muk_b * (1.0 - fa_ * (ux * ux - uy * uy))
                     ftx = muk_e * fnc * ux
                     fty = muk_e * fnc * uy
                     anc[ic, 0] = lx + ftx / kt

@@ -30,20 +30,21 @@ class RealityNumerics:
 class ContactForms:
     """The reality's contact-side effects (see reality.effects for the ranges and their reasons)."""
 
-    adhesion: str = "none"                # none | exp_decay | break_off | meniscus
+    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law
     adhesion_n: float = 0.0               # pull per tile at contact (N)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off)
-    friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent | stribeck_exp
-    friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s)
+    friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
+                                          # stribeck_exp | anisotropic
+    friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude)
     friction_b: float = 0.0               # - | v_ref (m/s) | N0 (N, set from the tile's weight) | delta
     squeeze_c_n_s_per_m: float = 0.0      # squeeze-film air between sheet and plate, c at h_ref
     squeeze_href_m: float = 2e-4
     squeeze_hmin_m: float = 5e-5
 
 
-ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3}
+ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
-                  "stribeck_exp": 4}
+                  "stribeck_exp": 4, "anisotropic": 5}
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
