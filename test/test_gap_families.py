@@ -414,3 +414,14 @@ def test_a_held_out_improvement_counts_only_when_it_is_consistent_over_the_runs(
     assert lucky["gap_before"] < CFG.significant_gap
     assert lucky["ms_before"] - lucky["ms_after"] == pytest.approx(steady["ms_before"] - steady["ms_after"], abs=0.2)
     assert not lucky["significant"] and steady["significant"]
+
+
+def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zeros():
+    from peel_ros.core.gap.report import fmt_params, fmt_value
+    assert fmt_value(20.43, 0.8, "ms") == "20.4 ± 0.8 ms"
+    assert fmt_value(5.951, 0.128, "ms") == "5.95 ± 0.13 ms"
+    assert fmt_value(None) == "not identifiable"
+    # a delay fitted to zero with a vanishing uncertainty: three decimals at most
+    assert fmt_value(3.3e-19, 3.7e-13, "ms") == "0.000 ms (± < 0.001 ms)"
+    txt = fmt_params({"delay": dict(value=3.3e-19, uncertainty=3.7e-13, unit="ms", identifiable=True, note="")})
+    assert "0000" not in txt and "e-" not in txt

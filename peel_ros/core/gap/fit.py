@@ -1113,6 +1113,11 @@ def _where(per_run: list, cfg) -> dict:
     return out
 
 
+def _share(r: float) -> str:
+    """A share as a percentage; one decimal near 100 % (a residual left after "100 %" would read as a contradiction)."""
+    return f"{r * 100:.1f} %" if 0.99 <= r < 1.0 else f"{r * 100:.0f} %"
+
+
 def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, stage_out=None, overall=None,
              g_after=None) -> str:
     parts = []
@@ -1120,7 +1125,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         per = [f"{st}: {stage_out[st]['effect']}" + (f" ({stage_out[st]['form']})" if stage_out[st].get("form") and
                                                       stage_out[st]["effect"] not in ("none",) else "") +
                (f" with a form residual (held-out RMS z {stage_out[st]['gap_after']:.1f} left after "
-                f"{stage_out[st]['reduction']:.0%} of the excess: the servo's form lies outside the linear family)"
+                f"{_share(stage_out[st]['reduction'])} of the excess removed: the servo's form lies outside the "
+                f"linear family)"
                 if stage_out[st].get("form_residual") else "")
                for st in ("actuation", "object_dynamics", "sensing")]
         parts.append("; ".join(per))

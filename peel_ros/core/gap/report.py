@@ -68,7 +68,7 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     plt.close(fig)
     out.append(("gap_per_stage.png", "Gap per stage and run (RMS z against the simulator's scatter + floors)"))
     # 2. omega_B vs ratio: real, sim, sim + effect; one series per A_p
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
     ratio = np.array([r["ratio"] for r in runs])
     amps = np.array([round(r["amplitude_deg"], 1) for r in runs])
     real = np.array([r["object_dynamics"]["real_omega_deg_s"] for r in runs])
@@ -84,17 +84,28 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
         sel = np.flatnonzero(amps == A)
         sel = sel[np.argsort(ratio[sel])]
         c = colors[k % len(colors)]
-        ax.errorbar(ratio[sel], sim[sel], yerr=sd[sel], fmt="s-", color=c, alpha=0.6, capsize=3,
-                    label=f"sim, paper's model, A_p {A:g} deg")
+        ax.errorbar(ratio[sel], sim[sel], yerr=sd[sel], fmt="s-", color=c, alpha=0.6, capsize=3)
         if lab and all(after[i] is not None for i in sel):
-            ax.plot(ratio[sel], np.array([after[i] for i in sel]), "^--", color=c, label=f"sim + {lab}, A_p {A:g} deg")
-        ax.plot(ratio[sel], real[sel], "o", color=c, mec="k", ms=8, label=f"measured, A_p {A:g} deg")
+            ax.plot(ratio[sel], np.array([after[i] for i in sel]), "^--", color=c)
+        ax.plot(ratio[sel], real[sel], "o", color=c, mec="k", ms=8)
     ax.set_xlabel("omega_p / omega_n (1)")
     ax.set_ylabel("omega_B (deg/s)")
     ax.set_title("Object rotation speed: measured vs simulated from the commanded motion")
-    ax.legend(fontsize=7)
+    # one legend for what a marker is, one for which A_p a colour is (not one entry per series and kind)
+    from matplotlib.lines import Line2D
+    kinds = [Line2D([], [], marker="o", ls="", color="grey", mec="k", ms=8, label="measured"),
+             Line2D([], [], marker="s", ls="-", color="grey", alpha=0.6, label="sim, paper's model (± SD)")]
+    if lab and any(a is not None for a in after):
+        kinds.append(Line2D([], [], marker="^", ls="--", color="grey",
+                            label="sim + " + lab.replace(" (", "\n(").replace(" + ", " +\n")))
+    leg = ax.legend(handles=kinds, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="marker",
+                    title_fontsize=7)
+    ax.add_artist(leg)
+    ax.legend(handles=[Line2D([], [], marker="o", ls="-", color=colors[k % len(colors)], label=f"A_p {A:g} deg")
+                       for k, A in enumerate(sorted(set(amps)))], fontsize=7, loc="lower left",
+              bbox_to_anchor=(1.01, 0.0), title="colour", title_fontsize=7)
     fig.tight_layout()
-    fig.savefig(d / "omega_vs_ratio.png", dpi=90)
+    fig.savefig(d / "omega_vs_ratio.png", dpi=90, bbox_inches="tight")
     plt.close(fig)
     out.append(("omega_vs_ratio.png", "omega_B against omega_p/omega_n, one series per A_p: measured, simulated "
                                       "(paper's model, commanded motion; bars = SD over seeded starts), simulated "
@@ -157,6 +168,8 @@ def fmt_value(value, unc=None, unit="") -> str:
     if unc is not None and math.isfinite(unc) and unc > 0:
         ex = int(math.floor(math.log10(unc)))
         d = max(0, -ex + (1 if unc / 10 ** ex < 2 else 0))   # one significant digit (two when it starts with 1)
+        if d > 3:   # below a thousandth of the unit (a delay fitted to zero): no 16-digit zeros
+            return f"{0.0 if abs(value) < 5e-4 else value:.3f}{u} (± < 0.001{u})"
         return f"{value:.{d}f} ± {unc:.{d}f}{u}"
     return f"{_sig(value)}{u}"
 
@@ -221,8 +234,9 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
             eff += f"; best candidate {s['best_candidate']}"
         if s.get("form_residual"):
-            eff += (f"; form residual: {s['reduction']:.0%} of the excess removed, the rest lies outside the linear "
-                    f"servo family")
+            r = s["reduction"]
+            eff += (f"; form residual: {r * 100:.1f} %" if 0.99 <= r < 1.0 else f"; form residual: {r * 100:.0f} %") + \
+                " of the excess removed, the rest lies outside the linear servo family"
         srows += (f"<tr><td>{e(STAGE_LABEL[name])}</td><td><b>{e(eff)}</b></td><td>{e(s.get('form') or '—')}</td>"
                   f"<td>{('best candidate (not named): ' if s['effect'] in ('none', 'unexplained') and s.get('parameters') else '') + fmt_params(s.get('parameters') or {})}</td>"
                   f"<td>{s['gap_before']:.2f} → {s['gap_after']:.2f}</td>"
