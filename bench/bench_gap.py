@@ -1,4 +1,4 @@
-"""Gap diagnosis benchmark (issue #6).
+"""Gap diagnosis benchmark.
 
 1. Timing: a 10-run blind case (withheld effect, default adhesion) written as one bag, then ``diagnose`` with the
    default config (config/gap.yaml: 3 seeds, 1.4 s windows) on all cores; prints the wall time, the number of

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Physics benchmarks and paper comparisons (issue #2). Long runs: not part of the test suite.
+"""Physics benchmarks and paper comparisons. Long runs: not part of the test suite.
 
     .venv/bin/python bench/bench_physics.py speed        # real-time factor on one core, where the time goes
     .venv/bin/python bench/bench_physics.py parallel     # sweep throughput, 2 workers vs 1

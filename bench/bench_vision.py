@@ -4,7 +4,7 @@ on one core, and the vision node's latency per frame.
     .venv/bin/python bench/bench_vision.py            # full (~3-4 min on 2 cores)
     .venv/bin/python bench/bench_vision.py --quick    # 2 runs, short
 
-Targets (issue #4): yaw RMS <= 2 deg, centre RMS <= 1 mm, omega_B error <= 5 % over a 1 s window at
+Targets: yaw RMS <= 2 deg, centre RMS <= 1 mm, omega_B error <= 5 % over a 1 s window at
 60 frames/s; >= 200 frames/s at 640x480 on one core for the estimator alone.
 """
 from __future__ import annotations

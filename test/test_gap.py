@@ -1,4 +1,4 @@
-"""Gap diagnosis (issue #6): bag checks, run splitting, actuation fits, report writing, the dask path and a small
+"""Gap diagnosis: bag checks, run splitting, actuation fits, report writing, the dask path and a small
 blind-case check (short simulations)."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Sheet-on-plate physics (issue #2): the paper's laws hold, the integrator is sound, bad input is named.
+"""Sheet-on-plate physics: the paper's laws hold, the integrator is sound, bad input is named.
 
 Short simulated times keep this file fast; the long runs and the paper comparisons live in bench/.
 """

@@ -1,4 +1,4 @@
-"""Sweeps (local processes and a Dask cluster), the optimum plate motion, and their outputs (issue #2)."""
+"""Sweeps (local processes and a Dask cluster), the optimum plate motion, and their outputs."""
 import json
 import math
 import subprocess

@@ -200,7 +200,7 @@ class SimConfig:
 
 @dataclass(frozen=True)
 class SheetEffects:
-    """Switchable additions to the paper's model (the sim-to-real gap library, issue #6). All 0 = the paper.
+    """Switchable additions to the paper's model (the sim-to-real gap library). All 0 = the paper.
 
     adhesion_n: max pull per tile node while in contact; air drag on each tile along its normal,
     -(drag_lin + drag_quad |v_n|) v_n; viscous friction adds viscous_n_s_per_m * slip speed to kinetic friction;

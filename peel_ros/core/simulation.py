@@ -1,4 +1,4 @@
-"""One run of the sheet on the plate and what it measures (issue #2, paper section VI).
+"""One run of the sheet on the plate and what it measures (paper section VI).
 
 - omega_B: mean angular velocity of the object about the plate normal, in the plate frame: the slope of a
   least-squares line through the unwrapped ground-truth yaw over [settle_s, end] (deg/s).

@@ -1,4 +1,4 @@
-"""Sim-to-real gap diagnosis (issue #6): where the gap lies (actuation / object dynamics / sensing), which
+"""Sim-to-real gap diagnosis: where the gap lies (actuation / object dynamics / sensing), which
 unmodelled effect of a switchable library explains it on held-out runs, and how far it shrinks.
 
 Modules: ``config`` (GapConfig, config/gap.yaml), ``bags`` (read/split/validate rosbag2, write synthetic
