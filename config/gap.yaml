@@ -29,7 +29,6 @@ thrown_off_mm: 40.0                # the object has left the 100 mm plate: nothi
 significant_gap: 2.0               # RMS z > 2 over >= 30 statistics is far beyond chance (p << 0.001 under the null)
 run_significant_z: 2.5             # one run's stage stands clear of the scatter
 min_heldout_improvement: 1.0       # ... or an effect fitted on the other runs lowers the held-out mean z^2 by >= 1
-improvement_confidence: 0.95       # ... consistently over the runs: paired one-sided t test at this level
 min_reduction: 0.6                 # an effect must remove >= 60 % of the held-out squared gap ...
 max_after_factor: 1.5              # ... and leave RMS z <= 1.5 x significant_gap, else "unexplained"
 ambiguity_se: 1.0                  # two effects tie when their held-out gaps differ by < 1 bootstrap SE

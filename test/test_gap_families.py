@@ -400,22 +400,6 @@ def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
     assert v["significant"] and v["effect"] == "unexplained" and not v["form_residual"] and v["reduction"] < 0.6
 
 
-def test_a_held_out_improvement_counts_only_when_it_is_consistent_over_the_runs():
-    from peel_ros.core.gap.fit import _consistent, _stage_test
-    # one run improved by a lot, the others not at all: what a noisy no-effect case produces
-    assert not _consistent(np.array([5.0, 0.1, -0.2, 0.0, 0.1]), CFG)
-    assert _consistent(np.array([1.1, 0.9, 1.3, 0.8, 1.0]), CFG)
-    assert not _consistent(np.array([-1.0, -0.5, -0.7]), CFG)
-    # the stage test: the same mean improvement (>= 1 in mean z^2, RMS z below 2), only the consistent one counts
-    z = lambda v: [{"object_dynamics": np.full(6, math.sqrt(x))} for x in v]
-    before = z([2.0, 2.0, 2.0, 2.0, 7.0])
-    lucky = _stage_test(before, z([2.0, 2.0, 2.0, 2.0, 1.5]), "object_dynamics", CFG)
-    steady = _stage_test(before, z([0.9, 0.9, 0.9, 0.9, 5.9]), "object_dynamics", CFG)
-    assert lucky["gap_before"] < CFG.significant_gap
-    assert lucky["ms_before"] - lucky["ms_after"] == pytest.approx(steady["ms_before"] - steady["ms_after"], abs=0.2)
-    assert not lucky["significant"] and steady["significant"]
-
-
 def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zeros():
     from peel_ros.core.gap.report import fmt_params, fmt_value
     assert fmt_value(20.43, 0.8, "ms") == "20.4 ± 0.8 ms"

@@ -36,7 +36,6 @@ class GapConfig:
     significant_gap: float = 2.0         # overall RMS z above this = a gap (z ~ N(0,1) under the null)
     run_significant_z: float = 3.0       # a run/stage "stands clear" of the scatter when its RMS z exceeds this
     min_heldout_improvement: float = 1.0  # ... or an effect fitted on other runs lowers the held-out mean z^2 this much
-    improvement_confidence: float = 0.95  # ... consistently: the per-run improvements' one-sided t test at this level
     min_reduction: float = 0.6           # held-out share of the excess an effect must remove
     max_after_factor: float = 1.5        # ... and leave at most this x significant_gap
     ambiguity_se: float = 1.0            # two effects tie when their held-out gaps differ by < this many SE
@@ -80,8 +79,6 @@ class GapConfig:
               f"needs >= 0.3 s of window before sim_duration_s ({self.sim_duration_s})")
         check(isinstance(self.seeds, int) and self.seeds >= 2, "GapConfig.seeds", "must be an integer >= 2")
         check(self.min_reduction < 1.0, "GapConfig.min_reduction", "must be < 1")
-        check(0.5 <= self.improvement_confidence < 1.0, "GapConfig.improvement_confidence",
-              f"must be in [0.5, 1), got {self.improvement_confidence}")
         for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "film_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz",
                   "stribeck_grid_m_s"):
             g = getattr(self, n)

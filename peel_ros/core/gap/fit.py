@@ -431,24 +431,6 @@ def _struct2(real: dict, c: str) -> float:
     return st.get(c + "_re", 0.0) ** 2 + st.get(c + "_im", 0.0) ** 2
 
 
-def _per_run_ms(zs: list, stages) -> np.ndarray:
-    """Per run: the sum over the stages of that run's mean z^2."""
-    return np.array([sum(float(np.mean(z[st] ** 2)) for st in stages if len(z.get(st, ()))) for z in zs])
-
-
-def _consistent(d: np.ndarray, cfg) -> bool:
-    """Whether per-run held-out improvements d are consistent across the runs: the paired one-sided t of their
-    mean reaches Student's t at cfg.improvement_confidence with R - 1 degrees of freedom (one run's large
-    improvement, which a noisy no-effect case produces, is not enough)."""
-    from scipy.stats import t as student_t
-
-    R = len(d)
-    if R < 3 or d.mean() <= 0.0:
-        return False
-    se = float(d.std(ddof=1)) / math.sqrt(R)
-    return se == 0.0 or d.mean() / se >= float(student_t.ppf(cfg.improvement_confidence, R - 1))
-
-
 def _stage_test(zs0, zs1, stage, cfg) -> dict:
     """Held-out significance and explanation of one stage: paper's model zs0 vs candidate zs1."""
     ms0 = _stage_ms(zs0).get(stage, 0.0)
@@ -456,9 +438,7 @@ def _stage_test(zs0, zs1, stage, cfg) -> dict:
     g0, g1 = math.sqrt(ms0), math.sqrt(ms1)
     x0, x1 = max(ms0 - 1.0, 0.0), max(ms1 - 1.0, 0.0)
     red = (1.0 - x1 / x0) if x0 > 0 else 0.0
-    improved = zs1 is not None and (ms0 - ms1) >= cfg.min_heldout_improvement and \
-        _consistent(_per_run_ms(zs0, (stage,)) - _per_run_ms(zs1, (stage,)), cfg)
-    sig = g0 > cfg.significant_gap or improved
+    sig = g0 > cfg.significant_gap or (ms0 - ms1) >= cfg.min_heldout_improvement
     expl = red >= cfg.min_reduction and g1 <= cfg.max_after_factor * cfg.significant_gap
     return dict(gap_before=g0, gap_after=g1, reduction=red, significant=bool(sig), explained=bool(expl),
                 ms_before=ms0, ms_after=ms1)
@@ -783,10 +763,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     best = order[0] if order else None
     # held-out improvement of the best candidate (sum over stages of the drop in mean z^2)
     improvement = (MS["none"] - MS[best]) if best else 0.0
-    all_st = ("actuation", "object_dynamics", "sensing")
-    significant = G0 > cfg.significant_gap or (best is not None and improvement >= cfg.min_heldout_improvement and
-                                               _consistent(_per_run_ms(cands["none"].z, all_st) -
-                                                           _per_run_ms(cands[best].z, all_st), cfg))
+    significant = G0 > cfg.significant_gap or improvement >= cfg.min_heldout_improvement
     red = {n: (1.0 - X[n] / X["none"]) if X["none"] > 0 else 0.0 for n in names}
     red_b = {n: 1.0 - Xb[n] / np.maximum(Xb["none"], 1e-12) for n in names}
     ties = []
@@ -1142,7 +1119,7 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         parts.append(f"actuation differs from the command in {len(where['actuation']['runs'])} run(s)")
     if effect == "none":
         head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
-                f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2 consistently over the runs)")
+                f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")
     elif effect == "unexplained":
         head = (f"gap (worst stage RMS z {G0:.2f}) unexplained by the library: the best, {best}, removes "
                 f"{red[best]:.0%} of the held-out excess and leaves RMS z {G[best]:.2f} (needs >= "
