@@ -55,3 +55,5 @@ min_vision_samples: 30
 min_joint_samples: 200
 max_sinusoid_residual: 0.05
 max_relative_phase_deg: 10.0
+max_plate_harmonic_accel: 1.0       # measured plate acceleration beyond the fundamental / the fundamental's: above it the report warns
+                                   # that the object stage (simulated with the fundamental only) may not hold

@@ -409,3 +409,27 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     assert fmt_value(3.3e-19, 3.7e-13, "ms") == "0.000 ms (± < 0.001 ms)"
     txt = fmt_params({"delay": dict(value=3.3e-19, uncertainty=3.7e-13, unit="ms", identifiable=True, note="")})
     assert "0000" not in txt and "e-" not in txt
+
+
+def test_a_staircase_plate_motion_is_told_from_a_smooth_one():
+    from peel_ros.core.gap.bags import fit_sinusoid, plate_harmonic_accel
+    w, dt = 2.3 * WN, 1 / 500.0
+    t = np.arange(0.5, 1.4, dt)
+    rng = np.random.default_rng(0)
+
+    def ratio(theta):
+        a, _, c, _ = fit_sinusoid(t, theta, w, 0.0)
+        return plate_harmonic_accel(t, theta, w, 0.0, a, c)
+
+    smooth = -0.17 * np.sin(w * t) + rng.normal(0, 1e-4, len(t))   # a servo's output with encoder noise
+    assert ratio(smooth) < 0.3
+    # the command held at 100 Hz and then a 3 ms first-order lag (sampled exactly, no noise)
+    T, tau = 0.01, 0.003
+    held = -0.17 * np.sin(w * (np.floor(t / T) * T))
+    lagged = np.empty_like(held)
+    y, k = held[0], dt / tau
+    for i, u in enumerate(held):
+        y += (u - y) * (1 - math.exp(-k))
+        lagged[i] = y
+    assert ratio(lagged) > 1.0
+    assert math.isnan(plate_harmonic_accel(t[:3], smooth[:3], w, 0.0, 0.0, 0.1j))

@@ -186,6 +186,21 @@ def fit_sinusoid(t: np.ndarray, v: np.ndarray, w: float, t_ref: float, trend: bo
     return float(coef[0]), float(b), complex(coef[-2], coef[-1]), float(np.sqrt(np.mean(res ** 2)))
 
 
+def plate_harmonic_accel(t: np.ndarray, theta: np.ndarray, w: float, t_ref: float, a: float, c: complex) -> float:
+    """RMS acceleration of theta beyond its fitted fundamental a + Im(c e^{i w (t - t_ref)}), over the
+    fundamental's RMS acceleration |c| w^2 / sqrt(2). Second differences on the samples (uniform enough at a
+    fixed joint-state rate). A staircase command (a zero-order hold at the update rate) gives several; a smooth
+    servo, only its encoder noise."""
+    if len(t) < 5 or abs(c) < 1e-9:
+        return float("nan")
+    res = theta - (a + np.imag(c * np.exp(1j * w * (t - t_ref))))
+    h1, h2 = np.diff(t)[:-1], np.diff(t)[1:]
+    if np.any(h1 <= 0) or np.any(h2 <= 0):
+        return float("nan")
+    acc = 2.0 * (h1 * res[2:] - (h1 + h2) * res[1:-1] + h2 * res[:-2]) / (h1 * h2 * (h1 + h2))
+    return float(np.sqrt(np.mean(acc ** 2)) / (abs(c) * w * w / math.sqrt(2.0)))
+
+
 def _refine_omega(t: np.ndarray, v: np.ndarray) -> float:
     """Frequency of the dominant sinusoid: FFT peak refined by a 1-D least-squares search."""
     v = v - v.mean()
@@ -225,6 +240,9 @@ class RunData:
     pose: np.ndarray             # (n, 4) t - t0, x, y, yaw within [-0.3, window]
     vel: np.ndarray
     gt_pose: np.ndarray | None
+    # RMS of the measured plate Theta's acceleration beyond its fundamental / the fundamental's RMS acceleration
+    # (second differences of the fit residual at the /joint_states rate; encoder noise alone gives ~0.1-0.2)
+    plate_harmonic_accel: float = float("nan")
 
     @property
     def label(self) -> str:
@@ -338,7 +356,8 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
     fits = [fit_sinusoid(tj, qj[:, j], w, t0) for j in range(4)]
     c_js = np.array([f[2] for f in fits])
     Xm, Thm = plate_xtheta(arm, qj)
-    _, _, cthm, _ = fit_sinusoid(tj, Thm, w, t0)
+    a_th, _, cthm, _ = fit_sinusoid(tj, Thm, w, t0)
+    harm = plate_harmonic_accel(tj, Thm, w, t0, a_th, cthm)
     _, _, cxm, _ = fit_sinusoid(tj, Xm, w, t0)
     plate_meas = (math.degrees(abs(cthm)), abs(cxm) * 1e3,
                   math.degrees(np.angle(cxm / (-cthm))) if abs(cxm) > 1e-6 else 0.0)
@@ -361,7 +380,7 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
             gt[:, 0] -= t0
     return RunData(bd.path, k, t0, float(ramp_s), float(w), math.degrees(A), abs(cx) * 1e3, float(steady_s),
                    c_cmd, c_js, np.array([f[3] for f in fits]), int(mj.sum()), plate_meas, plate_cmd, x_ref,
-                   pose, vel, gt)
+                   pose, vel, gt, harm)
 
 
 def load_runs(paths, arm: ArmConfig, cfg) -> list[RunData]:

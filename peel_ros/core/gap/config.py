@@ -61,6 +61,8 @@ class GapConfig:
     min_joint_samples: int = 200
     max_sinusoid_residual: float = 0.05  # RMS residual / amplitude of the commanded steady motion
     max_relative_phase_deg: float = 10.0  # X vs -Theta (eqs. 10-11 have them in phase)
+    max_plate_harmonic_accel: float = 1.0  # measured plate acceleration beyond the fundamental / the fundamental's:
+                                           # above it the report says the object stage's sinusoidal model may not hold
 
     def __post_init__(self) -> None:
         check_positive(self, "sim_duration_s", "settle_s", "sim_dt_s", "omega_n_rad_s", "drift_tail_s",
@@ -69,7 +71,7 @@ class GapConfig:
                        "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
                        "compliance_damping_ratio", "compliance_damped_ratio", "adhesion_range_mm",
                        "adhesion_load_range_mm", "film_range_mm",
-                       "max_sinusoid_residual", "max_relative_phase_deg")
+                       "max_sinusoid_residual", "max_relative_phase_deg", "max_plate_harmonic_accel")
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", "floor_structural_factor",
                        allow_zero=True)
         check_positive(self, "thrown_off_mm")

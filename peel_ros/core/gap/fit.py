@@ -851,7 +851,8 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
         per_run.append(dict(
             run=r.label, ratio=float(ratios[i]), omega_p_rad_s=r.omega_p_rad_s, amplitude_deg=r.amplitude_deg,
             linear_amplitude_mm=r.linear_amplitude_mm,
-            plate_measured=dict(zip(("amplitude_deg", "linear_amplitude_mm", "x_phase_deg"), r.plate_meas)),
+            plate_measured=dict(zip(("amplitude_deg", "linear_amplitude_mm", "x_phase_deg"), r.plate_meas),
+                                harmonic_accel_ratio=_finite(r.plate_harmonic_accel)),
             actuation=dict(amplitude_err_pct=amp.tolist(), phase_err_deg=ph.tolist(),
                            gap=_rms(zr["actuation"]),
                            significant=bool(_rms(zr["actuation"]) > cfg.run_significant_z)),
@@ -1087,7 +1088,15 @@ def _where(per_run: list, cfg) -> dict:
     out["cycle"] = dict(rate_residual_profile_deg_s=prof.tolist(), x_residual_profile_mm=profx.tolist(),
                         peak_rate_bin=b, peak_rate_part=cycle_part(b), peak_x_bin=bx, peak_x_part=cycle_part(bx),
                         bins_deg=[k * 360 / S.N_BINS for k in range(S.N_BINS)])
+    harm = [(p["run"], p["plate_measured"]["harmonic_accel_ratio"]) for p in per_run
+            if (p["plate_measured"]["harmonic_accel_ratio"] or 0.0) > cfg.max_plate_harmonic_accel]
+    out["plate_not_sinusoidal"] = (dict(runs=[r for r, _ in harm], max_ratio=max(v for _, v in harm))
+                                   if harm else None)
     return out
+
+
+def _finite(x: float):
+    return float(x) if x is not None and math.isfinite(x) else None
 
 
 def _share(r: float) -> str:
@@ -1117,6 +1126,12 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
                      f"where the plate is {where['cycle']['peak_rate_part']})")
     if where["actuation"]["runs"]:
         parts.append(f"actuation differs from the command in {len(where['actuation']['runs'])} run(s)")
+    if where.get("plate_not_sinusoidal"):
+        nn = where["plate_not_sinusoidal"]
+        parts.append(f"the measured plate motion is not a sinusoid in {len(nn['runs'])} run(s) (acceleration beyond "
+                     f"the fundamental up to {nn['max_ratio']:.1f}x the fundamental's, e.g. a command held at a low "
+                     f"update rate): the object stage simulates the fundamental only, so an object gap there may "
+                     f"come from the actuation")
     if effect == "none":
         head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
                 f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")
