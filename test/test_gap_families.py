@@ -47,15 +47,21 @@ def test_servo_fit_recovers_second_order_and_delay():
         assert f["chi2"] / f["n_res"] > 20 * r["chi2"] / r["n_res"]
 
 
+def _family(H, sig, om):
+    """The actuation family fitted to joint ratios H (runs, 4) with their SE: (family, runs, act_z)."""
+    from peel_ros.core.gap.fit import _actuation_family
+    R = len(om)
+    runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17])) for _ in om]
+    boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
+    act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
+    return _actuation_family(runs, om, H, sig, boots, CFG, act_z), runs, act_z
+
+
 def test_family_choice_and_unidentifiable_at_one_frequency():
-    from peel_ros.core.gap.fit import _actuation_family, _servo_parameters
+    from peel_ros.core.gap.fit import _servo_parameters
 
     def fam(om, model, seed):
-        H, sig = _noisy_H(model, om, seed=seed)
-        runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17])) for _ in om]
-        boots = [np.random.default_rng(k).integers(0, len(om), len(om)) for k in range(20)]
-        act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
-        return _actuation_family(runs, om, H, sig, boots, CFG, act_z)
+        return _family(*_noisy_H(model, om, seed=seed), om)[0]
 
     om = np.array([1.5, 1.8, 2.1, 2.4, 2.7]) * WN
     f = fam(om, TRUE, 1)
@@ -365,12 +371,9 @@ def test_camera_stamped_early_fits_a_negative_offset():
 
 def _actuation_verdict(H, sig, om):
     """The actuation stage's verdict from joint ratios alone (the object side empty)."""
-    from peel_ros.core.gap.fit import Candidate, _actuation_family, _stage_verdicts
+    from peel_ros.core.gap.fit import Candidate, _stage_verdicts
     R = len(om)
-    runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17])) for _ in om]
-    boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
-    act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
-    fam = _actuation_family(runs, om, H, sig, boots, CFG, act_z)
+    fam, runs, act_z = _family(H, sig, om)
     z = lambda i, Hp: {"actuation": act_z(i, Hp), "object_dynamics": np.zeros(6), "sensing": np.zeros(0)}
     cands = {"none": Candidate("none", "-", [z(i, np.ones(4)) for i in range(R)], None, None, [None] * R, [])}
     for name in ("command_latency", "actuator_lag"):

@@ -20,6 +20,7 @@ from peel_ros.core.gap import effects as E
 from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
+from peel_ros.core.gap.report import fmt_share
 from peel_ros.core.sweep import run_tasks
 from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig
 
@@ -852,7 +853,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
             run=r.label, ratio=float(ratios[i]), omega_p_rad_s=r.omega_p_rad_s, amplitude_deg=r.amplitude_deg,
             linear_amplitude_mm=r.linear_amplitude_mm,
             plate_measured=dict(zip(("amplitude_deg", "linear_amplitude_mm", "x_phase_deg"), r.plate_meas),
-                                harmonic_accel_ratio=_finite(r.plate_harmonic_accel)),
+                                harmonic_accel_ratio=float(r.plate_harmonic_accel)),
             actuation=dict(amplitude_err_pct=amp.tolist(), phase_err_deg=ph.tolist(),
                            gap=_rms(zr["actuation"]),
                            significant=bool(_rms(zr["actuation"]) > cfg.run_significant_z)),
@@ -1089,19 +1090,10 @@ def _where(per_run: list, cfg) -> dict:
                         peak_rate_bin=b, peak_rate_part=cycle_part(b), peak_x_bin=bx, peak_x_part=cycle_part(bx),
                         bins_deg=[k * 360 / S.N_BINS for k in range(S.N_BINS)])
     harm = [(p["run"], p["plate_measured"]["harmonic_accel_ratio"]) for p in per_run
-            if (p["plate_measured"]["harmonic_accel_ratio"] or 0.0) > cfg.max_plate_harmonic_accel]
+            if p["plate_measured"]["harmonic_accel_ratio"] > cfg.max_plate_harmonic_accel]  # NaN: not flagged
     out["plate_not_sinusoidal"] = (dict(runs=[r for r, _ in harm], max_ratio=max(v for _, v in harm))
                                    if harm else None)
     return out
-
-
-def _finite(x: float):
-    return float(x) if x is not None and math.isfinite(x) else None
-
-
-def _share(r: float) -> str:
-    """A share as a percentage; one decimal near 100 % (a residual left after "100 %" would read as a contradiction)."""
-    return f"{r * 100:.1f} %" if 0.99 <= r < 1.0 else f"{r * 100:.0f} %"
 
 
 def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, stage_out=None, overall=None,
@@ -1111,7 +1103,7 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         per = [f"{st}: {stage_out[st]['effect']}" + (f" ({stage_out[st]['form']})" if stage_out[st].get("form") and
                                                       stage_out[st]["effect"] not in ("none",) else "") +
                (f" with a form residual (held-out RMS z {stage_out[st]['gap_after']:.1f} left after "
-                f"{_share(stage_out[st]['reduction'])} of the excess removed: the servo's form lies outside the "
+                f"{fmt_share(stage_out[st]['reduction'])} of the excess removed: the servo's form lies outside the "
                 f"linear family)"
                 if stage_out[st].get("form_residual") else "")
                for st in ("actuation", "object_dynamics", "sensing")]

@@ -156,6 +156,11 @@ def _sig(x: float, n: int = 3) -> str:
     return f"{x:.{d}f}"
 
 
+def fmt_share(r: float) -> str:
+    """A share as a percentage; one decimal near 100 % (a residual left after "100 %" would read as a contradiction)."""
+    return f"{r * 100:.1f} %" if 0.99 <= r < 1.0 else f"{r * 100:.0f} %"
+
+
 def _pct(r: float) -> str:
     return f"{(r if abs(r) >= 0.005 else 0.0) * 100:.0f}"
 
@@ -234,9 +239,8 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
             eff += f"; best candidate {s['best_candidate']}"
         if s.get("form_residual"):
-            r = s["reduction"]
-            eff += (f"; form residual: {r * 100:.1f} %" if 0.99 <= r < 1.0 else f"; form residual: {r * 100:.0f} %") + \
-                " of the excess removed, the rest lies outside the linear servo family"
+            eff += (f"; form residual: {fmt_share(s['reduction'])} of the excess removed, the rest lies outside "
+                    f"the linear servo family")
         srows += (f"<tr><td>{e(STAGE_LABEL[name])}</td><td><b>{e(eff)}</b></td><td>{e(s.get('form') or '—')}</td>"
                   f"<td>{('best candidate (not named): ' if s['effect'] in ('none', 'unexplained') and s.get('parameters') else '') + fmt_params(s.get('parameters') or {})}</td>"
                   f"<td>{s['gap_before']:.2f} → {s['gap_after']:.2f}</td>"
