@@ -21,11 +21,22 @@ NODE = "/trajectory_generator"
 A, B, F = 10.0, 2.0, 8.0
 
 
+def accepted_joint_states(diags) -> int:
+    """joint_states_accepted from the node's latest /diagnostics (0 before the first)."""
+    for _, d in reversed(diags):
+        for st in d.status:
+            if st.name.endswith("trajectory_generator"):
+                return int({v.key: v.value for v in st.values}["joint_states_accepted"])
+    return 0
+
+
 def start_node(ros, **params):
-    p = dict(use_sim_time=False, amplitude_deg=A, linear_amplitude_mm=B, frequency_hz=F, ramp_s=0.2)
+    p = dict(use_sim_time=False, amplitude_deg=A, linear_amplitude_mm=B, frequency_hz=F, ramp_s=0.2,
+             diagnostics_period_s=0.1)
     p.update(params)
     proc = ros.launch("trajectory_generator", params=p)
     msgs = ros.collect(JointTrajectory, TOPIC)
+    diags = ros.collect(DiagnosticArray, "/diagnostics")
     js = ros.publisher(JointState, "/joint_states")
     state = {"q": nominal_q(ARM), "bad": None}
 
@@ -41,7 +52,9 @@ def start_node(ros, **params):
 
     ros.node.create_timer(0.01, publish)
     ros.wait_for_subscriber(js, 15.0)
-    ros.spin_for(0.2)   # a few /joint_states reach the node
+    # our side seeing the node's subscription does not mean its side has matched our publisher yet (discovery
+    # is per endpoint, and slow on a loaded machine): wait until the node says it has accepted /joint_states
+    ros.spin_until(lambda: accepted_joint_states(diags) > 0, 15.0, "the node accepting /joint_states")
     return proc, msgs, state
 
 
