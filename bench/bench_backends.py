@@ -31,8 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SimConfig  # noqa: E402
-from peel_ros.core.sheet import DivergenceError, resting_overlap_m  # noqa: E402
+from peel_ros.core.physics.params import DEG, ObjectConfig, PlateMotion, SimConfig  # noqa: E402
+from peel_ros.core.physics.sheet import DivergenceError, resting_overlap_m  # noqa: E402
 
 WN = 10 * math.pi
 CHEESE = ObjectConfig()

@@ -14,7 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from peel_ros.core import estimation as E
+from peel_ros.core.estimation import viscoelastic as E
 from peel_ros.sim import rigs
 
 

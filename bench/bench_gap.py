@@ -37,8 +37,8 @@ def main() -> int:
     from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.fit import diagnose
     from peel_ros.core.gap.validate import draw_case, write_case_bag
-    from peel_ros.core.kinematics import load_arm
-    from peel_ros.core.params import load_object
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.physics.params import load_object
 
     cfg = load_gap_config()
     if a.seeds:

@@ -52,8 +52,8 @@ def main() -> int:
     from peel_ros.core.gap.bags import load_runs
     from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.validate import case_cache_dir, read_report, score_reality, stage_shrinkage
-    from peel_ros.core.kinematics import load_arm
-    from peel_ros.core.params import load_object
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.physics.params import load_object
 
     grid = dict(GRID)
     for g in a.grid:

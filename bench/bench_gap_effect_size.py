@@ -62,10 +62,10 @@ def main() -> int:
     from peel_ros.core.gap.bags import BagWriter, load_runs
     from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.validate import case_cache_dir, family_of
-    from peel_ros.core.kinematics import load_arm
-    from peel_ros.core.params import SimConfig, load_object
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.physics.params import SimConfig, load_object
     from peel_ros.core.reality import cases as RC
-    from peel_ros.core.sweep import run_tasks
+    from peel_ros.core.studies.sweep import run_tasks
 
     cfg = replace(load_gap_config(None), seeds=a.seeds)
     slip_mm = SimConfig().failure_slip_mm  # the paper's failure criterion (section VI)

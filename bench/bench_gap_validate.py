@@ -30,11 +30,11 @@ from peel_ros.core.reality import SPLITS  # noqa: E402
 
 
 def baseline(seeds: int, dt_check: bool) -> None:
-    from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SimConfig
+    from peel_ros.core.physics.params import DEG, ObjectConfig, PlateMotion, SimConfig
     from peel_ros.core.reality.cases import envelope
     from peel_ros.core.reality.effects import plate_trajectory
     from peel_ros.core.reality.sheet import RealityNumerics, simulate_reality
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.simulation import simulate
 
     obj = ObjectConfig()
 
@@ -149,8 +149,8 @@ def main() -> int:
 
         from peel_ros.core.gap.config import load_gap_config
         from peel_ros.core.gap.validate import case_cache_dir, compact, run_validation
-        from peel_ros.core.kinematics import load_arm
-        from peel_ros.core.params import load_object
+        from peel_ros.core.arm.kinematics import load_arm
+        from peel_ros.core.physics.params import load_object
 
         cfg = replace(load_gap_config(None), seeds=a.seeds)
         arm, obj = load_arm(None), load_object("cheese")

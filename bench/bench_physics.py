@@ -25,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig, load_object  # noqa: E402
-from peel_ros.core.simulation import simulate  # noqa: E402
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SimConfig, load_object  # noqa: E402
+from peel_ros.core.physics.simulation import simulate  # noqa: E402
 
 WN = 10 * math.pi
 CHEESE = ObjectConfig()
@@ -34,7 +34,7 @@ CHEESE = ObjectConfig()
 
 def speed(args) -> dict:
     from peel_ros.sim.bullet_sheet import BulletSheet as BulletSheetSim
-    from peel_ros.core.sheet import SheetSim
+    from peel_ros.core.physics.sheet import SheetSim
 
     cfg = replace(SimConfig(), duration_s=3.0, stop_on_failure=False)
     m = PlateMotion(omega_p_rad_s=2.4 * WN)
@@ -69,7 +69,7 @@ def speed(args) -> dict:
 
 
 def parallel(args) -> dict:
-    from peel_ros.core.sweep import build_tasks, run_task, run_tasks
+    from peel_ros.core.studies.sweep import build_tasks, run_task, run_tasks
 
     cfg = replace(SimConfig(), duration_s=1.5, settle_s=0.5, stop_on_failure=False)
     tasks = build_tasks([("cheese", CHEESE, WN)], [12.0], [1.4, 1.8, 2.2, 2.6], 4, 3.0, cfg)  # 16 runs
@@ -115,8 +115,8 @@ def convergence(args) -> dict:
 
 
 def paper(args) -> dict:
-    from peel_ros.core.omega_n import measured_omega_n
-    from peel_ros.core.sweep import aggregate, build_tasks, object_variants, run_task, run_tasks
+    from peel_ros.core.physics.omega_n import measured_omega_n
+    from peel_ros.core.studies.sweep import aggregate, build_tasks, object_variants, run_task, run_tasks
 
     out = {}
     cfg = replace(SimConfig(), duration_s=3.0, settle_s=1.0)
@@ -183,8 +183,8 @@ def msd(args) -> dict:
     [window start, path end], its slope over lags 0.1-1.0 s and its log-log exponent. Per ratio: the same from
     the ensemble <|r(t) - r(window start)|^2> over the seeds (slope by least squares over the time the seeds are all
     still on the plate)."""
-    from peel_ros.core.simulation import WINDOW_START_S
-    from peel_ros.core.sweep import build_tasks, parse_range, run_task, run_tasks
+    from peel_ros.core.physics.simulation import WINDOW_START_S
+    from peel_ros.core.studies.sweep import build_tasks, parse_range, run_task, run_tasks
 
     ratios = parse_range(args.ratios, "--ratios")
     cfg = replace(SimConfig(), duration_s=args.duration_s, settle_s=min(1.0, args.duration_s / 3),

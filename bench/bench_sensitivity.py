@@ -20,8 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig  # noqa: E402
-from peel_ros.core.sweep import run_tasks  # noqa: E402
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig  # noqa: E402
+from peel_ros.core.studies.sweep import run_tasks  # noqa: E402
 
 WN = 10 * math.pi
 C = ObjectConfig()
@@ -53,7 +53,7 @@ def variants():
 
 
 def _run(task):
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.simulation import simulate
 
     name, objd, md, simd, fxd, seed = task
     obj = ObjectConfig(**{k: (tuple(tuple(x) for x in v) if k == "mark_tiles" else v) for k, v in objd.items()})

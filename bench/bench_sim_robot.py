@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
-from peel_ros.core.kinematics import JOINT_NAMES, ik_derivatives  # noqa: E402
-from peel_ros.core.params import load_object  # noqa: E402
+from peel_ros.core.arm.kinematics import JOINT_NAMES, ik_derivatives  # noqa: E402
+from peel_ros.core.physics.params import load_object  # noqa: E402
 from peel_ros.core.vision.camera import CameraConfig  # noqa: E402
 from peel_ros.sim.world import BulletWorld  # noqa: E402
 
@@ -95,7 +95,7 @@ class Timers:
 def profile(seconds, width, height, ros, renderer="fast"):
     import pybullet as pb
 
-    import peel_ros.core.sheet as S
+    import peel_ros.core.physics.sheet as S
     import peel_ros.sim.world as W
 
     from peel_ros.sim.world import load_world_config

@@ -41,8 +41,8 @@ def sheet_run(camera, fps: float, duration: float, exposure: float, settle: floa
     frame averages the renders at the whole ms within the exposure."""
     import pybullet as pb
 
-    from peel_ros.core.params import PlateMotion, load_object, load_sim
-    from peel_ros.core.sheet import SheetSim, plate_state_sinusoid
+    from peel_ros.core.physics.params import PlateMotion, load_object, load_sim
+    from peel_ros.core.physics.sheet import SheetSim, plate_state_sinusoid
     from peel_ros.core.vision.synthetic import PLATE_CENTRE
     from peel_ros.sim.scene import PlateScene
 

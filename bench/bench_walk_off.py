@@ -2,7 +2,7 @@
 
     nice -n 10 .venv/bin/python bench/bench_walk_off.py [--seeds 40] [--duration 3] [--object cheese] [--world]
 
-The sheet alone (peel_ros.core.sheet.SheetSim, the plate moved by eqs. 10-11: A_p 12 deg, B_p 3 mm, 12 Hz =
+The sheet alone (peel_ros.core.physics.sheet.SheetSim, the plate moved by eqs. 10-11: A_p 12 deg, B_p 3 mm, 12 Hz =
 omega_p/omega_n 2.4, 0.5 s ramp, i.e. ``make demo``'s motion), one run per seed (the object's seeded initial
 perturbation). Per run it records, from the start of the motion: the first time the centre slipped more than
 failure_slip_mm (the paper's failure criterion, section VI), the first time a tile centre lies outside the
@@ -20,8 +20,8 @@ import sys
 
 import numpy as np
 
-from peel_ros.core.params import PlateMotion, load_object, load_sim
-from peel_ros.core.sheet import DivergenceError, SheetSim
+from peel_ros.core.physics.params import PlateMotion, load_object, load_sim
+from peel_ros.core.physics.sheet import DivergenceError, SheetSim
 
 
 class _WorldSheet:
@@ -31,7 +31,7 @@ class _WorldSheet:
         sys.path.insert(0, __file__.rsplit("/", 1)[0])
         from bench_sim_robot import points
 
-        from peel_ros.core.kinematics import JOINT_NAMES
+        from peel_ros.core.arm.kinematics import JOINT_NAMES
         from peel_ros.sim.world import BulletWorld
 
         self.w = BulletWorld(obj=obj, seed=seed)

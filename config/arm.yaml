@@ -1,4 +1,4 @@
-# The SIMULATED arm of peel_ros (peel_ros.core.kinematics.ArmConfig). A real arm's own values go in its
+# The SIMULATED arm of peel_ros (peel_ros.core.arm.kinematics.ArmConfig). A real arm's own values go in its
 # own YAML (same keys), passed to the nodes with the parameter arm_config:=/path/to/real_arm.yaml.
 #
 # Geometry: base at the origin, z up. joint1, joint2: revolute about z (a horizontal planar 2-link arm

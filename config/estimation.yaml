@@ -1,4 +1,4 @@
-# Parameter estimation (peel_ros.core.estimation) and its simulated test rigs (peel_ros.sim.rigs). See docs/estimation.md.
+# Parameter estimation (peel_ros.core.estimation.viscoelastic) and its simulated test rigs (peel_ros.sim.rigs). See docs/estimation.md.
 estimation:
   confidence: 0.95
   min_samples: 50

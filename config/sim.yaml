@@ -1,4 +1,4 @@
-# Numerics of the sheet integrator (peel_ros.core.params.SimConfig).
+# Numerics of the sheet integrator (peel_ros.core.physics.params.SimConfig).
 dt_s: 2.0e-5
 output_dt_s: 1.0e-3
 duration_s: 3.0

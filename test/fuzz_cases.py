@@ -28,7 +28,7 @@ from collections import Counter
 
 import numpy as np
 
-from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q
+from peel_ros.core.arm.kinematics import JOINT_NAMES, load_arm, nominal_q
 
 ARM = load_arm()
 Q0 = nominal_q(ARM)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from peel_ros.config import ConfigError, from_dict
-from peel_ros.core import sheet_kernel as K
-from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig
-from peel_ros.core.sheet import SheetSim, _mat_to_quat_wxyz, _rotvec_to_mat, kernel_params, plate_state_sinusoid
+from peel_ros.core.physics import sheet_kernel as K
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SimConfig
+from peel_ros.core.physics.sheet import SheetSim, _mat_to_quat_wxyz, _rotvec_to_mat, kernel_params, plate_state_sinusoid
 from peel_ros.sim.sheet_backends import make_sheet
 
 
@@ -138,7 +138,7 @@ SMALL = replace(ObjectConfig(), radius_mm=7.5, mass_g=4 * ObjectConfig().mass_g 
 
 
 def _incline(beta_deg):
-    from peel_ros.core.sheet import PlateState
+    from peel_ros.core.physics.sheet import PlateState
 
     b = math.radians(beta_deg)
     return PlateState(rotation=np.array([[1, 0, 0], [0, math.cos(b), -math.sin(b)], [0, math.sin(b), math.cos(b)]]))

@@ -14,7 +14,7 @@ import pytest
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from peel_ros.core.bag_reindex import BagError, reindex
+from peel_ros.core.recording.reindex import BagError, reindex
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 PEEL = Path(sys.executable).parent / "peel"

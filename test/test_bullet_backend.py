@@ -5,8 +5,8 @@ from dataclasses import replace
 import numpy as np
 
 from peel_ros.sim.bullet_sheet import BulletSheet as BulletSheetSim
-from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig
-from peel_ros.core.sheet import SheetSim
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SimConfig
+from peel_ros.core.physics.sheet import SheetSim
 
 
 def test_kernel_and_bullet_bodies_agree_on_a_shaking_plate():

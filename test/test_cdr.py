@@ -30,7 +30,7 @@ def _typed_points(msg):
 
 
 def _as_rows(points):
-    from peel_ros.core.jtc import PointArrays
+    from peel_ros.core.arm.jtc import PointArrays
 
     if isinstance(points, PointArrays):
         return [(t, *(a[k] for a in points[1:])) for k, t in enumerate(points.time_from_start)]
@@ -101,8 +101,8 @@ def test_sim_robot_reads_any_trajectory_as_the_typed_message_gives_it():
 def test_the_follower_decides_the_same_on_arrays_as_on_points():
     """validate_trajectory on the PointArrays of the fast path and on the typed points: same trajectory, or the
     same reason, for streams a JTC accepts and for ones it refuses."""
-    from peel_ros.core.jtc import JointLimits, validate_trajectory
-    from peel_ros.core.kinematics import load_arm, nominal_q
+    from peel_ros.core.arm.jtc import JointLimits, validate_trajectory
+    from peel_ros.core.arm.kinematics import load_arm, nominal_q
     from peel_ros.nodes.cdr import chunk_to_cdr, parse_joint_trajectory
     from trajectory_msgs.msg import JointTrajectory
 

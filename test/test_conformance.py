@@ -12,8 +12,8 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
 from peel_ros.cli.conformance import arrivals_on_clock, fit_sinusoid  # noqa: E402
-from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower  # noqa: E402
-from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q  # noqa: E402
+from peel_ros.core.arm.jtc import JointLimits, JointTrajectoryFollower  # noqa: E402
+from peel_ros.core.arm.kinematics import JOINT_NAMES, load_arm, nominal_q  # noqa: E402
 from peel_ros.nodes.common import trajectory_arrays  # noqa: E402
 from ros_harness import BIN_DIR  # noqa: E402
 

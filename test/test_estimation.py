@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from peel_ros.cli import main as peel_main
-from peel_ros.core import estimation as E
-from peel_ros.core.params import load_object
+from peel_ros.core.estimation import viscoelastic as E
+from peel_ros.core.physics.params import load_object
 from peel_ros.sim import rigs
 
 BR, CR, NOISE = rigs.load_rig_configs()

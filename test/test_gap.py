@@ -13,8 +13,8 @@ import pytest
 from peel_ros.core.gap import bags as B
 from peel_ros.core.gap import effects as E
 from peel_ros.core.gap.config import load_gap_config
-from peel_ros.core.kinematics import ik, load_arm, nominal_q
-from peel_ros.core.params import load_object
+from peel_ros.core.arm.kinematics import ik, load_arm, nominal_q
+from peel_ros.core.physics.params import load_object
 
 ARM = load_arm()
 # short windows, 2 seeds and one adhesion node per form keep the blind checks to ~24 simulations
@@ -144,7 +144,7 @@ def test_actuation_fits_tell_lag_from_delay():
 def test_run_tasks_on_dask_local_cluster():
     from dask.distributed import LocalCluster
 
-    from peel_ros.core.sweep import run_tasks
+    from peel_ros.core.studies.sweep import run_tasks
 
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cl:
         out = run_tasks(abs, [-3, 2, -1], scheduler=cl.scheduler_address, progress=False)

@@ -17,7 +17,7 @@ from peel_ros.core.gap import bags as B
 from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap.config import load_gap_config
 from peel_ros.core.gap.effects_file import effects_to_dict, load_effects, parse_effects
-from peel_ros.core.kinematics import ik, load_arm, nominal_q, plate_xtheta
+from peel_ros.core.arm.kinematics import ik, load_arm, nominal_q, plate_xtheta
 
 ARM = load_arm()
 CFG = replace(load_gap_config(), sim_duration_s=1.0, settle_s=0.4, seeds=2, bootstrap=60)
@@ -195,8 +195,8 @@ def _servo_bag(path, model, runs, d_cam, obj, seed=0):
     """Runs (ratio, A_deg) commanded as eqs. (10)-(11); the joints reach the command through ActuationFilter at
     1 kHz (time domain); the object is simulated on the plate motion the joints actually make (its steady
     fundamental); the camera sees it d_cam late."""
-    from peel_ros.core.params import PlateMotion, SheetEffects, SimConfig
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.params import PlateMotion, SheetEffects, SimConfig
+    from peel_ros.core.physics.simulation import simulate
 
     rng = np.random.default_rng(seed)
     q0 = nominal_q(ARM)
@@ -251,7 +251,7 @@ def test_servo_and_camera_case_both_named_and_effects_file_reproduces_heldout(tm
     from peel_ros.core.gap.fit import SimBank, diagnose, object_z
     from peel_ros.core.gap import stages as S
     from peel_ros.core.gap.report import write_report
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
 
     obj = load_object("cheese")
     bag = tmp_path / "servo_bag"
@@ -294,7 +294,7 @@ def test_servo_and_camera_case_both_named_and_effects_file_reproduces_heldout(tm
 
 
 def _motion(run):
-    from peel_ros.core.params import PlateMotion
+    from peel_ros.core.physics.params import PlateMotion
 
     return PlateMotion(amplitude_deg=run.plate_cmd[0], linear_amplitude_mm=run.plate_cmd[1],
                        omega_p_rad_s=run.omega_p_rad_s, ramp_s=run.ramp_s)
@@ -307,8 +307,8 @@ def test_sweep_task_with_effects_and_bad_file_refused(tmp_path, capsys):
     from peel_ros.cli import main
     from dataclasses import replace
 
-    from peel_ros.core.params import load_object, load_sim
-    from peel_ros.core.sweep import build_tasks, run_task
+    from peel_ros.core.physics.params import load_object, load_sim
+    from peel_ros.core.studies.sweep import build_tasks, run_task
 
     sim = load_sim(duration_s=0.05, settle_s=0.02)
     obj = load_object("cheese")

@@ -11,14 +11,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from peel_ros.core.params import DEG, ObjectConfig
+from peel_ros.core.physics.params import DEG, ObjectConfig
 from peel_ros.core.reality import effects as RE
 from peel_ros.core.reality.cases import envelope
 from peel_ros.core.reality.sheet import ContactForms, RealityNumerics, pose_from_tiles, simulate_reality
 
 ROOT = Path(__file__).resolve().parents[1]
 REALITY = ROOT / "peel_ros" / "core" / "reality"
-FORBIDDEN = ("peel_ros.core.gap.effects", "peel_ros.core.gap.fit", "peel_ros.core.sheet_kernel", "peel_ros.core.sheet")
+FORBIDDEN = ("peel_ros.core.gap.effects", "peel_ros.core.gap.fit", "peel_ros.core.physics.sheet_kernel", "peel_ros.core.physics.sheet")
 
 
 def _imports(path: Path) -> set[str]:
@@ -90,7 +90,7 @@ def test_import_check_catches_a_forbidden_import(tmp_path):
     pkg = ROOT / "peel_ros" / "core" / "reality"
     f = pkg / "_tmp_forbidden_probe.py"
     try:
-        f.write_text("from peel_ros.core import sheet_kernel as K\nfrom ..gap.fit import diagnose\n")
+        f.write_text("from peel_ros.core.physics import sheet_kernel as K\nfrom ..gap.fit import diagnose\n")
         bad = _violations(_closure([f]))
         assert any("sheet_kernel" in b for b in bad) and any("gap.fit" in b for b in bad), bad
     finally:
@@ -113,8 +113,8 @@ def _omega_b(t, r, t_from=0.4):
 
 
 def test_no_effect_baseline_close_to_but_not_the_nominal_model():
-    from peel_ros.core.params import PlateMotion, SimConfig
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.params import PlateMotion, SimConfig
+    from peel_ros.core.physics.simulation import simulate
 
     obj = ObjectConfig()
     t, tr = _sinusoid_traj(1.6)
@@ -304,7 +304,7 @@ def test_compliance_forms_move_the_plate_off_the_joints():
 
 def _moving_tiles(v=0.05, T=1.0):
     obj = ObjectConfig()
-    from peel_ros.core.layout import tile_layout
+    from peel_ros.core.physics.layout import tile_layout
 
     xy, _ = tile_layout(obj)
     rt = np.arange(0, T, 1e-3)
@@ -352,7 +352,7 @@ def test_tiny_validation_end_to_end(tmp_path):
 
     from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.validate import format_tables, run_validation
-    from peel_ros.core.kinematics import load_arm
+    from peel_ros.core.arm.kinematics import load_arm
 
     cfg = replace(load_gap_config(None), seeds=2)
     lines = []

@@ -3,9 +3,9 @@ trajectory.hermite5, the safety filter against a NumPy statement of the same law
 import numpy as np
 import pytest
 
-from peel_ros.core.jtc import JointLimits, SafetyFilter, _hermite5_at
-from peel_ros.core.kinematics import load_arm, nominal_q
-from peel_ros.core.trajectory import hermite5
+from peel_ros.core.arm.jtc import JointLimits, SafetyFilter, _hermite5_at
+from peel_ros.core.arm.kinematics import load_arm, nominal_q
+from peel_ros.core.arm.trajectory import hermite5
 
 
 def test_compiled_quintic_equals_hermite5():

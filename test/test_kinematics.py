@@ -1,4 +1,4 @@
-"""Arm kinematics (core.kinematics): IK/FK round trip, passive joint3, Jacobian derivatives, workspace, URDF."""
+"""Arm kinematics (core.arm.kinematics): IK/FK round trip, passive joint3, Jacobian derivatives, workspace, URDF."""
 import math
 import xml.etree.ElementTree as ET
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from peel_ros.config import ConfigError, config_dir, from_dict
-from peel_ros.core.kinematics import (JOINT_NAMES, ArmConfig, WorkspaceError, fk, ik, ik_derivatives, load_arm,
+from peel_ros.core.arm.kinematics import (JOINT_NAMES, ArmConfig, WorkspaceError, fk, ik, ik_derivatives, load_arm,
                                       nominal_q, plate_xtheta, wrist_point)
 
 ARM = load_arm()

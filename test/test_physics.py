@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from peel_ros.config import ConfigError, from_dict, load_yaml
-from peel_ros.core.layout import tile_layout
-from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, load_object
-from peel_ros.core.sheet import DivergenceError, PlateState, SheetSim, plate_state_sinusoid, resting_overlap_m
-from peel_ros.core.simulation import simulate
+from peel_ros.core.physics.layout import tile_layout
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, load_object
+from peel_ros.core.physics.sheet import DivergenceError, PlateState, SheetSim, plate_state_sinusoid, resting_overlap_m
+from peel_ros.core.physics.simulation import simulate
 
 CHEESE = ObjectConfig()
 QUIET = replace(SimConfig(), perturb_position_mm=0.0, perturb_yaw_deg=0.0)
@@ -213,7 +213,7 @@ def test_step_plate_matches_the_analytic_plate_motion():
 
 
 def test_omega_n_of_the_cheese_model_is_the_papers_within_20_percent():
-    from peel_ros.core.modal import modal_analysis, modal_omega_n, ringdown_omega_n
+    from peel_ros.core.physics.modal import modal_analysis, modal_omega_n, ringdown_omega_n
 
     wn = modal_omega_n(CHEESE)
     assert abs(wn / (10 * math.pi) - 1) < 0.20
@@ -284,8 +284,8 @@ def test_rigid_disk_keeps_full_contact_and_is_slower_than_the_cheese():
 def test_per_cycle_omega_b_of_a_kinematically_rotating_object_is_its_rate():
     """The tiles turned rigidly at 600 deg/s (through +-180 deg several times) with a wobble at the plate
     frequency: the yaw from the best-fit pose, unwrapped, gives per-cycle omega_B = 600 deg/s in every cycle."""
-    from peel_ros.core.layout import kabsch_2d
-    from peel_ros.core.simulation import per_cycle
+    from peel_ros.core.physics.layout import kabsch_2d
+    from peel_ros.core.physics.simulation import per_cycle
 
     xy, _ = tile_layout(CHEESE)
     omega_p = 2.4 * 10 * math.pi
@@ -306,7 +306,7 @@ def test_per_cycle_omega_b_of_a_kinematically_rotating_object_is_its_rate():
 
 
 def test_failure_kinds_are_classified_apart():
-    from peel_ros.core.simulation import FailureTracker
+    from peel_ros.core.physics.simulation import FailureTracker
 
     xy, _ = tile_layout(CHEESE)
     on = np.column_stack([xy, np.zeros(len(xy))])
@@ -335,7 +335,7 @@ def test_failure_kinds_are_classified_apart():
 
 
 def test_centre_msd_growth_of_a_random_walk_and_of_a_drift():
-    from peel_ros.core.simulation import centre_msd, msd_growth
+    from peel_ros.core.physics.simulation import centre_msd, msd_growth
 
     rng = np.random.default_rng(1)
     dt, n, D = 1e-3, 20000, 50e-6  # D = 50 mm^2/s: MSD = 4 D lag in 2-D
@@ -350,7 +350,7 @@ def test_centre_msd_growth_of_a_random_walk_and_of_a_drift():
 
 
 def test_run_reports_its_window_cycles_and_keeps_the_older_keys():
-    from peel_ros.core.simulation import RunResult, WINDOW_START_S
+    from peel_ros.core.physics.simulation import RunResult, WINDOW_START_S
 
     m = PlateMotion(omega_p_rad_s=1.6 * 10 * math.pi)
     r = simulate(CHEESE, m, replace(SimConfig(), duration_s=1.0, settle_s=0.4), path_dt_s=0.02)

@@ -19,7 +19,7 @@ from sensor_msgs.msg import CameraInfo, Image, JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 
-from peel_ros.core.kinematics import JOINT_NAMES, fk, ik_derivatives, load_arm, nominal_q  # noqa: E402
+from peel_ros.core.arm.kinematics import JOINT_NAMES, fk, ik_derivatives, load_arm, nominal_q  # noqa: E402
 
 from ros_harness import RosHarness  # noqa: E402
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q
-from peel_ros.core.params import load_object, load_sim
+from peel_ros.core.arm.kinematics import JOINT_NAMES, load_arm, nominal_q
+from peel_ros.core.physics.params import load_object, load_sim
 from peel_ros.sim.world import BulletWorld
 
 ARM = load_arm()

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from peel_ros.config import ConfigError
-from peel_ros.core.kinematics import load_arm
-from peel_ros.core.optimize import RobotSpec, feasible, optimize
-from peel_ros.core.params import ObjectConfig, SimConfig
-from peel_ros.core.sweep import aggregate, build_tasks, object_variants, parse_range, run_task, run_tasks
+from peel_ros.core.arm.kinematics import load_arm
+from peel_ros.core.studies.optimize import RobotSpec, feasible, optimize
+from peel_ros.core.physics.params import ObjectConfig, SimConfig
+from peel_ros.core.studies.sweep import aggregate, build_tasks, object_variants, parse_range, run_task, run_tasks
 
 CFG = replace(SimConfig(), duration_s=0.4, settle_s=0.15)
 CHEESE = [("cheese", ObjectConfig(), 10 * math.pi)]
@@ -100,7 +100,7 @@ def _assert_readable(page: str) -> None:
 
 def test_report_formats_values_for_people_and_skips_fig12_for_one_amplitude(tmp_path):
     from peel_ros.cli.sweep import REPORT_COLUMNS, report_summary, report_table
-    from peel_ros.core import plots
+    from peel_ros.core.studies import plots
 
     assert plots.fmt_value(None) == "\u2013" and plots.fmt_value([("cheese", 31.41592653589793)]) == "cheese: 31.42"
     assert plots.fmt_value(0.1234567) == "0.1235" and plots.fmt_value(True) == "yes"
@@ -127,7 +127,7 @@ def test_report_formats_values_for_people_and_skips_fig12_for_one_amplitude(tmp_
 
 
 def test_peak_is_located_with_an_interval_that_covers_it():
-    from peel_ros.core.sweep import locate_peak
+    from peel_ros.core.studies.sweep import locate_peak
 
     rng = np.random.default_rng(3)
     ratios = np.round(np.arange(1.6, 3.61, 0.2), 2)

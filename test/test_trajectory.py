@@ -1,13 +1,13 @@
-"""Trajectory maths (core.trajectory): plate path through FK, ramps, limits, stop, JTC chunk semantics."""
+"""Trajectory maths (core.arm.trajectory): plate path through FK, ramps, limits, stop, JTC chunk semantics."""
 import copy
 import math
 
 import numpy as np
 import pytest
 
-from peel_ros.core.jtc import InvalidTrajectory, JointLimits, JointTrajectoryFollower, check_trajectory
-from peel_ros.core.kinematics import JOINT_NAMES, fk, load_arm, nominal_q, plate_xtheta
-from peel_ros.core.trajectory import (LimitError, MotionPlan, Oscillation, check_oscillation, hold_chunk,
+from peel_ros.core.arm.jtc import InvalidTrajectory, JointLimits, JointTrajectoryFollower, check_trajectory
+from peel_ros.core.arm.kinematics import JOINT_NAMES, fk, load_arm, nominal_q, plate_xtheta
+from peel_ros.core.arm.trajectory import (LimitError, MotionPlan, Oscillation, check_oscillation, hold_chunk,
                                       make_chunk)
 
 ARM = load_arm()
@@ -16,7 +16,7 @@ RATE = 1000.0
 
 
 def jtc(**kw):
-    """The JTC core of sim_robot (peel_ros.core.jtc) at the nominal pose."""
+    """The JTC core of sim_robot (peel_ros.core.arm.jtc) at the nominal pose."""
     return JointTrajectoryFollower(JointLimits.from_arm(ARM), nominal_q(ARM), 1.0 / RATE, **kw)
 
 

@@ -10,7 +10,7 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
-from peel_ros.core.kinematics import JOINT_NAMES, load_arm, nominal_q, plate_xtheta  # noqa: E402
+from peel_ros.core.arm.kinematics import JOINT_NAMES, load_arm, nominal_q, plate_xtheta  # noqa: E402
 from peel_ros.nodes.common import trajectory_arrays  # noqa: E402
 
 pytestmark = pytest.mark.ros

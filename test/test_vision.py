@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from peel_ros.config import ConfigError, from_dict
-from peel_ros.core.layout import kabsch_2d, layout_in_plate, object_pose_2d, tile_grid_indices, tile_layout
-from peel_ros.core.params import ObjectConfig
+from peel_ros.core.physics.layout import kabsch_2d, layout_in_plate, object_pose_2d, tile_grid_indices, tile_layout
+from peel_ros.core.physics.params import ObjectConfig
 from peel_ros.core.vision import CameraConfig, VisionConfig, VisionEstimator, load_camera
 from peel_ros.core.vision.metrics import add_noise, angle_diff, darken, drop_mask, score
 from peel_ros.core.vision.omega import OmegaFilter

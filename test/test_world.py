@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower, SafetyFilter, Trajectory
-from peel_ros.core.kinematics import JOINT_NAMES, fk, ik_derivatives
+from peel_ros.core.arm.jtc import JointLimits, JointTrajectoryFollower, SafetyFilter, Trajectory
+from peel_ros.core.arm.kinematics import JOINT_NAMES, fk, ik_derivatives
 
 DT = 1e-3
 LIM = JointLimits(("a", "b"), (-1.0, -1.0), (1.0, 1.0), (2.0, 2.0), (1000.0, 1000.0))
@@ -246,7 +246,7 @@ def _sheet_trace(w, n):
 
 
 def test_with_the_sheet_seeded_runs_are_deterministic_and_worlds_independent():
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
     from peel_ros.sim.world import BulletWorld
 
     obj = load_object("cheese")
@@ -276,7 +276,7 @@ def test_with_the_sheet_seeded_runs_are_deterministic_and_worlds_independent():
 
 
 def test_reset_object_puts_it_back_and_phase_is_classified():
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
     from peel_ros.sim.world import PHASES, BulletWorld
 
     with BulletWorld(obj=load_object("cheese")) as w:
@@ -297,7 +297,7 @@ def _plate_state_reference(w, accel=None):
     """BulletWorld.plate_state as first written (np.cross), the reference of the faster form."""
     import pybullet as pb
 
-    from peel_ros.core.sheet import PlateState
+    from peel_ros.core.physics.sheet import PlateState
     from peel_ros.sim.world import _quat_xyzw_to_mat
 
     ls = pb.getLinkState(w.body, w.plate_link, computeLinkVelocity=1, computeForwardKinematics=1,
@@ -311,7 +311,7 @@ def _plate_state_reference(w, accel=None):
 
 
 def test_plate_trajectory_in_numba_equals_the_numpy_form():
-    from peel_ros.core.sheet import PlateState, _rotvec_to_mat, plate_trajectory, plate_trajectory_numpy
+    from peel_ros.core.physics.sheet import PlateState, _rotvec_to_mat, plate_trajectory, plate_trajectory_numpy
 
     rng = np.random.default_rng(4)
     for _ in range(50):
@@ -329,8 +329,8 @@ def test_fixed_seed_gives_the_same_object_trajectory_as_the_reference_step():
     reference forms (numpy plate_trajectory, np.cross plate_state): the same physics, so the same tile
     trajectory up to rounding (the 2.4 motion is chaotic: 1e-16 differences grow ~e-fold every ~20 ms,
     so the comparison covers the first 0.3 s, where they stay below 1e-12 m)."""
-    import peel_ros.core.sheet as S
-    from peel_ros.core.params import load_object
+    import peel_ros.core.physics.sheet as S
+    from peel_ros.core.physics.params import load_object
     from peel_ros.sim.world import BulletWorld
 
     obj = load_object("cheese")
@@ -362,7 +362,7 @@ def test_fixed_seed_gives_the_same_object_trajectory_as_the_reference_step():
 # ---- camera and the object's loss ----------------------------------------------------------------------------
 
 def test_fast_renderer_matches_tiny_renderer_and_vision_reads_it():
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
     from peel_ros.core.vision.camera import CameraConfig
     from peel_ros.core.vision.estimator import VisionEstimator
     from peel_ros.sim.world import BulletWorld, WorldConfig
@@ -387,7 +387,7 @@ def test_fast_renderer_matches_tiny_renderer_and_vision_reads_it():
 
 
 def test_object_off_the_plate_is_reported_and_the_ground_truth_stops():
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
     from peel_ros.core.vision.camera import CameraConfig
     from peel_ros.sim.world import BulletWorld
 

@@ -1,5 +1,5 @@
 """``peel bag``: rosbag2 maintenance. ``peel bag reindex BAG`` rebuilds a bag whose recorder died (SIGKILL,
-power cut) from its storage file: metadata.yaml and, for MCAP, the summary (peel_ros.core.bag_reindex)."""
+power cut) from its storage file: metadata.yaml and, for MCAP, the summary (peel_ros.core.recording.reindex)."""
 from __future__ import annotations
 
 import sys
@@ -26,7 +26,7 @@ def add_parser(subparsers) -> None:
 
 
 def run_reindex(args) -> int:
-    from peel_ros.core.bag_reindex import BagError, reindex
+    from peel_ros.core.recording.reindex import BagError, reindex
 
     def progress(n: int) -> None:
         if not args.no_progress and not args.json:

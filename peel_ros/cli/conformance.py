@@ -73,7 +73,7 @@ def arrivals_on_clock(recv_ns, clock) -> np.ndarray:
 
 def analyse(t_cmd0: float, osc, plan, stamps, recv, pos, vel, t_window, q_nominal, th: dict) -> dict:
     """The report from recorded /joint_states (stamps, receipt times in s on the clock; pos (n, 4))."""
-    from peel_ros.core.kinematics import JOINT_NAMES
+    from peel_ros.core.arm.kinematics import JOINT_NAMES
 
     stamps = np.asarray(stamps, float)
     recv = np.asarray(recv, float)
@@ -138,8 +138,8 @@ def analyse(t_cmd0: float, osc, plan, stamps, recv, pos, vel, t_window, q_nomina
 
 def run(args) -> int:
     from peel_ros.config import ConfigError
-    from peel_ros.core.kinematics import load_arm, nominal_q
-    from peel_ros.core.trajectory import LimitError, MotionPlan, Oscillation, make_chunk
+    from peel_ros.core.arm.kinematics import load_arm, nominal_q
+    from peel_ros.core.arm.trajectory import LimitError, MotionPlan, Oscillation, make_chunk
 
     th = {k: getattr(args, k) for k in THRESHOLDS}
     arm = load_arm(args.arm_config)

@@ -65,7 +65,7 @@ def add_parser(subparsers) -> None:
 
 
 def _specimen(args):
-    from peel_ros.core.estimation import Specimen
+    from peel_ros.core.estimation.viscoelastic import Specimen
 
     spec = load_yaml(Specimen, args.spec) if args.spec else Specimen()
     over = {k: getattr(args, k, None) for k in ("mass_g", "link_mm", "thickness_mm", "plate_mass_g")}
@@ -82,8 +82,8 @@ def _need(spec, field: str, flag: str, test: str):
 
 
 def run(args) -> int:
-    from peel_ros.core import estimation as E
-    from peel_ros.core.params import load_object
+    from peel_ros.core.estimation import viscoelastic as E
+    from peel_ros.core.physics.params import load_object
 
     cfg = E.load_estimation_config(args.config)
     over = {}
@@ -194,7 +194,7 @@ def _plot_compression(res, path: Path) -> None:
 
 def write_outputs(out: Path, bend, comp, obj, summary: dict) -> dict:
     """estimate.json, <test>.png, report.html, object.yaml (verified to load back with load_object)."""
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
 
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -54,8 +54,8 @@ def _setup(args):
     from dataclasses import replace
 
     from peel_ros.core.gap.config import load_gap_config
-    from peel_ros.core.kinematics import load_arm
-    from peel_ros.core.params import load_object
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.physics.params import load_object
 
     cfg = load_gap_config(args.config)
     if args.seeds is not None:

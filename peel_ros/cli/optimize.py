@@ -31,9 +31,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from peel_ros.core.kinematics import load_arm
-    from peel_ros.core.optimize import RobotSpec, optimize
-    from peel_ros.core.sweep import object_variants, parse_range
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.studies.optimize import RobotSpec, optimize
+    from peel_ros.core.studies.sweep import object_variants, parse_range
 
     for flag in ("max_frequency_hz", "max_angular_acceleration"):
         v = getattr(args, flag)
@@ -52,7 +52,7 @@ def run(args) -> int:
     res = optimize(variant, spec, arm, amps, ratios, args.seeds, args.linear_amplitude_mm, sim,
                    workers=args.workers, scheduler=args.scheduler, refine=not args.no_refine)
     if args.out:
-        from peel_ros.core import plots
+        from peel_ros.core.studies import plots
 
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

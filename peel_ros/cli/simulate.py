@@ -35,7 +35,7 @@ def add_window_args(p) -> None:
 
 def window_args(args) -> tuple[float, float | None]:
     """(window_start_s, window_stop_s) from --window-start-s/--window-stop-s; errors name the flag."""
-    from peel_ros.core.simulation import WINDOW_START_S
+    from peel_ros.core.physics.simulation import WINDOW_START_S
 
     a = WINDOW_START_S if args.window_start_s is None else args.window_start_s
     if not (math.isfinite(a) and a >= 0):
@@ -48,8 +48,8 @@ def window_args(args) -> tuple[float, float | None]:
 
 def build_common(args):
     """(object config, omega_n used for ratios, sim config) from the common arguments; errors name the flag."""
-    from peel_ros.core.params import load_object, load_sim
-    from peel_ros.core.sweep import OMEGA_N_CHEESE_PAPER
+    from peel_ros.core.physics.params import load_object, load_sim
+    from peel_ros.core.studies.sweep import OMEGA_N_CHEESE_PAPER
 
     obj = load_object(args.object)
     if args.omega_n_variant is not None:
@@ -60,7 +60,7 @@ def build_common(args):
     elif obj.name == "cheese" and obj.bending_stiffness_scale == 1.0:
         wn_ref = OMEGA_N_CHEESE_PAPER
     else:
-        from peel_ros.core.omega_n import measured_omega_n
+        from peel_ros.core.physics.omega_n import measured_omega_n
 
         wn_ref = measured_omega_n(obj)
     over = {}
@@ -79,7 +79,7 @@ def build_common(args):
     if args.no_stop_on_failure:
         over["stop_on_failure"] = False
     if getattr(args, "sheet_backend", None) is not None:
-        from peel_ros.core.params import SHEET_BACKENDS
+        from peel_ros.core.physics.params import SHEET_BACKENDS
 
         if args.sheet_backend not in SHEET_BACKENDS:
             raise UserError(f"--sheet-backend (sheet_backend): unknown backend {args.sheet_backend!r}; "
@@ -109,9 +109,9 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from tqdm import tqdm
 
-    from peel_ros.core.omega_n import measured_omega_n
-    from peel_ros.core.params import PlateMotion
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.omega_n import measured_omega_n
+    from peel_ros.core.physics.params import PlateMotion
+    from peel_ros.core.physics.simulation import simulate
 
     obj, wn_ref, sim = build_common(args)
     if args.frequency_hz is not None:
@@ -143,7 +143,7 @@ def run(args) -> int:
     fx, names = None, []
     if args.effects:
         from peel_ros.core.gap.effects_file import load_effects
-        from peel_ros.core.kinematics import load_arm
+        from peel_ros.core.arm.kinematics import load_arm
 
         ef = load_effects(args.effects)
         motion, fx = ef.for_simulation(motion, load_arm())

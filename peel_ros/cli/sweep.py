@@ -41,9 +41,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from peel_ros.core import plots
-    from peel_ros.core.simulation import MIN_WINDOW_CYCLES
-    from peel_ros.core.sweep import aggregate, build_tasks, locate_peaks, object_variants, parse_range, run_tasks, \
+    from peel_ros.core.studies import plots
+    from peel_ros.core.physics.simulation import MIN_WINDOW_CYCLES
+    from peel_ros.core.studies.sweep import aggregate, build_tasks, locate_peaks, object_variants, parse_range, run_tasks, \
         run_task, write_outputs
 
     if args.seeds < 1:
@@ -167,7 +167,7 @@ def _peak_text(pk: dict) -> str:
 
 
 def report_table(points: list[dict]) -> list[dict]:
-    from peel_ros.core.simulation import FAILURE_KINDS
+    from peel_ros.core.physics.simulation import FAILURE_KINDS
 
     out = []
     for p in points:

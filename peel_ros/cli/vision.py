@@ -142,7 +142,7 @@ def _fmt(v: float) -> str:
 def run(args) -> int:
     from tqdm import tqdm
 
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
     from peel_ros.core.vision.camera import camera_from_info, load_camera
     from peel_ros.core.vision.config import load_vision
     from peel_ros.core.vision.estimator import VisionEstimator

@@ -17,7 +17,7 @@ import struct
 
 import numpy as np
 
-from peel_ros.core.jtc import PointArrays
+from peel_ros.core.arm.jtc import PointArrays
 
 ENCAPSULATION_LE = b"\x00\x01\x00\x00"
 _U32 = struct.Struct("<I")
@@ -55,7 +55,7 @@ def _string(s: str) -> bytes:
 
 
 def chunk_to_cdr(chunk, stamp_ns: int, frame_id: str = "") -> bytes:
-    """The serialized JointTrajectory of a core.trajectory.Chunk with header.stamp = ``stamp_ns`` (the message
+    """The serialized JointTrajectory of a core.arm.trajectory.Chunk with header.stamp = ``stamp_ns`` (the message
     :func:`peel_ros.nodes.common.chunk_to_msg` builds), ready for ``Publisher.publish(bytes)``."""
     out = bytearray(ENCAPSULATION_LE)
     o = 0

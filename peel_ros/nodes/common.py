@@ -5,7 +5,7 @@
 - Validators raising :class:`InvalidMessage` with the reason: :func:`finite_array`, :func:`joint_state_arrays`,
   :func:`trajectory_arrays`, :func:`check_stamp`.
 - Time: :func:`duration_to_float`, :func:`float_to_duration`, :func:`stamp_to_ns`, :func:`ns_to_stamp`, ...
-- :func:`chunk_to_msg`: a core.trajectory.Chunk as a trajectory_msgs/JointTrajectory.
+- :func:`chunk_to_msg`: a core.arm.trajectory.Chunk as a trajectory_msgs/JointTrajectory.
 - :func:`spin_node`: init, spin, clean shutdown (like ros2/demos demo_nodes_py).
 """
 from __future__ import annotations
@@ -17,8 +17,8 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from peel_ros.core.kinematics import JOINT_NAMES
-from peel_ros.core.jtc import InvalidTrajectory, check_trajectory
+from peel_ros.core.arm.kinematics import JOINT_NAMES
+from peel_ros.core.arm.jtc import InvalidTrajectory, check_trajectory
 
 OK = b"\x00"
 WARN = b"\x01"
@@ -198,7 +198,7 @@ def joint_state_arrays(msg, names: tuple = JOINT_NAMES, require_velocity: bool =
 def trajectory_arrays(msg, names: tuple = JOINT_NAMES):
     """trajectory_msgs/JointTrajectory -> (stamp_ns, tfs (n,), pos (n, 4), vel or None, acc or None).
 
-    JTC rules (core.jtc.check_trajectory, the check sim_robot's follower uses too); stamp_ns 0 means "now".
+    JTC rules (core.arm.jtc.check_trajectory, the check sim_robot's follower uses too); stamp_ns 0 means "now".
     Raises InvalidMessage.
     """
     try:
@@ -269,7 +269,7 @@ class StampGuard:
 # ---- messages ------------------------------------------------------------------------------------------------
 
 def chunk_to_msg(chunk, stamp_ns: int):
-    """core.trajectory.Chunk -> trajectory_msgs/JointTrajectory with header.stamp = stamp_ns."""
+    """core.arm.trajectory.Chunk -> trajectory_msgs/JointTrajectory with header.stamp = stamp_ns."""
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
     msg = JointTrajectory()

@@ -17,7 +17,7 @@ When the object is lost (off the plate, out of the camera's view, turned over, o
 the ground truth (until ~/reset).
 
 Subscribes  /joint_trajectory_controller/joint_trajectory (trajectory_msgs/JointTrajectory; JTC semantics,
-            peel_ros.core.jtc; a refused trajectory is logged (throttled), counted in /diagnostics, and the
+            peel_ros.core.arm.jtc; a refused trajectory is logged (throttled), counted in /diagnostics, and the
             current command is left untouched)
 Publishes   /joint_states (sensor_msgs/JointState: joint1..4 position, velocity, effort)
             /camera/image_raw (sensor_msgs/Image rgb8), /camera/camera_info
@@ -47,8 +47,8 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from peel_ros.config import ConfigError
-from peel_ros.core.kinematics import JOINT_NAMES, load_arm
-from peel_ros.core.params import load_object, load_sim
+from peel_ros.core.arm.kinematics import JOINT_NAMES, load_arm
+from peel_ros.core.physics.params import load_object, load_sim
 from peel_ros.nodes.cdr import parse_joint_trajectory
 from peel_ros.nodes.common import ERROR, OK, WARN, ThrottledLog, spin_node
 from peel_ros.nodes.sim_robot_io import PublisherProcess, SimPublishers, ros_remaps

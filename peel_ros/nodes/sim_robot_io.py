@@ -91,7 +91,7 @@ class SimPublishers:
     def render(self, snapshot):
         """The frame of a BulletWorld.camera_snapshot, drawn by the fast renderer (no PyBullet call)."""
         if self._renderer is None:
-            from peel_ros.core.params import ObjectConfig
+            from peel_ros.core.physics.params import ObjectConfig
             from peel_ros.sim.scene import FastPlateRenderer
 
             self._renderer = FastPlateRenderer(self.camera, self.obj or ObjectConfig())

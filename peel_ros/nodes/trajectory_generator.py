@@ -3,7 +3,7 @@
 Publishes trajectory_msgs/JointTrajectory on /joint_trajectory_controller/joint_trajectory: every
 ``chunk_s`` (timer on the node's clock, so use_sim_time works with a slower-than-real-time sim) a chunk of
 points at ``rate_hz`` covering the next ``lookahead_s``, followed by a safety ramp-down tail (see
-core.trajectory). Subscribes /joint_states (validated: joint names, sizes, finite values, and the stamp:
+core.arm.trajectory). Subscribes /joint_states (validated: joint names, sizes, finite values, and the stamp:
 within 1 s before / 0.5 s after the node clock and increasing; zero = unstamped is accepted) to start from
 the measured position. Services
 ~/start and ~/stop (std_srvs/Trigger). Motion parameters change at run time: a change that would exceed
@@ -25,8 +25,8 @@ from trajectory_msgs.msg import JointTrajectory
 from diagnostic_msgs.msg import DiagnosticArray
 
 from peel_ros.config import ConfigError
-from peel_ros.core.kinematics import JOINT_NAMES, load_arm
-from peel_ros.core.trajectory import (LimitError, MotionPlan, Oscillation, check_oscillation, make_chunk,
+from peel_ros.core.arm.kinematics import JOINT_NAMES, load_arm
+from peel_ros.core.arm.trajectory import (LimitError, MotionPlan, Oscillation, check_oscillation, make_chunk,
                                       MIN_RATE_HZ)
 from peel_ros.nodes import common as c
 from peel_ros.nodes.cdr import chunk_to_cdr

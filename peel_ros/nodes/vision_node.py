@@ -28,7 +28,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image
 
-from peel_ros.core.params import load_object
+from peel_ros.core.physics.params import load_object
 from peel_ros.core.vision.camera import load_camera
 from peel_ros.core.vision.config import load_vision
 from peel_ros.core.vision.estimator import VisionEstimator

@@ -3,10 +3,10 @@
 Bullet integrates the 52 tiles; Bullet's own contact is switched off (tiles and plate do not collide in Bullet)
 and the paper's laws -- the joint unit, eq. (1) contact, eq. (2) friction -- are applied on top as external
 forces and torques computed by the very same compiled force function the fast path uses
-(:func:`peel_ros.core.sheet_kernel.compute_forces`). So the two backends share the laws and differ only in the
+(:func:`peel_ros.core.physics.sheet_kernel.compute_forces`). So the two backends share the laws and differ only in the
 integrator (Bullet's rigid-body update against the kernel's symplectic Euler with its exponential-map rotation).
 
-``BulletSheet`` has the interface of :class:`peel_ros.core.sheet.SheetSim` (it is one: every observation --
+``BulletSheet`` has the interface of :class:`peel_ros.core.physics.sheet.SheetSim` (it is one: every observation --
 poses, omega_B, phase flags, plate reaction, failure checks -- is shared), and steps both the analytic plate of
 eqs. (10)-(11) (``step_sinusoid``) and a plate-state stream (``step_plate``, the arm in
 ``peel_ros.sim.world``). Every substep crosses into PyBullet ~4 x 52 times: it runs ~50-60x slower than the
@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 
-from peel_ros.core import sheet_kernel as K
-from peel_ros.core.params import ObjectConfig, SheetEffects, SimConfig
-from peel_ros.core.sheet import DivergenceError, PlateState, SheetSim
+from peel_ros.core.physics import sheet_kernel as K
+from peel_ros.core.physics.params import ObjectConfig, SheetEffects, SimConfig
+from peel_ros.core.physics.sheet import DivergenceError, PlateState, SheetSim
 
 
 class BulletSheet(SheetSim):

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from peel_ros.config import check, check_positive, config_dir, load_yaml
-from peel_ros.core.estimation import BendingData, CompressionData
+from peel_ros.core.estimation.viscoelastic import BendingData, CompressionData
 
 DEG = math.pi / 180.0
 

@@ -11,7 +11,7 @@ diffuse n.l + a specular term). It projects with the same K and pose as camera_i
 consistent with it; it is what sim_robot uses (10-40x cheaper than TinyRenderer at 320x240-640x480).
 
 The plate body's frame is the "plate" frame: origin at the centre of the top face, z the normal.
-Tile poses are the tile centres (mid-thickness) in world, in the layout order of peel_ros.core.layout.
+Tile poses are the tile centres (mid-thickness) in world, in the layout order of peel_ros.core.physics.layout.
 """
 from __future__ import annotations
 
@@ -24,8 +24,8 @@ import cv2
 import numpy as np
 import pybullet as p
 
-from peel_ros.core.layout import tile_layout
-from peel_ros.core.params import ObjectConfig
+from peel_ros.core.physics.layout import tile_layout
+from peel_ros.core.physics.params import ObjectConfig
 from peel_ros.core.vision.camera import CameraConfig
 from peel_ros.core.vision.config import BoardConfig
 from peel_ros.core.vision.fiducials import board_texture

@@ -1,6 +1,6 @@
 """Choose the sheet's integrator by name (``SimConfig.sheet_backend``): the compiled kernel or Bullet.
 
-- ``kernel``: :class:`peel_ros.core.sheet.SheetSim`, the 52 tiles integrated in one compiled loop (fast path);
+- ``kernel``: :class:`peel_ros.core.physics.sheet.SheetSim`, the 52 tiles integrated in one compiled loop (fast path);
 - ``bullet``: :class:`peel_ros.sim.bullet_sheet.BulletSheet`, every tile a PyBullet body integrated by Bullet
   under the same laws (the same force function), ~50-60x slower.
 
@@ -10,8 +10,8 @@ Both have the same interface (reset, step_sinusoid, step_plate, the observations
 from __future__ import annotations
 
 from peel_ros.config import ConfigError
-from peel_ros.core.params import SHEET_BACKENDS, ObjectConfig, SheetEffects, SimConfig
-from peel_ros.core.sheet import PlateState, SheetSim
+from peel_ros.core.physics.params import SHEET_BACKENDS, ObjectConfig, SheetEffects, SimConfig
+from peel_ros.core.physics.sheet import PlateState, SheetSim
 
 
 def make_sheet(backend: str | None, obj: ObjectConfig, sim: SimConfig, plate: PlateState | None = None,

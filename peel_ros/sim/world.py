@@ -1,10 +1,10 @@
-"""The simulated robot: the PyBullet arm (urdf/peel_arm.urdf) carrying the sheet of ``peel_ros.core.sheet``.
+"""The simulated robot: the PyBullet arm (urdf/peel_arm.urdf) carrying the sheet of ``peel_ros.core.physics.sheet``.
 
 ``BulletWorld`` (ROS-free) owns one PyBullet DIRECT client (every call passes ``physicsClientId``, so two
 worlds in one process are independent) and advances in control steps of ``control_dt_s`` (1 ms; an integer
 multiple of the sheet substep, dm_control style). One control step:
 
-1. sample the joint trajectory follower (``peel_ros.core.jtc``) at the end of the step; joint3 is slaved to
+1. sample the joint trajectory follower (``peel_ros.core.arm.jtc``) at the end of the step; joint3 is slaved to
    ``-(q1 + q2)`` as the real robot's linear guide does;
 2. send position targets with velocity feed-forward to PyBullet's joint motors (bounded by the URDF
    efforts), apply the sheet's reaction of the previous step to the plate link;
@@ -26,9 +26,9 @@ import numpy as np
 import pybullet as pb
 
 from peel_ros.config import check, check_positive, config_dir, load_yaml
-from peel_ros.core.jtc import JointLimits, JointTrajectoryFollower
-from peel_ros.core.kinematics import JOINT_NAMES, ArmConfig, fk, load_arm, nominal_q
-from peel_ros.core.params import ObjectConfig, SimConfig, load_sim
+from peel_ros.core.arm.jtc import JointLimits, JointTrajectoryFollower
+from peel_ros.core.arm.kinematics import JOINT_NAMES, ArmConfig, fk, load_arm, nominal_q
+from peel_ros.core.physics.params import ObjectConfig, SimConfig, load_sim
 
 
 @dataclass(frozen=True)
@@ -205,7 +205,7 @@ class BulletWorld:
 
     def plate_state(self, accel: tuple[np.ndarray, np.ndarray] | None = None):
         """The plate frame (top-surface centre) as a ``PlateState``, world, SI."""
-        from peel_ros.core.sheet import PlateState
+        from peel_ros.core.physics.sheet import PlateState
 
         ls = pb.getLinkState(self.body, self.plate_link, computeLinkVelocity=1, computeForwardKinematics=1,
                              physicsClientId=self.cid)
@@ -263,7 +263,7 @@ class BulletWorld:
         self._update_phase(v_cmd[3])
 
     def _step_sheet(self, p0, p1) -> None:
-        from peel_ros.core.sheet import DivergenceError
+        from peel_ros.core.physics.sheet import DivergenceError
 
         try:
             self.sheet.step_plate(p0, p1, self.dt)
@@ -341,7 +341,7 @@ class BulletWorld:
 
     # ---- observations ---------------------------------------------------------------------------------------
     def plate_pose_fk(self, q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Plate frame pose by the kinematic model (peel_ros.core.kinematics.fk) of joint positions q."""
+        """Plate frame pose by the kinematic model (peel_ros.core.arm.kinematics.fk) of joint positions q."""
         if q is None:
             q = self.joint_state()[0]
         return fk(self.arm, q)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from peel_ros.core.kinematics import JOINT_NAMES, ArmConfig, plate_xtheta
+from peel_ros.core.arm.kinematics import JOINT_NAMES, ArmConfig, plate_xtheta
 
 T_CMD = "/joint_trajectory_controller/joint_trajectory"
 T_JS = "/joint_states"

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from peel_ros.core.params import SheetEffects
+from peel_ros.core.physics.params import SheetEffects
 
 EFFECTS = ("actuator_lag", "command_latency", "adhesion", "air_drag", "viscous_friction", "plate_compliance",
            "camera_latency")
@@ -180,7 +180,7 @@ def plate_from_joints(c: np.ndarray, gx: np.ndarray) -> Plate:
 
 def x_gradient(arm) -> np.ndarray:
     """dX/dq (4,) at the nominal pose (numerical; X depends on joint1, joint2)."""
-    from peel_ros.core.kinematics import nominal_q, plate_xtheta
+    from peel_ros.core.arm.kinematics import nominal_q, plate_xtheta
 
     q0 = nominal_q(arm)
     g = np.zeros(4)

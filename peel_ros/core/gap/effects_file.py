@@ -120,7 +120,7 @@ class EffectsFile:
 
     def sheet_effects(self):
         """The kernel's SheetEffects of the object-stage effect (the paper's model otherwise)."""
-        from peel_ros.core.params import SheetEffects
+        from peel_ros.core.physics.params import SheetEffects
 
         o = self.object_dynamics
         if o is None or o.effect == "plate_compliance":
@@ -159,7 +159,7 @@ class EffectsFile:
         return replace(motion, amplitude_deg=A, linear_amplitude_mm=Bmm), xph
 
     def for_simulation(self, motion, arm):
-        """(PlateMotion, SheetEffects) for core.simulation.simulate: the object's truth (the sensing effect only
+        """(PlateMotion, SheetEffects) for core.physics.simulation.simulate: the object's truth (the sensing effect only
         changes what a camera would see, not the object)."""
         m, xph = self.plate_motion(motion, arm)
         return m, replace(self.sheet_effects(), x_phase_deg=xph)

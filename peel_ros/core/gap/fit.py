@@ -21,8 +21,8 @@ from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
 from peel_ros.core.gap.report import fmt_share
-from peel_ros.core.sweep import run_tasks
-from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig
+from peel_ros.core.studies.sweep import run_tasks
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig
 
 
 # ---- simulations -----------------------------------------------------------------------------------------------
@@ -57,7 +57,7 @@ class SimTask:
 
 def sim_worker(task: SimTask) -> dict:
     """One seeded simulation of one run's window -> object-stage statistics at the vision stamps."""
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.simulation import simulate
 
     cfg = task.cfg
     sim = SimConfig(dt_s=cfg.sim_dt_s, duration_s=cfg.sim_duration_s, settle_s=cfg.settle_s, stop_on_failure=False,

@@ -278,7 +278,7 @@ class ActuationFilter:
 def commanded_joint_amplitudes(arm, amplitude_deg: float, linear_amplitude_mm: float, omega_p: float) -> np.ndarray:
     """(4,) complex joint amplitudes (phase referred to sin(omega t)) of eqs. (10)-(11) about the nominal pose
     (inverse kinematics sampled over one period)."""
-    from peel_ros.core.kinematics import ik, nominal_q, plate_xtheta
+    from peel_ros.core.arm.kinematics import ik, nominal_q, plate_xtheta
 
     q0 = nominal_q(arm)
     X0, T0 = plate_xtheta(arm, q0)

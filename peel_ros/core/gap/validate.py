@@ -27,8 +27,8 @@ import yaml
 
 from peel_ros.core.gap import effects as E
 from peel_ros.core.gap.bags import BagWriter
-from peel_ros.core.kinematics import ik, nominal_q
-from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
+from peel_ros.core.arm.kinematics import ik, nominal_q
+from peel_ros.core.physics.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
 from peel_ros.core.reality import SPLITS
 
 OUTSIDE = ("friction_decrease", "softer_sheet")
@@ -107,7 +107,7 @@ def _envelope(t: np.ndarray, ramp: float, t_end: float) -> np.ndarray:
 def write_case_bag(path: Path, case: dict, nominal: ObjectConfig, arm, cfg, storage: str = "sqlite3",
                    ground_truth: bool = False, workers=None, progress=False) -> None:
     """Simulate the case's real runs (with the withheld effect) and write them, one after the other, to one bag."""
-    from peel_ros.core.sweep import run_tasks
+    from peel_ros.core.studies.sweep import run_tasks
 
     obj = real_object(nominal, case)
     dur = cfg.sim_duration_s + 0.25
@@ -186,7 +186,7 @@ def _actuate(case, tc, qc, tj, q0, w) -> np.ndarray:
 
 def _real_run(task):
     """One real run: the simulator with the case's effect (steady-state plate transfer for plate-side effects)."""
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.simulation import simulate
 
     obj, case, ratio, A, dur, dt, wn, k = task
     w = ratio * wn
@@ -373,9 +373,9 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
 
     from peel_ros.core.gap.bags import load_runs
     from peel_ros.core.gap.fit import diagnose
-    from peel_ros.core.params import load_object
+    from peel_ros.core.physics.params import load_object
     from peel_ros.core.reality import cases as RC
-    from peel_ros.core.sweep import run_tasks
+    from peel_ros.core.studies.sweep import run_tasks
 
     if sim_duration_s is not None:
         cfg = replace(cfg, sim_duration_s=sim_duration_s, settle_s=min(cfg.settle_s, 0.4 * sim_duration_s))

@@ -2,7 +2,7 @@
 (section IV) and its own implementations of the unmodelled effects, used by ``peel gap validate``.
 
 It shares no code with the diagnosis' effect library (``peel_ros.core.gap.effects``/``fit``) nor with the
-nominal simulator's force code (``peel_ros.core.sheet_kernel``/``sheet``); ``test/test_gap_reality.py``
+nominal simulator's force code (``peel_ros.core.physics.sheet_kernel``/``sheet``); ``test/test_gap_reality.py``
 walks these modules' imports and fails if one appears. Allowed: the typed configs (``params``), the tile
 layout and the arm kinematics.
 

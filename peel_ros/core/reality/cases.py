@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from peel_ros.core.kinematics import ik, nominal_q, plate_xtheta
-from peel_ros.core.params import DEG, ObjectConfig
+from peel_ros.core.arm.kinematics import ik, nominal_q, plate_xtheta
+from peel_ros.core.physics.params import DEG, ObjectConfig
 from peel_ros.core.reality import effects as RE
 from peel_ros.core.reality.sheet import ContactForms, RealityNumerics, pose_from_tiles, simulate_reality
 

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from peel_ros.core.layout import tile_grid_indices, tile_layout
-from peel_ros.core.params import DEG, ObjectConfig
+from peel_ros.core.physics.layout import tile_grid_indices, tile_layout
+from peel_ros.core.physics.params import DEG, ObjectConfig
 from peel_ros.core.reality import kernel as K
 
 

@@ -3,7 +3,7 @@
 Per frame: plate pose from the ArUco board (fiducials.PlateDetector) -> warp of the plate region onto
 the plane of the object's top face -> colour segmentation -> image moments: the object's centroid and
 the mark's centroid; yaw = direction from the object centre to the mark centroid minus its direction in
-the layout (peel_ros.core.layout). A flat object's top face is exact under this warp; its visible side
+the layout (peel_ros.core.physics.layout). A flat object's top face is exact under this warp; its visible side
 walls add a band on the side facing the camera, whose centroid bias (half the walls' parallax shift, for
 a convex outline) is removed. The yaw is unwrapped and omega_B estimated by omega.OmegaFilter.
 
@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from peel_ros.core.layout import tile_layout
-from peel_ros.core.params import ObjectConfig
+from peel_ros.core.physics.layout import tile_layout
+from peel_ros.core.physics.params import ObjectConfig
 from peel_ros.core.vision.config import VisionConfig
 from peel_ros.core.vision.fiducials import PlateDetector
 from peel_ros.core.vision.omega import OmegaFilter, wrap_pi

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from peel_ros.core.layout import object_pose_2d, tile_layout
-from peel_ros.core.params import ObjectConfig
+from peel_ros.core.physics.layout import object_pose_2d, tile_layout
+from peel_ros.core.physics.params import ObjectConfig
 
 PLATE_CENTRE = (0.95, 0.0, 0.30)
 

@@ -29,8 +29,8 @@ from typing import NamedTuple, Sequence
 import numba as nb
 import numpy as np
 
-from peel_ros.core.kinematics import JOINT_NAMES
-from peel_ros.core.trajectory import hermite3
+from peel_ros.core.arm.kinematics import JOINT_NAMES
+from peel_ros.core.arm.trajectory import hermite3
 
 
 class InvalidTrajectory(ValueError):
@@ -63,7 +63,7 @@ class JointLimits:
 
     @classmethod
     def from_arm(cls, arm) -> "JointLimits":
-        """From a ``peel_ros.core.kinematics.ArmConfig`` (its ``joints`` list)."""
+        """From a ``peel_ros.core.arm.kinematics.ArmConfig`` (its ``joints`` list)."""
         js = arm.joints
         return cls(tuple(j.name for j in js), tuple(j.lower_rad for j in js), tuple(j.upper_rad for j in js),
                    tuple(j.velocity_rad_s for j in js), tuple(j.acceleration_rad_s2 for j in js))

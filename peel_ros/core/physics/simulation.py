@@ -34,8 +34,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from peel_ros.core.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
-from peel_ros.core.sheet import DivergenceError, SheetSim
+from peel_ros.core.physics.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
+from peel_ros.core.physics.sheet import DivergenceError, SheetSim
 
 PHASES = ("sliding", "walking", "running")
 FAILURE_KINDS = ("slip", "turned_over", "thrown_off", "diverged")

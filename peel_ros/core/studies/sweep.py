@@ -20,7 +20,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from peel_ros.config import ConfigError
-from peel_ros.core.params import ObjectConfig, PlateMotion, SimConfig, load_object
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SimConfig, load_object
 
 OMEGA_N_CHEESE_PAPER = 10 * math.pi  # paper VI-A
 OMEGA_N_VARIANTS_PI = (3.5, 10.0, 33.0, 320.0)  # paper Fig. 13 (a)-(d), in units of pi rad/s
@@ -65,18 +65,18 @@ class Task:
 
 def run_task(task: Task) -> dict:
     """Worker: one simulation -> a flat result row (never raises for a physical failure)."""
-    from peel_ros.core.simulation import simulate
+    from peel_ros.core.physics.simulation import simulate
 
     obj = ObjectConfig(**{k: (tuple(tuple(x) for x in v) if k == "mark_tiles" else v) for k, v in task.obj.items()})
     sim = SimConfig(**task.sim)
     motion = PlateMotion(amplitude_deg=task.amplitude_deg, linear_amplitude_mm=task.linear_amplitude_mm,
                          omega_p_rad_s=task.ratio * task.omega_n_rad_s)
-    from peel_ros.core.simulation import FAILURE_KINDS, WINDOW_START_S
+    from peel_ros.core.physics.simulation import FAILURE_KINDS, WINDOW_START_S
 
     fx, seen = None, None
     if task.effects is not None:  # the fitted effects: the plate motion the object sees and the sheet's additions
         from peel_ros.core.gap.effects_file import parse_effects
-        from peel_ros.core.kinematics import load_arm
+        from peel_ros.core.arm.kinematics import load_arm
 
         ef = parse_effects(task.effects)
         seen, fx = ef.for_simulation(motion, load_arm(task.arm_path))
@@ -180,7 +180,7 @@ def object_variants(base: str, omega_n_variants_pi: Iterable[float] | None) -> l
         return out
     if obj.name == "cheese" and obj.bending_stiffness_scale == 1.0:
         return [(obj.name, obj, OMEGA_N_CHEESE_PAPER)]
-    from peel_ros.core.modal import modal_omega_n
+    from peel_ros.core.physics.modal import modal_omega_n
 
     return [(obj.name, obj, modal_omega_n(obj))]
 
@@ -239,7 +239,7 @@ def aggregate(rows: list[dict]) -> list[dict]:
 def _pre_failure_stats(g: list[dict]) -> dict:
     """The pre-failure omega_B over the seeds (each seed: the mean per-cycle rate over its window), the share of
     seeds that failed by kind (the first kind to trip), and the flight height."""
-    from peel_ros.core.simulation import FAILURE_KINDS
+    from peel_ros.core.physics.simulation import FAILURE_KINDS
 
     pre = np.array([x["omega_b_window_deg_s"] for x in g if x.get("omega_b_window_deg_s") is not None], float)
     fh = np.array([x["flight_height_window_mm"] for x in g if x.get("flight_height_window_mm") is not None], float)

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
-from peel_ros.core.sweep import counts_for_peak  # noqa: E402
+from peel_ros.core.studies.sweep import counts_for_peak  # noqa: E402
 
 # Values read off the paper's text (not its plots): Fig. 9/10 at ratio 2.4 and the stated peak ratio.
 PAPER_POINTS = {"sim_2.4": 350.0, "exp_2.4": 370.0, "peak_ratio": 2.8}

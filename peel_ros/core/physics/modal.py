@@ -18,9 +18,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from peel_ros.core import sheet_kernel as K
-from peel_ros.core.params import ObjectConfig, SimConfig
-from peel_ros.core.sheet import SheetSim, _mat_to_quat_wxyz, _rotvec_to_mat
+from peel_ros.core.physics import sheet_kernel as K
+from peel_ros.core.physics.params import ObjectConfig, SimConfig
+from peel_ros.core.physics.sheet import SheetSim, _mat_to_quat_wxyz, _rotvec_to_mat
 
 
 def _free_sim(obj: ObjectConfig, dt: float = 2e-5) -> SheetSim:
@@ -124,7 +124,7 @@ def ringdown_omega_n(obj: ObjectConfig, duration_s: float = 1.0, dt: float = 2e-
     for i in range(s.n):
         s.q[i] = _mat_to_quat_wxyz(_rotvec_to_mat(mode[i, 3:]) @ _quat_to_mat(s.q[i]))
     probe = int(np.argmax(np.abs(mode[:, 2])))
-    from peel_ros.core.params import PlateMotion
+    from peel_ros.core.physics.params import PlateMotion
 
     still = PlateMotion(amplitude_deg=0.0, linear_amplitude_mm=0.0)
     n_out = int(duration_s / s.cfg.output_dt_s)

@@ -1,4 +1,4 @@
-"""omega_n of an object config, measured once (modal analysis, peel_ros.core.modal) and cached on disk."""
+"""omega_n of an object config, measured once (modal analysis, peel_ros.core.physics.modal) and cached on disk."""
 from __future__ import annotations
 
 import hashlib
@@ -7,7 +7,7 @@ import os
 from dataclasses import asdict
 from pathlib import Path
 
-from peel_ros.core.params import ObjectConfig
+from peel_ros.core.physics.params import ObjectConfig
 
 _MEMO: dict = {}
 
@@ -19,7 +19,7 @@ def _cache_file() -> Path:
 
 def measured_omega_n(obj: ObjectConfig) -> float:
     """The model's first bending natural angular frequency (rad/s) for this object."""
-    from peel_ros.core import modal
+    from peel_ros.core.physics import modal
 
     fields = asdict(obj)
     fields.pop("name", None)

@@ -1,7 +1,7 @@
 """The sheet-like viscoelastic object on the plate (paper section IV), as a ROS-free simulator.
 
 ``SheetSim`` owns the state of the 52 tiles and advances it with the compiled kernel
-(:mod:`peel_ros.core.sheet_kernel`). The plate is either moved by eqs. (10)-(11) directly
+(:mod:`peel_ros.core.physics.sheet_kernel`). The plate is either moved by eqs. (10)-(11) directly
 (:meth:`SheetSim.step_sinusoid`, the paper's setting, used by the offline tools) or by any plate
 state stream (:meth:`SheetSim.step_plate`, used by the PyBullet arm in ``peel_ros.sim.world``).
 """
@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from peel_ros.core import sheet_kernel as K
-from peel_ros.core.layout import kabsch_2d, tile_grid_indices, tile_layout
-from peel_ros.core.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, DEG
+from peel_ros.core.physics import sheet_kernel as K
+from peel_ros.core.physics.layout import kabsch_2d, tile_grid_indices, tile_layout
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, DEG
 
 
 class DivergenceError(RuntimeError):

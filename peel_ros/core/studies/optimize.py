@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from peel_ros.core.params import DEG
-from peel_ros.core.sweep import aggregate, build_tasks, run_task, run_tasks
+from peel_ros.core.physics.params import DEG
+from peel_ros.core.studies.sweep import aggregate, build_tasks, run_task, run_tasks
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ def feasible(spec: RobotSpec, arm, amplitude_deg: float, linear_amplitude_mm: fl
     if amplitude_deg * DEG * omega_p ** 2 > spec.max_angular_acceleration_rad_s2:
         return False, "angular_acceleration"
     if spec.check_joint_limits and arm is not None:
-        from peel_ros.core.trajectory import LimitError, Oscillation, check_oscillation
+        from peel_ros.core.arm.trajectory import LimitError, Oscillation, check_oscillation
 
         try:
             check_oscillation(arm, Oscillation(amplitude_deg * DEG, linear_amplitude_mm * 1e-3, omega_p, 0.5), 500.0)

@@ -166,7 +166,7 @@ class SimConfig:
     # the normal force f of eq. (2)'s mu f: "total" (eq. (1) whole, elastic + damping: the paper) or "elastic"
     # (k a^2.2 only, a variant: landings then transmit no damping-sized friction impulse)
     friction_normal: str = "total"
-    # the sheet's integrator: "kernel" (the compiled loop, peel_ros.core.sheet.SheetSim) or "bullet" (every tile a
+    # the sheet's integrator: "kernel" (the compiled loop, peel_ros.core.physics.sheet.SheetSim) or "bullet" (every tile a
     # PyBullet body integrated by Bullet under the same laws, peel_ros.sim.bullet_sheet; ~50-60x slower)
     sheet_backend: str = "kernel"
     # failure criteria (paper VI): centre slips more than this, or the object turns over

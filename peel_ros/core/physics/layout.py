@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from peel_ros.core.params import ObjectConfig
+from peel_ros.core.physics.params import ObjectConfig
 
 
 def tile_grid_indices(obj: ObjectConfig | None = None) -> np.ndarray:

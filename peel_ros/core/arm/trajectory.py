@@ -20,7 +20,7 @@ ramp-down that a stop at the chunk's end would produce: if the sender dies the a
 instead of freezing mid-swing. So every chunk ends at rest (zero velocity).
 
 The consumer side (message validation and a JTC follower with the same semantics, used by sim_robot, the
-nodes and the tests) is :mod:`peel_ros.core.jtc`.
+nodes and the tests) is :mod:`peel_ros.core.arm.jtc`.
 """
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from peel_ros.config import check
-from peel_ros.core.kinematics import JOINT_NAMES, ArmConfig, ik_derivatives, nominal_q
+from peel_ros.core.arm.kinematics import JOINT_NAMES, ArmConfig, ik_derivatives, nominal_q
 
 DEG = math.pi / 180.0
 MIN_RATE_HZ = 500.0
