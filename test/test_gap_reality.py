@@ -372,6 +372,56 @@ def test_tiny_validation_end_to_end(tmp_path):
     assert getattr(bd, "gt_pose", None) is None or len(bd.gt_pose[0]) == 0
 
 
+def test_every_field_that_can_change_a_simulation_changes_the_cache_key():
+    from dataclasses import fields, replace
+
+    from peel_ros.core.gap.config import GapConfig
+    from peel_ros.core.gap.validate import DECISION_FIELDS, sim_cache_key
+
+    cfg, obj = GapConfig(), ObjectConfig()
+    names = {f.name for f in fields(GapConfig)}
+    assert DECISION_FIELDS <= names, DECISION_FIELDS - names          # a renamed field is not silently dropped
+    k0 = sim_cache_key(cfg, obj)
+    assert sim_cache_key(GapConfig(), ObjectConfig()) == k0
+    for f in fields(GapConfig):
+        v = getattr(cfg, f.name)
+        nv = (v + 1 if isinstance(v, int) else v * 1.01 if isinstance(v, float) else tuple(x * 1.01 for x in v)
+              if isinstance(v, tuple) else "node" if v != "node" else "corners")
+        changed = sim_cache_key(replace(cfg, **{f.name: nv}), obj) != k0
+        assert changed == (f.name not in DECISION_FIELDS), f.name
+    assert sim_cache_key(cfg, replace(obj, mass_g=obj.mass_g * 1.01)) != k0
+
+
+def test_the_validation_cache_is_reused_until_what_it_depends_on_changes(tmp_path, monkeypatch):
+    import json
+    from dataclasses import replace
+
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.gap import validate as V
+    from peel_ros.core.gap.config import load_gap_config
+
+    cfg = replace(load_gap_config(None), seeds=2)
+    cache = tmp_path / "cache"
+
+    def run(c):
+        res = V.run_validation(1, 3, ObjectConfig(), load_arm(None), c, workdir=tmp_path / "w", n_runs=3, workers=2,
+                               progress=False, split="heldout", kinds=("single",), sim_duration_s=1.0,
+                               diagnose_effects=("command_latency",), cache_dir=cache)
+        d = V.case_cache_dir(cache, "heldout", 3, 3, 0)
+        return res["per_case"][0]["verdict"], (d / "sims.pkl").stat().st_mtime_ns, (d / "case.json").stat().st_mtime_ns
+
+    v1, sims1, bag1 = run(cfg)
+    assert run(cfg) == (v1, sims1, bag1)                                      # nothing simulated again
+    assert run(replace(cfg, significant_gap=2.5))[1:] == (sims1, bag1)        # a decision: re-scored from the cache
+    _, sims2, bag2 = run(replace(cfg, drift_tail_s=0.2))                       # the statistics change: simulated again
+    assert sims2 != sims1 and bag2 == bag1
+    monkeypatch.setattr(V, "reality_key", lambda arm: dict(code="another reality"))
+    _, _, bag3 = run(cfg)                                                      # another reality: a new bag
+    assert bag3 != bag1
+    stamp = json.loads((V.case_cache_dir(cache, "heldout", 3, 3, 0) / "case.json").read_text())
+    assert stamp["reality"] == dict(code="another reality")
+
+
 def test_scoring_reads_todays_and_per_stage_reports():
     from peel_ros.core.gap.validate import read_report, score_reality
 

@@ -342,6 +342,52 @@ TARGETS = dict(top1_in_library=(">=", 0.90), false_alarm_rate=("<=", 0.10), outs
                right_stage=(">=", 0.95), median_stage_shrinkage=(">=", 0.70), both_named=(">=", 0.80))
 
 
+# GapConfig fields that act only on finished simulations (scatter floors, thresholds, the bootstrap, fit-grid
+# interpolation, the snapping of predicted plates): changing one re-scores a case from its cached simulations.
+# Every other field, and any field added later, is taken to change what a simulation computes or which run a
+# cached one belongs to (the bag checks decide which runs load), and invalidates the cache.
+DECISION_FIELDS = frozenset({
+    "floor_omega_deg_s", "floor_omega_frac", "floor_drift_mm", "floor_drift_frac", "floor_cyc_mm", "floor_cyc_frac",
+    "floor_joint_ratio", "floor_sensing_mm", "floor_sensing_omega_deg_s", "floor_structural_factor", "thrown_off_mm",
+    "significant_gap", "run_significant_z", "min_heldout_improvement", "min_reduction", "max_after_factor",
+    "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points"})
+
+
+def _source_digest(*objs) -> str:
+    """SHA-256 of the source of modules, packages (every .py under them) or functions/classes."""
+    import hashlib
+    import inspect
+    import types
+
+    h = hashlib.sha256()
+    for o in objs:
+        if isinstance(o, types.ModuleType) and hasattr(o, "__path__"):
+            for f in sorted(Path(next(iter(o.__path__))).rglob("*.py")):
+                h.update(f.read_bytes())
+        else:
+            h.update(inspect.getsource(o).encode())
+    return h.hexdigest()
+
+
+def sim_cache_key(cfg, obj: ObjectConfig) -> dict:
+    """What a cached simulation's statistics depend on besides its own key (run, plate, effects, seed, contact):
+    every GapConfig field outside DECISION_FIELDS, the nominal object, and the source of the code that computes
+    them (the physics package, the library's effects, the stage statistics, the simulation task)."""
+    from peel_ros.core import physics
+    from peel_ros.core.gap import fit as F
+    from peel_ros.core.gap import stages as S
+
+    return dict(config={k: v for k, v in asdict(cfg).items() if k not in DECISION_FIELDS}, object=asdict(obj),
+                code=_source_digest(physics, E, S, F.SimTask, F.sim_worker))
+
+
+def reality_key(arm) -> dict:
+    """What a cached case's bag depends on besides the drawn case: the reality's source and the arm."""
+    from peel_ros.core import reality
+
+    return dict(code=_source_digest(reality), arm=json.loads(json.dumps(asdict(arm), default=str)))
+
+
 def case_cache_dir(cache_dir: Path, split: str, seed: int, n_runs: int, index: int) -> Path:
     """Where run_validation keeps case ``index``'s bag, drawn case and simulations under cache_dir."""
     return Path(cache_dir) / f"{split}_s{seed}_r{n_runs}" / f"case_{index:03d}"
@@ -367,7 +413,8 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
     cache_dir: keep each case's bag, drawn case and finished simulations there (case_NNN/): a later call with the
     same cache_dir re-diagnoses the same bags with the cached simulations (only new ones are computed), so a
     change to the diagnosis' decisions is re-scored in seconds per case. The cache is keyed by the case's seed,
-    split and number of runs; a case drawn differently is simulated anew."""
+    split and number of runs, its bag also by the source of the reality and the arm (reality_key), its simulations
+    by sim_cache_key; a case drawn differently, or a changed key, is simulated anew."""
     import pickle
     import time
 
@@ -387,6 +434,8 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
     obj_for_diag = load_object(str(obj_yaml))
     results = []
     splits = case_splits(first_case + n_cases, split)[first_case:]
+    sim_key = sim_cache_key(cfg, obj_for_diag) if cache_dir is not None else None
+    real_key = reality_key(arm) if cache_dir is not None else None
     try:
         for ci, sp in enumerate(splits, start=first_case):
             t0 = time.perf_counter()
@@ -396,14 +445,10 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
             cdir = case_cache_dir(cache_dir, split, seed, n_runs, ci) if cache_dir else base / f"case_{ci:03d}"
             bag = cdir / "bag"
             cdir.mkdir(parents=True, exist_ok=True)
-            stamp = dict(case=case, sim_duration_s=cfg.sim_duration_s, ground_truth=ground_truth)
+            stamp = dict(case=case, sim_duration_s=cfg.sim_duration_s, ground_truth=ground_truth, reality=real_key)
             cached = cache_dir is not None and bag.exists() and (cdir / "case.json").exists() and \
                 json.loads((cdir / "case.json").read_text()) == json.loads(json.dumps(stamp, default=float))
             sim_cache: dict = {}
-            # what a cached simulation's statistics depend on besides its key (run, plate, effects, seed)
-            sim_key = dict(dt=cfg.sim_dt_s, duration=cfg.sim_duration_s, settle=cfg.settle_s,
-                           tail=cfg.drift_tail_s, omega_n=cfg.omega_n_rad_s, adhesion_range=cfg.adhesion_range_mm,
-                           damping=(cfg.compliance_damping_ratio, cfg.compliance_damped_ratio))
             if cached and (cdir / "sims.pkl").exists():
                 with open(cdir / "sims.pkl", "rb") as fh:
                     stored = pickle.load(fh)
