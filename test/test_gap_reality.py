@@ -422,6 +422,25 @@ def test_the_validation_cache_is_reused_until_what_it_depends_on_changes(tmp_pat
     assert stamp["reality"] == dict(code="another reality")
 
 
+def test_figure_intervals_against_scipy_and_by_coverage():
+    from scipy.stats import binomtest
+
+    from peel_ros.core.gap.validate import median_interval, target_reading, wilson_interval
+
+    for k, n in ((8, 12), (0, 4), (15, 15), (1, 7)):
+        ref = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        assert wilson_interval([1] * k + [0] * (n - k)) == pytest.approx((ref.low, ref.high), abs=1e-4)
+    assert wilson_interval([]) is None and median_interval([0.1] * 5) is None
+    # the median's interval covers the true median of a skewed law in >= 95 % of samples of 12 (exactly 96.1 %)
+    rng = np.random.default_rng(0)
+    hits = [lo <= np.log(2) <= hi for lo, hi in (median_interval(rng.exponential(size=12)) for _ in range(4000))]
+    assert 0.95 <= np.mean(hits) <= 0.975
+    assert target_reading(0.67, (0.39, 0.86), ">=", 0.90) == "missed"
+    assert target_reading(0.67, (0.39, 0.86), ">=", 0.80) == "undecided"
+    assert target_reading(0.0, (0.0, 0.49), "<=", 0.10) == "undecided"
+    assert target_reading(0.0, (0.0, 0.05), "<=", 0.10) == "met"
+
+
 def test_scoring_reads_todays_and_per_stage_reports():
     from peel_ros.core.gap.validate import read_report, score_reality
 

@@ -330,12 +330,53 @@ def score_reality(results: list[dict]) -> dict:
             elif case["kind"] == "two":
                 both.append(all(e["family"] in fams for e in case["effects"]))
         f = lambda a: (float(np.mean(a)) if a else None)
-        out[split] = dict(cases=len(rs), confusion_effect=conf_eff, confusion_stage=conf_stage,
+        ci = dict(top1_in_library=wilson_interval(top1), false_alarm_rate=wilson_interval(fa),
+                  outside_not_blamed=wilson_interval(outside_ok), right_stage=wilson_interval(stage_ok),
+                  median_stage_shrinkage=median_interval(shrink), both_named=wilson_interval(both))
+        out[split] = dict(interval_95=ci, cases=len(rs), confusion_effect=conf_eff, confusion_stage=conf_stage,
                           top1_in_library=f(top1), n_in_library=len(top1), false_alarm_rate=f(fa), n_none=len(fa),
                           outside_not_blamed=f(outside_ok), n_outside=len(outside_ok), right_stage=f(stage_ok),
                           n_stage=len(stage_ok), median_stage_shrinkage=(float(np.median(shrink)) if shrink else None),
                           n_shrinkage=len(shrink), both_named=f(both), n_two=len(both))
     return out
+
+
+def wilson_interval(outcomes, z: float = 1.96) -> tuple[float, float] | None:
+    """95 % Wilson score interval of a rate from its 0/1 outcomes (None without outcomes): at n = 12 a measured
+    67 % reads 39-86 %, which a target of 90 % lies outside but one of 80 % does not."""
+    n = len(outcomes)
+    if not n:
+        return None
+    p = float(np.mean(outcomes))
+    c, h = (p + z * z / (2 * n)) / (1 + z * z / n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def median_interval(values, level: float = 0.95) -> tuple[float, float] | None:
+    """Distribution-free interval of a median from order statistics (the binomial(n, 1/2) count below it):
+    [x_(k), x_(n+1-k)] with the largest k whose coverage is still >= level; None below 6 values (no such k)."""
+    x = np.sort(np.asarray(values, float))
+    n = len(x)
+    from math import comb
+
+    cdf = np.cumsum([comb(n, i) for i in range(n + 1)]) / 2.0 ** n   # P(count <= i)
+    ks = [k for k in range(1, n // 2 + 1) if 1 - 2 * cdf[k - 1] >= level]
+    if not ks:
+        return None
+    k = max(ks)
+    return float(x[k - 1]), float(x[n - k])
+
+
+def target_reading(value, interval, op: str, target: float) -> str:
+    """'met' when the whole 95 % interval is on the target's side, 'missed' when it is all on the other side,
+    'undecided' when the interval straddles the target (or there are too few cases for one)."""
+    if value is None:
+        return "n/a"
+    if interval is None:
+        return "undecided"
+    lo, hi = interval
+    good_lo, good_hi = (lo >= target, hi < target) if op == ">=" else (hi <= target, lo > target)
+    return "met" if good_lo else "missed" if good_hi else "undecided"
 
 
 TARGETS = dict(top1_in_library=(">=", 0.90), false_alarm_rate=("<=", 0.10), outside_not_blamed=(">=", 0.80),
@@ -569,9 +610,12 @@ def format_tables(res: dict) -> str:
                 ("right stage(s) flagged (all cases)", "right_stage", "n_stage"),
                 ("median held-out shrinkage of the true stage's gap", "median_stage_shrinkage", "n_shrinkage"),
                 ("both named (two effects)", "both_named", "n_two")]
-        lines.append("| figure | measured | n | target |")
-        lines.append("|---|---|---|---|")
+        lines.append("| figure | measured | 95 % interval | n | target | reading |")
+        lines.append("|---|---|---|---|---|---|")
         for label, k, nk in rows:
             op, tv = TARGETS[k]
-            lines.append(f"| {label} | {f(s[k])} | {s[nk]} | {op} {tv:.0%} |")
+            iv = s.get("interval_95", {}).get(k)
+            ivs = "n/a" if iv is None else f"{iv[0]:.0%}-{iv[1]:.0%}"
+            lines.append(f"| {label} | {f(s[k])} | {ivs} | {s[nk]} | {op} {tv:.0%} | "
+                         f"{target_reading(s[k], iv, op, tv)} |")
     return "\n".join(lines)
