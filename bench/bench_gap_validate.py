@@ -136,6 +136,8 @@ def main() -> int:
     ap.add_argument("--stride", type=int, default=1, help="run only the cases i with i %% stride == offset "
                                                          "(several processes on one split)")
     ap.add_argument("--offset", type=int, default=0)
+    ap.add_argument("--kinds", default=None,
+                    help="comma list of case kinds to draw from (repeats weight a kind): single,two,none,outside")
     ap.add_argument("--cached-only", action="store_true",
                     help="with --cache: only the cases whose simulations are already cached (a re-score)")
     a = ap.parse_args()
@@ -172,7 +174,8 @@ def main() -> int:
 
             run_validation(1, a.seed, obj, arm, cfg, n_runs=a.runs, workers=a.workers, progress=False,
                            log=lambda s: print(s, flush=True), split=a.split, first_case=ci, on_case=keep,
-                           cache_dir=Path(a.cache) if a.cache else None)
+                           cache_dir=Path(a.cache) if a.cache else None,
+                           kinds=tuple(a.kinds.split(",")) if a.kinds else None)
         print(f"\ncases run now: {a.cases - len(done)} in {time.perf_counter() - t0:.0f} s")
         score(load_records(out, a.seed, a.split))
     return 0

@@ -271,6 +271,50 @@ def test_actuation_forms_match_their_transfer_functions():
     assert 0.002 * 0.15 < np.abs(ripple).max() < 0.15 * w * T
 
 
+def test_fresh3_actuation_forms_match_their_physics():
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(1.2 / dt)) * dt
+    w = 2.2 * 10 * math.pi
+    amp = np.array([0.01, -0.02, 0.01, 0.15])
+
+    def cmd(tq):
+        return envelope(tq, 0.2, 100.0)[:, None] * np.sin(w * tq)[:, None] * amp
+
+    x = cmd(t)[:, 3]
+    # interpolated set-points: one period late, low-passed by the triangle's sinc^2, then the lag; the joint
+    # velocity is piecewise constant before the lag (its steps are what shakes the sheet)
+    T, tau = 1 / 125.0, 2e-3
+    fo = RE.actuate("foh_lag", dict(update_hz=125.0, hold_phase=0.4, tau_s=[1e-3, tau]), t, cmd)
+    sinc2 = (math.sin(w * T / 2) / (w * T / 2)) ** 2
+    Hx = sinc2 * np.exp(-1j * w * T) / (1 + 1j * w * tau)
+    assert _ratio(t, fo[:, 3], x, w) == pytest.approx(Hx, abs=0.01)
+    # mid-period, a fast lag (tau 0.1 ms << T / 2) trails the ramp from set-point k-1 to k by exactly tau
+    ramp = RE.actuate("foh_lag", dict(update_hz=125.0, hold_phase=0.4, tau_s=[1e-4, 1e-4]), t, cmd)[:, 3]
+    t_k = (np.arange(70, 140) + 0.4) * T
+    i = np.searchsorted(t, t_k + T / 2)
+    c_prev, c_k = cmd(t_k - T)[:, 3], cmd(t_k)[:, 3]
+    want = c_prev + (t[i] - 1e-4 - t_k) / T * (c_k - c_prev)
+    assert np.abs(ramp[i] - want).max() < 1e-4 * 0.15
+    # dead band: without it, the first-order lag (the bilinear filter, another discretisation); with it, the
+    # loop stops while the error is inside the band (flat spots at each reversal) and its fundamental lags more
+    nb0 = RE.actuate("deadband_servo", dict(tau_s=[2e-3, 3e-3], band_frac=[0.0, 0.0]), t, cmd)[:, 3]
+    lag = RE.actuate("backlash_lag", dict(tau_s=[2e-3, 3e-3], play_frac=[0.0, 0.0]), t, cmd)[:, 3]
+    assert np.abs(nb0 - lag).max() < 1e-4 * 0.15
+    db = RE.actuate("deadband_servo", dict(tau_s=[2e-3, 3e-3], band_frac=[0.04, 0.04]), t, cmd)[:, 3]
+    late = t > 0.5
+    assert np.abs(x - db)[late].max() <= 0.04 * 0.15 + np.abs(x - lag)[late].max() + 1e-6
+    assert np.mean(np.diff(db)[late[1:]] == 0.0) > 0.05
+    Hd, Hl = _ratio(t, db, x, w), _ratio(t, lag, x, w)
+    assert abs(Hd) < abs(Hl) and np.angle(Hd) < np.angle(Hl) - 0.01
+    # stepper: microsteps of 2 % of the amplitude through the rotor's mode; the fundamental is the mode's
+    # (quantisation adds harmonics, not gain), the output within a few steps of the unquantised mode's
+    p = dict(step_frac=[0.02, 0.02], f_n_hz=[100.0, 100.0], zeta=[0.2, 0.2])
+    st = RE.actuate("stepper_servo2", p, t, cmd)[:, 3]
+    smooth = RE.actuate("servo2_resonant", dict(f_n_hz=[100.0, 100.0], zeta=[0.2, 0.2]), t, cmd)[:, 3]
+    assert _ratio(t, st, x, w) == pytest.approx(RE.servo2_H(w, 100.0, 0.2), abs=0.01)
+    assert 0.002 * 0.15 < np.abs(st - smooth)[late].max() < 3 * 0.02 * 0.15
+
+
 def test_compliance_forms_move_the_plate_off_the_joints():
     dt = 2.5e-5
     t = -0.05 + np.arange(int(1.5 / dt)) * dt

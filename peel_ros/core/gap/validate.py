@@ -594,7 +594,9 @@ def format_tables(res: dict) -> str:
         title = {"calibration": "calibration forms", "heldout": "held-out forms (never used for any threshold)",
                  "fresh": "fresh forms (written after the library's latest forms; never seen by its design)",
                  "fresh2": "fresh2 forms (written after the actuation form-residual rule; never seen by any "
-                           "decision of the diagnosis)"}[split]
+                           "decision of the diagnosis)",
+                 "fresh3": "fresh3 forms (sampled and non-smooth servos, written after the third round; never seen "
+                           "by any decision of the diagnosis)"}[split]
         lines.append(f"\n### {title}: {s['cases']} cases\n")
         for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
             conf = s[key]

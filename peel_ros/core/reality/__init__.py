@@ -12,5 +12,5 @@ writing their rosbag2 recordings).
 """
 
 # the splits of the effect forms (reality.effects.FORMS): calibration forms may set the diagnosis' thresholds,
-# the others never do; fresh and fresh2 were written after library changes that had seen earlier splits
-SPLITS = ("calibration", "heldout", "fresh", "fresh2")
+# the others never do; fresh, fresh2 and fresh3 were written after diagnosis changes that had seen earlier splits
+SPLITS = ("calibration", "heldout", "fresh", "fresh2", "fresh3")

@@ -2,12 +2,12 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of four splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of five splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
-them.
+them; ``fresh3`` forms likewise after the third round.
 
 Ranges (drawn uniformly) and why:
 
@@ -75,6 +75,18 @@ fresh2 (written after the actuation stage's form-residual rule)
                     stamped on arrival: 5-35 ms latency + an exponential transport time of mean 1-5 ms
                     (queueing), reordered by stamp
   stiffer_sheet     (outside) k_b x 2-3 (a thicker or colder slice)
+fresh3 (written after the validation cache's keys and the figures' intervals, before any diagnosis ran on them;
+aimed at how a real arm takes external commands and at servos with a non-smooth response)
+  foh_lag           set-points at an update rate of 100-250 Hz, each reached by a linear ramp over the next
+                    period (a driver interpolating its set-points: UR's servoj, most fieldbus drives), then a
+                    first-order loop, tau 1-4 ms: the interpolation delays by one period and low-passes by
+                    sinc^2(w T / 2); the joint velocity jumps at every update
+  deadband_servo    a velocity loop that does not act inside a dead band: q' = (e - d sgn e) / tau for |e| > d,
+                    else 0, e = q_cmd - q; tau 1.5-4 ms, d 1-5 % of the joint's commanded amplitude (static
+                    friction the loop's integrator does not overcome)
+  stepper_servo2    an open-loop stepper: the command rounded to microsteps of 0.5-3 % of the joint's commanded
+                    amplitude, the rotor following each step as a second-order mode, f_n 60-150 Hz,
+                    zeta 0.1-0.3 (the detent stiffness against the rotor and load inertia)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -120,6 +132,9 @@ FORMS = {
     "torsion_offset": ("plate_compliance", "object_dynamics", "fresh2"),
     "frame_drops": ("sensing", "sensing", "fresh2"),
     "stiffer_sheet": ("outside", "object_dynamics", "fresh2"),
+    "foh_lag": ("actuation", "actuation", "fresh3"),
+    "deadband_servo": ("actuation", "actuation", "fresh3"),
+    "stepper_servo2": ("actuation", "actuation", "fresh3"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -193,6 +208,13 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(drop_p=u(0.05, 0.2), latency_s=u(0.005, 0.035), transport_mean_s=u(0.001, 0.005))
     if form == "stiffer_sheet":
         return dict(k_b_scale=u(2.0, 3.0))
+    if form == "foh_lag":
+        return dict(update_hz=u(100.0, 250.0), hold_phase=u(0.0, 1.0), tau_s=[u(1e-3, 4e-3), u(1e-3, 4e-3)])
+    if form == "deadband_servo":
+        return dict(tau_s=[u(1.5e-3, 4e-3), u(1.5e-3, 4e-3)], band_frac=[u(0.01, 0.05), u(0.01, 0.05)])
+    if form == "stepper_servo2":
+        return dict(step_frac=[u(0.005, 0.03), u(0.005, 0.03)], f_n_hz=[u(60, 150), u(60, 150)],
+                    zeta=[u(0.1, 0.3), u(0.1, 0.3)])
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -238,6 +260,20 @@ def _slew(x, dt, tau, vmax):
     return y
 
 
+@nb.njit(cache=True)
+def _deadband(x, dt, tau, band):
+    """q' = (e - band sgn e) / tau outside the band, 0 inside it (e = x - q), midpoint steps from rest."""
+    y = np.zeros_like(x)
+    for i in range(1, len(x)):
+        e = x[i - 1] - y[i - 1]
+        r = 0.0 if abs(e) <= band else (e - band * math.copysign(1.0, e)) / tau
+        ym = y[i - 1] + 0.5 * dt * r
+        e = 0.5 * (x[i - 1] + x[i]) - ym
+        r = 0.0 if abs(e) <= band else (e - band * math.copysign(1.0, e)) / tau
+        y[i] = y[i - 1] + dt * r
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -255,6 +291,15 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         for j in range(4):
             tau = p["tau_s"][grp[j]]
             out[:, j] = _lfilter_ct([1.0], [tau, 1.0], dq[:, j], dt)
+        return out
+    if form == "foh_lag":
+        # set-point k (the command at t_k) arrives at t_k and is ramped to over [t_k, t_k + T] from set-point k-1
+        T = 1.0 / p["update_hz"]
+        t_k = (np.floor((t - p["hold_phase"] * T) / T) + p["hold_phase"]) * T
+        a = ((t - t_k) / T)[:, None]
+        dq = cmd(t_k - T) + a * (cmd(t_k) - cmd(t_k - T))
+        for j in range(4):
+            out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], dq[:, j], dt)
         return out
     if form == "delay_jitter":
         d = np.full_like(t, p["delay_s"])
@@ -276,6 +321,14 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             tau = p["tau_s"][g]
             lag = _lfilter_ct([1.0], [tau, 1.0], dq[:, j], dt)
             out[:, j] = _play(np.ascontiguousarray(lag), p["play_frac"][g] * 2.0 * float(np.max(np.abs(dq[:, j]))))
+        elif form == "deadband_servo":
+            band = p["band_frac"][g] * float(np.max(np.abs(dq[:, j])))
+            out[:, j] = _deadband(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], band)
+        elif form == "stepper_servo2":
+            step = p["step_frac"][g] * float(np.max(np.abs(dq[:, j])))
+            steps = np.round(dq[:, j] / step) * step if step > 0 else dq[:, j]
+            wn = 2 * math.pi * p["f_n_hz"][g]
+            out[:, j] = _lfilter_ct([wn * wn], [1.0, 2 * p["zeta"][g] * wn, wn * wn], steps, dt)
         else:
             raise ValueError(f"{form!r} is not an actuation form")
     return out
