@@ -136,6 +136,7 @@ def main() -> int:
     ap.add_argument("--stride", type=int, default=1, help="run only the cases i with i %% stride == offset "
                                                          "(several processes on one split)")
     ap.add_argument("--offset", type=int, default=0)
+    ap.add_argument("--gap-config", default=None, help="GapConfig YAML (default config/gap.yaml)")
     ap.add_argument("--kinds", default=None,
                     help="comma list of case kinds to draw from (repeats weight a kind): single,two,none,outside")
     ap.add_argument("--cached-only", action="store_true",
@@ -154,7 +155,7 @@ def main() -> int:
         from peel_ros.core.arm.kinematics import load_arm
         from peel_ros.core.physics.params import load_object
 
-        cfg = replace(load_gap_config(None), seeds=a.seeds)
+        cfg = replace(load_gap_config(a.gap_config), seeds=a.seeds)
         arm, obj = load_arm(None), load_object("cheese")
         out = Path(a.out)
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -57,3 +57,5 @@ max_sinusoid_residual: 0.05
 max_relative_phase_deg: 10.0
 max_plate_harmonic_accel: 1.0       # measured plate acceleration beyond the fundamental / the fundamental's: above it the report warns
                                    # that the object stage (simulated with the fundamental only) may not hold
+attribute_plate_harmonics: true    # an object gap no effect explains, the plate above that limit in >= half the runs and
+                                   # the actuation stage named: the object stage says none, its gap attributed to the actuation

@@ -51,7 +51,7 @@ def _family(H, sig, om):
     """The actuation family fitted to joint ratios H (runs, 4) with their SE: (family, runs, act_z)."""
     from peel_ros.core.gap.fit import _actuation_family
     R = len(om)
-    runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17])) for _ in om]
+    runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17]), plate_harmonic_accel=float("nan")) for _ in om]
     boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
     act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
     return _actuation_family(runs, om, H, sig, boots, CFG, act_z), runs, act_z
@@ -401,6 +401,50 @@ def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
     Hn = 1 + 0.03 * (rng.normal(size=(5, 4)) + 1j * rng.normal(size=(5, 4)))
     v = _actuation_verdict(Hn, np.full(Hn.shape, 0.004), om)
     assert v["significant"] and v["effect"] == "unexplained" and not v["form_residual"] and v["reduction"] < 0.6
+
+
+def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG):
+    """Stage verdicts with an object-stage gap of RMS z 5 in every run and one object candidate ("adhesion")
+    that leaves RMS z ``obj_after``; the runs' measured plate harmonics ratio is ``harmonics``."""
+    from peel_ros.core.gap.fit import Candidate, _stage_verdicts
+    R = len(om)
+    fam, runs, act_z = _family(H, sig, om)
+    for r, h in zip(runs, harmonics):
+        r.plate_harmonic_accel = h
+    z = lambda i, Hp, o: {"actuation": act_z(i, Hp), "object_dynamics": np.full(6, o), "sensing": np.zeros(0)}
+    cands = {"none": Candidate("none", "-", [z(i, np.ones(4), 5.0) for i in range(R)], None, None, [None] * R, [])}
+    for name in ("command_latency", "actuator_lag"):
+        form = "delay" if name == "command_latency" else fam["servo_form"]
+        f = fam["forms"][form]
+        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i]), 5.0) for i in range(R)], None,
+                      f["full"]["model"], list(f["loo"]), f["boot"])
+        c.form = form
+        cands[name] = c
+    cands["adhesion"] = Candidate("adhesion", "object_dynamics", [z(i, np.ones(4), obj_after) for i in range(R)],
+                                  None, None, [None] * R, [])
+    return _stage_verdicts(cands, {}, cfg, fam, runs, om)
+
+
+def test_an_object_gap_no_effect_explains_is_put_on_a_servo_that_shakes_the_plate():
+    from dataclasses import replace
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    H, sig = _noisy_H(SV.ServoModel("first_order", 0.0, ((0.004,),) * 4), om, seed=4)
+    shaken, smooth = [3.0] * 5, [0.1] * 5
+    v = _verdicts_with_object_gap(H, sig, om, shaken, obj_after=4.8)
+    assert v["actuation"]["effect"] == "actuator_lag"
+    assert v["object_dynamics"]["effect"] == "none" and v["object_dynamics"]["attributed_to"] == "actuation"
+    assert v["object_dynamics"]["significant"]                  # the gap itself is still reported
+    # a smooth plate, a plate shaken in only 2 of 5 runs, the rule switched off: the gap stays unexplained
+    for h, cfg in ((smooth, CFG), ([3.0, 3.0, 0.1, 0.1, 0.1], CFG), (shaken, replace(CFG, attribute_plate_harmonics=False)),
+                   ([float("nan")] * 5, CFG)):
+        v = _verdicts_with_object_gap(H, sig, om, h, obj_after=4.8, cfg=cfg)
+        assert v["object_dynamics"]["effect"] == "unexplained" and v["object_dynamics"]["attributed_to"] is None
+    # an object effect that explains the gap is named even on a shaken plate
+    v = _verdicts_with_object_gap(H, sig, om, shaken, obj_after=1.0)
+    assert v["object_dynamics"]["effect"] == "adhesion" and v["object_dynamics"]["attributed_to"] is None
+    # no actuation effect named (an ideal arm): nothing to put the gap on
+    v = _verdicts_with_object_gap(np.ones((5, 4), complex), sig, om, shaken, obj_after=4.8)
+    assert v["actuation"]["effect"] == "none" and v["object_dynamics"]["effect"] == "unexplained"
 
 
 def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zeros():

@@ -63,6 +63,8 @@ class GapConfig:
     max_relative_phase_deg: float = 10.0  # X vs -Theta (eqs. 10-11 have them in phase)
     max_plate_harmonic_accel: float = 1.0  # measured plate acceleration beyond the fundamental / the fundamental's:
                                            # above it the report says the object stage's sinusoidal model may not hold
+    attribute_plate_harmonics: bool = True  # an unexplained object gap with the plate above that limit in at least
+                                            # half the runs, and the actuation stage named, is put on the actuation
 
     def __post_init__(self) -> None:
         check_positive(self, "sim_duration_s", "settle_s", "sim_dt_s", "omega_n_rad_s", "drift_tail_s",

@@ -525,6 +525,15 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
         if stage == "object_dynamics" and part is None and sv["best_candidate"]:
             sv["candidate"] = sv["best_candidate"] if sv["effect"] == "unexplained" else sv["candidate"]
         out[stage] = sv
+    # the object stage is simulated on the measured plate's fundamental: where the plate does not move as a
+    # sinusoid (a sampled command's staircase or ramps), a gap no object effect explains is the actuation's
+    harm = np.array([r.plate_harmonic_accel for r in runs], float)
+    shaken = np.isfinite(harm) & (harm > cfg.max_plate_harmonic_accel)
+    od = out["object_dynamics"]
+    od["attributed_to"] = None
+    if cfg.attribute_plate_harmonics and od["effect"] == "unexplained" and shaken.mean() >= 0.5 and \
+            out["actuation"]["effect"] not in ("none", "unexplained"):
+        od.update(effect="none", attributed_to="actuation")
     out["_object_side"] = dict(chosen=chosen, cand=cc)
     return out
 
@@ -1038,6 +1047,8 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
     for stage in ("object_dynamics", "sensing"):
         v = stage_v[stage]
         st = {k: v.get(k) for k in keys}
+        if stage == "object_dynamics":
+            st["attributed_to"] = v.get("attributed_to")
         name = v["effect"] if v["effect"] not in ("none", "unexplained") else v.get("best_candidate")
         c = cands.get(name) if name else None
         st["parameters"] = (_grid_parameters(name, c.params_all, c.params_boot, c.form, extra.get("cfg"))
@@ -1102,6 +1113,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
     if stage_out is not None:
         per = [f"{st}: {stage_out[st]['effect']}" + (f" ({stage_out[st]['form']})" if stage_out[st].get("form") and
                                                       stage_out[st]["effect"] not in ("none",) else "") +
+               (" (its gap attributed to the actuation: the measured plate is not a sinusoid)"
+                if stage_out[st].get("attributed_to") == "actuation" else "") +
                (f" with a form residual (held-out RMS z {stage_out[st]['gap_after']:.1f} left after "
                 f"{fmt_share(stage_out[st]['reduction'])} of the excess removed: the servo's form lies outside the "
                 f"linear family)"

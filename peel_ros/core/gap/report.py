@@ -238,6 +238,8 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         eff = s["effect"] + (f" (dominant: {s['dominant']})" if s.get("dominant") else "")
         if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
             eff += f"; best candidate {s['best_candidate']}"
+        if s.get("attributed_to"):
+            eff += f"; its gap attributed to the {s['attributed_to']} (the measured plate is not a sinusoid)"
         if s.get("form_residual"):
             eff += (f"; form residual: {fmt_share(s['reduction'])} of the excess removed, the rest lies outside "
                     f"the linear servo family")

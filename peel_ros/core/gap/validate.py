@@ -391,7 +391,7 @@ DECISION_FIELDS = frozenset({
     "floor_omega_deg_s", "floor_omega_frac", "floor_drift_mm", "floor_drift_frac", "floor_cyc_mm", "floor_cyc_frac",
     "floor_joint_ratio", "floor_sensing_mm", "floor_sensing_omega_deg_s", "floor_structural_factor", "thrown_off_mm",
     "significant_gap", "run_significant_z", "min_heldout_improvement", "min_reduction", "max_after_factor",
-    "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points"})
+    "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics"})
 
 
 def _source_digest(*objs) -> str:
