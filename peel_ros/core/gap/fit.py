@@ -1146,7 +1146,10 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
                 f"{cfg.min_reduction:.0%} and <= {cfg.max_after_factor * cfg.significant_gap:.1f})")
     else:
         eff = " + ".join(overall["effects"]) if overall and overall["effects"] else effect
-        head = (f"{eff} explain(s) the gap: held-out worst-stage RMS z {G0:.2f} -> "
+        od_st = (stage_out or {}).get("object_dynamics") or {}
+        verb = ("is named, the object stage's gap attributed to it, not removed by it (no model of the shaken plate)"
+                if od_st.get("attributed_to") else "explain(s) the gap")
+        head = (f"{eff} {verb}: held-out worst-stage RMS z {G0:.2f} -> "
                 f"{g_after if g_after is not None else G[effect]:.2f}, "
                 f"end to end omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
         if ties:
