@@ -454,6 +454,19 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     assert fmt_value(None) == "not identifiable"
     # a delay fitted to zero with a vanishing uncertainty: three decimals at most
     assert fmt_value(3.3e-19, 3.7e-13, "ms") == "0.000 ms (± < 0.001 ms)"
+    # parameters the data do not determine are said once per reason, their joints grouped
+    why = "the data do not constrain it (too few frequency points for the form)"
+    un = dict(value=None, uncertainty=None, unit="Hz", identifiable=False, note=why)
+    ps = {"delay": dict(value=1.41, uncertainty=0.08, unit="ms", identifiable=True, note="")}
+    for j in range(1, 5):
+        ps[f"f_n_joint{j}"] = un
+        ps[f"damping_ratio_joint{j}"] = dict(un, unit="1")
+    assert fmt_params(ps) == f"delay 1.41 ± 0.08 ms; f_n and damping ratio of joints 1-4: not identifiable, {why}"
+    ps["f_n_joint4"] = dict(value=9.1, uncertainty=0.2, unit="Hz", identifiable=True, note="")
+    assert fmt_params(ps) == (f"delay 1.41 ± 0.08 ms; joint4: f_n 9.1 ± 0.2 Hz; f_n of joints 1-3: not identifiable, "
+                              f"{why}; damping ratio of joints 1-4: not identifiable, {why}")
+    mode = dict(value=None, uncertainty=None, unit="", identifiable=True, note="torsional, driven by Theta''")
+    assert fmt_params({"mode": mode}) == "mode: torsional, driven by Theta''"
     txt = fmt_params({"delay": dict(value=3.3e-19, uncertainty=3.7e-13, unit="ms", identifiable=True, note="")})
     assert "0000" not in txt and "e-" not in txt
 

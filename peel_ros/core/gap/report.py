@@ -184,23 +184,50 @@ PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "vi
 
 
 def fmt_params(params: dict) -> str:
-    """Human-readable fitted parameters: 'delay 20.4 ± 0.8 ms; joint4 f_n 9.1 ± 0.2 Hz, damping ratio 0.55 ± 0.02'."""
+    """Human-readable fitted parameters (plain text; HTML callers escape it): 'delay 20.4 ± 0.8 ms; joint4: f_n
+    9.1 ± 0.2 Hz, damping ratio 0.55 ± 0.02'; parameters the data do not determine said once per reason."""
     if not params:
         return "—"
     joints: dict = {}
     plain = []
+    unknown: dict = {}   # note -> {label: [joints]}: parameters the data do not determine, said once per reason
     for k, p in params.items():
+        if p.get("value") is None and p.get("identifiable", True) and p.get("note"):
+            plain.append(f"{PARAM_LABEL.get(k, k)}: {p['note']}")   # a descriptive entry (which mode), not a number
+            continue
         txt = fmt_value(p.get("value"), p.get("uncertainty"), p.get("unit", ""))
-        if not p.get("identifiable", True) and p.get("note"):
-            txt = f"not identifiable ({p['note']})" if p.get("value") is None else f"{txt} (uncertain: {p['note']})"
+        if not p.get("identifiable", True) and p.get("note") and p.get("value") is not None:
+            txt = f"{txt} (uncertain: {p['note']})"
         if "_joint" in k or k.startswith("joint"):
             base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
             label = {"tau": "tau", "f_n": "f_n", "damping_ratio": "damping ratio", "": ""}.get(base, base)
-            joints.setdefault(j, []).append(f"{label} {txt}".strip())
+            if p.get("value") is None:
+                unknown.setdefault(p.get("note") or "", {}).setdefault(label, []).append(j)
+            else:
+                joints.setdefault(j, []).append(f"{label} {txt}".strip())
+        elif p.get("value") is None:
+            unknown.setdefault(p.get("note") or "", {}).setdefault(PARAM_LABEL.get(k, k), [])
         else:
             plain.append(f"{PARAM_LABEL.get(k, k)} {txt}")
     parts = plain + [f"joint{j}: " + ", ".join(v) for j, v in sorted(joints.items())]
-    return html.escape("; ".join(parts))
+    for note, labels in unknown.items():
+        groups: dict = {}   # the same joints -> labels together: "f_n and damping ratio of joints 1-4"
+        for label, js in labels.items():
+            groups.setdefault(tuple(sorted(js)), []).append(label)
+        for js, ls in groups.items():
+            who = " and ".join(ls) + (f" of {_joint_list(js)}" if js else "")
+            parts.append(f"{who}: not identifiable" + (f", {note}" if note else ""))
+    return "; ".join(parts)
+
+
+def _joint_list(js: tuple) -> str:
+    """('1', '2', '3', '4') -> 'joints 1-4'; ('4',) -> 'joint 4'; ('1', '3') -> 'joints 1, 3'."""
+    n = sorted(int(j) for j in js)
+    if len(n) == 1:
+        return f"joint {n[0]}"
+    if n == list(range(n[0], n[-1] + 1)) and len(n) > 2:
+        return f"joints {n[0]}-{n[-1]}"
+    return "joints " + ", ".join(map(str, n))
 
 
 def _shrink_html(stage: str, sh: dict) -> str:
@@ -244,7 +271,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
             eff += (f"; form residual: {fmt_share(s['reduction'])} of the excess removed, the rest lies outside "
                     f"the linear servo family")
         srows += (f"<tr><td>{e(STAGE_LABEL[name])}</td><td><b>{e(eff)}</b></td><td>{e(s.get('form') or '—')}</td>"
-                  f"<td>{('best candidate (not named): ' if s['effect'] in ('none', 'unexplained') and s.get('parameters') else '') + fmt_params(s.get('parameters') or {})}</td>"
+                  f"<td>{('best candidate (not named): ' if s['effect'] in ('none', 'unexplained') and s.get('parameters') else '') + e(fmt_params(s.get('parameters') or {}))}</td>"
                   f"<td>{s['gap_before']:.2f} → {s['gap_after']:.2f}</td>"
                   f"<td>{_shrink_html(name, s.get('shrinkage'))}</td></tr>")
     ov = v.get("overall") or {}
@@ -261,7 +288,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
     rows = "".join(
         f"<tr><td>{e(c['effect'])}</td><td>{e(c['stage'])}</td><td>{e(c.get('form') or '')}</td>"
         f"<td>{c['heldout_gap']:.2f} ± {c['heldout_gap_sd']:.2f}</td><td>{_pct(c['reduction'])}</td>"
-        f"<td>{c['heldout_omega_rms_deg_s']:.1f}</td><td>{fmt_params(c.get('parameters') or {})}</td></tr>"
+        f"<td>{c['heldout_omega_rms_deg_s']:.1f}</td><td>{html.escape(fmt_params(c.get('parameters') or {}))}</td></tr>"
         for c in rep["candidates"])
     runs = "".join(
         f"<tr><td>{e(r['run'])}</td><td>{r['ratio']:.2f}</td><td>{r['amplitude_deg']:.1f}</td>"
