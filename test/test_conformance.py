@@ -77,12 +77,18 @@ def test_a_lagging_driver_fails_with_its_delay_measured(ros):
         assert reason is None, reason
 
     def tick():
+        # the arm's state lag_s ago, interpolated in time: a delay by sample count would wander with the
+        # timer's jitter on a loaded machine and blur the amplitude the check measures
         now = clock.now()
-        q, qd = follower.desired(now.nanoseconds * 1e-9)
-        buf.append((q, qd))
-        while len(buf) > int(round(lag_s / 0.002)) + 1:
+        t = now.nanoseconds * 1e-9
+        q, qd = follower.desired(t)
+        buf.append((t, q, qd))
+        t_d = t - lag_s
+        while len(buf) > 2 and buf[1][0] <= t_d:
             buf.popleft()
-        q, qd = buf[0]
+        (t0, q0, v0), (t1, q1, v1) = buf[0], buf[1] if len(buf) > 1 else buf[0]
+        a = 0.0 if t1 <= t0 else min(max((t_d - t0) / (t1 - t0), 0.0), 1.0)
+        q, qd = q0 + a * (q1 - q0), v0 + a * (v1 - v0)
         m = JointState(name=list(JOINT_NAMES), position=q.tolist(), velocity=qd.tolist())
         m.header.stamp = now.to_msg()
         pub.publish(m)
