@@ -21,13 +21,17 @@ NODE = "/trajectory_generator"
 A, B, F = 10.0, 2.0, 8.0
 
 
-def accepted_joint_states(diags) -> int:
-    """joint_states_accepted from the node's latest /diagnostics (0 before the first)."""
+def node_status(diags):
+    """(key -> value, level) of the node's latest /diagnostics status; ({}, None) before the first."""
     for _, d in reversed(diags):
         for st in d.status:
             if st.name.endswith("trajectory_generator"):
-                return int({v.key: v.value for v in st.values}["joint_states_accepted"])
-    return 0
+                return {v.key: v.value for v in st.values}, st.level
+    return {}, None
+
+
+def accepted_joint_states(diags) -> int:
+    return int(node_status(diags)[0].get("joint_states_accepted", 0))
 
 
 def start_node(ros, **params):
@@ -176,12 +180,8 @@ def test_bad_joint_states_are_rejected_and_the_node_lives(ros):
     check_content(msgs, A * DEG, B * 1e-3)
 
     def bad_count():
-        for _, d in reversed(diags):
-            for st in d.status:
-                if st.name.endswith("trajectory_generator"):
-                    kv = {v.key: v.value for v in st.values}
-                    return int(kv["bad_joint_states"]), st.level
-        return 0, None
+        kv, level = node_status(diags)
+        return int(kv.get("bad_joint_states", 0)), level
 
     ros.spin_until(lambda: bad_count()[0] > 10, 5.0, "diagnostics counting bad /joint_states")
     assert bad_count()[1] == b"\x01"

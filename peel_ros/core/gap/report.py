@@ -288,7 +288,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
     rows = "".join(
         f"<tr><td>{e(c['effect'])}</td><td>{e(c['stage'])}</td><td>{e(c.get('form') or '')}</td>"
         f"<td>{c['heldout_gap']:.2f} ± {c['heldout_gap_sd']:.2f}</td><td>{_pct(c['reduction'])}</td>"
-        f"<td>{c['heldout_omega_rms_deg_s']:.1f}</td><td>{html.escape(fmt_params(c.get('parameters') or {}))}</td></tr>"
+        f"<td>{c['heldout_omega_rms_deg_s']:.1f}</td><td>{e(fmt_params(c.get('parameters') or {}))}</td></tr>"
         for c in rep["candidates"])
     runs = "".join(
         f"<tr><td>{e(r['run'])}</td><td>{r['ratio']:.2f}</td><td>{r['amplitude_deg']:.1f}</td>"

@@ -236,6 +236,12 @@ def _lfilter_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
     return signal.lfilter(b, a, x)
 
 
+def _mode2(x: np.ndarray, f_n_hz: float, zeta: float, dt: float) -> np.ndarray:
+    """x through w_n^2 / (s^2 + 2 zeta w_n s + w_n^2) (servo2_H in the time domain)."""
+    wn = 2 * math.pi * f_n_hz
+    return _lfilter_ct([wn * wn], [1.0, 2 * zeta * wn, wn * wn], x, dt)
+
+
 @nb.njit(cache=True)
 def _play(x, width):
     """Backlash (play) of total width: the output stays until the input pushes it from one side."""
@@ -283,21 +289,16 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     dt = float(t[1] - t[0])
     out = np.empty_like(dq)
     grp = (0, 0, 0, 1)
-    if form == "zoh_lag":
-        # the servo sees the command sampled at the update instants (phase drawn) and held until the next
-        T = 1.0 / p["update_hz"]
-        t_hold = (np.floor((t - p["hold_phase"] * T) / T) + p["hold_phase"]) * T
-        dq = cmd(t_hold)
-        for j in range(4):
-            tau = p["tau_s"][grp[j]]
-            out[:, j] = _lfilter_ct([1.0], [tau, 1.0], dq[:, j], dt)
-        return out
-    if form == "foh_lag":
-        # set-point k (the command at t_k) arrives at t_k and is ramped to over [t_k, t_k + T] from set-point k-1
+    if form in ("zoh_lag", "foh_lag"):
+        # set-points: the command at the update instants t_k (phase drawn). A hold keeps set-point k over
+        # [t_k, t_k + T]; an interpolating driver ramps from set-point k-1 to k over it. Then the first-order loop.
         T = 1.0 / p["update_hz"]
         t_k = (np.floor((t - p["hold_phase"] * T) / T) + p["hold_phase"]) * T
-        a = ((t - t_k) / T)[:, None]
-        dq = cmd(t_k - T) + a * (cmd(t_k) - cmd(t_k - T))
+        if form == "zoh_lag":
+            dq = cmd(t_k)
+        else:
+            a = ((t - t_k) / T)[:, None]
+            dq = cmd(t_k - T) + a * (cmd(t_k) - cmd(t_k - T))
         for j in range(4):
             out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], dq[:, j], dt)
         return out
@@ -309,9 +310,9 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         return cmd(t - np.maximum(d, 0.0))
     for j in range(4):
         g = grp[j]
+        amp = float(np.max(np.abs(dq[:, j])))   # the joint's commanded amplitude (play, band, step scale with it)
         if form == "servo2_resonant":
-            wn = 2 * math.pi * p["f_n_hz"][g]
-            out[:, j] = _lfilter_ct([wn * wn], [1.0, 2 * p["zeta"][g] * wn, wn * wn], dq[:, j], dt)
+            out[:, j] = _mode2(dq[:, j], p["f_n_hz"][g], p["zeta"][g], dt)
         elif form == "lag3":
             tau = p["tau_s"][g]
             out[:, j] = _lfilter_ct([1.0], [tau ** 3, 3 * tau ** 2, 3 * tau, 1.0], dq[:, j], dt)
@@ -320,15 +321,13 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         elif form == "backlash_lag":
             tau = p["tau_s"][g]
             lag = _lfilter_ct([1.0], [tau, 1.0], dq[:, j], dt)
-            out[:, j] = _play(np.ascontiguousarray(lag), p["play_frac"][g] * 2.0 * float(np.max(np.abs(dq[:, j]))))
+            out[:, j] = _play(np.ascontiguousarray(lag), p["play_frac"][g] * 2.0 * amp)
         elif form == "deadband_servo":
-            band = p["band_frac"][g] * float(np.max(np.abs(dq[:, j])))
-            out[:, j] = _deadband(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], band)
+            out[:, j] = _deadband(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], p["band_frac"][g] * amp)
         elif form == "stepper_servo2":
-            step = p["step_frac"][g] * float(np.max(np.abs(dq[:, j])))
+            step = p["step_frac"][g] * amp
             steps = np.round(dq[:, j] / step) * step if step > 0 else dq[:, j]
-            wn = 2 * math.pi * p["f_n_hz"][g]
-            out[:, j] = _lfilter_ct([wn * wn], [1.0, 2 * p["zeta"][g] * wn, wn * wn], steps, dt)
+            out[:, j] = _mode2(steps, p["f_n_hz"][g], p["zeta"][g], dt)
         else:
             raise ValueError(f"{form!r} is not an actuation form")
     return out
