@@ -315,6 +315,109 @@ def test_fresh3_actuation_forms_match_their_physics():
     assert 0.002 * 0.15 < np.abs(st - smooth)[late].max() < 3 * 0.02 * 0.15
 
 
+def _crossing_hz(t, y):
+    """Frequency of y from its zero crossings (linearly interpolated), first to last."""
+    s = np.flatnonzero(np.signbit(y[1:]) != np.signbit(y[:-1]))
+    tc = t[s] - y[s] * (t[s + 1] - t[s]) / (y[s + 1] - y[s])
+    return (len(tc) - 1) / (2.0 * (tc[-1] - tc[0]))
+
+
+def test_fresh4_actuation_forms_match_their_physics():
+    from scipy import signal
+
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(1.2 / dt)) * dt
+    w = 2.2 * 10 * math.pi
+    amp = np.array([0.01, -0.02, 0.01, 0.15])
+
+    def cmd(tq, stop=100.0):
+        return envelope(tq, 0.2, stop)[:, None] * np.sin(w * tq)[:, None] * amp
+
+    def ramp(v, stop=100.0):  # joint 4 at a constant speed v from t = 0 to stop, then held
+        return lambda tq: np.clip(tq, 0.0, stop)[:, None] * np.array([0.0, 0.0, 0.0, v])
+
+    x = cmd(t)[:, 3]
+    late = t > 0.5
+    # cogging: without it, the cascade (position loop tau around a velocity loop f_v); at a constant joint speed
+    # v, a ripple at k v, k = detents x gear per joint radian, of the torque's amplitude through the loop's
+    # disturbance response a / |s^2 + w_v s + w_v / tau|; with a sinusoid, at most a tau / w_v (w_v tau >= 4:
+    # that response never changes sign) from the rest pose's offset of as much again
+    tau, fv, wv = 2e-3, 500.0, 2 * math.pi * 500.0
+    cog = dict(tau_s=[tau, tau], f_v_hz=fv, gear=[80.0, 30.0], detents=[12, 12], a_cog_rad_s2=[0.0, 0.0],
+               cog_phase=[0.3] * 4)
+    lin = RE.actuate("cogging_servo", cog, t, cmd)[:, 3]
+    assert _ratio(t, lin, x, w) == pytest.approx(RE.cascade_H(w, tau, fv), abs=5e-4)
+    cog_a = dict(cog, a_cog_rad_s2=[10.0, 100.0])
+    k = 12 * 30.0
+    for v in (5.0, 10.0):
+        y = (RE.actuate("cogging_servo", cog_a, t, ramp(v)) - RE.actuate("cogging_servo", cog, t, ramp(v)))[:, 3]
+        sel = (t > 0.2) & (t < 0.5)
+        s = 1j * k * v
+        assert _crossing_hz(t[sel], y[sel] - y[sel].mean()) == pytest.approx(k * v / (2 * math.pi), rel=0.005)
+        assert math.sqrt(2) * y[sel].std() == pytest.approx(100.0 / abs(s * s + wv * s + wv / tau), rel=0.03)
+    ripple = np.abs(RE.actuate("cogging_servo", cog_a, t, cmd)[:, 3] - lin)[late]
+    assert 0.2 * 100.0 * tau / wv < ripple.max() <= 2 * 100.0 * tau / wv
+    # gear mesh: without the error, the lag then the mode; at a constant speed v the mesh error at Z v through
+    # the mode (x 4.8 at 90 Hz on a 100 Hz mode); when the joint stops, the mode rings at f_n (1 - zeta^2)^0.5
+    # and decays by exp(-2 pi zeta / (1 - zeta^2)^0.5) a period
+    gm = dict(tau_s=[tau, tau], teeth=[60, 60], te_rad=[0.0, 0.0], f_n_hz=[100.0, 100.0], zeta=[0.05, 0.05],
+              te_phase=[0.5] * 4)
+    lin = RE.actuate("gear_mesh_mode", gm, t, cmd)[:, 3]
+    assert _ratio(t, lin, x, w) == pytest.approx(RE.servo2_H(w, 100.0, 0.05) / (1 + 1j * w * tau), abs=5e-4)
+    gm_e = dict(gm, te_rad=[5e-5, 5e-5])
+    v = 2 * math.pi * 90.0 / 60
+    y = (RE.actuate("gear_mesh_mode", gm_e, t, ramp(v, 0.5)) - RE.actuate("gear_mesh_mode", gm, t, ramp(v, 0.5)))[:, 3]
+    sel = (t > 0.3) & (t < 0.5)
+    assert _crossing_hz(t[sel], y[sel] - y[sel].mean()) == pytest.approx(90.0, rel=0.005)
+    assert math.sqrt(2) * y[sel].std() == pytest.approx(5e-5 * abs(RE.servo2_H(2 * math.pi * 90, 100.0, 0.05)),
+                                                        rel=0.03)
+    ring = (y - y[-1])[(t > 0.53) & (t < 0.63)]
+    tr = t[(t > 0.53) & (t < 0.63)]
+    assert _crossing_hz(tr, ring) == pytest.approx(100.0 * math.sqrt(1 - 0.05 ** 2), rel=0.005)
+    pk = np.array([np.abs(ring[(tr >= a) & (tr < a + 0.01)]).max() for a in np.arange(0.53, 0.62, 0.01)])
+    assert np.median(pk[1:] / pk[:-1]) == pytest.approx(math.exp(-2 * math.pi * 0.05 / math.sqrt(1 - 0.05 ** 2)),
+                                                        rel=0.03)
+    # quantised encoder: without a quantum, the PI cascade; with one of 1 % of the amplitude, the output keeps
+    # within (quantum / 2) x the loop's |impulse response| integral of the unquantised loop's; at rest it hunts on
+    # the count boundary nearest the command, its reading dithering between the two counts with no mean error
+    tau, ti, fv = 3e-3, 30e-3, 250.0
+    enc = dict(tau_s=[tau, tau], ti_per_tau=[10.0, 10.0], quant_frac=[0.0, 0.0], f_v_hz=fv, servo_hz=1 / dt,
+               enc_phase=[0.2] * 4)
+    lin = RE.actuate("encoder_quantized_servo", enc, t, cmd)[:, 3]
+    assert _ratio(t, lin, x, w) == pytest.approx(RE.pi_cascade_H(w, tau, ti, fv), abs=1e-3)
+    kk = 2 * math.pi * fv / tau
+    th = np.arange(0, 0.4, 1e-6)
+    l1 = np.abs(signal.impulse(([kk, kk / ti], [1, 2 * math.pi * fv, kk, kk / ti]), T=th)[1]).sum() * 1e-6
+    d = 0.01 * 0.15
+    for hz in (1 / dt, 2000.0):
+        p = dict(enc, servo_hz=hz)
+        err = np.abs(RE.actuate("encoder_quantized_servo", dict(p, quant_frac=[0.01, 0.01]), t, cmd)[:, 3]
+                     - RE.actuate("encoder_quantized_servo", p, t, cmd)[:, 3])[late]
+        assert 0.05 * d < err.max() <= 1.05 * l1 * d / 2
+    q = RE.actuate("encoder_quantized_servo", dict(enc, quant_frac=[0.01, 0.01], servo_hz=2000.0), t,
+                   lambda tq: cmd(tq, 0.5))[:, 3]
+    rest = t > 0.85
+    reading = d * (np.floor(q[rest] / d + 0.2) + 0.5 - 0.2)
+    assert sorted(np.unique(np.round(reading / d, 6))) == [-0.7, 0.3]
+    assert np.abs(q[rest] + 0.2 * d).max() < 0.2 * d and q[rest].std() > 0.01 * d
+    assert abs(reading.mean()) < 0.05 * d
+    # the draws stay in the documented ranges
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        c, g, e = (RE.draw_params(f, rng) for f in ("cogging_servo", "gear_mesh_mode", "encoder_quantized_servo"))
+        assert all(1e-3 <= v <= 4e-3 for v in c["tau_s"] + g["tau_s"]) and 300 <= c["f_v_hz"] <= 800
+        assert 50 <= c["gear"][0] <= 120 and 20 <= c["gear"][1] <= 50 and set(c["detents"]) <= {6, 12, 18}
+        assert 2 <= c["a_cog_rad_s2"][0] <= 10 and 20 <= c["a_cog_rad_s2"][1] <= 100
+        assert all(40 <= z <= 120 and z == int(z) for z in g["teeth"]) and all(1e-5 <= v <= 1e-4 for v in g["te_rad"])
+        assert all(60 <= f <= 200 for f in g["f_n_hz"]) and all(0.02 <= z <= 0.1 for z in g["zeta"])
+        assert all(2e-3 <= v <= 5e-3 for v in e["tau_s"]) and all(5 <= r <= 15 for r in e["ti_per_tau"])
+        assert all(0.005 <= f <= 0.02 for f in e["quant_frac"]) and 150 <= e["f_v_hz"] <= 400
+        assert 1000 <= e["servo_hz"] <= 4000 and all(0 <= ph <= 1 for ph in e["enc_phase"])
+        # cogging never traps the loop in a detent (one rest pose): k a tau / w_v < 1
+        assert max(c["detents"][i] * c["gear"][i] * c["a_cog_rad_s2"][i] * c["tau_s"][i] for i in (0, 1)) \
+            < 2 * math.pi * c["f_v_hz"]
+
+
 def test_compliance_forms_move_the_plate_off_the_joints():
     dt = 2.5e-5
     t = -0.05 + np.arange(int(1.5 / dt)) * dt

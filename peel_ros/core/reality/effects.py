@@ -2,12 +2,12 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of five splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of six splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
-them; ``fresh3`` forms likewise after the third round.
+them; ``fresh3`` forms likewise after the third round and ``fresh4`` forms after the fourth.
 
 Ranges (drawn uniformly) and why:
 
@@ -87,6 +87,38 @@ aimed at how a real arm takes external commands and at servos with a non-smooth 
   stepper_servo2    an open-loop stepper: the command rounded to microsteps of 0.5-3 % of the joint's commanded
                     amplitude, the rotor following each step as a second-order mode, f_n 60-150 Hz,
                     zeta 0.1-0.3 (the detent stiffness against the rotor and load inertia)
+fresh4 (written after the fourth round (an object gap put on a shaken plate), before any diagnosis ran on them;
+servos that shake the plate: the joint's motion is not a sinusoid, at frequencies set by the joint's own angle or
+its encoder's counts)
+  cogging_servo     a position loop (v_ref = e / tau, tau 1-4 ms) around a velocity loop of bandwidth f_v 300-800 Hz
+                    (industrial drives' tuned velocity loops), the motor's cogging a torque periodic in its angle:
+                    q'' = w_v (v_ref - q') + a_c sin(N G q + phase). N detents per motor revolution 6, 12 or 18
+                    (LCM of slots and poles of 3/2, 6/4, 9/6 windings), gearbox ratio G 50-120 (joints 1-3) and
+                    20-50 (joint 4, whose 35 rad/s limit keeps the motor below ~17 krpm): the ripple is at
+                    N G |q'| rad/s (up to ~2.6 kHz), sweeping through zero at each reversal. a_c, the torque over the
+                    joint's inertia: cogging 1-5 % of the motor's rated torque (slotted iron-core motors), the
+                    same fraction at the joint (the gear multiplies torque and inertia alike), times the joint's rated
+                    acceleration, a third of its peak limit (config/arm.yaml: 600 and 6000 rad/s^2): 2-10 rad/s^2
+                    (joints 1-3), 20-100 rad/s^2 (joint 4), i.e. 1-30 % of joint 4's commanded acceleration (2-50 %
+                    on joints 1-3). The position ripple it leaves is about a_c tau / w_v at most (0.002-0.3 % of the
+                    amplitude): a ripple drawn as 0.3-2 % of the amplitude would need a cogging of 10 % to several
+                    times the rated torque
+  gear_mesh_mode    a first-order loop (tau 1-4 ms) closed on the motor, then the output gear's tooth mesh: a
+                    transmission error e sin(Z q + phase), Z 40-120 teeth, e 10-100 urad (0.6-2 um at the pitch
+                    circle, radius 20-60 mm at module 1 mm: the loaded error of precision spur gears, ISO 1328 grades
+                    5-8, is of the order of 1-5 um peak to peak at the mesh frequency), and the load behind it through
+                    a lightly damped structural mode, f_n 60-200 Hz, zeta 0.02-0.1 (shaft and mesh stiffness against
+                    the load; metal structures 1-10 % of critical). The mesh at Z |q'| rad/s (joint 4: up to ~350 Hz)
+                    sweeps through the mode in each half period; the loop, closed on the motor, corrects none of it
+  encoder_quantized_servo  a digital PI position loop on a coarse encoder: every 1/f_s (servo rate 1-4 kHz) it reads
+                    the joint to a count (quantum 0.5-2 % of the joint's commanded amplitude: on joint 4, 8-12 deg,
+                    a 10.5-13 bit encoder per revolution, e.g. the 12-bit magnetic encoder on a smart servo's output;
+                    joints 1-3 need 14-17 bit for the same), v_ref = (e + int e dt / T_i) / tau held to the next
+                    sample, tau 2-5 ms (a coarse encoder's loop is tuned soft), T_i 5-15 tau (closed-loop peak
+                    1.05-1.25), a velocity loop of bandwidth 150-400 Hz (kept low: a count's step in the error asks
+                    for an acceleration of w_v quantum / tau, at most ~5000 rad/s^2 on joint 4, within its 6000). The
+                    output hunts: at rest it dithers on the count boundary nearest the command; moving, each count
+                    jolts the velocity loop
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -135,6 +167,9 @@ FORMS = {
     "foh_lag": ("actuation", "actuation", "fresh3"),
     "deadband_servo": ("actuation", "actuation", "fresh3"),
     "stepper_servo2": ("actuation", "actuation", "fresh3"),
+    "cogging_servo": ("actuation", "actuation", "fresh4"),
+    "gear_mesh_mode": ("actuation", "actuation", "fresh4"),
+    "encoder_quantized_servo": ("actuation", "actuation", "fresh4"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -215,6 +250,18 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
     if form == "stepper_servo2":
         return dict(step_frac=[u(0.005, 0.03), u(0.005, 0.03)], f_n_hz=[u(60, 150), u(60, 150)],
                     zeta=[u(0.1, 0.3), u(0.1, 0.3)])
+    if form == "cogging_servo":
+        return dict(tau_s=[u(1e-3, 4e-3), u(1e-3, 4e-3)], f_v_hz=u(300.0, 800.0),
+                    gear=[u(50.0, 120.0), u(20.0, 50.0)], detents=[int(rng.choice([6, 12, 18])) for _ in range(2)],
+                    a_cog_rad_s2=[u(2.0, 10.0), u(20.0, 100.0)], cog_phase=[u(0, 2 * math.pi) for _ in range(4)])
+    if form == "gear_mesh_mode":
+        return dict(tau_s=[u(1e-3, 4e-3), u(1e-3, 4e-3)], teeth=[int(rng.integers(40, 121)) for _ in range(2)],
+                    te_rad=[u(1e-5, 1e-4), u(1e-5, 1e-4)], f_n_hz=[u(60, 200), u(60, 200)],
+                    zeta=[u(0.02, 0.1), u(0.02, 0.1)], te_phase=[u(0, 2 * math.pi) for _ in range(4)])
+    if form == "encoder_quantized_servo":
+        return dict(tau_s=[u(2e-3, 5e-3), u(2e-3, 5e-3)], ti_per_tau=[u(5.0, 15.0), u(5.0, 15.0)],
+                    quant_frac=[u(0.005, 0.02), u(0.005, 0.02)], f_v_hz=u(150.0, 400.0), servo_hz=u(1000.0, 4000.0),
+                    enc_phase=[u(0.0, 1.0) for _ in range(4)])
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -228,6 +275,21 @@ def servo2_H(omega: float, f_n_hz: float, zeta: float) -> complex:
 
 def lag3_H(omega: float, tau_s: float) -> complex:
     return 1.0 / (1.0 + 1j * omega * tau_s) ** 3
+
+
+def cascade_H(omega: float, tau_s: float, f_v_hz: float) -> complex:
+    """A position loop (v_ref = e / tau) around a velocity loop of bandwidth f_v: the linear part of the cogging
+    servo, (w_v / tau) / (s^2 + w_v s + w_v / tau); 1 / (1 + s tau) as w_v tau grows."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    return (wv / tau_s) / (s * s + wv * s + wv / tau_s)
+
+
+def pi_cascade_H(omega: float, tau_s: float, ti_s: float, f_v_hz: float) -> complex:
+    """The same with a PI position loop (v_ref = (e + int e / T_i) / tau), continuous: the linear part of the
+    quantised-encoder servo."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    k = wv / tau_s
+    return k * (s + 1 / ti_s) / (s ** 3 + wv * s * s + k * s + k / ti_s)
 
 
 def _lfilter_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
@@ -280,6 +342,45 @@ def _deadband(x, dt, tau, band):
     return y
 
 
+@nb.njit(cache=True)
+def _cogging(x, dt, tau, wv, a_cog, k, phase):
+    """q'' = w_v ((x - q) / tau - q') + a_cog sin(k q + phase) (a position-periodic torque per unit inertia)
+    from the loop's rest equilibrium under the cogging, midpoint steps; returned from that rest pose."""
+    q0 = 0.0
+    for _ in range(100):  # rest: (w_v / tau) q0 = a_cog sin(k q0 + phase), a contraction (k a_cog tau / w_v < 1)
+        q0 = tau / wv * a_cog * math.sin(k * q0 + phase)
+    y = np.zeros_like(x)
+    q, v = q0, 0.0
+    for i in range(1, len(x)):
+        acc = wv * ((x[i - 1] - q) / tau - v) + a_cog * math.sin(k * q + phase)
+        qm, vm = q + 0.5 * dt * v, v + 0.5 * dt * acc
+        acc = wv * ((0.5 * (x[i - 1] + x[i]) - qm) / tau - vm) + a_cog * math.sin(k * qm + phase)
+        q, v = q + dt * vm, v + dt * acc
+        y[i] = q - q0
+    return y
+
+
+@nb.njit(cache=True)
+def _quantized_pi(x, dt, tau, ti, wv, quantum, phase, ts):
+    """A digital PI position loop every ts on an encoder of the given quantum (reading the centre of the count;
+    counts change at q = (n - phase) quantum), its velocity reference held to the next sample and followed by a
+    first-order velocity loop w_v (exact between steps). From rest at the nominal pose."""
+    y = np.zeros_like(x)
+    q, v, integ, vref, t_next = 0.0, 0.0, 0.0, 0.0, 0.0
+    a = math.exp(-wv * dt)
+    for i in range(1, len(x)):
+        if (i - 1) * dt >= t_next - 1e-9 * dt:
+            m = quantum * (math.floor(q / quantum + phase) + 0.5 - phase) if quantum > 0 else q
+            e = x[i - 1] - m
+            integ += e * ts
+            vref = (e + integ / ti) / tau
+            t_next += ts
+        q += vref * dt + (v - vref) * (1.0 - a) / wv
+        v = vref + (v - vref) * a
+        y[i] = q
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -328,6 +429,21 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             step = p["step_frac"][g] * amp
             steps = np.round(dq[:, j] / step) * step if step > 0 else dq[:, j]
             out[:, j] = _mode2(steps, p["f_n_hz"][g], p["zeta"][g], dt)
+        elif form == "cogging_servo":
+            out[:, j] = _cogging(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], 2 * math.pi * p["f_v_hz"],
+                                 p["a_cog_rad_s2"][g], p["detents"][g] * p["gear"][g], p["cog_phase"][j])
+        elif form == "gear_mesh_mode":
+            # the loop (closed on the motor) moves the gear; the output gear's tooth mesh adds its transmission
+            # error, periodic in the joint angle with the tooth count; the load follows through its mode
+            lag = _lfilter_ct([1.0], [p["tau_s"][g], 1.0], dq[:, j], dt)
+            ph = p["te_phase"][j]
+            te = p["te_rad"][g] * (np.sin(p["teeth"][g] * lag + ph) - math.sin(ph))
+            out[:, j] = _mode2(lag + te, p["f_n_hz"][g], p["zeta"][g], dt)
+        elif form == "encoder_quantized_servo":
+            tau = p["tau_s"][g]
+            out[:, j] = _quantized_pi(np.ascontiguousarray(dq[:, j]), dt, tau, p["ti_per_tau"][g] * tau,
+                                      2 * math.pi * p["f_v_hz"], p["quant_frac"][g] * amp, p["enc_phase"][j],
+                                      1.0 / p["servo_hz"])
         else:
             raise ValueError(f"{form!r} is not an actuation form")
     return out
