@@ -57,5 +57,10 @@ max_sinusoid_residual: 0.05
 max_relative_phase_deg: 10.0
 max_plate_harmonic_accel: 1.0       # measured plate acceleration beyond the fundamental / the fundamental's: above it the report warns
                                    # that the object stage (simulated with the fundamental only) may not hold
+drive_plate_residual_above: 0.3    # a run with the plate above this ratio drives the object stage with the measured
+                                   # motion beyond the sinusoid (encoder noise alone gives 0.1-0.2); 0: never
+plate_residual_cutoff_hz: 150.0    # that motion low-passed here, zero phase (encoder noise above it; 500 Hz joint states)
+floor_plate_residual_factor: 1.0   # a driven run's object statistics get this x |with - without the residual| as an SD
+                                   # in quadrature: the plate's excitation above the cutoff is not measured
 attribute_plate_harmonics: true    # an object gap no effect explains, the plate above that limit in >= half the runs and
                                    # the actuation stage named: the object stage says none, its gap attributed to the actuation

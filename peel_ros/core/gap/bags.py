@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from peel_ros.core.arm.kinematics import JOINT_NAMES, ArmConfig, plate_xtheta
+from peel_ros.core.physics.params import PlateResidual
 
 T_CMD = "/joint_trajectory_controller/joint_trajectory"
 T_JS = "/joint_states"
@@ -201,6 +202,69 @@ def plate_harmonic_accel(t: np.ndarray, theta: np.ndarray, w: float, t_ref: floa
     return float(np.sqrt(np.mean(acc ** 2)) / (abs(c) * w * w / math.sqrt(2.0)))
 
 
+UPSAMPLE = 4   # rows of a plate residual per joint-state sample
+
+
+def plate_residual(t: np.ndarray, theta: np.ndarray, x: np.ndarray, w: float, t_ref: float, fit_th: tuple,
+                   fit_x: tuple, ramp_s: float, settle_s: float, duration_s: float, cutoff_hz: float,
+                   use_x: bool = False) -> PlateResidual | None:
+    """The measured plate's motion beyond its fitted fundamentals fit_th = (a, c) of Theta and fit_x of X
+    (a + Im(c e^{i w (t - t_ref)})), from the end of the ramp on, in the simulation's time: its t = 0 is where
+    the simulated sinusoid Theta = -A sin(w t) has the phase of the measured one. Resampled to the joint-state
+    rate, low-passed (zero phase, the magnitude of a 4th-order Butterworth at cutoff_hz: encoder noise above it)
+    and differentiated in the frequency domain (exact for a band-limited motion up to the Nyquist rate, where
+    finite differences lose most of a 200 Hz staircase), faded in with a cosine from the end of the ramp to
+    settle_s. X's part only with use_x: through the forward kinematics of three joints, 1e-4 rad of encoder
+    noise is ~12 um of X below 150 Hz, whose acceleration is of the order of the fundamental's. None where too
+    few samples."""
+    m = t - t_ref >= ramp_s
+    if m.sum() < 50 or abs(fit_th[1]) < 1e-9:
+        return None
+    t, theta, x = t[m], theta[m], x[m]
+    dt = float(np.median(np.diff(t)))
+    if not (dt > 0):
+        return None
+    tau = np.arange(t[0] - t_ref, t[-1] - t_ref, dt)
+    n = len(tau)
+    ph = np.exp(1j * w * (t - t_ref))
+    r = np.column_stack([theta - (fit_th[0] + np.imag(fit_th[1] * ph)), x - (fit_x[0] + np.imag(fit_x[1] * ph))])
+    r = np.column_stack([np.interp(tau, t - t_ref, r[:, j]) for j in range(2)])
+    r -= np.column_stack([np.polyval(np.polyfit(tau, r[:, j], 1), tau) for j in range(2)])
+    if not use_x:
+        r[:, 1] = 0.0
+    edge = np.ones(n)
+    ne = max(int(0.05 * n), 1)
+    edge[:ne] = edge[-ne:][::-1] = 0.5 - 0.5 * np.cos(math.pi * np.arange(ne) / ne)
+    T = 2 * math.pi / w
+    delay = (np.angle(fit_th[1]) - math.pi) / w          # t_sim = tau + delay
+    delay = (delay + T / 2) % T - T / 2
+    # band-limited resampling onto the simulation's grid, UPSAMPLE x finer than the joint states (the kernel
+    # interpolates linearly between rows): shifted by eps so that its samples fall on multiples of dtf
+    dtf = dt / UPSAMPLE
+    eps = (-delay - tau[0]) % dtf
+    k0 = int(round((tau[0] + eps + delay) / dtf))
+    nf = 2 * n
+    f = np.fft.rfftfreq(nf, dt)
+    Rf = np.fft.rfft(r * edge[:, None], nf, axis=0) / np.sqrt(1.0 + (f / cutoff_hz) ** 8)[:, None]
+    Rf *= np.exp(2j * math.pi * f * eps)[:, None]
+    iw = (2j * math.pi * f)[:, None]
+    ts = np.arange(0.0, duration_s + 2 * dt, dtf)
+    j = np.arange(len(ts)) - k0
+    ok = (j >= 0) & (j < n * UPSAMPLE)
+    v, dv, ddv = (np.zeros((2, len(ts))) for _ in range(3))
+    for k, a in enumerate((v, dv, ddv)):
+        a[:, ok] = (UPSAMPLE * np.fft.irfft(Rf * iw ** k, nf * UPSAMPLE, axis=0))[j[ok]].T
+    L = max(settle_s - ramp_s, dt)
+    u = np.clip((ts - ramp_s) / L, 0.0, 1.0)
+    inside = (u > 0) & (u < 1)
+    W = 0.5 - 0.5 * np.cos(math.pi * u)
+    dW = np.where(inside, 0.5 * math.pi / L * np.sin(math.pi * u), 0.0)
+    ddW = np.where(inside, 0.5 * (math.pi / L) ** 2 * np.cos(math.pi * u), 0.0)
+    out = np.column_stack([W * v[j] if k == 0 else (dW * v[j] + W * dv[j]) if k == 1 else
+                           (ddW * v[j] + 2 * dW * dv[j] + W * ddv[j]) for j in range(2) for k in range(3)])
+    return PlateResidual(dtf, tuple(map(tuple, out.tolist())))
+
+
 def _refine_omega(t: np.ndarray, v: np.ndarray) -> float:
     """Frequency of the dominant sinusoid: FFT peak refined by a 1-D least-squares search."""
     v = v - v.mean()
@@ -243,6 +307,8 @@ class RunData:
     # RMS of the measured plate Theta's acceleration beyond its fundamental / the fundamental's RMS acceleration
     # (second differences of the fit residual at the /joint_states rate; encoder noise alone gives ~0.1-0.2)
     plate_harmonic_accel: float = float("nan")
+    # the measured plate beyond its fundamentals, in the simulation's time (plate_residual); None: too few samples
+    plate_residual: PlateResidual | None = None
 
     @property
     def label(self) -> str:
@@ -358,7 +424,13 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
     Xm, Thm = plate_xtheta(arm, qj)
     a_th, _, cthm, _ = fit_sinusoid(tj, Thm, w, t0)
     harm = plate_harmonic_accel(tj, Thm, w, t0, a_th, cthm)
-    _, _, cxm, _ = fit_sinusoid(tj, Xm, w, t0)
+    a_x, _, cxm, _ = fit_sinusoid(tj, Xm, w, t0)
+    # the plate's motion beyond the fundamentals over the simulated window (one period either side: its phase
+    # shift), for a run whose plate is driven so
+    mr = (bd.js_t >= t0 + ramp_s - T) & (bd.js_t <= t0 + cfg.sim_duration_s + T)
+    Xr, Thr = plate_xtheta(arm, bd.js_q[mr])
+    resid = plate_residual(bd.js_t[mr], Thr, Xr, w, t0, (a_th, cthm), (a_x, cxm), ramp_s, cfg.settle_s,
+                           cfg.sim_duration_s, cfg.plate_residual_cutoff_hz)
     plate_meas = (math.degrees(abs(cthm)), abs(cxm) * 1e3,
                   math.degrees(np.angle(cxm / (-cthm))) if abs(cxm) > 1e-6 else 0.0)
     plate_cmd = (math.degrees(A), abs(cx) * 1e3, xph)
@@ -380,7 +452,7 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
             gt[:, 0] -= t0
     return RunData(bd.path, k, t0, float(ramp_s), float(w), math.degrees(A), abs(cx) * 1e3, float(steady_s),
                    c_cmd, c_js, np.array([f[3] for f in fits]), int(mj.sum()), plate_meas, plate_cmd, x_ref,
-                   pose, vel, gt, harm)
+                   pose, vel, gt, harm, resid)
 
 
 def load_runs(paths, arm: ArmConfig, cfg) -> list[RunData]:

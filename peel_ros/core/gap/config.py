@@ -63,6 +63,13 @@ class GapConfig:
     max_relative_phase_deg: float = 10.0  # X vs -Theta (eqs. 10-11 have them in phase)
     max_plate_harmonic_accel: float = 1.0  # measured plate acceleration beyond the fundamental / the fundamental's:
                                            # above it the report says the object stage's sinusoidal model may not hold
+    drive_plate_residual_above: float = 0.3  # a run whose measured plate is above this (the same ratio) drives the
+                                             # object stage with its measured motion beyond the sinusoid
+                                             # (encoder noise alone gives 0.1-0.2); 0: never
+    plate_residual_cutoff_hz: float = 150.0  # that motion low-passed here (encoder noise above it)
+    floor_plate_residual_factor: float = 1.0  # a driven run's object statistics get this x |with - without the
+                                              # residual| as an SD in quadrature (the excitation above the cutoff
+                                              # is not measured)
     attribute_plate_harmonics: bool = True  # an unexplained object gap with the plate above that limit in at least
                                             # half the runs, and the actuation stage named, is put on the actuation
 
@@ -73,9 +80,10 @@ class GapConfig:
                        "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
                        "compliance_damping_ratio", "compliance_damped_ratio", "adhesion_range_mm",
                        "adhesion_load_range_mm", "film_range_mm",
-                       "max_sinusoid_residual", "max_relative_phase_deg", "max_plate_harmonic_accel")
+                       "max_sinusoid_residual", "max_relative_phase_deg", "max_plate_harmonic_accel",
+                       "plate_residual_cutoff_hz")
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", "floor_structural_factor",
-                       allow_zero=True)
+                       "drive_plate_residual_above", "floor_plate_residual_factor", allow_zero=True)
         check_positive(self, "thrown_off_mm")
         check(self.structural_contact in ("node", "corners", "lowest_point"), "GapConfig.structural_contact",
               f"must be node, corners or lowest_point, got {self.structural_contact!r}")

@@ -18,11 +18,11 @@ Each effect acts on one stage of the chain:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from peel_ros.core.physics.params import SheetEffects
+from peel_ros.core.physics.params import PlateResidual, SheetEffects
 
 EFFECTS = ("actuator_lag", "command_latency", "adhesion", "air_drag", "viscous_friction", "plate_compliance",
            "camera_latency")
@@ -47,14 +47,17 @@ FORM_EFFECT = {f: e for e, fs in FORMS.items() for f in fs}
 
 @dataclass(frozen=True)
 class Plate:
-    """The plate motion a simulation gets: A_p (deg), B_p (mm), relative phase of X vs -Theta (deg)."""
+    """The plate motion a simulation gets: A_p (deg), B_p (mm), relative phase of X vs -Theta (deg), and the
+    measured motion beyond that sinusoid where the run's plate is driven so (None: the sinusoid alone)."""
 
     amplitude_deg: float
     linear_amplitude_mm: float
     x_phase_deg: float
+    residual: PlateResidual | None = None
 
     def close_to(self, o: "Plate", amp_frac: float, phase_deg: float) -> bool:
-        return (abs(self.amplitude_deg - o.amplitude_deg) <= amp_frac * max(o.amplitude_deg, 1e-9)
+        return (self.residual == o.residual
+                and abs(self.amplitude_deg - o.amplitude_deg) <= amp_frac * max(o.amplitude_deg, 1e-9)
                 and abs(self.linear_amplitude_mm - o.linear_amplitude_mm) <= amp_frac * max(o.linear_amplitude_mm, 1e-3) + 1e-4
                 and abs(self.x_phase_deg - o.x_phase_deg) <= phase_deg)
 
@@ -115,11 +118,12 @@ def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> 
     if name not in ("plate_compliance", "compliance", "compliance_damped", "bending") or u <= 0:
         return plate
     H = compliance_H(omega, u, form_damping(cfg, name))
+    # the mode acts on the fundamental; a measured residual is kept as it is
     if name == "bending":
-        return Plate(plate.amplitude_deg, plate.linear_amplitude_mm * abs(H),
-                     plate.x_phase_deg + math.degrees(np.angle(H)))
-    return Plate(plate.amplitude_deg * abs(H), plate.linear_amplitude_mm,
-                 plate.x_phase_deg - math.degrees(np.angle(H)))
+        return replace(plate, linear_amplitude_mm=plate.linear_amplitude_mm * abs(H),
+                       x_phase_deg=plate.x_phase_deg + math.degrees(np.angle(H)))
+    return replace(plate, amplitude_deg=plate.amplitude_deg * abs(H),
+                   x_phase_deg=plate.x_phase_deg - math.degrees(np.angle(H)))
 
 
 def params_of(name: str, u) -> dict:

@@ -52,7 +52,8 @@ class SimTask:
         extra = tuple((f, v) for f, v in later.items() if v != SHEET_DEFAULTS[f])
         k = (self.run, round(p.amplitude_deg, 4), round(p.linear_amplitude_mm, 4), round(p.x_phase_deg, 3),
              tuple(round(v, 9) for v in fx.values()), self.seed)
-        return k + extra + (() if self.contact == "node" else (self.contact,))
+        k = k + extra + (() if self.contact == "node" else (self.contact,))
+        return k + ((("residual", p.residual.digest),) if p.residual is not None else ())
 
 
 def sim_worker(task: SimTask) -> dict:
@@ -65,7 +66,8 @@ def sim_worker(task: SimTask) -> dict:
     m = PlateMotion(amplitude_deg=task.plate.amplitude_deg, linear_amplitude_mm=task.plate.linear_amplitude_mm,
                     omega_p_rad_s=task.omega, ramp_s=task.ramp_s)
     fx = replace(task.effects, x_phase_deg=task.plate.x_phase_deg)
-    r = simulate(task.obj, m, sim, seed=task.seed, omega_n_rad_s=cfg.omega_n_rad_s, record=True, effects=fx)
+    r = simulate(task.obj, m, sim, seed=task.seed, omega_n_rad_s=cfg.omega_n_rad_s, record=True, effects=fx,
+                 plate_residual=task.plate.residual)
     if r.failure == "diverged" or len(r.samples.get("t", ())) < 10:
         return dict(ok=False, phase=r.phase)
     st = S.sim_object_stats(r.samples, np.asarray(task.t_obs), task.omega, math.radians(task.plate.x_phase_deg), cfg)
@@ -231,13 +233,24 @@ class Candidate:
     forms_tried: list | None = None
 
 
-def object_plates(runs: list[RunData], cfg) -> list[E.Plate]:
-    """The plate motion the object stage is simulated with, per run: the measured one, or the commanded one
-    where the two agree within the snap tolerances (the same simulation then serves both)."""
+def residual_driven(r: RunData, cfg) -> bool:
+    """Whether the run's object stage is driven by its measured plate's motion beyond the sinusoid."""
+    h = r.plate_harmonic_accel
+    return (cfg.drive_plate_residual_above > 0 and r.plate_residual is not None and math.isfinite(h)
+            and h > cfg.drive_plate_residual_above)
+
+
+def object_plates(runs: list[RunData], cfg, residual: bool = True) -> list[E.Plate]:
+    """The plate motion the object stage is simulated with, per run: the measured one (with its motion beyond
+    the sinusoid where that is above the encoder's noise, ``residual_driven``, unless residual is False), or
+    the commanded one where the two agree within the snap tolerances (the same simulation then serves both)."""
     out = []
     for r in runs:
         pc, pm = E.Plate(*r.plate_cmd), E.Plate(*r.plate_meas)
-        out.append(pc if pm.close_to(pc, cfg.snap_amplitude_frac, cfg.snap_phase_deg) else pm)
+        if residual and residual_driven(r, cfg):
+            out.append(replace(pm, residual=r.plate_residual))
+        else:
+            out.append(pc if pm.close_to(pc, cfg.snap_amplitude_frac, cfg.snap_phase_deg) else pm)
     return out
 
 
@@ -266,6 +279,10 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     k_cmd = [bank.request(i, p_cmd[i]) for i in range(R)]
     k_alt = [bank.request(i, p_obj[i], contact=cfg.structural_contact) for i in range(R)] \
         if cfg.floor_structural_factor > 0 else None
+    # the same runs without the measured plate's residual: how much the object depends on that shaking
+    p_plain = object_plates(runs, cfg, residual=False)
+    k_plain = [bank.request(i, p_plain[i]) if p_obj[i].residual is not None and cfg.floor_plate_residual_factor > 0
+               else None for i in range(R)]
     grid_keys = {}
     for name in E.GRID_EFFECTS:
         if name not in effects:
@@ -281,6 +298,12 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     alt = [bank.summary(k) for k in k_alt] if k_alt else None
     for i in range(R):
         real[i]["struct"] = structural_sd(nom[i], alt[i], cfg.floor_structural_factor) if alt else {}
+        if k_plain[i] is not None:
+            # the residual is measured below its cutoff only (and Theta's part only): the model is uncertain
+            # about the plate's excitation by as much as the measured part moves the object
+            sp = structural_sd(nom[i], bank.summary(k_plain[i]), cfg.floor_plate_residual_factor)
+            st = real[i]["struct"]
+            real[i]["struct"] = {s: math.hypot(st.get(s, 0.0), v) for s, v in sp.items()}
     S_ = cfg.seeds
     rng = np.random.default_rng(rng_seed)
     boots = [rng.integers(0, R, R) for _ in range(cfg.bootstrap)]
@@ -525,8 +548,9 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
         if stage == "object_dynamics" and part is None and sv["best_candidate"]:
             sv["candidate"] = sv["best_candidate"] if sv["effect"] == "unexplained" else sv["candidate"]
         out[stage] = sv
-    # the object stage is simulated on the measured plate's fundamental: where the plate does not move as a
-    # sinusoid (a sampled command's staircase or ramps), a gap no object effect explains is the actuation's
+    # the object stage is simulated on the measured plate's fundamental and its Theta beyond it up to a cutoff:
+    # where the plate is far from a sinusoid (a sampled command's staircase), a gap no object effect explains
+    # is the actuation's
     harm = np.array([r.plate_harmonic_accel for r in runs], float)
     shaken = np.isfinite(harm) & (harm > cfg.max_plate_harmonic_accel)
     od = out["object_dynamics"]
@@ -862,7 +886,8 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
             run=r.label, ratio=float(ratios[i]), omega_p_rad_s=r.omega_p_rad_s, amplitude_deg=r.amplitude_deg,
             linear_amplitude_mm=r.linear_amplitude_mm,
             plate_measured=dict(zip(("amplitude_deg", "linear_amplitude_mm", "x_phase_deg"), r.plate_meas),
-                                harmonic_accel_ratio=float(r.plate_harmonic_accel)),
+                                harmonic_accel_ratio=float(r.plate_harmonic_accel),
+                                driven_by_residual=residual_driven(r, cfg)),
             actuation=dict(amplitude_err_pct=amp.tolist(), phase_err_deg=ph.tolist(),
                            gap=_rms(zr["actuation"]),
                            significant=bool(_rms(zr["actuation"]) > cfg.run_significant_z)),
@@ -1135,8 +1160,9 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         nn = where["plate_not_sinusoidal"]
         parts.append(f"the measured plate motion is not a sinusoid in {len(nn['runs'])} run(s) (acceleration beyond "
                      f"the fundamental up to {nn['max_ratio']:.1f}x the fundamental's, e.g. a command held at a low "
-                     f"update rate): the object stage simulates the fundamental only, so an object gap there may "
-                     f"come from the actuation")
+                     f"update rate): the object stage is driven there by the measured Theta beyond its sinusoid up "
+                     f"to {cfg.plate_residual_cutoff_hz:.0f} Hz, not by what lies above it nor by X's part, so an "
+                     f"object gap there may still come from the actuation")
     if effect == "none":
         head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
                 f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")

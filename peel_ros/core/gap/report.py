@@ -13,6 +13,15 @@ from pathlib import Path
 import numpy as np
 
 
+
+def _plate_beyond(pm: dict) -> str:
+    """The measured plate's acceleration beyond its sinusoid, and whether the object stage was driven by it."""
+    v = pm.get("harmonic_accel_ratio")
+    if v is None or not math.isfinite(v):
+        return "—"
+    return f"{v:.2f}" + (", simulated" if pm.get("driven_by_residual") else "")
+
+
 def _json_default(o):
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
@@ -292,7 +301,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         for c in rep["candidates"])
     runs = "".join(
         f"<tr><td>{e(r['run'])}</td><td>{r['ratio']:.2f}</td><td>{r['amplitude_deg']:.1f}</td>"
-        f"<td>{r['linear_amplitude_mm']:.1f}</td>"
+        f"<td>{r['linear_amplitude_mm']:.1f}</td><td>{_plate_beyond(r.get('plate_measured') or {})}</td>"
         f"<td>{r['actuation']['gap']:.1f}</td><td>{r['object_dynamics']['gap']:.1f}</td>"
         f"<td>{'—' if r['sensing'] is None else format(r['sensing']['gap'], '.1f')}</td>"
         f"<td>{r['object_dynamics']['real_omega_deg_s']:.1f}</td><td>{r['omega_cmd_sim_deg_s']:.1f} ± "
@@ -328,6 +337,7 @@ th{{background:#f3f3f3}} .v{{font-size:20px}}</style>
 <h2>Candidates (held-out)</h2><table><tr><th>effect</th><th>stage</th><th>form</th><th>worst-stage gap (RMS z ± SD)</th>
 <th>excess removed (%)</th><th>omega_B RMS error (deg/s)</th><th>parameters (all runs)</th></tr>{rows}</table>
 <h2>Runs (paper's model)</h2><table><tr><th>run</th><th>omega_p/omega_n (1)</th><th>A_p (deg)</th><th>B_p (mm)</th>
+<th>measured plate's acceleration beyond its sinusoid (x the fundamental's)</th>
 <th>actuation RMS z</th><th>object RMS z</th><th>sensing RMS z</th><th>omega_B measured (deg/s)</th>
 <th>omega_B sim (deg/s, ± SD over seeds)</th><th>omega_B sim, other contact discretisation (deg/s; structural check)</th>
 <th>omega_B sim + effects (deg/s, held-out)</th><th>sim locomotion phase</th></tr>{runs}</table>

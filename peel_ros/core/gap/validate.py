@@ -389,7 +389,8 @@ TARGETS = dict(top1_in_library=(">=", 0.90), false_alarm_rate=("<=", 0.10), outs
 # cached one belongs to (the bag checks decide which runs load), and invalidates the cache.
 DECISION_FIELDS = frozenset({
     "floor_omega_deg_s", "floor_omega_frac", "floor_drift_mm", "floor_drift_frac", "floor_cyc_mm", "floor_cyc_frac",
-    "floor_joint_ratio", "floor_sensing_mm", "floor_sensing_omega_deg_s", "floor_structural_factor", "thrown_off_mm",
+    "floor_joint_ratio", "floor_sensing_mm", "floor_sensing_omega_deg_s", "floor_structural_factor",
+    "floor_plate_residual_factor", "thrown_off_mm",
     "significant_gap", "run_significant_z", "min_heldout_improvement", "min_reduction", "max_after_factor",
     "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics"})
 
@@ -596,7 +597,9 @@ def format_tables(res: dict) -> str:
                  "fresh2": "fresh2 forms (written after the actuation form-residual rule; never seen by any "
                            "decision of the diagnosis)",
                  "fresh3": "fresh3 forms (sampled and non-smooth servos, written after the third round; never seen "
-                           "by any decision of the diagnosis)"}[split]
+                           "by any decision of the diagnosis)",
+                 "fresh4": "fresh4 forms (servos that shake the plate, written after the fourth round; never seen by "
+                           "any decision of the diagnosis)"}[split]
         lines.append(f"\n### {title}: {s['cases']} cases\n")
         for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
             conf = s[key]

@@ -199,6 +199,28 @@ class SimConfig:
 
 
 @dataclass(frozen=True)
+class PlateResidual:
+    """A measured plate's motion beyond the sinusoid of eqs. (10)-(11): rows (Theta (rad), Theta', Theta'',
+    X (m), X', X'') every dt_s from t = 0 of the simulation, added to the sinusoid (0 outside the rows).
+    A real servo that steps, holds or rings moves the plate so; the object then feels it."""
+
+    dt_s: float
+    rows: tuple      # tuple of 6-tuples of float
+
+    def __post_init__(self) -> None:
+        check(math.isfinite(self.dt_s) and self.dt_s > 0, "PlateResidual.dt_s", f"must be > 0, got {self.dt_s}")
+        check(len(self.rows) >= 2 and all(len(r) == 6 and all(math.isfinite(v) for v in r) for r in self.rows),
+              "PlateResidual.rows", "must be >= 2 rows of 6 finite numbers")
+
+    @property
+    def digest(self) -> str:
+        import hashlib
+        import struct
+        return hashlib.sha1(struct.pack(f"<{1 + 6 * len(self.rows)}d", self.dt_s,
+                                        *(v for r in self.rows for v in r))).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
 class SheetEffects:
     """Switchable additions to the paper's model (the sim-to-real gap library). All 0 = the paper.
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from peel_ros.core.physics import sheet_kernel as K
 from peel_ros.core.physics.layout import kabsch_2d, tile_grid_indices, tile_layout
-from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig, DEG
+from peel_ros.core.physics.params import ObjectConfig, PlateMotion, PlateResidual, SheetEffects, SimConfig, DEG
 
 
 class DivergenceError(RuntimeError):
@@ -152,6 +152,7 @@ class SheetSim:
         self._flags = np.zeros(4, np.int64)
         self._react = np.zeros(6)
         self._dummy_traj = np.zeros((1, 24))
+        self._residual: tuple | None = None   # (dt_s, (n, 6) table) of a PlateResidual
         self.reset(plate, seed)
 
     # ---- state ----------------------------------------------------------------------------------------
@@ -207,13 +208,29 @@ class SheetSim:
     def sinusoid_vector(self, motion: PlateMotion, center=(0.0, 0.0, 0.0)) -> np.ndarray:
         return sinusoid_vector(motion, center, self.effects.x_phase_deg)
 
+    def set_plate_residual(self, residual: PlateResidual | None) -> None:
+        """From now on :meth:`step_sinusoid` adds ``residual`` (the measured plate beyond the sinusoid)."""
+        self._residual = None if residual is None else (
+            float(residual.dt_s), np.ascontiguousarray(np.array(residual.rows, dtype=np.float64)))
+
     def step_sinusoid(self, motion: PlateMotion, n_out: int = 1, center=(0.0, 0.0, 0.0)) -> None:
-        """Advance n_out output periods with the plate moved by eqs. (10)-(11) about ``center``."""
+        """Advance n_out output periods with the plate moved by eqs. (10)-(11) about ``center`` (plus the plate
+        residual, when one is set)."""
         sp = self.sinusoid_vector(motion, center)
         nsub = self.cfg.substeps
+        mode, tab = 0, self._dummy_traj
+        if self._residual is not None:
+            sp[K.S_RES_DT], tab = self._residual
+            mode = 2
         for _ in range(n_out):
-            self._run(nsub, 0, sp, self._dummy_traj)
-        self.plate = plate_state_sinusoid(motion, self.time_s, center, self.effects.x_phase_deg)
+            self._run(nsub, mode, sp, tab)
+        if mode == 0:
+            self.plate = plate_state_sinusoid(motion, self.time_s, center, self.effects.x_phase_deg)
+        else:
+            pp, Rp, vp, wp, ap, alp = (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3),
+                                       np.zeros(3))
+            K.residual_plate(self.time_s, sp, tab, pp, Rp, vp, wp, ap, alp)
+            self.plate = PlateState(pp, Rp, vp, wp, ap, alp)
 
     def step_plate(self, p0: PlateState, p1: PlateState, duration_s: float) -> None:
         """Advance ``duration_s`` with the plate interpolated from p0 to p1 (Hermite in position,

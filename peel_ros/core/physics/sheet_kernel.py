@@ -57,7 +57,9 @@ CONTACT_MODES = {"node": CONTACT_NODE, "lowest_point": CONTACT_LOWEST_POINT_AT_N
 
 # indices of the sinusoid plate-motion vector
 # S_PHASE_X: extra phase of X(t) relative to Theta(t) (0 in eqs. (10)-(11); actuation effects shift it)
-(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_PHASE_X, S_N) = range(10)
+# S_RES_DT: sample period (s) of a plate residual table (kernel mode 2: the sinusoid plus the measured plate's
+# motion beyond it, rows (Theta, Theta', Theta'', X, X', X'') at t = k S_RES_DT, 0 outside the table)
+(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_PHASE_X, S_RES_DT, S_N) = range(11)
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
@@ -131,6 +133,31 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
     alp[0] = ddth
     alp[1] = 0.0
     alp[2] = 0.0
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def residual_plate(t, sp, tab, pp, Rp, vp, wp, ap, alp):
+    """As :func:`sinusoid_plate`, plus the residual table tab (rows Theta, Theta', Theta'', X, X', X'' every
+    sp[S_RES_DT] s from t = 0, linear between rows, 0 outside): a measured plate that is not a sinusoid."""
+    sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp)
+    u = t / sp[S_RES_DT]
+    k = int(math.floor(u))
+    if k < 0 or k >= tab.shape[0] - 1:
+        return
+    f = u - k
+    g = 1.0 - f
+    th = math.atan2(Rp[2, 1], Rp[1, 1]) + g * tab[k, 0] + f * tab[k + 1, 0]
+    wp[0] += g * tab[k, 1] + f * tab[k + 1, 1]
+    alp[0] += g * tab[k, 2] + f * tab[k + 1, 2]
+    pp[0] += g * tab[k, 3] + f * tab[k + 1, 3]
+    vp[0] += g * tab[k, 4] + f * tab[k + 1, 4]
+    ap[0] += g * tab[k, 5] + f * tab[k + 1, 5]
+    ct = math.cos(th)
+    st = math.sin(th)
+    Rp[1, 1] = ct
+    Rp[1, 2] = -st
+    Rp[2, 1] = st
+    Rp[2, 2] = ct
 
 
 @nb.njit(cache=True, fastmath=FASTMATH, inline="always")
@@ -670,6 +697,7 @@ def run_substeps(x, v, q, wb, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp,
     """Advance nsub substeps of dt from time t0.
 
     mode 0: the plate follows eqs. (10)-(11) with parameters sp (see S_*).
+    mode 2: as mode 0 plus the residual table traj (see :func:`residual_plate`).
     mode 1: the plate state at each substep is traj[k] = (p(3), R(9), v(3), w(3), a(3), alpha(3)).
     out_flags: [some instant with both halves airborne, some instant with at least one half airborne,
     min tiles in contact, sum of tiles in contact]; react accumulates the plate reaction (sum over substeps).
@@ -689,6 +717,8 @@ def run_substeps(x, v, q, wb, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp,
         t = t0 + k * dt
         if mode == 0:
             sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp)
+        elif mode == 2:
+            residual_plate(t, sp, traj, pp, Rp, vp, wp, ap, alp)
         else:
             for a in range(3):
                 pp[a] = traj[k, a]

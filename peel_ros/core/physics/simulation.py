@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from peel_ros.core.physics.params import DEG, ObjectConfig, PlateMotion, SheetEffects, SimConfig
+from peel_ros.core.physics.params import DEG, ObjectConfig, PlateMotion, PlateResidual, SheetEffects, SimConfig
 from peel_ros.core.physics.sheet import DivergenceError, SheetSim
 
 PHASES = ("sliding", "walking", "running")
@@ -231,13 +231,15 @@ class FailureTracker:
 def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int | None = None,
              omega_n_rad_s: float | None = None, record: bool = False, progress=None,
              effects: SheetEffects | None = None, window_start_s: float = WINDOW_START_S,
-             window_stop_s: float | None = None, path_dt_s: float | None = None, sheet_factory=None) -> RunResult:
+             window_stop_s: float | None = None, path_dt_s: float | None = None, sheet_factory=None,
+             plate_residual: PlateResidual | None = None) -> RunResult:
     """Run the object on the plate under eqs. (10)-(11) for sim.duration_s and measure it.
 
     window_start_s / window_stop_s: the pre-failure window of omega_B (its stop is also cut at the first failure);
     path_dt_s: put the centre's path (and yaw, heights), sampled every path_dt_s, in ``RunResult.path``;
     sheet_factory(obj, sim, seed=, effects=) builds the sheet (default: by ``sim.sheet_backend``, the kernel's
-    ``SheetSim`` or, loaded only when asked for, ``peel_ros.sim.sheet_backends.make_sheet``)."""
+    ``SheetSim`` or, loaded only when asked for, ``peel_ros.sim.sheet_backends.make_sheet``);
+    plate_residual: a measured plate's motion beyond the sinusoid, added to it (the kernel's sheet only)."""
     if not (math.isfinite(window_start_s) and window_start_s >= 0):
         raise ValueError(f"window_start_s: must be a finite number >= 0, got {window_start_s}")
     if window_stop_s is not None and not (window_stop_s > window_start_s):
@@ -251,6 +253,11 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
         def sheet_factory(o, c, seed=None, effects=None):
             return make_sheet(c.sheet_backend, o, c, seed=seed, effects=effects)
     s = (sheet_factory or SheetSim)(obj, sim, seed=seed, effects=effects)  # a BulletSheet closes when collected
+    if plate_residual is not None:
+        if not hasattr(s, "set_plate_residual"):
+            raise ValueError(f"plate_residual: the {sim.sheet_backend} sheet backend does not take a plate residual "
+                             f"(the kernel's does)")
+        s.set_plate_residual(plate_residual)
     n_out = int(round(sim.duration_s / sim.output_dt_s))
     period = 2 * math.pi / motion.omega_p_rad_s if motion.omega_p_rad_s > 0 else math.inf
     half_plate = sim.plate_size_mm * 1e-3 / 2
