@@ -62,5 +62,7 @@ drive_plate_residual_above: 0.3    # a run with the plate above this ratio drive
 plate_residual_cutoff_hz: 150.0    # that motion low-passed here, zero phase (encoder noise above it; 500 Hz joint states)
 floor_plate_residual_factor: 1.0   # a driven run's object statistics get this x |with - without the residual| as an SD
                                    # in quadrature: the plate's excitation above the cutoff is not measured
+object_improvement_beside_actuation: false  # with the actuation stage named, an object gap <= significant_gap is not
+                                   # flagged by a held-out improvement alone (the plate is measured only to the joint states)
 attribute_plate_harmonics: true    # an object gap no effect explains, the plate above that limit in >= half the runs and
                                    # the actuation stage named: the object stage says none, its gap attributed to the actuation

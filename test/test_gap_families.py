@@ -403,20 +403,21 @@ def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
     assert v["significant"] and v["effect"] == "unexplained" and not v["form_residual"] and v["reduction"] < 0.6
 
 
-def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG):
-    """Stage verdicts with an object-stage gap of RMS z 5 in every run and one object candidate ("adhesion")
-    that leaves RMS z ``obj_after``; the runs' measured plate harmonics ratio is ``harmonics``."""
+def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_before=5.0):
+    """Stage verdicts with an object-stage gap of RMS z ``obj_before`` in every run and one object candidate
+    ("adhesion") that leaves RMS z ``obj_after``; the runs' measured plate harmonics ratio is ``harmonics``."""
     from peel_ros.core.gap.fit import Candidate, _stage_verdicts
     R = len(om)
     fam, runs, act_z = _family(H, sig, om)
     for r, h in zip(runs, harmonics):
         r.plate_harmonic_accel = h
     z = lambda i, Hp, o: {"actuation": act_z(i, Hp), "object_dynamics": np.full(6, o), "sensing": np.zeros(0)}
-    cands = {"none": Candidate("none", "-", [z(i, np.ones(4), 5.0) for i in range(R)], None, None, [None] * R, [])}
+    cands = {"none": Candidate("none", "-", [z(i, np.ones(4), obj_before) for i in range(R)], None, None, [None] * R,
+                               [])}
     for name in ("command_latency", "actuator_lag"):
         form = "delay" if name == "command_latency" else fam["servo_form"]
         f = fam["forms"][form]
-        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i]), 5.0) for i in range(R)], None,
+        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i]), obj_before) for i in range(R)], None,
                       f["full"]["model"], list(f["loo"]), f["boot"])
         c.form = form
         cands[name] = c
@@ -445,6 +446,25 @@ def test_an_object_gap_no_effect_explains_is_put_on_a_servo_that_shakes_the_plat
     # no actuation effect named (an ideal arm): nothing to put the gap on
     v = _verdicts_with_object_gap(np.ones((5, 4), complex), sig, om, shaken, obj_after=4.8)
     assert v["actuation"]["effect"] == "none" and v["object_dynamics"]["effect"] == "unexplained"
+
+
+def test_a_weak_object_gap_beside_a_named_servo_is_not_flagged_by_an_improvement_alone():
+    from dataclasses import replace
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    H, sig = _noisy_H(SV.ServoModel("first_order", 0.0, ((0.004,),) * 4), om, seed=4)
+    smooth = [0.1] * 5
+    # object RMS z 1.8 (below significant_gap 2), lowered to 0.8 by a candidate: an improvement of 2.6 in mean z^2
+    v = _verdicts_with_object_gap(H, sig, om, smooth, obj_after=0.8, obj_before=1.8)
+    assert v["actuation"]["effect"] == "actuator_lag"
+    assert v["object_dynamics"]["effect"] == "none" and not v["object_dynamics"]["significant"]
+    assert v["object_dynamics"]["best_candidate"] == "adhesion"
+    # the same improvement with an ideal arm, or with the rule off, flags and names it
+    for h, cfg in ((np.ones((5, 4), complex), CFG), (H, replace(CFG, object_improvement_beside_actuation=True))):
+        v = _verdicts_with_object_gap(h, sig, om, smooth, obj_after=0.8, obj_before=1.8, cfg=cfg)
+        assert v["object_dynamics"]["effect"] == "adhesion" and v["object_dynamics"]["significant"]
+    # beside the servo, an object gap above significant_gap is still named
+    v = _verdicts_with_object_gap(H, sig, om, smooth, obj_after=0.8, obj_before=2.5)
+    assert v["actuation"]["effect"] == "actuator_lag" and v["object_dynamics"]["effect"] == "adhesion"
 
 
 def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zeros():

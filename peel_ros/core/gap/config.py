@@ -70,6 +70,8 @@ class GapConfig:
     floor_plate_residual_factor: float = 1.0  # a driven run's object statistics get this x |with - without the
                                               # residual| as an SD in quadrature (the excitation above the cutoff
                                               # is not measured)
+    object_improvement_beside_actuation: bool = False  # with the actuation stage named, may a held-out improvement
+                                                       # alone (object RMS z <= significant_gap) flag the object stage
     attribute_plate_harmonics: bool = True  # an unexplained object gap with the plate above that limit in at least
                                             # half the runs, and the actuation stage named, is put on the actuation
 

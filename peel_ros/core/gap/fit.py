@@ -525,6 +525,7 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
     parts = chosen.split("+") if chosen else []
     obj_part = next((n for n in parts if n != "camera_latency"), None)
     cam_part = "camera_latency" in parts
+    act_named = out["actuation"]["effect"] not in ("none", "unexplained")
     for stage, part, cand_names in (("object_dynamics", obj_part, [n for n in pool if pool[n].stage == "object_dynamics"]),
                                     ("sensing", "camera_latency" if cam_part else None, ["camera_latency"])):
         t = _stage_test(none_z, cc.z if cc is not None else None, stage, cfg)
@@ -533,6 +534,12 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
         if stage == "sensing" and not has_stats:
             # without ground truth the camera's delay is seen only in the object statistics
             t = _stage_test(none_z, cc.z if cc is not None else None, "object_dynamics", cfg)
+        if act_named and not cfg.object_improvement_beside_actuation and t["gap_before"] <= cfg.significant_gap \
+                and (stage == "object_dynamics" or not has_stats):
+            # beside a servo that moves the plate otherwise than commanded, the object is simulated on a plate
+            # measured only to the joint states' rate and noise: an object gap below significance that a candidate
+            # lowers on the held-out runs is no evidence of an object effect
+            t = dict(t, significant=False)
         sv.update(t)
         best_in = [n for n in cand_names if n in pool]
         if best_in:
@@ -1173,7 +1180,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
     else:
         eff = " + ".join(overall["effects"]) if overall and overall["effects"] else effect
         od_st = (stage_out or {}).get("object_dynamics") or {}
-        verb = ("is named, the object stage's gap attributed to it, not removed by it (no model of the shaken plate)"
+        verb = ("is named, the object stage's gap attributed to it, not removed by it (the shaken plate is "
+                f"simulated only below {cfg.plate_residual_cutoff_hz:.0f} Hz)"
                 if od_st.get("attributed_to") else "explain(s) the gap")
         head = (f"{eff} {verb}: held-out worst-stage RMS z {G0:.2f} -> "
                 f"{g_after if g_after is not None else G[effect]:.2f}, "

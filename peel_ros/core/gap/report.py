@@ -84,6 +84,7 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     sim = np.array([r["omega_cmd_sim_deg_s"] for r in runs])
     sd = np.array([r["object_dynamics"]["sim_omega_sd_deg_s"] for r in runs])
     after = [r["after"].get("omega_best_deg_s", r["after"].get("omega_deg_s")) for r in runs]
+    thrown = np.array([bool(r["object_dynamics"].get("real_thrown_off")) for r in runs])
     v = rep["verdict"]
     named = v.get("effects") or []
     lab = (" + ".join(named) + " (held-out)") if named else (
@@ -96,7 +97,17 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
         ax.errorbar(ratio[sel], sim[sel], yerr=sd[sel], fmt="s-", color=c, alpha=0.6, capsize=3)
         if lab and all(after[i] is not None for i in sel):
             ax.plot(ratio[sel], np.array([after[i] for i in sel]), "^--", color=c)
-        ax.plot(ratio[sel], real[sel], "o", color=c, mec="k", ms=8)
+        keep = [i for i in sel if not thrown[i]]
+        ax.plot(ratio[keep], real[keep], "o", color=c, mec="k", ms=8)
+    # a run whose object left the plate in reality has no spin rate: marked at the top, off the axis' scale
+    if thrown.any():
+        spun = np.concatenate([real[~thrown], sim, [a for a in after if a is not None]])
+        spun = spun[np.isfinite(spun)]
+        if len(spun):
+            lo, hi = float(spun.min()), float(spun.max())
+            pad = 0.08 * max(hi - lo, 1.0)
+            ax.set_ylim(lo - pad, hi + 2 * pad)
+            ax.plot(ratio[thrown], np.full(int(thrown.sum()), hi + 1.5 * pad), "x", color="k", ms=9, mew=2)
     ax.set_xlabel("omega_p / omega_n (1)")
     ax.set_ylabel("omega_B (deg/s)")
     ax.set_title("Object rotation speed: measured vs simulated from the commanded motion")
@@ -104,6 +115,8 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     from matplotlib.lines import Line2D
     kinds = [Line2D([], [], marker="o", ls="", color="grey", mec="k", ms=8, label="measured"),
              Line2D([], [], marker="s", ls="-", color="grey", alpha=0.6, label="sim, paper's model (± SD)")]
+    if thrown.any():
+        kinds.append(Line2D([], [], marker="x", ls="", color="k", ms=9, mew=2, label="measured: thrown off\nthe plate"))
     if lab and any(a is not None for a in after):
         kinds.append(Line2D([], [], marker="^", ls="--", color="grey",
                             label="sim + " + lab.replace(" (", "\n(").replace(" + ", " +\n")))

@@ -392,7 +392,8 @@ DECISION_FIELDS = frozenset({
     "floor_joint_ratio", "floor_sensing_mm", "floor_sensing_omega_deg_s", "floor_structural_factor",
     "floor_plate_residual_factor", "thrown_off_mm",
     "significant_gap", "run_significant_z", "min_heldout_improvement", "min_reduction", "max_after_factor",
-    "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics"})
+    "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics",
+    "object_improvement_beside_actuation"})
 
 
 def _source_digest(*objs) -> str:
@@ -599,7 +600,9 @@ def format_tables(res: dict) -> str:
                  "fresh3": "fresh3 forms (sampled and non-smooth servos, written after the third round; never seen "
                            "by any decision of the diagnosis)",
                  "fresh4": "fresh4 forms (servos that shake the plate, written after the fourth round; never seen by "
-                           "any decision of the diagnosis)"}[split]
+                           "any decision of the diagnosis)",
+                 "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
+                           "decision of the diagnosis)"}[split]
         lines.append(f"\n### {title}: {s['cases']} cases\n")
         for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
             conf = s[key]
