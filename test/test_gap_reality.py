@@ -418,6 +418,122 @@ def test_fresh4_actuation_forms_match_their_physics():
             < 2 * math.pi * c["f_v_hz"]
 
 
+def _peaks(spec, n):
+    """Indices of the n largest local maxima of spec."""
+    from scipy.signal import find_peaks
+    i, _ = find_peaks(spec)
+    return i[np.argsort(spec[i])[-n:]]
+
+
+def test_fresh5_forms_match_their_physics():
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(1.2 / dt)) * dt
+    w = 2.2 * 10 * math.pi
+    amp = np.array([0.01, -0.02, 0.01, 0.15])
+
+    def cmd(tq, stop=100.0):
+        return envelope(tq, 0.2, stop)[:, None] * np.sin(w * tq)[:, None] * amp
+
+    def ramp(v, stop=100.0):  # joint 4 at a constant speed v from t = 0 to stop, then held
+        return lambda tq: np.clip(tq, 0.0, stop)[:, None] * np.array([0.0, 0.0, 0.0, v])
+
+    x = cmd(t)[:, 3]
+    late = t > 0.5
+    # feed-forward: its transfer function; k_ff = 1 tracks to within s^2 / (w_v / tau) (a lead-lag about 1),
+    # k_ff 0.8 lags and 1.2 leads
+    for k_ff in (0.8, 1.0, 1.2):
+        ff = dict(tau_s=[4e-3, 4e-3], k_ff=[k_ff, k_ff], f_v_hz=300.0)
+        H = _ratio(t, RE.actuate("feedforward_servo", ff, t, cmd)[:, 3], x, w)
+        assert H == pytest.approx(RE.feedforward_H(w, 4e-3, k_ff, 300.0), abs=5e-4)
+        assert k_ff == 1.0 or np.sign(np.angle(H)) == np.sign(k_ff - 1.0)
+    assert abs(RE.feedforward_H(w, 4e-3, 1.0, 300.0) - 1) < 0.05 < abs(RE.feedforward_H(w, 4e-3, 0.8, 300.0) - 1)
+    # friction compensation: no friction (a_f 0) is the cascade; at a constant speed V the friction and its
+    # compensation shift the position error by (1 - k) a_f tau / w_v, opposite for -V; k = 1 removes it; at rest
+    # the joint sticks within a_f tau / w_v of the command
+    tau, fv, wv = 2e-3, 500.0, 2 * math.pi * 500.0
+    fc = dict(tau_s=[tau, tau], f_v_hz=fv, a_f_rad_s2=[0.0, 0.0], k_comp=[0.5, 0.5])
+    lin = RE.actuate("friction_comp_servo", fc, t, cmd)[:, 3]
+    assert _ratio(t, lin, x, w) == pytest.approx(RE.cascade_H(w, tau, fv), abs=5e-4)
+    cog = dict(fc, gear=[1.0, 1.0], detents=[1, 1], a_cog_rad_s2=[0.0, 0.0], cog_phase=[0.0] * 4)
+    assert np.allclose(lin, RE.actuate("cogging_servo", cog, t, cmd)[:, 3], atol=2e-4 * 0.15)
+    a_f = 200.0
+    sel = (t > 0.2) & (t < 0.4)
+    for k in (0.5, 1.0, 1.5):
+        p = dict(fc, a_f_rad_s2=[20.0, a_f], k_comp=[k, k])
+        for V in (2.0, -2.0):
+            d = (RE.actuate("friction_comp_servo", p, t, ramp(V, 0.5)) - RE.actuate("friction_comp_servo", fc, t,
+                                                                                   ramp(V, 0.5)))[:, 3]
+            assert d[sel].mean() == pytest.approx(-np.sign(V) * (1 - k) * a_f * tau / wv, abs=1e-3 * a_f * tau / wv)
+            q = RE.actuate("friction_comp_servo", p, t, ramp(V, 0.5))[:, 3]
+            rest = t > 0.8
+            assert np.ptp(q[rest]) == 0.0 and 0.0 < abs(q[rest][0] - 0.5 * V) <= a_f * tau / wv * (1 + 1e-9)
+    # moving through a sinusoid, a glitch at each reversal: the deviation from the friction-free response is largest
+    # near the joint's reversals (|x'| low), small mid-stroke, bounded by the friction's error swing 2 a_f tau / w_v
+    p = dict(fc, a_f_rad_s2=[20.0, a_f], k_comp=[1.0, 1.0])
+    dev = np.abs(RE.actuate("friction_comp_servo", p, t, cmd)[:, 3] - lin)[late]
+    ph = np.abs(np.cos(w * t[late]))          # |x'| / (A w) in steady state
+    assert 0.2 * a_f * tau / wv < dev.max() <= 2 * a_f * tau / wv
+    assert dev[ph > 0.9].max() < 0.5 * dev[ph < 0.4].max()
+    # two-mode bar: with e = 0 the torsion alone (Theta'' drives phi only) and the bending alone (s X'' drives u);
+    # with e the coupled response (K - w^2 M + i w C) y = w^2 M (s X, Theta); no drive, no motion
+    t2 = -0.05 + np.arange(int(1.5 / dt)) * dt
+    w2 = 2.4 * 10 * math.pi
+    th = -0.2 * envelope(t2, 0.2, 100.0) * np.sin(w2 * t2)
+    X = -0.003 * envelope(t2, 0.2, 100.0) * np.sin(w2 * t2)
+    pc = dict(f_b_hz=30.0, f_t_hz=25.0, zeta_b=0.05, zeta_t=0.1, e_m=0.0, r_g_m=0.035, s=0.1)
+    tr = RE.plate_trajectory(t2, X * 0, th, "bar_coupled_modes", pc)
+    assert np.allclose(tr, RE.plate_trajectory(t2, X * 0, th, "torsion_offset", dict(f_c_hz=25.0, zeta=0.1, e_m=0.0,
+                                                                                    r_g_m=0.035)), atol=1e-9)
+    tr = RE.plate_trajectory(t2, X, th * 0, "bar_coupled_modes", pc, bar_length_m=0.5)
+    assert np.allclose(tr, RE.plate_trajectory(t2, X, th * 0, "bar_bending", dict(f_b_hz=30.0, zeta=0.05, e_m=0.0,
+                                                                                 s=0.1), bar_length_m=0.5), atol=1e-9)
+    assert np.allclose(RE.plate_trajectory(t2, X * 0, th * 0, "bar_coupled_modes", pc),
+                       RE.plate_trajectory(t2, X * 0, th * 0), atol=0)
+    pc = dict(pc, e_m=0.006)
+    tr = RE.plate_trajectory(t2, X, th, "bar_coupled_modes", pc, bar_length_m=0.5)
+    M, C, K = RE.coupled_modes_matrices(pc)
+    Y = np.linalg.solve(K - w2 ** 2 * M + 1j * w2 * C, w2 ** 2 * M @ np.array([0.1 * 0.003 / 0.2, 1.0]))  # / Theta
+    assert _ratio(t2, tr[:, 2], th, w2, t_from=0.8) == pytest.approx(Y[0], abs=0.01 * abs(Y[0]))
+    assert _ratio(t2, tr[:, 3] - th, th, w2, t_from=0.8) == pytest.approx(Y[1], abs=0.01 * abs(Y[1]))
+    assert np.allclose(tr[:, 4], -1.5 / 0.5 * tr[:, 2])
+    # the coupling moves the modes: free vibration at the roots of det(K - w^2 M) (ring-down after the drive stops)
+    th_s = -0.2 * envelope(t2, 0.2, 0.5) * np.sin(w2 * t2)
+    ring = RE.plate_trajectory(t2, X * 0, th_s, "bar_coupled_modes", dict(pc, zeta_b=0.0, zeta_t=0.0))[:, 3] - th_s
+    wr = np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real) / (2 * math.pi)
+    sel = t2 > 0.8
+    f = np.fft.rfftfreq(2 ** 20, dt)
+    spec = np.abs(np.fft.rfft(ring[sel] * np.hanning(sel.sum()), 2 ** 20))
+    peaks = sorted(f[i] for i in _peaks(spec, 2))
+    assert peaks == pytest.approx(sorted(wr), abs=0.3)
+    assert min(abs(wr - 25.0)) > 0.3 and min(abs(wr - 30.0)) > 0.3
+    # rocking: beta / X = (h / r_y^2) w^2 / (w_r^2 - w^2 + 2 i zeta w_r w); Theta and the heave are the joint's;
+    # h = 0 is the rigid plate
+    pr = dict(f_r_hz=40.0, zeta=0.05, h_m=0.01, r_y_m=0.03)
+    tr = RE.plate_trajectory(t2, X, th, "plate_rocking", pr)
+    wr = 2 * math.pi * 40.0
+    Hb = 0.01 / 0.03 ** 2 * w2 ** 2 / (wr ** 2 - w2 ** 2 + 2j * 0.05 * wr * w2)
+    assert _ratio(t2, tr[:, 4], X, w2, t_from=0.8) == pytest.approx(Hb, abs=0.01 * abs(Hb))
+    assert np.allclose(tr[:, 3], th) and np.allclose(tr[:, 2], 0.0)
+    assert np.array_equal(RE.plate_trajectory(t2, X, th, "plate_rocking", dict(pr, h_m=0.0)),
+                          RE.plate_trajectory(t2, X, th))
+    # the draws stay in the documented ranges
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        f_, c, b, r = (RE.draw_params(n, rng) for n in ("feedforward_servo", "friction_comp_servo",
+                                                          "bar_coupled_modes", "plate_rocking"))
+        assert all(2e-3 <= v <= 6e-3 for v in f_["tau_s"]) and all(0.8 <= k <= 1.2 for k in f_["k_ff"])
+        assert 150 <= f_["f_v_hz"] <= 500 and all(1e-3 <= v <= 4e-3 for v in c["tau_s"]) and 300 <= c["f_v_hz"] <= 800
+        assert 10 <= c["a_f_rad_s2"][0] <= 30 and 100 <= c["a_f_rad_s2"][1] <= 300
+        assert all(0.5 <= k <= 1.5 for k in c["k_comp"])
+        assert 18 <= b["f_b_hz"] <= 35 and 18 <= b["f_t_hz"] <= 35 and 0.02 <= b["zeta_b"] <= 0.08
+        assert 0.02 <= b["zeta_t"] <= 0.1 and 0.002 <= b["e_m"] <= 0.008 and 0.03 <= b["r_g_m"] <= 0.04
+        assert 0.05 <= b["s"] <= 0.15 and 25 <= r["f_r_hz"] <= 60 and 0.02 <= r["zeta"] <= 0.1
+        assert 0.005 <= r["h_m"] <= 0.015 and 0.025 <= r["r_y_m"] <= 0.035
+    assert {f: RE.FORMS[f][2] for f in RE.forms(split="fresh5")} == dict.fromkeys(
+        ("feedforward_servo", "friction_comp_servo", "bar_coupled_modes", "plate_rocking"), "fresh5")
+    assert {RE.FORMS[f][1] for f in RE.forms(split="fresh5")} == {"actuation", "object_dynamics"}
+
+
 def test_compliance_forms_move_the_plate_off_the_joints():
     dt = 2.5e-5
     t = -0.05 + np.arange(int(1.5 / dt)) * dt

@@ -2,12 +2,13 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of six splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of seven splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
-them; ``fresh3`` forms likewise after the third round and ``fresh4`` forms after the fourth.
+them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth and ``fresh5`` forms
+after the fifth.
 
 Ranges (drawn uniformly) and why:
 
@@ -119,6 +120,38 @@ its encoder's counts)
                     for an acceleration of w_v quantum / tau, at most ~5000 rad/s^2 on joint 4, within its 6000). The
                     output hunts: at rest it dithers on the count boundary nearest the command; moving, each count
                     jolts the velocity loop
+fresh5 (written after the fifth round (the object stage driven by the measured plate beyond its sinusoid), before
+any diagnosis ran on them; servos whose error is not a lag, and plate compliances in modes the library has not)
+  feedforward_servo a position loop with velocity feed-forward: v_ref = k_ff x' + (x - q) / tau, a velocity loop of
+                    bandwidth f_v: H = w_v (k_ff s + 1 / tau) / (s^2 + w_v s + w_v / tau); k_ff 0.8-1.2 (a hand-set
+                    feed-forward gain, drives' default 100 %, retuned by +-20 % for a load), tau 2-6 ms (with
+                    feed-forward the position gain is kept low), f_v 150-500 Hz: k_ff < 1 lags by about
+                    (1 - k_ff) w tau, k_ff > 1 leads (no other form leads)
+  friction_comp_servo  the cascade of cogging_servo (tau 1-4 ms, f_v 300-800 Hz) against the joint's Coulomb
+                    friction a_f sgn(q') (sticking at q' = 0 while the loop's drive is below a_f), with a friction
+                    feed-forward k a_f sgn(x') on the commanded velocity's sign, mis-set: k 0.5-1.5 (gear friction
+                    changes by +-50 % with temperature and load, the compensation is tuned once). a_f 5-15 % of the
+                    joint's rated acceleration (a third of its peak, config/arm.yaml): 10-30 rad/s^2 (joints 1-3),
+                    100-300 rad/s^2 (joint 4) (Coulomb friction of harmonic and planetary gearboxes, 5-15 % of their
+                    rated torque). Moving at a constant speed it leaves a position error (1 - k) a_f tau / w_v; the
+                    friction flips at the joint's reversal, the compensation at the command's, one lag earlier: a
+                    glitch at each reversal (a 'quadrant glitch'), up to 2 a_f tau / w_v: 0.03-0.9 % of joint 4's
+                    amplitude
+  bar_coupled_modes the bar's bending (tip deflection u) and torsion (phi) together, coupled by the plate's centre of
+                    mass off the bar axis by e (the mass matrix m [[1, e], [e, r_g^2]]): M y'' + C y' + K y =
+                    -M (s X'', Theta''), y = (u, phi), K = m diag(w_b^2, r_g^2 w_t^2), C = m diag(2 zeta_b w_b,
+                    r_g^2 2 zeta_t w_t); the plate rises by u, pitches by -1.5 u / L_bar and twists by phi. Uncoupled
+                    f_b, f_t 18-35 Hz each (the ranges of bar_bending and torsion_kv: a 0.5 m bar of 15-25 mm section
+                    with a 100 mm plate), zeta_b 0.02-0.08, zeta_t 0.02-0.1 (metal structures), e 2-8 mm, r_g 30-40
+                    mm, s 0.05-0.15 (as torsion_offset and bar_bending). Two modes at once, each in the other's
+                    motion (the library has one mode, driven by Theta'' or by X'')
+  plate_rocking     the plate rocking on its hub about y (the bracket's tilting compliance, not the bar's): beta'' +
+                    2 zeta w_r beta' + w_r^2 beta = -(h / r_y^2) X'', h 5-15 mm (the centre of mass of plate and
+                    object above the hub's rocking axis: plate thickness, object, the hub's height), r_y 25-35 mm
+                    (radius of gyration of the 100 mm plate with its load about that axis; 100 / sqrt 12 = 29 mm for
+                    the bare plate), f_r 25-60 Hz (a short bracket is stiffer than the 0.5 m bar), zeta 0.02-0.1:
+                    a pitch, no heave, driven by the linear acceleration (bar_bending pitches with the heave;
+                    joint 4's Theta'' moves no mass about y)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -170,6 +203,10 @@ FORMS = {
     "cogging_servo": ("actuation", "actuation", "fresh4"),
     "gear_mesh_mode": ("actuation", "actuation", "fresh4"),
     "encoder_quantized_servo": ("actuation", "actuation", "fresh4"),
+    "feedforward_servo": ("actuation", "actuation", "fresh5"),
+    "friction_comp_servo": ("actuation", "actuation", "fresh5"),
+    "bar_coupled_modes": ("plate_compliance", "object_dynamics", "fresh5"),
+    "plate_rocking": ("plate_compliance", "object_dynamics", "fresh5"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -262,6 +299,16 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(tau_s=[u(2e-3, 5e-3), u(2e-3, 5e-3)], ti_per_tau=[u(5.0, 15.0), u(5.0, 15.0)],
                     quant_frac=[u(0.005, 0.02), u(0.005, 0.02)], f_v_hz=u(150.0, 400.0), servo_hz=u(1000.0, 4000.0),
                     enc_phase=[u(0.0, 1.0) for _ in range(4)])
+    if form == "feedforward_servo":
+        return dict(tau_s=[u(2e-3, 6e-3), u(2e-3, 6e-3)], k_ff=[u(0.8, 1.2), u(0.8, 1.2)], f_v_hz=u(150.0, 500.0))
+    if form == "friction_comp_servo":
+        return dict(tau_s=[u(1e-3, 4e-3), u(1e-3, 4e-3)], f_v_hz=u(300.0, 800.0),
+                    a_f_rad_s2=[u(10.0, 30.0), u(100.0, 300.0)], k_comp=[u(0.5, 1.5), u(0.5, 1.5)])
+    if form == "bar_coupled_modes":
+        return dict(f_b_hz=u(18, 35), f_t_hz=u(18, 35), zeta_b=u(0.02, 0.08), zeta_t=u(0.02, 0.1),
+                    e_m=u(0.002, 0.008), r_g_m=u(0.030, 0.040), s=u(0.05, 0.15))
+    if form == "plate_rocking":
+        return dict(f_r_hz=u(25, 60), zeta=u(0.02, 0.1), h_m=u(0.005, 0.015), r_y_m=u(0.025, 0.035))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -290,6 +337,13 @@ def pi_cascade_H(omega: float, tau_s: float, ti_s: float, f_v_hz: float) -> comp
     wv, s = 2 * math.pi * f_v_hz, 1j * omega
     k = wv / tau_s
     return k * (s + 1 / ti_s) / (s ** 3 + wv * s * s + k * s + k / ti_s)
+
+
+def feedforward_H(omega: float, tau_s: float, k_ff: float, f_v_hz: float) -> complex:
+    """A position loop with velocity feed-forward (v_ref = k_ff x' + e / tau) around a velocity loop of bandwidth
+    f_v: w_v (k_ff s + 1 / tau) / (s^2 + w_v s + w_v / tau)."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    return wv * (k_ff * s + 1 / tau_s) / (s * s + wv * s + wv / tau_s)
 
 
 def _lfilter_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
@@ -381,6 +435,40 @@ def _quantized_pi(x, dt, tau, ti, wv, quantum, phase, ts):
     return y
 
 
+@nb.njit(cache=True)
+def _friction_servo(x, dt, tau, wv, a_f, a_comp):
+    """q'' = w_v ((x - q) / tau - q') + a_comp sgn(x') - a_f sgn(q'), sticking at q' = 0 while
+    |w_v (x - q) / tau + a_comp sgn(x')| <= a_f; each step exact for the velocity loop with its reference and the
+    torques held at the midpoint (reference from the midpoint predictor of q), a reversal ending the step's motion
+    where q' reaches 0. From rest at the nominal pose."""
+    y = np.zeros_like(x)
+    q, v = 0.0, 0.0
+    a = math.exp(-wv * dt)
+    for i in range(1, len(x)):
+        dx = x[i] - x[i - 1]
+        comp = a_comp * (1.0 if dx > 0 else (-1.0 if dx < 0 else 0.0))
+        vref = (0.5 * (x[i - 1] + x[i]) - (q + 0.5 * dt * v)) / tau
+        if v == 0.0:
+            drive = wv * vref + comp
+            if abs(drive) <= a_f:
+                y[i] = q
+                continue
+            sg = 1.0 if drive > 0 else -1.0
+        else:
+            sg = 1.0 if v > 0 else -1.0
+        vinf = vref + (comp - a_f * sg) / wv
+        vn = vinf + (v - vinf) * a
+        if v != 0.0 and vn * sg < 0.0:   # q' reaches 0 within the step: stop there
+            t0 = -math.log(vinf / (vinf - v)) / wv
+            q += vinf * t0 + (v - vinf) * (1.0 - math.exp(-wv * t0)) / wv
+            v = 0.0
+        else:
+            q += vinf * dt + (v - vinf) * (1.0 - a) / wv
+            v = vn
+        y[i] = q
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -444,6 +532,13 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             out[:, j] = _quantized_pi(np.ascontiguousarray(dq[:, j]), dt, tau, p["ti_per_tau"][g] * tau,
                                       2 * math.pi * p["f_v_hz"], p["quant_frac"][g] * amp, p["enc_phase"][j],
                                       1.0 / p["servo_hz"])
+        elif form == "feedforward_servo":
+            wv, tau = 2 * math.pi * p["f_v_hz"], p["tau_s"][g]
+            out[:, j] = _lfilter_ct([wv * p["k_ff"][g], wv / tau], [1.0, wv, wv / tau], dq[:, j], dt)
+        elif form == "friction_comp_servo":
+            a_f = p["a_f_rad_s2"][g]
+            out[:, j] = _friction_servo(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], 2 * math.pi * p["f_v_hz"],
+                                        a_f, p["k_comp"][g] * a_f)
         else:
             raise ValueError(f"{form!r} is not an actuation form")
     return out
@@ -471,6 +566,48 @@ def _mode(force, dt, wn, zeta):
         ddu[i] = force[i] - 2 * zeta * wn * du[i] - wn * wn * u[i]
     ddu[0] = force[0]
     return u, du, ddu
+
+
+@nb.njit(cache=True)
+def _modes2(f1, f2, dt, A0, A1):
+    """y'' = (f1, f2) - A1 y' - A0 y for y = (u, phi) from rest (RK2 midpoint, forcing linear between samples), the
+    mass matrix already taken out (A0 = M^-1 K, A1 = M^-1 C). Returns y, y', y'' (n, 2) each."""
+    n = len(f1)
+    y = np.zeros((n, 2))
+    dy = np.zeros((n, 2))
+    ddy = np.zeros((n, 2))
+    a0 = np.empty(2)
+    am = np.empty(2)
+    ym = np.empty(2)
+    vm = np.empty(2)
+    for i in range(1, n):
+        fa = (f1[i - 1], f2[i - 1])
+        fm = (0.5 * (f1[i - 1] + f1[i]), 0.5 * (f2[i - 1] + f2[i]))
+        for r in range(2):
+            a0[r] = fa[r] - A1[r, 0] * dy[i - 1, 0] - A1[r, 1] * dy[i - 1, 1] - A0[r, 0] * y[i - 1, 0] \
+                - A0[r, 1] * y[i - 1, 1]
+        for r in range(2):
+            ym[r] = y[i - 1, r] + 0.5 * dt * dy[i - 1, r]
+            vm[r] = dy[i - 1, r] + 0.5 * dt * a0[r]
+        for r in range(2):
+            am[r] = fm[r] - A1[r, 0] * vm[0] - A1[r, 1] * vm[1] - A0[r, 0] * ym[0] - A0[r, 1] * ym[1]
+        for r in range(2):
+            y[i, r] = y[i - 1, r] + dt * vm[r]
+            dy[i, r] = dy[i - 1, r] + dt * am[r]
+        for r in range(2):
+            ddy[i, r] = (f1[i], f2[i])[r] - A1[r, 0] * dy[i, 0] - A1[r, 1] * dy[i, 1] - A0[r, 0] * y[i, 0] \
+                - A0[r, 1] * y[i, 1]
+    ddy[0, 0], ddy[0, 1] = f1[0], f2[0]
+    return y, dy, ddy
+
+
+def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M, C, K (per unit mass) of bar_coupled_modes for y = (u, phi)."""
+    wb, wt, e, r2 = 2 * math.pi * p["f_b_hz"], 2 * math.pi * p["f_t_hz"], p["e_m"], p["r_g_m"] ** 2
+    M = np.array([[1.0, e], [e, r2]])
+    C = np.diag([2 * p["zeta_b"] * wb, r2 * 2 * p["zeta_t"] * wt])
+    K = np.diag([wb * wb, r2 * wt * wt])
+    return M, C, K
 
 
 def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str | None = None, p: dict | None = None,
@@ -507,6 +644,26 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         out[:, 4] += k * u
         out[:, 9] += k * du
         out[:, 14] += k * ddu
+    elif form == "bar_coupled_modes":
+        # base acceleration in (u, phi): the misalignment's s X'' at the bar tip, Theta''; forcing -M a_base, so
+        # y'' = -a_base - M^-1 (C y' + K y)
+        M, C, K = coupled_modes_matrices(p)
+        Mi = np.linalg.inv(M)
+        y, dy, ddy = _modes2(np.ascontiguousarray(-p["s"] * ddX), np.ascontiguousarray(-ddth), dt, Mi @ K, Mi @ C)
+        k = -1.5 / bar_length_m
+        out[:, 2], out[:, 7], out[:, 12] = y[:, 0], dy[:, 0], ddy[:, 0]
+        out[:, 4] += k * y[:, 0]
+        out[:, 9] += k * dy[:, 0]
+        out[:, 14] += k * ddy[:, 0]
+        out[:, 3] += y[:, 1]
+        out[:, 8] += dy[:, 1]
+        out[:, 13] += ddy[:, 1]
+    elif form == "plate_rocking":
+        wn = 2 * math.pi * p["f_r_hz"]
+        b, db, ddb = _mode(np.ascontiguousarray(-p["h_m"] / p["r_y_m"] ** 2 * ddX), dt, wn, p["zeta"])
+        out[:, 4] += b
+        out[:, 9] += db
+        out[:, 14] += ddb
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     return out
