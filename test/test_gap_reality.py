@@ -738,3 +738,13 @@ def test_scoring_reads_todays_and_per_stage_reports():
     assert h["both_named"] == 1.0 and h["false_alarm_rate"] == 1.0 and h["right_stage"] == pytest.approx(2 / 3)
     assert h["confusion_stage"]["actuation+sensing"] == {"actuation+sensing": 1}
     assert c["outside_not_blamed"] == 1.0 and c["right_stage"] == 1.0
+
+
+def test_a_two_effect_case_draws_from_the_stages_its_split_has():
+    from peel_ros.core.reality.cases import draw_case
+    for i in range(20):
+        c = draw_case(np.random.default_rng([5, i]), "fresh5", 5, kind="two")
+        assert sorted(e["stage"] for e in c["effects"]) == ["actuation", "object_dynamics"]
+        assert all(RE.FORMS[e["form"]][2] == "fresh5" for e in c["effects"])
+    with pytest.raises(ValueError, match="fresh4"):
+        draw_case(np.random.default_rng(0), "fresh4", 5, kind="two")

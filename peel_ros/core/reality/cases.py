@@ -40,7 +40,11 @@ def draw_case(rng: np.random.Generator, split: str, n_runs: int = 5, kind: str |
         pool = [f for f in RE.forms(split=split) if RE.FORMS[f][0] != "outside"]
         eff = [str(rng.choice(pool))]
     elif kind == "two":
-        stages = list(rng.choice(RE.STAGES, 2, replace=False))
+        # two of the stages the split has in-library forms for (every stage in the splits that have all three)
+        have = [st for st in RE.STAGES if any(RE.FORMS[f][0] != "outside" for f in RE.forms(split=split, stage=st))]
+        if len(have) < 2:
+            raise ValueError(f"split {split}: kind 'two' needs in-library forms in two stages, has {have}")
+        stages = list(rng.choice(RE.STAGES if len(have) == len(RE.STAGES) else have, 2, replace=False))
         for st in stages:
             pool = [f for f in RE.forms(split=split, stage=st) if RE.FORMS[f][0] != "outside"]
             eff.append(str(rng.choice(pool)))
