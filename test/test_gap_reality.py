@@ -322,9 +322,9 @@ def _crossing_hz(t, y):
     return (len(tc) - 1) / (2.0 * (tc[-1] - tc[0]))
 
 
-def test_fresh4_actuation_forms_match_their_physics():
-    from scipy import signal
-
+def _servo_bench():
+    """The grid, the ramped sinusoidal command, a constant-speed joint-4 command and joint 4's command of the
+    servo-form tests."""
     dt = 2.5e-5
     t = -0.05 + np.arange(int(1.2 / dt)) * dt
     w = 2.2 * 10 * math.pi
@@ -336,8 +336,13 @@ def test_fresh4_actuation_forms_match_their_physics():
     def ramp(v, stop=100.0):  # joint 4 at a constant speed v from t = 0 to stop, then held
         return lambda tq: np.clip(tq, 0.0, stop)[:, None] * np.array([0.0, 0.0, 0.0, v])
 
-    x = cmd(t)[:, 3]
-    late = t > 0.5
+    return dt, t, w, amp, cmd, ramp, cmd(t)[:, 3], t > 0.5
+
+
+def test_fresh4_actuation_forms_match_their_physics():
+    from scipy import signal
+
+    dt, t, w, amp, cmd, ramp, x, late = _servo_bench()
     # cogging: without it, the cascade (position loop tau around a velocity loop f_v); at a constant joint speed
     # v, a ripple at k v, k = detents x gear per joint radian, of the torque's amplitude through the loop's
     # disturbance response a / |s^2 + w_v s + w_v / tau|; with a sinusoid, at most a tau / w_v (w_v tau >= 4:
@@ -426,19 +431,7 @@ def _peaks(spec, n):
 
 
 def test_fresh5_forms_match_their_physics():
-    dt = 2.5e-5
-    t = -0.05 + np.arange(int(1.2 / dt)) * dt
-    w = 2.2 * 10 * math.pi
-    amp = np.array([0.01, -0.02, 0.01, 0.15])
-
-    def cmd(tq, stop=100.0):
-        return envelope(tq, 0.2, stop)[:, None] * np.sin(w * tq)[:, None] * amp
-
-    def ramp(v, stop=100.0):  # joint 4 at a constant speed v from t = 0 to stop, then held
-        return lambda tq: np.clip(tq, 0.0, stop)[:, None] * np.array([0.0, 0.0, 0.0, v])
-
-    x = cmd(t)[:, 3]
-    late = t > 0.5
+    dt, t, w, amp, cmd, ramp, x, late = _servo_bench()
     # feed-forward: its transfer function; k_ff = 1 tracks to within s^2 / (w_v / tau) (a lead-lag about 1),
     # k_ff 0.8 lags and 1.2 leads
     for k_ff in (0.8, 1.0, 1.2):
