@@ -220,14 +220,7 @@ def _ratio(t, y, x, w, t_from=0.6):
 
 
 def test_actuation_forms_match_their_transfer_functions():
-    dt = 2.5e-5
-    t = -0.05 + np.arange(int(1.2 / dt)) * dt
-    w = 2.2 * 10 * math.pi
-    amp = np.array([0.01, -0.02, 0.01, 0.15])
-
-    def cmd(tq):
-        return envelope(tq, 0.2, 100.0)[:, None] * np.sin(w * tq)[:, None] * amp
-
+    dt, t, w, amp, cmd, _, _, _ = _servo_bench()
     p = dict(f_n_hz=[15.0, 20.0], zeta=[0.3, 0.45])
     q = RE.actuate("servo2_resonant", p, t, cmd)
     for j, g in ((0, 0), (3, 1)):
@@ -272,14 +265,7 @@ def test_actuation_forms_match_their_transfer_functions():
 
 
 def test_fresh3_actuation_forms_match_their_physics():
-    dt = 2.5e-5
-    t = -0.05 + np.arange(int(1.2 / dt)) * dt
-    w = 2.2 * 10 * math.pi
-    amp = np.array([0.01, -0.02, 0.01, 0.15])
-
-    def cmd(tq):
-        return envelope(tq, 0.2, 100.0)[:, None] * np.sin(w * tq)[:, None] * amp
-
+    dt, t, w, amp, cmd, _, _, _ = _servo_bench()
     x = cmd(t)[:, 3]
     # interpolated set-points: one period late, low-passed by the triangle's sinc^2, then the lag; the joint
     # velocity is piecewise constant before the lag (its steps are what shakes the sheet)

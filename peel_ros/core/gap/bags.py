@@ -249,19 +249,20 @@ def plate_residual(t: np.ndarray, theta: np.ndarray, x: np.ndarray, w: float, t_
     Rf *= np.exp(2j * math.pi * f * eps)[:, None]
     iw = (2j * math.pi * f)[:, None]
     ts = np.arange(0.0, duration_s + 2 * dt, dtf)
-    j = np.arange(len(ts)) - k0
-    ok = (j >= 0) & (j < n * UPSAMPLE)
+    idx = np.arange(len(ts)) - k0
+    ok = (idx >= 0) & (idx < n * UPSAMPLE)
     v, dv, ddv = (np.zeros((2, len(ts))) for _ in range(3))
     for k, a in enumerate((v, dv, ddv)):
-        a[:, ok] = (UPSAMPLE * np.fft.irfft(Rf * iw ** k, nf * UPSAMPLE, axis=0))[j[ok]].T
+        a[:, ok] = (UPSAMPLE * np.fft.irfft(Rf * iw ** k, nf * UPSAMPLE, axis=0))[idx[ok]].T
     L = max(settle_s - ramp_s, dt)
     u = np.clip((ts - ramp_s) / L, 0.0, 1.0)
     inside = (u > 0) & (u < 1)
     W = 0.5 - 0.5 * np.cos(math.pi * u)
     dW = np.where(inside, 0.5 * math.pi / L * np.sin(math.pi * u), 0.0)
     ddW = np.where(inside, 0.5 * (math.pi / L) ** 2 * np.cos(math.pi * u), 0.0)
-    out = np.column_stack([W * v[j] if k == 0 else (dW * v[j] + W * dv[j]) if k == 1 else
-                           (ddW * v[j] + 2 * dW * dv[j] + W * ddv[j]) for j in range(2) for k in range(3)])
+    # rows (Theta, Theta', Theta'', X, X', X'') of W r, the fade-in W times the residual r
+    out = np.column_stack([c for j in range(2) for c in
+                           (W * v[j], dW * v[j] + W * dv[j], ddW * v[j] + 2 * dW * dv[j] + W * ddv[j])])
     return PlateResidual(dtf, tuple(map(tuple, out.tolist())))
 
 

@@ -562,8 +562,7 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
     shaken = np.isfinite(harm) & (harm > cfg.max_plate_harmonic_accel)
     od = out["object_dynamics"]
     od["attributed_to"] = None
-    if cfg.attribute_plate_harmonics and od["effect"] == "unexplained" and shaken.mean() >= 0.5 and \
-            out["actuation"]["effect"] not in ("none", "unexplained"):
+    if cfg.attribute_plate_harmonics and od["effect"] == "unexplained" and shaken.mean() >= 0.5 and act_named:
         od.update(effect="none", attributed_to="actuation")
     out["_object_side"] = dict(chosen=chosen, cand=cc)
     return out

@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 
 
-
 def _plate_beyond(pm: dict) -> str:
     """The measured plate's acceleration beyond its sinusoid, and whether the object stage was driven by it."""
     v = pm.get("harmonic_accel_ratio")
