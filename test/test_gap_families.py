@@ -80,7 +80,8 @@ def test_actuation_filter_matches_its_frequency_response():
     """The discrete-time filter (time domain, 1 kHz) against the analytic H of the same model."""
     dt = 1e-3
     for model in (TRUE, SV.ServoModel("first_order", 0.0, ((0.01,), (0.02,), (0.0,), (0.03,))),
-                  SV.ServoModel("delay", 0.0237, (None,) * 4)):
+                  SV.ServoModel("delay", 0.0237, (None,) * 4),
+                  SV.ServoModel("lead_lag+delay", 0.004, ((0.004, 0.006), (0.02, 0.01), (0.01, 0.01), (0.003, 0.0)))):
         for w in (0.5 * WN, 2.0 * WN):
             f = SV.ActuationFilter(model, dt, np.full(4, 0.3))
             t = np.arange(0, 3.0, dt)
@@ -92,6 +93,45 @@ def test_actuation_filter_matches_its_frequency_response():
             for j in range(4):
                 h = np.mean((y[m, j] - 0.3) * e) / np.mean((u[m, j] - 0.3) * e)
                 assert abs(h - model.H(w)[j]) < 0.01 + 0.02 * abs(model.H(w)[j]), (model.form, w, j)
+
+
+def test_lead_lag_fits_a_feed_forward_servo_written_elsewhere():
+    """A position loop with velocity feed-forward (the reality's own transfer function, not the library's) leads
+    the command when its gain is set above 100 %: only the lead-lag forms reach the scatter, and the fit says so
+    (T_z > tau on every joint, the servo dominant, not the delay)."""
+    from peel_ros.core.gap.fit import _servo_parameters
+    from peel_ros.core.reality.effects import feedforward_H
+
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    rng = np.random.default_rng(7)
+    sd = 0.001
+    tau, k_ff = np.array([0.003, 0.005, 0.004, 0.004]), np.array([1.2, 1.15, 1.2, 1.15])
+    H = np.array([[feedforward_H(w, tau[j], k_ff[j], 300.0) for j in range(4)] for w in om])
+    assert np.all(np.angle(H) > 0)   # it leads: no lag-only form can have this phase
+    H = H + sd * (rng.normal(size=H.shape) + 1j * rng.normal(size=H.shape))
+    sig = np.full(H.shape, sd)
+    fam, runs, _ = _family(H, sig, om)
+    assert fam["servo_form"].startswith("lead_lag") and fam["chosen"] == fam["servo_form"]
+    best = fam["forms"][fam["chosen"]]["full"]
+    assert best["chi2"] / best["n_res"] < 3.0
+    for form in ("delay", "first_order+delay", "second_order+delay"):
+        f = fam["forms"][form]["full"]
+        assert f["chi2"] / f["n_res"] > 30 * best["chi2"] / best["n_res"], form
+    m = best["model"]
+    assert all(p[1] > p[0] for p in m.joints)
+    assert SV.delay_share(m, om, np.array([r.c_cmd for r in runs])) < 0.5
+    p = _servo_parameters(fam, fam["chosen"])
+    assert p["t_z_joint4"]["unit"] == "ms" and p["t_z_joint4"]["fitted_value"] == pytest.approx(m.joints[3][1] * 1e3)
+    # the net lead T_z - tau - delay is the low-frequency phase over omega of the true servo
+    H0 = np.array([feedforward_H(om[0], tau[j], k_ff[j], 300.0) for j in range(4)])
+    for j in range(4):
+        lead = p[f"net_lead_joint{j + 1}"]
+        assert lead["identifiable"] and lead["value"] == pytest.approx(np.angle(H0[j]) / om[0] * 1e3, rel=0.15)
+    # at one frequency tau and T_z of a joint are two numbers from one gain and one phase: not separable
+    f1 = _family(H[[2] * 5], sig[[2] * 5], np.full(5, om[2]))[0]
+    assert not f1["forms"]["lead_lag"]["fitted"]
+    p1 = _servo_parameters(f1, "lead_lag")
+    assert p1["t_z_joint4"]["value"] is None and "tau and t_z" in p1["t_z_joint4"]["note"]
 
 
 def test_plate_through_servo():
@@ -139,11 +179,24 @@ def test_effects_file_round_trip_and_refusals(tmp_path):
     bad(("object_dynamics", "effect"), "glue", "object_dynamics.effect")
     bad(("actuation", "joints"), [{"f_n_hz": 900.0, "damping_ratio": 0.5}] * 4, "joints[0].f_n_hz")
     bad(("actuation", "joints"), [{"tau_ms": 3.0}] * 4, "joints[0].tau_ms")   # wrong key for the form
+    bad(("actuation", "form"), "lead_lag+delay", "joints[0].f_n_hz: unknown key")   # not the form's keys
     bad(("object_dynamics", "parameters"), {"adhesion_mn_per_tile": -1.0}, "adhesion_mn_per_tile")
     bad(("sensing", "parameters"), {"delay_ms": 30.0, "jitter": 1}, "sensing.parameters.jitter")
     bad(("extra",), 1, "effects.extra")
     with pytest.raises(ConfigError, match="no such effects file"):
         load_effects(tmp_path / "missing.yaml")
+    # the lead-lag form: tau_ms and t_z_ms per joint, both required, T_z in its range
+    d = json.loads(json.dumps(GOOD))
+    d["actuation"] = {"effect": "actuator_lag", "form": "lead_lag", "joints": [{"tau_ms": 4.0, "t_z_ms": 4.8}] * 4}
+    ll = parse_effects(d)
+    assert parse_effects(effects_to_dict(ll)) == ll
+    assert ll.actuation.servo_model().joints[0] == pytest.approx((0.004, 0.0048))
+    d["actuation"]["joints"] = [{"tau_ms": 4.0}] * 4
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.t_z_ms: required"):
+        parse_effects(d)
+    d["actuation"]["joints"] = [{"tau_ms": 4.0, "t_z_ms": 250.0}] * 4
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.t_z_ms: 250.0 is outside"):
+        parse_effects(d)
 
 
 @pytest.mark.parametrize("form,params,check", [

@@ -57,11 +57,18 @@ def _keys(where: str, d, allowed) -> dict:
 
 @dataclass(frozen=True)
 class JointServo:
-    """One joint's servo: first order (tau_ms) or second order (f_n_hz, damping_ratio)."""
+    """One joint's servo: first order (tau_ms), lead-lag (tau_ms, t_z_ms) or second order (f_n_hz,
+    damping_ratio)."""
 
     tau_ms: float | None = None
     f_n_hz: float | None = None
     damping_ratio: float | None = None
+    t_z_ms: float | None = None
+
+
+# a servo parameter (servo.JOINT_PARAMS) -> its key in the file and the file's unit per SI unit
+FILE_KEY = {"tau_s": ("tau_ms", 1e3), "t_z_s": ("t_z_ms", 1e3), "f_n_hz": ("f_n_hz", 1.0),
+            "damping_ratio": ("damping_ratio", 1.0)}
 
 
 @dataclass(frozen=True)
@@ -72,15 +79,13 @@ class ActuationEffect:
     joints: tuple   # 4 x (JointServo | None); None = that joint is not modelled (passes the command through)
 
     def servo_model(self) -> SV.ServoModel:
-        o = SV.order(self.form)
+        names = SV.joint_params(self.form)
         js = []
         for j in self.joints:
-            if j is None or o == 0:
+            if j is None or not names:
                 js.append(None)
-            elif o == 1:
-                js.append((j.tau_ms * 1e-3,))
             else:
-                js.append((j.f_n_hz, j.damping_ratio))
+                js.append(tuple(getattr(j, FILE_KEY[n][0]) / FILE_KEY[n][1] for n in names))
         return SV.ServoModel(self.form, self.delay_ms * 1e-3, tuple(js))
 
 
@@ -185,31 +190,26 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         if not SV.has_delay(form) and delay != 0.0:
             raise ConfigError(f"{w}.delay_ms: the form {form!r} has no delay (got {delay} ms)")
         joints = []
-        o = SV.order(form)
-        jl = a.get("joints", [None] * 4 if o == 0 else None)
+        names = SV.joint_params(form)
+        jl = a.get("joints", [None] * 4 if not names else None)
         if not isinstance(jl, list) or len(jl) != 4:
             raise ConfigError(f"{w}.joints: expected a list of 4 entries (joint1..joint4; null = not modelled)")
         for k, j in enumerate(jl):
             wj = f"{w}.joints[{k}]"
-            if j is None or o == 0:
+            if j is None or not names:
                 if j is not None:
                     raise ConfigError(f"{wj}: the form 'delay' has no joint servo parameters")
                 joints.append(None)
                 continue
-            if o == 1:
-                _keys(wj, j, ("tau_ms",))
-                if "tau_ms" not in j:
-                    raise ConfigError(f"{wj}.tau_ms: required by the form {form!r}")
-                joints.append(JointServo(tau_ms=_num(f"{wj}.tau_ms", j["tau_ms"], 0.0, 200.0)))
-            else:
-                _keys(wj, j, ("f_n_hz", "damping_ratio"))
-                for key in ("f_n_hz", "damping_ratio"):
-                    if key not in j:
-                        raise ConfigError(f"{wj}.{key}: required by the form {form!r}")
-                lo, hi = SV.RANGES["f_n_hz"]
-                zl, zh = SV.RANGES["damping_ratio"]
-                joints.append(JointServo(f_n_hz=_num(f"{wj}.f_n_hz", j["f_n_hz"], lo, hi),
-                                         damping_ratio=_num(f"{wj}.damping_ratio", j["damping_ratio"], zl, zh)))
+            keys = [FILE_KEY[n][0] for n in names]
+            _keys(wj, j, keys)
+            vals = {}
+            for n, key in zip(names, keys):
+                if key not in j:
+                    raise ConfigError(f"{wj}.{key}: required by the form {form!r}")
+                lo, hi = (FILE_KEY[n][1] * r for r in SV.RANGES[n])
+                vals[key] = _num(f"{wj}.{key}", j[key], lo, hi)
+            joints.append(JointServo(**vals))
         act = ActuationEffect(a["effect"], form, delay, tuple(joints))
     if d.get("object_dynamics") is not None:
         w = f"{where}.object_dynamics"
@@ -268,10 +268,8 @@ def effects_to_dict(ef: EffectsFile) -> dict:
         for j in a.joints:
             if j is None:
                 js.append(None)
-            elif j.tau_ms is not None:
-                js.append({"tau_ms": _round(j.tau_ms)})
             else:
-                js.append({"f_n_hz": _round(j.f_n_hz), "damping_ratio": _round(j.damping_ratio)})
+                js.append({FILE_KEY[n][0]: _round(getattr(j, FILE_KEY[n][0])) for n in SV.joint_params(a.form)})
         out["actuation"] = {"effect": a.effect, "form": a.form, "delay_ms": _round(a.delay_ms), "joints": js}
     if ef.object_dynamics is not None:
         o = ef.object_dynamics
@@ -307,15 +305,13 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
     a = st["actuation"]
     if a["effect"] not in ("none", "unexplained") and fits.get("actuation") is not None:
         m = fits["actuation"]
-        o = SV.order(m.form)
+        names = SV.joint_params(m.form)
         js = []
         for p in m.joints:
-            if p is None or o == 0:
+            if p is None or not names:
                 js.append(None)
-            elif o == 1:
-                js.append(JointServo(tau_ms=p[0] * 1e3))
             else:
-                js.append(JointServo(f_n_hz=p[0], damping_ratio=p[1]))
+                js.append(JointServo(**{FILE_KEY[n][0]: v * FILE_KEY[n][1] for n, v in zip(names, p)}))
         act = ActuationEffect(a["effect"], m.form, m.delay_s * 1e3 if SV.has_delay(m.form) else 0.0, tuple(js))
     od = st["object_dynamics"]
     if od["effect"] not in ("none", "unexplained") and fits.get("object_dynamics") is not None:

@@ -679,7 +679,8 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) -> dict:
             if full["n_par"] else []
         forms[form] = dict(full=full, loo=loo, z=zs, per_run=per_run, ms=float(per_run.mean()),
                            aic=full["chi2"] + 2 * full["n_par"], boot=boot,
-                           fitted=full["n_par"] <= full["n_res"] and not (SV.order(form) == 2 and nf < 2))
+                           fitted=full["n_par"] <= full["n_res"]
+                           and not (len(SV.joint_params(form)) == 2 and nf < 2))
 
     def choose(names):
         names = [n for n in names if forms[n]["fitted"]] or list(names)
@@ -696,6 +697,11 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) -> dict:
     return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf)
 
 
+# a servo parameter's report key, display scale and unit
+PARAM_DISPLAY = {"tau_s": ("tau", 1e3, "ms"), "t_z_s": ("t_z", 1e3, "ms"), "f_n_hz": ("f_n", 1.0, "Hz"),
+                 "damping_ratio": ("damping_ratio", 1.0, "1")}
+
+
 def _servo_parameters(fam: dict, form: str) -> dict:
     """{param: {value, uncertainty, unit, identifiable, note}} of a fitted form (display units: ms, Hz)."""
     f = fam["forms"][form]
@@ -707,8 +713,9 @@ def _servo_parameters(fam: dict, form: str) -> dict:
     def put(key, name, j, val, bvals, scale, unit):
         se = f["full"]["se"].get((name, j), float("inf"))
         ok, note = SV.identifiable(name, val, se)
-        if SV.order(form) == 2 and fam["n_freq"] < 2 and name in ("f_n_hz", "damping_ratio"):
-            ok, note = False, "one frequency point: f_n and damping ratio are not separable"
+        if len(SV.joint_params(form)) == 2 and fam["n_freq"] < 2 and name != "delay_s":
+            ok, note = False, ("one frequency point: f_n and damping ratio are not separable" if SV.order(form) == 2
+                               else "one frequency point: tau and t_z are not separable")
         unc = float(np.std(bvals)) * scale if len(bvals) > 1 else None
         out[key] = dict(value=val * scale if ok else None, uncertainty=unc if ok else None, unit=unit,
                         identifiable=bool(ok), note=note, fitted_value=val * scale)
@@ -716,18 +723,27 @@ def _servo_parameters(fam: dict, form: str) -> dict:
     if SV.has_delay(form):
         put("delay", "delay_s", None, m.delay_s, [b.delay_s for b in boot], 1e3, "ms")
     for j in range(len(mv)):
-        if SV.order(form) == 0:
+        if not SV.joint_params(form):
             break
         if not mv[j]:
             out[f"joint{j + 1}"] = dict(value=None, uncertainty=None, unit="", identifiable=False,
                                         note="the joint does not move in these runs", fitted_value=None)
             continue
-        if SV.order(form) == 1:
-            put(f"tau_joint{j + 1}", "tau_s", j, m.joints[j][0], [b.joints[j][0] for b in boot], 1e3, "ms")
-        else:
-            put(f"f_n_joint{j + 1}", "f_n_hz", j, m.joints[j][0], [b.joints[j][0] for b in boot], 1.0, "Hz")
-            put(f"damping_ratio_joint{j + 1}", "damping_ratio", j, m.joints[j][1], [b.joints[j][1] for b in boot],
-                1.0, "1")
+        for k, name in enumerate(SV.joint_params(form)):
+            key, scale, unit = PARAM_DISPLAY[name]
+            put(f"{key}_joint{j + 1}", name, j, m.joints[j][k], [b.joints[j][k] for b in boot], scale, unit)
+        if SV.servo_kind(form) == "lead_lag":
+            # the phase a lead-lag (+ delay) gives at low frequency is w (T_z - tau - delay): that net lead may be
+            # determined where its three terms are not
+            coef = {("t_z_s", j): 1.0, ("tau_s", j): -1.0, ("delay_s", None): -1.0}
+            lead = lambda mm: mm.joints[j][1] - mm.joints[j][0] - mm.delay_s
+            se = SV.combination_se(f["full"], coef)
+            ok, note = SV.identifiable("net_lead_s", lead(m), se)
+            bv = [lead(b) for b in boot]
+            unc = float(np.std(bv)) * 1e3 if len(bv) > 1 else None
+            out[f"net_lead_joint{j + 1}"] = dict(value=lead(m) * 1e3 if ok else None, uncertainty=unc if ok else None,
+                                                 unit="ms", identifiable=bool(ok), note=note,
+                                                 fitted_value=lead(m) * 1e3)
     return out
 
 

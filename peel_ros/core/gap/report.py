@@ -221,7 +221,8 @@ def fmt_params(params: dict) -> str:
             txt = f"{txt} (uncertain: {p['note']})"
         if "_joint" in k or k.startswith("joint"):
             base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
-            label = {"tau": "tau", "f_n": "f_n", "damping_ratio": "damping ratio", "": ""}.get(base, base)
+            label = {"tau": "tau", "t_z": "T_z", "net_lead": "net lead", "f_n": "f_n",
+                     "damping_ratio": "damping ratio", "": ""}.get(base, base)
             if p.get("value") is None:
                 unknown.setdefault(p.get("note") or "", {}).setdefault(label, []).append(j)
             else:

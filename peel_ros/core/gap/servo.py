@@ -2,15 +2,20 @@
 
     H_j(w) = exp(-i w d) * S_j(w),   S_j = 1                                   (form "delay")
                                       S_j = 1 / (1 + i w tau_j)                (first order)
+                                      S_j = (1 + i w T_z_j) / (1 + i w tau_j)  (lead-lag)
                                       S_j = 1 / (1 - (w/w_j)^2 + 2 i zeta_j w/w_j),  w_j = 2 pi f_n_j  (second order)
 
 identified from the measured/commanded joint ratios H_j of every run together (one run = one frequency point).
-``command_latency`` and ``actuator_lag`` are the delay- and bandwidth-dominated ends of the family.
+``command_latency`` and ``actuator_lag`` are the delay- and bandwidth-dominated ends of the family. The lead-lag
+form is a first-order loop with a zero: a position loop of time constant tau with velocity feed-forward of gain
+k_ff has T_z = k_ff tau below its velocity loop's bandwidth; T_z > tau leads the command (a feed-forward set above
+100 %), T_z < tau lags less than the plain loop. It is the only form whose phase may lead.
 ``ActuationFilter`` is the same model in discrete time, for a joint command stream (sim_robot), and
 ``plate_through_servo`` the steady plate motion a commanded sinusoid becomes through it (peel simulate).
 
 Parameter ranges (physical, docs/gap.md): delay 0-200 ms (a ROS command pipeline is 1-50 ms; 200 ms is far beyond
-any controller that still tracks the motion); tau 0-200 ms; f_n 0.5-200 Hz (joint servos of light arms sit at
+any controller that still tracks the motion); tau 0-200 ms; T_z 0-200 ms (k_ff 0-2 on the slowest loop, 0 being
+no feed-forward); f_n 0.5-200 Hz (joint servos of light arms sit at
 2-30 Hz; above 200 Hz a servo is indistinguishable from ideal at omega_p <= 15 Hz); damping ratio 0.05-3 (a
 lightly damped gear resonance to an overdamped loop that is nearly first order).
 """
@@ -21,9 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FORMS = ("delay", "first_order", "first_order+delay", "second_order", "second_order+delay")
-N_PARAMS_JOINT = {"delay": 0, "first_order": 1, "first_order+delay": 1, "second_order": 2, "second_order+delay": 2}
-RANGES = {"delay_s": (0.0, 0.2), "tau_s": (0.0, 0.2), "f_n_hz": (0.5, 200.0), "damping_ratio": (0.05, 3.0)}
+FORMS = ("delay", "first_order", "first_order+delay", "lead_lag", "lead_lag+delay", "second_order",
+         "second_order+delay")
+JOINT_PARAMS = {"delay": (), "first_order": ("tau_s",), "lead_lag": ("tau_s", "t_z_s"),
+                "second_order": ("f_n_hz", "damping_ratio")}
+RANGES = {"delay_s": (0.0, 0.2), "tau_s": (0.0, 0.2), "t_z_s": (0.0, 0.2), "f_n_hz": (0.5, 200.0),
+          "damping_ratio": (0.05, 3.0)}
 MOVING_FRAC = 0.02   # a joint whose commanded amplitude is below 2 % of the largest one is "not moving"
 
 
@@ -31,14 +39,25 @@ def has_delay(form: str) -> bool:
     return form == "delay" or form.endswith("+delay")
 
 
+def servo_kind(form: str) -> str:
+    """The joint servo of a form without its delay: delay, first_order, lead_lag or second_order."""
+    return form[:-len("+delay")] if form.endswith("+delay") else form
+
+
+def joint_params(form: str) -> tuple:
+    """Names of one joint's servo parameters in a form (in the order of ServoModel.joints[j])."""
+    return JOINT_PARAMS[servo_kind(form)]
+
+
 def order(form: str) -> int:
-    return 0 if form == "delay" else 1 if form.startswith("first") else 2
+    """The order of the joint servo's denominator (0 for a pure delay)."""
+    return {"delay": 0, "first_order": 1, "lead_lag": 1, "second_order": 2}[servo_kind(form)]
 
 
 @dataclass(frozen=True)
 class ServoModel:
-    """Fitted actuation: form, shared delay (s), per joint None (ideal / not identified) or (tau_s,) or
-    (f_n_hz, damping_ratio)."""
+    """Fitted actuation: form, shared delay (s), per joint None (ideal / not identified) or the joint's
+    parameters in the order of ``joint_params(form)``: (tau_s,), (tau_s, t_z_s) or (f_n_hz, damping_ratio)."""
 
     form: str
     delay_s: float
@@ -50,10 +69,13 @@ class ServoModel:
 
     def joint_H(self, omega: float, j: int) -> complex:
         p = self.joints[j]
-        if p is None or order(self.form) == 0:
+        kind = servo_kind(self.form)
+        if p is None or kind == "delay":
             return 1.0 + 0j
-        if order(self.form) == 1:
+        if kind == "first_order":
             return 1.0 / complex(1.0, omega * p[0])
+        if kind == "lead_lag":
+            return complex(1.0, omega * p[1]) / complex(1.0, omega * p[0])
         r = omega / (2 * math.pi * p[0])
         return 1.0 / complex(1.0 - r * r, 2.0 * p[1] * r)
 
@@ -69,12 +91,8 @@ class ServoModel:
         if has_delay(form):
             names.append(("delay_s", None))
         for j, mv in enumerate(moving):
-            if not mv:
-                continue
-            if order(form) == 1:
-                names.append(("tau_s", j))
-            elif order(form) == 2:
-                names += [("f_n_hz", j), ("damping_ratio", j)]
+            if mv:
+                names += [(n, j) for n in joint_params(form)]
         return names
 
     @classmethod
@@ -86,9 +104,9 @@ class ServoModel:
             d = float(x[0])
             k = 1
         for j, mv in enumerate(moving):
-            if not mv or order(form) == 0:
+            n = len(joint_params(form))
+            if not mv or n == 0:
                 continue
-            n = order(form)
             joints[j] = tuple(float(v) for v in x[k:k + n])
             k += n
         return cls(form, d, tuple(joints))
@@ -96,7 +114,7 @@ class ServoModel:
     def vector(self, moving) -> np.ndarray:
         x = [self.delay_s] if has_delay(self.form) else []
         for j, mv in enumerate(moving):
-            if mv and order(self.form) > 0:
+            if mv and joint_params(self.form):
                 x += list(self.joints[j])
         return np.array(x, float)
 
@@ -110,8 +128,9 @@ def moving_joints(c_cmd: np.ndarray) -> np.ndarray:
 def _starts(form: str, moving, omegas):
     nm = int(np.sum(moving))
     dl = [0.0, 0.02, 0.06] if has_delay(form) else [None]
-    per = {0: [()], 1: [(0.003,), (0.02,), (0.08,)],
-           2: [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)]}[order(form)]
+    per = {"delay": [()], "first_order": [(0.003,), (0.02,), (0.08,)],
+           "lead_lag": [(t, k * t) for t in (0.003, 0.02, 0.08) for k in (0.5, 1.5)],
+           "second_order": [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)]}[servo_kind(form)]
     for d in dl:
         for p in per:
             yield np.array(([d] if d is not None else []) + list(p) * nm, float)
@@ -155,41 +174,59 @@ def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, mov
     chi2 = float(2 * best.cost)
     dof = n_res - len(x)
     s2 = max(1.0, chi2 / dof) if dof > 0 else float("inf")
+    cov = null_V = None
     try:
         cov = np.linalg.pinv(J.T @ J, rcond=1e-10) * s2
         se = np.sqrt(np.maximum(np.diag(cov), 0.0))
         # a direction the data do not see (singular J^T J) has infinite SE, not the pinv's 0
         w, V = np.linalg.eigh(J.T @ J)
         null = w < 1e-10 * max(float(w.max()), 1e-300)
+        null_V = V[:, null]
         if null.any():
-            se = np.where(np.any(np.abs(V[:, null]) > 1e-3, axis=1), np.inf, se)
+            se = np.where(np.any(np.abs(null_V) > 1e-3, axis=1), np.inf, se)
     except np.linalg.LinAlgError:
         se = np.full(len(x), np.inf)
+        cov = None
     if dof < 0:
         se = np.full(len(x), np.inf)
+        cov = None
     return dict(model=ServoModel.from_vector(form, moving, x), chi2=chi2, n_res=n_res, n_par=len(x),
-                se={(n, j): float(s) for (n, j), s in zip(lay, se)}, layout=lay, x=x)
+                se={(n, j): float(s) for (n, j), s in zip(lay, se)}, layout=lay, x=x, cov=cov, null_V=null_V)
+
+
+def combination_se(fit: dict, coeffs: dict) -> float:
+    """SE (from the Jacobian, as fit_servo's) of the linear combination sum c * p of fitted parameters, coeffs
+    {(name, joint): c}: a combination can be determined where its terms are not (a lead-lag's net lead
+    T_z - tau - delay at low frequency). Infinite where the data do not see it."""
+    if fit.get("cov") is None:
+        return float("inf")
+    c = np.array([coeffs.get(k, 0.0) for k in fit["layout"]], float)
+    nv = fit.get("null_V")
+    if nv is not None and nv.size and np.any(np.abs(c @ nv) > 1e-3 * np.linalg.norm(c)):
+        return float("inf")
+    return float(math.sqrt(max(float(c @ fit["cov"] @ c), 0.0)))
 
 
 def identifiable(name: str, value: float, se: float) -> tuple[bool, str]:
-    """Whether a fitted parameter is determined by the data (SE from the Jacobian), and why not."""
+    """Whether a fitted parameter (or "net_lead_s", a lead-lag's T_z - tau - delay) is determined by the data
+    (SE from the Jacobian), and why not."""
     if not math.isfinite(se):
         return False, "the data do not constrain it (too few frequency points for the form)"
-    lo, hi = RANGES[name]
-    if name in ("delay_s", "tau_s"):
+    if name in ("delay_s", "tau_s", "t_z_s", "net_lead_s"):
         ok = se < max(0.5 * abs(value), 0.002)
         return ok, "" if ok else f"SE {se * 1e3:.1f} ms exceeds half the value"
     ok = se < 0.5 * abs(value)
     if not ok:
         return False, f"SE {se:.3g} exceeds half the value"
+    lo, hi = RANGES[name]
     if name == "f_n_hz" and value > 0.9 * hi:
         return False, "only a lower bound (the servo is far faster than the motion)"
     return True, ""
 
 
 def delay_share(model: ServoModel, omegas, c_cmd) -> float:
-    """Share of the actuation phase lag (at the runs' frequencies, moving joints weighted by amplitude) that is
-    pure delay: 1 = command latency only, 0 = servo bandwidth only."""
+    """Share of the actuation phase error (at the runs' frequencies, moving joints weighted by amplitude) that is
+    pure delay: 1 = command latency only, 0 = servo dynamics only (a lead-lag's lead counts by its size)."""
     num = den = 0.0
     for i, w in enumerate(omegas):
         a = np.abs(np.atleast_2d(c_cmd)[min(i, len(np.atleast_2d(c_cmd)) - 1)])
@@ -197,7 +234,7 @@ def delay_share(model: ServoModel, omegas, c_cmd) -> float:
             pd = w * model.delay_s
             ps = -float(np.angle(model.joint_H(w, j)))
             num += a[j] * pd
-            den += a[j] * (pd + max(ps, 0.0))
+            den += a[j] * (pd + abs(ps))
     return num / den if den > 0 else 1.0
 
 
@@ -206,7 +243,9 @@ def delay_share(model: ServoModel, omegas, c_cmd) -> float:
 class ActuationFilter:
     """The fitted actuation in discrete time at the control period dt_s: per joint, the command is delayed by
     delay_s (linear interpolation between samples) and passed through the joint's servo, discretised with the
-    bilinear transform pre-warped at the servo's natural frequency (first order: at 1/tau). Unit DC gain.
+    bilinear transform pre-warped at the servo's natural frequency (first order and lead-lag: at 1/tau; a lead-lag
+    with tau below half the period is given tau = dt/2, so that its gain at the Nyquist frequency stays bounded).
+    Unit DC gain.
 
     step(q_cmd) -> the joint positions the arm reaches (feed them to the simulated joints)."""
 
@@ -229,17 +268,21 @@ class ActuationFilter:
     def _design(self, j):
         p = self.model.joints[j] if j < len(self.model.joints) else None
         T = self.dt
-        if p is None or order(self.model.form) == 0:
+        kind = servo_kind(self.model.form)
+        if p is None or kind == "delay":
             return None
-        if order(self.model.form) == 1:
+        if kind in ("first_order", "lead_lag"):
             tau = p[0]
-            if tau <= 0:
+            tz = p[1] if kind == "lead_lag" else 0.0
+            if kind == "lead_lag":
+                tau = max(tau, T / 2)
+            elif tau <= 0:
                 return None
-            # y/x = 1/(1 + tau s), s = k (z-1)/(z+1), k pre-warped at 1/tau
+            # y/x = (1 + tz s)/(1 + tau s), s = k (z-1)/(z+1), k pre-warped at 1/tau
             wc = 1.0 / tau
             k = wc / math.tan(wc * T / 2) if wc * T < math.pi * 0.99 else 2.0 / T
             a0 = 1 + tau * k
-            return ("1", (1 / a0, 1 / a0), ((1 - tau * k) / a0,))
+            return ("1", ((1 + tz * k) / a0, (1 - tz * k) / a0), ((1 - tau * k) / a0,))
         wn = 2 * math.pi * p[0]
         z = p[1]
         k = wn / math.tan(wn * T / 2) if wn * T < math.pi * 0.99 else 2.0 / T
