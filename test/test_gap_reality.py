@@ -513,6 +513,253 @@ def test_fresh5_forms_match_their_physics():
     assert {RE.FORMS[f][1] for f in RE.forms(split="fresh5")} == {"actuation", "object_dynamics"}
 
 
+def _state_response(A, B, C, w):
+    """C (i w - A)^-1 B: the steady response at w of x' = A x + B u, y = C x."""
+    return complex(C @ np.linalg.solve(1j * w * np.eye(len(B)) - A, B))
+
+
+def test_fresh6_actuation_forms_match_their_physics():
+    from scipy import signal
+
+    dt, t, w, amp, cmd, ramp, x, late = _servo_bench()
+    # torque PID, derivative of the (filtered) error: its equations as a state space (q, q', int e, z), the error
+    # low-passed z' = (e - z) / T_f: the steady response at w and the whole time response (lsim's exact
+    # interpolation, another discretisation) agree with the form's; it overshoots (|H| > 1)
+    p = dict(f_c_hz=[25.0, 40.0], zeta=[0.7, 0.8], n_i=[5.0, 4.0], n_f=[8.0, 6.0])
+    q = RE.actuate("pid_torque_servo", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        wc = 2 * math.pi * p["f_c_hz"][g]
+        kp, kd, ki, tf = wc ** 2, 2 * p["zeta"][g] * wc, wc ** 3 / p["n_i"][g], 1 / (p["n_f"][g] * wc)
+        A = np.array([[0, 1, 0, 0], [-kp - kd / tf, 0, ki, -kd / tf], [-1, 0, 0, 0], [-1 / tf, 0, 0, -1 / tf]])
+        B, C = np.array([0, kp + kd / tf, 1, 1 / tf]), np.array([1.0, 0, 0, 0])
+        H = _ratio(t, q[:, j], cmd(t)[:, j], w)
+        assert H == pytest.approx(_state_response(A, B, C, w), abs=1e-4) and abs(H) > 1.0
+        y = signal.lsim((A, B[:, None], C[None, :], np.zeros((1, 1))), cmd(t)[:, j], t - t[0])[1]
+        assert np.abs(y - q[:, j]).max() < 1e-4 * abs(amp[j])
+    # a type-3 loop: at a constant speed no error once the integral has settled (a P loop would trail by v / k)
+    v = 5.0
+    qr = RE.actuate("pid_torque_servo", p, t, ramp(v))[:, 3]
+    sel = (t > 0.4) & (t < 0.6)
+    assert np.abs(qr - v * t)[sel].max() < 1e-3 * v / (2 * math.pi * 40.0)
+    # two-mass: motor (q_m) and load (q_l) behind the gear's spring and damper, the cascade closed on the motor, the
+    # load reported; again the state space (q_m, q_m', q_l, q_l') at w and in time
+    p = dict(tau_s=[4e-3, 4e-3], f_v_hz=[50.0, 100.0], f_a_hz=[35.0, 80.0], inertia_ratio=[1.5, 2.0],
+             zeta_g=[0.05, 0.03])
+    q = RE.actuate("two_mass_servo", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        tau, wv, r = p["tau_s"][g], 2 * math.pi * p["f_v_hz"][g], p["inertia_ratio"][g]
+        K, D = (2 * math.pi * p["f_a_hz"][g]) ** 2, 2 * p["zeta_g"][g] * 2 * math.pi * p["f_a_hz"][g]
+        A = np.array([[0, 1, 0, 0], [-(1 + r) * wv / tau - r * K, -(1 + r) * wv - r * D, r * K, r * D],
+                      [0, 0, 0, 1], [K, D, -K, -D]])
+        B, C = np.array([0, (1 + r) * wv / tau, 0, 0]), np.array([0, 0, 1.0, 0])
+        H = _ratio(t, q[:, j], cmd(t)[:, j], w)
+        assert H == pytest.approx(_state_response(A, B, C, w), abs=1e-4)
+        y = signal.lsim((A, B[:, None], C[None, :], np.zeros((1, 1))), cmd(t)[:, j], t - t[0])[1]
+        assert np.abs(y - q[:, j]).max() < 1e-4 * abs(amp[j])
+        # the gear makes it more than the rigid cascade (w_v / tau) / (s^2 + w_v s + w_v / tau): the load overshoots
+        s = 1j * w
+        rigid = (wv / tau) / (s * s + wv * s + wv / tau)
+        assert abs(H) > abs(rigid) * 1.005
+    # a load light against the motor (r -> 0): the loop feels no reaction, the load follows the rigid cascade's
+    # motor through its own mode (w_a^2 + 2 zeta_g w_a s) / (s^2 + 2 zeta_g w_a s + w_a^2)
+    lin = RE.actuate("two_mass_servo", dict(p, inertia_ratio=[1e-9, 1e-9]), t, cmd)[:, 3]
+    wv, wa, s = 2 * math.pi * 100.0, 2 * math.pi * 80.0, 1j * w
+    mode = (wa * wa + 2 * 0.03 * wa * s) / (s * s + 2 * 0.03 * wa * s + wa * wa)
+    assert _ratio(t, lin, x, w) == pytest.approx(mode * (wv / 4e-3) / (s * s + wv * s + wv / 4e-3), abs=1e-4)
+    # when the command stops, the load rings at the coupled resonance (the lightly damped eigenvalue pair)
+    stop = RE.actuate("two_mass_servo", dict(p, zeta_g=[0.01, 0.01]), t, lambda tq: cmd(tq, 0.5))[:, 3]
+    wa, r, tau, wv = 2 * math.pi * 80.0, 2.0, 4e-3, 2 * math.pi * 100.0
+    A = np.array([[0, 1, 0, 0], [-(1 + r) * wv / tau - r * wa * wa, -(1 + r) * wv - r * 0.02 * wa, r * wa * wa,
+                                 r * 0.02 * wa], [0, 0, 0, 1], [wa * wa, 0.02 * wa, -wa * wa, -0.02 * wa]])
+    ev = np.linalg.eigvals(A)
+    f_ring = np.abs(ev[np.argmin(np.abs(ev.real) / np.abs(ev))].imag) / (2 * math.pi)
+    sel = (t > 0.75) & (t < 1.0)
+    f = np.fft.rfftfreq(2 ** 20, dt)
+    spec = np.abs(np.fft.rfft((stop[sel] - stop[-1]) * np.hanning(sel.sum()), 2 ** 20))
+    assert f[_peaks(spec, 1)[0]] == pytest.approx(f_ring, rel=0.01)
+    # the draws stay in the documented ranges (and every drawn loop is stable)
+    rng = np.random.default_rng(6)
+    for _ in range(200):
+        a, b = RE.draw_params("pid_torque_servo", rng), RE.draw_params("two_mass_servo", rng)
+        assert 20 <= a["f_c_hz"][0] <= 40 and 30 <= a["f_c_hz"][1] <= 60
+        assert all(0.6 <= z <= 1.0 for z in a["zeta"]) and all(3 <= n <= 10 for n in a["n_i"])
+        assert all(5 <= n <= 10 for n in a["n_f"]) and all(3e-3 <= v <= 6e-3 for v in b["tau_s"])
+        assert 30 <= b["f_v_hz"][0] <= 80 and 60 <= b["f_v_hz"][1] <= 150
+        assert 25 <= b["f_a_hz"][0] <= 50 and 50 <= b["f_a_hz"][1] <= 150
+        assert all(0.5 <= v <= 3 for v in b["inertia_ratio"]) and all(0.02 <= z <= 0.1 for z in b["zeta_g"])
+        for g in (0, 1):
+            wc = 2 * math.pi * a["f_c_hz"][g]
+            kp, kd, ki, tf = wc ** 2, 2 * a["zeta"][g] * wc, wc ** 3 / a["n_i"][g], 1 / (a["n_f"][g] * wc)
+            A = np.array([[0, 1, 0, 0], [-kp - kd / tf, 0, ki, -kd / tf], [-1, 0, 0, 0], [-1 / tf, 0, 0, -1 / tf]])
+            assert np.linalg.eigvals(A).real.max() < 0
+            tau, wv, r = b["tau_s"][g], 2 * math.pi * b["f_v_hz"][g], b["inertia_ratio"][g]
+            wa = 2 * math.pi * b["f_a_hz"][g]
+            K, D = wa * wa, 2 * b["zeta_g"][g] * wa
+            A = np.array([[0, 1, 0, 0], [-(1 + r) * wv / tau - r * K, -(1 + r) * wv - r * D, r * K, r * D],
+                          [0, 0, 0, 1], [K, D, -K, -D]])
+            assert np.linalg.eigvals(A).real.max() < 0
+
+
+def test_fresh6_adhesion_dwell_bond_ages_and_breaks():
+    from scipy.integrate import solve_ivp
+
+    obj = ObjectConfig()
+    m, g = obj.mass_kg / 52, 9.81
+    F0, tau = 2 * m * g, 0.02
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    dwell = lambda tau_s: ContactForms(adhesion="dwell", adhesion_n=F0, adhesion_len_m=1e-4, adhesion_tau_s=tau_s)
+    # at rest on the plate, the pull grows as F0 (1 - exp(-t / tau)) and each tile sinks as one on eq. (1) under it:
+    # m a'' = m g + F0 (1 - exp(-t / tau)) - k a^2.2 - c a' (the contact's damping is slow: c / k' ~ 30 ms)
+    t, tr = _accel_traj(0.0, dur=0.1, rest=1e-3)
+    r = simulate_reality(obj, tr, num, dwell(tau), seed=0)
+    k, c, pe = obj.k_contact_si, obj.c_contact_si, obj.contact_exponent
+    a0 = (m * g / k) ** (1 / pe)
+    sol = solve_ivp(lambda tt, y: [y[1], (m * g + F0 * (1 - math.exp(-tt / tau)) - k * max(y[0], 0) ** pe
+                                          - c * y[1]) / m], (0, 0.1), [a0, 0], method="Radau", rtol=1e-9,
+                    atol=1e-12, dense_output=True)
+    for tq in (0.01, 0.02, 0.04, 0.08):
+        i = np.searchsorted(r["t"], tq)
+        a = sol.sol(r["t"][i])[0]
+        assert r["tiles"][i, :, 2] == pytest.approx(obj.thickness_m / 2 - a, abs=0.02 * (a - a0))
+    # a bond aged over 0.1 s holds the sheet on a plate accelerating down at g + F0 / (2 m) (it needs half the
+    # pull); a fresh one (tau 100 s: 0.1 % of F0 by then) lets it fly off, beyond the break-off gap
+    t, tr = _accel_traj(0.0, -(g + 0.5 * F0 / m), dur=0.03, rest=0.1)
+    held = simulate_reality(obj, tr, num, dwell(0.01), seed=0)["tiles"][-1, :, 2]
+    free = simulate_reality(obj, tr, num, dwell(100.0), seed=0)["tiles"][-1, :, 2]
+    assert held.max() < obj.thickness_m / 2 and free.min() > obj.thickness_m / 2 + 1e-3
+    # draws and the case's contact forms
+    from peel_ros.core.reality.cases import contact_forms
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        p = RE.draw_params("adhesion_dwell", rng)
+        assert 0.3 <= p["force_n"] / RE.TILE_WEIGHT_N <= 3 and 5e-5 <= p["length_m"] <= 3e-4
+        assert 0.02 <= p["tau_s"] <= 0.2
+    cf = contact_forms(dict(effects=[dict(form="adhesion_dwell", params=p)]))
+    assert (cf.adhesion, cf.adhesion_n, cf.adhesion_len_m, cf.adhesion_tau_s) == ("dwell", p["force_n"],
+                                                                                   p["length_m"], p["tau_s"])
+
+
+def test_fresh6_fibrous_sheet_bends_stiffer_along_its_x():
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms, real_object
+    from peel_ros.core.reality.sheet import reality_params
+
+    # two tiles, the second turned by phi (rate w) about the bending axis of their joint, far above the plate:
+    # the anisotropy adds -a (k_b phi + c_b w) to the restoring torque between x-neighbours, +a between y-neighbours
+    obj, num = ObjectConfig(), RealityNumerics()
+    l, phi, wr, a = obj.tile_m, 0.05, 2.0, 0.4
+    row = np.zeros(15)
+    row[2] = -1.0
+    for e, axis in (((1.0, 0.0, 0.0), 1), ((0.0, 1.0, 0.0), 0)):
+        sgn = 1.0 if axis == 1 else -1.0           # rotating j about +y (x pair) or -x (y pair) tilts it down
+        torque = []
+        for aniso in (0.0, a):
+            x = np.array([[0.0, 0.0, 0.0], [l * e[0], l * e[1], 0.0]])
+            qj = np.zeros(4)
+            qj[0], qj[1 + axis] = math.cos(phi / 2), sgn * math.sin(phi / 2)
+            q = np.array([[1.0, 0, 0, 0], qj])
+            w = np.zeros((2, 3))
+            w[1, axis] = sgn * wr
+            F, T, Rt = np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3, 3))
+            prm = reality_params(obj, num, ContactForms(bending_anisotropy=aniso))
+            K.forces(x, np.zeros((2, 3)), q, w, np.zeros((8, 2)), np.zeros(8, np.int64), np.zeros(8, np.int64),
+                     np.zeros(8), prm, np.array([0]), np.array([1]), np.array([e]), row, F, T, Rt)
+            torque.append(T.copy())
+        dT = (torque[1] - torque[0])[1, axis] * sgn
+        assert dT == pytest.approx(-sgn * a * (obj.k_b_si * phi + obj.c_b_si * wr), rel=1e-6)
+        assert np.allclose(torque[1][0] + torque[1][1], torque[0][0] + torque[0][1], atol=1e-15)
+    rng = np.random.default_rng(8)
+    draws = [RE.draw_params("fibrous_sheet", rng)["anisotropy"] for _ in range(200)]
+    assert all(0.35 <= abs(d) <= 0.6 for d in draws) and min(draws) < 0 < max(draws)
+    case = dict(effects=[dict(form="fibrous_sheet", params=dict(anisotropy=-0.5))],
+                perturb=dict.fromkeys(("mu_s", "mu_k", "k_b_nmm_per_deg", "c_b_nmm_s_per_deg", "k_c_n_per_mm",
+                                       "mass_g"), 0.0))
+    assert contact_forms(case).bending_anisotropy == -0.5 and real_object(obj, case) == obj
+    with pytest.raises(ValueError):
+        reality_params(obj, num, ContactForms(bending_anisotropy=1.0))
+
+
+def test_fresh6_kalman_tracker_filters_the_pose_as_its_gains_say():
+    from scipy.linalg import solve_discrete_are
+
+    from peel_ros.core.physics.layout import tile_layout
+
+    # the gains are the steady Kalman filter's of the constant-velocity model (acceleration white, held over a
+    # frame): tracking index Lambda = sigma_a T^2 / sigma_m
+    T = 1 / 60.0
+    for lam in (0.4, 1.0, 3.0):
+        Fm, G = np.array([[1.0, T], [0.0, 1.0]]), np.array([[T * T / 2], [T]])
+        P = solve_discrete_are(Fm.T, np.array([[1.0], [0.0]]), G @ G.T * (lam / T ** 2) ** 2, np.array([[1.0]]))
+        Kg = P[:, 0] / (P[0, 0] + 1.0)
+        assert RE.tracker_gains(lam) == pytest.approx((Kg[0], Kg[1] * T), rel=1e-9)
+    # a constant velocity is tracked without lag (after the start-up transient)
+    v = 0.05
+    rt, tiles, xy = _moving_tiles(v)
+    p = dict(fps=90.0, tracking_index=0.8)
+    st, x, y, yaw = RE.observe("kalman_tracker", p, rt, tiles, xy, 0.0, 0.9, np.random.default_rng(0),
+                               pose_from_tiles)
+    assert np.diff(st).mean() == pytest.approx(1 / 90, rel=1e-6)
+    assert np.abs(x - v * st)[st > 0.4].max() < 1e-9 and np.abs(x - v * st)[:3].max() > 1e-4
+    # a spin plus a wobble at f: the spin is kept, the wobble goes through the filter's frequency response, from the
+    # recursion s_k = (1 - K H) F s_k-1 + K z_k, K = (alpha, beta / T)
+    xy, _ = tile_layout(ObjectConfig())
+    rt = np.arange(0, 2.0, 1e-3)
+    f, spin, wob = 11.0, 2.0, 0.05
+    th = spin * rt + wob * np.sin(2 * math.pi * f * rt)
+    X = 0.002 * np.sin(2 * math.pi * f * rt + 0.3)
+    tiles = np.zeros((len(rt), len(xy), 3))
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    tiles[:, :, 0] = c * xy[:, 0] - s * xy[:, 1] + X[:, None]
+    tiles[:, :, 1] = s * xy[:, 0] + c * xy[:, 1]
+    T = 1 / 60.0
+    st, x, y, yaw = RE.observe("kalman_tracker", dict(fps=60.0, tracking_index=0.8), rt, tiles, xy, 0.0, 1.9,
+                               np.random.default_rng(1), pose_from_tiles)
+    al, be = RE.tracker_gains(0.8)
+    Kv = np.array([al, be / T])
+    Mr = (np.eye(2) - np.outer(Kv, [1.0, 0.0])) @ np.array([[1.0, T], [0.0, 1.0]])
+    zz = np.exp(-2j * math.pi * f * T)
+    H = complex(np.linalg.solve(np.eye(2) - zz * Mr, Kv)[0])
+    sel = st > 0.5
+    Mf = np.column_stack([st[sel], np.ones(sel.sum()), np.sin(2 * math.pi * f * st[sel]),
+                          np.cos(2 * math.pi * f * st[sel])])
+    cy = np.linalg.lstsq(Mf, yaw[sel], rcond=None)[0]
+    assert cy[0] == pytest.approx(spin, rel=1e-4)
+    assert complex(cy[2], cy[3]) / wob == pytest.approx(H, abs=2e-3)
+    # x (the fit's translation, the layout turning about its own origin): the same filter on the sideways wobble
+    cx = np.linalg.lstsq(Mf[:, 1:], x[sel], rcond=None)[0]
+    assert complex(cx[1], cx[2]) / (0.002 * np.exp(0.3j)) == pytest.approx(H, abs=2e-3)
+    assert 0.05 < abs(H - 1) < 0.6
+    rng = np.random.default_rng(9)
+    for _ in range(100):
+        d = RE.draw_params("kalman_tracker", rng)
+        assert d["fps"] in (60.0, 90.0, 120.0) and 0.4 <= d["tracking_index"] <= 3.0
+
+
+def test_fresh6_split_and_its_cases():
+    from peel_ros.core.reality import SPLITS
+    from peel_ros.core.reality.cases import draw_case
+
+    assert SPLITS[-1] == "fresh6"
+    assert RE.forms(split="fresh6") == ["pid_torque_servo", "two_mass_servo", "adhesion_dwell", "kalman_tracker",
+                                        "fibrous_sheet"]
+    assert {f: RE.FORMS[f][:2] for f in RE.forms(split="fresh6")} == {
+        "pid_torque_servo": ("actuation", "actuation"), "two_mass_servo": ("actuation", "actuation"),
+        "adhesion_dwell": ("adhesion", "object_dynamics"), "kalman_tracker": ("sensing", "sensing"),
+        "fibrous_sheet": ("outside", "object_dynamics")}
+    seen = set()
+    for kind, n_eff in (("single", 1), ("two", 2), ("none", 0), ("outside", 1)):
+        for i in range(12):
+            c = draw_case(np.random.default_rng([6, i]), "fresh6", 5, kind=kind)
+            assert c["kind"] == kind and len(c["effects"]) == n_eff and len(c["ratios"]) == 5
+            assert all(RE.FORMS[e["form"]][2] == "fresh6" for e in c["effects"])
+            assert (kind == "outside") == any(e["family"] == "outside" for e in c["effects"])
+            if kind == "two":
+                assert len({e["stage"] for e in c["effects"]}) == 2
+            seen.update(e["form"] for e in c["effects"])
+    assert seen == set(RE.forms(split="fresh6"))
+
+
 def test_compliance_forms_move_the_plate_off_the_joints():
     dt = 2.5e-5
     t = -0.05 + np.arange(int(1.5 / dt)) * dt

@@ -109,6 +109,11 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="load_dependent", friction_a=p["gamma"])
         elif f == "squeeze_film":
             cf = replace(cf, squeeze_c_n_s_per_m=p["c_n_s_per_m"])
+        elif f == "adhesion_dwell":
+            cf = replace(cf, adhesion="dwell", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_tau_s=p["tau_s"])
+        elif f == "fibrous_sheet":   # a sheet property ObjectConfig has no field for: the kernel takes it
+            cf = replace(cf, bending_anisotropy=p["anisotropy"])
     return cf
 
 

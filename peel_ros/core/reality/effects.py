@@ -2,13 +2,13 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of seven splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of eight splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
-them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth and ``fresh5`` forms
-after the fifth.
+them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
+after the fifth and ``fresh6`` forms after the sixth.
 
 Ranges (drawn uniformly) and why:
 
@@ -152,6 +152,61 @@ any diagnosis ran on them; servos whose error is not a lag, and plate compliance
                     the bare plate), f_r 25-60 Hz (a short bracket is stiffer than the 0.5 m bar), zeta 0.02-0.1:
                     a pitch, no heave, driven by the linear acceleration (bar_bending pitches with the heave;
                     joint 4's Theta'' moves no mass about y)
+fresh6 (written after the sixth round, by an author who had not seen the diagnosis' servo or fit code, before any
+diagnosis ran on them; servo structures the file had not (a PID on the joint's torque, a compliant gear behind a loop
+closed on the motor), an adhesion with a memory, a tracking filter in the camera's pipeline and a sheet that is not
+isotropic)
+  pid_torque_servo  a position PID on the joint's torque, no velocity loop (smart servos, ros2_control's effort-
+                    interface PID): q'' = k_p e + k_i int e dt + k_d d, e = x - q, the derivative taken of the error
+                    (not of the measurement: the command's rate passes through k_d, a zero, i.e. a phase lead) and
+                    low-passed, T_f d' + d = e'. Gains per unit joint inertia from the PD part's natural frequency and
+                    damping: k_p = w_c^2, k_d = 2 zeta w_c, k_i = k_p w_c / n_i (integral time T_i = n_i / w_c), T_f =
+                    1 / (n_f w_c). H = C / (s^2 + C), C = k_p + k_i / s + k_d s / (1 + s T_f): a type-3 loop (no error
+                    to a step, ramp or parabola) that overshoots: at the motion's 8-14 Hz |H| 1.02-1.5, -16..+3 deg
+                    (joints 1-3) and 1.00-1.25, -5..+3 deg (joint 4), leading where the integral's lag is small.
+                    f_c 20-40 Hz (joints 1-3, the links' inertia) and 30-60 Hz (joint 4, a light plate), zeta 0.6-1.0
+                    (tuned from a small overshoot of the PD part to critical), n_i 3-10 (an integral slow against the
+                    PD, as hand tuning leaves it), n_f 5-10 (the derivative's filter at 5-10 w_c, the usual N of
+                    industrial PIDs); over the whole range the closed loop's poles keep a relative damping >= 0.5
+  two_mass_servo    a motor-side cascade (v_ref = (x - q_m) / tau, torque J_hat w_v (v_ref - q_m'), J_hat the drive's
+                    tuned total inertia J_m + J_l) on a motor whose gear is a spring and a damper to the load, the
+                    joint state read by the output-side encoder (dual-encoder joints report the load): q_m'' = (1 + r)
+                    w_v (v_ref - q_m') - r (w_a^2 (q_m - q_l) + 2 zeta_g w_a (q_m' - q_l')), q_l'' = w_a^2 (q_m - q_l) +
+                    2 zeta_g w_a (q_m' - q_l'), r = J_l / J_m, w_a = sqrt(k_g / J_l) the load's frequency on a locked
+                    motor (the motor's anti-resonance; the free resonance at w_a sqrt(1 + r)). The loop corrects the
+                    motor, not the load's lag or overshoot behind the gear; the load rings at the coupled resonance at
+                    each start. f_a 25-50 Hz on joints 1-3 (0.1-0.5 kg m^2 of arm on a cup-type harmonic drive of
+                    ~1e4 N m/rad), 50-150 Hz on joint 4 (bar and plate, ~1.3e-4 kg m^2, on a timing belt or a small
+                    harmonic drive with its coupling, 10-100 N m/rad), r 0.5-3 (the motor's inertia through the gear
+                    against the load's: drives are sized near 1), zeta_g 0.02-0.1 (a gear's or belt's structural
+                    damping), tau 3-6 ms (a compliant joint's position gain kept low), f_v 30-80 Hz (joints 1-3) and
+                    60-150 Hz (joint 4): near or below the resonance, where a motor-side velocity loop on a compliant
+                    joint is tuned (the closed loop's relative damping >= 0.05 over the range). At 8-14 Hz |H| 1.02-1.6
+                    (joints 1-3) and 0.93-1.09 (joint 4), -9..-35 deg; over the rigid cascade's the gear adds up to
+                    +48 % on joints 1-3 and +9 % on joint 4
+  adhesion_dwell    a bond that ages with contact time (the pull of a moist, soft surface grows as it wets the plate
+                    and creeps into its roughness: contact aging, the dwell-time dependence of tack): at each contact
+                    point a bond strength b, b' = (1 - b) / tau_d while touching, held while the point is lifted by
+                    less than h_b, 0 (broken) from a gap h_b on; the pull F0 b per tile (a quarter at each point).
+                    F0 0.3-3 x m g (as the other adhesion forms), tau_d 20-200 ms (the fast retardation times of a
+                    soft cheese's creep; one period of the motion is 70-125 ms, so a contact reaches 5-99 % of F0 in
+                    one cycle: the pull depends on the gait, full while the sheet slides, small while it runs), h_b
+                    0.05-0.3 mm (the bond's liquid bridge and fibrils rupture, as adhesion_breakoff's 0.05-0.4 mm)
+  kalman_tracker    the pose (x, y, yaw) from a constant-velocity Kalman tracker in the vision pipeline, in steady
+                    state an alpha-beta filter: predicted p = x_k-1 + T v_k-1, x_k = p + alpha (z_k - p), v_k = v_k-1 +
+                    (beta / T) (z_k - p), T = 1 / fps, stamped at the exposure. Gains from the tracking index Lambda =
+                    sigma_a T^2 / sigma_m (Kalata: alpha = -(L^2 + 8 L - (L + 4) sqrt(L^2 + 8 L)) / 8, beta = (L^2 +
+                    4 L - L sqrt(L^2 + 8 L)) / 4, the steady Kalman gains of the white-acceleration model), fps 60, 90
+                    or 120, Lambda 0.4-3: with the vision's 0.3 mm noise at 60-120 fps a manoeuvre acceleration
+                    sigma_a = Lambda sigma_m / T^2 of 0.4-13 m/s^2, against the sheet's sideways wobble on the plate of
+                    6-19 m/s^2 (2-3 mm at 8-14 Hz): from a tuner who set the process noise for a smooth pose far below
+                    the wobble to one who set it near it (one index for x, y and yaw). No lag at a constant rate (the
+                    spin omega_B is seen right); the pose's wobble at the motion's frequency x 0.55-1.15 and -0.4..-37
+                    deg (the bag's noise is added after the filter, as after every form's)
+  fibrous_sheet     (outside) bending k_b, c_b x (1 + a) between neighbours along the sheet's x, x (1 - a) along its y
+                    (a random sign: the fibres along either grid axis), a 0.35-0.6, i.e. a stiffness ratio 2.1-4 along
+                    and across the fibres (a pasta filata cheese stretched into fibres, a cured meat cut along its
+                    grain): the sheet's stiffness turns with it (no library effect is anisotropic in the sheet's frame)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -207,6 +262,11 @@ FORMS = {
     "friction_comp_servo": ("actuation", "actuation", "fresh5"),
     "bar_coupled_modes": ("plate_compliance", "object_dynamics", "fresh5"),
     "plate_rocking": ("plate_compliance", "object_dynamics", "fresh5"),
+    "pid_torque_servo": ("actuation", "actuation", "fresh6"),
+    "two_mass_servo": ("actuation", "actuation", "fresh6"),
+    "adhesion_dwell": ("adhesion", "object_dynamics", "fresh6"),
+    "kalman_tracker": ("sensing", "sensing", "fresh6"),
+    "fibrous_sheet": ("outside", "object_dynamics", "fresh6"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -309,6 +369,19 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
                     e_m=u(0.002, 0.008), r_g_m=u(0.030, 0.040), s=u(0.05, 0.15))
     if form == "plate_rocking":
         return dict(f_r_hz=u(25, 60), zeta=u(0.02, 0.1), h_m=u(0.005, 0.015), r_y_m=u(0.025, 0.035))
+    if form == "pid_torque_servo":
+        return dict(f_c_hz=[u(20, 40), u(30, 60)], zeta=[u(0.6, 1.0), u(0.6, 1.0)], n_i=[u(3, 10), u(3, 10)],
+                    n_f=[u(5, 10), u(5, 10)])
+    if form == "two_mass_servo":
+        return dict(tau_s=[u(3e-3, 6e-3), u(3e-3, 6e-3)], f_v_hz=[u(30, 80), u(60, 150)],
+                    f_a_hz=[u(25, 50), u(50, 150)], inertia_ratio=[u(0.5, 3.0), u(0.5, 3.0)],
+                    zeta_g=[u(0.02, 0.1), u(0.02, 0.1)])
+    if form == "adhesion_dwell":
+        return dict(force_n=u(0.3, 3.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4), tau_s=u(0.02, 0.2))
+    if form == "kalman_tracker":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tracking_index=u(0.4, 3.0))
+    if form == "fibrous_sheet":
+        return dict(anisotropy=u(0.35, 0.6) * float(rng.choice([-1.0, 1.0])))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -469,6 +542,43 @@ def _friction_servo(x, dt, tau, wv, a_f, a_comp):
     return y
 
 
+@nb.njit(cache=True)
+def _pid_torque(x, dt, kp, ki, kd, tf):
+    """q'' = k_p e + k_i int e + k_d d, T_f d' + d = e' (e = x - q), as states q, q', int e and z (the error
+    low-passed, d = (e - z) / T_f); midpoint steps (x linear between samples) from rest."""
+    y = np.zeros_like(x)
+    q, v, ie, z = 0.0, 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        e = x[i - 1] - q
+        d = (e - z) / tf
+        acc = kp * e + ki * ie + kd * d
+        qm, vm, iem, zm = q + 0.5 * dt * v, v + 0.5 * dt * acc, ie + 0.5 * dt * e, z + 0.5 * dt * d
+        e = 0.5 * (x[i - 1] + x[i]) - qm
+        d = (e - zm) / tf
+        acc = kp * e + ki * iem + kd * d
+        q, v, ie, z = q + dt * vm, v + dt * acc, ie + dt * e, z + dt * d
+        y[i] = q
+    return y
+
+
+@nb.njit(cache=True)
+def _two_mass(x, dt, tau, wv, r, wa, zg):
+    """Motor (q_m) and load (q_l) joined by the gear's spring and damper, the cascade closed on the motor:
+    q_m'' = (1 + r) w_v ((x - q_m) / tau - q_m') - r g, q_l'' = g, g = w_a^2 (q_m - q_l) + 2 zeta_g w_a (q_m' - q_l');
+    midpoint steps (x linear between samples) from rest. Returns the load."""
+    y = np.zeros_like(x)
+    qm, vm, ql, vl = 0.0, 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        g = wa * wa * (qm - ql) + 2.0 * zg * wa * (vm - vl)
+        am = (1.0 + r) * wv * ((x[i - 1] - qm) / tau - vm) - r * g
+        qm2, vm2, ql2, vl2 = qm + 0.5 * dt * vm, vm + 0.5 * dt * am, ql + 0.5 * dt * vl, vl + 0.5 * dt * g
+        g2 = wa * wa * (qm2 - ql2) + 2.0 * zg * wa * (vm2 - vl2)
+        am2 = (1.0 + r) * wv * ((0.5 * (x[i - 1] + x[i]) - qm2) / tau - vm2) - r * g2
+        qm, vm, ql, vl = qm + dt * vm2, vm + dt * am2, ql + dt * vl2, vl + dt * g2
+        y[i] = ql
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -539,6 +649,13 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             a_f = p["a_f_rad_s2"][g]
             out[:, j] = _friction_servo(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], 2 * math.pi * p["f_v_hz"],
                                         a_f, p["k_comp"][g] * a_f)
+        elif form == "pid_torque_servo":
+            wc = 2 * math.pi * p["f_c_hz"][g]
+            out[:, j] = _pid_torque(np.ascontiguousarray(dq[:, j]), dt, wc * wc, wc ** 3 / p["n_i"][g],
+                                    2 * p["zeta"][g] * wc, 1.0 / (p["n_f"][g] * wc))
+        elif form == "two_mass_servo":
+            out[:, j] = _two_mass(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], 2 * math.pi * p["f_v_hz"][g],
+                                  p["inertia_ratio"][g], 2 * math.pi * p["f_a_hz"][g], p["zeta_g"][g])
         else:
             raise ValueError(f"{form!r} is not an actuation form")
     return out
@@ -671,13 +788,36 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
 
 # ---- sensing --------------------------------------------------------------------------------------------
 
+def tracker_gains(tracking_index: float) -> tuple[float, float]:
+    """Steady-state alpha, beta of the constant-velocity Kalman tracker (white-noise acceleration held over a
+    frame) for the tracking index Lambda = sigma_a T^2 / sigma_m (Kalata 1984)."""
+    L = tracking_index
+    r = math.sqrt(L * L + 8 * L)
+    return -(L * L + 8 * L - (L + 4) * r) / 8, (L * L + 4 * L - L * r) / 4
+
+
+@nb.njit(cache=True)
+def _alpha_beta(z, T, a, b):
+    """Alpha-beta filter of the measurements z (one a frame, T apart), started on the first at rest."""
+    out = np.empty_like(z)
+    xe, ve = z[0], 0.0
+    out[0] = xe
+    for k in range(1, len(z)):
+        pr = xe + T * ve
+        res = z[k] - pr
+        xe = pr + a * res
+        ve = ve + b / T * res
+        out[k] = xe
+    return out
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
 
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
-    fps = p["fps"] if form in ("frame_latency", "motion_blur") else 60.0
+    fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -719,6 +859,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
             stamps = t_exp + p["latency_s"] + rng.exponential(p["transport_mean_s"], len(t_exp))
             o = np.argsort(stamps)
             stamps, x, y, yaw = stamps[o], x[o], y[o], yaw[o]
+        elif form == "kalman_tracker":
+            a, b = tracker_gains(p["tracking_index"])
+            T = 1.0 / fps
+            x, y, yaw = (_alpha_beta(np.ascontiguousarray(c, dtype=float), T, a, b) for c in (x, y, np.unwrap(yaw)))
         elif form is not None:
             raise ValueError(f"{form!r} is not a sensing form")
     return stamps, x, y, np.unwrap(yaw)

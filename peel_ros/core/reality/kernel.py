@@ -29,13 +29,18 @@ import numpy as np
  R_MUS, R_MUK, R_KT, R_CT, R_HALF_D, R_HALF_L, R_GAUSS, R_HALF_PLATE, R_G,
  R_ADH_MODE, R_ADH_F, R_ADH_LEN,            # adhesion: 1 = exp(-h / len), 2 = constant up to h < len,
                                             # 3 = meniscus F (1 - h / len) up to its rupture at h = len,
-                                            # 4 = power law F / (1 + h / len)^2, cut at h = 20 len
+                                            # 4 = power law F / (1 + h / len)^2, cut at h = 20 len,
+                                            # 5 = a bond aging with dwell: F b, b' = (1 - b) / tau while
+                                            # touching, held while lifted below len, 0 from h >= len on
  R_FRIC_MODE, R_FRIC_A, R_FRIC_B,           # friction: 1 Stribeck-Lorentz (v_s), 2 log-strengthening (beta,
                                             # v_ref), 3 load-dependent (gamma, N0), 4 generalised Stribeck
                                             # exp(-(v / v_s)^delta) (v_s, delta), 5 anisotropic: mu_s, mu_k
                                             # x (1 - a cos 2 phi), phi the force's angle to the plate's x (a)
  R_SQ_C, R_SQ_HREF, R_SQ_HMIN,              # squeeze-film air: c (h_ref / h)^3 on the normal velocity
- R_NPARAM) = range(34)
+ R_ADH_TAU, R_DT,                           # the dwell bond's time constant (mode 5); the step (its growth)
+ R_KB_ANISO,                                # bending k_b, c_b x (1 + a) for joints of x-neighbours, (1 - a)
+                                            # for y-neighbours (the sheet's own axes: a fibrous slice)
+ R_NPARAM) = range(37)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -72,9 +77,10 @@ def plate_frame(row, pp, Rp, vp, wp):
 
 
 @nb.njit(cache=True)
-def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
+def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt):
     """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
-    the bristle anchors anc (plate frame), slide and contact flags of the 4 contact points per tile."""
+    the bristle anchors anc (plate frame), slide and contact flags and the dwell bonds (adhesion mode 5, one step
+    of growth a call) of the 4 contact points per tile."""
     n = x.shape[0]
     m = prm[R_M]
     for i in range(n):
@@ -87,7 +93,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
         T[i, 2] = 0.0
     h = prm[R_HALF_L]
     kc, cc, ksh, csh = prm[R_KC], prm[R_CC], prm[R_KSH], prm[R_CSH]
-    kb, cb, kyaw, cyaw = prm[R_KB], prm[R_CB], prm[R_KYAW], prm[R_CYAW]
+    kb0, cb0, kyaw, cyaw = prm[R_KB], prm[R_CB], prm[R_KYAW], prm[R_CYAW]
+    aniso = prm[R_KB_ANISO]
     ri = np.empty(3)
     rj = np.empty(3)
     e = np.empty(3)
@@ -100,6 +107,8 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
     for k in range(pi.shape[0]):
         i = pi[k]
         j = pj[k]
+        fac = 1.0 + aniso if eloc[k, 0] != 0.0 else 1.0 - aniso
+        kb, cb = kb0 * fac, cb0 * fac
         Ri = Rt[i]
         Rj = Rt[j]
         for a in range(3):
@@ -180,6 +189,7 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
     adh_mode = int(prm[R_ADH_MODE])
     adh_f = 0.25 * prm[R_ADH_F]
     adh_len = prm[R_ADH_LEN]
+    bond_keep = math.exp(-prm[R_DT] / prm[R_ADH_TAU]) if adh_mode == 5 else 1.0
     fr_mode = int(prm[R_FRIC_MODE])
     fa_, fb_ = prm[R_FRIC_A], prm[R_FRIC_B]
     sq_c = 0.25 * prm[R_SQ_C]
@@ -187,7 +197,7 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
     reach = 2e-3 if sq_c > 0.0 else 0.0
     if adh_mode == 1:
         reach = max(reach, 8.0 * adh_len)
-    elif adh_mode == 2 or adh_mode == 3:
+    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5:
         reach = max(reach, adh_len)
     elif adh_mode == 4:
         reach = max(reach, 20.0 * adh_len)
@@ -209,6 +219,7 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
             ic = i * 4 + c
             if abs(lx) > hp or abs(ly) > hp or ov > 4.0 * hd or ov < -reach or (ov <= 0.0 and reach == 0.0):
                 incont[ic] = 0
+                bond[ic] = 0.0
                 continue
             # relative velocity of the point with respect to the plate surface, plate frame
             vr0 = v[i, 0] + w[i, 1] * rp[2] - w[i, 2] * rp[1] - (vp[0] + wp[1] * r2 - wp[2] * r1)
@@ -232,6 +243,13 @@ def forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, row, F, T, Rt):
                 fz -= adh_f * (1.0 - gap / adh_len)
             elif adh_mode == 4 and gap < 20.0 * adh_len:
                 fz -= adh_f / (1.0 + gap / adh_len) ** 2
+            elif adh_mode == 5:
+                if gap >= adh_len:
+                    bond[ic] = 0.0
+                else:
+                    if ov > 0.0:   # touching: the bond ages towards full strength (exact over the step)
+                        bond[ic] = 1.0 - (1.0 - bond[ic]) * bond_keep
+                    fz -= adh_f * bond[ic]
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -342,14 +360,14 @@ def _drift(x, v, q, w, dt):
 
 
 @nb.njit(cache=True)
-def run(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt):
+def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt):
     """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time).
 
     Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
     number of records written, or -1 if the state became non-finite (the caller raises)."""
     nsteps = traj.shape[0] - 1
     n = x.shape[0]
-    forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj[0], F, T, Rt)
+    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt)
     pp = np.empty(3)
     Rp = np.empty((3, 3))
     vp = np.empty(3)
@@ -358,7 +376,7 @@ def run(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj, dt, rec_every, 
     for k in range(nsteps):
         _kick(v, w, F, T, Rt, prm, 0.5 * dt)
         _drift(x, v, q, w, dt)
-        forces(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, traj[k + 1], F, T, Rt)
+        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt)
         _kick(v, w, F, T, Rt, prm, 0.5 * dt)
         if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
             plate_frame(traj[k + 1], pp, Rp, vp, wp)

@@ -28,11 +28,13 @@ class RealityNumerics:
 
 @dataclass(frozen=True)
 class ContactForms:
-    """The reality's contact-side effects (see reality.effects for the ranges and their reasons)."""
+    """The reality's contact-side effects, and the one sheet property ObjectConfig has no field for (see
+    reality.effects for the ranges and their reasons)."""
 
-    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law
-    adhesion_n: float = 0.0               # pull per tile at contact (N)
-    adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off)
+    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell
+    adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond)
+    adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell)
+    adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
                                           # stribeck_exp | anisotropic
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude)
@@ -40,9 +42,10 @@ class ContactForms:
     squeeze_c_n_s_per_m: float = 0.0      # squeeze-film air between sheet and plate, c at h_ref
     squeeze_href_m: float = 2e-4
     squeeze_hmin_m: float = 5e-5
+    bending_anisotropy: float = 0.0       # k_b, c_b x (1 + a) between x-neighbours, x (1 - a) between y-neighbours
 
 
-ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4}
+ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5}
 
@@ -77,6 +80,12 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
     p[K.R_FRIC_A] = cf.friction_a
     p[K.R_FRIC_B] = cf.friction_b if cf.friction != "load_dependent" else m * num.gravity_m_s2 / 4.0
     p[K.R_SQ_C], p[K.R_SQ_HREF], p[K.R_SQ_HMIN] = cf.squeeze_c_n_s_per_m, cf.squeeze_href_m, cf.squeeze_hmin_m
+    if cf.adhesion == "dwell" and not cf.adhesion_tau_s > 0:
+        raise ValueError(f"dwell adhesion needs a positive aging time, got {cf.adhesion_tau_s}")
+    p[K.R_ADH_TAU], p[K.R_DT] = cf.adhesion_tau_s, num.dt_s
+    if not -1.0 < cf.bending_anisotropy < 1.0:
+        raise ValueError(f"bending anisotropy {cf.bending_anisotropy} must be within (-1, 1)")
+    p[K.R_KB_ANISO] = cf.bending_anisotropy
     return p
 
 
@@ -131,12 +140,13 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     anc = np.zeros((4 * n, 2))
     slide = np.zeros(4 * n, np.int64)
     incont = np.zeros(4 * n, np.int64)
+    bond = np.zeros(4 * n)
     every = int(round(num.record_dt_s / num.dt_s))
     nrec = (len(traj) - 1) // every
     rec = np.zeros((nrec, n, 3))
     pi, pj, eloc = _pairs(obj)
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
-    got = K.run(x, v, q, w, anc, slide, incont, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every,
+    got = K.run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every,
                 rec, F, T, Rw)
     if got < 0:
         raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
