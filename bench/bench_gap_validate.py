@@ -141,7 +141,19 @@ def main() -> int:
                     help="comma list of case kinds to draw from (repeats weight a kind): single,two,none,outside")
     ap.add_argument("--cached-only", action="store_true",
                     help="with --cache: only the cases whose simulations are already cached (a re-score)")
+    ap.add_argument("--without-servo-forms", default=None,
+                    help="comma list of servo forms the diagnosis may not choose (a counterfactual re-score, e.g. "
+                         "lead_lag,lead_lag+delay); the records say which")
     a = ap.parse_args()
+    without = tuple(a.without_servo_forms.split(",")) if a.without_servo_forms else ()
+    if without:
+        from peel_ros.core.gap import servo as SV
+
+        bad = [f for f in without if f not in SV.FORMS or f == "delay"]
+        if bad:
+            ap.error(f"--without-servo-forms: {', '.join(bad)} is not a removable servo form "
+                     f"(choose among {', '.join(f for f in SV.FORMS if f != 'delay')})")
+        SV.FORMS = tuple(f for f in SV.FORMS if f not in without)
     if a.score:
         score(load_records(Path(a.score)))
         return 0
@@ -170,6 +182,8 @@ def main() -> int:
             def keep(res_c):
                 rec = compact(res_c)
                 rec.update(seed=a.seed, split_arg=a.split, n_runs=a.runs, seeds=a.seeds)
+                if without:
+                    rec.update(without_servo_forms=list(without))
                 with open(out, "a") as fh:
                     fh.write(json.dumps(rec, default=float) + "\n")
 

@@ -501,6 +501,19 @@ def test_an_object_gap_no_effect_explains_is_put_on_a_servo_that_shakes_the_plat
     assert v["actuation"]["effect"] == "none" and v["object_dynamics"]["effect"] == "unexplained"
 
 
+def test_both_actuation_ends_are_named_best_fitting_first():
+    """A lead-lag whose lead cancels part of its delay's lag: the phase shares put it between the ends (both are
+    named), and the first name is the end that fits held out (the servo), not the one the shares lean to."""
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    true = SV.ServoModel("lead_lag+delay", 0.005, ((0.003, 0.006),) * 4)
+    H, sig = _noisy_H(true, om, sig=0.001, seed=5)
+    assert 0.5 < SV.delay_share(true, om, np.array([[0.0076, 0.015, 0.0076, 0.17]])) < 0.75
+    v = _verdicts_with_object_gap(H, sig, om, [0.1] * 5, obj_after=5.0, obj_before=1.0)
+    a = v["actuation"]
+    assert a["form"].startswith("lead_lag") and a["dominant"] == "both"
+    assert a["effects"] == ["actuator_lag", "command_latency"] and a["effect"] == "actuator_lag"
+
+
 def test_a_weak_object_gap_beside_a_named_servo_is_not_flagged_by_an_improvement_alone():
     from dataclasses import replace
     om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN

@@ -486,8 +486,15 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
         model = act_fam["forms"][form]["full"]["model"]
         share = 1.0 if form == "delay" else SV.delay_share(model, omegas, np.array([r.c_cmd for r in runs]))
         dom = "delay" if share >= 0.75 else "bandwidth" if share <= 0.25 else "both"
+        if "command_latency" in cands and "actuator_lag" in cands:
+            # both ends named: the first is the candidate with the smaller held-out actuation error (a lead-lag's
+            # lead may cancel its delay's lag, so that the phase shares say little about which end fits)
+            delay_first = (_stage_ms(cands["command_latency"].z)["actuation"]
+                           <= _stage_ms(cands["actuator_lag"].z)["actuation"])
+        else:
+            delay_first = share >= 0.5
         names = {"delay": ["command_latency"], "bandwidth": ["actuator_lag"],
-                 "both": ["command_latency", "actuator_lag"] if share >= 0.5 else ["actuator_lag", "command_latency"]}[dom]
+                 "both": ["command_latency", "actuator_lag"] if delay_first else ["actuator_lag", "command_latency"]}[dom]
         st.update(t, best_candidate=names[0], candidate=cname, form=form, delay_share=share, form_residual=False)
         if t["significant"] and t["explained"]:
             st.update(effect=names[0], effects=names, dominant=dom)
