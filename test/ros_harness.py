@@ -198,9 +198,14 @@ class RosHarness:
         self.spin_until(lambda: self.node.count_publishers(topic) > 0, timeout, f"a publisher on {topic}")
         self.spin_for(0.2)
 
-    def call(self, srv_type, name: str, request, timeout: float = 5.0):
+    def call(self, srv_type, name: str, request, timeout: float = 5.0, settle: float = 0.5):
+        """Call a service once and return its response. ``service_is_ready`` says this side has matched the
+        server; DDS matches each endpoint on its own, so the server may not yet have matched this client's
+        response reader and would drop its response ("failed to send response (timeout)"): the call waits
+        ``settle`` s more before sending, as wait_for_publisher does. Not retried: a request may change state."""
         cli = self.node.create_client(srv_type, name)
         self.spin_until(lambda: cli.service_is_ready(), timeout, f"service {name}")
+        self.spin_for(settle)
         fut = cli.call_async(request)
         self.spin_until(fut.done, timeout, f"response of {name}")
         self.node.destroy_client(cli)
