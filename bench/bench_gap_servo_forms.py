@@ -29,8 +29,9 @@ from peel_ros.core.gap.config import load_gap_config  # noqa: E402
 from peel_ros.core.gap.fit import _actuation_family  # noqa: E402
 
 
-def fit_choice(runs, cfg, forms) -> tuple[str, float]:
-    """(chosen form, its held-out actuation RMS z) of the family restricted to forms."""
+def fit_choices(runs, cfg, form_sets) -> list[tuple[str, float]]:
+    """(chosen form, its held-out actuation RMS z) of the family restricted to each set of forms, from one
+    reading of the runs' joint ratios."""
     R = len(runs)
     om = np.array([r.omega_p_rad_s for r in runs])
     H = np.array([S.actuation_ratios(r) for r in runs])
@@ -42,14 +43,12 @@ def fit_choice(runs, cfg, forms) -> tuple[str, float]:
         e = (H[i] - Hp) / Hs[i]
         return np.concatenate([e.real, e.imag])
 
-    all_forms = SV.FORMS
-    SV.FORMS = forms
-    try:
-        fam = _actuation_family(runs, om, H, Hs, boots, cfg, act_z)
-    finally:
-        SV.FORMS = all_forms
-    c = fam["chosen"]
-    return c, math.sqrt(fam["forms"][c]["ms"])
+    out = []
+    for forms in form_sets:
+        fam = _actuation_family(runs, om, H, Hs, boots, cfg, act_z, servo_forms=forms)
+        c = fam["chosen"]
+        out.append((c, math.sqrt(fam["forms"][c]["ms"])))
+    return out
 
 
 def main() -> int:
@@ -57,12 +56,11 @@ def main() -> int:
     ap.add_argument("--cache", required=True, help="bench_gap_validate.py's --cache directory")
     ap.add_argument("--without", required=True, help="comma list of servo forms to leave out")
     a = ap.parse_args()
-    without = tuple(a.without.split(","))
-    bad = [f for f in without if f not in SV.FORMS or f == "delay"]
-    if bad:
-        ap.error(f"--without: {', '.join(bad)} is not a removable servo form")
+    try:
+        reduced = SV.reduced_forms(a.without.split(","))
+    except ValueError as e:
+        ap.error(f"--without: {e}")
     cfg, arm = load_gap_config(), load_arm()
-    reduced = tuple(f for f in SV.FORMS if f not in without)
     cases = sorted(Path(a.cache).glob("*/case_*/case.json"))
     if not cases:
         ap.error(f"--cache: no cached case under {a.cache}")
@@ -78,8 +76,7 @@ def main() -> int:
         except (BagError, FileNotFoundError, ValueError) as e:
             print(f"[{k + 1}/{len(cases)}] {d}: skipped ({e})", file=sys.stderr)
             continue
-        cw, zw = fit_choice(runs, cfg, SV.FORMS)
-        co, zo = fit_choice(runs, cfg, reduced)
+        (cw, zw), (co, zo) = fit_choices(runs, cfg, (SV.FORMS, reduced))
         n += 1
         changed += cw != co
         lower += cw != co and zw < zo

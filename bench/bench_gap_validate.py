@@ -149,11 +149,11 @@ def main() -> int:
     if without:
         from peel_ros.core.gap import servo as SV
 
-        bad = [f for f in without if f not in SV.FORMS or f == "delay"]
-        if bad:
-            ap.error(f"--without-servo-forms: {', '.join(bad)} is not a removable servo form "
-                     f"(choose among {', '.join(f for f in SV.FORMS if f != 'delay')})")
-        SV.FORMS = tuple(f for f in SV.FORMS if f not in without)
+        try:
+            # the diagnosis reads servo.FORMS at each call; this process diagnoses only these cases
+            SV.FORMS = SV.reduced_forms(without)
+        except ValueError as e:
+            ap.error(f"--without-servo-forms: {e}")
     if a.score:
         score(load_records(Path(a.score)))
         return 0

@@ -66,10 +66,6 @@ class JointServo:
     t_z_ms: float | None = None
 
 
-# a servo parameter (servo.JOINT_PARAMS) -> its key in the file and the file's unit per SI unit
-FILE_KEY = {"tau_s": ("tau_ms", 1e3), "t_z_s": ("t_z_ms", 1e3), "f_n_hz": ("f_n_hz", 1.0),
-            "damping_ratio": ("damping_ratio", 1.0)}
-
 
 @dataclass(frozen=True)
 class ActuationEffect:
@@ -85,7 +81,7 @@ class ActuationEffect:
             if j is None or not names:
                 js.append(None)
             else:
-                js.append(tuple(getattr(j, FILE_KEY[n][0]) / FILE_KEY[n][1] for n in names))
+                js.append(tuple(getattr(j, SV.param_key(n)) / SV.DISPLAY[n][2] for n in names))
         return SV.ServoModel(self.form, self.delay_ms * 1e-3, tuple(js))
 
 
@@ -201,13 +197,13 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
                     raise ConfigError(f"{wj}: the form 'delay' has no joint servo parameters")
                 joints.append(None)
                 continue
-            keys = [FILE_KEY[n][0] for n in names]
+            keys = [SV.param_key(n) for n in names]
             _keys(wj, j, keys)
             vals = {}
             for n, key in zip(names, keys):
                 if key not in j:
                     raise ConfigError(f"{wj}.{key}: required by the form {form!r}")
-                lo, hi = (FILE_KEY[n][1] * r for r in SV.RANGES[n])
+                lo, hi = (SV.DISPLAY[n][2] * r for r in SV.RANGES[n])
                 vals[key] = _num(f"{wj}.{key}", j[key], lo, hi)
             joints.append(JointServo(**vals))
         act = ActuationEffect(a["effect"], form, delay, tuple(joints))
@@ -269,7 +265,7 @@ def effects_to_dict(ef: EffectsFile) -> dict:
             if j is None:
                 js.append(None)
             else:
-                js.append({FILE_KEY[n][0]: _round(getattr(j, FILE_KEY[n][0])) for n in SV.joint_params(a.form)})
+                js.append({k: _round(getattr(j, k)) for k in map(SV.param_key, SV.joint_params(a.form))})
         out["actuation"] = {"effect": a.effect, "form": a.form, "delay_ms": _round(a.delay_ms), "joints": js}
     if ef.object_dynamics is not None:
         o = ef.object_dynamics
@@ -311,7 +307,7 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
             if p is None or not names:
                 js.append(None)
             else:
-                js.append(JointServo(**{FILE_KEY[n][0]: v * FILE_KEY[n][1] for n, v in zip(names, p)}))
+                js.append(JointServo(**{SV.param_key(n): v * SV.DISPLAY[n][2] for n, v in zip(names, p)}))
         act = ActuationEffect(a["effect"], m.form, m.delay_s * 1e3 if SV.has_delay(m.form) else 0.0, tuple(js))
     od = st["object_dynamics"]
     if od["effect"] not in ("none", "unexplained") and fits.get("object_dynamics") is not None:

@@ -666,14 +666,16 @@ def _distinct(omegas, rel=0.01) -> int:
     return int(1 + np.sum(np.diff(o) > rel * o[1:])) if len(o) else 0
 
 
-def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) -> dict:
-    """Every form of the servo family: fit on all runs, leave-one-run-out fits and z, bootstrap, AIC; the form
-    chosen by held-out actuation error (fewer parameters when within 1 SE of the best)."""
+def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None) -> dict:
+    """Every form of the servo family (or of ``servo_forms``, default servo.FORMS): fit on all runs,
+    leave-one-run-out fits and z, bootstrap, AIC; the form chosen by held-out actuation error (fewer parameters
+    when within 1 SE of the best)."""
+    servo_forms = SV.FORMS if servo_forms is None else tuple(servo_forms)
     R = len(runs)
     mv = SV.moving_joints(np.array([r.c_cmd for r in runs]))
     nf = _distinct(omegas)
     forms = {}
-    for form in SV.FORMS:
+    for form in servo_forms:
         full = SV.fit_servo(form, omegas, H, Hsig, mv)
         x0 = full.get("x")
         loo = []
@@ -699,14 +701,9 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z) -> dict:
                 return n
         return best
 
-    servo_form = choose([f for f in SV.FORMS if f != "delay"])
+    servo_form = choose([f for f in servo_forms if f != "delay"])
     chosen = choose(["delay", servo_form])
     return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf)
-
-
-# a servo parameter's report key, display scale and unit
-PARAM_DISPLAY = {"tau_s": ("tau", 1e3, "ms"), "t_z_s": ("t_z", 1e3, "ms"), "f_n_hz": ("f_n", 1.0, "Hz"),
-                 "damping_ratio": ("damping_ratio", 1.0, "1")}
 
 
 def _servo_parameters(fam: dict, form: str) -> dict:
@@ -737,7 +734,7 @@ def _servo_parameters(fam: dict, form: str) -> dict:
                                         note="the joint does not move in these runs", fitted_value=None)
             continue
         for k, name in enumerate(SV.joint_params(form)):
-            key, scale, unit = PARAM_DISPLAY[name]
+            key, unit, scale = SV.DISPLAY[name]
             put(f"{key}_joint{j + 1}", name, j, m.joints[j][k], [b.joints[j][k] for b in boot], scale, unit)
         if SV.servo_kind(form) == "lead_lag":
             # the phase a lead-lag (+ delay) gives at low frequency is w (T_z - tau - delay): that net lead may be

@@ -32,6 +32,10 @@ JOINT_PARAMS = {"delay": (), "first_order": ("tau_s",), "lead_lag": ("tau_s", "t
                 "second_order": ("f_n_hz", "damping_ratio")}
 RANGES = {"delay_s": (0.0, 0.2), "tau_s": (0.0, 0.2), "t_z_s": (0.0, 0.2), "f_n_hz": (0.5, 200.0),
           "damping_ratio": (0.05, 3.0)}
+# a joint servo parameter in people's units: (name, unit, display units per SI unit); its report key is
+# "<name>_joint<j>", its effects.yaml key param_key(...)
+DISPLAY = {"tau_s": ("tau", "ms", 1e3), "t_z_s": ("t_z", "ms", 1e3), "f_n_hz": ("f_n", "Hz", 1.0),
+           "damping_ratio": ("damping_ratio", "1", 1.0)}
 MOVING_FRAC = 0.02   # a joint whose commanded amplitude is below 2 % of the largest one is "not moving"
 
 
@@ -47,6 +51,23 @@ def servo_kind(form: str) -> str:
 def joint_params(form: str) -> tuple:
     """Names of one joint's servo parameters in a form (in the order of ServoModel.joints[j])."""
     return JOINT_PARAMS[servo_kind(form)]
+
+
+def param_key(name: str) -> str:
+    """A joint servo parameter's key in effects.yaml: its display name with its unit (tau_ms, f_n_hz,
+    damping_ratio)."""
+    base, unit, _ = DISPLAY[name]
+    return base if unit == "1" else f"{base}_{unit.lower()}"
+
+
+def reduced_forms(without) -> tuple:
+    """FORMS without the given forms (a counterfactual); ValueError naming any that is not a removable form
+    (the pure delay is the family's reference and stays)."""
+    bad = [f for f in without if f not in FORMS or f == "delay"]
+    if bad:
+        raise ValueError(f"{', '.join(bad)} is not a removable servo form "
+                         f"(choose among {', '.join(f for f in FORMS if f != 'delay')})")
+    return tuple(f for f in FORMS if f not in without)
 
 
 def order(form: str) -> int:
@@ -218,8 +239,7 @@ def identifiable(name: str, value: float, se: float) -> tuple[bool, str]:
     ok = se < 0.5 * abs(value)
     if not ok:
         return False, f"SE {se:.3g} exceeds half the value"
-    lo, hi = RANGES[name]
-    if name == "f_n_hz" and value > 0.9 * hi:
+    if name == "f_n_hz" and value > 0.9 * RANGES[name][1]:
         return False, "only a lower bound (the servo is far faster than the motion)"
     return True, ""
 
