@@ -422,6 +422,151 @@ def test_camera_stamped_early_fits_a_negative_offset():
     assert E.fit_camera(om, C_ref * np.exp(1j * om[:, None] * 0.05), C_ref, np.ones((4, 2)), False) >= E.CAMERA_OFFSET_MIN_S
 
 
+def _tracked_fundamentals(om, C_ref, lam, d, fps, noise_mm, rng):
+    """The centre fundamentals a camera whose pose goes through the fresh6 reality's time-domain alpha-beta
+    filter (not the library's code) reports, stamped d late, at frame rate fps, with position noise."""
+    from peel_ros.core.reality.effects import _alpha_beta, tracker_gains
+
+    a, b = tracker_gains(lam)
+    t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+    C_obs = np.zeros_like(C_ref)
+    for i, w in enumerate(om):
+        for k in range(C_ref.shape[1]):
+            v = np.imag(C_ref[i, k] * np.exp(1j * w * t)) + rng.normal(0, noise_mm, len(t))
+            f = _alpha_beta(np.ascontiguousarray(v), 1 / fps, a, b)
+            m = t > 1.0      # past the filter's start-up
+            C_obs[i, k] = B.fit_sinusoid(t[m] + d, f[m], w, 0.0)[2]
+    return C_obs
+
+
+def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s):
+    """Per-run squared error of each run's fundamentals under the form fitted on the other runs."""
+    from peel_ros.core.gap import sensing as SN
+
+    R = len(om)
+    out = []
+    for i in range(R):
+        idx = np.array([j for j in range(R) if j != i])
+        f = SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s)
+        out.append(float(np.sum(w[i] * np.abs(C_obs[i] - C_ref[i] * SN.camera_H(om[i], f)) ** 2)))
+    return np.array(out)
+
+
+def test_tracker_form_fits_a_tracker_written_elsewhere():
+    """A steady constant-velocity tracker (the fresh6 reality's time-domain filter) amplifies and lags the cycle
+    motion: the held-out choice keeps the tracker form over the delay forms, and the fit recovers its tracking
+    index and stamp offset; the library's frequency response agrees with that filter and with PoseTracker."""
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.reality.effects import _alpha_beta, tracker_gains
+
+    rng = np.random.default_rng(7)
+    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
+    fps, lam, d = 90.0, 1.2, 0.008
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5   # mm
+    noise = 0.3
+    C_obs = _tracked_fundamentals(om, C_ref, lam, d, fps, noise, rng)
+    sd = noise * math.sqrt(2 / (3.0 * fps))          # the fundamental's SE from 3 s of frames
+    w = np.full(C_ref.shape, 1 / sd ** 2)
+    per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps) for f in SN.FORMS}
+    assert SN.choose_form(per, CFG) in ("tracker+delay", "tracker"), {f: v.mean() for f, v in per.items()}
+    assert per["delay+jitter"].mean() > 5 * per["tracker+delay"].mean()
+    f = SN.fit_camera("tracker+delay", om, C_obs, C_ref, w, 1 / fps)
+    assert f.tracking_index == pytest.approx(lam, rel=0.25) and float(f) == pytest.approx(d, abs=0.002)
+    assert f.gains() == pytest.approx(tracker_gains(f.tracking_index))
+    # the frequency response against the time-domain filters (fresh6's and PoseTracker), steady state
+    t = np.arange(0.0, 3.0, 1 / fps)
+    for wk in (om[0], om[-1]):
+        x = np.sin(wk * t)
+        pt = SN.PoseTracker(*SN.tracker_gains(lam))
+        for y in (_alpha_beta(x, 1 / fps, *tracker_gains(lam)), np.array([pt.step(tk, [xk])[0] for tk, xk in zip(t, x)])):
+            m = t > 1.0
+            h = B.fit_sinusoid(t[m], y[m], wk, 0.0)[2] / B.fit_sinusoid(t[m], x[m], wk, 0.0)[2]
+            assert h == pytest.approx(complex(SN.tracker_H(wk, 1 / fps, lam)), abs=2e-3)
+    # a constant rate passes without lag (the yaw's spin): a type-2 loop
+    pt = SN.PoseTracker(*SN.tracker_gains(lam))
+    ys = [pt.step(tk, [3.0 * tk])[0] for tk in t]
+    assert ys[-1] == pytest.approx(3.0 * t[-1], abs=1e-9)
+    with pytest.raises(ValueError, match="stable region"):
+        SN.PoseTracker(1.0, 2.5)
+
+
+def test_a_plain_latency_is_not_taken_for_a_tracker():
+    """A camera that is only late keeps the delay form: the tracker forms do not win on noise."""
+    from peel_ros.core.gap import sensing as SN
+
+    rng = np.random.default_rng(8)
+    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
+    fps, d, noise = 60.0, 0.025, 0.3
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
+    t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+    C_obs = np.zeros_like(C_ref)
+    for i, wk in enumerate(om):
+        for k in range(2):
+            v = np.imag(C_ref[i, k] * np.exp(1j * wk * (t - d))) + rng.normal(0, noise, len(t))
+            C_obs[i, k] = B.fit_sinusoid(t, v, wk, 0.0)[2]
+    sd = noise * math.sqrt(2 / (4.0 * fps))
+    w = np.full(C_ref.shape, 1 / sd ** 2)
+    per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps) for f in SN.FORMS}
+    assert SN.choose_form(per, CFG) == "delay", {f: v.mean() for f, v in per.items()}
+    assert float(SN.fit_camera("delay", om, C_obs, C_ref, w, 1 / fps)) == pytest.approx(d, abs=0.001)
+
+
+def test_effects_file_carries_the_tracker_and_refuses_its_bad_keys():
+    from peel_ros.core.gap import sensing as SN
+
+    d = json.loads(json.dumps(GOOD))
+    d["sensing"] = {"effect": "camera_latency", "form": "tracker+delay",
+                    "parameters": {"delay_ms": 5.0, "tracking_index": 1.4, "frame_rate_hz": 60.0}}
+    ef = parse_effects(d)
+    assert parse_effects(effects_to_dict(ef)) == ef
+    assert ef.sensing.tracker_gains() == pytest.approx(SN.tracker_gains(1.4))
+    assert parse_effects(GOOD).sensing.tracker_gains() is None
+    for params, key in (({"delay_ms": 5.0, "tracking_index": 1.4}, "sensing.parameters.frame_rate_hz: required"),
+                        ({"delay_ms": 5.0, "tracking_index": 500.0, "frame_rate_hz": 60.0},
+                         "sensing.parameters.tracking_index: 500.0 is outside"),
+                        ({"tracking_index": 1.4, "frame_rate_hz": 60.0, "jitter_ms": 1.0},
+                         "sensing.parameters.jitter_ms: unknown key")):
+        d["sensing"]["form"] = "tracker+delay" if "delay_ms" in params else "tracker"
+        d["sensing"]["parameters"] = params
+        with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+            parse_effects(d)
+    d["sensing"]["form"] = "kalman"
+    with pytest.raises(ConfigError, match="sensing.form: 'kalman'"):
+        parse_effects(d)
+
+
+def test_a_snapshot_displaced_to_the_tracked_pose_shows_that_pose():
+    """sim_robot draws the object where the effects file's tracker reports it: the displaced tiles' rigid fit
+    in the plate frame is the tracked pose, their heights and the plate unchanged."""
+    from peel_ros.core.physics.layout import kabsch_2d
+    from peel_ros.sim.world import _quat_xyzw_to_mat, displace_snapshot
+
+    rng = np.random.default_rng(3)
+    layout = rng.uniform(-0.03, 0.03, (40, 2))
+    ax = rng.normal(size=3)
+    ax /= np.linalg.norm(ax)
+    ang = 0.3
+    plate_q = (*(ax * math.sin(ang / 2)), math.cos(ang / 2))
+    Rp = _quat_xyzw_to_mat(plate_q)
+    o = np.array([0.4, -0.1, 0.8])
+    pose = (0.004, -0.002, 0.7)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    loc = np.c_[layout @ np.array([[c, s], [-s, c]]) + pose[:2], np.full(40, 0.002)]
+    x = o + loc @ Rp.T
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (40, 1))
+    seen = (0.0052, -0.0011, 0.66)
+    p2, q2p, x2, q2 = displace_snapshot((tuple(o), plate_q, x, q), pose, seen)
+    loc2 = (x2 - o) @ Rp
+    tx, ty, yaw = kabsch_2d(layout, loc2[:, :2])
+    assert (tx, ty, yaw) == pytest.approx(seen, abs=1e-9)
+    assert loc2[:, 2] == pytest.approx(loc[:, 2]) and q2p == plate_q
+    # each tile turned by the yaw change about the plate's normal
+    for k in (0, 17):
+        R2 = _quat_xyzw_to_mat(q2[k])
+        assert R2 @ Rp[:, 0] == pytest.approx(Rp @ np.array([math.cos(-0.04), math.sin(-0.04), 0.0]), abs=1e-9)
+        assert np.linalg.norm(q2[k]) == pytest.approx(1.0)
+
+
 def _actuation_verdict(H, sig, om):
     """The actuation stage's verdict from joint ratios alone (the object side empty)."""
     from peel_ros.core.gap.fit import Candidate, _stage_verdicts
@@ -579,3 +724,36 @@ def test_a_staircase_plate_motion_is_told_from_a_smooth_one():
         lagged[i] = y
     assert ratio(lagged) > 1.0
     assert math.isnan(plate_harmonic_accel(t[:3], smooth[:3], w, 0.0, 0.0, 0.1j))
+
+
+def test_sim_robot_tracker_needs_its_frame_rate_and_the_fast_renderer():
+    """sim_robot carries the effects file's tracker only where its gains mean what they were fitted as: at the
+    fitted frame rate, drawn by the renderer that can show the object where the tracker reports it."""
+    from peel_ros.core.vision.camera import CameraConfig
+    from peel_ros.nodes.sim_robot import SimRobot
+    from peel_ros.sim.world import WorldConfig
+
+    d = json.loads(json.dumps(GOOD))
+    d["sensing"] = {"effect": "camera_latency", "form": "tracker",
+                    "parameters": {"tracking_index": 1.4, "frame_rate_hz": 60.0}}
+    sens = parse_effects(d).sensing
+    tr = SimRobot._make_tracker(sens, CameraConfig(rate_hz=60.0), WorldConfig())
+    assert (tr.alpha, tr.beta) == pytest.approx(sens.tracker_gains())
+    with pytest.raises(ConfigError, match="frame_rate_hz is 60 Hz but camera_rate_hz is 30"):
+        SimRobot._make_tracker(sens, CameraConfig(rate_hz=30.0), WorldConfig())
+    with pytest.raises(ConfigError, match="needs the fast renderer"):
+        SimRobot._make_tracker(sens, CameraConfig(rate_hz=60.0), WorldConfig(renderer="tiny"))
+    assert SimRobot._make_tracker(parse_effects(GOOD).sensing, CameraConfig(rate_hz=60.0), WorldConfig()) is None
+    # the frame path: the snapshot drawn is the one displaced to the tracker's pose (a stand-in world)
+    from peel_ros.sim.world import displace_snapshot
+
+    x = np.array([[0.01, 0.0, 0.3], [-0.01, 0.0, 0.3], [0.0, 0.01, 0.3]])
+    snap = ((0.0, 0.0, 0.3), (0.0, 0.0, 0.0, 1.0), x, np.tile([0.0, 0.0, 0.0, 1.0], (3, 1)))
+    poses = iter([(0.0, 0.0, 0.0), (0.001, 0.0, 0.0)])
+    world = SimpleNamespace(camera_snapshot=lambda: snap, object_pose=lambda: next(poses))
+    node = SimpleNamespace(world=world, _tracker=tr)
+    SimRobot._tracked_snapshot(node, 0.0)
+    got = SimRobot._tracked_snapshot(node, 1 / 60)
+    seen = (sens.tracker_gains()[0] * 0.001, 0.0, 0.0)   # the first update moves alpha of the residual
+    assert got[2] == pytest.approx(displace_snapshot(snap, (0.001, 0.0, 0.0), seen)[2])
+    assert not np.allclose(got[2], x)

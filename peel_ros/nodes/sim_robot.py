@@ -52,7 +52,7 @@ from peel_ros.core.physics.params import load_object, load_sim
 from peel_ros.nodes.cdr import parse_joint_trajectory
 from peel_ros.nodes.common import ERROR, OK, WARN, ThrottledLog, spin_node
 from peel_ros.nodes.sim_robot_io import PublisherProcess, SimPublishers, ros_remaps
-from peel_ros.sim.world import BulletWorld, load_world_config
+from peel_ros.sim.world import BulletWorld, displace_snapshot, load_world_config
 
 TRAJECTORY_TOPIC = "/joint_trajectory_controller/joint_trajectory"
 # a loop that fell further behind its real-time pace than this goes on from where it is (counted as an
@@ -129,6 +129,7 @@ class SimRobot(Node):
         simcfg = load_sim(**({"sheet_backend": p["sheet_backend"]} if p["sheet_backend"] else {}))
         effects = None
         self._cam_delay_s, self._cam_jitter_s = 0.0, 0.0
+        self._tracker = None
         if p["effects"]:
             from peel_ros.core.gap.effects_file import load_effects
 
@@ -136,6 +137,7 @@ class SimRobot(Node):
             if effects.sensing is not None:
                 self._cam_delay_s = effects.sensing.delay_ms * 1e-3
                 self._cam_jitter_s = effects.sensing.jitter_ms * 1e-3
+                self._tracker = self._make_tracker(effects.sensing, camera, wcfg)
         self._cam_rng = np.random.default_rng(int(p["seed"]))
         self._last_cam_stamp = -math.inf
         self.world = BulletWorld(arm=arm, obj=obj, simcfg=simcfg, cfg=wcfg, camera=camera, seed=int(p["seed"]),
@@ -182,6 +184,40 @@ class SimRobot(Node):
         self.get_logger().info(f"sim_robot: object {p['object']}, camera {'%dx%d @ %g Hz' % (camera.width, camera.height, camera.rate_hz) if camera else 'off'}, "
                                f"real_time_factor {p['real_time_factor']}, control step {self.dt * 1e3:g} ms, publishing "
                                f"{'from a child process (pid %d)' % self._io.proc.pid if self._io else 'in-process'}")
+
+    @staticmethod
+    def _make_tracker(sens, camera, wcfg):
+        """The effects file's tracker (camera_latency forms tracker, tracker+delay), or None: its gains hold at the
+        frame rate they were fitted at, so the camera must run at that rate, and the frames are drawn by the fast
+        renderer (which draws the object where the tracker reports it)."""
+        from peel_ros.core.gap.sensing import PoseTracker
+
+        if sens.tracking_index is None:
+            return None
+        if camera is None:
+            return None
+        if abs(camera.rate_hz - sens.frame_rate_hz) > 0.02 * sens.frame_rate_hz:
+            raise ConfigError(f"effects: sensing.parameters.frame_rate_hz is {sens.frame_rate_hz:g} Hz but "
+                              f"camera_rate_hz is {camera.rate_hz:g}: the tracker's gains hold at its own frame rate")
+        if wcfg.renderer != "fast":
+            raise ConfigError(f"effects: the camera_latency form {sens.form} needs the fast renderer (world "
+                              f"renderer is {wcfg.renderer!r})")
+        return PoseTracker(*sens.tracker_gains())
+
+    def _reset_tracker(self) -> None:
+        if self._tracker is not None:
+            self._tracker.reset()
+
+    def _tracked_snapshot(self, t: float) -> tuple:
+        """The frame's snapshot, with the object where the effects file's tracker reports it."""
+        w = self.world
+        snap = w.camera_snapshot()
+        if self._tracker is None or snap[2] is None:
+            return snap
+        pose = w.object_pose()
+        if pose is None or not all(map(math.isfinite, pose)):
+            return snap
+        return displace_snapshot(snap, pose, tuple(self._tracker.step(t, pose)))
 
     # ---- parameters -------------------------------------------------------------------------------------
     def _camera_stamp(self, t_capture: float) -> float:
@@ -304,6 +340,7 @@ class SimRobot(Node):
                         self._last_accept_t = w.time_s
                         if self._reset_on_start and self._counts["accepted"] == 1 and w.sheet is not None:
                             w.reset_object()
+                            self._reset_tracker()
                             self._put(("gt_reset",))
                             self.get_logger().info(f"first trajectory at sim time {w.time_s:.3f} s: object "
                                                    f"put back on the plate (reset_object_on_start)")
@@ -311,6 +348,7 @@ class SimRobot(Node):
                         self._reject(reason)
                 while self._reset_requests:
                     w.reset_object()
+                    self._reset_tracker()
                     self._put(("gt_reset",))
                     self._lost_logged = False
                     self._counts["resets"] += 1
@@ -408,7 +446,7 @@ class SimRobot(Node):
             self._snapshot_ground_truth(t)
         if self.camera is not None and (force or k % self.n_cam == 0):
             if w.cfg.renderer == "fast":
-                self._put(("frame", t, self._camera_stamp(t), w.camera_snapshot()))
+                self._put(("frame", t, self._camera_stamp(t), self._tracked_snapshot(t)))
             else:
                 self._put(("image", t, self._camera_stamp(t), w.render()))
             self._counts["frames"] += 1

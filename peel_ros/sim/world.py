@@ -98,6 +98,30 @@ def _quat_xyzw_to_mat(q) -> np.ndarray:
     ])
 
 
+def displace_snapshot(snap: tuple, pose: tuple, seen: tuple) -> tuple:
+    """A :meth:`BulletWorld.camera_snapshot` with the object moved rigidly, in the plate's plane, from its pose
+    (x, y, yaw in the plate frame) to ``seen``: what a camera shows when its pipeline reports ``seen`` (the
+    effects file's tracker). The plate and the tiles' heights above it are unchanged."""
+    plate_p, plate_q, x, q = snap
+    if x is None:
+        return snap
+    Rp = _quat_xyzw_to_mat(plate_q)
+    o = np.asarray(plate_p, float)
+    loc = (x - o) @ Rp
+    dyaw = float(seen[2] - pose[2])
+    c, s = np.cos(dyaw), np.sin(dyaw)
+    rel = loc[:, :2] - np.array(pose[:2])
+    loc = loc.copy()
+    loc[:, 0] = c * rel[:, 0] - s * rel[:, 1] + seen[0]
+    loc[:, 1] = s * rel[:, 0] + c * rel[:, 1] + seen[1]
+    n = Rp[:, 2] * np.sin(dyaw / 2)   # the rotation about the plate's normal, xyzw, applied before each tile's
+    rw, (rx, ry, rz) = np.cos(dyaw / 2), n
+    qx, qy, qz, qw = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    q2 = np.stack([rw * qx + rx * qw + ry * qz - rz * qy, rw * qy - rx * qz + ry * qw + rz * qx,
+                   rw * qz + rx * qy - ry * qx + rz * qw, rw * qw - rx * qx - ry * qy - rz * qz], axis=1)
+    return plate_p, plate_q, o + loc @ Rp.T, q2
+
+
 PHASES = ("sliding", "walking", "running")
 
 

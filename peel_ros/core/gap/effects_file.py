@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from peel_ros.config import ConfigError
+from peel_ros.core.gap import sensing as SN
 from peel_ros.core.gap import servo as SV
 
 SCHEMA = "peel_ros/effects/1"
@@ -36,6 +37,11 @@ EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "ai
 OBJ_FORMS = {e: f[0] for e, f in EFFECT_FORMS.items()}
 DELAY_MS_MAX = {"actuation": 200.0, "sensing": 500.0}
 CAMERA_EARLY_MS_MAX = -30.0   # a stamp may be early by up to half an exposure + half a rolling readout
+# the camera forms' keys (peel_ros.core.gap.sensing.FORMS): a tracker's gains hold at the frame rate it was fitted at
+SENS_FORM_KEYS = {"delay": ("delay_ms",), "delay+jitter": ("delay_ms", "jitter_ms"),
+                  "tracker": ("tracking_index", "frame_rate_hz"),
+                  "tracker+delay": ("delay_ms", "tracking_index", "frame_rate_hz")}
+FRAME_RATE_HZ_RANGE = (1.0, 1000.0)
 
 
 def _num(where: str, v, lo: float, hi: float) -> float:
@@ -101,6 +107,12 @@ class SensingEffect:
     form: str
     delay_ms: float
     jitter_ms: float = 0.0   # SD of the frame times (form delay+jitter)
+    tracking_index: float | None = None   # the tracker forms: Kalata's Lambda, and the frame rate it holds at
+    frame_rate_hz: float | None = None
+
+    def tracker_gains(self) -> tuple[float, float] | None:
+        """(alpha, beta) per frame of the tracker forms, else None."""
+        return None if self.tracking_index is None else SN.tracker_gains(self.tracking_index)
 
 
 @dataclass(frozen=True)
@@ -229,17 +241,19 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         if a.get("effect") not in SENS_EFFECTS:
             raise ConfigError(f"{w}.effect: unknown sensing effect {a.get('effect')!r} (choose camera_latency)")
         form = a.get("form", "delay")
-        if form not in ("delay", "delay+jitter"):
-            raise ConfigError(f"{w}.form: {form!r}; camera_latency has the forms 'delay', 'delay+jitter'")
-        keys = ("delay_ms", "jitter_ms") if form == "delay+jitter" else ("delay_ms",)
+        if form not in SENS_FORM_KEYS:
+            raise ConfigError(f"{w}.form: {form!r}; camera_latency has the forms "
+                              + ", ".join(repr(f) for f in SENS_FORM_KEYS))
+        keys = SENS_FORM_KEYS[form]
         p = _keys(f"{w}.parameters", a.get("parameters", {}), keys)
         for key in keys:
             if key not in p:
                 raise ConfigError(f"{w}.parameters.{key}: required by camera_latency ({form})")
+        num = lambda key, lo, hi: _num(f"{w}.parameters.{key}", p[key], lo, hi) if key in p else None
         # negative: stamped early against the mean capture time (start of exposure or of a rolling readout)
-        sens = SensingEffect("camera_latency", form, _num(f"{w}.parameters.delay_ms", p["delay_ms"],
-                                                          CAMERA_EARLY_MS_MAX, DELAY_MS_MAX["sensing"]),
-                             _num(f"{w}.parameters.jitter_ms", p["jitter_ms"], 0.0, 20.0) if "jitter_ms" in p else 0.0)
+        sens = SensingEffect("camera_latency", form, num("delay_ms", CAMERA_EARLY_MS_MAX, DELAY_MS_MAX["sensing"]) or 0.0,
+                             num("jitter_ms", 0.0, 20.0) or 0.0, num("tracking_index", *SN.TRACKING_INDEX_RANGE),
+                             num("frame_rate_hz", *FRAME_RATE_HZ_RANGE))
     return EffectsFile(act, obj, sens)
 
 
@@ -272,9 +286,7 @@ def effects_to_dict(ef: EffectsFile) -> dict:
         out["object_dynamics"] = {"effect": o.effect, "form": o.form,
                                   "parameters": {k: _round(v) for k, v in o.parameters}}
     if ef.sensing is not None:
-        sp = {"delay_ms": _round(ef.sensing.delay_ms)}
-        if ef.sensing.form == "delay+jitter":
-            sp["jitter_ms"] = _round(ef.sensing.jitter_ms)
+        sp = {k: _round(getattr(ef.sensing, k)) for k in SENS_FORM_KEYS[ef.sensing.form]}
         out["sensing"] = {"effect": "camera_latency", "form": ef.sensing.form, "parameters": sp}
     return out
 
@@ -335,8 +347,11 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
         obj = ObjectEffect(e, form, params)
     s = st["sensing"]
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
-        sg = getattr(fits["sensing"], "sigma", 0.0)
-        sens = SensingEffect("camera_latency", "delay+jitter" if sg > 0 else "delay", float(fits["sensing"]) * 1e3,
-                             sg * 1e3)
+        f = fits["sensing"]
+        sg = getattr(f, "sigma", 0.0)
+        form = getattr(f, "form", "delay+jitter" if sg > 0 else "delay")
+        lam = getattr(f, "tracking_index", None)
+        sens = SensingEffect("camera_latency", form, float(f) * 1e3, sg * 1e3, lam,
+                             None if lam is None else 1.0 / f.frame_s)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from peel_ros.core.gap import effects as E
+from peel_ros.core.gap import sensing as SN
 from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
@@ -171,7 +172,7 @@ def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
 def shifted(model: dict, omega: float, d: float) -> dict:
     """Model summary with the centre fundamental delayed by d (camera latency)."""
     m = dict(model)
-    rot = E.camera_H(omega, d)
+    rot = SN.camera_H(omega, d)
     for c in ("cx", "cy"):
         v = complex(m[c + "_re"], m[c + "_im"]) * rot
         m[c + "_re"], m[c + "_im"] = v.real, v.imag
@@ -182,7 +183,7 @@ def sensing_z(sens: dict | None, omega: float, d: float, cfg) -> np.ndarray:
     if sens is None:
         return np.zeros(0)
     g = sens["truth"]
-    rot = E.camera_H(omega, d) - 1.0
+    rot = SN.camera_H(omega, d) - 1.0
     pred = {"d_omega_deg_s": 0.0}
     for c in ("cx", "cy"):
         v = complex(g[c + "_re"], g[c + "_im"]) * rot
@@ -267,6 +268,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     ratios = omegas / cfg.omega_n_rad_s
     real = [S.real_object_stats(r, cfg) for r in runs]
     sens = [S.sensing_stats(r, cfg) for r in runs]
+    frame_s = SN.frame_period([r.pose[:, 0] for r in runs])
     H = np.array([S.actuation_ratios(r) for r in runs])
     Hsig = np.array([S.actuation_sigma(r, cfg) for r in runs])
     gx = E.x_gradient(arm)
@@ -357,21 +359,21 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     if "camera_latency" in effects:
         C_obs, C_ref, Wc = _camera_arrays(real, sens, nom, cfg)
         cam = {}
-        for form, jit in (("delay", False), ("delay+jitter", True)):
-            fitc = lambda idx, jit=jit: E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jit)
+        for form in SN.FORMS:   # the sensing family (peel_ros.core.gap.sensing), each fitted leave-one-run-out
+            fitc = lambda idx, form=form: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
             loo = [fitc(np.array([j for j in range(R) if j != i])) for i in range(R)]
             zs = [base_z(i, model=shifted(nom[i], omegas[i], loo[i]), d_cam=loo[i]) for i in range(R)]
             preds = [shifted(nom[i], omegas[i], loo[i]) for i in range(R)]
             per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
             cam[form] = (zs, preds, fitc, loo, per)
-        d = cam["delay+jitter"][4] - cam["delay"][4]
-        se = float(d.std(ddof=1) / math.sqrt(R)) if R > 1 else 0.0
-        form = "delay+jitter" if d.mean() < -max(cfg.ambiguity_se * se, 1e-9) and \
-            -d.mean() >= cfg.min_heldout_improvement else "delay"
+        form = SN.choose_form({f: v[4] for f, v in cam.items()}, cfg)
         zs, preds, fitc, loo, _ = cam[form]
         c = Candidate("camera_latency", "sensing", zs, preds, fitc(np.arange(R)), loo,
                       [fitc(b) for b in boots[:50]])
         c.form = form
+        st_cam = "sensing" if all(x is not None for x in sens) else "object_dynamics"
+        c.forms_tried = [dict(form=f, heldout_gap=math.sqrt(_stage_ms(v[0]).get(st_cam, 0.0)), value=None)
+                         for f, v in cam.items()]
         cands["camera_latency"] = c
 
     # object-stage families: a 1-D scan per form, interpolated; the form with the smaller held-out object error
@@ -402,7 +404,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     if "camera_latency" in effects:
         for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
             combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, R,
-                                                            cands["camera_latency"].form == "delay+jitter")
+                                                            frame_s, boots)
     stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas)
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
@@ -421,16 +423,28 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
-def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, jitter: bool = False) -> "Candidate":
-    """Candidate c with a camera latency fitted (leave-one-run-out) on top of its held-out predictions."""
+def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, frame_s: float, boots) -> "Candidate":
+    """Candidate c with the camera family fitted (leave-one-run-out) on top of its held-out predictions, the
+    camera form chosen on them as on the paper's model (sensing.choose_form)."""
     C_obs, C_ref, Wc = _camera_arrays(real, sens, c.pred, cfg)
-    loo = [E.fit_camera(omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], jitter)
-           for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
-    preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
-    zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
+    fits = {}
+    for form in SN.FORMS:
+        loo = [SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
+               for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
+        preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
+        zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
+        per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
+        fits[form] = (loo, preds, zs, per)
+    form = SN.choose_form({f: v[3] for f, v in fits.items()}, cfg)
+    loo, preds, zs, _ = fits[form]
+    fit = lambda idx: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
     out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", zs, preds,
-                    (c.params_all, E.fit_camera(omegas, C_obs, C_ref, Wc, jitter)), list(zip(c.params_loo, loo)), [])
+                    (c.params_all, fit(np.arange(R))), list(zip(c.params_loo, loo)), [])
     out.form = c.form
+    out.camera_form = form
+    out.camera_boot = [fit(b) for b in boots[:50]]
+    st = "sensing" if all(x is not None for x in sens) else "object_dynamics"
+    out.camera_forms = [dict(form=f, heldout_gap=math.sqrt(_stage_ms(v[2]).get(st, 0.0))) for f, v in fits.items()]
     return out
 
 
@@ -999,11 +1013,29 @@ GRID_UNITS = {"adhesion": ("adhesion", 1e3, "mN per tile"), "air_drag": ("drag",
 def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) -> dict:
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
-        b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
-        unc = float(b.std()) if len(b) > 1 else None
-        ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
-        out = {"delay": dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
-                             note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)}
+        out = {}
+        if form != "tracker":   # the tracker alone is stamped at exposure: no offset is fitted
+            b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
+            unc = float(b.std()) if len(b) > 1 else None
+            ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
+            out["delay"] = dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
+                                note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)
+        lam = getattr(val, "tracking_index", None)
+        if lam is not None:
+            # the tracking index spans four decades: its spread is judged on a log scale (a factor 2 is "known")
+            lb = np.log10([x.tracking_index for x in boot if getattr(x, "tracking_index", None)]) if boot else []
+            ul = float(np.std(lb)) if len(lb) > 1 else None
+            okl = ul is not None and ul < math.log10(2.0)
+            unc_l = float(np.std(10 ** np.asarray(lb))) if ul is not None else None
+            out["tracking_index"] = dict(value=lam if okl else None, uncertainty=unc_l if okl else None, unit="",
+                                         identifiable=bool(okl), fitted_value=lam,
+                                         note="" if okl else "bootstrap spread exceeds a factor 2")
+            a, bb = val.gains()
+            for k, g in (("alpha", a), ("beta", bb)):
+                out[k] = dict(value=g if okl else None, uncertainty=None, unit="", identifiable=bool(okl),
+                              fitted_value=g, note="" if okl else "follows the tracking index")
+            out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
+                                     fitted_value=1.0 / val.frame_s, note="")
         sg = getattr(val, "sigma", None)
         if sg is not None and sg > 0:
             bs = np.array([getattr(x, "sigma", 0.0) for x in boot]) * 1e3 if boot else np.zeros(0)
@@ -1106,6 +1138,11 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                             if c is not None else {})
         if c is not None and c.forms_tried:
             st["forms"] = [dict(form=f["form"], heldout_gap=f["heldout_gap"]) for f in c.forms_tried]
+        if stage == "sensing" and v["effect"] == "camera_latency" and getattr(side, "camera_form", None):
+            # named on top of an object effect: the camera fitted (and its form chosen) on that effect's predictions
+            cf = side.params_all[1]
+            st.update(form=side.camera_form, forms=side.camera_forms,
+                      parameters=_grid_parameters("camera_latency", cf, side.camera_boot, side.camera_form))
         side_named = any(stage_v[x]["effect"] not in ("none", "unexplained") for x in ("object_dynamics", "sensing"))
         pred = side.pred if (side is not None and side_named) else None
         if stage == "object_dynamics":

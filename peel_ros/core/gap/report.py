@@ -201,7 +201,8 @@ def fmt_value(value, unc=None, unit="") -> str:
 
 
 PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "viscous": "viscous friction",
-               "f_n": "f_n", "damping_ratio": "damping ratio"}
+               "f_n": "f_n", "damping_ratio": "damping ratio", "tracking_index": "tracking index",
+               "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate"}
 
 
 def fmt_params(params: dict) -> str:

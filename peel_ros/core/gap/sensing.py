@@ -1,0 +1,167 @@
+"""The sensing family: how the vision's estimate of the object's cycle motion differs from the motion itself.
+
+Without ground truth a sensing effect shows only through the object's centre fundamental at omega_p (the object
+statistics' cx, cy): the observed one is the true one times a complex factor H(omega). The forms:
+
+- ``delay``: the stamps are late (or early) by d: H = exp(-i w d);
+- ``delay+jitter``: and Gaussian frame-time jitter of SD sigma, which averages the fundamental down:
+  H = exp(-i w d) exp(-(w sigma)^2 / 2) (both from :mod:`peel_ros.core.gap.effects`);
+- ``tracker``: the pose goes through a steady-state constant-velocity tracker (an alpha-beta filter, the steady
+  Kalman filter of a white-noise-acceleration model) at the camera's frame period T, stamped at exposure.
+  Its gains follow from the tracking index Lambda = sigma_a T^2 / sigma_m (Kalata 1984). A type-2 loop: a
+  constant rate passes without lag, so omega_B is unchanged, but the cycle motion is amplified and lagged;
+- ``tracker+delay``: the tracker and a stamp offset d.
+
+The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
+the same fundamentals as the delay, so the family needs no new simulations.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from peel_ros.core.gap import effects as E
+
+FORMS = ("delay", "tracker", "delay+jitter", "tracker+delay")   # simplest first (one parameter, then two)
+N_PAR = {"delay": 1, "tracker": 1, "delay+jitter": 2, "tracker+delay": 2}
+# Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
+# 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
+TRACKING_INDEX_RANGE = (0.01, 100.0)
+_LAMBDA_NODES = np.geomspace(*TRACKING_INDEX_RANGE, 161)
+
+
+def has_tracker(form: str) -> bool:
+    return form.startswith("tracker")
+
+
+def tracker_gains(tracking_index: float) -> tuple[float, float]:
+    """Steady-state (alpha, beta) of the constant-velocity tracker for the tracking index Lambda (Kalata 1984):
+    r = (4 + L - sqrt(8 L + L^2)) / 4, alpha = 1 - r^2, beta = 2 (2 - alpha) - 4 sqrt(1 - alpha)."""
+    L = float(tracking_index)
+    r = (4.0 + L - math.sqrt(8.0 * L + L * L)) / 4.0
+    a = 1.0 - r * r
+    return a, 2.0 * (2.0 - a) - 4.0 * math.sqrt(max(1.0 - a, 0.0))
+
+
+def tracker_H(omega, frame_s: float, tracking_index) -> np.ndarray:
+    """Frequency response of the tracker's filtered position (update after the prediction, every frame T):
+    H(z) = z (alpha z + beta - alpha) / (z^2 + (alpha + beta - 2) z + 1 - alpha), z = exp(i w T).
+    Broadcasts over omega and tracking_index."""
+    lam = np.asarray(tracking_index, float)
+    r = (4.0 + lam - np.sqrt(8.0 * lam + lam * lam)) / 4.0
+    a = 1.0 - r * r
+    b = 2.0 * (2.0 - a) - 4.0 * np.sqrt(np.maximum(1.0 - a, 0.0))
+    z = np.exp(1j * np.asarray(omega, float) * frame_s)
+    return z * (a * z + b - a) / (z * z + (a + b - 2.0) * z + 1.0 - a)
+
+
+class CameraFit(E.CamFit):
+    """A fitted camera of the sensing family: the stamp offset d (s, the float value, so it reads as the latency),
+    the jitter SD sigma (s), and for the tracker forms the tracking index and the frame period (s)."""
+
+    def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
+                frame_s: float | None = None):
+        o = E.CamFit.__new__(cls, d, sigma)
+        o.form = form
+        o.tracking_index = None if tracking_index is None else float(tracking_index)
+        o.frame_s = None if frame_s is None else float(frame_s)
+        return o
+
+    def __reduce__(self):
+        return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s))
+
+    def gains(self) -> tuple[float, float] | None:
+        return None if self.tracking_index is None else tracker_gains(self.tracking_index)
+
+
+def camera_H(omega: float, fit) -> complex:
+    """The factor a fitted camera (a CameraFit, an E.CamFit or a plain delay in s) puts on the cycle motion."""
+    h = E.camera_H(omega, fit)
+    lam = getattr(fit, "tracking_index", None)
+    if lam is not None:
+        h *= complex(tracker_H(omega, fit.frame_s, lam))
+    return h
+
+
+def frame_period(stamp_series) -> float:
+    """The vision's frame period (s): the median interval of its stamps over all runs."""
+    dts = np.concatenate([np.diff(np.sort(np.asarray(t, float))) for t in stamp_series if len(t) > 1])
+    dts = dts[dts > 0]
+    if not len(dts):
+        raise ValueError("vision stamps: fewer than two distinct frames, no frame period")
+    return float(np.median(dts))
+
+
+def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray,
+               frame_s: float, d_max: float = 0.15) -> CameraFit:
+    """The form's parameters minimising sum w |C_obs - C_ref H|^2 (C: (runs, k) complex), on grids: d from
+    E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over TRACKING_INDEX_RANGE (log), then refined."""
+    if form in ("delay", "delay+jitter"):
+        f = E.fit_camera(omegas, C_obs, C_ref, w, form == "delay+jitter", d_max)
+        return CameraFit(form, float(f), f.sigma)
+    if form not in FORMS:
+        raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
+    om = np.asarray(omegas, float)
+
+    def best(ds, lams):
+        Ht = tracker_H(om[None, :], frame_s, np.asarray(lams)[:, None])                  # (L, R)
+        rot = np.exp(-1j * np.asarray(ds)[:, None] * om[None, :])                        # (D, R)
+        pred = C_ref[None, None, :, :] * (rot[:, None, :, None] * Ht[None, :, :, None])  # (D, L, R, k)
+        cost = np.sum(w * np.abs(C_obs - pred) ** 2, axis=(2, 3))
+        i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+        return float(np.asarray(ds)[i]), float(np.asarray(lams)[j])
+
+    d_min = E.CAMERA_OFFSET_MIN_S
+    ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2.5e-4)) + 1) if form == "tracker+delay" \
+        else np.zeros(1)
+    d0, l0 = best(ds, _LAMBDA_NODES)
+    step = _LAMBDA_NODES[1] / _LAMBDA_NODES[0]
+    lo, hi = max(l0 / step, TRACKING_INDEX_RANGE[0]), min(l0 * step, TRACKING_INDEX_RANGE[1])
+    fine_d = np.linspace(max(d_min, d0 - 2.5e-4), d0 + 2.5e-4, 21) if form == "tracker+delay" else np.zeros(1)
+    d1, l1 = best(fine_d, np.geomspace(lo, hi, 21))
+    return CameraFit(form, d1, 0.0, l1, frame_s)
+
+
+def choose_form(per_run: dict, cfg) -> str:
+    """The camera form kept: the simplest (FORMS order) that no form beats on held-out error by more than
+    ambiguity_se standard errors and by at least min_heldout_improvement (per_run: form -> per-run squared z)."""
+    names = [f for f in FORMS if f in per_run]
+    best = min(names, key=lambda f: float(np.mean(per_run[f])))
+    R = len(per_run[best])
+    for f in names:
+        d = np.asarray(per_run[best]) - np.asarray(per_run[f])
+        se = float(d.std(ddof=1) / math.sqrt(R)) if R > 1 else 0.0
+        if not (d.mean() < -max(cfg.ambiguity_se * se, 1e-9) and -d.mean() >= cfg.min_heldout_improvement):
+            return f
+    return best
+
+
+class PoseTracker:
+    """The tracker forms' filter on a pose (x, y, yaw unwrapped; any vector), one step a frame: the prediction
+    x + T v, then x += alpha r, v += beta r / T on the residual r (started on the first frame, at rest)."""
+
+    def __init__(self, alpha: float, beta: float):
+        if not (0.0 < alpha <= 1.0 and 0.0 <= beta < 4.0 - 2.0 * alpha):
+            raise ValueError(f"tracker gains alpha {alpha:g}, beta {beta:g} are outside the stable region")
+        self.alpha, self.beta = float(alpha), float(beta)
+        self._x = self._v = None
+        self._t = None
+
+    def step(self, t: float, z) -> np.ndarray:
+        z = np.asarray(z, float)
+        if self._x is None:
+            self._x, self._v, self._t = z.copy(), np.zeros_like(z), float(t)
+            return z.copy()
+        T = float(t) - self._t
+        if T <= 0.0:
+            return self._x.copy()
+        self._t = float(t)
+        pred = self._x + T * self._v
+        r = z - pred
+        self._x = pred + self.alpha * r
+        self._v = self._v + self.beta / T * r
+        return self._x.copy()
+
+    def reset(self) -> None:
+        self._x = self._v = self._t = None
