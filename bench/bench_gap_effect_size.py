@@ -1,7 +1,7 @@
 """How strong is each blind case's object-stage effect, in the diagnosis' own units? (docs/gap_validation.md)
 
 For every finished case in the validation cache (``bench_gap_validate.py --cache DIR``) whose reality has an
-object-stage effect, the reality is simulated again with that effect removed and everything else kept (the
+object-stage effect (``--stage sensing``: a camera effect), the reality is simulated again with that effect removed and everything else kept (the
 same perturbed object, run seeds, camera noise, and any effect of another stage): a paired pair of realities
 that differ by the effect only. Per run, the six object statistics of both are put on the diagnosis' scale (the
 nominal model's seed scatter, the floors and the structural term of the same run, from the cached simulations:
@@ -49,6 +49,9 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--cases", type=int, default=30)
     ap.add_argument("--out", default=None, help="append one JSON line per case (cases already there are skipped)")
+    ap.add_argument("--stage", default="object_dynamics", choices=("object_dynamics", "sensing"),
+                    help="whose effect to remove: the object stage's, or the camera's (sensing: without ground "
+                         "truth it shows only through the object statistics, on the same scale)")
     ap.add_argument("--records", default=None,
                     help="the validation's records of the same cases (bench_gap_validate.py --out): the object "
                          "stage's verdict tabulated against the effect's strength")
@@ -72,7 +75,8 @@ def main() -> int:
     arm, obj = load_arm(None), load_object("cheese")
     done = set()
     if a.out and Path(a.out).exists():
-        done = {json.loads(line)["index"] for line in open(a.out) if line.strip()}
+        done = {r["index"] for r in map(json.loads, filter(str.strip, open(a.out)))
+                if r.get("stage", "object_dynamics") == a.stage}
     rows = []
     for ci in range(a.cases):
         cdir = case_cache_dir(Path(a.cache), a.split, a.seed, a.runs, ci)
@@ -80,7 +84,7 @@ def main() -> int:
             continue
         stamp = json.loads((cdir / "case.json").read_text())
         case = stamp["case"]
-        obj_eff = [e for e in case["effects"] if e["stage"] == "object_dynamics"]
+        obj_eff = [e for e in case["effects"] if e["stage"] == a.stage]
         if not obj_eff:
             continue
         t0 = time.perf_counter()
@@ -97,8 +101,8 @@ def main() -> int:
             continue
         nom = [bank.summary(k) for k in k_nom]
         alt = [bank.summary(k) for k in k_alt]
-        # the same reality without its object-stage effect
-        case0 = dict(case, effects=[e for e in case["effects"] if e["stage"] != "object_dynamics"])
+        # the same reality without its object-stage (or sensing) effect
+        case0 = dict(case, effects=[e for e in case["effects"] if e["stage"] != a.stage])
         real_obj0 = RC.real_object(obj, case0)
         tasks = [(real_obj0, case0, k, arm, cfg.omega_n_rad_s, cfg.sim_duration_s + 0.25, None)
                  for k in range(len(runs))]
@@ -129,7 +133,7 @@ def main() -> int:
             d_omega.append((real["omega_deg_s"] - real0["omega_deg_s"]) / max(abs(real0["omega_deg_s"]), 1e-9))
         effect = F._rms(z_eff)
         row = dict(index=ci, split=a.split, seed=a.seed, kind=case["kind"],
-                   forms=[e["form"] for e in case["effects"]], object_form=obj_eff[0]["form"],
+                   forms=[e["form"] for e in case["effects"]], stage=a.stage, object_form=obj_eff[0]["form"],
                    family=obj_eff[0]["family"], params=obj_eff[0]["params"],
                    effect_rms_z=effect, effect_rms_z_without_structural=F._rms(z_eff0),
                    baseline_rms_z=F._rms(z_base), diagnosed_rms_z=F._rms(z_diag),
@@ -149,7 +153,7 @@ def main() -> int:
         rows = [json.loads(line) for line in open(a.out) if line.strip()]
     if rows:
         vis = [r for r in rows if r["visible"]]
-        print(f"\n{a.split}: {len(vis)} of {len(rows)} object-stage effects stand above significant_gap "
+        print(f"\n{a.split}: {len(vis)} of {len(rows)} {a.stage} effects stand above significant_gap "
               f"{cfg.significant_gap:g} on their own (effect RMS z); median effect RMS z "
               f"{np.median([r['effect_rms_z'] for r in rows]):.2f}, median baseline RMS z "
               f"{np.median([r['baseline_rms_z'] for r in rows]):.2f}")
@@ -158,11 +162,12 @@ def main() -> int:
         for line in open(a.records):
             rec = json.loads(line)
             if "case" in rec and rec.get("seed") == a.seed and rec["case"]["split"] == a.split:
-                said[rec["index"]] = rec["read"]["per_stage"].get("object_dynamics", "none")
-        print(f"\n| object-stage form | cases | effect RMS z (median, range) | without the structural term "
+                said[rec["index"]] = rec["read"]["per_stage"].get(a.stage, "none")
+        print(f"\n| {a.stage} form | cases | effect RMS z (median, range) | without the structural term "
               f"(median) | omega_B change (median) | "
-              f"object-stage verdict when visible (> {cfg.significant_gap:g}) | when not visible |")
+              f"{a.stage} verdict when visible (> {cfg.significant_gap:g}) | when not visible |")
         print("|---|---|---|---|---|---|---|")
+        rows = [r for r in rows if r.get("stage", "object_dynamics") == a.stage]
         for form in sorted({r["object_form"] for r in rows}):
             rs = [r for r in rows if r["object_form"] == form and r["index"] in said]
             if not rs:
