@@ -740,7 +740,7 @@ def test_fresh6_split_and_its_cases():
     from peel_ros.core.reality import SPLITS
     from peel_ros.core.reality.cases import draw_case
 
-    assert SPLITS[-1] == "fresh6"
+    assert "fresh6" in SPLITS
     assert RE.forms(split="fresh6") == ["pid_torque_servo", "two_mass_servo", "adhesion_dwell", "kalman_tracker",
                                         "fibrous_sheet"]
     assert {f: RE.FORMS[f][:2] for f in RE.forms(split="fresh6")} == {
@@ -758,6 +758,379 @@ def test_fresh6_split_and_its_cases():
                 assert len({e["stage"] for e in c["effects"]}) == 2
             seen.update(e["form"] for e in c["effects"])
     assert seen == set(RE.forms(split="fresh6"))
+
+
+# ---- fresh7 ---------------------------------------------------------------------------------------------------------
+
+def test_fresh7_actuation_forms_match_their_physics():
+    from scipy import signal
+
+    dt, t, w, amp, cmd, ramp, x, late = _servo_bench()
+    s = 1j * w
+    # notch cascade: the torque reference x'' + w_v (x' - q') + (w_v / tau) (x - q) through the notch N onto a rigid
+    # joint; the closed loop from its polynomials, H = N P / (s^2 + N (P - s^2)), P = s^2 + w_v s + w_v / tau, at w
+    # and in time (lsim of the transfer function: no state of the form's, no derivative of the command taken)
+    p = dict(f_n_hz=[30.0, 22.0], depth_db=[20.0, 15.0], zeta_n=[0.3, 0.35], mode_over_fv=[2.0, 1.6], n_p=[4.0, 5.0])
+    q = RE.actuate("notch_cascade_servo", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        wn, zn = 2 * math.pi * p["f_n_hz"][g], p["zeta_n"][g]
+        zz = zn * 10 ** (-p["depth_db"][g] / 20)
+        wv = wn / p["mode_over_fv"][g]
+        tau = p["n_p"][g] / wv
+        Nn, Nd = np.array([1, 2 * zz * wn, wn * wn]), np.array([1, 2 * zn * wn, wn * wn])
+        P = np.array([1, wv, wv / tau])
+        num, den = np.polymul(Nn, P), np.polyadd(np.polymul([1, 0, 0], Nd), np.polymul(Nn, [wv, wv / tau]))
+        H = _ratio(t, q[:, j], cmd(t)[:, j], w)
+        assert H == pytest.approx(np.polyval(num, s) / np.polyval(den, s), abs=1e-4)
+        y = signal.lsim((num, den), cmd(t)[:, j], t - t[0])[1]
+        assert np.abs(y - q[:, j]).max() < 1e-4 * abs(amp[j])
+        # the notch below its centre: a gain above 1 with a phase lag (a lag's gain falls as its phase does)
+        assert abs(H) > 1.02 and np.angle(H) < -0.02
+    # no notch (0 dB): the feed-forward makes the joint follow the command exactly
+    flat = RE.actuate("notch_cascade_servo", dict(p, depth_db=[0.0, 0.0]), t, cmd)
+    assert np.abs(flat - cmd(t)).max() < 1e-5 * np.abs(amp).max()
+    # disturbance observer: the joint s^2 q = rho u, u = a_ref + Q (u - s^2 q) give, eliminating u,
+    # H = (s^2 + k_d s + k_p) / (s^2 M + k_d s + k_p), M = (1 - Q) / rho + Q, Q = w_q^2 / (s + w_q)^2
+    p = dict(f_c_hz=[15.0, 20.0], zeta=[0.8, 0.9], q_over_fc=[3.0, 2.5], inertia_ratio=[0.6, 1.6],
+             a_f_rad_s2=[0.0, 0.0])
+    q = RE.actuate("dob_servo", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        wc = 2 * math.pi * p["f_c_hz"][g]
+        kp, kd, wq, rho = wc * wc, 2 * p["zeta"][g] * wc, p["q_over_fc"][g] * wc, p["inertia_ratio"][g]
+        Q = wq * wq / (s + wq) ** 2
+        Hx = (s * s + kd * s + kp) / (s * s * ((1 - Q) / rho + Q) + kd * s + kp)
+        H = _ratio(t, q[:, j], cmd(t)[:, j], w)
+        assert H == pytest.approx(Hx, abs=1e-4) and abs(H - 1) > 0.03
+        # the same as polynomials: rho (s + w_q)^2 (s^2 + k_d s + k_p) over s^2 ((s + w_q)^2 + (rho - 1) w_q^2) +
+        # rho (s + w_q)^2 (k_d s + k_p)
+        sq = np.polymul([1, wq], [1, wq])
+        num = rho * np.polymul(sq, [1, kd, kp])
+        den = np.polyadd(np.polymul([1, 0, 0], np.polyadd(sq, [(rho - 1) * wq * wq])), rho * np.polymul(sq, [kd, kp]))
+        y = signal.lsim((num, den), cmd(t)[:, j], t - t[0])[1]
+        assert np.abs(y - q[:, j]).max() < 1e-4 * abs(amp[j])
+    # a matched inertia: the observer makes the joint the nominal double integrator, and the feed-forward tracks it
+    same = RE.actuate("dob_servo", dict(p, inertia_ratio=[1.0, 1.0]), t, cmd)
+    assert np.abs(same - cmd(t)).max() < 1e-5 * np.abs(amp).max()
+    # the joint's Coulomb friction at a constant speed: the observer (Q(0) = 1) removes it, no error left, where the
+    # loop alone would trail by a_f / (rho k_p)
+    v, a_f = 5.0, 80.0
+    pf = dict(p, a_f_rad_s2=[5.0, a_f])
+    qr = RE.actuate("dob_servo", pf, t, ramp(v))[:, 3]
+    sel = (t > 0.4) & (t < 0.6)
+    pd_lag = a_f / (1.6 * (2 * math.pi * 20.0) ** 2)
+    assert np.abs(qr - v * t)[sel].max() < 1e-3 * pd_lag
+    # ... and on the sinusoid its residual is small against the friction-free joint's motion
+    qf = RE.actuate("dob_servo", pf, t, cmd)[:, 3]
+    assert 0 < np.abs(qf - q[:, 3])[late].max() < 0.05 * amp[3]
+    # the draws stay in the documented ranges and every drawn loop is stable
+    rng = np.random.default_rng(71)
+    for _ in range(200):
+        a, b = RE.draw_params("notch_cascade_servo", rng), RE.draw_params("dob_servo", rng)
+        assert all(20 <= f <= 60 for f in a["f_n_hz"]) and all(10 <= d <= 25 for d in a["depth_db"])
+        assert all(0.15 <= z <= 0.4 for z in a["zeta_n"]) and all(1.5 <= r <= 3 for r in a["mode_over_fv"])
+        assert all(3 <= n <= 6 for n in a["n_p"]) and all(10 <= f <= 25 for f in b["f_c_hz"])
+        assert all(0.7 <= z <= 1.0 for z in b["zeta"]) and all(2 <= r <= 4 for r in b["q_over_fc"])
+        assert all(1.25 - 1e-9 <= max(r, 1 / r) <= 2 + 1e-9 for r in b["inertia_ratio"])
+        assert 2 <= b["a_f_rad_s2"][0] <= 10 and 20 <= b["a_f_rad_s2"][1] <= 100
+        for g in (0, 1):
+            wn, zn = 2 * math.pi * a["f_n_hz"][g], a["zeta_n"][g]
+            zz = zn * 10 ** (-a["depth_db"][g] / 20)
+            wv = wn / a["mode_over_fv"][g]
+            den = np.polyadd(np.polymul([1, 0, 0], [1, 2 * zn * wn, wn * wn]),
+                             np.polymul([1, 2 * zz * wn, wn * wn], [wv, wv * wv / a["n_p"][g]]))
+            assert np.roots(den).real.max() < 0
+            wc = 2 * math.pi * b["f_c_hz"][g]
+            wq, rho = b["q_over_fc"][g] * wc, b["inertia_ratio"][g]
+            sq = np.polymul([1, wq], [1, wq])
+            den = np.polyadd(np.polymul([1, 0, 0], np.polyadd(sq, [(rho - 1) * wq * wq])),
+                             rho * np.polymul(sq, [2 * b["zeta"][g] * wc, wc * wc]))
+            assert np.roots(den).real.max() < 0
+
+
+def test_fresh7_rate_dependent_adhesion_holds_harder_the_faster_it_is_peeled():
+    from peel_ros.core.reality.cases import contact_forms
+
+    obj = ObjectConfig()
+    m, g = obj.mass_kg / 52, 9.81
+    F0, v0, n = 1.0 * m * g, 0.02, 0.5
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    cf = ContactForms(adhesion="rate", adhesion_n=F0, adhesion_len_m=3e-3, adhesion_v0_m_s=v0, adhesion_exp=n)
+    # the plate pulled down at g + alpha: in its frame each tile is drawn off by m alpha against F0 (1 + (u / v0)^n);
+    # above F0 it peels at the speed where the two balance, u* = v0 (m alpha / F0 - 1)^(1 / n), set by the load
+    for k in (2.0, 3.0):
+        t, tr = _accel_traj(0.0, -(g + k * F0 / m), dur=0.17 / k, rest=0.02)
+        r = simulate_reality(obj, tr, num, cf, seed=0)
+        gap = r["tiles"][:, :, 2].mean(axis=1) - obj.thickness_m / 2
+        sel = (gap > 1.2e-3) & (gap < 2.8e-3)   # past the approach (time constant m / (d pull / du): 4-8 ms)
+        u = np.polyfit(r["t"][sel], gap[sel], 1)[0]
+        assert u == pytest.approx(v0 * (k - 1) ** (1 / n), rel=0.03), k
+    # below F0 it holds; a rate-independent pull of the same F0 (break-off) lets go and the tile flies off
+    t, tr = _accel_traj(0.0, -(g + 0.8 * F0 / m), dur=0.04, rest=0.02)
+    held = simulate_reality(obj, tr, num, cf, seed=0)["tiles"][-1, :, 2]
+    assert held.max() < obj.thickness_m / 2 + 1e-6
+    t, tr = _accel_traj(0.0, -(g + 2.0 * F0 / m), dur=0.03, rest=0.02)
+    static = ContactForms(adhesion="break_off", adhesion_n=F0, adhesion_len_m=3e-3)
+    free = simulate_reality(obj, tr, num, static, seed=0)["tiles"][:, :, 2].mean(axis=1)
+    peel = simulate_reality(obj, tr, num, cf, seed=0)["tiles"][:, :, 2].mean(axis=1)
+    assert free[-1] - obj.thickness_m / 2 > 2 * (peel[-1] - obj.thickness_m / 2) > 0
+    rng = np.random.default_rng(72)
+    for _ in range(200):
+        p = RE.draw_params("rate_dependent_adhesion", rng)
+        assert 0.3 <= p["force_n"] / RE.TILE_WEIGHT_N <= 3 and 5e-5 <= p["length_m"] <= 3e-4
+        assert 0.01 <= p["v0_m_s"] <= 0.05 and 0.3 <= p["exponent"] <= 0.7
+    c = contact_forms(dict(effects=[dict(form="rate_dependent_adhesion", params=p)]))
+    assert (c.adhesion, c.adhesion_n, c.adhesion_len_m, c.adhesion_v0_m_s, c.adhesion_exp) == (
+        "rate", p["force_n"], p["length_m"], p["v0_m_s"], p["exponent"])
+
+
+def _ramped_accel_traj(a, t_ramp=0.05, hold=0.1, dt=2.5e-5, rest=0.02):
+    """The plate accelerating along x, the acceleration raised smoothly (a cosine) from 0 to a over t_ramp."""
+    t = -rest + np.arange(int(round((t_ramp + hold + rest) / dt)) + 1) * dt
+    acc = np.where(t < 0, 0.0, np.where(t < t_ramp, 0.5 * a * (1 - np.cos(np.pi * np.clip(t, 0, None) / t_ramp)), a))
+    vel = np.concatenate([[0.0], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * dt)])
+    pos = np.concatenate([[0.0], np.cumsum(0.5 * (vel[1:] + vel[:-1]) * dt)])
+    tr = np.zeros((len(t), 15))
+    tr[:, 0], tr[:, 5], tr[:, 10] = pos, vel, acc
+    return t, tr
+
+
+def test_fresh7_dahl_friction_presliding_and_its_coulomb_limit():
+    from scipy.integrate import solve_ivp
+
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import reality_params
+
+    obj = ObjectConfig()
+    g, xc, m = 9.81, 1e-5, obj.mass_kg / 52
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    dahl = ContactForms(friction="dahl", friction_a=xc)
+    # one tile resting on the plate (each point at the resting overlap), moved along x by x(t) = X sin(w t): the
+    # kernel's friction force against Dahl's ODE z' = u - |u| z / x_c per point (x_c = F_c / sigma0, F_c = mu_k m g
+    # / 4), F = -4 (sigma0 z + sigma1 z'), solved by solve_ivp: the pre-sliding spring 4 sigma0 at small
+    # amplitude, the hysteresis loop and the Coulomb level mu_k m g at large amplitude
+    prm = reality_params(obj, num, dahl)
+    s0, s1 = prm[K.R_FRIC_A], prm[K.R_FRIC_B]
+    assert s0 == pytest.approx(obj.mu_k * m * g / 4 / xc)
+    a0 = (m * g / obj.k_contact_si) ** (1 / obj.contact_exponent)
+    dt, w = num.dt_s, 2 * math.pi * 20.0
+    for X in (0.05 * xc, 3 * xc, 30 * xc):
+        # called at t_k as the integrator does: the positions at t_k, the velocity of the step's middle
+        tt = np.arange(1, int(0.1 / dt)) * dt
+        anc, slide, incont, bond = np.zeros((4, 2)), np.zeros(4, np.int64), np.zeros(4, np.int64), np.zeros(4)
+        F, T, Rt = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3, 3))
+        fx = np.empty(len(tt))
+        q, wv = np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3))
+        for k, tk in enumerate(tt):
+            xs = np.array([[X * math.sin(w * tk), 0.0, obj.thickness_m / 2 - a0]])
+            v = np.array([[X * w * math.cos(w * (tk - dt / 2)), 0.0, 0.0]])
+            K.forces(xs, v, q, wv, anc, slide, incont, bond, prm, np.zeros(0, np.int64), np.zeros(0, np.int64),
+                     np.zeros((0, 3)), np.zeros(15), F, T, Rt)
+            fx[k] = F[0, 0]
+        fc = obj.mu_k * m * g / 4
+        uu = lambda tq: X * w * math.cos(w * tq)
+        sol = solve_ivp(lambda tq, z: [uu(tq) - abs(uu(tq)) * s0 * z[0] / fc], (0, tt[-1]), [0.0], rtol=1e-10,
+                        atol=1e-16, dense_output=True, max_step=1e-4)
+        z = sol.sol(tt)[0]
+        want = -4 * (s0 * z + s1 * (np.array([uu(tq) for tq in tt]) - np.abs([uu(tq) for tq in tt]) * s0 * z / fc))
+        assert np.abs(fx - want).max() < 0.01 * np.abs(want).max(), X
+        if X < xc:   # the pre-sliding spring (and its damper): -4 (sigma0 x + sigma1 x')
+            lin = -4 * (s0 * X * np.sin(w * tt) + s1 * X * w * np.cos(w * tt))
+            assert np.abs(fx - lin).max() < 0.05 * np.abs(lin).max()
+        if X > 10 * xc:  # sliding most of the cycle: at the fastest slip the Coulomb level mu_k m g
+            fast = (np.abs(np.cos(w * tt)) > 0.9) & (tt > 0.02)
+            assert np.abs(fx[fast]) == pytest.approx(obj.mu_k * m * g, rel=0.02)
+    # the sheet on a plate raised slowly to an acceleration a < mu_k g lags it by about x_c ln(1 / (1 - a / (mu_k
+    # g))) (Dahl's monotonic curve F = F_c (1 - exp(-x / x_c)); the tiles' contact jitter lets it creep back a
+    # little, Dahl's drift), 20 x more than the regularised law's stick spring (a / w_t^2)
+    t, tr = _ramped_accel_traj(0.5 * obj.mu_k * g, hold=0.01)
+    r = simulate_reality(obj, tr, num, dahl, seed=0)
+    lag = -(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)])
+    assert lag == pytest.approx(xc * math.log(2), rel=0.15)
+    base = simulate_reality(obj, tr, num, ContactForms(), seed=0)
+    assert -(base["x"][-1] - base["x"][np.searchsorted(base["t"] + t[0], 0.0)]) < 0.1 * lag
+    # sliding: Dahl has no static peak, the sheet slides at mu_k from the start -- at an acceleration between mu_k g
+    # and mu_s g too, where the regularised Coulomb law (mu_s 0.75) holds it; once it slides (10-40 ms) the slip
+    # accelerates at a - mu_k g_eff (the start's transient shifts the slip by a few 10 um)
+    for ax, az in ((14.0, 4.9), (4.6, 0.0)):
+        t, tr = _accel_traj(ax, az)
+        r = simulate_reality(obj, tr, num, dahl, seed=0)
+        tt = r["t"] + t[0]
+        slip = -(r["x"] - r["x"][np.searchsorted(tt, 0.0)])
+        sel = tt > 0.01
+        assert 2 * np.polyfit(tt[sel], slip[sel], 2)[0] == pytest.approx(ax - obj.mu_k * (g + az), rel=0.01), ax
+        assert slip[-1] == pytest.approx(_slip_ode(ax, g + az, lambda v: obj.mu_k), abs=1.5e-4)
+    r = simulate_reality(obj, tr, num, ContactForms(), seed=0)
+    assert abs(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)]) < 1e-5
+    rng = np.random.default_rng(73)
+    for _ in range(200):
+        p = RE.draw_params("dahl_friction", rng)
+        assert 2e-6 <= p["presliding_m"] <= 2e-5
+    c = contact_forms(dict(effects=[dict(form="dahl_friction", params=p)]))
+    assert (c.friction, c.friction_a) == ("dahl", p["presliding_m"])
+
+
+def test_fresh7_ema_smoother_gain_phase_and_latency():
+    from peel_ros.core.physics.layout import tile_layout
+
+    # a constant velocity: seen late by the EMA's (1 - alpha) / alpha frames plus the stamps' latency
+    v = 0.05
+    rt, tiles, xy = _moving_tiles(v)
+    p = dict(fps=90.0, alpha=0.4, latency_s=0.008)
+    st, x, y, yaw = RE.observe("ema_smoother", p, rt, tiles, xy, 0.0, 0.9, np.random.default_rng(0), pose_from_tiles)
+    assert np.diff(st).mean() == pytest.approx(1 / 90, rel=1e-6)
+    lag = (st - x / v)[st > 0.4]
+    assert np.abs(lag - (0.008 + 0.6 / 0.4 / 90)).max() < 1e-9
+    # a spin plus a wobble at f: the spin's rate is kept; the wobble goes through alpha / (1 - (1 - alpha) z^-1)
+    # (z = exp(i w T)) and the latency exp(-i w L), fitted against the stamps
+    xy, _ = tile_layout(ObjectConfig())
+    rt = np.arange(0, 2.0, 1e-3)
+    f, spin, wob = 11.0, 2.0, 0.05
+    th = spin * rt + wob * np.sin(2 * math.pi * f * rt)
+    X = 0.002 * np.sin(2 * math.pi * f * rt + 0.3)
+    tiles = np.zeros((len(rt), len(xy), 3))
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    tiles[:, :, 0] = c * xy[:, 0] - s * xy[:, 1] + X[:, None]
+    tiles[:, :, 1] = s * xy[:, 0] + c * xy[:, 1]
+    p = dict(fps=60.0, alpha=0.5, latency_s=0.012)
+    st, x, y, yaw = RE.observe("ema_smoother", p, rt, tiles, xy, 0.0, 1.9, np.random.default_rng(1), pose_from_tiles)
+    wf = 2 * math.pi * f
+    H = 0.5 / (1 - 0.5 * np.exp(-1j * wf / 60.0)) * np.exp(-1j * wf * 0.012)
+    sel = st > 0.5
+    Mf = np.column_stack([st[sel], np.ones(sel.sum()), np.sin(wf * st[sel]), np.cos(wf * st[sel])])
+    cy = np.linalg.lstsq(Mf, yaw[sel], rcond=None)[0]
+    assert cy[0] == pytest.approx(spin, rel=1e-4)
+    assert complex(cy[2], cy[3]) / wob == pytest.approx(H, abs=2e-3)
+    cx = np.linalg.lstsq(Mf[:, 1:], x[sel], rcond=None)[0]
+    assert complex(cx[1], cx[2]) / (0.002 * np.exp(0.3j)) == pytest.approx(H, abs=2e-3)
+    assert abs(H) < 0.8 and np.angle(H) < -0.5
+    rng = np.random.default_rng(74)
+    for _ in range(100):
+        d = RE.draw_params("ema_smoother", rng)
+        assert d["fps"] in (60.0, 90.0, 120.0) and 0.3 <= d["alpha"] <= 0.8 and 0 <= d["latency_s"] <= 0.015
+
+
+def test_fresh7_camera_scale_error_scales_and_turns_the_positions():
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.reality.cases import draw_case, simulate_run
+
+    # the error as a similarity in the complex plane: x + i y -> k e^(i r) (x + i y), yaw + r
+    rng = np.random.default_rng(75)
+    x, y, yaw = rng.normal(0, 2e-3, 50), rng.normal(0, 2e-3, 50), np.cumsum(rng.normal(0.05, 0.01, 50))
+    p = dict(scale=0.94, rotation_deg=-3.0)
+    xc, yc, yawc = RE.camera_error(p, x, y, yaw)
+    z = 0.94 * np.exp(-3j * math.pi / 180) * (x + 1j * y)
+    assert np.allclose(xc, z.real, rtol=0, atol=1e-15) and np.allclose(yc, z.imag, rtol=0, atol=1e-15)
+    assert np.allclose(np.diff(yawc), np.diff(yaw)) and yawc[0] - yaw[0] == pytest.approx(-3 * DEG)
+    assert np.hypot(xc, yc) == pytest.approx(0.94 * np.hypot(x, y), rel=1e-12)
+    # in a case's run the camera's error is applied to what the camera reports (the truth is not touched)
+    case = draw_case(np.random.default_rng([7, 0]), "fresh7", 1, kind="none")
+    run = lambda c: simulate_run((ObjectConfig(), c, 0, load_arm(None), 10 * math.pi, 0.2, None))
+    r0 = run(case)
+    r1 = run(dict(case, effects=[dict(form="camera_scale_error", family="outside", stage="sensing", params=p)]))
+    assert np.array_equal(r0["tv"], r1["tv"]) and np.array_equal(r0["gt"][0], r1["gt"][0])
+    want = RE.camera_error(p, r0["x"], r0["y"], r0["yaw"])
+    for a, b in zip((r1["x"], r1["y"], r1["yaw"]), want):
+        assert np.array_equal(a, b)
+    for _ in range(200):
+        d = RE.draw_params("camera_scale_error", rng)
+        assert 0.03 <= abs(d["scale"] - 1) <= 0.08 and 1 <= abs(d["rotation_deg"]) <= 4
+
+
+def test_fresh7_warped_sheet_rests_on_its_rim_or_its_centre():
+    from scipy.spatial.transform import Rotation
+
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms, real_object
+    from peel_ros.core.reality.sheet import reality_params
+
+    # two tiles, the second turned by phi about the bending axis of their joint: the rest angle phi0 moves the
+    # spring's zero, the torque -(k_b (phi - phi0) + c_b w) (zero at phi = phi0 and w = 0)
+    obj, num = ObjectConfig(), RealityNumerics()
+    l, phi0 = obj.tile_m, 0.2
+    row = np.zeros(15)
+    row[2] = -1.0
+    for phi, wr in ((0.05, 0.0), (0.2, 0.0), (0.3, 0.0), (0.3, 1.5)):
+        torque = []
+        for rest in (0.0, phi0):
+            # j's centre where its attachment point meets i's (no compression or shear spring force)
+            xs = np.array([[0.0, 0.0, 0.0], [l / 2 * (1 + math.cos(phi)), 0.0, -l / 2 * math.sin(phi)]])
+            q = np.array([[1.0, 0, 0, 0], [math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0]])
+            w = np.array([[0.0, 0, 0], [0.0, wr, 0]])
+            F, T, Rt = np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3, 3))
+            prm = reality_params(obj, num, ContactForms(bending_rest_rad=rest))
+            K.forces(xs, np.zeros((2, 3)), q, w, np.zeros((8, 2)), np.zeros(8, np.int64), np.zeros(8, np.int64),
+                     np.zeros(8), prm, np.array([0]), np.array([1]), np.array([[1.0, 0, 0]]), row, F, T, Rt)
+            torque.append(T[1, 1])
+        assert torque[1] - torque[0] == pytest.approx(obj.k_b_si * phi0, rel=1e-6)
+        if wr == 0.0:   # (turning, the shear dampers add their torque to both)
+            assert torque[0] == pytest.approx(-obj.k_b_si * phi, rel=1e-6)
+            assert torque[1] == pytest.approx(-obj.k_b_si * (phi - phi0), rel=1e-6, abs=1e-12)
+    # on a still plate, settled: the contact points' loads (from the tiles' final poses, eq. (1) at each point)
+    # carry the weight; a bowl (rim up) leaves the rim's points off and puts the load toward the centre, a dome
+    # (rim down) the other way; the flat sheet touches at every point, the rim's tiles carrying 69 % of the load
+    xy, _ = tile_layout(obj)
+    rim = np.hypot(xy[:, 0], xy[:, 1]) > 0.025
+    gq, hd = obj.tile_m / (2 * math.sqrt(3)), obj.thickness_m / 2
+    pts = np.array([[sx * gq, sy * gq, -hd] for sy in (-1, 1) for sx in (-1, 1)])
+    t = np.arange(int(0.6 / 2.5e-5) + 1) * 2.5e-5
+    out = {}
+    for rest in (0.0, -0.3, 0.3):
+        r = simulate_reality(obj, np.zeros((len(t), 15)), RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0),
+                             ContactForms(bending_rest_rad=rest), seed=0)
+        R = Rotation.from_quat(r["final"]["q"][:, [1, 2, 3, 0]]).as_matrix()
+        P = r["final"]["x"][:, None, :] + np.einsum("nij,cj->nci", R, pts)
+        load = obj.k_contact_si / 4 * np.clip(-P[..., 2], 0, None) ** obj.contact_exponent
+        assert load.sum() == pytest.approx(obj.mass_kg * 9.81, rel=0.01)
+        out[rest] = (np.mean(load > 0), load[rim].sum() / load.sum(), r["tiles"][-1, :, 2].max() - hd)
+    assert out[0.0][0] == 1.0 and out[0.0][1] == pytest.approx(rim.mean(), abs=0.02)
+    assert out[-0.3][0] < 0.6 and out[-0.3][1] < out[0.0][1] - 0.1 and out[-0.3][2] > 1e-3
+    assert out[0.3][0] < 0.6 and out[0.3][1] > out[0.0][1] + 0.1
+    rng = np.random.default_rng(76)
+    draws = [RE.draw_params("warped_sheet", rng)["rest_angle_rad"] for _ in range(200)]
+    assert all(0.15 <= abs(d) <= 0.3 for d in draws) and min(draws) < 0 < max(draws)
+    case = dict(effects=[dict(form="warped_sheet", params=dict(rest_angle_rad=-0.2))],
+                perturb=dict.fromkeys(("mu_s", "mu_k", "k_b_nmm_per_deg", "c_b_nmm_s_per_deg", "k_c_n_per_mm",
+                                       "mass_g"), 0.0))
+    assert contact_forms(case).bending_rest_rad == -0.2 and real_object(obj, case) == obj
+
+
+def test_fresh7_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.reality import SPLITS
+    from peel_ros.core.reality.cases import draw_case, simulate_run
+
+    assert SPLITS[-1] == "fresh7"
+    names = ["notch_cascade_servo", "dob_servo", "rate_dependent_adhesion", "dahl_friction", "ema_smoother",
+             "camera_scale_error", "warped_sheet"]
+    assert RE.forms(split="fresh7") == names
+    assert {f: RE.FORMS[f][:2] for f in names} == {
+        "notch_cascade_servo": ("actuation", "actuation"), "dob_servo": ("actuation", "actuation"),
+        "rate_dependent_adhesion": ("adhesion", "object_dynamics"), "dahl_friction": ("friction", "object_dynamics"),
+        "ema_smoother": ("sensing", "sensing"), "camera_scale_error": ("outside", "sensing"),
+        "warped_sheet": ("outside", "object_dynamics")}
+    seen = set()
+    for kind, n_eff in (("single", 1), ("two", 2), ("none", 0), ("outside", 1)):
+        for i in range(16):
+            c = draw_case(np.random.default_rng([7, i]), "fresh7", 5, kind=kind)
+            assert c["kind"] == kind and len(c["effects"]) == n_eff and len(c["ratios"]) == 5
+            assert all(RE.FORMS[e["form"]][2] == "fresh7" for e in c["effects"])
+            assert (kind == "outside") == any(e["family"] == "outside" for e in c["effects"])
+            if kind == "two":
+                assert len({e["stage"] for e in c["effects"]}) == 2
+            seen.update(e["form"] for e in c["effects"])
+    assert seen == set(names)
+    # a short run of every form: finite joints and poses, the camera's frames
+    arm = load_arm(None)
+    base = draw_case(np.random.default_rng([7, 99]), "fresh7", 1, kind="none")
+    rng = np.random.default_rng(77)
+    for f in names:
+        fam, st, _ = RE.FORMS[f]
+        case = dict(base, effects=[dict(form=f, family=fam, stage=st, params=RE.draw_params(f, rng))])
+        r = simulate_run((ObjectConfig(), case, 0, arm, 10 * math.pi, 0.2, None))
+        assert np.isfinite(r["qj"]).all() and np.isfinite(r["x"]).all() and np.isfinite(r["yaw"]).all(), f
+        assert len(r["tv"]) > 20, f
 
 
 def test_compliance_forms_move_the_plate_off_the_joints():

@@ -114,6 +114,13 @@ def contact_forms(case: dict) -> ContactForms:
                          adhesion_tau_s=p["tau_s"])
         elif f == "fibrous_sheet":   # a sheet property ObjectConfig has no field for: the kernel takes it
             cf = replace(cf, bending_anisotropy=p["anisotropy"])
+        elif f == "rate_dependent_adhesion":
+            cf = replace(cf, adhesion="rate", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_v0_m_s=p["v0_m_s"], adhesion_exp=p["exponent"])
+        elif f == "dahl_friction":
+            cf = replace(cf, friction="dahl", friction_a=p["presliding_m"])
+        elif f == "warped_sheet":    # likewise: the sheet's rest curvature
+            cf = replace(cf, bending_rest_rad=p["rest_angle_rad"])
     return cf
 
 
@@ -156,6 +163,9 @@ def simulate_run(task) -> dict:
     f_s, p_s = _form(case, "sensing")
     rng = np.random.default_rng(case["noise_seed"] + 7919 * k)
     stamps, x, y, yaw = RE.observe(f_s, p_s, rec_t, r["tiles"], r["layout"], -0.4, dur, rng, pose_from_tiles)
+    _, p_cam = _form(case, "camera_scale_error")   # an outside form of the sensing stage: after the camera's form
+    if p_cam:
+        x, y, yaw = RE.camera_error(p_cam, x, y, yaw)
     keep = stamps <= dur
     tj = np.arange(-0.4, t_end, 1.0 / JS_HZ)
     qj = np.column_stack([np.interp(tj, t, q[:, j]) for j in range(4)])

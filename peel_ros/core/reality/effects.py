@@ -2,13 +2,13 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of eight splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of nine splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
-after the fifth and ``fresh6`` forms after the sixth.
+after the fifth, ``fresh6`` forms after the sixth and ``fresh7`` forms after fresh6, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -207,7 +207,83 @@ isotropic)
                     (a random sign: the fibres along either grid axis), a 0.35-0.6, i.e. a stiffness ratio 2.1-4 along
                     and across the fibres (a pasta filata cheese stretched into fibres, a cured meat cut along its
                     grain): the sheet's stiffness turns with it (no library effect is anisotropic in the sheet's frame)
-outside the library (no library effect can stand for them; family "outside", stage object_dynamics)
+fresh7 (written after fresh6 by an author who had read only the reality, the physics and the configs, none of the
+diagnosis' code or results, before any diagnosis ran on them; a drive's filters and observer, a viscoelastic peel, a
+friction with pre-sliding and no stiction, a smoothing filter in the camera's pipeline, and two effects outside the
+library: a calibration error of the frame the camera measures in and a sheet that is not flat)
+  notch_cascade_servo  a cascade with the trajectory's velocity and acceleration fed forward, a notch filter on the
+                    torque reference (inside the velocity loop) tuned to a structural mode: torque / J = N(s) u, u = x''
+                    + w_v (x' - q') + (w_v / tau) (x - q), N = (s^2 + 2 zeta_z w_n s + w_n^2) / (s^2 + 2 zeta_n w_n s +
+                    w_n^2), zeta_z = zeta_n 10^(-depth / 20), on a rigid joint: H = N P / (s^2 + N (P - s^2)), P = s^2 +
+                    w_v s + w_v / tau (without the notch, H = 1). f_n 20-60 Hz (the arm's first bending modes on joints
+                    1-3; the bar's torsion, 18-35 Hz in torsion_kv, and the bracket on joint 4), depth 10-25 dB and
+                    zeta_n 0.15-0.4 (a -3 dB width of about 0.3-0.8 f_n: drives' notch settings), f_v = f_n / (1.5-3)
+                    (the velocity loop's crossover kept below the notched mode, as tuning guides require: a notch
+                    inside the velocity bandwidth destabilises the cascade), tau = (3-6) / w_v (the position loop 3-6
+                    x slower than the velocity loop); every draw is stable. The feed-forward torque goes through the
+                    notch, which the feedback, slow against 8-14 Hz, corrects only in part: at the motion's 8-14 Hz
+                    |H| 0.97-1.54 (joints 1-3) and 1.00-1.50 (joint 4), -55..+2 deg -- a gain that rises while the
+                    phase lags, toward the notch (a lag's gain falls as its phase does); |H - 1| up to 6 % (10th
+                    percentile), 14 % (median), 42 % (90th) over the band
+  dob_servo         a position loop with a disturbance observer (acceleration-based control): a_ref = x'' + k_d (x' -
+                    q') + k_p (x - q), the torque command / J_n u = a_ref + d^, the observer d^ = Q (u - q'') with the
+                    drive's nominal inertia J_n, Q = w_q^2 / (s + w_q)^2 (from the encoder: Q s^2 q is proper), the
+                    joint q'' = rho u - a_f tanh(q' / 0.02 rad/s), rho = J_n / J. With J_n = J the joint is the nominal
+                    double integrator and follows the command exactly; otherwise H = (s^2 + k_d s + k_p) / (s^2 M + k_d
+                    s + k_p), M = (1 - Q) / rho + Q (the true inertia shows above Q's bandwidth). k_p = w_c^2, k_d = 2
+                    zeta w_c, f_c 10-25 Hz, zeta 0.7-1.0, f_q = (2-4) f_c (20-100 Hz: an observer on a position encoder
+                    differentiated twice is noise-limited; kept above the loop it serves), rho 0.5-0.8 or 1.25-2 (the
+                    inertia identified without the bar and plate, with another payload, or the motor's inertia alone
+                    through a mis-entered ratio: off by 25-100 %; log-uniform), the joint's Coulomb friction a_f 2-10
+                    rad/s^2 (joints 1-3) and 20-100 rad/s^2 (joint 4), 1-5 % of the rated acceleration (a third of the
+                    peak, config/arm.yaml), which the observer removes at low frequency (no error at a constant
+                    speed) and leaves a residual of 0.2-17 % of joints 1-3's small amplitude, 0.2-11 % of joint 4's, at
+                    each reversal; every draw is stable (relative damping >= 0.29). At 8-14 Hz |H| 0.80-1.60, -42..+18
+                    deg; |H - 1| up to 4 % (10th percentile), 10 % (median), 31 % (90th)
+  rate_dependent_adhesion  a viscoelastic peel: the pull-off strength rises with the rate the contact opens (the
+                    adhesive's dissipation at the peel front, Gent and Schultz's G = G0 (1 + (u / v0)^n)): F0 (1 + (u /
+                    v0)^n) per tile (a quarter at each point) while the gap is below h_c, u the point's separating speed
+                    (0 while it closes), none beyond h_c. F0 0.3-3 x m g (as the other adhesion forms), n 0.3-0.7
+                    (viscoelastic peel exponents, 0.6 for rubbers), v0 10-50 mm/s (the tiles lift off at 1-70 mm/s in
+                    these runs: the pull at lift-off 1.05-5 x F0), h_c 0.05-0.3 mm. A load above F0 peels at the speed
+                    u* = v0 (load / F0 - 1)^(1 / n) instead of letting go. omega_B (A_p 10 deg, ratios 1.6 / 2.2 / 2.8,
+                    nominal 69 / 151 / 384 deg/s): F0 0.3 x m g, v0 50 mm/s, n 0.7: 39 / 142 / 278; F0 1 x m g, v0 20
+                    mm/s, n 0.5: 1 / 74 / 168 (a rate-independent pull of the same F0: 2 / 110 / 333); F0 3 x m g: the
+                    sheet stops (0 / 0 / 27)
+  dahl_friction     Dahl's friction (a bristle with pre-sliding and no stiction) in place of the regularised Coulomb
+                    law at each contact point: a deflection z from 0 at each touch-down, z' = u - |u| (sigma0 / F_c) z
+                    (u the point's slip velocity, solved exactly over each step), F_c = mu_k f (the object's mu_k: Dahl
+                    has no mu_s), the force -(sigma0 z + sigma1 z'), sigma1 damping the bristle-and-tile mode as the
+                    regularised law's spring (0.7 of critical); on a monotonic path F = F_c (1 - exp(-x / x_c)). x_c =
+                    F_c / sigma0 at a tile's resting load 2-20 um (the contact's tangential compliance: the slice's
+                    shear under a tile, G A / d, for a soft cheese's shear modulus of 1e3-1e4 Pa; the bristle mode 70-
+                    220 Hz; the regularised law's stick spring gives 1.2 um at mu_s). The sheet slides from mu_k g on,
+                    at any slip speed at the Coulomb level mu_k f, lags the plate by the pre-sliding x_c ln(1 / (1 - a /
+                    (mu_k g))) below it and creeps under vibration (Dahl's drift). omega_B at ratios 1.6 / 2.2 / 2.8:
+                    60-62 / 122-137 / 271-278 deg/s (nominal 69 / 151 / 384)
+  ema_smoother      the pose (x, y, yaw) through an exponential moving average per frame in the vision pipeline, s_k =
+                    alpha z_k + (1 - alpha) s_k-1, at 60, 90 or 120 fps, stamped at the exposure + a transport latency
+                    L 0-15 ms: alpha 0.3-0.8 (a smoothing a user sets by eye against the 0.3 mm jitter of the pose).
+                    A constant rate is seen (1 - alpha) / alpha frames + L late (2-54 ms), its slope (omega_B) right;
+                    the wobble at 8-14 Hz through alpha / (1 - (1 - alpha) e^(-i w T)) e^(-i w L): x 0.26-0.97,
+                    -6..-118 deg (the bag's noise is added after the filter)
+  camera_scale_error  (outside, stage sensing) a calibration error of the frame the camera measures the object in:
+                    the positions (about the plate's centre) scaled by 1 +- (3-8 %) and turned by 1-4 deg about the
+                    camera's axis, the yaw offset by that angle (its rate unchanged): the ArUco board printed at 92-97 %
+                    of its size (a printer's fit-to-page) or its size entered wrong, and glued onto the plate 1-4 deg
+                    off the bar's axis. The object's wobble is seen 3-8 % too large or too small, 2-7 % of the x
+                    wobble appears in y, omega_B is unchanged; applied in the case's run after the camera's sensing
+                    form, so that the outside kind may draw it (no library effect scales or turns the positions)
+  warped_sheet      (outside) a sheet with a permanent curl: every bending joint's rest angle phi0 (the spring -k_b (phi
+                    - phi0)), |phi0| 0.15-0.3 rad, a dome (phi0 > 0: rim down, centre up) or a bowl (phi0 < 0: rim up),
+                    either sign: a free curvature radius of 33-67 mm (a slice whose face dried and shrank, or cut from
+                    a rolled or stacked block, curls like this; the sheet is floppy, k_b against its weight, so on the
+                    plate its weight flattens most of it). Settled on the plate: 17-60 % of the contact points still
+                    touch; a bowl rests toward its centre (the rim's 36 tiles carry 50-63 % of the load, flat 69 %) with
+                    its rim 0.7-2.7 mm up, a dome on its rim (65-87 %). omega_B at ratios 1.6 / 2.2 / 2.8: dome 55-58 /
+                    133-136 / 224-274, bowl 44-84 / 149-223 / 175-225 deg/s (nominal 69 / 151 / 384); ObjectConfig has
+                    no field for a rest curvature
+outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
 """
@@ -267,6 +343,13 @@ FORMS = {
     "adhesion_dwell": ("adhesion", "object_dynamics", "fresh6"),
     "kalman_tracker": ("sensing", "sensing", "fresh6"),
     "fibrous_sheet": ("outside", "object_dynamics", "fresh6"),
+    "notch_cascade_servo": ("actuation", "actuation", "fresh7"),
+    "dob_servo": ("actuation", "actuation", "fresh7"),
+    "rate_dependent_adhesion": ("adhesion", "object_dynamics", "fresh7"),
+    "dahl_friction": ("friction", "object_dynamics", "fresh7"),
+    "ema_smoother": ("sensing", "sensing", "fresh7"),
+    "camera_scale_error": ("outside", "sensing", "fresh7"),
+    "warped_sheet": ("outside", "object_dynamics", "fresh7"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -382,6 +465,26 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tracking_index=u(0.4, 3.0))
     if form == "fibrous_sheet":
         return dict(anisotropy=u(0.35, 0.6) * float(rng.choice([-1.0, 1.0])))
+    sgn = lambda: float(rng.choice([-1.0, 1.0]))
+    if form == "notch_cascade_servo":
+        return dict(f_n_hz=[u(20, 60), u(20, 60)], depth_db=[u(10, 25), u(10, 25)], zeta_n=[u(0.15, 0.4), u(0.15, 0.4)],
+                    mode_over_fv=[u(1.5, 3.0), u(1.5, 3.0)], n_p=[u(3.0, 6.0), u(3.0, 6.0)])
+    if form == "dob_servo":
+        return dict(f_c_hz=[u(10, 25), u(10, 25)], zeta=[u(0.7, 1.0), u(0.7, 1.0)],
+                    q_over_fc=[u(2.0, 4.0), u(2.0, 4.0)],
+                    inertia_ratio=[math.exp(sgn() * u(math.log(1.25), math.log(2.0))) for _ in range(2)],
+                    a_f_rad_s2=[u(2.0, 10.0), u(20.0, 100.0)])
+    if form == "rate_dependent_adhesion":
+        return dict(force_n=u(0.3, 3.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4), v0_m_s=u(0.01, 0.05),
+                    exponent=u(0.3, 0.7))
+    if form == "dahl_friction":
+        return dict(presliding_m=u(2e-6, 2e-5))
+    if form == "ema_smoother":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), alpha=u(0.3, 0.8), latency_s=u(0.0, 0.015))
+    if form == "camera_scale_error":
+        return dict(scale=1.0 + sgn() * u(0.03, 0.08), rotation_deg=sgn() * u(1.0, 4.0))
+    if form == "warped_sheet":
+        return dict(rest_angle_rad=sgn() * u(0.15, 0.3))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -579,6 +682,97 @@ def _two_mass(x, dt, tau, wv, r, wa, zg):
     return y
 
 
+def notch_H(omega: float, f_n_hz: float, depth_db: float, zeta_n: float) -> complex:
+    """The notch (s^2 + 2 zeta_z w_n s + w_n^2) / (s^2 + 2 zeta_n w_n s + w_n^2), zeta_z = zeta_n 10^(-depth / 20)
+    (its gain at w_n), at omega (rad/s)."""
+    wn, s = 2 * math.pi * f_n_hz, 1j * omega
+    zz = zeta_n * 10 ** (-depth_db / 20)
+    return (s * s + 2 * zz * wn * s + wn * wn) / (s * s + 2 * zeta_n * wn * s + wn * wn)
+
+
+def notch_gains(p: dict, g: int) -> tuple[float, float, float, float, float]:
+    """w_v, tau, w_n, zeta_z, zeta_n of notch_cascade_servo's group g (0: joints 1-3, 1: joint 4)."""
+    fn = p["f_n_hz"][g]
+    wv = 2 * math.pi * fn / p["mode_over_fv"][g]
+    zn = p["zeta_n"][g]
+    return wv, p["n_p"][g] / wv, 2 * math.pi * fn, zn * 10 ** (-p["depth_db"][g] / 20), zn
+
+
+@nb.njit(cache=True)
+def _notch_cascade(x, xd, xdd, dt, wv, tau, wn, zz, zn):
+    """q'' = N(s) u, u = x'' + w_v (x' - q') + (w_v / tau) (x - q) (the torque reference per unit inertia: the
+    trajectory's acceleration and velocity fed forward, the cascade's feedback), N the notch as the state z'' +
+    2 zeta_n w_n z' + w_n^2 z = u, N u = u + 2 (zeta_z - zeta_n) w_n z'; RK4 steps (inputs linear between samples)
+    from rest."""
+    y = np.zeros_like(x)
+    st = np.zeros(4)
+    k = np.zeros((4, 4))
+    for i in range(1, len(x)):
+        for c in range(4):
+            a = 0.0 if c == 0 else (0.5 if c < 3 else 1.0)
+            X = x[i - 1] + a * (x[i] - x[i - 1])
+            Xd = xd[i - 1] + a * (xd[i] - xd[i - 1])
+            Xdd = xdd[i - 1] + a * (xdd[i] - xdd[i - 1])
+            h = 0.0 if c == 0 else (0.5 * dt if c < 3 else dt)
+            q = st[0] + h * k[c - 1, 0] if c else st[0]
+            v = st[1] + h * k[c - 1, 1] if c else st[1]
+            z = st[2] + h * k[c - 1, 2] if c else st[2]
+            zd = st[3] + h * k[c - 1, 3] if c else st[3]
+            u = Xdd + wv * (Xd - v) + wv / tau * (X - q)
+            k[c, 0] = v
+            k[c, 1] = u + 2.0 * (zz - zn) * wn * zd
+            k[c, 2] = zd
+            k[c, 3] = u - 2.0 * zn * wn * zd - wn * wn * z
+        for r in range(4):
+            st[r] += dt / 6.0 * (k[0, r] + 2.0 * k[1, r] + 2.0 * k[2, r] + k[3, r])
+        y[i] = st[0]
+    return y
+
+
+def dob_gains(p: dict, g: int) -> tuple[float, float, float, float, float]:
+    """k_p, k_d, w_q, rho (nominal over true inertia), a_f of dob_servo's group g."""
+    wc = 2 * math.pi * p["f_c_hz"][g]
+    return wc * wc, 2 * p["zeta"][g] * wc, wc * p["q_over_fc"][g], p["inertia_ratio"][g], p["a_f_rad_s2"][g]
+
+
+DOB_FRICTION_V_S = 0.02   # rad/s: the joint's Coulomb friction a_f tanh(q' / v_s) (its pre-sliding, smoothed)
+
+
+@nb.njit(cache=True)
+def _dob(x, xd, xdd, dt, kp, kd, wq, rho, a_f, v_s):
+    """A position loop with a disturbance observer, per unit of the drive's nominal inertia J_n: a_ref = x'' +
+    k_d (x' - q') + k_p (x - q), u = a_ref + d^ (the torque command / J_n), the joint q'' = rho u - a_f tanh(q' / v_s)
+    (rho = J_n / J), the observer d^ = Q u - Q s^2 q, Q = w_q^2 / (s + w_q)^2, as the states r (Q u: r'' + 2 w_q r' +
+    w_q^2 r = w_q^2 u) and p (p'' + 2 w_q p' + w_q^2 p = q: Q s^2 q = w_q^2 (q - 2 w_q p' - w_q^2 p)); RK4 steps
+    (inputs linear between samples) from rest."""
+    y = np.zeros_like(x)
+    st = np.zeros(6)
+    k = np.zeros((4, 6))
+    cur = np.zeros(6)
+    for i in range(1, len(x)):
+        for c in range(4):
+            a = 0.0 if c == 0 else (0.5 if c < 3 else 1.0)
+            h = 0.0 if c == 0 else (0.5 * dt if c < 3 else dt)
+            for r in range(6):
+                cur[r] = st[r] + h * k[c - 1, r] if c else st[r]
+            q, v, rq, rqd, pq, pqd = cur[0], cur[1], cur[2], cur[3], cur[4], cur[5]
+            X = x[i - 1] + a * (x[i] - x[i - 1])
+            Xd = xd[i - 1] + a * (xd[i] - xd[i - 1])
+            Xdd = xdd[i - 1] + a * (xdd[i] - xdd[i - 1])
+            dhat = rq - wq * wq * (q - 2.0 * wq * pqd - wq * wq * pq)
+            u = Xdd + kd * (Xd - v) + kp * (X - q) + dhat
+            k[c, 0] = v
+            k[c, 1] = rho * u - a_f * math.tanh(v / v_s)
+            k[c, 2] = rqd
+            k[c, 3] = wq * wq * (u - rq) - 2.0 * wq * rqd
+            k[c, 4] = pqd
+            k[c, 5] = q - 2.0 * wq * pqd - wq * wq * pq
+        for r in range(6):
+            st[r] += dt / 6.0 * (k[0, r] + 2.0 * k[1, r] + 2.0 * k[2, r] + k[3, r])
+        y[i] = st[0]
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -607,6 +801,17 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         for f, ph in zip(p["jitter_hz"], p["jitter_phase"]):
             d += amp * np.sin(2 * math.pi * f * t + ph)
         return cmd(t - np.maximum(d, 0.0))
+    if form in ("notch_cascade_servo", "dob_servo"):
+        # the trajectory's velocity and acceleration (a joint trajectory carries them), fed forward
+        dq1 = np.gradient(dq, dt, axis=0)
+        dq2 = np.gradient(dq1, dt, axis=0)
+        for j in range(4):
+            c = [np.ascontiguousarray(a[:, j]) for a in (dq, dq1, dq2)]
+            if form == "notch_cascade_servo":
+                out[:, j] = _notch_cascade(*c, dt, *notch_gains(p, grp[j]))
+            else:
+                out[:, j] = _dob(*c, dt, *dob_gains(p, grp[j]), DOB_FRICTION_V_S)
+        return out
     for j in range(4):
         g = grp[j]
         amp = float(np.max(np.abs(dq[:, j])))   # the joint's commanded amplitude (play, band, step scale with it)
@@ -811,13 +1016,31 @@ def _alpha_beta(z, T, a, b):
     return out
 
 
+@nb.njit(cache=True)
+def _ema(z, alpha):
+    """Exponential moving average per frame, s_k = alpha z_k + (1 - alpha) s_k-1, started on the first frame."""
+    out = np.empty_like(z)
+    out[0] = z[0]
+    for k in range(1, len(z)):
+        out[k] = alpha * z[k] + (1.0 - alpha) * out[k - 1]
+    return out
+
+
+def camera_error(p: dict, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, ...]:
+    """camera_scale_error: the reported positions (about the plate's centre, the frame's origin) scaled by s and
+    turned by the angle r about the camera's axis, the yaw offset by r (its rate unchanged)."""
+    r = math.radians(p["rotation_deg"])
+    c, sn, k = math.cos(r), math.sin(r), p["scale"]
+    return k * (c * x - sn * y), k * (sn * x + c * y), yaw + r
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
 
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
-    fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker") else 60.0
+    fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -863,6 +1086,9 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
             a, b = tracker_gains(p["tracking_index"])
             T = 1.0 / fps
             x, y, yaw = (_alpha_beta(np.ascontiguousarray(c, dtype=float), T, a, b) for c in (x, y, np.unwrap(yaw)))
+        elif form == "ema_smoother":
+            x, y, yaw = (_ema(np.ascontiguousarray(c, dtype=float), p["alpha"]) for c in (x, y, np.unwrap(yaw)))
+            stamps = t_exp + p["latency_s"]
         elif form is not None:
             raise ValueError(f"{form!r} is not a sensing form")
     return stamps, x, y, np.unwrap(yaw)

@@ -31,16 +31,23 @@ import numpy as np
                                             # 3 = meniscus F (1 - h / len) up to its rupture at h = len,
                                             # 4 = power law F / (1 + h / len)^2, cut at h = 20 len,
                                             # 5 = a bond aging with dwell: F b, b' = (1 - b) / tau while
-                                            # touching, held while lifted below len, 0 from h >= len on
+                                            # touching, held while lifted below len, 0 from h >= len on,
+                                            # 6 = rate dependent (viscoelastic peel): F (1 + (u / v0)^n) up to
+                                            # h < len, u the point's separating speed (>= 0)
  R_FRIC_MODE, R_FRIC_A, R_FRIC_B,           # friction: 1 Stribeck-Lorentz (v_s), 2 log-strengthening (beta,
                                             # v_ref), 3 load-dependent (gamma, N0), 4 generalised Stribeck
                                             # exp(-(v / v_s)^delta) (v_s, delta), 5 anisotropic: mu_s, mu_k
-                                            # x (1 - a cos 2 phi), phi the force's angle to the plate's x (a)
+                                            # x (1 - a cos 2 phi), phi the force's angle to the plate's x (a),
+                                            # 6 Dahl: a bristle z per point (anc), z' = u - |u| sigma0 z / F_c,
+                                            # F_c = mu_k f, force -(sigma0 z + sigma1 z') (sigma0, sigma1)
  R_SQ_C, R_SQ_HREF, R_SQ_HMIN,              # squeeze-film air: c (h_ref / h)^3 on the normal velocity
  R_ADH_TAU, R_DT,                           # the dwell bond's time constant (mode 5); the step (its growth)
  R_KB_ANISO,                                # bending k_b, c_b x (1 + a) for joints of x-neighbours, (1 - a)
                                             # for y-neighbours (the sheet's own axes: a fibrous slice)
- R_NPARAM) = range(37)
+ R_ADH_V0, R_ADH_EXP,                       # the rate-dependent adhesion's reference speed v0 and exponent n
+ R_KB_REST,                                 # every bending joint's rest angle about its bending axis (a warped
+                                            # sheet: > 0 a dome, rim down; < 0 a bowl, rim up)
+ R_NPARAM) = range(40)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -95,6 +102,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     kc, cc, ksh, csh = prm[R_KC], prm[R_CC], prm[R_KSH], prm[R_CSH]
     kb0, cb0, kyaw, cyaw = prm[R_KB], prm[R_CB], prm[R_KYAW], prm[R_CYAW]
     aniso = prm[R_KB_ANISO]
+    kb_rest = prm[R_KB_REST]
     ri = np.empty(3)
     rj = np.empty(3)
     e = np.empty(3)
@@ -165,7 +173,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         wr0 = w[j, 0] - w[i, 0]
         wr1 = w[j, 1] - w[i, 1]
         wr2 = w[j, 2] - w[i, 2]
-        tb = -(kb * (px * b[0] + py * b[1] + pz * b[2]) + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
+        if kb_rest == 0.0:
+            tb = -(kb * (px * b[0] + py * b[1] + pz * b[2]) + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
+        else:   # a warped sheet: the joint's spring relaxes at its rest angle
+            tb = -(kb * (px * b[0] + py * b[1] + pz * b[2] - kb_rest)
+                   + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
         tn = -(kyaw * (px * nn[0] + py * nn[1] + pz * nn[2]) + cyaw * (wr0 * nn[0] + wr1 * nn[1] + wr2 * nn[2]))
         for a in range(3):
             tt = tb * b[a] + tn * nn[a]
@@ -190,6 +202,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     adh_f = 0.25 * prm[R_ADH_F]
     adh_len = prm[R_ADH_LEN]
     bond_keep = math.exp(-prm[R_DT] / prm[R_ADH_TAU]) if adh_mode == 5 else 1.0
+    adh_v0, adh_exp = prm[R_ADH_V0], prm[R_ADH_EXP]
+    dtk = prm[R_DT]
     fr_mode = int(prm[R_FRIC_MODE])
     fa_, fb_ = prm[R_FRIC_A], prm[R_FRIC_B]
     sq_c = 0.25 * prm[R_SQ_C]
@@ -197,7 +211,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     reach = 2e-3 if sq_c > 0.0 else 0.0
     if adh_mode == 1:
         reach = max(reach, 8.0 * adh_len)
-    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5:
+    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5 or adh_mode == 6:
         reach = max(reach, adh_len)
     elif adh_mode == 4:
         reach = max(reach, 20.0 * adh_len)
@@ -250,12 +264,42 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     if ov > 0.0:   # touching: the bond ages towards full strength (exact over the step)
                         bond[ic] = 1.0 - (1.0 - bond[ic]) * bond_keep
                     fz -= adh_f * bond[ic]
+            elif adh_mode == 6 and gap < adh_len:
+                fz -= adh_f * (1.0 + ((un if un > 0.0 else 0.0) / adh_v0) ** adh_exp)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
             ftx = 0.0
             fty = 0.0
-            if fnc > 0.0:
+            if fnc > 0.0 and fr_mode == 6:
+                # Dahl: the bristle's deflection z (in anc, plate frame) from 0 at each touch-down; over the step
+                # z' = u - |u| (sigma0 / F_c) z is linear in z at the step's slip velocity u: solved exactly
+                if incont[ic] == 0:
+                    anc[ic, 0] = 0.0
+                    anc[ic, 1] = 0.0
+                    incont[ic] = 1
+                    slide[ic] = 0
+                fc_ = muk * fnc
+                vm = math.sqrt(vtx * vtx + vty * vty)
+                zx, zy = anc[ic, 0], anc[ic, 1]
+                if fc_ <= 0.0:     # no Coulomb level (mu_k = 0): no friction
+                    zx, zy, vm = 0.0, 0.0, 0.0
+                elif vm > 0.0:
+                    lam = fa_ * vm / fc_
+                    ex = math.exp(-lam * dtk)
+                    sx, sy = vtx / lam, vty / lam     # the steady deflection F_c u / (sigma0 |u|)
+                    zx = sx + (zx - sx) * ex
+                    zy = sy + (zy - sy) * ex
+                zm = math.sqrt(zx * zx + zy * zy)
+                if fa_ * zm > fc_ and zm > 0.0:   # the load fell: the bristle holds no more than F_c
+                    zx *= fc_ / (fa_ * zm)
+                    zy *= fc_ / (fa_ * zm)
+                anc[ic, 0], anc[ic, 1] = zx, zy
+                dzx = vtx - vm * fa_ * zx / fc_ if fc_ > 0.0 else 0.0
+                dzy = vty - vm * fa_ * zy / fc_ if fc_ > 0.0 else 0.0
+                ftx = -(fa_ * zx + fb_ * dzx)
+                fty = -(fa_ * zy + fb_ * dzy)
+            elif fnc > 0.0:
                 if incont[ic] == 0:
                     anc[ic, 0] = lx
                     anc[ic, 1] = ly

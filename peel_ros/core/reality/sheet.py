@@ -31,23 +31,27 @@ class ContactForms:
     """The reality's contact-side effects, and the one sheet property ObjectConfig has no field for (see
     reality.effects for the ranges and their reasons)."""
 
-    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell
-    adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond)
-    adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell)
+    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate
+    adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
+    adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
+    adhesion_v0_m_s: float = 0.0          # rate: the separating speed at which the pull has doubled
+    adhesion_exp: float = 0.0             # rate: the exponent n of F0 (1 + (u / v0)^n)
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
-                                          # stribeck_exp | anisotropic
-    friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude)
+                                          # stribeck_exp | anisotropic | dahl
+    friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude) |
+                                          # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
     friction_b: float = 0.0               # - | v_ref (m/s) | N0 (N, set from the tile's weight) | delta
     squeeze_c_n_s_per_m: float = 0.0      # squeeze-film air between sheet and plate, c at h_ref
     squeeze_href_m: float = 2e-4
     squeeze_hmin_m: float = 5e-5
     bending_anisotropy: float = 0.0       # k_b, c_b x (1 + a) between x-neighbours, x (1 - a) between y-neighbours
+    bending_rest_rad: float = 0.0         # every bending joint's rest angle (a warped sheet: > 0 dome, < 0 bowl)
 
 
-ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5}
+ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
-                  "stribeck_exp": 4, "anisotropic": 5}
+                  "stribeck_exp": 4, "anisotropic": 5, "dahl": 6}
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -86,6 +90,18 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
     if not -1.0 < cf.bending_anisotropy < 1.0:
         raise ValueError(f"bending anisotropy {cf.bending_anisotropy} must be within (-1, 1)")
     p[K.R_KB_ANISO] = cf.bending_anisotropy
+    if cf.adhesion == "rate" and not (cf.adhesion_v0_m_s > 0 and cf.adhesion_exp > 0):
+        raise ValueError(f"rate adhesion needs v0 > 0 and n > 0, got {cf.adhesion_v0_m_s}, {cf.adhesion_exp}")
+    p[K.R_ADH_V0], p[K.R_ADH_EXP] = cf.adhesion_v0_m_s, cf.adhesion_exp
+    if cf.friction == "dahl":
+        # sigma0 per contact point from the pre-sliding length at a tile's resting load (a quarter of its weight
+        # at each point, F_c = mu_k of it); sigma1 damps the bristle-and-tile mode as the regularised law's spring
+        if not cf.friction_a > 0:
+            raise ValueError(f"Dahl friction needs a positive pre-sliding length, got {cf.friction_a}")
+        s0 = obj.mu_k * m * num.gravity_m_s2 / 4.0 / cf.friction_a
+        p[K.R_FRIC_A] = s0
+        p[K.R_FRIC_B] = 2.0 * num.stick_damping_ratio * math.sqrt(4.0 * s0 * m) / 4.0
+    p[K.R_KB_REST] = cf.bending_rest_rad
     return p
 
 
@@ -117,7 +133,8 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
                      cf: ContactForms | None = None, seed: int = 0) -> dict:
     """Run the sheet over the plate trajectory ``traj`` (one row per dt step, columns: X, Y, Z, Theta, beta,
     their first and second derivatives). Returns the record times (s from row 0), the tiles' centres in the
-    plate frame (nrec, n, 3) and the object pose (x, y, yaw unwrapped) of each record."""
+    plate frame (nrec, n, 3), the object pose (x, y, yaw unwrapped) of each record and the tiles' final world
+    positions and orientations (final: x (n, 3), q (n, 4) quaternions w, x, y, z)."""
     num = num or RealityNumerics()
     prm = reality_params(obj, num, cf)
     xy0, _ = tile_layout(obj)
@@ -152,7 +169,7 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
         raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
     t = (np.arange(1, got + 1) * every) * num.dt_s
     px, py, yaw = pose_from_tiles(xy0, rec[:got, :, :2])
-    return dict(t=t, tiles=rec[:got], x=px, y=py, yaw=yaw, layout=xy0)
+    return dict(t=t, tiles=rec[:got], x=px, y=py, yaw=yaw, layout=xy0, final=dict(x=x, q=q))
 
 
 def pose_from_tiles(ref: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
