@@ -357,23 +357,10 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
 
     # camera latency (closed form against the simulation, or against the truth when there is one)
     if "camera_latency" in effects:
-        C_obs, C_ref, Wc = _camera_arrays(real, sens, nom, cfg)
-        cam = {}
-        for form in SN.FORMS:   # the sensing family (peel_ros.core.gap.sensing), each fitted leave-one-run-out
-            fitc = lambda idx, form=form: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
-            loo = [fitc(np.array([j for j in range(R) if j != i])) for i in range(R)]
-            zs = [base_z(i, model=shifted(nom[i], omegas[i], loo[i]), d_cam=loo[i]) for i in range(R)]
-            preds = [shifted(nom[i], omegas[i], loo[i]) for i in range(R)]
-            per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
-            cam[form] = (zs, preds, fitc, loo, per)
-        form = SN.choose_form({f: v[4] for f, v in cam.items()}, cfg)
-        zs, preds, fitc, loo, _ = cam[form]
-        c = Candidate("camera_latency", "sensing", zs, preds, fitc(np.arange(R)), loo,
-                      [fitc(b) for b in boots[:50]])
-        c.form = form
-        st_cam = "sensing" if all(x is not None for x in sens) else "object_dynamics"
-        c.forms_tried = [dict(form=f, heldout_gap=math.sqrt(_stage_ms(v[0]).get(st_cam, 0.0)), value=None)
-                         for f, v in cam.items()]
+        cam = _camera_family(nom, real, sens, omegas, cfg, base_z, frame_s, boots)
+        c = Candidate("camera_latency", "sensing", cam["z"], cam["pred"], cam["full"], cam["loo"], cam["boot"])
+        c.form = cam["form"]
+        c.forms_tried = cam["forms"]
         cands["camera_latency"] = c
 
     # object-stage families: a 1-D scan per form, interpolated; the form with the smaller held-out object error
@@ -403,8 +390,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     combos = {}
     if "camera_latency" in effects:
         for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
-            combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, R,
-                                                            frame_s, boots)
+            combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, frame_s,
+                                                            boots)
     stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas)
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
@@ -423,28 +410,36 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
-def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, R, frame_s: float, boots) -> "Candidate":
-    """Candidate c with the camera family fitted (leave-one-run-out) on top of its held-out predictions, the
-    camera form chosen on them as on the paper's model (sensing.choose_form)."""
-    C_obs, C_ref, Wc = _camera_arrays(real, sens, c.pred, cfg)
+def _camera_family(models, real, sens, omegas, cfg, base_z, frame_s: float, boots) -> dict:
+    """The sensing family (peel_ros.core.gap.sensing) fitted on top of the models' predictions: every form
+    leave-one-run-out, the form kept by sensing.choose_form; its fit on all runs and on bootstrap draws, and each
+    form's held-out gap (on the sensing statistics with ground truth, else on the object's)."""
+    R = len(models)
+    C_obs, C_ref, Wc = _camera_arrays(real, sens, models, cfg)
     fits = {}
     for form in SN.FORMS:
         loo = [SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
                for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
-        preds = [shifted(c.pred[i], omegas[i], loo[i]) for i in range(R)]
+        preds = [shifted(models[i], omegas[i], loo[i]) for i in range(R)]
         zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
         per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
-        fits[form] = (loo, preds, zs, per)
-    form = SN.choose_form({f: v[3] for f, v in fits.items()}, cfg)
-    loo, preds, zs, _ = fits[form]
+        fits[form] = dict(loo=loo, pred=preds, z=zs, per=per)
+    form = SN.choose_form({f: v["per"] for f, v in fits.items()}, cfg)
     fit = lambda idx: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
-    out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", zs, preds,
-                    (c.params_all, fit(np.arange(R))), list(zip(c.params_loo, loo)), [])
-    out.form = c.form
-    out.camera_form = form
-    out.camera_boot = [fit(b) for b in boots[:50]]
     st = "sensing" if all(x is not None for x in sens) else "object_dynamics"
-    out.camera_forms = [dict(form=f, heldout_gap=math.sqrt(_stage_ms(v[2]).get(st, 0.0))) for f, v in fits.items()]
+    return dict(fits[form], form=form, full=fit(np.arange(R)), boot=[fit(b) for b in boots[:50]],
+                forms=[dict(form=f, heldout_gap=math.sqrt(_stage_ms(v["z"]).get(st, 0.0)), value=None)
+                       for f, v in fits.items()])
+
+
+def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, frame_s: float, boots) -> "Candidate":
+    """Candidate c with the camera family fitted on top of its held-out predictions (the camera form chosen on
+    them, as on the paper's model)."""
+    cam = _camera_family(c.pred, real, sens, omegas, cfg, base_z, frame_s, boots)
+    out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", cam["z"], cam["pred"],
+                    (c.params_all, cam["full"]), list(zip(c.params_loo, cam["loo"])), [])
+    out.form = c.form
+    out.camera_form, out.camera_boot, out.camera_forms = cam["form"], cam["boot"], cam["forms"]
     return out
 
 
@@ -1141,7 +1136,8 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
         if stage == "sensing" and v["effect"] == "camera_latency" and getattr(side, "camera_form", None):
             # named on top of an object effect: the camera fitted (and its form chosen) on that effect's predictions
             cf = side.params_all[1]
-            st.update(form=side.camera_form, forms=side.camera_forms,
+            st.update(form=side.camera_form, forms=[dict(form=f["form"], heldout_gap=f["heldout_gap"])
+                                                    for f in side.camera_forms],
                       parameters=_grid_parameters("camera_latency", cf, side.camera_boot, side.camera_form))
         side_named = any(stage_v[x]["effect"] not in ("none", "unexplained") for x in ("object_dynamics", "sensing"))
         pred = side.pred if (side is not None and side_named) else None
