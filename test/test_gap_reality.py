@@ -680,10 +680,24 @@ def test_fresh6_fibrous_sheet_bends_stiffer_along_its_x():
         reality_params(obj, num, ContactForms(bending_anisotropy=1.0))
 
 
+def _wobbling_tiles(f: float, spin: float, wob: float):
+    """2 s of the nominal layout's tiles at 1 kHz: a spin (rad/s) plus a yaw wobble (rad) at f Hz and an x
+    wobble of 2 mm at f, 0.3 rad ahead: (times, tiles (n, tiles, 3), layout)."""
+    from peel_ros.core.physics.layout import tile_layout
+
+    xy, _ = tile_layout(ObjectConfig())
+    rt = np.arange(0, 2.0, 1e-3)
+    th = spin * rt + wob * np.sin(2 * math.pi * f * rt)
+    X = 0.002 * np.sin(2 * math.pi * f * rt + 0.3)
+    tiles = np.zeros((len(rt), len(xy), 3))
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    tiles[:, :, 0] = c * xy[:, 0] - s * xy[:, 1] + X[:, None]
+    tiles[:, :, 1] = s * xy[:, 0] + c * xy[:, 1]
+    return rt, tiles, xy
+
+
 def test_fresh6_kalman_tracker_filters_the_pose_as_its_gains_say():
     from scipy.linalg import solve_discrete_are
-
-    from peel_ros.core.physics.layout import tile_layout
 
     # the gains are the steady Kalman filter's of the constant-velocity model (acceleration white, held over a
     # frame): tracking index Lambda = sigma_a T^2 / sigma_m
@@ -703,15 +717,8 @@ def test_fresh6_kalman_tracker_filters_the_pose_as_its_gains_say():
     assert np.abs(x - v * st)[st > 0.4].max() < 1e-9 and np.abs(x - v * st)[:3].max() > 1e-4
     # a spin plus a wobble at f: the spin is kept, the wobble goes through the filter's frequency response, from the
     # recursion s_k = (1 - K H) F s_k-1 + K z_k, K = (alpha, beta / T)
-    xy, _ = tile_layout(ObjectConfig())
-    rt = np.arange(0, 2.0, 1e-3)
     f, spin, wob = 11.0, 2.0, 0.05
-    th = spin * rt + wob * np.sin(2 * math.pi * f * rt)
-    X = 0.002 * np.sin(2 * math.pi * f * rt + 0.3)
-    tiles = np.zeros((len(rt), len(xy), 3))
-    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
-    tiles[:, :, 0] = c * xy[:, 0] - s * xy[:, 1] + X[:, None]
-    tiles[:, :, 1] = s * xy[:, 0] + c * xy[:, 1]
+    rt, tiles, xy = _wobbling_tiles(f, spin, wob)
     T = 1 / 60.0
     st, x, y, yaw = RE.observe("kalman_tracker", dict(fps=60.0, tracking_index=0.8), rt, tiles, xy, 0.0, 1.9,
                                np.random.default_rng(1), pose_from_tiles)
@@ -736,9 +743,26 @@ def test_fresh6_kalman_tracker_filters_the_pose_as_its_gains_say():
         assert d["fps"] in (60.0, 90.0, 120.0) and 0.4 <= d["tracking_index"] <= 3.0
 
 
+def _check_split_draws(split: str, seed: int, n: int) -> None:
+    """Every kind of the split draws the right number of its own forms (two effects on two stages, an outside
+    form exactly in the outside kind), and n draws of each kind reach every form of the split."""
+    from peel_ros.core.reality.cases import draw_case
+
+    seen = set()
+    for kind, n_eff in (("single", 1), ("two", 2), ("none", 0), ("outside", 1)):
+        for i in range(n):
+            c = draw_case(np.random.default_rng([seed, i]), split, 5, kind=kind)
+            assert c["kind"] == kind and len(c["effects"]) == n_eff and len(c["ratios"]) == 5
+            assert all(RE.FORMS[e["form"]][2] == split for e in c["effects"])
+            assert (kind == "outside") == any(e["family"] == "outside" for e in c["effects"])
+            if kind == "two":
+                assert len({e["stage"] for e in c["effects"]}) == 2
+            seen.update(e["form"] for e in c["effects"])
+    assert seen == set(RE.forms(split=split))
+
+
 def test_fresh6_split_and_its_cases():
     from peel_ros.core.reality import SPLITS
-    from peel_ros.core.reality.cases import draw_case
 
     assert "fresh6" in SPLITS
     assert RE.forms(split="fresh6") == ["pid_torque_servo", "two_mass_servo", "adhesion_dwell", "kalman_tracker",
@@ -747,17 +771,7 @@ def test_fresh6_split_and_its_cases():
         "pid_torque_servo": ("actuation", "actuation"), "two_mass_servo": ("actuation", "actuation"),
         "adhesion_dwell": ("adhesion", "object_dynamics"), "kalman_tracker": ("sensing", "sensing"),
         "fibrous_sheet": ("outside", "object_dynamics")}
-    seen = set()
-    for kind, n_eff in (("single", 1), ("two", 2), ("none", 0), ("outside", 1)):
-        for i in range(12):
-            c = draw_case(np.random.default_rng([6, i]), "fresh6", 5, kind=kind)
-            assert c["kind"] == kind and len(c["effects"]) == n_eff and len(c["ratios"]) == 5
-            assert all(RE.FORMS[e["form"]][2] == "fresh6" for e in c["effects"])
-            assert (kind == "outside") == any(e["family"] == "outside" for e in c["effects"])
-            if kind == "two":
-                assert len({e["stage"] for e in c["effects"]}) == 2
-            seen.update(e["form"] for e in c["effects"])
-    assert seen == set(RE.forms(split="fresh6"))
+    _check_split_draws("fresh6", 6, 12)
 
 
 # ---- fresh7 ---------------------------------------------------------------------------------------------------------
@@ -971,8 +985,6 @@ def test_fresh7_dahl_friction_presliding_and_its_coulomb_limit():
 
 
 def test_fresh7_ema_smoother_gain_phase_and_latency():
-    from peel_ros.core.physics.layout import tile_layout
-
     # a constant velocity: seen late by the EMA's (1 - alpha) / alpha frames plus the stamps' latency
     v = 0.05
     rt, tiles, xy = _moving_tiles(v)
@@ -983,15 +995,8 @@ def test_fresh7_ema_smoother_gain_phase_and_latency():
     assert np.abs(lag - (0.008 + 0.6 / 0.4 / 90)).max() < 1e-9
     # a spin plus a wobble at f: the spin's rate is kept; the wobble goes through alpha / (1 - (1 - alpha) z^-1)
     # (z = exp(i w T)) and the latency exp(-i w L), fitted against the stamps
-    xy, _ = tile_layout(ObjectConfig())
-    rt = np.arange(0, 2.0, 1e-3)
     f, spin, wob = 11.0, 2.0, 0.05
-    th = spin * rt + wob * np.sin(2 * math.pi * f * rt)
-    X = 0.002 * np.sin(2 * math.pi * f * rt + 0.3)
-    tiles = np.zeros((len(rt), len(xy), 3))
-    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
-    tiles[:, :, 0] = c * xy[:, 0] - s * xy[:, 1] + X[:, None]
-    tiles[:, :, 1] = s * xy[:, 0] + c * xy[:, 1]
+    rt, tiles, xy = _wobbling_tiles(f, spin, wob)
     p = dict(fps=60.0, alpha=0.5, latency_s=0.012)
     st, x, y, yaw = RE.observe("ema_smoother", p, rt, tiles, xy, 0.0, 1.9, np.random.default_rng(1), pose_from_tiles)
     wf = 2 * math.pi * f
@@ -1110,17 +1115,7 @@ def test_fresh7_split_its_cases_and_a_short_run_of_every_form():
         "rate_dependent_adhesion": ("adhesion", "object_dynamics"), "dahl_friction": ("friction", "object_dynamics"),
         "ema_smoother": ("sensing", "sensing"), "camera_scale_error": ("outside", "sensing"),
         "warped_sheet": ("outside", "object_dynamics")}
-    seen = set()
-    for kind, n_eff in (("single", 1), ("two", 2), ("none", 0), ("outside", 1)):
-        for i in range(16):
-            c = draw_case(np.random.default_rng([7, i]), "fresh7", 5, kind=kind)
-            assert c["kind"] == kind and len(c["effects"]) == n_eff and len(c["ratios"]) == 5
-            assert all(RE.FORMS[e["form"]][2] == "fresh7" for e in c["effects"])
-            assert (kind == "outside") == any(e["family"] == "outside" for e in c["effects"])
-            if kind == "two":
-                assert len({e["stage"] for e in c["effects"]}) == 2
-            seen.update(e["form"] for e in c["effects"])
-    assert seen == set(names)
+    _check_split_draws("fresh7", 7, 16)
     # a short run of every form: finite joints and poses, the camera's frames
     arm = load_arm(None)
     base = draw_case(np.random.default_rng([7, 99]), "fresh7", 1, kind="none")
