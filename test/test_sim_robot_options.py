@@ -150,3 +150,29 @@ def test_sim_robot_keeps_publishing_when_its_publisher_process_dies(ros):
     assert after and after[0] - t_kill < 5.0
     stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for _, m in js]
     assert all(b > a for a, b in zip(stamps, stamps[1:])), "joint state stamps not increasing across the switch"
+
+
+@pytest.mark.ros
+def test_sim_robot_carries_a_tracker_only_at_its_frame_rate(ros, tmp_path):
+    """A tracker form in effects.yaml: sim_robot refuses it at another camera rate than the one it was fitted at
+    (naming the key) and runs with it at that rate, publishing frames."""
+    import time
+
+    from sensor_msgs.msg import Image
+
+    tr = dict(DELAY, sensing={"effect": "camera_latency", "form": "tracker+delay",
+                              "parameters": {"delay_ms": 5.0, "tracking_index": 1.4, "frame_rate_hz": 60.0}})
+    p = tmp_path / "tracker.yaml"
+    p.write_text(yaml.safe_dump(tr))
+    proc = ros.launch("sim_robot", params={"object": "cheese", "camera_enable": True, "camera_rate_hz": 30.0,
+                                           "effects": str(p)})
+    deadline = time.monotonic() + 30
+    while proc.alive() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not proc.alive() and proc.returncode != 0
+    assert "sensing.parameters.frame_rate_hz is 60 Hz but camera_rate_hz is 30" in proc.output()
+    proc2 = ros.launch("sim_robot", params={"object": "cheese", "camera_enable": True, "camera_rate_hz": 60.0,
+                                            "real_time_factor": 0.0, "effects": str(p)})
+    imgs = ros.collect(Image, "/camera/image_raw", 5)
+    ros.spin_until(lambda: len(imgs) >= 3, 120.0, "camera frames with the tracker")
+    assert proc2.alive()
