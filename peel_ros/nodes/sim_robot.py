@@ -193,9 +193,7 @@ class SimRobot(Node):
         renderer (which draws the object where the tracker reports it)."""
         from peel_ros.core.gap.sensing import PoseTracker
 
-        if sens.tracking_index is None:
-            return None
-        if camera is None:
+        if sens.tracking_index is None or camera is None:
             return None
         if abs(camera.rate_hz - sens.frame_rate_hz) > 0.02 * sens.frame_rate_hz:
             raise ConfigError(f"effects: sensing.parameters.frame_rate_hz is {sens.frame_rate_hz:g} Hz but "

@@ -347,11 +347,9 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
         obj = ObjectEffect(e, form, params)
     s = st["sensing"]
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
-        f = fits["sensing"]
-        sg = getattr(f, "sigma", 0.0)
-        form = getattr(f, "form", "delay+jitter" if sg > 0 else "delay")
-        lam = getattr(f, "tracking_index", None)
-        sens = SensingEffect("camera_latency", form, float(f) * 1e3, sg * 1e3, lam,
+        f = fits["sensing"]   # a sensing.CameraFit
+        lam = f.tracking_index
+        sens = SensingEffect("camera_latency", f.form, float(f) * 1e3, f.sigma * 1e3, lam,
                              None if lam is None else 1.0 / f.frame_s)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file

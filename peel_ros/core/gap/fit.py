@@ -439,7 +439,7 @@ def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, frame_s: float
     out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", cam["z"], cam["pred"],
                     (c.params_all, cam["full"]), list(zip(c.params_loo, cam["loo"])), [])
     out.form = c.form
-    out.camera_form, out.camera_boot, out.camera_forms = cam["form"], cam["boot"], cam["forms"]
+    out.camera_boot, out.camera_forms = cam["boot"], cam["forms"]   # its form: params_all[1].form
     return out
 
 
@@ -1133,12 +1133,12 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                             if c is not None else {})
         if c is not None and c.forms_tried:
             st["forms"] = [dict(form=f["form"], heldout_gap=f["heldout_gap"]) for f in c.forms_tried]
-        if stage == "sensing" and v["effect"] == "camera_latency" and getattr(side, "camera_form", None):
+        if stage == "sensing" and v["effect"] == "camera_latency" and getattr(side, "camera_forms", None):
             # named on top of an object effect: the camera fitted (and its form chosen) on that effect's predictions
             cf = side.params_all[1]
-            st.update(form=side.camera_form, forms=[dict(form=f["form"], heldout_gap=f["heldout_gap"])
-                                                    for f in side.camera_forms],
-                      parameters=_grid_parameters("camera_latency", cf, side.camera_boot, side.camera_form))
+            st.update(form=cf.form, forms=[dict(form=f["form"], heldout_gap=f["heldout_gap"])
+                                           for f in side.camera_forms],
+                      parameters=_grid_parameters("camera_latency", cf, side.camera_boot, cf.form))
         side_named = any(stage_v[x]["effect"] not in ("none", "unexplained") for x in ("object_dynamics", "sensing"))
         pred = side.pred if (side is not None and side_named) else None
         if stage == "object_dynamics":

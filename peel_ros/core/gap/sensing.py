@@ -24,34 +24,32 @@ import numpy as np
 from peel_ros.core.gap import effects as E
 
 FORMS = ("delay", "tracker", "delay+jitter", "tracker+delay")   # simplest first (one parameter, then two)
-N_PAR = {"delay": 1, "tracker": 1, "delay+jitter": 2, "tracker+delay": 2}
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
 TRACKING_INDEX_RANGE = (0.01, 100.0)
 _LAMBDA_NODES = np.geomspace(*TRACKING_INDEX_RANGE, 161)
 
 
-def has_tracker(form: str) -> bool:
-    return form.startswith("tracker")
+def _kalata(lam):
+    """(alpha, beta) arrays for tracking indices Lambda (broadcasts): r = (4 + L - sqrt(8 L + L^2)) / 4,
+    alpha = 1 - r^2, beta = 2 (2 - alpha) - 4 sqrt(1 - alpha)."""
+    lam = np.asarray(lam, float)
+    r = (4.0 + lam - np.sqrt(8.0 * lam + lam * lam)) / 4.0
+    a = 1.0 - r * r
+    return a, 2.0 * (2.0 - a) - 4.0 * np.sqrt(np.maximum(1.0 - a, 0.0))
 
 
 def tracker_gains(tracking_index: float) -> tuple[float, float]:
-    """Steady-state (alpha, beta) of the constant-velocity tracker for the tracking index Lambda (Kalata 1984):
-    r = (4 + L - sqrt(8 L + L^2)) / 4, alpha = 1 - r^2, beta = 2 (2 - alpha) - 4 sqrt(1 - alpha)."""
-    L = float(tracking_index)
-    r = (4.0 + L - math.sqrt(8.0 * L + L * L)) / 4.0
-    a = 1.0 - r * r
-    return a, 2.0 * (2.0 - a) - 4.0 * math.sqrt(max(1.0 - a, 0.0))
+    """Steady-state (alpha, beta) of the constant-velocity tracker for the tracking index Lambda (Kalata 1984)."""
+    a, b = _kalata(tracking_index)
+    return float(a), float(b)
 
 
 def tracker_H(omega, frame_s: float, tracking_index) -> np.ndarray:
     """Frequency response of the tracker's filtered position (update after the prediction, every frame T):
     H(z) = z (alpha z + beta - alpha) / (z^2 + (alpha + beta - 2) z + 1 - alpha), z = exp(i w T).
     Broadcasts over omega and tracking_index."""
-    lam = np.asarray(tracking_index, float)
-    r = (4.0 + lam - np.sqrt(8.0 * lam + lam * lam)) / 4.0
-    a = 1.0 - r * r
-    b = 2.0 * (2.0 - a) - 4.0 * np.sqrt(np.maximum(1.0 - a, 0.0))
+    a, b = _kalata(tracking_index)
     z = np.exp(1j * np.asarray(omega, float) * frame_s)
     return z * (a * z + b - a) / (z * z + (a + b - 2.0) * z + 1.0 - a)
 
