@@ -87,10 +87,45 @@ def load_records(path: Path, seed: int | None = None, split: str | None = None) 
     return recs
 
 
-def score(recs: list[dict]) -> None:
+def stands_clear(rec: dict, sizes: dict, threshold: float) -> bool | None:
+    """Whether every effect of a recorded case stands clear on its own (None where one has no measured size).
+
+    An object or camera effect: its effect RMS z (``bench_gap_effect_size.py``: the reality with against without
+    it, on the diagnosis' scale) above ``threshold``. A servo: the actuation stage's gap, which is its effect alone
+    (the effect-free arm follows its command to the encoders' noise: RMS z 0.1-0.25 in every no-effect case)."""
+    ok = []
+    for e in rec["case"]["effects"]:
+        if e["stage"] == "actuation":
+            ok.append(rec["verdict"]["stages"]["actuation"]["gap_before"] > threshold)
+        else:
+            z = sizes.get((rec["case"]["split"], rec["seed"], rec["index"], e["stage"]))
+            if z is None:
+                return None
+            ok.append(z > threshold)
+    return all(ok)
+
+
+def load_sizes(paths: list[str]) -> dict:
+    """Effect sizes by (split, seed, case, stage) from ``bench_gap_effect_size.py --out`` files."""
+    sizes = {}
+    for p in paths:
+        for line in Path(p).read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                sizes[(r["split"], r["seed"], r["index"], r.get("stage", "object_dynamics"))] = r["effect_rms_z"]
+    return sizes
+
+
+def score(recs: list[dict], sizes: dict | None = None) -> None:
+    from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.validate import format_tables, from_compact, score_reality
 
-    res = score_reality([from_compact(r) for r in recs])
+    cases = [from_compact(r) for r in recs]
+    if sizes is not None:
+        thr = load_gap_config(None).significant_gap
+        for c, r in zip(cases, recs):
+            c["stands_clear"] = stands_clear(r, sizes, thr)
+    res = score_reality(cases)
     print(format_tables(res))
     print("\n| case | split | kind | true form(s) | verdict | names | flagged stages | gap before -> after (RMS z) | "
           "best candidate | stage shrinkage | wall (s) |")
@@ -130,6 +165,9 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--out", default="out/gap_validate.jsonl")
     ap.add_argument("--score", default=None, help="only print the tables of this JSON-lines file")
+    ap.add_argument("--effect-sizes", default=None,
+                    help="comma list of bench_gap_effect_size.py records of the same cases: the figures are also "
+                         "given over the cases whose effects stand clear on their own")
     ap.add_argument("--cache", default=None,
                     help="keep each case's bag and simulations in this directory; a rerun with a new --out "
                          "re-diagnoses the same bags from the cached simulations")
@@ -155,7 +193,7 @@ def main() -> int:
         except ValueError as e:
             ap.error(f"--without-servo-forms: {e}")
     if a.score:
-        score(load_records(Path(a.score)))
+        score(load_records(Path(a.score)), load_sizes(a.effect_sizes.split(",")) if a.effect_sizes else None)
         return 0
     if a.baseline:
         baseline(a.seeds_baseline, not a.no_dt_check)
@@ -192,7 +230,7 @@ def main() -> int:
                            cache_dir=Path(a.cache) if a.cache else None,
                            kinds=tuple(a.kinds.split(",")) if a.kinds else None)
         print(f"\ncases run now: {a.cases - len(done)} in {time.perf_counter() - t0:.0f} s")
-        score(load_records(out, a.seed, a.split))
+        score(load_records(out, a.seed, a.split), load_sizes(a.effect_sizes.split(",")) if a.effect_sizes else None)
     return 0
 
 

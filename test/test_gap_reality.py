@@ -1332,6 +1332,33 @@ def test_scoring_reads_todays_and_per_stage_reports():
     assert h["both_named"] == 1.0 and h["false_alarm_rate"] == 1.0 and h["right_stage"] == pytest.approx(2 / 3)
     assert h["confusion_stage"]["actuation+sensing"] == {"actuation+sensing": 1}
     assert c["outside_not_blamed"] == 1.0 and c["right_stage"] == 1.0
+    assert "stands_clear" not in h  # no case carries its effect size
+
+
+def test_scoring_also_gives_the_cases_whose_effects_stand_clear():
+    from peel_ros.core.gap.validate import format_tables, score_reality
+
+    e = lambda form, fam, st: dict(form=form, family=fam, stage=st, params={})
+    said = lambda name, st: dict(overall=name, per_stage={st: name}, names={name} - {"none"},
+                                 flagged=set() if name == "none" else {st}, shrinkage={})
+    fric = e("dahl_friction", "friction", "object_dynamics")
+    results = [dict(case=dict(split="fresh7", kind="single", effects=[fric]), read=said("none", "object_dynamics"),
+                    shrink=None, stands_clear=False),
+               dict(case=dict(split="fresh7", kind="single", effects=[fric]),
+                    read=said("viscous_friction", "object_dynamics"), shrink=0.8, stands_clear=True),
+               dict(case=dict(split="fresh7", kind="none", effects=[]), read=said("none", "object_dynamics"),
+                    shrink=None, stands_clear=False)]
+    s = score_reality(results)["fresh7"]
+    assert s["top1_in_library"] == 0.5 and s["n_in_library"] == 2 and s["right_stage"] == pytest.approx(2 / 3)
+    sc = s["stands_clear"]
+    # the invisible friction is left out; a no-effect case always counts (its right answer is none)
+    assert sc["left_out"] == 1 and sc["cases"] == 2 and sc["n_none"] == 1
+    assert sc["top1_in_library"] == 1.0 and sc["right_stage"] == 1.0 and sc["median_stage_shrinkage"] == 0.8
+    text = format_tables({"fresh7": s})
+    assert "Over the 2 cases whose every effect stands clear" in text and "1 cases left out" in text
+    # one case without a measured size: no subset at all, rather than a subset that silently drops it
+    results[0]["stands_clear"] = None
+    assert "stands_clear" not in score_reality(results)["fresh7"]
 
 
 def test_a_two_effect_case_draws_from_the_stages_its_split_has():

@@ -297,47 +297,61 @@ def stage_shrinkage(rep: dict, family: str, stage: str, read: dict) -> float | N
     return float(1.0 - after / before)
 
 
+def _figures(rs: list[dict]) -> dict:
+    """Figures of merit, 95 % intervals and confusion tables of a set of diagnosed reality cases."""
+    conf_eff: dict = {}
+    conf_stage: dict = {}
+    top1, fa, outside_ok, stage_ok, shrink, both = [], [], [], [], [], []
+    for r in rs:
+        case, rd = r["case"], r["read"]
+        true_forms = "+".join(e["form"] for e in case["effects"]) or "none"
+        said = ("+".join(sorted(rd["names"])) if rd["names"] else rd["overall"]) or "none"
+        conf_eff.setdefault(true_forms, {}).setdefault(said, 0)
+        conf_eff[true_forms][said] += 1
+        true_st = sorted({e["stage"] for e in case["effects"]})
+        ts, fs = "+".join(true_st) or "none", "+".join(sorted(rd["flagged"])) or "none"
+        conf_stage.setdefault(ts, {}).setdefault(fs, 0)
+        conf_stage[ts][fs] += 1
+        stage_ok.append(set(true_st) == rd["flagged"])
+        fams = {family_of(n) for n in rd["names"]}
+        if case["kind"] == "single":
+            fam = case["effects"][0]["family"]
+            top1.append(family_of(rd["overall"]) == fam)
+            sh = r.get("shrink")
+            if sh is not None:
+                shrink.append(sh)
+        elif case["kind"] == "none":
+            fa.append(rd["overall"] != "none" or bool(rd["flagged"]))
+        elif case["kind"] == "outside":
+            outside_ok.append(not rd["names"])
+        elif case["kind"] == "two":
+            both.append(all(e["family"] in fams for e in case["effects"]))
+    f = lambda a: (float(np.mean(a)) if a else None)
+    ci = dict(top1_in_library=wilson_interval(top1), false_alarm_rate=wilson_interval(fa),
+              outside_not_blamed=wilson_interval(outside_ok), right_stage=wilson_interval(stage_ok),
+              median_stage_shrinkage=median_interval(shrink), both_named=wilson_interval(both))
+    return dict(interval_95=ci, cases=len(rs), confusion_effect=conf_eff, confusion_stage=conf_stage,
+                top1_in_library=f(top1), n_in_library=len(top1), false_alarm_rate=f(fa), n_none=len(fa),
+                outside_not_blamed=f(outside_ok), n_outside=len(outside_ok), right_stage=f(stage_ok),
+                n_stage=len(stage_ok), median_stage_shrinkage=(float(np.median(shrink)) if shrink else None),
+                n_shrinkage=len(shrink), both_named=f(both), n_two=len(both))
+
+
 def score_reality(results: list[dict]) -> dict:
-    """Figures of merit and confusion tables of diagnosed reality cases (each: case, report), per split."""
+    """Figures of merit and confusion tables of diagnosed reality cases (each: case, read, shrink), per split.
+
+    A case may carry ``stands_clear`` (True/False): whether each of its effects, on its own, puts more than
+    ``significant_gap`` RMS z into the data (measured from the reality with and without it, never from the
+    diagnosis; ``bench/bench_gap_effect_size.py``). Where every case of a split carries it, the split's figures
+    are also given over the cases that stand clear and the no-effect cases (``stands_clear``), beside those over
+    all cases: a diagnosis on this scale cannot see an effect below its threshold."""
     out = {}
     for split in SPLITS:
         rs = [r for r in results if r["case"]["split"] == split]
-        conf_eff: dict = {}
-        conf_stage: dict = {}
-        top1, fa, outside_ok, stage_ok, shrink, both = [], [], [], [], [], []
-        for r in rs:
-            case, rd = r["case"], r["read"]
-            true_forms = "+".join(e["form"] for e in case["effects"]) or "none"
-            said = ("+".join(sorted(rd["names"])) if rd["names"] else rd["overall"]) or "none"
-            conf_eff.setdefault(true_forms, {}).setdefault(said, 0)
-            conf_eff[true_forms][said] += 1
-            true_st = sorted({e["stage"] for e in case["effects"]})
-            ts, fs = "+".join(true_st) or "none", "+".join(sorted(rd["flagged"])) or "none"
-            conf_stage.setdefault(ts, {}).setdefault(fs, 0)
-            conf_stage[ts][fs] += 1
-            stage_ok.append(set(true_st) == rd["flagged"])
-            fams = {family_of(n) for n in rd["names"]}
-            if case["kind"] == "single":
-                fam = case["effects"][0]["family"]
-                top1.append(family_of(rd["overall"]) == fam)
-                sh = r.get("shrink")
-                if sh is not None:
-                    shrink.append(sh)
-            elif case["kind"] == "none":
-                fa.append(rd["overall"] != "none" or bool(rd["flagged"]))
-            elif case["kind"] == "outside":
-                outside_ok.append(not rd["names"])
-            elif case["kind"] == "two":
-                both.append(all(e["family"] in fams for e in case["effects"]))
-        f = lambda a: (float(np.mean(a)) if a else None)
-        ci = dict(top1_in_library=wilson_interval(top1), false_alarm_rate=wilson_interval(fa),
-                  outside_not_blamed=wilson_interval(outside_ok), right_stage=wilson_interval(stage_ok),
-                  median_stage_shrinkage=median_interval(shrink), both_named=wilson_interval(both))
-        out[split] = dict(interval_95=ci, cases=len(rs), confusion_effect=conf_eff, confusion_stage=conf_stage,
-                          top1_in_library=f(top1), n_in_library=len(top1), false_alarm_rate=f(fa), n_none=len(fa),
-                          outside_not_blamed=f(outside_ok), n_outside=len(outside_ok), right_stage=f(stage_ok),
-                          n_stage=len(stage_ok), median_stage_shrinkage=(float(np.median(shrink)) if shrink else None),
-                          n_shrinkage=len(shrink), both_named=f(both), n_two=len(both))
+        out[split] = _figures(rs)
+        if rs and all(r.get("stands_clear") is not None for r in rs):
+            clear = [r for r in rs if r["stands_clear"] or not r["case"]["effects"]]
+            out[split]["stands_clear"] = dict(_figures(clear), left_out=len(rs) - len(clear))
     return out
 
 
@@ -585,10 +599,26 @@ def from_compact(rec: dict) -> dict:
     return dict(index=rec["index"], case=rec["case"], read=rd, shrink=rec["shrink"], wall_s=rec.get("wall_s"))
 
 
+def _figure_rows(s: dict) -> list[str]:
+    f = lambda v: "n/a" if v is None else f"{v:.0%}"
+    rows = [("top-1 named (in-library, one effect)", "top1_in_library", "n_in_library"),
+            ("false alarms (no effect)", "false_alarm_rate", "n_none"),
+            ("out-of-library never blamed on a library effect", "outside_not_blamed", "n_outside"),
+            ("right stage(s) flagged", "right_stage", "n_stage"),
+            ("median held-out shrinkage of the true stage's gap", "median_stage_shrinkage", "n_shrinkage"),
+            ("both named (two effects)", "both_named", "n_two")]
+    lines = ["| figure | measured | 95 % interval | n | target | reading |", "|---|---|---|---|---|---|"]
+    for label, k, nk in rows:
+        op, tv = TARGETS[k]
+        iv = s.get("interval_95", {}).get(k)
+        ivs = "n/a" if iv is None else f"{iv[0]:.0%}-{iv[1]:.0%}"
+        lines.append(f"| {label} | {f(s[k])} | {ivs} | {s[nk]} | {op} {tv:.0%} | {target_reading(s[k], iv, op, tv)} |")
+    return lines
+
+
 def format_tables(res: dict) -> str:
     """The per-split tables as Markdown (for people: the CLI and the bench print it)."""
     lines = []
-    f = lambda v: "n/a" if v is None else f"{v:.0%}"
     for split in SPLITS:
         s = res.get(split)
         if not s or not s["cases"]:
@@ -615,18 +645,11 @@ def format_tables(res: dict) -> str:
             for t in sorted(conf):
                 lines.append(f"| {t} | " + " | ".join(str(conf[t].get(c, "")) for c in cols) + " |")
             lines.append("")
-        rows = [("top-1 named (in-library, one effect)", "top1_in_library", "n_in_library"),
-                ("false alarms (no effect)", "false_alarm_rate", "n_none"),
-                ("out-of-library never blamed on a library effect", "outside_not_blamed", "n_outside"),
-                ("right stage(s) flagged (all cases)", "right_stage", "n_stage"),
-                ("median held-out shrinkage of the true stage's gap", "median_stage_shrinkage", "n_shrinkage"),
-                ("both named (two effects)", "both_named", "n_two")]
-        lines.append("| figure | measured | 95 % interval | n | target | reading |")
-        lines.append("|---|---|---|---|---|---|")
-        for label, k, nk in rows:
-            op, tv = TARGETS[k]
-            iv = s.get("interval_95", {}).get(k)
-            ivs = "n/a" if iv is None else f"{iv[0]:.0%}-{iv[1]:.0%}"
-            lines.append(f"| {label} | {f(s[k])} | {ivs} | {s[nk]} | {op} {tv:.0%} | "
-                         f"{target_reading(s[k], iv, op, tv)} |")
+        lines += _figure_rows(s)
+        sc = s.get("stands_clear")
+        if sc:
+            lines.append(f"\nOver the {sc['cases']} cases whose every effect stands clear of the scatter on its own "
+                         f"(effect RMS z > significant_gap, measured from the reality with and without it) and the "
+                         f"no-effect cases; {sc['left_out']} cases left out:\n")
+            lines += _figure_rows(sc)
     return "\n".join(lines)
