@@ -1106,7 +1106,7 @@ def test_fresh7_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
     from peel_ros.core.reality.cases import draw_case, simulate_run
 
-    assert SPLITS[-1] == "fresh7"
+    assert "fresh7" in SPLITS
     names = ["notch_cascade_servo", "dob_servo", "rate_dependent_adhesion", "dahl_friction", "ema_smoother",
              "camera_scale_error", "warped_sheet"]
     assert RE.forms(split="fresh7") == names
@@ -1342,3 +1342,169 @@ def test_a_two_effect_case_draws_from_the_stages_its_split_has():
         assert all(RE.FORMS[e["form"]][2] == "fresh5" for e in c["effects"])
     with pytest.raises(ValueError, match="fresh4"):
         draw_case(np.random.default_rng(0), "fresh4", 5, kind="two")
+
+
+# ---- fresh8 ---------------------------------------------------------------------------------------------------------
+
+def test_fresh8_actuation_forms_match_their_physics():
+    from scipy import signal
+
+    # the delayed digital loop against scipy's dlsim of K z^-2 / (1 - z^-1 + K z^-2) and its closed-form response
+    fs, tau, w = 500.0, 8e-3, 2 * math.pi * 11
+    k = np.arange(2000)
+    xs = np.sin(w * k / fs) * np.minimum(k / 200.0, 1.0)
+    q = RE._delayed_digital_loop(xs, 1 / (fs * tau))
+    _, ref = signal.dlsim(([0, 0, 1 / (fs * tau)], [1, -1, 1 / (fs * tau)], 1 / fs), xs)
+    assert np.allclose(q, ref[:, 0], atol=1e-12)
+    H = _ratio(k / fs, q, xs, w, t_from=2.0)
+    assert abs(H - RE.delayed_loop_H(w, fs, tau)) < 2e-3
+    # in actuate: the joint at the sample instants is the loop's output, linear between them
+    t = -0.1 + np.arange(int(1.0 / 2.5e-5) + 1) * 2.5e-5
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), [0.01, 0.02, 0.01, 0.2])
+    p = dict(servo_hz=fs, servo_phase=0.4, tau_s=[tau, 4 / fs])
+    out = RE.actuate("delayed_digital_servo", p, t, cmd)
+    for j, tj in ((1, tau), (3, 4 / fs)):
+        assert abs(_ratio(t, out[:, j], cmd(t)[:, j], w, 0.5) - RE.delayed_loop_H(w, fs, tj)) < 0.01
+    # the reference smoothing: a moving average over T, (1 - e^(-i w T)) / (i w T), then the first-order loop
+    T, tau1 = 0.012, 2e-3
+    p = dict(window_s=[T, T], tau_s=[tau1, tau1])
+    out = RE.actuate("reference_smoothing_servo", p, t, cmd)
+    want = (1 - np.exp(-1j * w * T)) / (1j * w * T) / (1 + 1j * w * tau1)
+    assert abs(_ratio(t, out[:, 3], cmd(t)[:, 3], w, 0.5) - want) < 3e-3
+    ma = RE.moving_average(np.ones(1000), 1e-3, 0.0105)
+    assert ma[20] == pytest.approx(1.0) and ma[5] == pytest.approx(6 / 10.5)   # a step ramps up over the window
+
+
+def test_fresh8_hardening_mount_against_its_ode():
+    from scipy.integrate import solve_ivp
+
+    dt, wn, z, ph = 2.5e-5, 2 * math.pi * 22, 0.1, 0.04
+    t = np.arange(0, 0.5, dt)
+    f = 1000.0 * np.sin(2 * math.pi * 11 * t)
+    u, du, _ = RE._hardening_mode(f, dt, wn, z, ph)
+    sol = solve_ivp(lambda s, y: [y[1], 1000.0 * math.sin(2 * math.pi * 11 * s) - 2 * z * wn * y[1]
+                                  - wn * wn * (y[0] + y[0] ** 3 / ph ** 2)], (0, t[-1]), [0, 0], t_eval=t,
+                    rtol=1e-9, atol=1e-12)
+    assert np.max(np.abs(u - sol.y[0])) < 1e-4 * np.max(np.abs(sol.y[0]))
+    # a soft spring (phi_h large) is the linear mode; the hardening one moves less at the same drive
+    ul = RE._mode(f, dt, wn, z)[0]
+    assert np.max(np.abs(RE._hardening_mode(f, dt, wn, z, 1e3)[0] - ul)) < 1e-4 * np.max(np.abs(ul))
+    assert np.max(np.abs(u)) < 0.9 * np.max(np.abs(ul))
+    # in the plate: Theta_plate = Theta_joint + phi, phi driven by -Theta''
+    th = 0.17 * np.sin(2 * math.pi * 11 * t)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, "hardening_mount", dict(f_0_hz=22.0, zeta=0.1, phi_h_rad=ph))
+    ddth = np.gradient(np.gradient(th, dt), dt)
+    assert np.allclose(tr[:, 3] - th, RE._hardening_mode(np.ascontiguousarray(-ddth), dt, wn, z, ph)[0])
+
+
+def test_fresh8_patchy_adhesion_pulls_only_inside_its_patch():
+    obj = ObjectConfig()
+    t, tr = _accel_traj(0.0, dur=0.04)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    F = 2 * obj.mass_kg / 52 * 9.81
+    run = lambda cf: simulate_reality(obj, tr, num, cf, seed=0)["tiles"]
+    patch = lambda r: ContactForms(adhesion="patch", adhesion_n=F, adhesion_len_m=1e-4, adhesion_patch_m=(0, 0, r))
+    # a film over the whole plate is the break-off pull; a film of no size is no pull
+    assert np.array_equal(run(patch(1.0)), run(ContactForms(adhesion="break_off", adhesion_n=F, adhesion_len_m=1e-4)))
+    assert np.array_equal(run(patch(0.0)), run(ContactForms(adhesion="patch", adhesion_len_m=1e-4)))
+    # a film of radius 25 mm about the centre: the tiles inside are pressed in as by weight + F, those outside not
+    tiles = run(patch(0.025))[-1]
+    r = np.hypot(tiles[:, 0], tiles[:, 1])
+    m = obj.mass_kg / 52
+    for sel, load in ((r < 0.012, m * 9.81 + F), (r > 0.032, m * 9.81)):
+        assert sel.sum() >= 4
+        a = (load / obj.k_contact_si) ** (1 / obj.contact_exponent)
+        assert tiles[sel, 2].mean() == pytest.approx(obj.thickness_m / 2 - a, abs=0.15 * a)
+    from peel_ros.core.reality.cases import contact_forms
+
+    p = RE.draw_params("patchy_adhesion", np.random.default_rng(3))
+    c = contact_forms(dict(effects=[dict(form="patchy_adhesion", params=p)]))
+    assert c.adhesion == "patch" and c.adhesion_patch_m == (*p["centre_m"], p["radius_m"])
+
+
+def test_fresh8_slip_weakening_friction_slides_as_its_law_says():
+    obj = ObjectConfig()
+    ax, az = 14.0, 4.9
+    t, tr = _accel_traj(ax, az)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    slip = lambda cf: (lambda r: -(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)]))(
+        simulate_reality(obj, tr, num, cf, seed=0))
+    w, dc = 0.4, 2e-4
+    cf = ContactForms(friction="slip_weakening", friction_a=w, friction_b=dc, friction_heal_s=0.1)
+    g, h, v, x = 9.81 + az, 0.04 / 20000, 0.0, 0.0
+    for _ in range(20000):   # a rigid block: v' = ax - mu_k (1 - w (1 - exp(-x / D_c))) g
+        v = max(v + h * (ax - obj.mu_k * (1 - w * (1 - math.exp(-x / dc))) * g), 0.0)
+        x += h * v
+    assert slip(cf) == pytest.approx(x, rel=0.04)
+    # no weakening: the Coulomb law, bitwise
+    a = simulate_reality(obj, tr, num, ContactForms(friction="slip_weakening", friction_a=0.0, friction_b=dc,
+                                                     friction_heal_s=0.1), seed=0)["tiles"]
+    assert np.array_equal(a, simulate_reality(obj, tr, num, ContactForms(), seed=0)["tiles"])
+    with pytest.raises(ValueError):
+        simulate_reality(obj, tr, num, ContactForms(friction="slip_weakening", friction_a=0.3, friction_b=dc,
+                                                    friction_heal_s=0.1, adhesion="dwell", adhesion_tau_s=0.1))
+
+
+def test_fresh8_butterworth_pose_gain_phase():
+    from scipy import signal
+
+    fps, fc = 90.0, 12.0
+    b, a = RE.butterworth_ba(fc, fps)
+    k = np.arange(900)
+    for f in (2.0, 8.0, 14.0):
+        z = np.sin(2 * math.pi * f * k / fps)
+        y = RE.butterworth(z, b, a)
+        H = _ratio(k / fps, y, z, 2 * math.pi * f, t_from=4.0)
+        # the bilinear Butterworth: the analog one at the pre-warped frequency tan(pi f / fps) / tan(pi fc / fps)
+        r = math.tan(math.pi * f / fps) / math.tan(math.pi * fc / fps)
+        assert abs(H - 1 / (1 - r * r + 1j * math.sqrt(2) * r)) < 2e-3
+    assert abs(signal.freqz(b, a, [fc], fs=fps)[1][0]) == pytest.approx(2 ** -0.5)
+    assert np.allclose(RE.butterworth(np.full(50, 0.3), b, a), 0.3)   # started at rest on the first frame
+
+
+def test_fresh8_torn_sheet_misses_the_tiles_at_its_tear():
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality.sheet import torn_keep
+
+    obj = ObjectConfig()
+    xy0, _ = tile_layout(obj)
+    keep = torn_keep(xy0, 8, 0.0)
+    gone = np.setdiff1d(np.arange(len(xy0)), keep)
+    assert len(keep) == len(xy0) - 8 and len(gone) == 8
+    assert np.all(xy0[gone, 0] > xy0[:, 0].mean())                 # on the side of the tear (+x)
+    t, tr = _accel_traj(0.0, dur=0.03)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    r = simulate_reality(obj, tr, num, ContactForms(torn_tiles=8, torn_angle_rad=0.0), seed=0)
+    assert r["tiles"].shape[1] == len(xy0) - 8 and np.allclose(r["layout"], xy0[keep])
+    # each remaining tile as heavy as before: it rests at the same overlap
+    a = (obj.mass_kg / len(xy0) * 9.81 / obj.k_contact_si) ** (1 / obj.contact_exponent)
+    assert r["tiles"][-1, :, 2].mean() == pytest.approx(obj.thickness_m / 2 - a, abs=0.03 * a)
+
+
+def test_fresh8_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.arm.kinematics import load_arm
+    from peel_ros.core.reality import SPLITS
+    from peel_ros.core.reality.cases import draw_case, simulate_run
+
+    assert SPLITS[-1] == "fresh8"
+    names = ["delayed_digital_servo", "reference_smoothing_servo", "patchy_adhesion", "slip_weakening_friction",
+             "hardening_mount", "butterworth_pose", "torn_sheet"]
+    assert RE.forms(split="fresh8") == names
+    assert {f: RE.FORMS[f][:2] for f in names} == {
+        "delayed_digital_servo": ("actuation", "actuation"), "reference_smoothing_servo": ("actuation", "actuation"),
+        "patchy_adhesion": ("adhesion", "object_dynamics"), "slip_weakening_friction": ("friction", "object_dynamics"),
+        "hardening_mount": ("plate_compliance", "object_dynamics"), "butterworth_pose": ("sensing", "sensing"),
+        "torn_sheet": ("outside", "object_dynamics")}
+    _check_split_draws("fresh8", 8, 16)
+    rng = np.random.default_rng(88)
+    for _ in range(50):
+        d = RE.draw_params("delayed_digital_servo", rng)
+        assert all(3.0 <= tau * d["servo_hz"] <= 8.0 for tau in d["tau_s"])   # K = T / tau <= 1/3: stable
+    arm = load_arm(None)
+    base = draw_case(np.random.default_rng([8, 99]), "fresh8", 1, kind="none")
+    for f in names:
+        fam, st, _ = RE.FORMS[f]
+        case = dict(base, effects=[dict(form=f, family=fam, stage=st, params=RE.draw_params(f, rng))])
+        r = simulate_run((ObjectConfig(), case, 0, arm, 10 * math.pi, 0.2, None))
+        assert np.isfinite(r["qj"]).all() and np.isfinite(r["x"]).all() and np.isfinite(r["yaw"]).all(), f
+        assert len(r["tv"]) > 20, f

@@ -121,6 +121,14 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="dahl", friction_a=p["presliding_m"])
         elif f == "warped_sheet":    # likewise: the sheet's rest curvature
             cf = replace(cf, bending_rest_rad=p["rest_angle_rad"])
+        elif f == "patchy_adhesion":
+            cf = replace(cf, adhesion="patch", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_patch_m=(*p["centre_m"], p["radius_m"]))
+        elif f == "slip_weakening_friction":
+            cf = replace(cf, friction="slip_weakening", friction_a=p["weakening"], friction_b=p["slip_m"],
+                         friction_heal_s=p["heal_s"])
+        elif f == "torn_sheet":      # the sheet's layout: tiles missing
+            cf = replace(cf, torn_tiles=p["n_torn"], torn_angle_rad=p["angle_rad"])
     return cf
 
 

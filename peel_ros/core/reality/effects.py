@@ -8,7 +8,8 @@ library's latest forms (some of which were added after looking at held-out failu
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
-after the fifth, ``fresh6`` forms after the sixth and ``fresh7`` forms after fresh6, blind to the diagnosis' code.
+after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6 and ``fresh8`` forms after
+fresh7, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -283,6 +284,40 @@ library: a calibration error of the frame the camera measures in and a sheet tha
                     its rim 0.7-2.7 mm up, a dome on its rim (65-87 %). omega_B at ratios 1.6 / 2.2 / 2.8: dome 55-58 /
                     133-136 / 224-274, bowl 44-84 / 149-223 / 175-225 deg/s (nominal 69 / 151 / 384); ObjectConfig has
                     no field for a rest curvature
+fresh8 (written after fresh7, blind to the diagnosis' code and results; each drawn to be visible at the low end of its
+range: the reality with and without it, same seeds, A_p 10 deg, nominal omega_B 69 / 123 deg/s at ratios 1.6 / 2.0)
+  delayed_digital_servo
+                    a digital position loop at 250-1000 Hz whose output goes out one period late (compute, then write at
+                    the next interrupt), the joint at a constant speed over each period: q_k+1 = q_k + K (x_k-1 -
+                    q_k-1), K = T / tau, tau 3-8 periods (K 0.125-0.33, stable): H = K z^-2 / (1 - z^-1 + K z^-2); at
+                    the weak end (1 kHz, tau 3 ms) x0.997 / 0.991, -8.9 / -15.1 deg at 8 / 14 Hz
+  reference_smoothing_servo
+                    the drive's position-reference moving average over T 4-16 ms (a jerk filter), then a first-order
+                    loop tau 1-3 ms: H = (1 - e^(-s T)) / (s T) / (1 + s tau); weak end (T 4 ms, tau 1 ms) x0.995 /
+                    0.983, -8.9 / -15.0 deg at 8 / 14 Hz (the window alone -5.9 / -10.0 deg)
+  patchy_adhesion   a sticky film (butter, fat) on part of the plate only: a constant pull F0 per tile up to a gap h_b,
+                    at contact points inside a disc of radius 25-40 mm (20-50 % of the 100 mm plate) centred within 25
+                    mm of the plate's centre, none outside; F0 0.5-2 x weight, h_b 0.05-0.3 mm; weak end (F0 0.5 x
+                    weight, radius 25 mm, 25 mm off centre) at ratios 1.6 / 2.0: omega_B 69 / 123 -> 59 / 117 deg/s,
+                    cycle amplitude 2.42 / 2.89 -> 2.03 / 3.55 mm
+  slip_weakening_friction
+                    slip weakening: mu_s, mu_k x (1 - w (1 - exp(-D / D_c))), D a contact point's slip path (grows by
+                    the slip while sliding, heals as exp(-t / tau_h) while stuck, 0 at lift-off): a fat film smeared out
+                    by sliding; w 0.4-0.6, D_c 0.1-0.5 mm, tau_h 0.2-1 s; weak end (w 0.4, D_c 0.5 mm, tau_h 0.2 s) at
+                    ratios 1.6 / 2.0: omega_B 69 / 123 -> 56 / 119 deg/s, amplitude 2.42 / 2.89 -> 2.81 / 2.54 mm
+  hardening_mount   the torsional mode of bar + plate through a rubber-lined (hardening) clamp: phi'' + 2 zeta w_0 phi'
+                    + w_0^2 (phi + phi^3 / phi_h^2) = -Theta_joint'', Theta_plate = Theta_joint + phi; f_0 18-30 Hz
+                    (small-angle), zeta 0.05-0.2 (elastomer), phi_h 0.03-0.08 rad (the secant stiffness doubles at
+                    phi_h); weak end (30 Hz, zeta 0.2, phi_h 0.03) at ratios 1.6 / 2.0: omega_B 69 / 123 -> 79 / 135
+                    deg/s
+  butterworth_pose  the pose (x, y, yaw) through a second-order digital Butterworth low-pass (bilinear, pre-warped) at
+                    f_c 8-16 Hz, 60/90/120 fps, stamped at the exposure + 0-10 ms; weak end (60 fps, f_c 16 Hz, no
+                    latency) at ratios 1.6 / 2.0: the cycle's phase -33 / -45 deg, its amplitude -2 / -3 %, omega_B
+                    unchanged
+  torn_sheet        a torn (or bitten) slice: the 6-10 tiles nearest a rim point (drawn angle) missing, 12-19 % of the
+                    sheet, the rest as heavy as before (an off-centre mass and a ragged edge; ObjectConfig has no field
+                    for it); weak end (6 tiles) at ratios 1.6 / 2.0: omega_B 69 / 123 -> 51 / 110 deg/s, amplitude 2.42
+                    / 2.89 -> 2.30 / 3.35 mm
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -350,6 +385,13 @@ FORMS = {
     "ema_smoother": ("sensing", "sensing", "fresh7"),
     "camera_scale_error": ("outside", "sensing", "fresh7"),
     "warped_sheet": ("outside", "object_dynamics", "fresh7"),
+    "delayed_digital_servo": ("actuation", "actuation", "fresh8"),
+    "reference_smoothing_servo": ("actuation", "actuation", "fresh8"),
+    "patchy_adhesion": ("adhesion", "object_dynamics", "fresh8"),
+    "slip_weakening_friction": ("friction", "object_dynamics", "fresh8"),
+    "hardening_mount": ("plate_compliance", "object_dynamics", "fresh8"),
+    "butterworth_pose": ("sensing", "sensing", "fresh8"),
+    "torn_sheet": ("outside", "object_dynamics", "fresh8"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -485,6 +527,23 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(scale=1.0 + sgn() * u(0.03, 0.08), rotation_deg=sgn() * u(1.0, 4.0))
     if form == "warped_sheet":
         return dict(rest_angle_rad=sgn() * u(0.15, 0.3))
+    if form == "delayed_digital_servo":
+        hz = u(250.0, 1000.0)
+        return dict(servo_hz=hz, servo_phase=u(0.0, 1.0), tau_s=[u(3.0, 8.0) / hz, u(3.0, 8.0) / hz])
+    if form == "reference_smoothing_servo":
+        return dict(window_s=[u(0.004, 0.016), u(0.004, 0.016)], tau_s=[u(1e-3, 3e-3), u(1e-3, 3e-3)])
+    if form == "patchy_adhesion":
+        r_c, a_c = 0.025 * math.sqrt(u(0.0, 1.0)), u(0, 2 * math.pi)
+        return dict(force_n=u(0.5, 2.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4), radius_m=u(0.025, 0.040),
+                    centre_m=[r_c * math.cos(a_c), r_c * math.sin(a_c)])
+    if form == "slip_weakening_friction":
+        return dict(weakening=u(0.4, 0.6), slip_m=u(1e-4, 5e-4), heal_s=u(0.2, 1.0))
+    if form == "hardening_mount":
+        return dict(f_0_hz=u(18, 30), zeta=u(0.05, 0.2), phi_h_rad=u(0.03, 0.08))
+    if form == "butterworth_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), f_c_hz=u(8.0, 16.0), latency_s=u(0.0, 0.010))
+    if form == "torn_sheet":
+        return dict(n_torn=int(rng.integers(6, 11)), angle_rad=u(0, 2 * math.pi))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -773,6 +832,34 @@ def _dob(x, xd, xdd, dt, kp, kd, wq, rho, a_f, v_s):
     return y
 
 
+@nb.njit(cache=True)
+def _delayed_digital_loop(xs, k_gain):
+    """A digital position loop whose output goes out one period late: the joint's speed over period k is
+    (x_k-1 - q_k-1) / tau (computed at k - 1, written at k), so q_k+1 = q_k + K (x_k-1 - q_k-1), K = T / tau.
+    xs: the command at the sample instants; returns q at them (from rest)."""
+    q = np.zeros_like(xs)
+    for k in range(1, len(xs) - 1):
+        q[k + 1] = q[k] + k_gain * (xs[k - 1] - q[k - 1])
+    return q
+
+
+def delayed_loop_H(omega: float, servo_hz: float, tau_s: float) -> complex:
+    """The loop's response at the sample instants, K z^-2 / (1 - z^-1 + K z^-2), z = e^(i w T)."""
+    z = np.exp(1j * omega / servo_hz)
+    k = 1.0 / (servo_hz * tau_s)
+    return complex(k / z ** 2 / (1 - 1 / z + k / z ** 2))
+
+
+def moving_average(x: np.ndarray, dt: float, window_s: float) -> np.ndarray:
+    """The drive's position-reference moving average over the last window_s (x at rest, 0, before x[0]); a
+    fractional last sample keeps the window exact: H = (1 - e^(-s T)) / (s T)."""
+    n = window_s / dt
+    k = int(math.floor(n))
+    w = np.full(k + 1, 1.0)
+    w[k] = n - k
+    return np.convolve(x, w / n)[:len(x)]
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -801,6 +888,20 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         for f, ph in zip(p["jitter_hz"], p["jitter_phase"]):
             d += amp * np.sin(2 * math.pi * f * t + ph)
         return cmd(t - np.maximum(d, 0.0))
+    if form == "delayed_digital_servo":
+        # the loop samples at 1 / T from a drawn phase; the joint moves at a constant speed over each period
+        T = 1.0 / p["servo_hz"]
+        t_s = t[0] + (p["servo_phase"] + np.arange(int((t[-1] - t[0]) / T) + 2)) * T
+        xs = cmd(t_s)
+        for j in range(4):
+            qs = _delayed_digital_loop(np.ascontiguousarray(xs[:, j]), T / p["tau_s"][grp[j]])
+            out[:, j] = np.interp(t, t_s, qs)
+        return out
+    if form == "reference_smoothing_servo":
+        for j in range(4):
+            g = grp[j]
+            out[:, j] = _lfilter_ct([1.0], [p["tau_s"][g], 1.0], moving_average(dq[:, j], dt, p["window_s"][g]), dt)
+        return out
     if form in ("notch_cascade_servo", "dob_servo"):
         # the trajectory's velocity and acceleration (a joint trajectory carries them), fed forward
         dq1 = np.gradient(dq, dt, axis=0)
@@ -923,6 +1024,33 @@ def _modes2(f1, f2, dt, A0, A1):
     return y, dy, ddy
 
 
+@nb.njit(cache=True)
+def _hardening_mode(force, dt, wn, zeta, phi_h):
+    """u'' + 2 zeta wn u' + wn^2 (u + u^3 / phi_h^2) = force(t) from rest (a hardening spring whose secant
+    stiffness doubles at u = phi_h); RK4, force linear between samples. Returns u, u', u''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    c = 1.0 / (phi_h * phi_h)
+    for i in range(1, n):
+        q, v = u[i - 1], du[i - 1]
+        f0, f1 = force[i - 1], force[i]
+        fm = 0.5 * (f0 + f1)
+        a1 = f0 - 2 * zeta * wn * v - wn * wn * (q + c * q ** 3)
+        q2, v2 = q + 0.5 * dt * v, v + 0.5 * dt * a1
+        a2 = fm - 2 * zeta * wn * v2 - wn * wn * (q2 + c * q2 ** 3)
+        q3, v3 = q + 0.5 * dt * v2, v + 0.5 * dt * a2
+        a3 = fm - 2 * zeta * wn * v3 - wn * wn * (q3 + c * q3 ** 3)
+        q4, v4 = q + dt * v3, v + dt * a3
+        a4 = f1 - 2 * zeta * wn * v4 - wn * wn * (q4 + c * q4 ** 3)
+        u[i] = q + dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+        du[i] = v + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+        ddu[i] = f1 - 2 * zeta * wn * du[i] - wn * wn * (u[i] + c * u[i] ** 3)
+    ddu[0] = force[0]
+    return u, du, ddu
+
+
 def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C, K (per unit mass) of bar_coupled_modes for y = (u, phi)."""
     wb, wt, e, r2 = 2 * math.pi * p["f_b_hz"], 2 * math.pi * p["f_t_hz"], p["e_m"], p["r_g_m"] ** 2
@@ -986,6 +1114,12 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         out[:, 4] += b
         out[:, 9] += db
         out[:, 14] += ddb
+    elif form == "hardening_mount":
+        wn = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi = _hardening_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["phi_h_rad"])
+        out[:, 3] += phi
+        out[:, 8] += dphi
+        out[:, 13] += ddphi
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     return out
@@ -1026,6 +1160,16 @@ def _ema(z, alpha):
     return out
 
 
+def butterworth_ba(f_c_hz: float, fps: float) -> tuple[np.ndarray, np.ndarray]:
+    """The second-order digital Butterworth low-pass at f_c for frames at fps (bilinear, pre-warped at f_c)."""
+    return signal.butter(2, f_c_hz, fs=fps)
+
+
+def butterworth(z: np.ndarray, b: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """The pose filtered frame by frame, started at rest on the first frame."""
+    return signal.lfilter(b, a, z, zi=signal.lfilter_zi(b, a) * z[0])[0]
+
+
 def camera_error(p: dict, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, ...]:
     """camera_scale_error: the reported positions (about the plate's centre, the frame's origin) scaled by s and
     turned by the angle r about the camera's axis, the yaw offset by r (its rate unchanged)."""
@@ -1040,7 +1184,8 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
 
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
-    fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother") else 60.0
+    fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
+                               "butterworth_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -1088,6 +1233,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
             x, y, yaw = (_alpha_beta(np.ascontiguousarray(c, dtype=float), T, a, b) for c in (x, y, np.unwrap(yaw)))
         elif form == "ema_smoother":
             x, y, yaw = (_ema(np.ascontiguousarray(c, dtype=float), p["alpha"]) for c in (x, y, np.unwrap(yaw)))
+            stamps = t_exp + p["latency_s"]
+        elif form == "butterworth_pose":
+            b, a = butterworth_ba(p["f_c_hz"], fps)
+            x, y, yaw = (butterworth(np.ascontiguousarray(c, dtype=float), b, a) for c in (x, y, np.unwrap(yaw)))
             stamps = t_exp + p["latency_s"]
         elif form is not None:
             raise ValueError(f"{form!r} is not a sensing form")

@@ -47,7 +47,11 @@ import numpy as np
  R_ADH_V0, R_ADH_EXP,                       # the rate-dependent adhesion's reference speed v0 and exponent n
  R_KB_REST,                                 # every bending joint's rest angle about its bending axis (a warped
                                             # sheet: > 0 a dome, rim down; < 0 a bowl, rim up)
- R_NPARAM) = range(40)
+ R_PATCH_X, R_PATCH_Y, R_PATCH_R,           # adhesion mode 7 (a patchy film): constant F up to h < len, only at
+                                            # points within the disc of radius R about (X, Y) (plate frame, m)
+ R_FRIC_C,                                  # friction 7 (slip weakening): mu_s, mu_k x (1 - a (1 - exp(-D / b))),
+                                            # D a point's slip path (in bond), healing as exp(-t / c) while stuck
+ R_NPARAM) = range(44)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -204,14 +208,16 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     bond_keep = math.exp(-prm[R_DT] / prm[R_ADH_TAU]) if adh_mode == 5 else 1.0
     adh_v0, adh_exp = prm[R_ADH_V0], prm[R_ADH_EXP]
     dtk = prm[R_DT]
+    patch_x, patch_y, patch_r2 = prm[R_PATCH_X], prm[R_PATCH_Y], prm[R_PATCH_R] ** 2
     fr_mode = int(prm[R_FRIC_MODE])
+    heal_keep = math.exp(-dtk / prm[R_FRIC_C]) if fr_mode == 7 else 1.0
     fa_, fb_ = prm[R_FRIC_A], prm[R_FRIC_B]
     sq_c = 0.25 * prm[R_SQ_C]
     sq_href, sq_hmin = prm[R_SQ_HREF], prm[R_SQ_HMIN]
     reach = 2e-3 if sq_c > 0.0 else 0.0
     if adh_mode == 1:
         reach = max(reach, 8.0 * adh_len)
-    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5 or adh_mode == 6:
+    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5 or adh_mode == 6 or adh_mode == 7:
         reach = max(reach, adh_len)
     elif adh_mode == 4:
         reach = max(reach, 20.0 * adh_len)
@@ -266,6 +272,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     fz -= adh_f * bond[ic]
             elif adh_mode == 6 and gap < adh_len:
                 fz -= adh_f * (1.0 + ((un if un > 0.0 else 0.0) / adh_v0) ** adh_exp)
+            elif adh_mode == 7 and gap < adh_len and (lx - patch_x) ** 2 + (ly - patch_y) ** 2 < patch_r2:
+                fz -= adh_f
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -320,6 +328,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     fac = min(max(fac, 0.5), 2.0)
                     mus_e *= fac
                     muk_e *= fac
+                elif fr_mode == 7:    # slip weakening: a lubricating film smeared out along the slip path
+                    fac = 1.0 - fa_ * (1.0 - math.exp(-bond[ic] / fb_))
+                    mus_e *= fac
+                    muk_e *= fac
                 dx = lx - anc[ic, 0]
                 dy = ly - anc[ic, 1]
                 ftx = -kt * dx - ct * vtx
@@ -345,6 +357,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     fty = muk_e * fnc * uy
                     anc[ic, 0] = lx + ftx / kt
                     anc[ic, 1] = ly + fty / kt
+                if fr_mode == 7:      # the slip path grows while sliding, heals while stuck
+                    if slide[ic] == 1:
+                        bond[ic] += vm * dtk
+                    else:
+                        bond[ic] *= heal_keep
             else:
                 incont[ic] = 0
             fw0 = Rp[0, 0] * ftx + Rp[0, 1] * fty + Rp[0, 2] * fz

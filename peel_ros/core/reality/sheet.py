@@ -31,27 +31,34 @@ class ContactForms:
     """The reality's contact-side effects, and the one sheet property ObjectConfig has no field for (see
     reality.effects for the ranges and their reasons)."""
 
-    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate
+    adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
+                                          # patch
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
     adhesion_v0_m_s: float = 0.0          # rate: the separating speed at which the pull has doubled
     adhesion_exp: float = 0.0             # rate: the exponent n of F0 (1 + (u / v0)^n)
+    adhesion_patch_m: tuple = (0.0, 0.0, 0.0)   # patch: the film's disc (centre x, y, radius; plate frame, m)
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
-                                          # stribeck_exp | anisotropic | dahl
+                                          # stribeck_exp | anisotropic | dahl | slip_weakening
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
     friction_b: float = 0.0               # - | v_ref (m/s) | N0 (N, set from the tile's weight) | delta
+                                          # slip_weakening: a the fall of mu, b the slip path D_c (m)
+    friction_heal_s: float = 0.0          # slip_weakening: the film's healing time while a point sticks
     squeeze_c_n_s_per_m: float = 0.0      # squeeze-film air between sheet and plate, c at h_ref
     squeeze_href_m: float = 2e-4
     squeeze_hmin_m: float = 5e-5
     bending_anisotropy: float = 0.0       # k_b, c_b x (1 + a) between x-neighbours, x (1 - a) between y-neighbours
     bending_rest_rad: float = 0.0         # every bending joint's rest angle (a warped sheet: > 0 dome, < 0 bowl)
+    torn_tiles: int = 0                   # a torn sheet: this many tiles missing, those nearest the rim point
+    torn_angle_rad: float = 0.0           # at this angle (sheet frame) beyond the layout's outer radius
 
 
-ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6}
+ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
+                  "patch": 7}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
-                  "stribeck_exp": 4, "anisotropic": 5, "dahl": 6}
+                  "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7}
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -102,11 +109,32 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         p[K.R_FRIC_A] = s0
         p[K.R_FRIC_B] = 2.0 * num.stick_damping_ratio * math.sqrt(4.0 * s0 * m) / 4.0
     p[K.R_KB_REST] = cf.bending_rest_rad
+    p[K.R_PATCH_X], p[K.R_PATCH_Y], p[K.R_PATCH_R] = cf.adhesion_patch_m
+    if cf.friction == "slip_weakening":
+        if not (0.0 <= cf.friction_a < 1.0 and cf.friction_b > 0 and cf.friction_heal_s > 0):
+            raise ValueError(f"slip weakening needs 0 <= a < 1, D_c > 0 and a healing time > 0, got {cf.friction_a}, "
+                             f"{cf.friction_b}, {cf.friction_heal_s}")
+        if cf.adhesion == "dwell":
+            raise ValueError("slip weakening and the dwell adhesion share the contact points' memory")
+        p[K.R_FRIC_C] = cf.friction_heal_s
     return p
 
 
-def _pairs(obj: ObjectConfig):
+def torn_keep(xy0: np.ndarray, n_torn: int, angle_rad: float) -> np.ndarray:
+    """Indices of the tiles a torn sheet keeps: the n_torn tiles nearest the point 1.2 x the layout's outer radius
+    out at angle_rad (about the layout's centre) are missing."""
+    if n_torn <= 0:
+        return np.arange(len(xy0))
+    c = xy0.mean(axis=0)
+    r = 1.2 * np.max(np.linalg.norm(xy0 - c, axis=1))
+    d = np.linalg.norm(xy0 - (c + r * np.array([math.cos(angle_rad), math.sin(angle_rad)])), axis=1)
+    return np.sort(np.argsort(d, kind="stable")[n_torn:])
+
+
+def _pairs(obj: ObjectConfig, keep: np.ndarray | None = None):
     idx = tile_grid_indices(obj)
+    if keep is not None:
+        idx = idx[keep]
     where = {tuple(c): k for k, c in enumerate(idx.tolist())}
     pi, pj, e = [], [], []
     for k, (ix, iy) in enumerate(idx.tolist()):
@@ -136,8 +164,12 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     plate frame (nrec, n, 3), the object pose (x, y, yaw unwrapped) of each record and the tiles' final world
     positions and orientations (final: x (n, 3), q (n, 4) quaternions w, x, y, z)."""
     num = num or RealityNumerics()
-    prm = reality_params(obj, num, cf)
+    prm = reality_params(obj, num, cf)   # the tile's mass from the whole sheet (a torn sheet's tiles are as heavy)
     xy0, _ = tile_layout(obj)
+    keep = None
+    if cf is not None and cf.torn_tiles > 0:
+        keep = torn_keep(xy0, cf.torn_tiles, cf.torn_angle_rad)
+        xy0 = xy0[keep]
     n = len(xy0)
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
@@ -161,7 +193,7 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     every = int(round(num.record_dt_s / num.dt_s))
     nrec = (len(traj) - 1) // every
     rec = np.zeros((nrec, n, 3))
-    pi, pj, eloc = _pairs(obj)
+    pi, pj, eloc = _pairs(obj, keep)
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
     got = K.run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every,
                 rec, F, T, Rw)
