@@ -195,6 +195,24 @@ def test_blind_strong_effect_identified_and_clean_case_is_none(tmp_path):
     assert clean["compute"]["simulations"] >= 3 * CFG.seeds
 
 
+def test_parameter_check_keeps_a_softer_sheet_from_being_blamed_and_lets_adhesion_through(tmp_path):
+    """A sheet with 0.6 x the paper's bending stiffness (omega_n x 0.77) is a parameter error, not an effect: the
+    object stage names none of the library's effects, and the check's fitted factor is that of the sheet. A strong
+    adhesion (1.5 x a tile's weight) is still named: a stiffness error does not explain it."""
+    soft = _blind(tmp_path, "softer_sheet", 0.6, 13)
+    od = soft["verdict"]["stages"]["object_dynamics"]
+    assert od["effect"] in ("none", "unexplained"), soft["verdict"]["summary"]
+    pc = od["parameter_check"]
+    assert pc is not None and 0.5 <= pc["k_b_scale"] <= 0.75, pc
+    if od["effect"] == "unexplained" and od["best_candidate"] == "adhesion":
+        # the reading a user gets: the check, in words, names the stiffness factor and what to do
+        assert od["ambiguous_with"] == "object_parameters" and "peel estimate" in soft["verdict"]["summary"]
+    adh = _blind(tmp_path, "adhesion", 0.004, 14)
+    od = adh["verdict"]["stages"]["object_dynamics"]
+    assert od["effect"] == "adhesion", adh["verdict"]["summary"]
+    assert od["parameter_check"]["effect_clear"] and od["ambiguous_with"] is None
+
+
 def test_camera_latency_seen_against_ground_truth(tmp_path):
     """Simulated bags with ground truth: the sensing stage measures the vision's delay."""
     from peel_ros.core.gap import stages as S

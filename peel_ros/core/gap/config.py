@@ -74,6 +74,10 @@ class GapConfig:
                                                        # alone (object RMS z <= significant_gap) flag the object stage
     attribute_plate_harmonics: bool = True  # an unexplained object gap with the plate above that limit in at least
                                             # half the runs, and the actuation stage named, is put on the actuation
+    # the parameter check: the paper's model with the sheet's bending stiffness k_b times these factors (omega_n
+    # times their square root), scanned like an effect; a named object effect must explain the object statistics
+    # better than the best of them. () turns the check off
+    parameter_check_k_b_scales: tuple[float, ...] = (0.7, 0.5, 1.4, 2.0)
 
     def __post_init__(self) -> None:
         check_positive(self, "sim_duration_s", "settle_s", "sim_dt_s", "omega_n_rad_s", "drift_tail_s",
@@ -97,6 +101,8 @@ class GapConfig:
                   "stribeck_grid_m_s"):
             g = getattr(self, n)
             check(len(g) >= 1 and all(v > 0 for v in g), f"GapConfig.{n}", "needs >= 1 positive value")
+        check(all(v > 0 and v != 1.0 for v in self.parameter_check_k_b_scales),
+              "GapConfig.parameter_check_k_b_scales", "needs positive factors other than 1")
         check(self.fine_points >= 5, "GapConfig.fine_points", "must be >= 5")
         check(self.bootstrap >= 50, "GapConfig.bootstrap", "must be >= 50")
 

@@ -21,7 +21,7 @@ from peel_ros.core.gap import sensing as SN
 from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
-from peel_ros.core.gap.report import fmt_share
+from peel_ros.core.gap.report import fmt_share, parameter_check_note
 from peel_ros.core.studies.sweep import run_tasks
 from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig
 
@@ -86,25 +86,29 @@ class SimBank:
         self.pending: dict = {}
         self.wall_s = 0.0
 
-    def request(self, r: int, plate: E.Plate, fx: SheetEffects = SheetEffects(), contact: str = "node") -> tuple:
+    def request(self, r: int, plate: E.Plate, fx: SheetEffects = SheetEffects(), contact: str = "node",
+                obj: ObjectConfig | None = None, variant: tuple = ()) -> tuple:
+        """Keys of the run's seeded simulations (missing ones queued). ``obj``: another object than the bank's,
+        named by ``variant`` (e.g. ("mass_g", 0.7)), which prefixes its keys (a task's key holds no object)."""
         run = self.runs[r]
         keys = []
         for s in range(self.cfg.seeds):
-            t = SimTask(r, self.obj, run.omega_p_rad_s, run.ramp_s, plate, fx, s, tuple(run.pose[:, 0]), self.cfg,
-                        contact)
-            if t.key not in self.done:
-                self.pending[t.key] = t
-            keys.append(t.key)
+            t = SimTask(r, self.obj if obj is None else obj, run.omega_p_rad_s, run.ramp_s, plate, fx, s,
+                        tuple(run.pose[:, 0]), self.cfg, contact)
+            k = (("object",) + tuple(variant),) + t.key if variant else t.key
+            if k not in self.done:
+                self.pending[k] = t
+            keys.append(k)
         return tuple(keys)
 
     def run(self, desc="simulations") -> None:
         if not self.pending:
             return
-        tasks = list(self.pending.values())
-        res = run_tasks(sim_worker, tasks, workers=self.workers, scheduler=self.scheduler, progress=self.progress,
-                        desc=desc)
-        for t, v in zip(tasks, res):
-            self.done[t.key] = v
+        items = list(self.pending.items())
+        res = run_tasks(sim_worker, [t for _, t in items], workers=self.workers, scheduler=self.scheduler,
+                        progress=self.progress, desc=desc)
+        for (k, _), v in zip(items, res):
+            self.done[k] = v
             self.wall_s += v.get("wall_s", 0.0)
         self.pending.clear()
 
@@ -232,6 +236,7 @@ class Candidate:
     form: str | None = None
     plates: list | None = None   # actuation: the held-out predicted plate motion per run
     forms_tried: list | None = None
+    with_camera: "Candidate | None" = None   # the parameter check's: with a camera fitted on top
 
 
 def residual_driven(r: RunData, cfg) -> bool:
@@ -285,6 +290,10 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     p_plain = object_plates(runs, cfg, residual=False)
     k_plain = [bank.request(i, p_plain[i]) if p_obj[i].residual is not None and cfg.floor_plate_residual_factor > 0
                else None for i in range(R)]
+    # the paper's model with another bending stiffness (omega_n): does a plain parameter error explain the gap?
+    par_keys = {side: [[k_nom[i]] + [bank.request(i, p_obj[i], obj=replace(
+        obj, bending_stiffness_scale=obj.bending_stiffness_scale * v), variant=("bending_stiffness_scale", v))
+        for v in vals] for i in range(R)] for side, vals in _parameter_scans(cfg).items()}
     grid_keys = {}
     for name in E.GRID_EFFECTS:
         if name not in effects:
@@ -363,10 +372,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         c.forms_tried = cam["forms"]
         cands["camera_latency"] = c
 
-    # object-stage families: a 1-D scan per form, interpolated; the form with the smaller held-out object error
-    forms_obj = {}
-    for name, keys in grid_keys.items():
-        nodes = np.array(E.grid(cfg, name))
+    def scan(name, form, nodes, keys):
+        """A 1-D scan between simulated nodes, interpolated, fitted leave-one-run-out on the object statistics."""
         models = [[bank.summary(k) for k in keys[i]] for i in range(R)]
         fine = fine_grid(nodes, max(2, cfg.fine_points // (len(nodes) - 1)))
         Z2 = np.array([[float(np.sum(object_z(real[i], interp_model(models[i], nodes, u), cfg, S_) ** 2))
@@ -376,8 +383,14 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         preds = [interp_model(models[i], nodes, loo_u[i]) for i in range(R)]
         zs = [base_z(i, model=preds[i]) for i in range(R)]
         pb = [float(fine[int(np.argmin(Z2[b].sum(axis=0)))]) for b in boots[:100]]
-        c = Candidate(E.FORM_EFFECT[name], "object_dynamics", zs, preds, float(fine[int(np.argmin(tot))]), loo_u, pb)
-        c.form = name
+        c = Candidate(name, "object_dynamics", zs, preds, float(fine[int(np.argmin(tot))]), loo_u, pb)
+        c.form = form
+        return c
+
+    # object-stage families: a 1-D scan per form, interpolated; the form with the smaller held-out object error
+    forms_obj = {}
+    for name, keys in grid_keys.items():
+        c = scan(E.FORM_EFFECT[name], name, np.array(E.grid(cfg, name)), keys)
         forms_obj.setdefault(E.FORM_EFFECT[name], []).append(c)
     for eff, cs in forms_obj.items():
         ms = [sum(_stage_ms(c.z).get(st, 0.0) for st in ("object_dynamics", "sensing")) for c in cs]
@@ -392,7 +405,19 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
             combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, frame_s,
                                                             boots)
-    stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas)
+    # the parameter check: the scan of the bending stiffness with the smaller held-out object error (the node
+    # coordinate is the scale itself, so that the fitted value reads as the factor on k_b)
+    par = [scan("object_parameters", side, np.array([1.0] + list(vals)) if side == "stiffer" else
+                -np.array([1.0] + list(vals)), par_keys[side]) for side, vals in _parameter_scans(cfg).items()]
+    for c in par:
+        if c.form == "softer":  # the scan ran over -scale (nodes must increase)
+            c.params_all, c.params_loo, c.params_boot = (-c.params_all, [-u for u in c.params_loo],
+                                                         [-u for u in c.params_boot])
+    par_c = min(par, key=lambda c: sum(_stage_ms(c.z).get(st, 0.0) for st in ("object_dynamics", "sensing"))) \
+        if par else None
+    if par_c is not None and "camera_latency" in effects:
+        par_c.with_camera = _with_camera(par_c, real, sens, omegas, cfg, base_z, frame_s, boots)
+    stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas, par_c)
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
     obj_name = stage_v["object_dynamics"]["effect"]
@@ -477,10 +502,20 @@ def _stage_test(zs0, zs1, stage, cfg) -> dict:
                 ms_before=ms0, ms_after=ms1)
 
 
-def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> dict:
+def _parameter_scans(cfg) -> dict:
+    """The parameter check's scans of the bending stiffness: {"softer": scales < 1, "stiffer": scales > 1}, each
+    from the nearest to 1 outwards (empty sides left out)."""
+    v = sorted(cfg.parameter_check_k_b_scales, key=lambda x: abs(math.log(x)))
+    out = {"softer": tuple(x for x in v if x < 1.0), "stiffer": tuple(x for x in v if x > 1.0)}
+    return {k: x for k, x in out.items() if x}
+
+
+def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=None) -> dict:
     """One verdict per stage. Actuation: the family's chosen form (named by which end dominates). Object side:
     object effects, camera latency and their pairs compete on the object (+ sensing) statistics; a pair must
-    beat the best single by min_heldout_improvement."""
+    beat the best single by min_heldout_improvement. par: the parameter check's candidate (the paper's model with
+    another bending stiffness, fitted like an effect): a named object effect that does not beat it (and it with
+    a camera fitted on top) on the held-out object statistics by ambiguity_se paired SE is not named."""
     none_z = cands["none"].z
     out = {}
     # actuation
@@ -571,12 +606,25 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas) -> di
         if stage == "object_dynamics" and part is None and sv["best_candidate"]:
             sv["candidate"] = sv["best_candidate"] if sv["effect"] == "unexplained" else sv["candidate"]
         out[stage] = sv
+    od = out["object_dynamics"]
+    od["parameter_check"] = None
+    if par is not None and cc is not None:
+        # a plain error of the object's stiffness (omega_n) that explains the object statistics as well as the
+        # named effect leaves the effect unsupported: the verdict says so instead of naming it
+        alt = min([a for a in (par, par.with_camera) if a is not None], key=side_ms)
+        d = side_runs(cc) - side_runs(alt)
+        se = float(d.std(ddof=1) / math.sqrt(len(d))) if len(d) > 1 else 0.0
+        clear = bool(d.mean() < -cfg.ambiguity_se * se)
+        od["parameter_check"] = dict(k_b_scale=float(par.params_all), with_camera=alt is not par,
+                                     heldout_gap=math.sqrt(side_ms(alt)), effect=chosen,
+                                     effect_heldout_gap=math.sqrt(side_ms(cc)), effect_clear=clear)
+        if od["effect"] not in ("none", "unexplained") and not clear:
+            od.update(effect="unexplained", effects=[], ambiguous_with="object_parameters")
     # the object stage is simulated on the measured plate's fundamental and its Theta beyond it up to a cutoff:
     # where the plate is far from a sinusoid (a sampled command's staircase), a gap no object effect explains
     # is the actuation's
     harm = np.array([r.plate_harmonic_accel for r in runs], float)
     shaken = np.isfinite(harm) & (harm > cfg.max_plate_harmonic_accel)
-    od = out["object_dynamics"]
     od["attributed_to"] = None
     if cfg.attribute_plate_harmonics and od["effect"] == "unexplained" and shaken.mean() >= 0.5 and act_named:
         od.update(effect="none", attributed_to="actuation")
@@ -1127,6 +1175,8 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
         st = {k: v.get(k) for k in keys}
         if stage == "object_dynamics":
             st["attributed_to"] = v.get("attributed_to")
+            st["ambiguous_with"] = v.get("ambiguous_with")
+            st["parameter_check"] = v.get("parameter_check")
         name = v["effect"] if v["effect"] not in ("none", "unexplained") else v.get("best_candidate")
         c = cands.get(name) if name else None
         st["parameters"] = (_grid_parameters(name, c.params_all, c.params_boot, c.form, extra.get("cfg"))
@@ -1199,6 +1249,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
                                                       stage_out[st]["effect"] not in ("none",) else "") +
                (" (its gap attributed to the actuation: the measured plate is not a sinusoid)"
                 if stage_out[st].get("attributed_to") == "actuation" else "") +
+               (f" ({parameter_check_note(stage_out[st].get('parameter_check'), True)})"
+                if stage_out[st].get("ambiguous_with") else "") +
                (f" with a form residual (held-out RMS z {stage_out[st]['gap_after']:.1f} left after "
                 f"{fmt_share(stage_out[st]['reduction'])} of the excess removed: the servo's form lies outside the "
                 f"linear family)"

@@ -182,6 +182,19 @@ def fmt_share(r: float) -> str:
     return f"{r * 100:.1f} %" if 0.99 <= r < 1.0 else f"{r * 100:.0f} %"
 
 
+def parameter_check_note(pc: dict | None, ambiguous: bool) -> str:
+    """The parameter check in words: the paper's model with another bending stiffness against the named effect."""
+    if not pc:
+        return ""
+    alt = f"the paper's model with the sheet's bending stiffness x{pc['k_b_scale']:.2f}" + \
+          (" and a camera fitted on top" if pc["with_camera"] else "")
+    fig = f"held-out object RMS z {pc['heldout_gap']:.2f}, against {pc['effect_heldout_gap']:.2f} for {pc['effect']}"
+    if ambiguous:
+        return (f"not named: {alt} explains the object statistics as well ({fig}); measure the object's parameters "
+                f"(peel estimate) before blaming an effect")
+    return f"parameter check: {alt} leaves {fig}"
+
+
 def _pct(r: float) -> str:
     return f"{(r if abs(r) >= 0.005 else 0.0) * 100:.0f}"
 
@@ -290,6 +303,8 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
             eff += f"; best candidate {s['best_candidate']}"
         if s.get("attributed_to"):
             eff += f"; its gap attributed to the {s['attributed_to']} (the measured plate is not a sinusoid)"
+        if s.get("ambiguous_with"):
+            eff += "; " + parameter_check_note(s.get("parameter_check"), True)
         if s.get("form_residual"):
             eff += (f"; form residual: {fmt_share(s['reduction'])} of the excess removed, the rest lies outside "
                     f"the linear servo family")

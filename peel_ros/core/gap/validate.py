@@ -407,7 +407,10 @@ DECISION_FIELDS = frozenset({
     "floor_plate_residual_factor", "thrown_off_mm",
     "significant_gap", "run_significant_z", "min_heldout_improvement", "min_reduction", "max_after_factor",
     "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics",
-    "object_improvement_beside_actuation"})
+    "object_improvement_beside_actuation",
+    # the parameter check's factors: each variant simulation is keyed by its own factor, so that changing them
+    # requests new simulations beside the cached ones and changes none of them
+    "parameter_check_k_b_scales"})
 
 
 def _source_digest(*objs) -> str:
