@@ -1101,31 +1101,33 @@ def test_fresh7_warped_sheet_rests_on_its_rim_or_its_centre():
     assert contact_forms(case).bending_rest_rad == -0.2 and real_object(obj, case) == obj
 
 
-def test_fresh7_split_its_cases_and_a_short_run_of_every_form():
+def _check_split(split: str, seed: int, forms: dict, rng: np.random.Generator) -> None:
+    """A split's forms (name -> (family, stage), in FORMS' order), its case draws, and a short run of every form:
+    finite joints and poses, the camera's frames."""
     from peel_ros.core.arm.kinematics import load_arm
     from peel_ros.core.reality import SPLITS
     from peel_ros.core.reality.cases import draw_case, simulate_run
 
-    assert "fresh7" in SPLITS
-    names = ["notch_cascade_servo", "dob_servo", "rate_dependent_adhesion", "dahl_friction", "ema_smoother",
-             "camera_scale_error", "warped_sheet"]
-    assert RE.forms(split="fresh7") == names
-    assert {f: RE.FORMS[f][:2] for f in names} == {
-        "notch_cascade_servo": ("actuation", "actuation"), "dob_servo": ("actuation", "actuation"),
-        "rate_dependent_adhesion": ("adhesion", "object_dynamics"), "dahl_friction": ("friction", "object_dynamics"),
-        "ema_smoother": ("sensing", "sensing"), "camera_scale_error": ("outside", "sensing"),
-        "warped_sheet": ("outside", "object_dynamics")}
-    _check_split_draws("fresh7", 7, 16)
-    # a short run of every form: finite joints and poses, the camera's frames
+    assert split in SPLITS
+    assert RE.forms(split=split) == list(forms)
+    assert {f: RE.FORMS[f][:2] for f in forms} == forms
+    _check_split_draws(split, seed, 16)
     arm = load_arm(None)
-    base = draw_case(np.random.default_rng([7, 99]), "fresh7", 1, kind="none")
-    rng = np.random.default_rng(77)
-    for f in names:
+    base = draw_case(np.random.default_rng([seed, 99]), split, 1, kind="none")
+    for f in forms:
         fam, st, _ = RE.FORMS[f]
         case = dict(base, effects=[dict(form=f, family=fam, stage=st, params=RE.draw_params(f, rng))])
         r = simulate_run((ObjectConfig(), case, 0, arm, 10 * math.pi, 0.2, None))
         assert np.isfinite(r["qj"]).all() and np.isfinite(r["x"]).all() and np.isfinite(r["yaw"]).all(), f
         assert len(r["tv"]) > 20, f
+
+
+def test_fresh7_split_its_cases_and_a_short_run_of_every_form():
+    _check_split("fresh7", 7, {
+        "notch_cascade_servo": ("actuation", "actuation"), "dob_servo": ("actuation", "actuation"),
+        "rate_dependent_adhesion": ("adhesion", "object_dynamics"), "dahl_friction": ("friction", "object_dynamics"),
+        "ema_smoother": ("sensing", "sensing"), "camera_scale_error": ("outside", "sensing"),
+        "warped_sheet": ("outside", "object_dynamics")}, np.random.default_rng(77))
 
 
 def test_compliance_forms_move_the_plate_off_the_joints():
@@ -1509,29 +1511,15 @@ def test_fresh8_torn_sheet_misses_the_tiles_at_its_tear():
 
 
 def test_fresh8_split_its_cases_and_a_short_run_of_every_form():
-    from peel_ros.core.arm.kinematics import load_arm
     from peel_ros.core.reality import SPLITS
-    from peel_ros.core.reality.cases import draw_case, simulate_run
 
     assert SPLITS[-1] == "fresh8"
-    names = ["delayed_digital_servo", "reference_smoothing_servo", "patchy_adhesion", "slip_weakening_friction",
-             "hardening_mount", "butterworth_pose", "torn_sheet"]
-    assert RE.forms(split="fresh8") == names
-    assert {f: RE.FORMS[f][:2] for f in names} == {
-        "delayed_digital_servo": ("actuation", "actuation"), "reference_smoothing_servo": ("actuation", "actuation"),
-        "patchy_adhesion": ("adhesion", "object_dynamics"), "slip_weakening_friction": ("friction", "object_dynamics"),
-        "hardening_mount": ("plate_compliance", "object_dynamics"), "butterworth_pose": ("sensing", "sensing"),
-        "torn_sheet": ("outside", "object_dynamics")}
-    _check_split_draws("fresh8", 8, 16)
     rng = np.random.default_rng(88)
     for _ in range(50):
         d = RE.draw_params("delayed_digital_servo", rng)
         assert all(3.0 <= tau * d["servo_hz"] <= 8.0 for tau in d["tau_s"])   # K = T / tau <= 1/3: stable
-    arm = load_arm(None)
-    base = draw_case(np.random.default_rng([8, 99]), "fresh8", 1, kind="none")
-    for f in names:
-        fam, st, _ = RE.FORMS[f]
-        case = dict(base, effects=[dict(form=f, family=fam, stage=st, params=RE.draw_params(f, rng))])
-        r = simulate_run((ObjectConfig(), case, 0, arm, 10 * math.pi, 0.2, None))
-        assert np.isfinite(r["qj"]).all() and np.isfinite(r["x"]).all() and np.isfinite(r["yaw"]).all(), f
-        assert len(r["tv"]) > 20, f
+    _check_split("fresh8", 8, {
+        "delayed_digital_servo": ("actuation", "actuation"), "reference_smoothing_servo": ("actuation", "actuation"),
+        "patchy_adhesion": ("adhesion", "object_dynamics"), "slip_weakening_friction": ("friction", "object_dynamics"),
+        "hardening_mount": ("plate_compliance", "object_dynamics"), "butterworth_pose": ("sensing", "sensing"),
+        "torn_sheet": ("outside", "object_dynamics")}, rng)
