@@ -195,10 +195,9 @@ def test_blind_strong_effect_identified_and_clean_case_is_none(tmp_path):
     assert clean["compute"]["simulations"] >= 3 * CFG.seeds
 
 
-def test_parameter_check_keeps_a_softer_sheet_from_being_blamed_and_lets_adhesion_through(tmp_path):
+def test_parameter_check_keeps_a_softer_sheet_from_being_blamed(tmp_path):
     """A sheet with 0.6 x the paper's bending stiffness (omega_n x 0.77) is a parameter error, not an effect: the
-    object stage names none of the library's effects, and the check's fitted factor is that of the sheet. A strong
-    adhesion (1.5 x a tile's weight) is still named: a stiffness error does not explain it."""
+    object stage names none of the library's effects, and the check's fitted factor is that of the sheet."""
     soft = _blind(tmp_path, "softer_sheet", 0.6, 13)
     od = soft["verdict"]["stages"]["object_dynamics"]
     assert od["effect"] in ("none", "unexplained"), soft["verdict"]["summary"]
@@ -207,6 +206,10 @@ def test_parameter_check_keeps_a_softer_sheet_from_being_blamed_and_lets_adhesio
     if od["effect"] == "unexplained" and od["best_candidate"] == "adhesion":
         # the reading a user gets: the check, in words, names the stiffness factor and what to do
         assert od["ambiguous_with"] == "object_parameters" and "peel estimate" in soft["verdict"]["summary"]
+
+
+def test_parameter_check_lets_a_strong_adhesion_through(tmp_path):
+    """A strong adhesion (1.5 x a tile's weight) is still named: a stiffness error does not explain it."""
     adh = _blind(tmp_path, "adhesion", 0.004, 14)
     od = adh["verdict"]["stages"]["object_dynamics"]
     assert od["effect"] == "adhesion", adh["verdict"]["summary"]
