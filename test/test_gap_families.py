@@ -299,6 +299,7 @@ def _servo_bag(path, model, runs, d_cam, obj, seed=0):
         bw.close()
 
 
+@pytest.mark.timeout(900)  # a time-domain case and a full diagnosis; the parameter check adds simulations
 def test_servo_and_camera_case_both_named_and_effects_file_reproduces_heldout(tmp_path):
     from peel_ros.core.gap import effects as E
     from peel_ros.core.gap.fit import SimBank, diagnose, object_z

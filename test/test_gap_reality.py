@@ -1251,6 +1251,7 @@ def test_every_field_that_can_change_a_simulation_changes_the_cache_key():
     assert sim_cache_key(cfg, replace(obj, mass_g=obj.mass_g * 1.01)) != k0
 
 
+@pytest.mark.timeout(900)  # two validations of one case (a diagnosis each); the parameter check adds simulations
 def test_the_validation_cache_is_reused_until_what_it_depends_on_changes(tmp_path, monkeypatch):
     import json
     from dataclasses import replace
