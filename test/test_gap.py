@@ -216,6 +216,30 @@ def test_parameter_check_lets_a_strong_adhesion_through(tmp_path):
     assert od["parameter_check"]["effect_clear"] and od["ambiguous_with"] is None
 
 
+def test_stiffness_scan_interpolates_the_same_whichever_way_its_nodes_run():
+    """The softer scan runs its nodes 1.0, 0.7, 0.5: interpolating there equals interpolating over the same nodes
+    in increasing order, and a value outside the scan is clamped to its end."""
+    from peel_ros.core.gap import stages as S
+    from peel_ros.core.gap.fit import fine_grid, interp_model
+
+    def summary(k):
+        m = {s: k * (i + 1.0) for i, s in enumerate(S.OBJ_STATS)}
+        m.update({s + "_var": k for s in S.OBJ_STATS})
+        m.update(prof_rate=[k, 2 * k], prof_x=[3 * k], phase=f"p{k}", n=5, thrown=0.0, failed=0.0)
+        return m
+
+    nodes = np.array([1.0, 0.7, 0.5])
+    models = [summary(k) for k in nodes]
+    for u in (0.6, 0.85, 0.95):
+        down = interp_model(models, nodes, u)
+        up = interp_model(models[::-1], nodes[::-1], u)
+        assert down["omega_deg_s"] == pytest.approx(up["omega_deg_s"]) == pytest.approx(u)
+        assert down["phase"] == up["phase"] and down["prof_rate"] == pytest.approx(up["prof_rate"])
+    assert interp_model(models, nodes, 0.2)["omega_deg_s"] == pytest.approx(0.5)
+    fine = fine_grid(nodes, 3)
+    assert fine[0] == 1.0 and fine[-1] == 0.5 and np.all(np.diff(fine) < 0)
+
+
 def test_camera_latency_seen_against_ground_truth(tmp_path):
     """Simulated bags with ground truth: the sensing stage measures the vision's delay."""
     from peel_ros.core.gap import stages as S

@@ -703,6 +703,17 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     assert "0000" not in txt and "e-" not in txt
 
 
+def test_parameter_check_note_says_the_stiffness_factor_and_what_to_do():
+    from peel_ros.core.gap.report import parameter_check_note
+    pc = dict(k_b_scale=0.56, with_camera=True, heldout_gap=0.631, effect_heldout_gap=0.682, effect="adhesion")
+    amb = parameter_check_note(pc, True)
+    assert amb.startswith("not named: ") and "stiffness × 0.56 (omega_n × 0.75) and a camera fitted on top" in amb
+    assert "RMS z 0.63, against 0.68 for adhesion" in amb and "(peel estimate)" in amb
+    clear = parameter_check_note(dict(pc, with_camera=False), False)
+    assert clear.startswith("parameter check: ") and "camera" not in clear and "peel estimate" not in clear
+    assert parameter_check_note(None, True) == ""
+
+
 def test_a_staircase_plate_motion_is_told_from_a_smooth_one():
     from peel_ros.core.gap.bags import fit_sinusoid, plate_harmonic_accel
     w, dt = 2.3 * WN, 1 / 500.0

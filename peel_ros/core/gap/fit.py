@@ -199,7 +199,11 @@ def sensing_z(sens: dict | None, omega: float, d: float, cfg) -> np.ndarray:
 
 
 def interp_model(models: list[dict], nodes: np.ndarray, u: float) -> dict:
-    """Linear interpolation of model summaries between strength nodes (clamped to the grid)."""
+    """Linear interpolation of model summaries between strength nodes (clamped to the grid); the nodes run
+    monotonically either way (a scan towards a softer sheet runs 1.0, 0.7, 0.5)."""
+    nodes = np.asarray(nodes, dtype=float)
+    if nodes[-1] < nodes[0]:
+        nodes, models = nodes[::-1], models[::-1]
     u = float(np.clip(u, nodes[0], nodes[-1]))
     k = int(np.clip(np.searchsorted(nodes, u, side="right") - 1, 0, len(nodes) - 2))
     a = (u - nodes[k]) / (nodes[k + 1] - nodes[k])
@@ -393,8 +397,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         c = scan(E.FORM_EFFECT[name], name, np.array(E.grid(cfg, name)), keys)
         forms_obj.setdefault(E.FORM_EFFECT[name], []).append(c)
     for eff, cs in forms_obj.items():
-        ms = [sum(_stage_ms(c.z).get(st, 0.0) for st in ("object_dynamics", "sensing")) for c in cs]
-        best_c = cs[int(np.argmin(ms))]
+        best_c = min(cs, key=_side_ms)
         best_c.forms_tried = [dict(form=c.form, heldout_gap=math.sqrt(_stage_ms(c.z).get("object_dynamics", 0.0)),
                                    value=c.params_all) for c in cs]
         cands[eff] = best_c
@@ -407,14 +410,9 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
                                                             boots)
     # the parameter check: the scan of the bending stiffness with the smaller held-out object error (the node
     # coordinate is the scale itself, so that the fitted value reads as the factor on k_b)
-    par = [scan("object_parameters", side, np.array([1.0] + list(vals)) if side == "stiffer" else
-                -np.array([1.0] + list(vals)), par_keys[side]) for side, vals in _parameter_scans(cfg).items()]
-    for c in par:
-        if c.form == "softer":  # the scan ran over -scale (nodes must increase)
-            c.params_all, c.params_loo, c.params_boot = (-c.params_all, [-u for u in c.params_loo],
-                                                         [-u for u in c.params_boot])
-    par_c = min(par, key=lambda c: sum(_stage_ms(c.z).get(st, 0.0) for st in ("object_dynamics", "sensing"))) \
-        if par else None
+    par = [scan("object_parameters", side, np.array([1.0] + list(vals)), par_keys[side])
+           for side, vals in _parameter_scans(cfg).items()]
+    par_c = min(par, key=_side_ms) if par else None
     if par_c is not None and "camera_latency" in effects:
         par_c.with_camera = _with_camera(par_c, real, sens, omegas, cfg, base_z, frame_s, boots)
     stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas, par_c)
@@ -555,22 +553,18 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
     # object side
     pool = {n: c for n, c in cands.items() if c.stage in ("object_dynamics", "sensing")}
 
-    def side_ms(c):
-        ms = _stage_ms(c.z)
-        return ms.get("object_dynamics", 0.0) + ms.get("sensing", 0.0)
-
     def side_runs(c):
         return np.array([sum(float(np.sum(z ** 2)) for k, z in c.z[i].items() if k != "actuation")
                          for i in range(len(c.z))])
 
-    best = min(pool, key=lambda n: side_ms(pool[n])) if pool else None
+    best = min(pool, key=lambda n: _side_ms(pool[n])) if pool else None
     chosen = best
     if best is not None and combos:
-        cb = min(combos, key=lambda n: side_ms(combos[n]))
-        single_ms = side_ms(pool[best])
+        cb = min(combos, key=lambda n: _side_ms(combos[n]))
+        single_ms = _side_ms(pool[best])
         d = side_runs(combos[cb]) - side_runs(pool[best])
         se = float(d.std(ddof=1) / math.sqrt(len(d))) if len(d) > 1 else 0.0
-        if single_ms - side_ms(combos[cb]) >= cfg.min_heldout_improvement and d.mean() < -cfg.ambiguity_se * se:
+        if single_ms - _side_ms(combos[cb]) >= cfg.min_heldout_improvement and d.mean() < -cfg.ambiguity_se * se:
             chosen = cb
     cc = (combos.get(chosen) or pool.get(chosen)) if chosen else None
     parts = chosen.split("+") if chosen else []
@@ -594,7 +588,7 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
         sv.update(t)
         best_in = [n for n in cand_names if n in pool]
         if best_in:
-            sv["best_candidate"] = min(best_in, key=lambda n: side_ms(pool[n]))
+            sv["best_candidate"] = min(best_in, key=lambda n: _side_ms(pool[n]))
         if part is not None and t["significant"] and t["explained"]:
             sv.update(effect=part, effects=[part], candidate=chosen, form=pool[part].form or _obj_form(part),
                       best_candidate=part)
@@ -611,13 +605,13 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
     if par is not None and cc is not None:
         # a plain error of the object's stiffness (omega_n) that explains the object statistics as well as the
         # named effect leaves the effect unsupported: the verdict says so instead of naming it
-        alt = min([a for a in (par, par.with_camera) if a is not None], key=side_ms)
+        alt = min([a for a in (par, par.with_camera) if a is not None], key=_side_ms)
         d = side_runs(cc) - side_runs(alt)
         se = float(d.std(ddof=1) / math.sqrt(len(d))) if len(d) > 1 else 0.0
         clear = bool(d.mean() < -cfg.ambiguity_se * se)
         od["parameter_check"] = dict(k_b_scale=float(par.params_all), with_camera=alt is not par,
-                                     heldout_gap=math.sqrt(side_ms(alt)), effect=chosen,
-                                     effect_heldout_gap=math.sqrt(side_ms(cc)), effect_clear=clear)
+                                     heldout_gap=math.sqrt(_side_ms(alt)), effect=chosen,
+                                     effect_heldout_gap=math.sqrt(_side_ms(cc)), effect_clear=clear)
         if od["effect"] not in ("none", "unexplained") and not clear:
             od.update(effect="unexplained", effects=[], ambiguous_with="object_parameters")
     # the object stage is simulated on the measured plate's fundamental and its Theta beyond it up to a cutoff:
@@ -830,6 +824,13 @@ def _stage_ms(zs: list, idx=None) -> dict:
                 a[0] += float(np.sum(z ** 2))
                 a[1] += len(z)
     return {st: v[0] / v[1] for st, v in ss.items()}
+
+
+def _side_ms(c) -> float:
+    """A candidate's held-out mean z^2 on the object side (object dynamics + sensing): what the object-side
+    choices (form in a family, parameter check, object effect vs combination) minimise."""
+    ms = _stage_ms(c.z)
+    return ms.get("object_dynamics", 0.0) + ms.get("sensing", 0.0)
 
 
 def _gap(zs: list, idx=None, stage=None) -> float:

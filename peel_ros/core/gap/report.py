@@ -186,7 +186,8 @@ def parameter_check_note(pc: dict | None, ambiguous: bool) -> str:
     """The parameter check in words: the paper's model with another bending stiffness against the named effect."""
     if not pc:
         return ""
-    alt = f"the paper's model with the sheet's bending stiffness x{pc['k_b_scale']:.2f}" + \
+    alt = (f"the paper's model with the sheet's bending stiffness × {pc['k_b_scale']:.2f} "
+           f"(omega_n × {math.sqrt(pc['k_b_scale']):.2f})") + \
           (" and a camera fitted on top" if pc["with_camera"] else "")
     fig = f"held-out object RMS z {pc['heldout_gap']:.2f}, against {pc['effect_heldout_gap']:.2f} for {pc['effect']}"
     if ambiguous:
