@@ -89,7 +89,8 @@ class SimBank:
     def request(self, r: int, plate: E.Plate, fx: SheetEffects = SheetEffects(), contact: str = "node",
                 obj: ObjectConfig | None = None, variant: tuple = ()) -> tuple:
         """Keys of the run's seeded simulations (missing ones queued). ``obj``: another object than the bank's,
-        named by ``variant`` (e.g. ("bending_stiffness_scale", 0.7)), which prefixes its keys (a task's key holds no object)."""
+        named by ``variant`` (e.g. ("bending_stiffness_scale", 0.7)), which prefixes its keys (a task's key holds
+        no object)."""
         run = self.runs[r]
         keys = []
         for s in range(self.cfg.seeds):
