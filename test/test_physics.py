@@ -201,6 +201,45 @@ def test_same_seed_same_result_and_instances_independent():
     assert not np.allclose(a.x, c.x)
 
 
+def _qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def test_compiled_observation_equals_the_numpy_forms():
+    """SheetSim.observe (one compiled call per recorded sample) gives what tiles_in_plate, object_pose_in_plate
+    (unwrapped through +-180 deg) and object_normal_z give: on a tilted, moving plate, with the sheet bent and
+    then turned about the plate normal in 40 deg steps through 480 deg."""
+    m = PlateMotion(omega_p_rad_s=16 * math.pi)
+    a, b = SheetSim(CHEESE, SimConfig(), seed=5), SheetSim(CHEESE, SimConfig(), seed=5)
+    for _ in range(600):  # shaken until the plate is tilted by more than 3 deg
+        a.step_sinusoid(m, 1)
+        b.step_sinusoid(m, 1)
+        Rp, pp = a.plate.rotation, a.plate.position
+        if a.time_s > 0.2 and abs(math.degrees(math.atan2(Rp[2, 1], Rp[1, 1]))) > 3.0:
+            break
+    assert abs(math.degrees(math.atan2(Rp[2, 1], Rp[1, 1]))) > 3.0
+    turn = math.radians(40.0)
+    n = Rp[:, 2]
+    c, s_ = math.cos(turn), math.sin(turn)
+    K_ = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
+    R_turn = np.eye(3) + s_ * K_ + (1 - c) * K_ @ K_   # Rodrigues: 40 deg about the plate normal
+    q_turn = np.concatenate([[math.cos(turn / 2)], math.sin(turn / 2) * n])
+    yaws = []
+    for _ in range(12):
+        loc, pose, nz = a.observe()
+        assert np.allclose(loc, b.tiles_in_plate(), rtol=0, atol=1e-15)
+        assert np.allclose(pose, b.object_pose_in_plate(), rtol=0, atol=1e-12)
+        assert nz == pytest.approx(b.object_normal_z(), abs=1e-12) and 0.5 < nz < 1.0
+        yaws.append(pose[2])
+        for sh in (a, b):
+            sh.x = np.ascontiguousarray((sh.x - pp) @ R_turn.T + pp)
+            sh.q = np.ascontiguousarray([_qmul(q_turn, q) for q in sh.q])
+    assert np.allclose(np.diff(yaws), turn, atol=1e-9)  # unwrapped past +-180 deg, as the NumPy form
+
+
 def test_step_plate_matches_the_analytic_plate_motion():
     """Driving the sheet by sampled plate states (the arm path) agrees with the analytic eqs. (10)-(11) path."""
     m = PlateMotion(omega_p_rad_s=16 * math.pi)

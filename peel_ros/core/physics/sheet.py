@@ -142,6 +142,7 @@ class SheetSim:
         self.obj = obj
         self.cfg = sim
         self.layout_xy, self.is_mark = tile_layout(obj)
+        self._layout_c = np.ascontiguousarray(self.layout_xy, np.float64)
         self.n = len(self.layout_xy)
         self.pi, self.pj, self.eloc = build_pairs(obj)
         self.effects = effects or SheetEffects()
@@ -262,7 +263,9 @@ class SheetSim:
         """Ground truth (x_m, y_m, yaw_rad): best-fit 2-D rigid transform of the tiles in the plate frame;
         yaw is unwrapped over successive calls."""
         loc = self.tiles_in_plate()
-        tx, ty, yaw = kabsch_2d(self.layout_xy, loc[:, :2])
+        return self._unwrapped_pose(*kabsch_2d(self.layout_xy, loc[:, :2]))
+
+    def _unwrapped_pose(self, tx: float, ty: float, yaw: float) -> tuple[float, float, float]:
         if self._yaw_unwrapped is None:
             self._yaw_unwrapped = yaw
         else:
@@ -270,6 +273,14 @@ class SheetSim:
             self._yaw_unwrapped += d
         self._last_pose = (tx, ty, self._yaw_unwrapped)
         return self._last_pose
+
+    def observe(self) -> tuple[np.ndarray, tuple[float, float, float], float]:
+        """(tiles_in_plate(), object_pose_in_plate(), object_normal_z()) in one compiled call: what a run records
+        after each output period (the Python forms cost about a quarter of a run's time)."""
+        loc = np.empty((self.n, 3))
+        tx, ty, yaw, nz = K.observe(self.x, self.q, np.ascontiguousarray(self.plate.position, np.float64),
+                                    np.ascontiguousarray(self.plate.rotation, np.float64), self._layout_c, loc)
+        return loc, self._unwrapped_pose(tx, ty, yaw), nz
 
     def object_omega_b_rad_s(self) -> float:
         """Instantaneous omega_B about the plate normal: mass-weighted angular momentum / inertia, plate frame."""

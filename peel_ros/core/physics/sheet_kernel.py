@@ -744,3 +744,43 @@ def run_substeps(x, v, q, wb, fslide, pi, pj, eloc, prm, dt, nsub, t0, mode, sp,
                 and math.isfinite(q[i, 0]) and math.isfinite(wb[i, 0]) and math.isfinite(wb[i, 1])):
             ok = False
     return ok
+
+
+@nb.njit(cache=True)
+def observe(x, q, pp, Rp, layout_xy, loc):
+    """What a run records of the sheet after each output period, in one compiled call: the tile centres in the
+    plate frame (written into loc, (N, 3)), the best-fit 2-D rigid transform of the layout onto them (the least
+    squares of ``layout.kabsch_2d`` with equal weights) and the mean tile normal on the plate normal.
+    Returns (tx, ty, yaw, normal_z); yaw in (-pi, pi]. No fastmath: the figures are those of the NumPy forms."""
+    n = x.shape[0]
+    for i in range(n):
+        d0 = x[i, 0] - pp[0]
+        d1 = x[i, 1] - pp[1]
+        d2 = x[i, 2] - pp[2]
+        for c in range(3):
+            loc[i, c] = d0 * Rp[0, c] + d1 * Rp[1, c] + d2 * Rp[2, c]
+    cs0 = cs1 = cd0 = cd1 = 0.0
+    for i in range(n):
+        cs0 += layout_xy[i, 0]
+        cs1 += layout_xy[i, 1]
+        cd0 += loc[i, 0]
+        cd1 += loc[i, 1]
+    cs0 /= n
+    cs1 /= n
+    cd0 /= n
+    cd1 /= n
+    s = c = nz = 0.0
+    for i in range(n):
+        a0 = layout_xy[i, 0] - cs0
+        a1 = layout_xy[i, 1] - cs1
+        b0 = loc[i, 0] - cd0
+        b1 = loc[i, 1] - cd1
+        s += a0 * b1 - a1 * b0
+        c += a0 * b0 + a1 * b1
+        w, qx, qy, qz = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        # the tile's normal (third column of its rotation) on the plate's normal
+        nz += (2 * (qx * qz + qy * w) * Rp[0, 2] + 2 * (qy * qz - qx * w) * Rp[1, 2]
+               + (1 - 2 * (qx * qx + qy * qy)) * Rp[2, 2])
+    yaw = math.atan2(s, c)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return cd0 - (cy * cs0 - sy * cs1), cd1 - (sy * cs0 + cy * cs1), yaw, nz / n

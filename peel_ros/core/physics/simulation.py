@@ -291,15 +291,14 @@ def simulate(obj: ObjectConfig, motion: PlateMotion, sim: SimConfig, seed: int |
             times["diverged"] = s.time_s
             k_end = k
             break
-        x, y, th = s.object_pose_in_plate()
+        loc, (x, y, th), normal_z = s.observe()
         t[k], cx[k], cy[k], yaw[k] = s.time_s, x, y, th
         ba, oa, _, nsum = s.phase_flags()
         both_air[k], one_air[k] = ba, oa
         contact[k] = nsum / (s.n * sim.substeps)
-        loc = s.tiles_in_plate()
         zmax[k], zmin[k] = loc[:, 2].max(), loc[:, 2].min()
         # failure kinds, first time of each (paper VI's two, and thrown off the plate apart)
-        tracker.update(s.time_s, sim.output_dt_s, s.center_slip_m(), s.object_normal_z(), loc, nsum)
+        tracker.update(s.time_s, sim.output_dt_s, s.center_slip_m(), normal_z, loc, nsum)
         if failure is None and times:
             failure, failure_time = tracker.first()
             if sim.stop_on_failure:
