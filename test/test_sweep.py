@@ -45,6 +45,60 @@ def test_processes_and_dask_reproduce_the_serial_sweep():
     assert pts[0]["omega_b_std"] > 0  # the seeds do perturb the start
 
 
+_ORPHAN_PARENT = """
+import os, sys, time
+from pathlib import Path
+from peel_ros.core.studies.sweep import run_tasks
+
+def hold(k):
+    Path(sys.argv[1], f"{os.getpid()}.pid").write_text("")
+    time.sleep(60)
+    return k
+
+if __name__ == "__main__":
+    run_tasks(hold, range(8), workers=2, progress=False)
+"""
+
+
+def _running(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie has exited
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads process states from /proc")
+def test_pool_workers_exit_when_their_parent_is_killed(tmp_path):
+    """A sweep killed with no time to shut its pool down (SIGKILL, or SIGTERM's default) leaves no worker
+    holding a core: each exits within seconds of its parent."""
+    import os
+    import signal
+    import time
+
+    script = tmp_path / "parent.py"
+    script.write_text(_ORPHAN_PARENT)
+    pids = tmp_path / "pids"
+    pids.mkdir()
+    parent = subprocess.Popen([sys.executable, str(script), str(pids)])
+    try:
+        t0 = time.monotonic()
+        while len(list(pids.iterdir())) < 2 and time.monotonic() - t0 < 120:
+            time.sleep(0.2)
+        workers = [int(f.stem) for f in pids.iterdir()]
+        assert len(workers) == 2 and all(_running(w) for w in workers)
+    finally:
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+    t0 = time.monotonic()
+    while any(_running(w) for w in workers) and time.monotonic() - t0 < 15:
+        time.sleep(0.2)
+    left = [w for w in workers if _running(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, f"workers {left} outlived their parent by 15 s"
+
+
 def test_omega_n_variants_scale_the_bending_stiffness():
     v = object_variants("cheese", [3.5, 33.0])
     assert [w for _, _, w in v] == pytest.approx([10 * math.pi, 10 * math.pi])  # same plate motions (Fig. 13)

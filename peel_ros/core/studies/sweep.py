@@ -118,6 +118,20 @@ def _nominal_omega_n_pi(obj: ObjectConfig) -> float:
     return 10.0 * math.sqrt(obj.bending_stiffness_scale)
 
 
+def _exit_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: the worker exits once the process that started it is gone (killed with no
+    time to shut its pool down: SIGKILL, or SIGTERM's default), instead of running on as an orphan on a core."""
+    import threading
+    import time
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 def run_tasks(fn: Callable, tasks: Sequence, workers: int | None = None, scheduler=None,
               progress: bool = True, desc: str = "runs") -> list:
     """[fn(t) for t in tasks], in order: on local processes (default one per core; workers=1 in-process) or on a
@@ -152,7 +166,8 @@ def run_tasks(fn: Callable, tasks: Sequence, workers: int | None = None, schedul
         else:
             import multiprocessing as mp
 
-            with ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=mp.get_context("spawn")) as ex:
+            with ProcessPoolExecutor(max_workers=workers or os.cpu_count(), mp_context=mp.get_context("spawn"),
+                                     initializer=_exit_with_parent, initargs=(os.getpid(),)) as ex:
                 futs = {ex.submit(fn, t): k for k, t in enumerate(tasks)}
                 for f in as_completed(futs):
                     results[futs[f]] = f.result()
