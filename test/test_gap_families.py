@@ -47,6 +47,48 @@ def test_servo_fit_recovers_second_order_and_delay():
         assert f["chi2"] / f["n_res"] > 20 * r["chi2"] / r["n_res"]
 
 
+@pytest.mark.parametrize("form", SV.FORMS)
+def test_servo_fit_residual_is_the_models_transfer_function(form):
+    """Started at the parameters that wrote the data (ServoModel.H itself, one joint at rest), every form's fit
+    stays there with chi2 ~ 0: the fit's residual (all runs at once) is the model's H, joint by joint."""
+    om = np.array([1.5, 1.9, 2.3, 2.7]) * WN
+    moving = np.array([False, True, True, True])
+    per = {"delay": (), "first_order": (0.011,), "lead_lag": (0.012, 0.02), "second_order": (14.0, 0.5)}
+    kind = SV.servo_kind(form)
+    joints = tuple(None if not mv else tuple(v * (1 + 0.1 * j) for v in per[kind]) or None
+                   for j, mv in enumerate(moving))
+    true = SV.ServoModel(form, 0.012 if SV.has_delay(form) else 0.0, joints)
+    H = np.array([true.H(w) for w in om])
+    H[:, 0] = 0.3 + 0.1j   # a joint at rest is not fitted: its ratio must not enter
+    r = SV.fit_servo(form, om, H, np.full(H.shape, 0.004), moving, start=true.vector(moving))
+    assert r["chi2"] < 1e-12
+    assert np.allclose(r["model"].vector(moving), true.vector(moving), rtol=1e-6, atol=1e-9)
+
+
+def test_camera_grid_fit_is_the_grids_least_cost_point():
+    """The camera delay's grid fit (evaluated in blocks) returns the point a plain loop over the same grid finds."""
+    from peel_ros.core.gap import effects as E
+
+    rng = np.random.default_rng(11)
+    om = np.array([1.6, 2.0, 2.4, 2.8]) * WN
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (4, 2))) * 0.8
+    C_obs = C_ref * np.exp(-1j * om[:, None] * 0.0371) * 0.93 + 0.05 * rng.normal(size=(4, 2))
+    w = rng.uniform(0.5, 2.0, (4, 2))
+    f = E.fit_camera(om, C_obs, C_ref, w, jitter=True)
+
+    def cost(d, s):
+        return float(np.sum(w * np.abs(C_obs - C_ref * np.exp(-1j * om[:, None] * d)
+                                       * np.exp(-0.5 * (om[:, None] * s) ** 2)) ** 2))
+
+    d0, s0 = float(f), f.sigma
+    fine_d = np.linspace(d0 - 2.5e-4, d0 + 2.5e-4, 21)
+    fine_s = np.linspace(max(0.0, s0 - E.JITTER_MAX_S / 40), s0 + E.JITTER_MAX_S / 40, 9)
+    assert cost(d0, s0) <= min(cost(d, s) for d in fine_d for s in fine_s) + 1e-15
+    ds = np.linspace(E.CAMERA_OFFSET_MIN_S, 0.15, int(round((0.15 - E.CAMERA_OFFSET_MIN_S) / 2.5e-4)) + 1)
+    coarse = min((cost(d, s), d, s) for d in ds for s in np.linspace(0.0, E.JITTER_MAX_S, 41))
+    assert abs(coarse[1] - d0) <= 2.5e-4 + 1e-12 and cost(d0, s0) <= coarse[0]
+
+
 def _family(H, sig, om):
     """The actuation family fitted to joint ratios H (runs, 4) with their SE: (family, runs, act_z)."""
     from peel_ros.core.gap.fit import _actuation_family

@@ -242,17 +242,26 @@ def fit_camera(omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.n
     """(d, sigma) minimising sum w |C_obs - C_ref camera_H|^2 on a grid (d from CAMERA_OFFSET_MIN_S to d_max in
     0.25 ms steps then fine; sigma 0-20 ms)."""
     sig = np.linspace(0.0, JITTER_MAX_S, 41) if jitter else np.zeros(1)
-    om = omegas[:, None]
+    om = np.asarray(omegas, float)[:, None]
 
-    def cost(d, s):
-        return float(np.sum(w * np.abs(C_obs - C_ref * np.exp(-1j * om * d) * np.exp(-0.5 * (om * s) ** 2)) ** 2))
+    def best(ds, ss):
+        """The grid point (d, s) of least cost (the first in d, then s, of equal ones), the grid evaluated in
+        blocks of d at once."""
+        att = np.exp(-0.5 * (om[None] * ss[:, None, None]) ** 2)                      # (S, R, 1)
+        lo = (math.inf, 0.0, 0.0)
+        for a in range(0, len(ds), 64):
+            rot = C_ref[None] * np.exp(-1j * om[None] * ds[a:a + 64, None, None])      # (D, R, k)
+            cost = np.sum(w * np.abs(C_obs - rot[:, None] * att[None]) ** 2, axis=(2, 3))  # (D, S)
+            i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+            if cost[i, j] < lo[0]:
+                lo = (float(cost[i, j]), float(ds[a + i]), float(ss[j]))
+        return lo[1], lo[2]
 
     d_min = CAMERA_OFFSET_MIN_S
     ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2.5e-4)) + 1)
-    best = min(((cost(d, s), d, s) for d in ds for s in sig))
-    _, d0, s0 = best
+    d0, s0 = best(ds, sig)
     fine_d = np.linspace(max(d_min, d0 - 2.5e-4), d0 + 2.5e-4, 21)
     fine_s = np.linspace(max(0.0, s0 - JITTER_MAX_S / 40), min(JITTER_MAX_S, s0 + JITTER_MAX_S / 40), 9) if jitter \
         else np.zeros(1)
-    _, d1, s1 = min(((cost(d, s), d, s) for d in fine_d for s in fine_s))
+    d1, s1 = best(fine_d, fine_s)
     return CamFit(d1, s1)

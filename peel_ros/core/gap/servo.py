@@ -169,9 +169,24 @@ def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, mov
     hi = np.array([RANGES[n][1] for n, _ in lay])
     js = np.flatnonzero(moving)
 
+    kind, k0, npj = servo_kind(form), int(has_delay(form)), len(joint_params(form))
+    om = np.asarray(omegas, float)[:, None]
+    Hm, Sm = H[:, js], sig[:, js]
+
     def resid(x):
-        m = ServoModel.from_vector(form, moving, x)
-        e = np.array([(H[i, js] - m.H(omegas[i])[js]) / sig[i, js] for i in range(len(omegas))])
+        # ServoModel.H of the moving joints at every run's omega_p at once (x laid out as ServoModel.layout)
+        dl = np.exp(-1j * om * (float(x[0]) if k0 else 0.0))
+        P = np.asarray(x[k0:], float).reshape(len(js), npj) if npj else None
+        if P is None or kind == "delay":
+            Hj = np.ones((len(om), len(js)), complex)
+        elif kind == "first_order":
+            Hj = 1.0 / (1.0 + 1j * om * P[:, 0])
+        elif kind == "lead_lag":
+            Hj = (1.0 + 1j * om * P[:, 1]) / (1.0 + 1j * om * P[:, 0])
+        else:
+            r = om / (2 * math.pi * P[:, 0])
+            Hj = 1.0 / ((1.0 - r * r) + 2j * P[:, 1] * r)
+        e = (Hm - dl * Hj) / Sm
         return np.concatenate([e.real.ravel(), e.imag.ravel()])
 
     n_res = 2 * len(omegas) * len(js)
