@@ -46,6 +46,17 @@ def speed(args) -> dict:
     t0 = time.perf_counter()
     r = simulate(CHEESE, m, cfg)
     t_sim = time.perf_counter() - t0
+
+    class NumpyObserved(SheetSim):
+        """The same sheet observed through the NumPy forms (what simulate() did before the compiled call)."""
+
+        def observe(self):
+            return self.tiles_in_plate(), self.object_pose_in_plate(), self.object_normal_z()
+
+    t0 = time.perf_counter()
+    r_np = simulate(CHEESE, m, cfg, sheet_factory=lambda o, c, seed=None, effects=None: NumpyObserved(
+        o, c, seed=seed, effects=effects))
+    t_sim_np = time.perf_counter() - t0
     # the per-body PyBullet design (tiles integrated by Bullet, forces applied per body), same forces
     b = BulletSheetSim(CHEESE, cfg)
     b.step_sinusoid(m, 1)
@@ -58,11 +69,15 @@ def speed(args) -> dict:
                kernel_rtf=3.0 / t_kernel, simulate_rtf=3.0 / t_sim, python_share=(t_sim - t_kernel) / t_sim,
                kernel_us_per_substep=per_step_kernel * 1e6, bullet_us_per_substep=t_bullet * 1e6,
                bullet_over_kernel=t_bullet / per_step_kernel, bullet_rtf=cfg.dt_s / t_bullet,
-               omega_b_deg_s=r.omega_b_deg_s)
+               omega_b_deg_s=r.omega_b_deg_s, simulate_numpy_observation_rtf=3.0 / t_sim_np,
+               compiled_observation_saves=1 - t_sim / t_sim_np, omega_b_numpy_observation_deg_s=r_np.omega_b_deg_s)
     print(f"[speed] 52 tiles, dt = {cfg.dt_s:g} s, ratio 2.4, one core:")
     print(f"  kernel alone      {out['kernel_rtf']:.2f}x real time ({out['kernel_us_per_substep']:.1f} us/substep)")
     print(f"  simulate()        {out['simulate_rtf']:.2f}x real time (measurements at 1 kHz: "
           f"{out['python_share']:.0%} of the time in Python)")
+    print(f"  the same, observed through the NumPy forms: {out['simulate_numpy_observation_rtf']:.2f}x real time "
+          f"(the compiled observation saves {out['compiled_observation_saves']:.0%}; omega_B "
+          f"{r.omega_b_deg_s:.1f} vs {r_np.omega_b_deg_s:.1f} deg/s)")
     print(f"  per-body PyBullet {out['bullet_rtf']:.3f}x real time ({out['bullet_us_per_substep']:.0f} us/substep, "
           f"{out['bullet_over_kernel']:.0f}x the kernel)")
     return out
