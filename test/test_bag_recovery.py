@@ -1,7 +1,7 @@
 """A recording survives a crash: the recorder is SIGKILLed mid-run, ``peel bag reindex`` rebuilds the bag,
 and every message the recorder received more than one flush period before the kill (by its receive stamps) is
-read back with its stamp, with rosbags and with the reader of ``peel gap diagnose``. Also: a torn MCAP tail, a damaged sqlite3 file and bad
-paths give clear errors, never a traceback."""
+read back with its stamp, with rosbags and with the reader of ``peel gap diagnose``. Also: a torn MCAP tail, a
+damaged sqlite3 file and bad paths give clear errors, never a traceback."""
 import json
 import os
 import signal

@@ -75,6 +75,17 @@ def order(form: str) -> int:
     return {"delay": 0, "first_order": 1, "lead_lag": 1, "second_order": 2}[servo_kind(form)]
 
 
+def kind_H(kind: str, omega, p0, p1=None):
+    """A joint servo's transfer function at omega (rad/s) from its parameters (``joint_params``): first order
+    (tau_s), lead-lag (tau_s, t_z_s) or second order (f_n_hz, damping_ratio); numbers or broadcasting arrays."""
+    if kind == "first_order":
+        return 1.0 / (1.0 + 1j * omega * p0)
+    if kind == "lead_lag":
+        return (1.0 + 1j * omega * p1) / (1.0 + 1j * omega * p0)
+    r = omega / (2 * math.pi * p0)
+    return 1.0 / ((1.0 - r * r) + 2j * p1 * r)
+
+
 @dataclass(frozen=True)
 class ServoModel:
     """Fitted actuation: form, shared delay (s), per joint None (ideal / not identified) or the joint's
@@ -93,12 +104,7 @@ class ServoModel:
         kind = servo_kind(self.form)
         if p is None or kind == "delay":
             return 1.0 + 0j
-        if kind == "first_order":
-            return 1.0 / complex(1.0, omega * p[0])
-        if kind == "lead_lag":
-            return complex(1.0, omega * p[1]) / complex(1.0, omega * p[0])
-        r = omega / (2 * math.pi * p[0])
-        return 1.0 / complex(1.0 - r * r, 2.0 * p[1] * r)
+        return complex(kind_H(kind, omega, *p))
 
     def H(self, omega: float) -> np.ndarray:
         """(4,) complex joint transfer functions at omega (rad/s)."""
@@ -176,16 +182,11 @@ def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, mov
     def resid(x):
         # ServoModel.H of the moving joints at every run's omega_p at once (x laid out as ServoModel.layout)
         dl = np.exp(-1j * om * (float(x[0]) if k0 else 0.0))
-        P = np.asarray(x[k0:], float).reshape(len(js), npj) if npj else None
-        if P is None or kind == "delay":
+        if npj == 0 or kind == "delay":
             Hj = np.ones((len(om), len(js)), complex)
-        elif kind == "first_order":
-            Hj = 1.0 / (1.0 + 1j * om * P[:, 0])
-        elif kind == "lead_lag":
-            Hj = (1.0 + 1j * om * P[:, 1]) / (1.0 + 1j * om * P[:, 0])
         else:
-            r = om / (2 * math.pi * P[:, 0])
-            Hj = 1.0 / ((1.0 - r * r) + 2j * P[:, 1] * r)
+            P = np.asarray(x[k0:], float).reshape(len(js), npj)
+            Hj = kind_H(kind, om, *P.T)
         e = (Hm - dl * Hj) / Sm
         return np.concatenate([e.real.ravel(), e.imag.ravel()])
 

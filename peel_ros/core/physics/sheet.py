@@ -142,7 +142,6 @@ class SheetSim:
         self.obj = obj
         self.cfg = sim
         self.layout_xy, self.is_mark = tile_layout(obj)
-        self._layout_c = np.ascontiguousarray(self.layout_xy, np.float64)
         self.n = len(self.layout_xy)
         self.pi, self.pj, self.eloc = build_pairs(obj)
         self.effects = effects or SheetEffects()
@@ -279,7 +278,7 @@ class SheetSim:
         after each output period (the Python forms cost about a quarter of a run's time)."""
         loc = np.empty((self.n, 3))
         tx, ty, yaw, nz = K.observe(self.x, self.q, np.ascontiguousarray(self.plate.position, np.float64),
-                                    np.ascontiguousarray(self.plate.rotation, np.float64), self._layout_c, loc)
+                                    np.ascontiguousarray(self.plate.rotation, np.float64), self.layout_xy, loc)
         return loc, self._unwrapped_pose(tx, ty, yaw), nz
 
     def object_omega_b_rad_s(self) -> float:
