@@ -1514,7 +1514,7 @@ def test_fresh8_torn_sheet_misses_the_tiles_at_its_tear():
 def test_fresh8_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh8"
+    assert "fresh8" in SPLITS
     rng = np.random.default_rng(88)
     for _ in range(50):
         d = RE.draw_params("delayed_digital_servo", rng)
@@ -1524,3 +1524,134 @@ def test_fresh8_split_its_cases_and_a_short_run_of_every_form():
         "patchy_adhesion": ("adhesion", "object_dynamics"), "slip_weakening_friction": ("friction", "object_dynamics"),
         "hardening_mount": ("plate_compliance", "object_dynamics"), "butterworth_pose": ("sensing", "sensing"),
         "torn_sheet": ("outside", "object_dynamics")}, rng)
+
+
+# ---- fresh9 ---------------------------------------------------------------------------------------------------------
+
+def test_fresh9_actuation_forms_match_their_physics():
+    # each against its own state equations (the closed loop's states), evaluated apart from the transfer functions
+    t = -0.1 + np.arange(int(1.0 / 2.5e-5) + 1) * 2.5e-5
+    w = 2 * math.pi * 11
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), [0.01, 0.02, 0.01, 0.2])
+    p = dict(f_v_hz=[70.0, 140.0], n_p=[5.0, 3.5], r_f=[1.8, 0.8])
+    out = RE.actuate("velocity_filter_servo", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        wv = 2 * math.pi * p["f_v_hz"][g]
+        tau, tf = p["n_p"][g] / wv, p["r_f"][g] / wv
+        # q' = v, v' = w_v ((x - q) / tau - v_f), v_f' = (v - v_f) / T_f
+        A = np.array([[0, 1, 0], [-wv / tau, 0, -wv], [0, 1 / tf, -1 / tf]])
+        want = _state_response(A, np.array([0, wv / tau, 0]), np.array([1.0, 0, 0]), w)
+        assert abs(_ratio(t, out[:, j], cmd(t)[:, j], w, 0.5) - want) < 3e-3
+        assert abs(RE.tf_H(RE.velocity_filter_tf(p, g), w) - want) < 1e-9
+    p = dict(f_v_hz=[70.0, 180.0], n_p=[5.0, 3.0], n_n=[2.5, 5.0], f_c_hz=900.0)
+    out = RE.actuate("pi_velocity_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        kv = 2 * math.pi * p["f_v_hz"][g]
+        kp, tn, tc = kv / p["n_p"][g], p["n_n"][g] / kv, 1 / (2 * math.pi * p["f_c_hz"])
+        # q' = v, v' = i, I' = e_v = K_p (x - q) - v, i' = (K_v (e_v + I / T_n) - i) / T_c
+        A = np.array([[0, 1, 0, 0], [0, 0, 0, 1], [-kp, -1, 0, 0], [-kv * kp / tc, -kv / tc, kv / (tn * tc), -1 / tc]])
+        want = _state_response(A, np.array([0, 0, kp, kv * kp / tc]), np.array([1.0, 0, 0, 0]), w)
+        assert abs(_ratio(t, out[:, j], cmd(t)[:, j], w, 0.5) - want) < 3e-3
+        assert abs(RE.tf_H(RE.pi_velocity_tf(p, g), w) - want) < 1e-9
+    # every draw stable
+    rng = np.random.default_rng(19)
+    for _ in range(200):
+        for f, tf_ in (("velocity_filter_servo", RE.velocity_filter_tf), ("pi_velocity_servo", RE.pi_velocity_tf)):
+            d = RE.draw_params(f, rng)
+            for g in (0, 1):
+                assert np.all(np.roots(tf_(d, g)[1]).real < 0), (f, d)
+
+
+def test_fresh9_pressure_adhesion_pulls_as_hard_as_the_film_was_pressed():
+    obj = ObjectConfig()
+    t, tr = _accel_traj(0.0, dur=0.08)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    W = obj.mass_kg / 52 * 9.81
+    for F0, ns, load in ((1.0 * W, 4.0 * W, W / (1 - 0.25)),   # below saturation: N = W + F0 N / N_sat
+                         (3.0 * W, 1.5 * W, 4.0 * W)):          # pressed past N_sat by its own pull: N = W + F0
+        cf = ContactForms(adhesion="pressure", adhesion_n=F0, adhesion_len_m=1e-4, adhesion_nsat_n=ns)
+        z = float(simulate_reality(obj, tr, num, cf, seed=0)["tiles"][-1, :, 2].mean())
+        a = (load / obj.k_contact_si) ** (1 / obj.contact_exponent)
+        assert z == pytest.approx(obj.thickness_m / 2 - a, abs=0.03 * a), (F0, ns)
+    with pytest.raises(ValueError):
+        simulate_reality(obj, tr, num, ContactForms(adhesion="pressure", adhesion_n=W, adhesion_len_m=1e-4), seed=0)
+
+
+def test_fresh9_grain_friction_turns_with_the_sheet():
+    obj = ObjectConfig()
+    ax, az = 14.0, 4.9
+    t, tr = _accel_traj(ax, az)
+    a = 0.3
+    for seed in (0, 3):
+        num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=90.0)
+        rng = np.random.default_rng(seed)
+        rng.uniform(-1, 1, 2)
+        yaw0 = rng.uniform(-1, 1) * 90.0 * DEG           # the sheet's start yaw (sheet.simulate_reality's draw)
+        r = simulate_reality(obj, tr, num, ContactForms(friction="grain", friction_a=a), seed=seed)
+        slip = -(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)])
+        mu = 0.4 * (1 - a * math.cos(2 * yaw0))          # sliding along the plate's x, at yaw0 to the grain
+        assert slip == pytest.approx(_slip_ode(ax, 9.81 + az, lambda v: mu), rel=0.05), (seed, yaw0)
+
+
+def test_fresh9_bar_sway_moves_the_plate_sideways_as_its_mode_says():
+    dt = 2.5e-5
+    t = np.arange(0, 1.0, dt)
+    w, A = 2 * math.pi * 11, 0.17
+    th = A * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    p = dict(f_s_hz=17.0, zeta=0.03, h_m=0.04)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, "bar_sway", p)
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    assert np.array_equal(np.delete(tr, [1, 6, 11], axis=1), np.delete(base, [1, 6, 11], axis=1))
+    wn = 2 * math.pi * p["f_s_hz"]
+    # steady state: Y = -h Theta'' / (w_n^2 - w^2 + 2 i zeta w_n w), Theta'' = -w^2 Theta
+    want = p["h_m"] * w * w / (wn * wn - w * w + 2j * p["zeta"] * wn * w)
+    assert abs(_ratio(t, tr[:, 1], th, w, 0.6) - want) < 0.01 * abs(want)
+    s = t > 0.3
+    assert np.allclose(tr[s, 11], np.gradient(tr[:, 6], dt)[s], atol=0.02 * np.max(np.abs(tr[s, 11])))
+
+
+def test_fresh9_resampled_pose_holds_the_latest_frame():
+    fps, hz, L = 30.0, 137.3, 0.004   # a tick rate not commensurate with the frames (drawn: 100-200 Hz)
+    te = np.arange(0.0, 6.0, 1 / fps) + 0.01
+    w = 2 * math.pi * 8.0
+    st, x = RE.resample_hold(te + L, (np.sin(w * te),), hz, 0.0, 6.0)
+    assert st[0] >= te[0] + L and np.all(np.diff(st) > 0)
+    k = np.searchsorted(te + L, st, side="right") - 1
+    assert np.array_equal(x, np.sin(w * te[k]))                       # the latest frame ready at each tick
+    H = _ratio(st, x, np.sin(w * st), w, t_from=1.0)
+    T = 1 / fps
+    want = np.exp(-1j * w * L) * (1 - np.exp(-1j * w * T)) / (1j * w * T)   # a hold of T, L late
+    assert abs(H - want) < 0.02
+    assert abs(np.angle(H)) > 0.5 * w * T
+
+
+def test_fresh9_outside_forms_change_the_sheet_and_the_plate():
+    from peel_ros.core.reality.cases import real_object
+
+    obj = ObjectConfig()
+    case = dict(perturb={k: 0.0 for k in ("mu_s", "mu_k", "k_b_nmm_per_deg", "c_b_nmm_s_per_deg", "k_c_n_per_mm",
+                                           "mass_g")}, effects=[dict(form="viscous_sheet", params=dict(c_b_scale=40.0))])
+    ro = real_object(obj, case)
+    assert ro.c_b_nmm_s_per_deg == pytest.approx(40 * obj.c_b_nmm_s_per_deg) and ro.k_b_si == obj.k_b_si
+    dt = 2.5e-5
+    t = np.arange(0, 0.3, dt)
+    th = 0.1 * np.sin(2 * math.pi * 9 * t)
+    vib = dict(f_hz=30.0, accel_m_s2=10.0, phase=0.7)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, vibration=vib)
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    assert np.array_equal(np.delete(tr, [2, 7, 12], axis=1), np.delete(base, [2, 7, 12], axis=1))
+    assert np.max(np.abs(tr[:, 12])) == pytest.approx(10.0, rel=1e-3)
+    assert np.allclose(tr[1:-1, 7], np.gradient(tr[:, 2], dt)[1:-1], atol=1e-3 * np.max(np.abs(tr[:, 7])))
+    assert np.allclose(tr[1:-1, 12], np.gradient(tr[:, 7], dt)[1:-1], atol=1e-3 * 10.0)
+
+
+def test_fresh9_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh9"
+    _check_split("fresh9", 9, {
+        "velocity_filter_servo": ("actuation", "actuation"), "pi_velocity_servo": ("actuation", "actuation"),
+        "pressure_adhesion": ("adhesion", "object_dynamics"), "grain_friction": ("friction", "object_dynamics"),
+        "bar_sway": ("plate_compliance", "object_dynamics"), "resampled_pose": ("sensing", "sensing"),
+        "viscous_sheet": ("outside", "object_dynamics"), "plate_vibration": ("outside", "object_dynamics")},
+        np.random.default_rng(99))

@@ -79,6 +79,8 @@ def real_object(nominal: ObjectConfig, case: dict) -> ObjectConfig:
             obj = replace(obj, bending_stiffness_scale=obj.bending_stiffness_scale * p["k_b_scale"])
         elif e["form"] in ("heavier_sheet", "lighter_sheet"):
             obj = replace(obj, mass_g=obj.mass_g * p["mass_scale"])
+        elif e["form"] == "viscous_sheet":
+            obj = replace(obj, c_b_nmm_s_per_deg=obj.c_b_nmm_s_per_deg * p["c_b_scale"])
         elif e["form"] == "lower_mu_s":
             mus = obj.mu_s * p["mu_s_scale"]
             obj = replace(obj, mu_s=mus, mu_k=min(obj.mu_k, 0.95 * mus))
@@ -129,6 +131,11 @@ def contact_forms(case: dict) -> ContactForms:
                          friction_heal_s=p["heal_s"])
         elif f == "torn_sheet":      # the sheet's layout: tiles missing
             cf = replace(cf, torn_tiles=p["n_torn"], torn_angle_rad=p["angle_rad"])
+        elif f == "pressure_adhesion":
+            cf = replace(cf, adhesion="pressure", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_nsat_n=p["nsat_n"])
+        elif f == "grain_friction":
+            cf = replace(cf, friction="grain", friction_a=p["a"])
     return cf
 
 
@@ -164,8 +171,9 @@ def simulate_run(task) -> dict:
     X, th = plate_xtheta(arm, q[:ns])
     f_c, p_c = _form(case, "plate_compliance")
     _, p_tilt = _form(case, "plate_tilt")
+    _, p_vib = _form(case, "plate_vibration")      # an outside form: an external vibration of the plate
     traj = RE.plate_trajectory(t[:ns], X, th, f_c, p_c, arm.bar_length_m,
-                               tilt_deg=p_tilt["tilt_deg"] if p_tilt else 0.0)
+                               tilt_deg=p_tilt["tilt_deg"] if p_tilt else 0.0, vibration=p_vib)
     r = simulate_reality(obj, traj, num, contact_forms(case), seed=case["run_seeds"][k])
     rec_t = r["t"] + T_START_S
     f_s, p_s = _form(case, "sensing")

@@ -2,14 +2,14 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of nine splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of eleven splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
-after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6 and ``fresh8`` forms after
-fresh7, blind to the diagnosis' code.
+after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
+fresh7 and ``fresh9`` forms after fresh8, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -318,6 +318,52 @@ range: the reality with and without it, same seeds, A_p 10 deg, nominal omega_B 
                     sheet, the rest as heavy as before (an off-centre mass and a ragged edge; ObjectConfig has no field
                     for it); weak end (6 tiles) at ratios 1.6 / 2.0: omega_B 69 / 123 -> 51 / 110 deg/s, amplitude 2.42
                     / 2.89 -> 2.30 / 3.35 mm
+fresh9 (written after fresh8, blind to the diagnosis' code and results; each visible at the low end of its range: the
+reality with and without it, same seeds, A_p 10 deg, nominal omega_B 69 / 126 deg/s, cycle amplitude 2.37 / 2.87 mm at
+ratios 1.6 / 2.0)
+  velocity_filter_servo
+                    a cascade whose velocity feedback is an estimate low-passed by 1 / (1 + s T_f) (a differentiated
+                    encoder's filter): q'' = w_v ((x - q) / tau - v_f), H = (w_v / tau) (1 + s T_f) / (T_f s^3 + s^2 +
+                    w_v (1 + T_f / tau) s + w_v / tau); f_v 60-150 Hz, tau = (3-6) / w_v, T_f = (0.5-2) / w_v (the
+                    filter's corner at 0.5-2 x the velocity bandwidth: the slower the filter, the less damped the loop,
+                    relative damping >= 0.16 over the range); weak end (150 Hz, 3, 0.5) x0.992 / 0.975, -9.1 / -15.8 deg
+                    at 8 / 14 Hz
+  pi_velocity_servo
+                    an industrial P-PI cascade with a band-limited current loop: v_ref = K_p (x - q), the current K_v (1
+                    + 1 / (s T_n)) (v_ref - q') through 1 / (1 + s T_c), q'' = the current: H = K_v K_p (1 + s T_n) /
+                    (T_n T_c s^4 + T_n s^3 + K_v T_n s^2 + K_v (1 + K_p T_n) s + K_v K_p); K_v = w_v, f_v 60-150 Hz
+                    (joints 1-3), 100-200 Hz (joint 4), K_p = w_v / (3-6), T_n = (2-6) / w_v (around the symmetric
+                    optimum's 4), current loop 800-1500 Hz (relative damping >= 0.39); weak end (150 / 200 Hz, 3, 6, 1.5
+                    kHz) x0.989 / 0.971, -9.0 / -15.1 deg (joints 1-3) and x0.993 / 0.982, -6.8 / -11.6 deg (joint 4) at
+                    8 / 14 Hz
+  pressure_adhesion
+                    a pressure-sensitive tack (a fatty film that wets the plate as far as it is pressed): at each
+                    contact point a pull F0 min(N_max / N_sat, 1), N_max the peak contact force since the point touched
+                    down, held while the gap stays below h_b, forgotten from h_b on; F0 0.5-2 x weight, N_sat 1.5-4 x
+                    weight (a tile's resting load presses it to 25-67 %; the sheet's landings press it further), h_b
+                    0.05-0.3 mm; weak end (F0 0.5 x weight, N_sat 4 x weight, h_b 0.05 mm) at ratios 1.6 / 2.0: omega_B
+                    69 / 126 -> 26 / 114 deg/s, cycle amplitude 2.37 / 2.87 -> 0.90 / 2.60 mm
+  grain_friction    friction anisotropic in the SHEET's frame (a fibrous slice's grain, turning with each tile): mu_s,
+                    mu_k x (1 - a cos 2 psi), psi the friction force's (sliding: the slip's) angle to the tile's own x
+                    axis, a +-(0.2-0.4) (the grain along either grid axis); weak end (a +0.2 / -0.2) at ratios 1.6 /
+                    2.0: omega_B 69 / 126 -> 66 / 133 and 69 / 116 deg/s, cycle amplitude 2.37 / 2.87 -> 2.50 / 2.86 and
+                    2.27 / 2.90 mm
+  bar_sway          the bar's lateral (horizontal) bending mode, loaded by the plate and hub h above the bar's axis as
+                    it turns: v'' + 2 zeta w_s v' + w_s^2 v = -h Theta_joint'', the plate moves sideways (Y) by v; f_s
+                    15-20 Hz (a 0.5 m bar with its bracket, laterally softer than in the vertical), zeta 0.02-0.05, h
+                    30-45 mm; weak end (20 Hz, zeta 0.05, h 30 mm) at ratios 1.6 / 2.0: omega_B 69 / 126 -> 65 / 113
+                    deg/s, cycle amplitude 2.37 / 2.87 -> 2.10 / 2.66 mm
+  resampled_pose    a camera at 30, 50 or 60 fps whose pose a fixed-rate node republishes at 100-200 Hz, each tick the
+                    latest frame ready (processing 0-10 ms), stamped at the tick (header.stamp = now()): a hold of one
+                    frame, a mean delay L + 1 / (2 fps), repeated poses; weak end (60 fps, 200 Hz, L 0) at ratios 1.6 /
+                    2.0: the cycle's phase -23 / -31 deg, its amplitude -3 / -10 %, omega_B unchanged
+  viscous_sheet     (outside) a warm, partly melted slice: the joint units' bending damping c_b x 30-60 (its retardation
+                    time c_b / k_b 47-93 ms against the nominal 1.6 ms; ObjectConfig's c_b); weak end (x30) at ratios
+                    1.6 / 2.0: omega_B 69 / 126 -> 64 / 134 deg/s
+  plate_vibration   (outside) an external vertical vibration of the plate (a pump or a vibratory feeder on the same
+                    frame): Z = a sin(2 pi f t + phase), f 25, 30 or 50 Hz, a (2 pi f)^2 8-15 m/s^2, invisible to the
+                    encoders and not driven by the motion; weak end (50 Hz, 8 m/s^2) at ratios 1.6 / 2.0: omega_B 69 /
+                    126 -> 72 / 127 deg/s, cycle amplitude 2.37 / 2.87 -> 2.45 / 2.89 mm
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -392,6 +438,14 @@ FORMS = {
     "hardening_mount": ("plate_compliance", "object_dynamics", "fresh8"),
     "butterworth_pose": ("sensing", "sensing", "fresh8"),
     "torn_sheet": ("outside", "object_dynamics", "fresh8"),
+    "velocity_filter_servo": ("actuation", "actuation", "fresh9"),
+    "pi_velocity_servo": ("actuation", "actuation", "fresh9"),
+    "pressure_adhesion": ("adhesion", "object_dynamics", "fresh9"),
+    "grain_friction": ("friction", "object_dynamics", "fresh9"),
+    "bar_sway": ("plate_compliance", "object_dynamics", "fresh9"),
+    "resampled_pose": ("sensing", "sensing", "fresh9"),
+    "viscous_sheet": ("outside", "object_dynamics", "fresh9"),
+    "plate_vibration": ("outside", "object_dynamics", "fresh9"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -544,6 +598,25 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), f_c_hz=u(8.0, 16.0), latency_s=u(0.0, 0.010))
     if form == "torn_sheet":
         return dict(n_torn=int(rng.integers(6, 11)), angle_rad=u(0, 2 * math.pi))
+    if form == "velocity_filter_servo":
+        return dict(f_v_hz=[u(60.0, 150.0), u(60.0, 150.0)], n_p=[u(3.0, 6.0), u(3.0, 6.0)],
+                    r_f=[u(0.5, 2.0), u(0.5, 2.0)])
+    if form == "pi_velocity_servo":
+        return dict(f_v_hz=[u(60.0, 150.0), u(100.0, 200.0)], n_p=[u(3.0, 6.0), u(3.0, 6.0)],
+                    n_n=[u(2.0, 6.0), u(2.0, 6.0)], f_c_hz=u(800.0, 1500.0))
+    if form == "pressure_adhesion":
+        return dict(force_n=u(0.5, 2.0) * TILE_WEIGHT_N, nsat_n=u(1.5, 4.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4))
+    if form == "grain_friction":
+        return dict(a=u(0.2, 0.4) * float(rng.choice([-1.0, 1.0])))
+    if form == "bar_sway":
+        return dict(f_s_hz=u(15, 20), zeta=u(0.02, 0.05), h_m=u(0.030, 0.045))
+    if form == "resampled_pose":
+        return dict(fps=float(rng.choice([30.0, 50.0, 60.0])), publish_hz=u(100.0, 200.0), latency_s=u(0.0, 0.010))
+    if form == "viscous_sheet":
+        return dict(c_b_scale=u(30.0, 60.0))
+    if form == "plate_vibration":
+        return dict(f_hz=float(rng.choice([25.0, 30.0, 50.0])), accel_m_s2=u(8.0, 15.0),
+                    phase=u(0, 2 * math.pi))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -739,6 +812,30 @@ def _two_mass(x, dt, tau, wv, r, wa, zg):
         qm, vm, ql, vl = qm + dt * vm2, vm + dt * am2, ql + dt * vl2, vl + dt * g2
         y[i] = ql
     return y
+
+
+def velocity_filter_tf(p: dict, g: int) -> tuple[list, list]:
+    """velocity_filter_servo's group g: v_ref = (x - q) / tau, q'' = w_v (v_ref - v_f), the velocity estimate v_f =
+    q' / (1 + s T_f): H = (w_v / tau) (1 + s T_f) / (T_f s^3 + s^2 + w_v (1 + T_f / tau) s + w_v / tau), tau = n_p / w_v,
+    T_f = r_f / w_v (numerator, denominator, highest power first)."""
+    wv = 2 * math.pi * p["f_v_hz"][g]
+    tau, tf = p["n_p"][g] / wv, p["r_f"][g] / wv
+    return [wv / tau * tf, wv / tau], [tf, 1.0, wv * (1.0 + tf / tau), wv / tau]
+
+
+def pi_velocity_tf(p: dict, g: int) -> tuple[list, list]:
+    """pi_velocity_servo's group g: v_ref = K_p (x - q), the current (torque / J) reference K_v (1 + 1 / (s T_n))
+    (v_ref - q'), the current loop 1 / (1 + s T_c), q'' = the current: H = K_v K_p (1 + s T_n) / (T_n T_c s^4 + T_n s^3
+    + K_v T_n s^2 + K_v (1 + K_p T_n) s + K_v K_p), K_v = w_v, K_p = w_v / n_p, T_n = n_n / w_v, T_c = 1 / w_c."""
+    wv = 2 * math.pi * p["f_v_hz"][g]
+    kp, tn, tc = wv / p["n_p"][g], p["n_n"][g] / wv, 1.0 / (2 * math.pi * p["f_c_hz"])
+    return [wv * kp * tn, wv * kp], [tn * tc, tn, wv * tn, wv * (1.0 + kp * tn), wv * kp]
+
+
+def tf_H(tf: tuple[list, list], omega: float) -> complex:
+    """A (numerator, denominator) transfer function at omega (rad/s)."""
+    s = 1j * omega
+    return complex(np.polyval(tf[0], s) / np.polyval(tf[1], s))
 
 
 def notch_H(omega: float, f_n_hz: float, depth_db: float, zeta_n: float) -> complex:
@@ -959,6 +1056,10 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             wc = 2 * math.pi * p["f_c_hz"][g]
             out[:, j] = _pid_torque(np.ascontiguousarray(dq[:, j]), dt, wc * wc, wc ** 3 / p["n_i"][g],
                                     2 * p["zeta"][g] * wc, 1.0 / (p["n_f"][g] * wc))
+        elif form == "velocity_filter_servo":
+            out[:, j] = _lfilter_ct(*velocity_filter_tf(p, g), dq[:, j], dt)
+        elif form == "pi_velocity_servo":
+            out[:, j] = _lfilter_ct(*pi_velocity_tf(p, g), dq[:, j], dt)
         elif form == "two_mass_servo":
             out[:, j] = _two_mass(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], 2 * math.pi * p["f_v_hz"][g],
                                   p["inertia_ratio"][g], 2 * math.pi * p["f_a_hz"][g], p["zeta_g"][g])
@@ -1061,9 +1162,10 @@ def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str | None = None, p: dict | None = None,
-                     bar_length_m: float = 0.5, tilt_deg: float = 0.0) -> np.ndarray:
+                     bar_length_m: float = 0.5, tilt_deg: float = 0.0, vibration: dict | None = None) -> np.ndarray:
     """Rows (X, Y, Z, Theta, beta, first derivatives, second derivatives) of the plate top surface on the grid t
-    from the joint-side X, Theta; with a compliance form the plate moves off the joints."""
+    from the joint-side X, Theta; with a compliance form the plate moves off the joints; vibration (plate_vibration's
+    parameters) adds an external vertical vibration."""
     dt = float(t[1] - t[0])
     out = np.zeros((len(t), 15))
     dX = np.gradient(X, dt)
@@ -1120,8 +1222,21 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         out[:, 3] += phi
         out[:, 8] += dphi
         out[:, 13] += ddphi
+    elif form == "bar_sway":
+        # the bar's lateral (horizontal) bending mode, loaded by the plate's mass h above the bar's axis as it turns
+        wn = 2 * math.pi * p["f_s_hz"]
+        v, dv, ddv = _mode(np.ascontiguousarray(-p["h_m"] * ddth), dt, wn, p["zeta"])
+        out[:, 1] += v
+        out[:, 6] += dv
+        out[:, 11] += ddv
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
+    if vibration is not None:
+        w = 2 * math.pi * vibration["f_hz"]
+        a, ph = vibration["accel_m_s2"] / (w * w), vibration["phase"]
+        out[:, 2] += a * np.sin(w * t + ph)
+        out[:, 7] += a * w * np.cos(w * t + ph)
+        out[:, 12] -= a * w * w * np.sin(w * t + ph)
     return out
 
 
@@ -1178,6 +1293,15 @@ def camera_error(p: dict, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> tupl
     return k * (c * x - sn * y), k * (sn * x + c * y), yaw + r
 
 
+def resample_hold(t_ready: np.ndarray, series: tuple, publish_hz: float, t0: float, t1: float) -> tuple:
+    """A fixed-rate publisher: at every tick t0 + k / publish_hz (up to t1) the latest pose ready by then (frames ready
+    at t_ready), stamped at the tick; ticks before the first frame publish nothing. Returns (stamps, *series)."""
+    ticks = np.arange(t0, t1, 1.0 / publish_hz)
+    k = np.searchsorted(t_ready, ticks, side="right") - 1
+    ok = k >= 0
+    return (ticks[ok], *(np.asarray(c)[k[ok]] for c in series))
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -1185,7 +1309,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
-                               "butterworth_pose") else 60.0
+                               "butterworth_pose", "resampled_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -1238,6 +1362,9 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
             b, a = butterworth_ba(p["f_c_hz"], fps)
             x, y, yaw = (butterworth(np.ascontiguousarray(c, dtype=float), b, a) for c in (x, y, np.unwrap(yaw)))
             stamps = t_exp + p["latency_s"]
+        elif form == "resampled_pose":
+            stamps, x, y, yaw = resample_hold(t_exp + p["latency_s"], (x, y, np.unwrap(yaw)), p["publish_hz"],
+                                              t_from + rng.uniform(0, 1.0 / p["publish_hz"]), t_to)
         elif form is not None:
             raise ValueError(f"{form!r} is not a sensing form")
     return stamps, x, y, np.unwrap(yaw)

@@ -50,8 +50,13 @@ import numpy as np
  R_PATCH_X, R_PATCH_Y, R_PATCH_R,           # adhesion mode 7 (a patchy film): constant F up to h < len, only at
                                             # points within the disc of radius R about (X, Y) (plate frame, m)
  R_FRIC_C,                                  # friction 7 (slip weakening): mu_s, mu_k x (1 - a (1 - exp(-D / b))),
-                                            # D a point's slip path (in bond), healing as exp(-t / c) while stuck
- R_NPARAM) = range(44)
+                                            # D a point's slip path (in bond), healing as exp(-t / c) while stuck;
+                                            # friction 8 (the sheet's grain): mu_s, mu_k x (1 - a cos 2 psi), psi the
+                                            # force's angle to the TILE's own x axis (a, as mode 5 in the plate's)
+ R_ADH_NSAT,                                # adhesion mode 8 (pressure-sensitive): F min(N_max / N_sat, 1) up to
+                                            # h < len, N_max the point's peak contact force since its touch-down
+                                            # (in bond), N_sat per point
+ R_NPARAM) = range(45)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -211,13 +216,14 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     patch_x, patch_y, patch_r2 = prm[R_PATCH_X], prm[R_PATCH_Y], prm[R_PATCH_R] ** 2
     fr_mode = int(prm[R_FRIC_MODE])
     heal_keep = math.exp(-dtk / prm[R_FRIC_C]) if fr_mode == 7 else 1.0
+    adh_nsat = 0.25 * prm[R_ADH_NSAT]
     fa_, fb_ = prm[R_FRIC_A], prm[R_FRIC_B]
     sq_c = 0.25 * prm[R_SQ_C]
     sq_href, sq_hmin = prm[R_SQ_HREF], prm[R_SQ_HMIN]
     reach = 2e-3 if sq_c > 0.0 else 0.0
     if adh_mode == 1:
         reach = max(reach, 8.0 * adh_len)
-    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5 or adh_mode == 6 or adh_mode == 7:
+    elif adh_mode == 2 or adh_mode == 3 or adh_mode == 5 or adh_mode == 6 or adh_mode == 7 or adh_mode == 8:
         reach = max(reach, adh_len)
     elif adh_mode == 4:
         reach = max(reach, 20.0 * adh_len)
@@ -274,6 +280,13 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 fz -= adh_f * (1.0 + ((un if un > 0.0 else 0.0) / adh_v0) ** adh_exp)
             elif adh_mode == 7 and gap < adh_len and (lx - patch_x) ** 2 + (ly - patch_y) ** 2 < patch_r2:
                 fz -= adh_f
+            elif adh_mode == 8:
+                if gap >= adh_len:
+                    bond[ic] = 0.0
+                else:
+                    if fnc > bond[ic]:   # the peak contact force since touch-down: how far the film was pressed
+                        bond[ic] = fnc
+                    fz -= adh_f * min(bond[ic] / adh_nsat, 1.0)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -342,6 +355,19 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     c2 = (ftx * ftx - fty * fty) / (fm * fm)   # cos 2 phi
                     mus_e *= 1.0 - fa_ * c2
                     muk_e *= 1.0 - fa_ * c2
+                gx_ = 1.0
+                gy_ = 0.0
+                if fr_mode == 8:      # the tile's own x axis in the plate frame (the sheet's grain turns with it)
+                    gx_ = Rp[0, 0] * Ri[0, 0] + Rp[1, 0] * Ri[1, 0] + Rp[2, 0] * Ri[2, 0]
+                    gy_ = Rp[0, 1] * Ri[0, 0] + Rp[1, 1] * Ri[1, 0] + Rp[2, 1] * Ri[2, 0]
+                    gn_ = math.sqrt(gx_ * gx_ + gy_ * gy_)
+                    gx_ /= gn_
+                    gy_ /= gn_
+                    if fm > 0.0:
+                        fg = (ftx * gx_ + fty * gy_) / fm
+                        c2 = 2.0 * fg * fg - 1.0   # cos 2 psi
+                        mus_e *= 1.0 - fa_ * c2
+                        muk_e *= 1.0 - fa_ * c2
                 lim = (muk_e if slide[ic] == 1 else mus_e) * fnc
                 if fm <= lim:
                     slide[ic] = 0
@@ -353,6 +379,9 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         ux, uy = ftx / fm, fty / fm
                     if fr_mode == 5:   # sliding: the cap along the slip direction
                         muk_e = muk_b * (1.0 - fa_ * (ux * ux - uy * uy))
+                    elif fr_mode == 8:
+                        ug = ux * gx_ + uy * gy_
+                        muk_e = muk_b * (1.0 - fa_ * (2.0 * ug * ug - 1.0))
                     ftx = muk_e * fnc * ux
                     fty = muk_e * fnc * uy
                     anc[ic, 0] = lx + ftx / kt
@@ -364,6 +393,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         bond[ic] *= heal_keep
             else:
                 incont[ic] = 0
+
             fw0 = Rp[0, 0] * ftx + Rp[0, 1] * fty + Rp[0, 2] * fz
             fw1 = Rp[1, 0] * ftx + Rp[1, 1] * fty + Rp[1, 2] * fz
             fw2 = Rp[2, 0] * ftx + Rp[2, 1] * fty + Rp[2, 2] * fz

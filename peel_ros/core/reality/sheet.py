@@ -32,16 +32,18 @@ class ContactForms:
     reality.effects for the ranges and their reasons)."""
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
-                                          # patch
+                                          # patch | pressure
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
     adhesion_v0_m_s: float = 0.0          # rate: the separating speed at which the pull has doubled
     adhesion_exp: float = 0.0             # rate: the exponent n of F0 (1 + (u / v0)^n)
     adhesion_patch_m: tuple = (0.0, 0.0, 0.0)   # patch: the film's disc (centre x, y, radius; plate frame, m)
+    adhesion_nsat_n: float = 0.0          # pressure: the peak contact force per tile at which the pull is full (N)
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
-                                          # stribeck_exp | anisotropic | dahl | slip_weakening
-    friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude) |
+                                          # stribeck_exp | anisotropic | dahl | slip_weakening | grain
+    friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
+                                          # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
     friction_b: float = 0.0               # - | v_ref (m/s) | N0 (N, set from the tile's weight) | delta
                                           # slip_weakening: a the fall of mu, b the slip path D_c (m)
@@ -56,9 +58,10 @@ class ContactForms:
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
-                  "patch": 7}
+                  "patch": 7, "pressure": 8}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
-                  "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7}
+                  "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
+                  "grain": 8}
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -117,6 +120,14 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if cf.adhesion == "dwell":
             raise ValueError("slip weakening and the dwell adhesion share the contact points' memory")
         p[K.R_FRIC_C] = cf.friction_heal_s
+    if cf.friction == "grain" and not -1.0 < cf.friction_a < 1.0:
+        raise ValueError(f"the grain's friction anisotropy {cf.friction_a} must be within (-1, 1)")
+    if cf.adhesion == "pressure":
+        if not cf.adhesion_nsat_n > 0:
+            raise ValueError(f"pressure-sensitive adhesion needs a positive saturation load, got {cf.adhesion_nsat_n}")
+        if cf.friction == "slip_weakening":
+            raise ValueError("slip weakening and the pressure adhesion share the contact points' memory")
+        p[K.R_ADH_NSAT] = cf.adhesion_nsat_n
     return p
 
 
