@@ -267,6 +267,88 @@ def test_effects_file_carries_the_film_form():
         parse_effects(d)
 
 
+def test_sway_mode_is_a_base_excited_resonance():
+    """The bar's lateral sway per unit lever and Theta: r^2 below resonance, 1/(2 zeta) lagging 90 deg at it,
+    -> -1 (the plate's mass stays put while the bar turns under it) far above."""
+    from peel_ros.core.gap import effects as E
+
+    z = 0.1
+    lo = E.sway_H(2 * math.pi * 1.0, 35.0, z)
+    assert abs(lo) == pytest.approx((1.0 / 35.0) ** 2, rel=2e-3) and abs(np.angle(lo)) < 0.01
+    at = E.sway_H(2 * math.pi * 35.0, 35.0, z)
+    assert abs(at) == pytest.approx(1 / (2 * z)) and math.degrees(np.angle(at)) == pytest.approx(-90.0)
+    hi = E.sway_H(2 * math.pi * 3500.0, 35.0, z)
+    assert hi.real == pytest.approx(-1.0, abs=1e-3)
+    # the scanned gain is the quasi-static part at 10 Hz: the plate's Y amplitude per rad of Theta there
+    p0 = E.Plate(10.0, 3.0, 0.0)
+    gain = 3.0
+    p = E.apply_plate_effect("sway", gain, p0, 2 * math.pi * 10.0, CFG)
+    r = 10.0 / CFG.sway_frequency_hz
+    assert p.lateral_amplitude_mm == pytest.approx(gain * math.radians(10.0) / math.hypot(1 - r * r, 2 * z * r))
+    assert (p.amplitude_deg, p.linear_amplitude_mm, p.x_phase_deg) == (10.0, 3.0, 0.0)
+    assert not p.close_to(p0, 0.01, 1.0) and E.apply_plate_effect("sway", 0.0, p0, 60.0, CFG) == p0
+
+
+def test_lateral_plate_motion_in_the_kernel_is_consistent_and_off_by_default():
+    """Y(t) of the kernel's sinusoid: velocity and acceleration are Y's derivatives (central differences, through
+    the ramp), the rest of the plate state is untouched, and a zero amplitude is the paper's plate bit for bit."""
+    from peel_ros.core.physics.params import PlateMotion
+    from peel_ros.core.physics.sheet import plate_state_sinusoid
+
+    m = PlateMotion(amplitude_deg=10.0, linear_amplitude_mm=3.0, omega_p_rad_s=70.0, ramp_s=0.2)
+    h = 1e-5
+    for t in (0.05, 0.13, 0.31):
+        a = plate_state_sinusoid(m, t, (0.1, 0.2, 0.3), 5.0)
+        z = plate_state_sinusoid(m, t, (0.1, 0.2, 0.3), 5.0, 0.0, 40.0)
+        for f in ("position", "rotation", "velocity", "angular_velocity", "acceleration", "angular_acceleration"):
+            assert np.array_equal(getattr(a, f), getattr(z, f))
+        st = [plate_state_sinusoid(m, t + d, (0.1, 0.2, 0.3), 5.0, 2e-3, 40.0) for d in (-h, 0.0, h)]
+        y = [s.position[1] - 0.2 for s in st]
+        vy = [s.velocity[1] for s in st]
+        assert st[1].velocity[1] == pytest.approx((y[2] - y[0]) / (2 * h), rel=1e-5, abs=1e-9)
+        assert st[1].acceleration[1] == pytest.approx((vy[2] - vy[0]) / (2 * h), rel=1e-4, abs=1e-6)
+        for k in (0, 2):
+            assert st[1].position[k] == a.position[k] and st[1].velocity[k] == a.velocity[k]
+        assert np.array_equal(st[1].rotation, a.rotation)
+    # after the ramp: Y = 2 mm sin(w t + 40 deg)
+    s = plate_state_sinusoid(m, 0.5, (0.0, 0.0, 0.0), 0.0, 2e-3, 40.0)
+    assert s.position[1] == pytest.approx(2e-3 * math.sin(70.0 * 0.5 + math.radians(40.0)), abs=1e-12)
+
+
+def test_effects_file_carries_the_sway_form_into_the_simulation():
+    from peel_ros.core.gap import effects as E
+    from peel_ros.core.physics.params import PlateMotion
+
+    d = json.loads(json.dumps(GOOD))
+    d["actuation"] = None
+    d["object_dynamics"] = {"effect": "plate_compliance", "form": "sway",
+                            "parameters": {"lever_mm": 20.0, "f_n_hz": 30.0, "damping_ratio": 0.1}}
+    ef = parse_effects(d)
+    assert parse_effects(effects_to_dict(ef)) == ef
+    m = PlateMotion(amplitude_deg=12.0, linear_amplitude_mm=3.0, omega_p_rad_s=2 * math.pi * 12.0, ramp_s=0.2)
+    seen, fx = ef.for_simulation(m, ARM)
+    assert (seen.amplitude_deg, seen.linear_amplitude_mm) == (12.0, 3.0)   # the sway leaves Theta and X alone
+    H = E.sway_H(m.omega_p_rad_s, 30.0, 0.1) * 20e-3 * math.radians(12.0)
+    assert fx.lateral_amplitude_m == pytest.approx(abs(H))
+    assert fx.lateral_phase_deg == pytest.approx(math.degrees(np.angle(H)))
+    # the diagnosis writes the lever at the form's f_n: the same plate as its own scan
+    from peel_ros.core.gap.effects_file import effects_from_report
+
+    rep = {"verdict": {"stages": {"actuation": {"effect": "none"}, "sensing": {"effect": "none"},
+                                  "object_dynamics": {"effect": "plate_compliance"}}}}
+    ef2 = effects_from_report(rep, {"object_dynamics": (2.0, CFG, "sway")})
+    _, fx2 = ef2.for_simulation(m, ARM)
+    p = E.apply_plate_effect("sway", 2.0, E.Plate(12.0, 3.0, 0.0), m.omega_p_rad_s, CFG)
+    assert fx2.lateral_amplitude_m * 1e3 == pytest.approx(p.lateral_amplitude_mm)
+    assert fx2.lateral_phase_deg == pytest.approx(p.lateral_phase_deg)
+    d["object_dynamics"]["parameters"]["lever_mm"] = 500.0
+    with pytest.raises(ConfigError, match="lever_mm"):
+        parse_effects(d)
+    d["object_dynamics"]["parameters"] = {"f_n_hz": 30.0, "damping_ratio": 0.1}
+    with pytest.raises(ConfigError, match="lever_mm"):
+        parse_effects(d)
+
+
 def test_cli_simulate_with_effects(tmp_path, capsys):
     import yaml
 

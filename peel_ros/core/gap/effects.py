@@ -11,7 +11,8 @@ Each effect acts on one stage of the chain:
   ``adhesion`` (N per tile, pull while in contact), ``air_drag`` (N s/m per tile along its normal),
   ``viscous_friction`` (N s/m per tile added to kinetic friction), ``plate_compliance`` (torsional
   resonance of bar/plate between joint4 and the plate: Theta_plate = Theta_joint / (1 - r^2 + 2 i zeta r),
-  r = w / (2 pi f_c); invisible in the joint encoders). Fitted by a 1-D scan of simulations.
+  r = w / (2 pi f_c); invisible in the joint encoders; or the bar's lateral sway, which moves the plate along Y).
+  Fitted by a 1-D scan of simulations.
 - sensing: ``camera_latency`` (vision estimates delayed by d): the observed centre motion is the true one
   times exp(-i w d). Fitted in closed form against the simulation (or the ground truth when there is one).
 """
@@ -35,13 +36,14 @@ COMPLIANCE_REF_HZ = 10.0
 #   adhesion: contact-only pull ("adhesion") or a pull reaching beyond contact, decaying over a range
 #   viscous_friction: kinetic friction + c * slip speed ("viscous"), or a Stribeck fall from mu_s to mu_k
 #   plate_compliance: torsional resonance of bar + plate driven by the angular acceleration, lightly or well
-#   damped, or a bending mode driven by the linear acceleration (X)
+#   damped, a bending mode driven by the linear acceleration (X), or the bar's lateral sway driven by the
+#   angular acceleration of the plate's mass above the bar's axis (moves the plate along Y)
 #   adhesion: ... or a pull that loads the contact while it touches (friction on weight + pull, Derjaguin)
 #   air_drag: still air on each tile's normal velocity ("air_drag"), or the film squeezed between sheet and plate,
 #   resisting the plate-relative normal velocity within ~0.1 mm of the plate ("film")
 FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "air_drag": ("air_drag", "film"),
          "viscous_friction": ("viscous", "stribeck"),
-         "plate_compliance": ("compliance", "compliance_damped", "bending")}
+         "plate_compliance": ("compliance", "compliance_damped", "bending", "sway")}
 FORM_EFFECT = {f: e for e, fs in FORMS.items() for f in fs}
 
 
@@ -54,9 +56,14 @@ class Plate:
     linear_amplitude_mm: float
     x_phase_deg: float
     residual: PlateResidual | None = None
+    # a lateral motion Y (mm), phase against -Theta (deg): 0 in the paper and for every measured plate
+    lateral_amplitude_mm: float = 0.0
+    lateral_phase_deg: float = 0.0
 
     def close_to(self, o: "Plate", amp_frac: float, phase_deg: float) -> bool:
         return (self.residual == o.residual
+                and self.lateral_amplitude_mm == o.lateral_amplitude_mm
+                and self.lateral_phase_deg == o.lateral_phase_deg
                 and abs(self.amplitude_deg - o.amplitude_deg) <= amp_frac * max(o.amplitude_deg, 1e-9)
                 and abs(self.linear_amplitude_mm - o.linear_amplitude_mm) <= amp_frac * max(o.linear_amplitude_mm, 1e-3) + 1e-4
                 and abs(self.x_phase_deg - o.x_phase_deg) <= phase_deg)
@@ -64,7 +71,7 @@ class Plate:
 
 def grid(cfg, name: str) -> tuple[float, ...]:
     """Strength nodes u of a grid effect or form (0 = the paper's model first). Compliance: u = (10 Hz / f_c)^2;
-    Stribeck: u = the Stribeck velocity (m/s)."""
+    sway: u = the lateral gain at 10 Hz (mm per rad of Theta); Stribeck: u = the Stribeck velocity (m/s)."""
     if name in ("adhesion", "adhesion_range", "adhesion_load"):
         g = cfg.adhesion_grid_n
     elif name == "air_drag":
@@ -77,6 +84,8 @@ def grid(cfg, name: str) -> tuple[float, ...]:
         g = cfg.stribeck_grid_m_s
     elif name in ("plate_compliance", "compliance", "compliance_damped", "bending"):
         g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.compliance_grid_hz)
+    elif name == "sway":
+        g = cfg.sway_gain_grid_mm
     else:
         raise KeyError(name)
     return (0.0,) + tuple(sorted(g))
@@ -112,11 +121,34 @@ def compliance_H(omega: float, u: float, zeta: float) -> complex:
     return 1.0 / complex(1.0 - r * r, 2.0 * zeta * r)
 
 
+def sway_H(omega: float, f_s_hz: float, zeta: float) -> complex:
+    """Lateral deflection of the bar's tip per unit lever and Theta, y / (-h Theta) = r^2 / (1 - r^2 + 2 i zeta r),
+    r = omega / (2 pi f_s): the plate's mass at height h above the bar's axis is accelerated sideways by
+    -h Theta'' (rigid) and the bar's lateral mode (f_s, zeta) answers it (base excitation)."""
+    r = omega / (2 * math.pi * f_s_hz)
+    return r * r / complex(1.0 - r * r, 2.0 * zeta * r)
+
+
+def sway_lever_mm(gain_mm: float, f_s_hz: float) -> float:
+    """The lever h (mm) of a sway of lateral gain ``gain_mm`` at 10 Hz (the gain's quasi-static part, h r^2)."""
+    return gain_mm * (f_s_hz / COMPLIANCE_REF_HZ) ** 2
+
+
+def sway_plate(plate: Plate, omega: float, lever_mm: float, f_s_hz: float, zeta: float) -> Plate:
+    """The plate with the bar's lateral sway: Y = -h Theta H_s (sway_H), from the plate's own Theta amplitude."""
+    H = sway_H(omega, f_s_hz, zeta) * lever_mm * math.radians(plate.amplitude_deg)
+    return replace(plate, lateral_amplitude_mm=abs(H), lateral_phase_deg=math.degrees(np.angle(H)))
+
+
 def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> Plate:
     """The plate the object sees under a plate-side object-stage effect: a torsional resonance on Theta
-    (plate_compliance / compliance / compliance_damped) or a bending mode on X (bending)."""
-    if name not in ("plate_compliance", "compliance", "compliance_damped", "bending") or u <= 0:
+    (plate_compliance / compliance / compliance_damped), a bending mode on X (bending), or the bar's lateral
+    sway along Y (sway: u = its gain at 10 Hz, mm per rad; resonance at cfg.sway_frequency_hz)."""
+    if name not in ("plate_compliance", "compliance", "compliance_damped", "bending", "sway") or u <= 0:
         return plate
+    if name == "sway":
+        return sway_plate(plate, omega, sway_lever_mm(u, cfg.sway_frequency_hz), cfg.sway_frequency_hz,
+                          cfg.compliance_damping_ratio)
     H = compliance_H(omega, u, form_damping(cfg, name))
     # the mode acts on the fundamental; a measured residual is kept as it is
     if name == "bending":
@@ -126,8 +158,11 @@ def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> 
                    x_phase_deg=plate.x_phase_deg - math.degrees(np.angle(H)))
 
 
-def params_of(name: str, u) -> dict:
+def params_of(name: str, u, form: str | None = None, cfg=None) -> dict:
     """Human-readable fitted parameters."""
+    if name == "plate_compliance" and form == "sway":
+        return {"gain_10hz_mm_per_rad": u, "lever_mm": sway_lever_mm(u, cfg.sway_frequency_hz) if cfg else None,
+                "natural_frequency_hz": cfg.sway_frequency_hz if cfg else None}
     if name == "adhesion":
         return {"adhesion_n_per_tile": u}
     if name == "air_drag":

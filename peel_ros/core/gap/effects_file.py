@@ -30,10 +30,12 @@ FORM_PARAMS = {"adhesion": {"adhesion_mn_per_tile": (0.0, 50.0)},
                "stribeck": {"stribeck_velocity_mm_s": (0.1, 100.0)},
                "compliance": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
                "compliance_damped": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
-               "bending": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
+               "bending": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
+               # the bar's lateral sway: the plate's mass 0-200 mm above the bar's axis
+               "sway": {"lever_mm": (0.0, 200.0), "f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
 EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "air_drag": ("air_drag", "film"),
                 "viscous_friction": ("viscous", "stribeck"),
-                "plate_compliance": ("compliance", "compliance_damped", "bending")}
+                "plate_compliance": ("compliance", "compliance_damped", "bending", "sway")}
 OBJ_FORMS = {e: f[0] for e, f in EFFECT_FORMS.items()}
 DELAY_MS_MAX = {"actuation": 200.0, "sensing": 500.0}
 CAMERA_EARLY_MS_MAX = -30.0   # a stamp may be early by up to half an exposure + half a rolling readout
@@ -160,7 +162,7 @@ class EffectsFile:
         if self.actuation is not None:
             A, Bmm, xph = SV.plate_through_servo(arm, self.actuation.servo_model(), A, Bmm, motion.omega_p_rad_s)
         o = self.object_dynamics
-        if o is not None and o.effect == "plate_compliance":
+        if o is not None and o.effect == "plate_compliance" and o.form != "sway":
             r = motion.omega_p_rad_s / (2 * math.pi * o.get("f_n_hz"))
             Hc = 1.0 / complex(1.0 - r * r, 2.0 * o.get("damping_ratio") * r)
             if o.form == "bending":   # a bending mode moves X, not Theta
@@ -175,7 +177,15 @@ class EffectsFile:
         """(PlateMotion, SheetEffects) for core.physics.simulation.simulate: the object's truth (the sensing effect only
         changes what a camera would see, not the object)."""
         m, xph = self.plate_motion(motion, arm)
-        return m, replace(self.sheet_effects(), x_phase_deg=xph)
+        fx = replace(self.sheet_effects(), x_phase_deg=xph)
+        o = self.object_dynamics
+        if o is not None and o.form == "sway":   # the bar's lateral sway moves the plate along Y
+            from peel_ros.core.gap.effects import sway_H
+
+            H = sway_H(m.omega_p_rad_s, o.get("f_n_hz"), o.get("damping_ratio")) * o.get("lever_mm") * 1e-3 \
+                * math.radians(m.amplitude_deg)
+            fx = replace(fx, lateral_amplitude_m=abs(H), lateral_phase_deg=math.degrees(math.atan2(H.imag, H.real)))
+        return m, fx
 
 
 def parse_effects(data, where: str = "effects") -> EffectsFile:
@@ -340,6 +350,11 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
             params = (("viscous_n_s_per_m_per_tile", u),)
         elif form == "stribeck":
             params = (("stribeck_velocity_mm_s", u * 1e3),)
+        elif form == "sway":
+            from peel_ros.core.gap.effects import sway_lever_mm
+
+            params = (("lever_mm", sway_lever_mm(u, cfg.sway_frequency_hz)), ("f_n_hz", cfg.sway_frequency_hz),
+                      ("damping_ratio", cfg.compliance_damping_ratio))
         else:
             from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ, form_damping
 

@@ -28,7 +28,7 @@ from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects
 
 # ---- simulations -----------------------------------------------------------------------------------------------
 
-LATER_EFFECT_FIELDS = ("adhesion_load", "film_n_s_per_m", "film_range_m")
+LATER_EFFECT_FIELDS = ("adhesion_load", "film_n_s_per_m", "film_range_m", "lateral_amplitude_m", "lateral_phase_deg")
 SHEET_DEFAULTS = asdict(SheetEffects())
 
 @dataclass(frozen=True)
@@ -54,6 +54,8 @@ class SimTask:
         k = (self.run, round(p.amplitude_deg, 4), round(p.linear_amplitude_mm, 4), round(p.x_phase_deg, 3),
              tuple(round(v, 9) for v in fx.values()), self.seed)
         k = k + extra + (() if self.contact == "node" else (self.contact,))
+        if p.lateral_amplitude_mm != 0.0:   # only a swaying plate has it (older caches stay valid)
+            k = k + (("lateral", round(p.lateral_amplitude_mm, 5), round(p.lateral_phase_deg, 3)),)
         return k + ((("residual", p.residual.digest),) if p.residual is not None else ())
 
 
@@ -66,7 +68,9 @@ def sim_worker(task: SimTask) -> dict:
                     seed=task.seed, contact_point=task.contact)
     m = PlateMotion(amplitude_deg=task.plate.amplitude_deg, linear_amplitude_mm=task.plate.linear_amplitude_mm,
                     omega_p_rad_s=task.omega, ramp_s=task.ramp_s)
-    fx = replace(task.effects, x_phase_deg=task.plate.x_phase_deg)
+    fx = replace(task.effects, x_phase_deg=task.plate.x_phase_deg,
+                 lateral_amplitude_m=task.plate.lateral_amplitude_mm * 1e-3,
+                 lateral_phase_deg=task.plate.lateral_phase_deg)
     r = simulate(task.obj, m, sim, seed=task.seed, omega_n_rad_s=cfg.omega_n_rad_s, record=True, effects=fx,
                  plate_residual=task.plate.residual)
     if r.failure == "diverged" or len(r.samples.get("t", ())) < 10:
@@ -935,7 +939,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
         if pb and not isinstance(pb[0], dict):
             arr = np.array(pb, float)
             unc = np.std(arr, axis=0).tolist() if arr.ndim > 1 else float(np.std(arr))
-        named = E.params_of(n, pa) if not isinstance(pa, dict) else {k: v["fitted_value"] for k, v in parameters.items()}
+        named = E.params_of(n, pa, c.form, cfg) if not isinstance(pa, dict) else {k: v["fitted_value"] for k, v in parameters.items()}
         cand_out.append(dict(
             effect=n, stage=c.stage, form=c.form or _obj_form(n), params=named, parameters=parameters,
             raw_param=pa.tolist() if isinstance(pa, np.ndarray) else pa, raw_param_sd=unc,
@@ -1089,6 +1093,26 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             out["jitter"] = dict(value=sg * 1e3, uncertainty=us, unit="ms (SD)", identifiable=bool(oks),
                                  fitted_value=sg * 1e3, note="" if oks else "bootstrap SD exceeds half the value")
         return out
+    if name == "plate_compliance" and form == "sway":
+        fs = cfg.sway_frequency_hz if cfg is not None else None
+        b = np.array(boot, float) if boot else np.zeros(0)
+        unc = float(b.std()) if len(b) > 1 else None
+        ok = val > 0 and unc is not None and unc < 0.5 * val
+        lev = E.sway_lever_mm(val, fs) if fs else None
+        return {"gain_10hz": dict(value=val, uncertainty=unc, unit="mm/rad", identifiable=bool(ok), fitted_value=val,
+                                  note="" if ok else ("zero: the paper's model" if val <= 0 else
+                                                      "bootstrap SD exceeds half the value")),
+                "lever": dict(value=lev, uncertainty=(unc * lev / val if (unc is not None and val > 0) else None),
+                              unit="mm", identifiable=bool(ok), fitted_value=lev,
+                              note="the plate's mass above the bar's axis, at the form's f_n"),
+                "f_n": dict(value=fs, uncertainty=None, unit="Hz", identifiable=False, fitted_value=fs,
+                            note="fixed by the form (the runs' gains set the lever at this f_n)"),
+                "damping_ratio": dict(value=cfg.compliance_damping_ratio if cfg is not None else None,
+                                      uncertainty=None, unit="1", identifiable=False,
+                                      fitted_value=cfg.compliance_damping_ratio if cfg is not None else None,
+                                      note="fixed by the form"),
+                "mode": dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
+                             note="lateral sway of the bar (Y), driven by the angular acceleration")}
     if name == "plate_compliance":
         f = E.COMPLIANCE_REF_HZ / math.sqrt(val) if val > 0 else None
         fb = [E.COMPLIANCE_REF_HZ / math.sqrt(u) for u in boot if u > 0]

@@ -227,7 +227,9 @@ class SheetEffects:
     adhesion_n: max pull per tile node while in contact; air drag on each tile along its normal,
     -(drag_lin + drag_quad |v_n|) v_n; viscous friction adds viscous_n_s_per_m * slip speed to kinetic friction;
     stribeck_velocity_m_s > 0 makes kinetic friction fall from mu_s to mu_k over that speed;
-    x_phase_deg shifts X(t) against Theta(t) (actuation effects on the ideal sinusoid)."""
+    x_phase_deg shifts X(t) against Theta(t) (actuation effects on the ideal sinusoid); lateral_amplitude_m
+    moves the plate along Y too, Y(t) = lateral_amplitude_m sin(omega_p t + lateral_phase_deg), in phase with
+    -Theta(t) at phase 0 (a lateral sway of the bar; the paper's plate has no Y motion)."""
 
     adhesion_n: float = 0.0
     drag_lin_n_s_per_m: float = 0.0
@@ -242,11 +244,16 @@ class SheetEffects:
     # squeeze film: -film_c exp(-gap / film_range) v_n on each tile's plate-relative normal velocity (N s/m per tile)
     film_n_s_per_m: float = 0.0
     film_range_m: float = 1.0e-4
+    lateral_amplitude_m: float = 0.0
+    lateral_phase_deg: float = 0.0
 
     def __post_init__(self) -> None:
         check_positive(self, "adhesion_n", "drag_lin_n_s_per_m", "drag_quad_n_s2_per_m2", "viscous_n_s_per_m",
-                       "stribeck_velocity_m_s", "adhesion_range_m", "film_n_s_per_m", allow_zero=True)
+                       "stribeck_velocity_m_s", "adhesion_range_m", "film_n_s_per_m", "lateral_amplitude_m",
+                       allow_zero=True)
         check_positive(self, "film_range_m")
+        check(math.isfinite(self.lateral_phase_deg), "SheetEffects.lateral_phase_deg",
+              f"must be finite, got {self.lateral_phase_deg}")
 
 
 OBJECT_VARIANTS = ("cheese", "pancake", "rigid")

@@ -206,7 +206,8 @@ class SheetSim:
                                   f"(dt = {self.cfg.dt_s:g} s, object {self.obj.name})")
 
     def sinusoid_vector(self, motion: PlateMotion, center=(0.0, 0.0, 0.0)) -> np.ndarray:
-        return sinusoid_vector(motion, center, self.effects.x_phase_deg)
+        fx = self.effects
+        return sinusoid_vector(motion, center, fx.x_phase_deg, fx.lateral_amplitude_m, fx.lateral_phase_deg)
 
     def set_plate_residual(self, residual: PlateResidual | None) -> None:
         """From now on :meth:`step_sinusoid` adds ``residual`` (the measured plate beyond the sinusoid)."""
@@ -225,7 +226,9 @@ class SheetSim:
         for _ in range(n_out):
             self._run(nsub, mode, sp, tab)
         if mode == 0:
-            self.plate = plate_state_sinusoid(motion, self.time_s, center, self.effects.x_phase_deg)
+            fx = self.effects
+            self.plate = plate_state_sinusoid(motion, self.time_s, center, fx.x_phase_deg, fx.lateral_amplitude_m,
+                                              fx.lateral_phase_deg)
         else:
             pp, Rp, vp, wp, ap, alp = (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3),
                                        np.zeros(3))
@@ -351,8 +354,10 @@ def _copy_plate(p: PlateState) -> PlateState:
                                                                p.angular_acceleration)))
 
 
-def sinusoid_vector(motion: PlateMotion, center=(0.0, 0.0, 0.0), x_phase_deg: float = 0.0) -> np.ndarray:
-    """The kernel's parameter vector of eqs. (10)-(11) (see sheet_kernel.S_*)."""
+def sinusoid_vector(motion: PlateMotion, center=(0.0, 0.0, 0.0), x_phase_deg: float = 0.0,
+                    lateral_amplitude_m: float = 0.0, lateral_phase_deg: float = 0.0) -> np.ndarray:
+    """The kernel's parameter vector of eqs. (10)-(11) (see sheet_kernel.S_*), with an optional lateral motion
+    Y(t) = lateral_amplitude_m sin(omega_p t + lateral_phase) (in phase with -Theta(t) at phase 0)."""
     sp = np.zeros(K.S_N)
     sp[K.S_A] = motion.amplitude_deg * DEG
     sp[K.S_B] = motion.linear_amplitude_mm * 1e-3
@@ -361,14 +366,17 @@ def sinusoid_vector(motion: PlateMotion, center=(0.0, 0.0, 0.0), x_phase_deg: fl
     sp[K.S_PHASE] = motion.phase_rad
     sp[K.S_PX:K.S_PZ + 1] = center
     sp[K.S_PHASE_X] = x_phase_deg * DEG
+    sp[K.S_BY] = lateral_amplitude_m
+    sp[K.S_PHASE_Y] = lateral_phase_deg * DEG
     return sp
 
 
-def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0), x_phase_deg: float = 0.0
-                         ) -> PlateState:
+def plate_state_sinusoid(motion: PlateMotion, t: float, center=(0.0, 0.0, 0.0), x_phase_deg: float = 0.0,
+                         lateral_amplitude_m: float = 0.0, lateral_phase_deg: float = 0.0) -> PlateState:
     """PlateState of eqs. (10)-(11) at time t (the kernel's own function)."""
     pp, Rp, vp, wp, ap, alp = (np.zeros(3), np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
-    K.sinusoid_plate(t, sinusoid_vector(motion, center, x_phase_deg), pp, Rp, vp, wp, ap, alp)
+    K.sinusoid_plate(t, sinusoid_vector(motion, center, x_phase_deg, lateral_amplitude_m, lateral_phase_deg),
+                     pp, Rp, vp, wp, ap, alp)
     return PlateState(pp, Rp, vp, wp, ap, alp)
 
 

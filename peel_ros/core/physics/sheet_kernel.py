@@ -59,7 +59,9 @@ CONTACT_MODES = {"node": CONTACT_NODE, "lowest_point": CONTACT_LOWEST_POINT_AT_N
 # S_PHASE_X: extra phase of X(t) relative to Theta(t) (0 in eqs. (10)-(11); actuation effects shift it)
 # S_RES_DT: sample period (s) of a plate residual table (kernel mode 2: the sinusoid plus the measured plate's
 # motion beyond it, rows (Theta, Theta', Theta'', X, X', X'') at t = k S_RES_DT, 0 outside the table)
-(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_PHASE_X, S_RES_DT, S_N) = range(11)
+# S_BY, S_PHASE_Y: a lateral plate motion Y(t) = S_BY e(t) sin(omega_p t + phase + S_PHASE_Y) beside eqs.
+# (10)-(11) (0 in the paper; the bar's lateral sway), in phase with -Theta(t) at S_PHASE_Y = 0
+(S_A, S_B, S_W, S_RAMP, S_PHASE, S_PX, S_PY, S_PZ, S_PHASE_X, S_RES_DT, S_BY, S_PHASE_Y, S_N) = range(13)
 
 
 @nb.njit(cache=True, fastmath=FASTMATH)
@@ -91,8 +93,9 @@ def _envelope(t, ramp):
 def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
     """Plate pose, twist and its derivative at time t for eqs. (10)-(11) with an amplitude ramp.
 
-    The plate frame's origin is its top-surface centre at (PX + X(t), PY, PZ); it rotates by Theta(t) about
-    the world x axis (the bar axis lies in the top surface, REP 103 right-handed)."""
+    The plate frame's origin is its top-surface centre at (PX + X(t), PY + Y(t), PZ); it rotates by Theta(t)
+    about the world x axis (the bar axis lies in the top surface, REP 103 right-handed). Y(t) = 0 in the paper
+    (S_BY = 0); a lateral sway of the bar sets it."""
     e, de, dde = _envelope(t, sp[S_RAMP])
     ph = sp[S_W] * t + sp[S_PHASE]
     s = math.sin(ph)
@@ -110,6 +113,16 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
     pp[0] = sp[S_PX] + X
     pp[1] = sp[S_PY]
     pp[2] = sp[S_PZ]
+    Y = 0.0
+    dY = 0.0
+    ddY = 0.0
+    if sp[S_BY] != 0.0:
+        s = math.sin(ph + sp[S_PHASE_Y])
+        c = math.cos(ph + sp[S_PHASE_Y])
+        Y = sp[S_BY] * e * s
+        dY = sp[S_BY] * (de * s + e * w * c)
+        ddY = sp[S_BY] * (dde * s + 2.0 * de * w * c - e * w * w * s)
+        pp[1] = sp[S_PY] + Y
     ct = math.cos(th)
     st = math.sin(th)
     Rp[0, 0] = 1.0
@@ -122,13 +135,13 @@ def sinusoid_plate(t, sp, pp, Rp, vp, wp, ap, alp):
     Rp[2, 1] = st
     Rp[2, 2] = ct
     vp[0] = dX
-    vp[1] = 0.0
+    vp[1] = dY
     vp[2] = 0.0
     wp[0] = dth
     wp[1] = 0.0
     wp[2] = 0.0
     ap[0] = ddX
-    ap[1] = 0.0
+    ap[1] = ddY
     ap[2] = 0.0
     alp[0] = ddth
     alp[1] = 0.0
