@@ -51,11 +51,12 @@ compliance_grid_hz: [32.0, 22.0]           # torsional natural frequency of bar 
 compliance_damping_ratio: 0.1              # lightly damped form (bare aluminium bar)
 compliance_damped_ratio: 0.4               # well-damped form (bolted joints, rubber-lined mount)
 # the bar's lateral sway: the plate's mass sits h above the bar's axis, so Theta'' pushes it sideways and the
-# bar's lateral mode (f_s) answers: Y = -h Theta r^2 / (1 - r^2 + 2 i zeta r). A cantilevered aluminium bar of
-# 15-25 mm over 0.3-0.6 m with a 0.1-0.2 kg plate: f_s 20-50 Hz; h (plate and mount above the axis) 10-30 mm.
-# Scanned: the gain at 10 Hz, h (10 Hz / f_s)^2 = 0.4-7.5 mm over that range; f_s fixed at 35 Hz for the shape
-sway_gain_grid_mm: [2.5, 8.0]
-sway_frequency_hz: 35.0
+# bar's lateral mode (f_s) answers: Y = -h Theta r^2 / (1 - r^2 + 2 i zeta r), r = omega_p / (2 pi f_s). A
+# cantilevered aluminium bar of 15-25 mm over 0.3-1 m with a 0.1-0.2 kg plate: f_s ~8-50 Hz. Scanned: f_s
+# (infinite = the paper, 30, 16 Hz); h fixed at 20 mm (plate and mount above the axis, 10-30 mm): below
+# the resonance the object feels h r^2, so another h reads as another f_s
+sway_grid_hz: [30.0, 16.0]
+sway_lever_mm: 20.0
 fine_points: 41
 min_vision_samples: 30
 min_joint_samples: 200

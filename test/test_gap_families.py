@@ -279,12 +279,14 @@ def test_sway_mode_is_a_base_excited_resonance():
     assert abs(at) == pytest.approx(1 / (2 * z)) and math.degrees(np.angle(at)) == pytest.approx(-90.0)
     hi = E.sway_H(2 * math.pi * 3500.0, 35.0, z)
     assert hi.real == pytest.approx(-1.0, abs=1e-3)
-    # the scanned gain is the quasi-static part at 10 Hz: the plate's Y amplitude per rad of Theta there
+    # the scan's node u = (10 Hz / f_s)^2 at the form's lever: Y amplitude h |H_s| Theta, Theta and X untouched
     p0 = E.Plate(10.0, 3.0, 0.0)
-    gain = 3.0
-    p = E.apply_plate_effect("sway", gain, p0, 2 * math.pi * 10.0, CFG)
-    r = 10.0 / CFG.sway_frequency_hz
-    assert p.lateral_amplitude_mm == pytest.approx(gain * math.radians(10.0) / math.hypot(1 - r * r, 2 * z * r))
+    f_s = 20.0
+    p = E.apply_plate_effect("sway", (10.0 / f_s) ** 2, p0, 2 * math.pi * 12.0, CFG)
+    r = 12.0 / f_s
+    assert p.lateral_amplitude_mm == pytest.approx(CFG.sway_lever_mm * math.radians(10.0) * r * r
+                                                   / math.hypot(1 - r * r, 2 * z * r))
+    assert p.lateral_phase_deg == pytest.approx(-math.degrees(math.atan2(2 * z * r, 1 - r * r)))
     assert (p.amplitude_deg, p.linear_amplitude_mm, p.x_phase_deg) == (10.0, 3.0, 0.0)
     assert not p.close_to(p0, 0.01, 1.0) and E.apply_plate_effect("sway", 0.0, p0, 60.0, CFG) == p0
 
@@ -336,11 +338,12 @@ def test_effects_file_carries_the_sway_form_into_the_simulation():
 
     rep = {"verdict": {"stages": {"actuation": {"effect": "none"}, "sensing": {"effect": "none"},
                                   "object_dynamics": {"effect": "plate_compliance"}}}}
-    ef2 = effects_from_report(rep, {"object_dynamics": (2.0, CFG, "sway")})
+    ef2 = effects_from_report(rep, {"object_dynamics": (0.3, CFG, "sway")})
+    assert ef2.object_dynamics.get("f_n_hz") == pytest.approx(10.0 / math.sqrt(0.3), rel=1e-3)  # file rounding
     _, fx2 = ef2.for_simulation(m, ARM)
-    p = E.apply_plate_effect("sway", 2.0, E.Plate(12.0, 3.0, 0.0), m.omega_p_rad_s, CFG)
-    assert fx2.lateral_amplitude_m * 1e3 == pytest.approx(p.lateral_amplitude_mm)
-    assert fx2.lateral_phase_deg == pytest.approx(p.lateral_phase_deg)
+    p = E.apply_plate_effect("sway", 0.3, E.Plate(12.0, 3.0, 0.0), m.omega_p_rad_s, CFG)
+    assert fx2.lateral_amplitude_m * 1e3 == pytest.approx(p.lateral_amplitude_mm, rel=3e-3)
+    assert fx2.lateral_phase_deg == pytest.approx(p.lateral_phase_deg, rel=3e-3)
     d["object_dynamics"]["parameters"]["lever_mm"] = 500.0
     with pytest.raises(ConfigError, match="lever_mm"):
         parse_effects(d)

@@ -55,8 +55,8 @@ class GapConfig:
     compliance_grid_hz: tuple[float, ...] = (32.0, 22.0)
     compliance_damping_ratio: float = 0.1
     compliance_damped_ratio: float = 0.4
-    sway_gain_grid_mm: tuple[float, ...] = (2.5, 8.0)  # the bar's lateral sway: gain at 10 Hz, h (10 Hz / f_s)^2
-    sway_frequency_hz: float = 35.0      # its lateral natural frequency (damping: compliance_damping_ratio)
+    sway_grid_hz: tuple[float, ...] = (30.0, 16.0)  # the bar's lateral sway: its natural frequency f_s
+    sway_lever_mm: float = 20.0          # the plate's mass above the bar's axis (damping: compliance_damping_ratio)
     fine_points: int = 41                # interpolation points between grid nodes for the 1-D fit
     # --- bag checks -------------------------------------------------------------------------------------------
     min_vision_samples: int = 30
@@ -87,7 +87,7 @@ class GapConfig:
                        "floor_sensing_mm", "floor_sensing_omega_deg_s", "significant_gap", "run_significant_z",
                        "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
                        "compliance_damping_ratio", "compliance_damped_ratio", "adhesion_range_mm",
-                       "adhesion_load_range_mm", "film_range_mm", "sway_frequency_hz",
+                       "adhesion_load_range_mm", "film_range_mm", "sway_lever_mm",
                        "max_sinusoid_residual", "max_relative_phase_deg", "max_plate_harmonic_accel",
                        "plate_residual_cutoff_hz")
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", "floor_structural_factor",
@@ -100,7 +100,7 @@ class GapConfig:
         check(isinstance(self.seeds, int) and self.seeds >= 2, "GapConfig.seeds", "must be an integer >= 2")
         check(self.min_reduction < 1.0, "GapConfig.min_reduction", "must be < 1")
         for n in ("adhesion_grid_n", "air_drag_grid_n_s_per_m", "film_grid_n_s_per_m", "viscous_grid_n_s_per_m", "compliance_grid_hz",
-                  "stribeck_grid_m_s", "sway_gain_grid_mm"):
+                  "stribeck_grid_m_s", "sway_grid_hz"):
             g = getattr(self, n)
             check(len(g) >= 1 and all(v > 0 for v in g), f"GapConfig.{n}", "needs >= 1 positive value")
         check(all(v > 0 and v != 1.0 for v in self.parameter_check_k_b_scales),

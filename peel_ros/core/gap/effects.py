@@ -71,7 +71,7 @@ class Plate:
 
 def grid(cfg, name: str) -> tuple[float, ...]:
     """Strength nodes u of a grid effect or form (0 = the paper's model first). Compliance: u = (10 Hz / f_c)^2;
-    sway: u = the lateral gain at 10 Hz (mm per rad of Theta); Stribeck: u = the Stribeck velocity (m/s)."""
+    sway: u = (10 Hz / f_s)^2 too; Stribeck: u = the Stribeck velocity (m/s)."""
     if name in ("adhesion", "adhesion_range", "adhesion_load"):
         g = cfg.adhesion_grid_n
     elif name == "air_drag":
@@ -85,7 +85,7 @@ def grid(cfg, name: str) -> tuple[float, ...]:
     elif name in ("plate_compliance", "compliance", "compliance_damped", "bending"):
         g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.compliance_grid_hz)
     elif name == "sway":
-        g = cfg.sway_gain_grid_mm
+        g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.sway_grid_hz)
     else:
         raise KeyError(name)
     return (0.0,) + tuple(sorted(g))
@@ -129,11 +129,6 @@ def sway_H(omega: float, f_s_hz: float, zeta: float) -> complex:
     return r * r / complex(1.0 - r * r, 2.0 * zeta * r)
 
 
-def sway_lever_mm(gain_mm: float, f_s_hz: float) -> float:
-    """The lever h (mm) of a sway of lateral gain ``gain_mm`` at 10 Hz (the gain's quasi-static part, h r^2)."""
-    return gain_mm * (f_s_hz / COMPLIANCE_REF_HZ) ** 2
-
-
 def sway_plate(plate: Plate, omega: float, lever_mm: float, f_s_hz: float, zeta: float) -> Plate:
     """The plate with the bar's lateral sway: Y = -h Theta H_s (sway_H), from the plate's own Theta amplitude."""
     H = sway_H(omega, f_s_hz, zeta) * lever_mm * math.radians(plate.amplitude_deg)
@@ -143,11 +138,11 @@ def sway_plate(plate: Plate, omega: float, lever_mm: float, f_s_hz: float, zeta:
 def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> Plate:
     """The plate the object sees under a plate-side object-stage effect: a torsional resonance on Theta
     (plate_compliance / compliance / compliance_damped), a bending mode on X (bending), or the bar's lateral
-    sway along Y (sway: u = its gain at 10 Hz, mm per rad; resonance at cfg.sway_frequency_hz)."""
+    sway along Y (sway: u = (10 Hz / f_s)^2, the lever cfg.sway_lever_mm)."""
     if name not in ("plate_compliance", "compliance", "compliance_damped", "bending", "sway") or u <= 0:
         return plate
     if name == "sway":
-        return sway_plate(plate, omega, sway_lever_mm(u, cfg.sway_frequency_hz), cfg.sway_frequency_hz,
+        return sway_plate(plate, omega, cfg.sway_lever_mm, COMPLIANCE_REF_HZ / math.sqrt(u),
                           cfg.compliance_damping_ratio)
     H = compliance_H(omega, u, form_damping(cfg, name))
     # the mode acts on the fundamental; a measured residual is kept as it is
@@ -161,8 +156,8 @@ def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> 
 def params_of(name: str, u, form: str | None = None, cfg=None) -> dict:
     """Human-readable fitted parameters."""
     if name == "plate_compliance" and form == "sway":
-        return {"gain_10hz_mm_per_rad": u, "lever_mm": sway_lever_mm(u, cfg.sway_frequency_hz) if cfg else None,
-                "natural_frequency_hz": cfg.sway_frequency_hz if cfg else None}
+        return {"natural_frequency_hz": (COMPLIANCE_REF_HZ / math.sqrt(u)) if u > 0 else None,
+                "lever_mm": cfg.sway_lever_mm if cfg is not None else None, "damping_ratio": None}
     if name == "adhesion":
         return {"adhesion_n_per_tile": u}
     if name == "air_drag":

@@ -351,9 +351,9 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
         elif form == "stribeck":
             params = (("stribeck_velocity_mm_s", u * 1e3),)
         elif form == "sway":
-            from peel_ros.core.gap.effects import sway_lever_mm
+            from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ
 
-            params = (("lever_mm", sway_lever_mm(u, cfg.sway_frequency_hz)), ("f_n_hz", cfg.sway_frequency_hz),
+            params = (("lever_mm", cfg.sway_lever_mm), ("f_n_hz", COMPLIANCE_REF_HZ / math.sqrt(u)),
                       ("damping_ratio", cfg.compliance_damping_ratio))
         else:
             from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ, form_damping

@@ -1093,38 +1093,25 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             out["jitter"] = dict(value=sg * 1e3, uncertainty=us, unit="ms (SD)", identifiable=bool(oks),
                                  fitted_value=sg * 1e3, note="" if oks else "bootstrap SD exceeds half the value")
         return out
-    if name == "plate_compliance" and form == "sway":
-        fs = cfg.sway_frequency_hz if cfg is not None else None
-        b = np.array(boot, float) if boot else np.zeros(0)
-        unc = float(b.std()) if len(b) > 1 else None
-        ok = val > 0 and unc is not None and unc < 0.5 * val
-        lev = E.sway_lever_mm(val, fs) if fs else None
-        return {"gain_10hz": dict(value=val, uncertainty=unc, unit="mm/rad", identifiable=bool(ok), fitted_value=val,
-                                  note="" if ok else ("zero: the paper's model" if val <= 0 else
-                                                      "bootstrap SD exceeds half the value")),
-                "lever": dict(value=lev, uncertainty=(unc * lev / val if (unc is not None and val > 0) else None),
-                              unit="mm", identifiable=bool(ok), fitted_value=lev,
-                              note="the plate's mass above the bar's axis, at the form's f_n"),
-                "f_n": dict(value=fs, uncertainty=None, unit="Hz", identifiable=False, fitted_value=fs,
-                            note="fixed by the form (the runs' gains set the lever at this f_n)"),
-                "damping_ratio": dict(value=cfg.compliance_damping_ratio if cfg is not None else None,
-                                      uncertainty=None, unit="1", identifiable=False,
-                                      fitted_value=cfg.compliance_damping_ratio if cfg is not None else None,
-                                      note="fixed by the form"),
-                "mode": dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
-                             note="lateral sway of the bar (Y), driven by the angular acceleration")}
     if name == "plate_compliance":
         f = E.COMPLIANCE_REF_HZ / math.sqrt(val) if val > 0 else None
         fb = [E.COMPLIANCE_REF_HZ / math.sqrt(u) for u in boot if u > 0]
         unc = float(np.std(fb)) if len(fb) > 1 else None
         z = E.form_damping(cfg, form or "compliance") if cfg is not None else None
-        return {"f_n": dict(value=f, uncertainty=unc, unit="Hz", identifiable=f is not None, fitted_value=f,
-                            note="" if f is not None else "no compliance fitted"),
-                "damping_ratio": dict(value=z, uncertainty=None, unit="1", identifiable=False, fitted_value=z,
-                                      note="fixed by the form (chosen among the forms, not fitted continuously)"),
-                "mode": dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
-                             note="bending, driven by the linear acceleration (X)" if form == "bending" else
-                             "torsional, driven by the angular acceleration (Theta)")}
+        out = {"f_n": dict(value=f, uncertainty=unc, unit="Hz", identifiable=f is not None, fitted_value=f,
+                           note="" if f is not None else "no compliance fitted")}
+        if form == "sway":
+            lev = cfg.sway_lever_mm if cfg is not None else None
+            out["lever"] = dict(value=lev, uncertainty=None, unit="mm", identifiable=False, fitted_value=lev,
+                                note="fixed by the form: below the resonance the runs see h / f_n^2, so another "
+                                     "lever reads as another f_n")
+        out["damping_ratio"] = dict(value=z, uncertainty=None, unit="1", identifiable=False, fitted_value=z,
+                                    note="fixed by the form (chosen among the forms, not fitted continuously)")
+        out["mode"] = dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
+                           note="bending, driven by the linear acceleration (X)" if form == "bending" else
+                           "lateral sway of the bar (Y), driven by the angular acceleration" if form == "sway" else
+                           "torsional, driven by the angular acceleration (Theta)")
+        return out
     if form == "stribeck":
         b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
         unc = float(b.std()) if len(b) > 1 else None

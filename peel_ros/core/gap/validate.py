@@ -409,8 +409,9 @@ DECISION_FIELDS = frozenset({
     "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics",
     "object_improvement_beside_actuation",
     # the parameter check's factors: each variant simulation is keyed by its own factor, so that changing them
-    # requests new simulations beside the cached ones and changes none of them
-    "parameter_check_k_b_scales"})
+    # requests new simulations beside the cached ones and changes none of them; the same holds for the sway
+    # form's frequencies and lever (each swaying plate is keyed by its own lateral amplitude and phase)
+    "parameter_check_k_b_scales", "sway_grid_hz", "sway_lever_mm"})
 
 
 def _source_digest(*objs) -> str:
