@@ -180,11 +180,11 @@ class EffectsFile:
         fx = replace(self.sheet_effects(), x_phase_deg=xph)
         o = self.object_dynamics
         if o is not None and o.form == "sway":   # the bar's lateral sway moves the plate along Y
-            from peel_ros.core.gap.effects import sway_H
+            from peel_ros.core.gap.effects import Plate, sway_plate
 
-            H = sway_H(m.omega_p_rad_s, o.get("f_n_hz"), o.get("damping_ratio")) * o.get("lever_mm") * 1e-3 \
-                * math.radians(m.amplitude_deg)
-            fx = replace(fx, lateral_amplitude_m=abs(H), lateral_phase_deg=math.degrees(math.atan2(H.imag, H.real)))
+            p = sway_plate(Plate(m.amplitude_deg, m.linear_amplitude_mm, xph), m.omega_p_rad_s, o.get("lever_mm"),
+                           o.get("f_n_hz"), o.get("damping_ratio"))
+            fx = replace(fx, lateral_amplitude_m=p.lateral_amplitude_mm * 1e-3, lateral_phase_deg=p.lateral_phase_deg)
         return m, fx
 
 

@@ -86,7 +86,9 @@ def run_task(task: Task) -> dict:
     row = r.to_json()
     if seen is not None:  # the plate motion the object saw
         row.update(effects=ef.names(), effects_amplitude_deg=seen.amplitude_deg,
-                   effects_linear_amplitude_mm=seen.linear_amplitude_mm, effects_x_phase_deg=fx.x_phase_deg)
+                   effects_linear_amplitude_mm=seen.linear_amplitude_mm, effects_x_phase_deg=fx.x_phase_deg,
+                   effects_lateral_amplitude_mm=fx.lateral_amplitude_m * 1e3,
+                   effects_lateral_phase_deg=fx.lateral_phase_deg)
     # flat columns for the CSV: per-cycle lists summarised, the failure kinds one column each
     times = row.pop("failure_times_s")
     for k in FAILURE_KINDS:
