@@ -68,6 +68,12 @@ class Plate:
                 and abs(self.linear_amplitude_mm - o.linear_amplitude_mm) <= amp_frac * max(o.linear_amplitude_mm, 1e-3) + 1e-4
                 and abs(self.x_phase_deg - o.x_phase_deg) <= phase_deg)
 
+    def sheet_effects(self, fx: SheetEffects) -> SheetEffects:
+        """The kernel's ``fx`` carrying this plate's X phase and lateral motion (Theta and X amplitudes go into
+        the PlateMotion)."""
+        return replace(fx, x_phase_deg=self.x_phase_deg, lateral_amplitude_m=self.lateral_amplitude_mm * 1e-3,
+                       lateral_phase_deg=self.lateral_phase_deg)
+
 
 def grid(cfg, name: str) -> tuple[float, ...]:
     """Strength nodes u of a grid effect or form (0 = the paper's model first). Compliance: u = (10 Hz / f_c)^2;
@@ -139,7 +145,7 @@ def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> 
     """The plate the object sees under a plate-side object-stage effect: a torsional resonance on Theta
     (plate_compliance / compliance / compliance_damped), a bending mode on X (bending), or the bar's lateral
     sway along Y (sway: u = (10 Hz / f_s)^2, the lever cfg.sway_lever_mm)."""
-    if name not in ("plate_compliance", "compliance", "compliance_damped", "bending", "sway") or u <= 0:
+    if (name != "plate_compliance" and FORM_EFFECT.get(name) != "plate_compliance") or u <= 0:
         return plate
     if name == "sway":
         return sway_plate(plate, omega, cfg.sway_lever_mm, COMPLIANCE_REF_HZ / math.sqrt(u),

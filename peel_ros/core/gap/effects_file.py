@@ -176,16 +176,14 @@ class EffectsFile:
     def for_simulation(self, motion, arm):
         """(PlateMotion, SheetEffects) for core.physics.simulation.simulate: the object's truth (the sensing effect only
         changes what a camera would see, not the object)."""
+        from peel_ros.core.gap.effects import Plate, sway_plate
+
         m, xph = self.plate_motion(motion, arm)
-        fx = replace(self.sheet_effects(), x_phase_deg=xph)
+        p = Plate(m.amplitude_deg, m.linear_amplitude_mm, xph)
         o = self.object_dynamics
         if o is not None and o.form == "sway":   # the bar's lateral sway moves the plate along Y
-            from peel_ros.core.gap.effects import Plate, sway_plate
-
-            p = sway_plate(Plate(m.amplitude_deg, m.linear_amplitude_mm, xph), m.omega_p_rad_s, o.get("lever_mm"),
-                           o.get("f_n_hz"), o.get("damping_ratio"))
-            fx = replace(fx, lateral_amplitude_m=p.lateral_amplitude_mm * 1e-3, lateral_phase_deg=p.lateral_phase_deg)
-        return m, fx
+            p = sway_plate(p, m.omega_p_rad_s, o.get("lever_mm"), o.get("f_n_hz"), o.get("damping_ratio"))
+        return m, p.sheet_effects(self.sheet_effects())
 
 
 def parse_effects(data, where: str = "effects") -> EffectsFile:

@@ -68,9 +68,7 @@ def sim_worker(task: SimTask) -> dict:
                     seed=task.seed, contact_point=task.contact)
     m = PlateMotion(amplitude_deg=task.plate.amplitude_deg, linear_amplitude_mm=task.plate.linear_amplitude_mm,
                     omega_p_rad_s=task.omega, ramp_s=task.ramp_s)
-    fx = replace(task.effects, x_phase_deg=task.plate.x_phase_deg,
-                 lateral_amplitude_m=task.plate.lateral_amplitude_mm * 1e-3,
-                 lateral_phase_deg=task.plate.lateral_phase_deg)
+    fx = task.plate.sheet_effects(task.effects)
     r = simulate(task.obj, m, sim, seed=task.seed, omega_n_rad_s=cfg.omega_n_rad_s, record=True, effects=fx,
                  plate_residual=task.plate.residual)
     if r.failure == "diverged" or len(r.samples.get("t", ())) < 10:
