@@ -53,10 +53,12 @@ compliance_damped_ratio: 0.4               # well-damped form (bolted joints, ru
 # the bar's lateral sway: the plate's mass sits h above the bar's axis, so Theta'' pushes it sideways and the
 # bar's lateral mode (f_s) answers: Y = -h Theta r^2 / (1 - r^2 + 2 i zeta r), r = omega_p / (2 pi f_s). A
 # cantilevered aluminium bar of 15-25 mm over 0.3-1 m with a 0.1-0.2 kg plate: f_s ~8-50 Hz. Scanned: f_s
-# (infinite = the paper, 30, 16 Hz); h fixed at 20 mm (plate and mount above the axis, 10-30 mm): below
-# the resonance the object feels h r^2, so another h reads as another f_s
+# (infinite = the paper, 30, 16 Hz) in two forms, h 20 mm (a plate clamped on the bar: its surface and the
+# object 10-30 mm above the axis) and h 40 mm (a plate on a hub: 30-50 mm); well below the resonance the
+# object feels h r^2, near it (runs at 8-14 Hz against f_s 16 Hz) the two differ in phase and gain
 sway_grid_hz: [30.0, 16.0]
 sway_lever_mm: 20.0
+sway_high_lever_mm: 40.0
 fine_points: 41
 min_vision_samples: 30
 min_joint_samples: 200

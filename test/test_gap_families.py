@@ -282,13 +282,17 @@ def test_sway_mode_is_a_base_excited_resonance():
     # the scan's node u = (10 Hz / f_s)^2 at the form's lever: Y amplitude h |H_s| Theta, Theta and X untouched
     p0 = E.Plate(10.0, 3.0, 0.0)
     f_s = 20.0
-    p = E.apply_plate_effect("sway", (10.0 / f_s) ** 2, p0, 2 * math.pi * 12.0, CFG)
     r = 12.0 / f_s
-    assert p.lateral_amplitude_mm == pytest.approx(CFG.sway_lever_mm * math.radians(10.0) * r * r
-                                                   / math.hypot(1 - r * r, 2 * z * r))
-    assert p.lateral_phase_deg == pytest.approx(-math.degrees(math.atan2(2 * z * r, 1 - r * r)))
-    assert (p.amplitude_deg, p.linear_amplitude_mm, p.x_phase_deg) == (10.0, 3.0, 0.0)
-    assert not p.close_to(p0, 0.01, 1.0) and E.apply_plate_effect("sway", 0.0, p0, 60.0, CFG) == p0
+    assert (CFG.sway_lever_mm, CFG.sway_high_lever_mm) == (20.0, 40.0)
+    for form, lever in (("sway", CFG.sway_lever_mm), ("sway_high", CFG.sway_high_lever_mm)):
+        p = E.apply_plate_effect(form, (10.0 / f_s) ** 2, p0, 2 * math.pi * 12.0, CFG)
+        assert p.lateral_amplitude_mm == pytest.approx(lever * math.radians(10.0) * r * r
+                                                       / math.hypot(1 - r * r, 2 * z * r))
+        assert p.lateral_phase_deg == pytest.approx(-math.degrees(math.atan2(2 * z * r, 1 - r * r)))
+        assert (p.amplitude_deg, p.linear_amplitude_mm, p.x_phase_deg) == (10.0, 3.0, 0.0)
+        assert not p.close_to(p0, 0.01, 1.0) and E.apply_plate_effect(form, 0.0, p0, 60.0, CFG) == p0
+        assert E.grid(CFG, form) == (0.0, (10.0 / 30.0) ** 2, (10.0 / 16.0) ** 2)
+        assert E.params_of("plate_compliance", 0.25, form, CFG)["lever_mm"] == lever
 
 
 def test_lateral_plate_motion_in_the_kernel_is_consistent_and_off_by_default():
@@ -344,6 +348,12 @@ def test_effects_file_carries_the_sway_form_into_the_simulation():
     p = E.apply_plate_effect("sway", 0.3, E.Plate(12.0, 3.0, 0.0), m.omega_p_rad_s, CFG)
     assert fx2.lateral_amplitude_m * 1e3 == pytest.approx(p.lateral_amplitude_mm, rel=3e-3)
     assert fx2.lateral_phase_deg == pytest.approx(p.lateral_phase_deg, rel=3e-3)
+    # the hub-mounted form carries its own lever into the file and the simulation
+    ef3 = effects_from_report(rep, {"object_dynamics": (0.3, CFG, "sway_high")})
+    assert ef3.object_dynamics.form == "sway_high" and ef3.object_dynamics.get("lever_mm") == 40.0
+    assert parse_effects(effects_to_dict(ef3)) == ef3
+    _, fx3 = ef3.for_simulation(m, ARM)
+    assert fx3.lateral_amplitude_m == pytest.approx(2 * fx2.lateral_amplitude_m, rel=1e-9)
     d["object_dynamics"]["parameters"]["lever_mm"] = 500.0
     with pytest.raises(ConfigError, match="lever_mm"):
         parse_effects(d)

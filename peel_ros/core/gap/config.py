@@ -57,6 +57,7 @@ class GapConfig:
     compliance_damped_ratio: float = 0.4
     sway_grid_hz: tuple[float, ...] = (30.0, 16.0)  # the bar's lateral sway: its natural frequency f_s
     sway_lever_mm: float = 20.0          # the plate's mass above the bar's axis (damping: compliance_damping_ratio)
+    sway_high_lever_mm: float = 40.0     # the same, for a plate on a hub (the sway_high form)
     fine_points: int = 41                # interpolation points between grid nodes for the 1-D fit
     # --- bag checks -------------------------------------------------------------------------------------------
     min_vision_samples: int = 30
@@ -87,7 +88,7 @@ class GapConfig:
                        "floor_sensing_mm", "floor_sensing_omega_deg_s", "significant_gap", "run_significant_z",
                        "min_reduction", "min_heldout_improvement", "max_after_factor", "ambiguity_se", "snap_amplitude_frac", "snap_phase_deg",
                        "compliance_damping_ratio", "compliance_damped_ratio", "adhesion_range_mm",
-                       "adhesion_load_range_mm", "film_range_mm", "sway_lever_mm",
+                       "adhesion_load_range_mm", "film_range_mm", "sway_lever_mm", "sway_high_lever_mm",
                        "max_sinusoid_residual", "max_relative_phase_deg", "max_plate_harmonic_accel",
                        "plate_residual_cutoff_hz")
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", "floor_structural_factor",

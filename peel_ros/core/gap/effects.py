@@ -37,14 +37,21 @@ COMPLIANCE_REF_HZ = 10.0
 #   viscous_friction: kinetic friction + c * slip speed ("viscous"), or a Stribeck fall from mu_s to mu_k
 #   plate_compliance: torsional resonance of bar + plate driven by the angular acceleration, lightly or well
 #   damped, a bending mode driven by the linear acceleration (X), or the bar's lateral sway driven by the
-#   angular acceleration of the plate's mass above the bar's axis (moves the plate along Y)
+#   angular acceleration of the plate's mass above the bar's axis (moves the plate along Y), with the plate's mass
+#   low (sway) or high (sway_high) above the axis
 #   adhesion: ... or a pull that loads the contact while it touches (friction on weight + pull, Derjaguin)
 #   air_drag: still air on each tile's normal velocity ("air_drag"), or the film squeezed between sheet and plate,
 #   resisting the plate-relative normal velocity within ~0.1 mm of the plate ("film")
 FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "air_drag": ("air_drag", "film"),
          "viscous_friction": ("viscous", "stribeck"),
-         "plate_compliance": ("compliance", "compliance_damped", "bending", "sway")}
+         "plate_compliance": ("compliance", "compliance_damped", "bending", "sway", "sway_high")}
 FORM_EFFECT = {f: e for e, fs in FORMS.items() for f in fs}
+SWAY_FORMS = ("sway", "sway_high")
+
+
+def sway_lever_mm(cfg, form: str) -> float:
+    """The lever h of a sway form: the plate's mass above the bar's axis (mm)."""
+    return cfg.sway_lever_mm if form == "sway" else cfg.sway_high_lever_mm
 
 
 @dataclass(frozen=True)
@@ -90,7 +97,7 @@ def grid(cfg, name: str) -> tuple[float, ...]:
         g = cfg.stribeck_grid_m_s
     elif name in ("plate_compliance", "compliance", "compliance_damped", "bending"):
         g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.compliance_grid_hz)
-    elif name == "sway":
+    elif name in SWAY_FORMS:
         g = tuple((COMPLIANCE_REF_HZ / f) ** 2 for f in cfg.sway_grid_hz)
     else:
         raise KeyError(name)
@@ -144,11 +151,11 @@ def sway_plate(plate: Plate, omega: float, lever_mm: float, f_s_hz: float, zeta:
 def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> Plate:
     """The plate the object sees under a plate-side object-stage effect: a torsional resonance on Theta
     (plate_compliance / compliance / compliance_damped), a bending mode on X (bending), or the bar's lateral
-    sway along Y (sway: u = (10 Hz / f_s)^2, the lever cfg.sway_lever_mm)."""
+    sway along Y (sway, sway_high: u = (10 Hz / f_s)^2, the lever sway_lever_mm)."""
     if (name != "plate_compliance" and FORM_EFFECT.get(name) != "plate_compliance") or u <= 0:
         return plate
-    if name == "sway":
-        return sway_plate(plate, omega, cfg.sway_lever_mm, COMPLIANCE_REF_HZ / math.sqrt(u),
+    if name in SWAY_FORMS:
+        return sway_plate(plate, omega, sway_lever_mm(cfg, name), COMPLIANCE_REF_HZ / math.sqrt(u),
                           cfg.compliance_damping_ratio)
     H = compliance_H(omega, u, form_damping(cfg, name))
     # the mode acts on the fundamental; a measured residual is kept as it is
@@ -161,9 +168,9 @@ def apply_plate_effect(name: str, u: float, plate: Plate, omega: float, cfg) -> 
 
 def params_of(name: str, u, form: str | None = None, cfg=None) -> dict:
     """Human-readable fitted parameters."""
-    if name == "plate_compliance" and form == "sway":
+    if name == "plate_compliance" and form in SWAY_FORMS:
         return {"natural_frequency_hz": (COMPLIANCE_REF_HZ / math.sqrt(u)) if u > 0 else None,
-                "lever_mm": cfg.sway_lever_mm if cfg is not None else None, "damping_ratio": None}
+                "lever_mm": sway_lever_mm(cfg, form) if cfg is not None else None, "damping_ratio": None}
     if name == "adhesion":
         return {"adhesion_n_per_tile": u}
     if name == "air_drag":

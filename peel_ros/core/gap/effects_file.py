@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from peel_ros.config import ConfigError
+from peel_ros.core.gap import effects as E
 from peel_ros.core.gap import sensing as SN
 from peel_ros.core.gap import servo as SV
 
@@ -32,10 +33,9 @@ FORM_PARAMS = {"adhesion": {"adhesion_mn_per_tile": (0.0, 50.0)},
                "compliance_damped": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
                "bending": {"f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
                # the bar's lateral sway: the plate's mass 0-200 mm above the bar's axis
-               "sway": {"lever_mm": (0.0, 200.0), "f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
-EFFECT_FORMS = {"adhesion": ("adhesion", "adhesion_range", "adhesion_load"), "air_drag": ("air_drag", "film"),
-                "viscous_friction": ("viscous", "stribeck"),
-                "plate_compliance": ("compliance", "compliance_damped", "bending", "sway")}
+               "sway": {"lever_mm": (0.0, 200.0), "f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)},
+               "sway_high": {"lever_mm": (0.0, 200.0), "f_n_hz": (2.0, 500.0), "damping_ratio": (0.01, 2.0)}}
+EFFECT_FORMS = E.FORMS
 OBJ_FORMS = {e: f[0] for e, f in EFFECT_FORMS.items()}
 DELAY_MS_MAX = {"actuation": 200.0, "sensing": 500.0}
 CAMERA_EARLY_MS_MAX = -30.0   # a stamp may be early by up to half an exposure + half a rolling readout
@@ -162,7 +162,7 @@ class EffectsFile:
         if self.actuation is not None:
             A, Bmm, xph = SV.plate_through_servo(arm, self.actuation.servo_model(), A, Bmm, motion.omega_p_rad_s)
         o = self.object_dynamics
-        if o is not None and o.effect == "plate_compliance" and o.form != "sway":
+        if o is not None and o.effect == "plate_compliance" and o.form not in E.SWAY_FORMS:
             r = motion.omega_p_rad_s / (2 * math.pi * o.get("f_n_hz"))
             Hc = 1.0 / complex(1.0 - r * r, 2.0 * o.get("damping_ratio") * r)
             if o.form == "bending":   # a bending mode moves X, not Theta
@@ -176,13 +176,11 @@ class EffectsFile:
     def for_simulation(self, motion, arm):
         """(PlateMotion, SheetEffects) for core.physics.simulation.simulate: the object's truth (the sensing effect only
         changes what a camera would see, not the object)."""
-        from peel_ros.core.gap.effects import Plate, sway_plate
-
         m, xph = self.plate_motion(motion, arm)
-        p = Plate(m.amplitude_deg, m.linear_amplitude_mm, xph)
+        p = E.Plate(m.amplitude_deg, m.linear_amplitude_mm, xph)
         o = self.object_dynamics
-        if o is not None and o.form == "sway":   # the bar's lateral sway moves the plate along Y
-            p = sway_plate(p, m.omega_p_rad_s, o.get("lever_mm"), o.get("f_n_hz"), o.get("damping_ratio"))
+        if o is not None and o.form in E.SWAY_FORMS:   # the bar's lateral sway moves the plate along Y
+            p = E.sway_plate(p, m.omega_p_rad_s, o.get("lever_mm"), o.get("f_n_hz"), o.get("damping_ratio"))
         return m, p.sheet_effects(self.sheet_effects())
 
 
@@ -348,15 +346,11 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
             params = (("viscous_n_s_per_m_per_tile", u),)
         elif form == "stribeck":
             params = (("stribeck_velocity_mm_s", u * 1e3),)
-        elif form == "sway":
-            from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ
-
-            params = (("lever_mm", cfg.sway_lever_mm), ("f_n_hz", COMPLIANCE_REF_HZ / math.sqrt(u)),
+        elif form in E.SWAY_FORMS:
+            params = (("lever_mm", E.sway_lever_mm(cfg, form)), ("f_n_hz", E.COMPLIANCE_REF_HZ / math.sqrt(u)),
                       ("damping_ratio", cfg.compliance_damping_ratio))
         else:
-            from peel_ros.core.gap.effects import COMPLIANCE_REF_HZ, form_damping
-
-            params = (("f_n_hz", COMPLIANCE_REF_HZ / math.sqrt(u)), ("damping_ratio", form_damping(cfg, form)))
+            params = (("f_n_hz", E.COMPLIANCE_REF_HZ / math.sqrt(u)), ("damping_ratio", E.form_damping(cfg, form)))
         obj = ObjectEffect(e, form, params)
     s = st["sensing"]
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:

@@ -1098,8 +1098,8 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         z = E.form_damping(cfg, form or "compliance") if cfg is not None else None
         out = {"f_n": dict(value=f, uncertainty=unc, unit="Hz", identifiable=f is not None, fitted_value=f,
                            note="" if f is not None else "no compliance fitted")}
-        if form == "sway":
-            lev = cfg.sway_lever_mm if cfg is not None else None
+        if form in E.SWAY_FORMS:
+            lev = E.sway_lever_mm(cfg, form) if cfg is not None else None
             out["lever"] = dict(value=lev, uncertainty=None, unit="mm", identifiable=False, fitted_value=lev,
                                 note="fixed by the form: below the resonance the runs see h / f_n^2, so another "
                                      "lever reads as another f_n")
@@ -1107,7 +1107,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
                                     note="fixed by the form (chosen among the forms, not fitted continuously)")
         out["mode"] = dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
                            note="bending, driven by the linear acceleration (X)" if form == "bending" else
-                           "lateral sway of the bar (Y), driven by the angular acceleration" if form == "sway" else
+                           "lateral sway of the bar (Y), driven by the angular acceleration" if form in E.SWAY_FORMS else
                            "torsional, driven by the angular acceleration (Theta)")
         return out
     if form == "stribeck":

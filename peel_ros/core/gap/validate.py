@@ -410,8 +410,8 @@ DECISION_FIELDS = frozenset({
     "object_improvement_beside_actuation",
     # the parameter check's factors: each variant simulation is keyed by its own factor, so that changing them
     # requests new simulations beside the cached ones and changes none of them; the same holds for the sway
-    # form's frequencies and lever (each swaying plate is keyed by its own lateral amplitude and phase)
-    "parameter_check_k_b_scales", "sway_grid_hz", "sway_lever_mm"})
+    # forms' frequencies and levers (each swaying plate is keyed by its own lateral amplitude and phase)
+    "parameter_check_k_b_scales", "sway_grid_hz", "sway_lever_mm", "sway_high_lever_mm"})
 
 
 def _source_digest(*objs) -> str:
