@@ -1648,10 +1648,234 @@ def test_fresh9_outside_forms_change_the_sheet_and_the_plate():
 def test_fresh9_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh9"
+    assert "fresh9" in SPLITS
     _check_split("fresh9", 9, {
         "velocity_filter_servo": ("actuation", "actuation"), "pi_velocity_servo": ("actuation", "actuation"),
         "pressure_adhesion": ("adhesion", "object_dynamics"), "grain_friction": ("friction", "object_dynamics"),
         "bar_sway": ("plate_compliance", "object_dynamics"), "resampled_pose": ("sensing", "sensing"),
         "viscous_sheet": ("outside", "object_dynamics"), "plate_vibration": ("outside", "object_dynamics")},
         np.random.default_rng(99))
+
+
+# ---- fresh10 --------------------------------------------------------------------------------------------------------
+
+def _pade_delay(d: float, n: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """The (n, n) Pade approximant of e^(-s d) (numerator, denominator in s; highest power first), from that of
+    e^(-x) with x = s d."""
+    from scipy.interpolate import pade
+
+    p, q = pade([(-1.0) ** k / math.factorial(k) for k in range(2 * n + 1)], n)
+    sc = d ** np.arange(n, -1, -1.0)
+    return np.asarray(p.coeffs) * sc, np.asarray(q.coeffs) * sc
+
+
+def test_fresh10_actuation_forms_match_their_physics():
+    t = -0.1 + np.arange(int(1.0 / 2.5e-5) + 1) * 2.5e-5
+    dt = 2.5e-5
+    w = 2 * math.pi * 11
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), [0.01, 0.02, 0.01, 0.2])
+    # the ZV shaper: its impulses sum to 1 and cancel the residual vibration of the mode it is tuned to
+    p = dict(f_s_hz=[30.0, 45.0], zeta_s=[0.05, 0.09], tau_s=[2e-3, 1.2e-3])
+    for g in (0, 1):
+        a1, a2, td = RE.zv_shaper(p["f_s_hz"][g], p["zeta_s"][g])
+        assert a1 + a2 == pytest.approx(1.0) and a2 < a1
+        step = (t >= 0).astype(float)
+        shaped = a1 * step + a2 * (t >= td)
+        late = t > td + 0.002
+        y_raw = RE._mode2(step, p["f_s_hz"][g], p["zeta_s"][g], dt)
+        y_zv = RE._mode2(shaped, p["f_s_hz"][g], p["zeta_s"][g], dt)
+        assert np.max(np.abs(y_zv[late] - 1)) < 0.02 * np.max(np.abs(y_raw[late] - 1))
+    out = RE.actuate("zv_shaper_servo", p, t, cmd)
+    for j, g in ((0, 0), (3, 1)):
+        a1, a2, td = RE.zv_shaper(p["f_s_hz"][g], p["zeta_s"][g])
+        want = (a1 + a2 * np.exp(-1j * w * td)) / (1 + 1j * w * p["tau_s"][g])
+        assert abs(_ratio(t, out[:, j], cmd(t)[:, j], w, 0.5) - want) < 2e-3
+        assert abs(RE.zv_shaper_H(w, p["f_s_hz"][g], p["zeta_s"][g], p["tau_s"][g]) - want) < 1e-12
+    # the delayed host loop against its delay-differential equation's response, and without the delay the
+    # velocity-feed-forward cascade (k_ff = 1, tau = 1 / k_p)
+    p = dict(k_p=[40.0, 60.0], delay_s=0.004, f_v_hz=[90.0, 70.0])
+    out = RE.actuate("delayed_feedback_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        kp, wv, s = p["k_p"][g], 2 * math.pi * p["f_v_hz"][g], 1j * w
+        want = wv * (s + kp) / (s * (s + wv) + wv * kp * np.exp(-s * p["delay_s"]))
+        assert abs(_ratio(t, out[:, j], cmd(t)[:, j], w, 0.5) - want) < 3e-3
+        assert abs(RE.delayed_feedback_H(w, kp, 0.0, p["f_v_hz"][g]) - RE.feedforward_H(w, 1 / kp, 1.0, p["f_v_hz"][g])) \
+            < 1e-12
+    # its state read late: a step of the command moves the joint at once (feed-forward of x' is an impulse here:
+    # a ramp instead), the correction on the late state overshoots, and every draw is stable (the characteristic
+    # s (s + w_v) + w_v k_p e^(-s d), the delay as a (6, 6) Pade approximant)
+    pn, pd = _pade_delay(0.005)   # the check can fail: a position gain of 500 1/s on a 5 ms old state is unstable
+    assert np.roots(np.polyadd(np.polymul([1.0, 2 * math.pi * 60, 0.0], pd), 2 * math.pi * 60 * 500 * pn)).real.max() > 0
+    rng = np.random.default_rng(1011)
+    for _ in range(100):
+        d = RE.draw_params("delayed_feedback_servo", rng)
+        pn, pd = _pade_delay(d["delay_s"])
+        for g in (0, 1):
+            wv, kp = 2 * math.pi * d["f_v_hz"][g], d["k_p"][g]
+            char = np.polyadd(np.polymul([1.0, wv, 0.0], pd), wv * kp * pn)
+            assert np.all(np.roots(char).real < 0), d
+        z = RE.draw_params("zv_shaper_servo", rng)
+        assert all(25 <= f <= 50 for f in z["f_s_hz"]) and all(0.02 <= x <= 0.1 for x in z["zeta_s"])
+
+
+def _one_tile(cf: ContactForms):
+    """A single tile (no joints) over a plate at rest, its force evaluated at chosen gaps: returns f(gap) -> F_z
+    (N) with the contact points' memory carried from call to call."""
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.sheet import reality_params
+
+    obj = ObjectConfig()
+    prm = reality_params(obj, RealityNumerics(), cf)
+    st = dict(anc=np.zeros((4, 2)), slide=np.zeros(4, np.int64), incont=np.zeros(4, np.int64), bond=np.zeros(4))
+    e = np.zeros((0, 3))
+    ii = np.zeros(0, np.int64)
+
+    def fz(gap: float, vt: float = 0.0) -> tuple[float, float]:
+        x = np.array([[0.0, 0.0, obj.thickness_m / 2 + gap]])
+        v = np.array([[vt, 0.0, 0.0]])
+        F, T, Rt = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3, 3))
+        K.forces(x, v, np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)), st["anc"], st["slide"], st["incont"],
+                 st["bond"], prm, ii, ii, e, np.zeros(15), F, T, Rt)
+        return float(F[0, 2] + prm[K.R_M] * 9.81), float(F[0, 0])
+
+    return fz, prm
+
+
+def test_fresh10_cohesive_adhesion_follows_its_traction_separation_law():
+    W = ObjectConfig().mass_kg / 52 * 9.81
+    F0, hp, hc = 1.5 * W, 1e-4, 5e-4
+    fz, prm = _one_tile(ContactForms(adhesion="cohesive", adhesion_n=F0, adhesion_len_m=hc, adhesion_peak_m=hp))
+    pull = lambda g: -fz(g)[0]
+    assert fz(-1e-5)[0] > 0                                     # touching: pressed, no pull
+    assert pull(0.5 * hp) == pytest.approx(0.5 * F0, rel=1e-9)  # the rising branch, F0 h / h_p
+    assert pull(hp) == pytest.approx(F0, rel=1e-9)
+    assert pull(0.3 * hp) == pytest.approx(0.3 * F0, rel=1e-9)  # undamaged below the peak: reversible
+    h2 = 3e-4
+    env = F0 * (hc - h2) / (hc - hp)
+    assert pull(h2) == pytest.approx(env, rel=1e-9)             # past the peak: the softening envelope
+    assert pull(2e-4) == pytest.approx(env * 2e-4 / h2, rel=1e-9)   # damaged: back along the secant
+    assert pull(h2) == pytest.approx(env, rel=1e-9)
+    assert pull(4e-4) == pytest.approx(F0 * (hc - 4e-4) / (hc - hp), rel=1e-9)
+    assert pull(hc) == 0.0 and pull(1e-4) == 0.0                 # broken: no pull until it touches again
+    fz(-1e-5)
+    assert pull(0.5 * hp) == pytest.approx(0.5 * F0, rel=1e-9)  # touched: a fresh bond
+    # the work of separation per tile, F0 h_c / 2, and the form's draw
+    for _ in range(50):
+        d = RE.draw_params("cohesive_adhesion", np.random.default_rng(_))
+        assert d["peak_m"] < d["length_m"] and 0.5 * W <= d["force_n"] <= 2.0 * W
+    with pytest.raises(ValueError):
+        _one_tile(ContactForms(adhesion="cohesive", adhesion_n=F0, adhesion_len_m=hp, adhesion_peak_m=hc))
+
+
+def test_fresh10_wet_film_friction_adds_a_viscous_shear():
+    c = 4e-3
+    fz, prm = _one_tile(ContactForms(friction="wet_film", friction_film_n_s_per_m=c))
+    fz0, _ = _one_tile(ContactForms())
+    a = 2e-5   # pressed in: in contact at its four points
+    for vt in (0.05, 0.2):
+        fz(-a, 0.0)
+        fz0(-a, 0.0)
+        f_wet, f_dry = fz(-a, vt)[1], fz0(-a, vt)[1]
+        # the film adds -c v_t (a quarter of c at each of the four points) to the regularised Coulomb force
+        assert f_wet - f_dry == pytest.approx(-c * vt, rel=1e-9)
+    # lifted off: no film force
+    assert fz(1e-4, 0.1)[1] == 0.0
+    # a sheet sliding on a plate accelerating at ax: m v' = m ax - mu_k m g_eff - c v (per tile)
+    obj = ObjectConfig()
+    ax, az = 14.0, 4.9
+    t, tr = _accel_traj(ax, az)
+    r = simulate_reality(obj, tr, cf=ContactForms(friction="wet_film", friction_film_n_s_per_m=c), seed=0,
+                         num=RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0))
+    slip = -(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)])
+    m = obj.mass_kg / 52
+    h, v, x = 0.04 / 20000, 0.0, 0.0
+    for _ in range(20000):
+        v = max(v + h * (ax - 0.4 * (9.81 + az) - c / m * v), 0.0)
+        x += h * v
+    assert slip == pytest.approx(x, rel=0.04)
+    assert slip < 0.9 * _slip_ode(ax, 9.81 + az, lambda v: 0.4)
+
+
+def test_fresh10_arm_axial_mode_moves_the_plate_along_the_bar_as_its_mode_says():
+    dt = 2.5e-5
+    t = np.arange(0, 1.0, dt)
+    w, B = 2 * math.pi * 11, 0.003
+    X = B * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    th = 0.17 * np.sin(w * t)
+    p = dict(f_a_hz=22.0, zeta=0.05)
+    tr = RE.plate_trajectory(t, X, th, "arm_axial_mode", p)
+    base = RE.plate_trajectory(t, X, th)
+    assert np.array_equal(np.delete(tr, [0, 5, 10], axis=1), np.delete(base, [0, 5, 10], axis=1))
+    wn = 2 * math.pi * p["f_a_hz"]
+    # u'' + 2 zeta w_n u' + w_n^2 u = -X'': X_plate / X = 1 + w^2 / (w_n^2 - w^2 + 2 i zeta w_n w)
+    want = 1 + w * w / (wn * wn - w * w + 2j * p["zeta"] * wn * w)
+    assert abs(_ratio(t, tr[:, 0], X, w, 0.6) - want) < 0.01 * abs(want)
+    s = t > 0.3
+    assert np.allclose(tr[s, 5], np.gradient(tr[:, 0], dt)[s], atol=0.01 * np.max(np.abs(tr[s, 5])))
+    assert np.allclose(tr[s, 10], np.gradient(tr[:, 5], dt)[s], atol=0.02 * np.max(np.abs(tr[s, 10])))
+
+
+def test_fresh10_median_pose_lags_a_ramp_and_drops_an_outlier():
+    for n in (3, 5, 7):
+        z = np.arange(40, dtype=float)
+        m = RE.running_median(z, n)
+        assert np.array_equal(m[n:], z[n:] - (n - 1) // 2)      # a monotone pose: (n - 1) / 2 frames late
+        spike = np.zeros(30)
+        spike[12] = 5.0
+        assert np.array_equal(RE.running_median(spike, n), np.zeros(30))   # one bad frame: removed
+    # through the camera: the frames at its fps, stamped at the exposure + L, each the median of the last n
+    v, T = 0.05, 1.0
+    rec_t, tiles, layout = _moving_tiles(v, T)
+    p = dict(fps=90.0, window=5, latency_s=0.006)
+    st, x, _, _ = RE.observe("median_pose", p, rec_t, tiles, layout, 0.0, T, np.random.default_rng(0), pose_from_tiles)
+    st0, x0, _, _ = RE.observe(None, None, rec_t, tiles, layout, 0.0, T, np.random.default_rng(0), pose_from_tiles)
+    assert np.allclose(np.diff(st), 1 / 90.0)
+    k = len(x) // 2
+    # x moves at v: the median of the last 5 frames is the frame 2 frames back
+    assert x[k] == pytest.approx(v * (st[k] - 0.006 - 2 / 90.0) + (x0[0] - v * st0[0]), abs=1e-5)
+
+
+def test_fresh10_raised_plate_swings_its_surface_about_the_axis():
+    dt = 2.5e-5
+    t = np.arange(0, 0.3, dt)
+    th = 0.2 * np.sin(2 * math.pi * 9 * t)
+    h = 0.012
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, raised_m=h)
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    assert np.array_equal(np.delete(tr, [1, 2, 6, 7, 11, 12], axis=1), np.delete(base, [1, 2, 6, 7, 11, 12], axis=1))
+    # the surface's centre h above the axis, turned by Theta about it (the nominal surface contains the axis)
+    assert np.allclose(tr[:, 1], -h * np.sin(th), atol=1e-15) and np.allclose(tr[:, 2], h * (np.cos(th) - 1), atol=1e-15)
+    for c in (1, 2):
+        d1, d2 = tr[:, c + 5], tr[:, c + 10]
+        assert np.allclose(d1[1:-1], np.gradient(tr[:, c], dt)[1:-1], atol=1e-3 * np.max(np.abs(d1)))
+        assert np.allclose(d2[2:-2], np.gradient(d1, dt)[2:-2], atol=2e-3 * np.max(np.abs(d2)))
+
+
+def test_fresh10_spongy_contact_sinks_the_sheet_deeper():
+    from peel_ros.core.reality.cases import real_object
+
+    obj = ObjectConfig()
+    case = dict(perturb={k: 0.0 for k in ("mu_s", "mu_k", "k_b_nmm_per_deg", "c_b_nmm_s_per_deg", "k_c_n_per_mm",
+                                           "mass_g")}, effects=[dict(form="spongy_contact", params=dict(contact_scale=0.2))])
+    ro = real_object(obj, case)
+    assert ro.k_contact_si == pytest.approx(0.2 * obj.k_contact_si) and ro.c_contact_si == pytest.approx(0.2 * obj.c_contact_si)
+    assert ro.k_b_si == obj.k_b_si and ro.mass_kg == obj.mass_kg
+    # at rest on the plate each tile sinks to the overlap of eq. (1) under its weight, (m g / k)^(1 / 2.2)
+    t, tr = _accel_traj(0.0, dur=0.08)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    z = float(simulate_reality(ro, tr, num, seed=0)["tiles"][-1, :, 2].mean())
+    a = (obj.mass_kg / 52 * 9.81 / ro.k_contact_si) ** (1 / obj.contact_exponent)
+    assert z == pytest.approx(obj.thickness_m / 2 - a, abs=0.03 * a)
+    assert a == pytest.approx(5 ** (1 / 2.2) * (obj.mass_kg / 52 * 9.81 / obj.k_contact_si) ** (1 / 2.2))
+
+
+def test_fresh10_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh10"
+    _check_split("fresh10", 10, {
+        "zv_shaper_servo": ("actuation", "actuation"), "delayed_feedback_servo": ("actuation", "actuation"),
+        "cohesive_adhesion": ("adhesion", "object_dynamics"), "wet_film_friction": ("friction", "object_dynamics"),
+        "arm_axial_mode": ("plate_compliance", "object_dynamics"), "median_pose": ("sensing", "sensing"),
+        "raised_plate": ("outside", "object_dynamics"), "spongy_contact": ("outside", "object_dynamics")},
+        np.random.default_rng(1010))

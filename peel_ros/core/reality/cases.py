@@ -81,6 +81,9 @@ def real_object(nominal: ObjectConfig, case: dict) -> ObjectConfig:
             obj = replace(obj, mass_g=obj.mass_g * p["mass_scale"])
         elif e["form"] == "viscous_sheet":
             obj = replace(obj, c_b_nmm_s_per_deg=obj.c_b_nmm_s_per_deg * p["c_b_scale"])
+        elif e["form"] == "spongy_contact":
+            obj = replace(obj, k_contact_n_per_mm_pow=obj.k_contact_n_per_mm_pow * p["contact_scale"],
+                          c_contact_n_s_per_mm=obj.c_contact_n_s_per_mm * p["contact_scale"])
         elif e["form"] == "lower_mu_s":
             mus = obj.mu_s * p["mu_s_scale"]
             obj = replace(obj, mu_s=mus, mu_k=min(obj.mu_k, 0.95 * mus))
@@ -136,6 +139,11 @@ def contact_forms(case: dict) -> ContactForms:
                          adhesion_nsat_n=p["nsat_n"])
         elif f == "grain_friction":
             cf = replace(cf, friction="grain", friction_a=p["a"])
+        elif f == "cohesive_adhesion":
+            cf = replace(cf, adhesion="cohesive", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_peak_m=p["peak_m"])
+        elif f == "wet_film_friction":
+            cf = replace(cf, friction="wet_film", friction_film_n_s_per_m=p["c_n_s_per_m"])
     return cf
 
 
@@ -172,8 +180,10 @@ def simulate_run(task) -> dict:
     f_c, p_c = _form(case, "plate_compliance")
     _, p_tilt = _form(case, "plate_tilt")
     _, p_vib = _form(case, "plate_vibration")      # an outside form: an external vibration of the plate
+    _, p_raise = _form(case, "raised_plate")       # an outside form: the plate's top surface above the bar's axis
     traj = RE.plate_trajectory(t[:ns], X, th, f_c, p_c, arm.bar_length_m,
-                               tilt_deg=p_tilt["tilt_deg"] if p_tilt else 0.0, vibration=p_vib)
+                               tilt_deg=p_tilt["tilt_deg"] if p_tilt else 0.0, vibration=p_vib,
+                               raised_m=p_raise["offset_m"] if p_raise else 0.0)
     r = simulate_reality(obj, traj, num, contact_forms(case), seed=case["run_seeds"][k])
     rec_t = r["t"] + T_START_S
     f_s, p_s = _form(case, "sensing")

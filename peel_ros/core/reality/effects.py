@@ -2,14 +2,14 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of eleven splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of twelve splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
-fresh7 and ``fresh9`` forms after fresh8, blind to the diagnosis' code.
+fresh7, ``fresh9`` forms after fresh8 and ``fresh10`` forms after fresh9, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -364,6 +364,62 @@ ratios 1.6 / 2.0)
                     frame): Z = a sin(2 pi f t + phase), f 25, 30 or 50 Hz, a (2 pi f)^2 8-15 m/s^2, invisible to the
                     encoders and not driven by the motion; weak end (50 Hz, 8 m/s^2) at ratios 1.6 / 2.0: omega_B 69 /
                     126 -> 72 / 127 deg/s, cycle amplitude 2.37 / 2.87 -> 2.45 / 2.89 mm
+fresh10 (written after fresh9, blind to the diagnosis' code and results; each visible at the low end of its range: the
+reality with and without it, same seeds, A_p 10 deg, 1.5 s runs fitted from 0.5 s on, nominal omega_B 69 / 122 deg/s,
+cycle amplitude (the pose's x and y at the motion's frequency, root-sum-square) 2.37 / 2.87 mm at ratios 1.6 / 2.0)
+  zv_shaper_servo   the drive's input shaper (vibration suppression, Singer and Seering's zero-vibration shaper) on the
+                    position reference, then a first-order loop: two impulses, A1 = 1 / (1 + K) at once and A2 = K /
+                    (1 + K) half a damped period T_d = 1 / (2 f_s sqrt(1 - zeta_s^2)) later, K = exp(-zeta_s pi / sqrt(1 -
+                    zeta_s^2)): H = (A1 + A2 e^(-s T_d)) / (1 + s tau), a notch at f_s and a mean delay A2 T_d; f_s 25-50
+                    Hz (the mode it is set to: the arm's first bending modes on joints 1-3, the bar's torsion and its
+                    bracket on joint 4, above the motion's 8-14 Hz), zeta_s 0.02-0.1 (metal structures), tau 1-3 ms; at
+                    8-14 Hz |H| 0.62-0.97, -63..-15 deg; weak end (50 Hz, 0.1, 1 ms) x0.968 / 0.903, -15.0 / -26.1 deg
+                    at 8 / 14 Hz (the shaper alone x0.969 / 0.906, -12.2 / -21.1 deg)
+  delayed_feedback_servo
+                    a host loop on a velocity interface (ros2_control's trajectory controller on velocity command
+                    interfaces): the drive is sent x' + k_p (x - q_read), q_read the joint state read d late (the read,
+                    update, write cycle at 250-1000 Hz and a servo bus's round trip), its velocity loop first order, v'
+                    = w_v (u - v): H = w_v (s + k_p) / (s (s + w_v) + w_v k_p e^(-s d)) (a delay inside the loop: the
+                    late correction overshoots); k_p 30-60 1/s (the controller's position gain), d 2-5 ms, f_v 60-150
+                    Hz (joints 1-3 and joint 4 drawn apart, d shared); every draw stable (k_p d <= 0.3), at 8-14 Hz |H|
+                    1.07-1.50, -14..+7 deg, the resonant peak <= 1.55; weak end (30 1/s, 2 ms, 150 Hz) x1.074 / 1.088,
+                    -0.9 / -4.4 deg at 8 / 14 Hz (without the delay x1.023 / 1.026, -2.3 / -4.9 deg)
+  cohesive_adhesion strands of a sticky or melted food stretched between a lifted tile and the plate (a cohesive zone:
+                    fracture mechanics' bilinear traction-separation law): at each contact point no pull while touching,
+                    the pull rising as F0 h / h_p to its peak at h_p, then falling to 0 at h_c as the strands neck and
+                    break; the damage stays: stretched once to h_max > h_p, the point pulls F0 (h_c - h_max) / (h_c -
+                    h_p) h / h_max (back along the secant); broken from h_c on until the point touches again (a fresh
+                    bond). Zero at contact and rising with the gap, unlike every other adhesion form. F0 0.5-2 x weight
+                    per tile, h_p 0.05-0.15 mm, h_c 0.3-1 mm (the work of separation F0 h_c / 2, 0.2-2.6 uJ per tile);
+                    weak end (F0 0.5 x weight, h_p 0.15 mm, h_c 0.3 mm) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 61 /
+                    117 deg/s, cycle amplitude 2.37 / 2.87 -> 2.26 / 2.83 mm
+  wet_film_friction a thin liquid film between sheet and plate (water condensed on a cold plate, the serum a cheese
+                    sweats): the asperities' Coulomb friction plus the film's viscous shear -c v_t at every contact point
+                    in contact (a quarter of c at each), c = eta A / h_f per tile, independent of the load (log_strength-
+                    ening multiplies mu_k); eta 1e-3 Pa s (water), A the tile's 1e-4 m^2, h_f 10-50 um: c 2-10 mN s/m per
+                    tile (0.1-3 mN at the slip speeds of 0.05-0.3 m/s, against mu_k m g = 1 mN); weak end (2 mN s/m) at
+                    ratios 1.6 / 2.0: omega_B 69 / 122 -> 68 / 125 deg/s, cycle amplitude 2.37 / 2.87 -> 2.22 / 2.86 mm
+  arm_axial_mode    the distal arm (wrist, bar and plate) on the compliance of joints 1-2's gears along X, behind motor-
+                    side encoders: the base-excited mode u'' + 2 zeta w_a u' + w_a^2 u = -X_joint'', X_plate = X_joint
+                    + u (no other form moves the plate along X); f_a 15-30 Hz (small harmonic drives of 1-5e3 N m/rad on
+                    0.3 m links, 1e4-5e4 N/m along X against the 1.5-3 kg they move), zeta 0.02-0.1; weak end (30 Hz,
+                    0.1) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 73 / 133 deg/s, cycle amplitude 2.37 / 2.87 -> 2.65 /
+                    3.25 mm
+  median_pose       a running median of the last n frames on the pose (x, y, yaw) in the vision pipeline (rejecting
+                    the marker fit's outliers), n 3, 5 or 7, at 60, 90 or 120 fps, stamped at the exposure + L 0-10 ms:
+                    an order filter, not a linear one: a ramp seen (n - 1) / 2 frames late, a single bad frame removed,
+                    the wobble's peaks flattened; weak end (3 frames, 120 fps, L 0) at ratios 1.6 / 2.0: the cycle's
+                    phase -24 / -30 deg, its amplitude -1 / -1 %, omega_B unchanged (69 / 122)
+  raised_plate      (outside) the plate's top surface h above the bar's axis (the bar bolted under the plate instead of
+                    through a hub: the bar's radius 7.5-12.5 mm + the 5 mm plate; the nominal surface contains the
+                    axis): the surface's centre at h (-sin Theta, cos Theta - 1) off the nominal, a sideways swing in
+                    phase with Theta at every frequency and a centripetal dip; h 8-18 mm; weak end (8 mm) at ratios 1.6
+                    / 2.0: omega_B 69 / 122 -> 69 / 123 deg/s, cycle amplitude 2.37 / 2.87 -> 3.17 / 3.55 mm (its y part
+                    0.63 / 0.97 -> 1.82 / 2.21 mm)
+  spongy_contact    (outside) a soft underside: the contact law's k and c (eq. 1; ObjectConfig's k_contact,
+                    c_contact) x 0.1-0.25 (a porous crumb or a creased skin under the slice, or a slice lying on a layer
+                    of fat: its static overlap 1.9-2.9 x the nominal 22 um); weak end (x0.25) at ratios 1.6 / 2.0:
+                    omega_B 69 / 122 -> 67 / 128 deg/s, cycle amplitude 2.37 / 2.87 -> 2.36 / 2.80 mm
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -446,6 +502,14 @@ FORMS = {
     "resampled_pose": ("sensing", "sensing", "fresh9"),
     "viscous_sheet": ("outside", "object_dynamics", "fresh9"),
     "plate_vibration": ("outside", "object_dynamics", "fresh9"),
+    "zv_shaper_servo": ("actuation", "actuation", "fresh10"),
+    "delayed_feedback_servo": ("actuation", "actuation", "fresh10"),
+    "cohesive_adhesion": ("adhesion", "object_dynamics", "fresh10"),
+    "wet_film_friction": ("friction", "object_dynamics", "fresh10"),
+    "arm_axial_mode": ("plate_compliance", "object_dynamics", "fresh10"),
+    "median_pose": ("sensing", "sensing", "fresh10"),
+    "raised_plate": ("outside", "object_dynamics", "fresh10"),
+    "spongy_contact": ("outside", "object_dynamics", "fresh10"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -617,6 +681,24 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
     if form == "plate_vibration":
         return dict(f_hz=float(rng.choice([25.0, 30.0, 50.0])), accel_m_s2=u(8.0, 15.0),
                     phase=u(0, 2 * math.pi))
+    if form == "zv_shaper_servo":
+        return dict(f_s_hz=[u(25.0, 50.0), u(25.0, 50.0)], zeta_s=[u(0.02, 0.1), u(0.02, 0.1)],
+                    tau_s=[u(1e-3, 3e-3), u(1e-3, 3e-3)])
+    if form == "delayed_feedback_servo":
+        return dict(k_p=[u(30.0, 60.0), u(30.0, 60.0)], delay_s=u(0.002, 0.005), f_v_hz=[u(60.0, 150.0), u(60.0, 150.0)])
+    if form == "cohesive_adhesion":
+        return dict(force_n=u(0.5, 2.0) * TILE_WEIGHT_N, peak_m=u(5e-5, 1.5e-4), length_m=u(3e-4, 1e-3))
+    if form == "wet_film_friction":
+        return dict(c_n_s_per_m=u(2e-3, 1e-2))
+    if form == "arm_axial_mode":
+        return dict(f_a_hz=u(15.0, 30.0), zeta=u(0.02, 0.1))
+    if form == "median_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), window=int(rng.choice([3, 5, 7])),
+                    latency_s=u(0.0, 0.010))
+    if form == "raised_plate":
+        return dict(offset_m=u(0.008, 0.018))
+    if form == "spongy_contact":
+        return dict(contact_scale=u(0.1, 0.25))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -957,6 +1039,53 @@ def moving_average(x: np.ndarray, dt: float, window_s: float) -> np.ndarray:
     return np.convolve(x, w / n)[:len(x)]
 
 
+def zv_shaper(f_s_hz: float, zeta_s: float) -> tuple[float, float, float]:
+    """The zero-vibration input shaper tuned to a mode (f_s, zeta_s): impulses A1 at 0 and A2 at T_d, half the mode's
+    damped period: A1 = 1 / (1 + K), A2 = K / (1 + K), K = exp(-zeta pi / sqrt(1 - zeta^2))."""
+    r = math.sqrt(1.0 - zeta_s * zeta_s)
+    k = math.exp(-zeta_s * math.pi / r)
+    return 1.0 / (1.0 + k), k / (1.0 + k), 0.5 / (f_s_hz * r)
+
+
+def zv_shaper_H(omega: float, f_s_hz: float, zeta_s: float, tau_s: float) -> complex:
+    """zv_shaper_servo: (A1 + A2 e^(-s T_d)) / (1 + s tau) at omega (rad/s)."""
+    a1, a2, td = zv_shaper(f_s_hz, zeta_s)
+    return (a1 + a2 * np.exp(-1j * omega * td)) / (1.0 + 1j * omega * tau_s)
+
+
+def delayed_feedback_H(omega: float, k_p: float, delay_s: float, f_v_hz: float) -> complex:
+    """delayed_feedback_servo: q' = V (x' + k_p (x - q e^(-s d))), V = w_v / (s + w_v): H = w_v (s + k_p) / (s (s + w_v)
+    + w_v k_p e^(-s d)) at omega (rad/s)."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    return complex(wv * (s + k_p) / (s * (s + wv) + wv * k_p * np.exp(-s * delay_s)))
+
+
+@nb.njit(cache=True)
+def _past(y, f):
+    """y at the fractional index f (linear between samples; 0, the rest, before the start)."""
+    if f <= 0.0:
+        return 0.0
+    k = int(math.floor(f))
+    a = f - k
+    return y[k] * (1.0 - a) + y[k + 1] * a
+
+
+@nb.njit(cache=True)
+def _delayed_feedback(x, xd, dt, kp, nd, wv):
+    """A host loop on a velocity interface: the velocity command x' + k_p (x - q(t - d)) (the state read d = nd dt
+    late, interpolated; at rest, 0, before the start) to the drive's first-order velocity loop, v' = w_v (u - v),
+    q' = v; midpoint steps (x, x' linear between samples) from rest."""
+    y = np.zeros_like(x)
+    q, v = 0.0, 0.0
+    for i in range(1, len(x)):
+        a0 = wv * (xd[i - 1] + kp * (x[i - 1] - _past(y, i - 1 - nd)) - v)
+        vm = v + 0.5 * dt * a0    # (the rates depend on the past q only)
+        am = wv * (0.5 * (xd[i - 1] + xd[i]) + kp * (0.5 * (x[i - 1] + x[i]) - _past(y, i - 0.5 - nd)) - vm)
+        q, v = q + dt * vm, v + dt * am
+        y[i] = q
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -985,6 +1114,22 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         for f, ph in zip(p["jitter_hz"], p["jitter_phase"]):
             d += amp * np.sin(2 * math.pi * f * t + ph)
         return cmd(t - np.maximum(d, 0.0))
+    if form == "zv_shaper_servo":
+        # the drive's input shaper (two impulses, the second half a damped period of the mode later), then the loop
+        for g, joints in ((0, (0, 1, 2)), (1, (3,))):
+            a1, a2, td = zv_shaper(p["f_s_hz"][g], p["zeta_s"][g])
+            shaped = a1 * dq + a2 * cmd(t - td)
+            for j in joints:
+                out[:, j] = _lfilter_ct([1.0], [p["tau_s"][g], 1.0], shaped[:, j], dt)
+        return out
+    if form == "delayed_feedback_servo":
+        # the trajectory's velocity (a joint trajectory carries it) plus the position error on the state read late
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            out[:, j] = _delayed_feedback(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt,
+                                          p["k_p"][g], p["delay_s"] / dt, 2 * math.pi * p["f_v_hz"][g])
+        return out
     if form == "delayed_digital_servo":
         # the loop samples at 1 / T from a drawn phase; the joint moves at a constant speed over each period
         T = 1.0 / p["servo_hz"]
@@ -1162,10 +1307,12 @@ def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str | None = None, p: dict | None = None,
-                     bar_length_m: float = 0.5, tilt_deg: float = 0.0, vibration: dict | None = None) -> np.ndarray:
+                     bar_length_m: float = 0.5, tilt_deg: float = 0.0, vibration: dict | None = None,
+                     raised_m: float = 0.0) -> np.ndarray:
     """Rows (X, Y, Z, Theta, beta, first derivatives, second derivatives) of the plate top surface on the grid t
     from the joint-side X, Theta; with a compliance form the plate moves off the joints; vibration (plate_vibration's
-    parameters) adds an external vertical vibration."""
+    parameters) adds an external vertical vibration; raised_m (raised_plate) puts the top surface that far above the
+    bar's axis, so that it swings about the axis as Theta turns."""
     dt = float(t[1] - t[0])
     out = np.zeros((len(t), 15))
     dX = np.gradient(X, dt)
@@ -1229,8 +1376,25 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         out[:, 1] += v
         out[:, 6] += dv
         out[:, 11] += ddv
+    elif form == "arm_axial_mode":
+        # the distal arm on the compliance of joints 1-2's gears along X (motor-side encoders): base-excited
+        wn = 2 * math.pi * p["f_a_hz"]
+        u, du, ddu = _mode(np.ascontiguousarray(-ddX), dt, wn, p["zeta"])
+        out[:, 0] += u
+        out[:, 5] += du
+        out[:, 10] += ddu
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
+    if raised_m:
+        # the top surface's centre at h above the axis: (Y, Z) = h (-sin Theta, cos Theta - 1) from the nominal
+        h, th_, dth_, ddth_ = raised_m, out[:, 3], out[:, 8], out[:, 13]
+        c, sn = np.cos(th_), np.sin(th_)
+        out[:, 1] += -h * sn
+        out[:, 6] += -h * c * dth_
+        out[:, 11] += -h * (c * ddth_ - sn * dth_ * dth_)
+        out[:, 2] += h * (c - 1.0)
+        out[:, 7] += -h * sn * dth_
+        out[:, 12] += -h * (sn * ddth_ + c * dth_ * dth_)
     if vibration is not None:
         w = 2 * math.pi * vibration["f_hz"]
         a, ph = vibration["accel_m_s2"] / (w * w), vibration["phase"]
@@ -1302,6 +1466,11 @@ def resample_hold(t_ready: np.ndarray, series: tuple, publish_hz: float, t0: flo
     return (ticks[ok], *(np.asarray(c)[k[ok]] for c in series))
 
 
+def running_median(z: np.ndarray, n: int) -> np.ndarray:
+    """A causal running median over the last n frames (fewer at the start), frame by frame."""
+    return np.array([np.median(z[max(0, k - n + 1):k + 1]) for k in range(len(z))])
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -1309,7 +1478,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
-                               "butterworth_pose", "resampled_pose") else 60.0
+                               "butterworth_pose", "resampled_pose", "median_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -1361,6 +1530,9 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         elif form == "butterworth_pose":
             b, a = butterworth_ba(p["f_c_hz"], fps)
             x, y, yaw = (butterworth(np.ascontiguousarray(c, dtype=float), b, a) for c in (x, y, np.unwrap(yaw)))
+            stamps = t_exp + p["latency_s"]
+        elif form == "median_pose":
+            x, y, yaw = (running_median(np.asarray(c, dtype=float), p["window"]) for c in (x, y, np.unwrap(yaw)))
             stamps = t_exp + p["latency_s"]
         elif form == "resampled_pose":
             stamps, x, y, yaw = resample_hold(t_exp + p["latency_s"], (x, y, np.unwrap(yaw)), p["publish_hz"],

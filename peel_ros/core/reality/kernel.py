@@ -56,7 +56,13 @@ import numpy as np
  R_ADH_NSAT,                                # adhesion mode 8 (pressure-sensitive): F min(N_max / N_sat, 1) up to
                                             # h < len, N_max the point's peak contact force since its touch-down
                                             # (in bond), N_sat per point
- R_NPARAM) = range(45)
+ R_ADH_PEAK,                                # adhesion mode 9 (a cohesive zone: stretched strands): the pull rises
+                                            # as F h / h_p to its peak at h_p, then falls to 0 at len (damage,
+                                            # unloading along the secant; the point's largest gap since it last
+                                            # touched in bond, as 1 + h_max; 0 = broken)
+ R_FRIC_D,                                  # friction 9 (a wet film): Coulomb plus the film's viscous shear -c v_t
+                                            # at a point in contact, c per tile here (a quarter at each point)
+ R_NPARAM) = range(47)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -227,6 +233,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 4:
         reach = max(reach, 20.0 * adh_len)
+    elif adh_mode == 9:
+        reach = max(reach, adh_len)
+    adh_peak = prm[R_ADH_PEAK]
+    film_c = 0.25 * prm[R_FRIC_D]
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -287,6 +297,20 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     if fnc > bond[ic]:   # the peak contact force since touch-down: how far the film was pressed
                         bond[ic] = fnc
                     fz -= adh_f * min(bond[ic] / adh_nsat, 1.0)
+            elif adh_mode == 9:
+                if gap >= adh_len:
+                    bond[ic] = 0.0     # the strands broke: no pull until the point touches again
+                elif ov > 0.0:
+                    bond[ic] = 1.0     # touching: a fresh bond (no gap, no pull)
+                elif bond[ic] > 0.0:
+                    hm = bond[ic] - 1.0
+                    if gap > hm:
+                        hm = gap
+                    bond[ic] = 1.0 + hm
+                    if hm <= adh_peak:   # the rising (elastic) branch
+                        fz -= adh_f * gap / adh_peak
+                    else:                # damaged: along the secant to the envelope at the largest gap
+                        fz -= adh_f * (adh_len - hm) / (adh_len - adh_peak) * gap / hm
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -391,6 +415,9 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         bond[ic] += vm * dtk
                     else:
                         bond[ic] *= heal_keep
+                elif fr_mode == 9:    # the film's viscous shear, on top of the asperities' Coulomb friction
+                    ftx -= film_c * vtx
+                    fty -= film_c * vty
             else:
                 incont[ic] = 0
 

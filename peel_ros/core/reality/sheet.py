@@ -32,7 +32,7 @@ class ContactForms:
     reality.effects for the ranges and their reasons)."""
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
-                                          # patch | pressure
+                                          # patch | pressure | cohesive
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -40,14 +40,17 @@ class ContactForms:
     adhesion_exp: float = 0.0             # rate: the exponent n of F0 (1 + (u / v0)^n)
     adhesion_patch_m: tuple = (0.0, 0.0, 0.0)   # patch: the film's disc (centre x, y, radius; plate frame, m)
     adhesion_nsat_n: float = 0.0          # pressure: the peak contact force per tile at which the pull is full (N)
+    adhesion_peak_m: float = 0.0          # cohesive: the gap of the peak pull (the rupture gap in adhesion_len_m)
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
-                                          # stribeck_exp | anisotropic | dahl | slip_weakening | grain
+                                          # stribeck_exp | anisotropic | dahl | slip_weakening | grain |
+                                          # wet_film
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
     friction_b: float = 0.0               # - | v_ref (m/s) | N0 (N, set from the tile's weight) | delta
                                           # slip_weakening: a the fall of mu, b the slip path D_c (m)
     friction_heal_s: float = 0.0          # slip_weakening: the film's healing time while a point sticks
+    friction_film_n_s_per_m: float = 0.0  # wet_film: the film's viscous shear coefficient per tile (N s/m)
     squeeze_c_n_s_per_m: float = 0.0      # squeeze-film air between sheet and plate, c at h_ref
     squeeze_href_m: float = 2e-4
     squeeze_hmin_m: float = 5e-5
@@ -58,10 +61,10 @@ class ContactForms:
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
-                  "patch": 7, "pressure": 8}
+                  "patch": 7, "pressure": 8, "cohesive": 9}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
-                  "grain": 8}
+                  "grain": 8, "wet_film": 9}
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -128,6 +131,17 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if cf.friction == "slip_weakening":
             raise ValueError("slip weakening and the pressure adhesion share the contact points' memory")
         p[K.R_ADH_NSAT] = cf.adhesion_nsat_n
+    if cf.adhesion == "cohesive":
+        if not 0.0 < cf.adhesion_peak_m < cf.adhesion_len_m:
+            raise ValueError(f"a cohesive zone needs 0 < h_peak < h_rupture, got {cf.adhesion_peak_m}, "
+                             f"{cf.adhesion_len_m}")
+        if cf.friction == "slip_weakening":
+            raise ValueError("slip weakening and the cohesive adhesion share the contact points' memory")
+        p[K.R_ADH_PEAK] = cf.adhesion_peak_m
+    if cf.friction == "wet_film":
+        if not cf.friction_film_n_s_per_m >= 0:
+            raise ValueError(f"a wet film needs a shear coefficient >= 0, got {cf.friction_film_n_s_per_m}")
+        p[K.R_FRIC_D] = cf.friction_film_n_s_per_m
     return p
 
 
