@@ -642,6 +642,8 @@ def format_tables(res: dict) -> str:
                            "never seen by any threshold)",
                  "fresh9": "fresh9 forms (written after the eighth round, by an author who had not seen the "
                            "diagnosis' code; never seen by any threshold)",
+                 "fresh10": "fresh10 forms (written after the ninth round, by an author who had not seen the "
+                            "diagnosis' code; never seen by any threshold)",
                  "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
                            "decision of the diagnosis)"}[split]
         lines.append(f"\n### {title}: {s['cases']} cases\n")
