@@ -1306,6 +1306,13 @@ def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return M, C, K
 
 
+def _add_derivs(out: np.ndarray, col: int, val, d1, d2) -> None:
+    """Add a motion and its two derivatives to the trajectory's column col (value, col + 5, col + 10)."""
+    out[:, col] += val
+    out[:, col + 5] += d1
+    out[:, col + 10] += d2
+
+
 def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str | None = None, p: dict | None = None,
                      bar_length_m: float = 0.5, tilt_deg: float = 0.0, vibration: dict | None = None,
                      raised_m: float = 0.0) -> np.ndarray:
@@ -1325,16 +1332,12 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
     if form == "torsion_kv":
         wn = 2 * math.pi * p["f_c_hz"]
         phi, dphi, ddphi = _mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"])
-        out[:, 3] += phi
-        out[:, 8] += dphi
-        out[:, 13] += ddphi
+        _add_derivs(out, 3, phi, dphi, ddphi)
     elif form == "torsion_offset":
         wn = 2 * math.pi * p["f_c_hz"]
         drive = -(ddth + p["e_m"] / p["r_g_m"] ** 2 * ddX)
         phi, dphi, ddphi = _mode(np.ascontiguousarray(drive), dt, wn, p["zeta"])
-        out[:, 3] += phi
-        out[:, 8] += dphi
-        out[:, 13] += ddphi
+        _add_derivs(out, 3, phi, dphi, ddphi)
     elif form == "bar_bending":
         wn = 2 * math.pi * p["f_b_hz"]
         u, du, ddu = _mode(np.ascontiguousarray(-(p["e_m"] * ddth + p["s"] * ddX)), dt, wn, p["zeta"])
@@ -1354,35 +1357,25 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         out[:, 4] += k * y[:, 0]
         out[:, 9] += k * dy[:, 0]
         out[:, 14] += k * ddy[:, 0]
-        out[:, 3] += y[:, 1]
-        out[:, 8] += dy[:, 1]
-        out[:, 13] += ddy[:, 1]
+        _add_derivs(out, 3, y[:, 1], dy[:, 1], ddy[:, 1])
     elif form == "plate_rocking":
         wn = 2 * math.pi * p["f_r_hz"]
         b, db, ddb = _mode(np.ascontiguousarray(-p["h_m"] / p["r_y_m"] ** 2 * ddX), dt, wn, p["zeta"])
-        out[:, 4] += b
-        out[:, 9] += db
-        out[:, 14] += ddb
+        _add_derivs(out, 4, b, db, ddb)
     elif form == "hardening_mount":
         wn = 2 * math.pi * p["f_0_hz"]
         phi, dphi, ddphi = _hardening_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["phi_h_rad"])
-        out[:, 3] += phi
-        out[:, 8] += dphi
-        out[:, 13] += ddphi
+        _add_derivs(out, 3, phi, dphi, ddphi)
     elif form == "bar_sway":
         # the bar's lateral (horizontal) bending mode, loaded by the plate's mass h above the bar's axis as it turns
         wn = 2 * math.pi * p["f_s_hz"]
         v, dv, ddv = _mode(np.ascontiguousarray(-p["h_m"] * ddth), dt, wn, p["zeta"])
-        out[:, 1] += v
-        out[:, 6] += dv
-        out[:, 11] += ddv
+        _add_derivs(out, 1, v, dv, ddv)
     elif form == "arm_axial_mode":
         # the distal arm on the compliance of joints 1-2's gears along X (motor-side encoders): base-excited
         wn = 2 * math.pi * p["f_a_hz"]
         u, du, ddu = _mode(np.ascontiguousarray(-ddX), dt, wn, p["zeta"])
-        out[:, 0] += u
-        out[:, 5] += du
-        out[:, 10] += ddu
+        _add_derivs(out, 0, u, du, ddu)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     if raised_m:
