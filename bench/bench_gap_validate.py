@@ -116,7 +116,7 @@ def load_sizes(paths: list[str]) -> dict:
     return sizes
 
 
-def score(recs: list[dict], sizes: dict | None = None) -> None:
+def score(recs: list[dict], sizes: dict | None = None, pool: tuple[str, ...] = ()) -> None:
     from peel_ros.core.gap.config import load_gap_config
     from peel_ros.core.gap.validate import format_tables, from_compact, score_reality
 
@@ -125,7 +125,7 @@ def score(recs: list[dict], sizes: dict | None = None) -> None:
         thr = load_gap_config(None).significant_gap
         for c, r in zip(cases, recs):
             c["stands_clear"] = stands_clear(r, sizes, thr)
-    res = score_reality(cases)
+    res = score_reality(cases, {"+".join(pool): pool} if pool else None)
     print(format_tables(res))
     print("\n| case | split | kind | true form(s) | verdict | names | flagged stages | gap before -> after (RMS z) | "
           "best candidate | stage shrinkage | wall (s) |")
@@ -164,7 +164,7 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=2, help="simulator starts per run in the diagnosis")
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--out", default="out/gap_validate.jsonl")
-    ap.add_argument("--score", default=None, help="only print the tables of this JSON-lines file")
+    ap.add_argument("--score", default=None, help="only print the tables of these JSON-lines files (comma list)")
     ap.add_argument("--effect-sizes", default=None,
                     help="comma list of bench_gap_effect_size.py records of the same cases: the figures are also "
                          "given over the cases whose effects stand clear on their own")
@@ -177,6 +177,8 @@ def main() -> int:
     ap.add_argument("--gap-config", default=None, help="GapConfig YAML (default config/gap.yaml)")
     ap.add_argument("--kinds", default=None,
                     help="comma list of case kinds to draw from (repeats weight a kind): single,two,none,outside")
+    ap.add_argument("--pool", default=None,
+                    help="with --score: comma list of splits diagnosed by the same code, also scored as one set")
     ap.add_argument("--cached-only", action="store_true",
                     help="with --cache: only the cases whose simulations are already cached (a re-score)")
     ap.add_argument("--without-servo-forms", default=None,
@@ -193,7 +195,11 @@ def main() -> int:
         except ValueError as e:
             ap.error(f"--without-servo-forms: {e}")
     if a.score:
-        score(load_records(Path(a.score)), load_sizes(a.effect_sizes.split(",")) if a.effect_sizes else None)
+        recs = [r for f in a.score.split(",") for r in load_records(Path(f))]
+        pool = tuple(a.pool.split(",")) if a.pool else ()
+        if set(pool) - set(SPLITS):
+            ap.error(f"--pool: unknown split(s) {', '.join(sorted(set(pool) - set(SPLITS)))}")
+        score(recs, load_sizes(a.effect_sizes.split(",")) if a.effect_sizes else None, pool)
         return 0
     if a.baseline:
         baseline(a.seeds_baseline, not a.no_dt_check)

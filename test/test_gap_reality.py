@@ -1364,6 +1364,29 @@ def test_scoring_also_gives_the_cases_whose_effects_stand_clear():
     assert "stands_clear" not in score_reality(results)["fresh7"]
 
 
+def test_scoring_pools_splits_into_one_set():
+    from peel_ros.core.gap.validate import format_tables, score_reality
+
+    e = lambda form, fam, st: dict(form=form, family=fam, stage=st, params={})
+    said = lambda name, st: dict(overall=name, per_stage={st: name}, names={name} - {"none"},
+                                 flagged=set() if name == "none" else {st}, shrinkage={})
+    results = [dict(case=dict(split="fresh9", kind="single", effects=[e("grain_friction", "friction",
+                                                                          "object_dynamics")]),
+                    read=said("viscous_friction", "object_dynamics"), shrink=0.9),
+               dict(case=dict(split="fresh10", kind="single", effects=[e("wet_film_friction", "friction",
+                                                                           "object_dynamics")]),
+                    read=said("none", "object_dynamics"), shrink=None),
+               dict(case=dict(split="fresh10", kind="none", effects=[]), read=said("none", "object_dynamics"),
+                    shrink=None)]
+    res = score_reality(results, {"both": ("fresh9", "fresh10")})
+    assert res["fresh9"]["top1_in_library"] == 1.0 and res["fresh10"]["top1_in_library"] == 0.0
+    assert res["both"]["cases"] == 3 and res["both"]["top1_in_library"] == 0.5 and res["both"]["n_none"] == 1
+    assert res["both"]["pool"] == ["fresh9", "fresh10"]
+    assert "### fresh9 + fresh10 pooled: 3 cases" in format_tables(res)
+    with pytest.raises(ValueError, match="fresh99"):
+        score_reality(results, {"both": ("fresh9", "fresh99")})
+
+
 def test_a_two_effect_case_draws_from_the_stages_its_split_has():
     from peel_ros.core.reality.cases import draw_case
     for i in range(20):

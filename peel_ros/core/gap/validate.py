@@ -337,8 +337,10 @@ def _figures(rs: list[dict]) -> dict:
                 n_shrinkage=len(shrink), both_named=f(both), n_two=len(both))
 
 
-def score_reality(results: list[dict]) -> dict:
-    """Figures of merit and confusion tables of diagnosed reality cases (each: case, read, shrink), per split.
+def score_reality(results: list[dict], pools: dict[str, tuple[str, ...]] | None = None) -> dict:
+    """Figures of merit and confusion tables of diagnosed reality cases (each: case, read, shrink), per split,
+    and per pool (name -> splits; ``res[name]["pool"]`` lists them): splits diagnosed by the same code scored as
+    one set, for narrower intervals.
 
     A case may carry ``stands_clear`` (True/False): whether each of its effects, on its own, puts more than
     ``significant_gap`` RMS z into the data (measured from the reality with and without it, never from the
@@ -346,12 +348,18 @@ def score_reality(results: list[dict]) -> dict:
     are also given over the cases that stand clear and the no-effect cases (``stands_clear``), beside those over
     all cases: a diagnosis on this scale cannot see an effect below its threshold."""
     out = {}
-    for split in SPLITS:
-        rs = [r for r in results if r["case"]["split"] == split]
-        out[split] = _figures(rs)
+    groups = [(split, (split,)) for split in SPLITS] + list((pools or {}).items())
+    for name, splits in groups:
+        unknown = set(splits) - set(SPLITS)
+        if unknown or name in SPLITS and splits != (name,):
+            raise ValueError(f"pool {name!r}: unknown split(s) {', '.join(sorted(unknown)) or name}")
+        rs = [r for r in results if r["case"]["split"] in splits]
+        out[name] = _figures(rs)
+        if name not in SPLITS:
+            out[name]["pool"] = list(splits)
         if rs and all(r.get("stands_clear") is not None for r in rs):
             clear = [r for r in rs if r["stands_clear"] or not r["case"]["effects"]]
-            out[split]["stands_clear"] = dict(_figures(clear), left_out=len(rs) - len(clear))
+            out[name]["stands_clear"] = dict(_figures(clear), left_out=len(rs) - len(clear))
     return out
 
 
@@ -623,9 +631,18 @@ def _figure_rows(s: dict) -> list[str]:
 def format_tables(res: dict) -> str:
     """The per-split tables as Markdown (for people: the CLI and the bench print it)."""
     lines = []
-    for split in SPLITS:
+    for split in list(SPLITS) + [k for k in res if k not in SPLITS]:
         s = res.get(split)
         if not s or not s["cases"]:
+            continue
+        if "pool" in s:
+            lines.append(f"\n### {' + '.join(s['pool'])} pooled: {s['cases']} cases\n")
+            lines += _figure_rows(s)
+            sc = s.get("stands_clear")
+            if sc:
+                lines.append(f"\nOver the {sc['cases']} of them whose every effect stands clear and the no-effect "
+                             f"cases; {sc['left_out']} cases left out:\n")
+                lines += _figure_rows(sc)
             continue
         title = {"calibration": "calibration forms", "heldout": "held-out forms (never used for any threshold)",
                  "fresh": "fresh forms (written after the library's latest forms; never seen by its design)",
@@ -645,7 +662,9 @@ def format_tables(res: dict) -> str:
                  "fresh10": "fresh10 forms (written after the ninth round, by an author who had not seen the "
                             "diagnosis' code; never seen by any threshold)",
                  "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
-                           "decision of the diagnosis)"}[split]
+                           "decision of the diagnosis)"}.get(
+            split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
+                   f"threshold)")
         lines.append(f"\n### {title}: {s['cases']} cases\n")
         for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
             conf = s[key]
