@@ -1872,10 +1872,201 @@ def test_fresh10_spongy_contact_sinks_the_sheet_deeper():
 def test_fresh10_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh10"
+    assert "fresh10" in SPLITS
     _check_split("fresh10", 10, {
         "zv_shaper_servo": ("actuation", "actuation"), "delayed_feedback_servo": ("actuation", "actuation"),
         "cohesive_adhesion": ("adhesion", "object_dynamics"), "wet_film_friction": ("friction", "object_dynamics"),
         "arm_axial_mode": ("plate_compliance", "object_dynamics"), "median_pose": ("sensing", "sensing"),
         "raised_plate": ("outside", "object_dynamics"), "spongy_contact": ("outside", "object_dynamics")},
         np.random.default_rng(1010))
+
+
+# ---- fresh11 --------------------------------------------------------------------------------------------------------
+
+def _torque_limited_ode(t, x, xd, xdd, kp, kd, a_max, inv_v0):
+    """The bounded cascade q'' = clip(x'' + k_d (x' - q') + k_p (x - q), -a_max (1 + q' / v0), a_max (1 - q' / v0))
+    (the inputs linear between samples), integrated by scipy from rest; returns q on t."""
+    from scipy.integrate import solve_ivp
+
+    def f(tq, y):
+        xa, xda, xdda = (np.interp(tq, t, c) for c in (x, xd, xdd))
+        a = xdda + kd * (xda - y[1]) + kp * (xa - y[0])
+        return [y[1], min(max(a, -a_max * (1 + y[1] * inv_v0)), a_max * (1 - y[1] * inv_v0))]
+
+    sol = solve_ivp(f, (t[0], t[-1]), [0.0, 0.0], method="RK45", rtol=1e-8, atol=1e-11, max_step=1e-4, t_eval=t)
+    return sol.y[0]
+
+
+def test_fresh11_actuation_forms_match_their_physics():
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(0.35 / dt) + 1) * dt
+    w = 2 * math.pi * 11
+    amps = np.array([0.004, 0.008, 0.004, 0.17])
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), amps)
+    x = cmd(t)
+    # below its limit the fed-forward cascade tracks exactly (its error dynamics start from rest at rest)
+    p = dict(a_max_rad_s2=[1e4, 1e5], f_c_hz=[15.0, 20.0])
+    out = RE.actuate("current_limited_servo", p, t, cmd)
+    assert np.max(np.abs(out - x)[t > 0.15]) < 1e-4 * amps.max()
+    for form, p in (("current_limited_servo", dict(a_max_rad_s2=[40.0, 500.0], f_c_hz=[15.0, 20.0])),
+                    ("back_emf_servo", dict(a_stall_rad_s2=[60.0, 600.0], v0_rad_s=[1.1, 11.0], f_c_hz=[15.0, 20.0]))):
+        out = RE.actuate(form, p, t, cmd)
+        for j, g in ((1, 0), (3, 1)):
+            wc = 2 * math.pi * p["f_c_hz"][g]
+            a_max = p["a_max_rad_s2"][g] if form == "current_limited_servo" else p["a_stall_rad_s2"][g]
+            inv_v0 = 0.0 if form == "current_limited_servo" else 1.0 / p["v0_rad_s"][g]
+            xd = np.gradient(x[:, j], dt)
+            sub = slice(None, None, 4)
+            q = _torque_limited_ode(t[sub], x[sub, j], xd[sub], np.gradient(xd, dt)[sub], wc * wc, 2 * wc, a_max,
+                                    inv_v0)
+            s = t[sub] > 0
+            assert np.max(np.abs(out[sub, j][s] - q[s])) < 5e-3 * amps[j], (form, j)
+            assert np.max(np.abs(out[:, j] - x[:, j])) > 0.05 * amps[j]      # the limit bites
+            # the drive's envelope: the acceleration within [-a (1 + v / v0), a (1 - v / v0)]
+            v = np.gradient(out[:, j], dt)
+            a = np.gradient(v, dt)
+            k = (t > 0.001) & (t < t[-10])    # (the numerical derivatives smear the start's kink)
+            assert np.all(a[k] <= a_max * (1 - v[k] * inv_v0) + 0.02 * a_max)
+            assert np.all(a[k] >= -a_max * (1 + v[k] * inv_v0) - 0.02 * a_max)
+    rng = np.random.default_rng(1111)
+    for _ in range(50):
+        d = RE.draw_params("back_emf_servo", rng)
+        assert 8.0 <= d["v0_rad_s"][1] <= 12.0 and 350 <= d["a_stall_rad_s2"][1] <= 700
+
+
+def test_fresh11_triboelectric_adhesion_charges_by_rubbing_and_leaks():
+    from peel_ros.core.reality import kernel as K
+
+    W = ObjectConfig().mass_kg / 52 * 9.81
+    F0, s_c, tau, ell = 1.2 * W, 2e-4, 0.5, 5e-3
+    cf = ContactForms(adhesion="triboelectric", adhesion_n=F0, adhesion_slip_m=s_c, adhesion_tau_s=tau,
+                      adhesion_len_m=ell)
+    fz, prm = _one_tile(cf)
+    fz0, _ = _one_tile(ContactForms())
+    a, dt = 2e-5, prm[K.R_DT]
+    leak = math.exp(-dt / tau)
+    for _ in range(5):      # pressed and stuck: no charge, no pull
+        assert fz(-a, 0.0)[0] == pytest.approx(fz0(-a, 0.0)[0], rel=1e-12)
+    b, vt = 0.0, 0.2       # sliding: each step charges by (1 - b) |u| dt / s_c, after the step's leak
+    for _ in range(400):
+        got = fz(-a, vt)[0] - fz0(-a, vt)[0]
+        b *= leak
+        assert got == pytest.approx(-F0 * b * b, rel=1e-9, abs=1e-15)
+        b += (1 - b) * vt * dt / s_c
+    # the slip path S charged it to about 1 - exp(-S / s_c) (here with a little leak)
+    assert b == pytest.approx(1 - math.exp(-400 * vt * dt / s_c), rel=0.02)
+    for h in (1e-3, 4e-3, 1.2e-2):   # lifted: the charge stays (leaking), the pull falls as 1 / (1 + h / len)^2
+        b *= leak
+        assert -fz(h)[0] == pytest.approx(F0 * b * b / (1 + h / ell) ** 2, rel=1e-9)
+    b *= leak ** 2
+    assert fz(0.03)[0] == 0.0     # beyond 4 len: no pull, the charge kept
+    assert -fz(1e-3)[0] == pytest.approx(F0 * b * b / (1 + 1e-3 / ell) ** 2, rel=1e-9)
+    with pytest.raises(ValueError):
+        _one_tile(ContactForms(adhesion="triboelectric", adhesion_n=F0, adhesion_slip_m=0.0, adhesion_tau_s=tau,
+                               adhesion_len_m=ell))
+
+
+def test_fresh11_ratchet_friction_is_higher_sliding_towards_plus_x():
+    a_r = 0.25
+    fz, _ = _one_tile(ContactForms(friction="ratchet", friction_a=a_r))
+    fz0, _ = _one_tile(ContactForms())
+    a = 2e-5
+    for vt, fac in ((0.1, 1 + a_r), (-0.1, 1 - a_r)):
+        fz(-a, 0.0)
+        fz0(-a, 0.0)
+        f_r, f_c = fz(-a, vt)[1], fz0(-a, vt)[1]
+        assert f_c * vt < 0 and f_r == pytest.approx(fac * f_c, rel=1e-9)
+    # a sheet sliding on a plate accelerating along -x (the sheet slips towards +x, m v' = m ax - mu_k (1 + a) m
+    # g_eff) slips less than on the plain plate, and more when the plate accelerates the other way
+    obj = ObjectConfig()
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    ax, az = 14.0, 4.9
+    slips = {}
+    for sgn in (1.0, -1.0):
+        t, tr = _accel_traj(sgn * ax, az)
+        r = simulate_reality(obj, tr, cf=ContactForms(friction="ratchet", friction_a=a_r), seed=0, num=num)
+        slips[sgn] = abs(r["x"][-1] - r["x"][np.searchsorted(r["t"] + t[0], 0.0)])
+    # the plate accelerating along +x leaves the sheet slipping towards -x relative to it: the low side
+    assert slips[1.0] == pytest.approx(_slip_ode(ax, 9.81 + az, lambda v: 0.4 * (1 - a_r)), rel=0.05)
+    assert slips[-1.0] == pytest.approx(_slip_ode(ax, 9.81 + az, lambda v: 0.4 * (1 + a_r)), rel=0.05)
+
+
+def test_fresh11_table_rocking_moves_tilts_and_lifts_the_plate_as_its_mode_says():
+    dt = 2.5e-5
+    t = np.arange(0, 1.0, dt)
+    w, B = 2 * math.pi * 11, 0.003
+    X = B * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    th = 0.17 * np.sin(w * t)
+    p = dict(f_t_hz=15.0, zeta=0.05, kappa_per_m=0.8, h_m=0.4, l_m=0.95)
+    tr = RE.plate_trajectory(t, X, th, "table_rocking", p)
+    base = RE.plate_trajectory(t, X, th)
+    moved = [0, 2, 4, 5, 7, 9, 10, 12, 14]
+    assert np.array_equal(np.delete(tr, moved, axis=1), np.delete(base, moved, axis=1))
+    wn = 2 * math.pi * p["f_t_hz"]
+    # psi'' + 2 zeta w_t psi' + w_t^2 psi = -kappa X'': psi / X = kappa w^2 / (w_t^2 - w^2 + 2 i zeta w_t w)
+    psi_x = p["kappa_per_m"] * w * w / (wn * wn - w * w + 2j * p["zeta"] * wn * w)
+    assert abs(_ratio(t, tr[:, 4], X, w) - psi_x) < 0.01 * abs(psi_x)
+    assert abs(_ratio(t, tr[:, 0], X, w) - (1 + p["h_m"] * psi_x)) < 0.01 * abs(p["h_m"] * psi_x)
+    assert np.allclose(tr[:, 2], -p["l_m"] * tr[:, 4], rtol=0, atol=1e-15)
+    s = t > 0.3
+    assert np.allclose(tr[s, 7], np.gradient(tr[:, 2], dt)[s], atol=0.01 * np.max(np.abs(tr[s, 7])))
+
+
+def test_fresh11_extrapolated_pose_predicts_a_ramp_and_overshoots_a_sinusoid():
+    v, T = 0.05, 1.0
+    rec_t, tiles, layout = _moving_tiles(v, T)
+    p = dict(fps=90.0, latency_s=0.025)
+    st, x, _, _ = RE.observe("extrapolated_pose", p, rec_t, tiles, layout, 0.0, T, np.random.default_rng(0),
+                             pose_from_tiles)
+    st0, x0, _, _ = RE.observe(None, None, rec_t, tiles, layout, 0.0, T, np.random.default_rng(0), pose_from_tiles)
+    assert np.allclose(np.diff(st), 1 / 90.0)
+    # a ramp is carried exactly to its stamp (the publish time)
+    assert np.allclose(x[1:], v * st[1:] + (x0[0] - v * st0[0]), atol=1e-6)
+    # a sinusoid: the prediction z_k + L (z_k - z_k-1) / T against the truth at t_k + L
+    Tf, L, f = 1 / 90.0, 0.025, 11.0
+    tk = np.arange(0, 2.0, Tf)
+    z = np.sin(2 * math.pi * f * tk)
+    zp = RE.extrapolate(z, Tf, L)
+    wT = 2 * math.pi * f * Tf
+    want = (1 + L / Tf * (1 - np.exp(-1j * wT))) * np.exp(-2j * math.pi * f * L)
+    assert abs(_ratio(tk + L, zp, np.sin(2 * math.pi * f * (tk + L)), 2 * math.pi * f, 0.2) - want) < 1e-3
+
+
+def test_fresh11_outside_forms_lay_the_sheet_off_centre_and_turn_the_plate_off_its_zero():
+    from peel_ros.core.reality.cases import contact_forms
+
+    case = dict(effects=[dict(form="off_centre_sheet", params=dict(across_m=-0.006, along_m=0.002))])
+    cf = contact_forms(case)
+    assert cf.placement_m == (0.002, -0.006)
+    t, tr = _accel_traj(0.0, dur=0.03)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    r = simulate_reality(ObjectConfig(), tr, num, cf, seed=0)
+    r0 = simulate_reality(ObjectConfig(), tr, num, seed=0)
+    assert np.allclose(r["x"] - r0["x"], 0.002, atol=2e-6) and np.allclose(r["y"] - r0["y"], -0.006, atol=2e-6)
+    # joint 4's zero: the plate turned that much further about the bar, everything else the joints' own
+    dt = 2.5e-5
+    t = np.arange(0, 0.2, dt)
+    th = 0.17 * np.sin(2 * math.pi * 9 * t)
+    X = 0.003 * np.sin(2 * math.pi * 9 * t)
+    d = 2.0 * DEG
+    tr = RE.plate_trajectory(t, X, th, roll_offset_rad=d)
+    base = RE.plate_trajectory(t, X, th)
+    assert np.allclose(tr[:, 3], base[:, 3] + d, rtol=0, atol=1e-15)
+    assert np.array_equal(np.delete(tr, 3, axis=1), np.delete(base, 3, axis=1))
+    for _ in range(20):
+        p = RE.draw_params("theta_zero_offset", np.random.default_rng(_))
+        assert 1.0 <= abs(p["offset_deg"]) <= 3.0
+        p = RE.draw_params("off_centre_sheet", np.random.default_rng(_))
+        assert 0.003 <= abs(p["across_m"]) <= 0.007 and abs(p["along_m"]) <= 0.003
+
+
+def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh11"
+    _check_split("fresh11", 11, {
+        "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
+        "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
+        "table_rocking": ("plate_compliance", "object_dynamics"), "extrapolated_pose": ("sensing", "sensing"),
+        "off_centre_sheet": ("outside", "object_dynamics"), "theta_zero_offset": ("outside", "object_dynamics")},
+        np.random.default_rng(1111))

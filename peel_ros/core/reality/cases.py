@@ -144,6 +144,13 @@ def contact_forms(case: dict) -> ContactForms:
                          adhesion_peak_m=p["peak_m"])
         elif f == "wet_film_friction":
             cf = replace(cf, friction="wet_film", friction_film_n_s_per_m=p["c_n_s_per_m"])
+        elif f == "triboelectric_adhesion":
+            cf = replace(cf, adhesion="triboelectric", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_tau_s=p["leak_s"], adhesion_slip_m=p["slip_m"])
+        elif f == "ratchet_friction":
+            cf = replace(cf, friction="ratchet", friction_a=p["a"])
+        elif f == "off_centre_sheet":  # where the sheet is laid
+            cf = replace(cf, placement_m=(p["along_m"], p["across_m"]))
     return cf
 
 
@@ -181,9 +188,11 @@ def simulate_run(task) -> dict:
     _, p_tilt = _form(case, "plate_tilt")
     _, p_vib = _form(case, "plate_vibration")      # an outside form: an external vibration of the plate
     _, p_raise = _form(case, "raised_plate")       # an outside form: the plate's top surface above the bar's axis
+    _, p_zero = _form(case, "theta_zero_offset")   # an outside form: joint 4's zero off the plate's level
     traj = RE.plate_trajectory(t[:ns], X, th, f_c, p_c, arm.bar_length_m,
                                tilt_deg=p_tilt["tilt_deg"] if p_tilt else 0.0, vibration=p_vib,
-                               raised_m=p_raise["offset_m"] if p_raise else 0.0)
+                               raised_m=p_raise["offset_m"] if p_raise else 0.0,
+                               roll_offset_rad=p_zero["offset_deg"] * DEG if p_zero else 0.0)
     r = simulate_reality(obj, traj, num, contact_forms(case), seed=case["run_seeds"][k])
     rec_t = r["t"] + T_START_S
     f_s, p_s = _form(case, "sensing")

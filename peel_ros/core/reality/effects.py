@@ -2,14 +2,15 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of twelve splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of thirteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
-fresh7, ``fresh9`` forms after fresh8 and ``fresh10`` forms after fresh9, blind to the diagnosis' code.
+fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9 and ``fresh11`` forms after fresh10, blind
+to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -420,6 +421,70 @@ cycle amplitude (the pose's x and y at the motion's frequency, root-sum-square) 
                     c_contact) x 0.1-0.25 (a porous crumb or a creased skin under the slice, or a slice lying on a layer
                     of fat: its static overlap 1.9-2.9 x the nominal 22 um); weak end (x0.25) at ratios 1.6 / 2.0:
                     omega_B 69 / 122 -> 67 / 128 deg/s, cycle amplitude 2.37 / 2.87 -> 2.36 / 2.80 mm
+fresh11 (written after fresh10, blind to the diagnosis' code and results; the same protocol as fresh10's: the reality
+with and without the form, same seeds, A_p 10 deg, 1.5 s runs fitted from 0.5 s on, nominal omega_B 69 / 122 deg/s,
+cycle amplitude 2.37 / 2.87 mm (its y part 0.63 / 0.97 mm) at ratios 1.6 / 2.0; for the nonlinear servos the
+fundamental's gain and phase for joint 4 at A_p 10 deg)
+  current_limited_servo
+                    a drive at its peak current: the cascade with the trajectory's velocity and acceleration fed
+                    forward, q'' = x'' + 2 w_c (x' - q') + w_c^2 (x - q) (exact tracking while it can), the acceleration
+                    (torque over inertia) clipped at +-a_max; it bites at the motion's turning points, where x'' peaks
+                    (A_p w^2: joint 4 440 / 690 / 1350 rad/s^2 at 8 / 10 / 14 Hz, joint 2 38 / 59 / 117 rad/s^2); a_max
+                    joint 4 250-550 rad/s^2 (a gimbal-type motor's 0.15-0.35 N m peak on the bar, hub and plate's 6e-4
+                    kg m^2), joints 1-3 25-55 rad/s^2 (10-20 N m on the 0.4 kg m^2 of the distal arm), w_c / 2 pi 10-25
+                    Hz; weak end (55 / 550 rad/s^2, 10 Hz): joint 4 x1.000 / 0.949 / 0.512, 0 / -11 / -38 deg at 8 / 10
+                    / 14 Hz; at ratios 1.6 / 2.0: omega_B 69 / 122 -> 69 / 132 deg/s, cycle amplitude 2.37 / 2.87 ->
+                    2.37 / 2.82 mm
+  back_emf_servo    a drive at its supply voltage: the same cascade, the acceleration bounded by the DC motor's
+                    torque-speed line, [-a_s (1 + q' / v0), a_s (1 - q' / v0)] (the back-EMF k_e q' eats the voltage: the
+                    torque falls with the speed in the direction of motion and grows braking against it), so it bites
+                    between the turning points, where the joint is both fast and accelerating; v0 (no-load speed)
+                    joint 4 8-12 rad/s (0.7-1.1 x the 11 rad/s peak of A_p 10 deg at 10 Hz: a motor sized with little
+                    speed margin), joints 1-3 0.8-1.2 rad/s, a_s (stall) joint 4 350-700, joints 1-3 35-70 rad/s^2,
+                    w_c / 2 pi 10-25 Hz; weak end (12 / 1.2 rad/s, 700 / 70 rad/s^2, 10 Hz): joint 4 x1.000 / 0.870 /
+                    0.537, 0 / -7 / -17 deg at 8 / 10 / 14 Hz; at ratios 1.6 / 2.0: omega_B 69 / 122 -> 69 / 117 deg/s,
+                    cycle amplitude 2.37 / 2.87 -> 2.37 / 2.71 mm (its y part 0.97 -> 0.77 mm at 2.0)
+  triboelectric_adhesion
+                    a dry sheet (a slice on its polymer interleaf, a dried skin) rubbed on a coated plate charges by
+                    contact electrification: a charge fraction b per contact point, b' = (1 - b) |u| / s_c while the
+                    point slides (u its slip speed), leaking as exp(-t / tau) always (lifted too); the image-charge pull
+                    F b^2 / (1 + h / len)^2 (touching too, adding to the load), none beyond 4 len. F = sigma^2 A / (2
+                    eps0) per tile: sigma 9-27 uC/m^2 (up to air's breakdown) on the 1e-4 m^2 tile: 0.2-1.6 x its
+                    weight; s_c 5-20 mm of rubbing; tau 2-10 s (surface leakage in room air); len 3-8 mm (a tile-sized
+                    charged patch); weak end (0.2 x weight, 20 mm, 2 s, 3 mm) at ratios 1.6 / 2.0: omega_B 69 / 122 ->
+                    61 / 119 deg/s, cycle amplitude 2.37 / 2.87 -> 2.13 / 2.82 mm
+  ratchet_friction  a plate with an asymmetric (sawtooth, fish-scale, one-way brushed) texture: mu_s, mu_k x (1 + a
+                    cos psi), psi the slip's (or while sticking the impending slip's) angle to the plate's +x (the bar's
+                    tip): odd in the direction, unlike the cos 2 phi forms; a 0.15-0.35 (forward / backward friction
+                    ratios 1.35-2.1 of ratchet textures and snake-skin-like scales); weak end (0.15) at ratios 1.6 /
+                    2.0: omega_B 69 / 122 -> 70 / 119 deg/s, cycle amplitude 2.37 / 2.87 -> 2.43 / 3.00 mm (its y part
+                    0.63 / 0.97 -> 0.70 / 1.47 mm)
+  table_rocking     the arm's base rocking on its table or trolley about y, driven by the reaction of the distal arm's
+                    X'': psi'' + 2 zeta w_t psi' + w_t^2 psi = -kappa X'', kappa = m_d h_d / I_t (the moving 1.5-3 kg at
+                    0.3-0.5 m over the 1-3 kg m^2 of arm, base and table top about the axis); the plate, l out and h up
+                    from the axis, moves by h psi along X and -l psi vertically and pitches by psi (a vertical motion in
+                    phase with X: a vibratory conveyor's); f_t 12-20 Hz (a light table or a trolley under a 10 kg
+                    arm), zeta 0.02-0.08, kappa 0.4-1.2 1/m, h 0.3-0.5 m, l 0.9-1 m (the wrist's 0.45 m and the bar's
+                    0.5 m); weak end (20 Hz, 0.08, 0.4 1/m, 0.3 m, 0.9 m) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 70 /
+                    123 deg/s, cycle amplitude 2.37 / 2.87 -> 2.46 / 2.97 mm; stronger draws (near 12 Hz, kappa 1)
+                    walk the sheet along the bar off the plate within the run
+  extrapolated_pose the vision node's latency compensation: each frame's pose carried ahead by the pipeline's latency
+                    L along the last two frames' slope, z_k + L (z_k - z_k-1) / T, stamped at exposure + L (a dead-
+                    reckoning predictor, as motion-capture and VR trackers do): a ramp seen exactly, a sinusoid with
+                    H = (1 + (L / T)(1 - e^(-i w T))) e^(-i w L) against the truth at the stamp, |H| > 1; 60, 90 or 120
+                    fps, L 10-40 ms; weak end (120 fps, 10 ms; |H| 1.21 / 1.31, -5 / -9 deg at 8 / 10 Hz) at ratios 1.6
+                    / 2.0: omega_B unchanged (69 / 122), cycle amplitude 2.37 / 2.87 -> 2.86 / 3.76 mm, its x phase
+                    -5 / -9 deg
+  off_centre_sheet  (outside) the sheet laid off the plate's centre by hand: 3-7 mm across the bar (sign drawn) and
+                    up to +-3 mm along it (the sheet's 40 mm radius on the 100 mm plate leaves 10 mm); off the bar's
+                    axis the plate's roll lifts and drops it by y Theta''; weak end (3 mm across, 0 along) at ratios 1.6
+                    / 2.0: omega_B 69 / 122 -> 69 / 123 deg/s, cycle amplitude 2.37 / 2.87 -> 2.38 / 2.98 mm; 5 mm at
+                    ratio 2.0 walks the sheet off the plate within the run
+  theta_zero_offset (outside) joint 4's zero off the plate's level (an absolute encoder's offset after re-assembly,
+                    a hub clamped by eye): the plate turned 1-3 deg (sign drawn) further about the bar than the joint
+                    says, at rest and through the motion, so the sheet rests on a side slope and the swing is lopsided;
+                    weak end (1 deg) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 70 / 97 deg/s, cycle amplitude 2.37 /
+                    2.87 -> 2.39 / 3.32 mm (its y part 0.97 -> 2.13 mm at 2.0)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -510,6 +575,14 @@ FORMS = {
     "median_pose": ("sensing", "sensing", "fresh10"),
     "raised_plate": ("outside", "object_dynamics", "fresh10"),
     "spongy_contact": ("outside", "object_dynamics", "fresh10"),
+    "current_limited_servo": ("actuation", "actuation", "fresh11"),
+    "back_emf_servo": ("actuation", "actuation", "fresh11"),
+    "triboelectric_adhesion": ("adhesion", "object_dynamics", "fresh11"),
+    "ratchet_friction": ("friction", "object_dynamics", "fresh11"),
+    "table_rocking": ("plate_compliance", "object_dynamics", "fresh11"),
+    "extrapolated_pose": ("sensing", "sensing", "fresh11"),
+    "off_centre_sheet": ("outside", "object_dynamics", "fresh11"),
+    "theta_zero_offset": ("outside", "object_dynamics", "fresh11"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -699,6 +772,25 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(offset_m=u(0.008, 0.018))
     if form == "spongy_contact":
         return dict(contact_scale=u(0.1, 0.25))
+    if form == "current_limited_servo":
+        return dict(a_max_rad_s2=[u(25.0, 55.0), u(250.0, 550.0)], f_c_hz=[u(10.0, 25.0), u(10.0, 25.0)])
+    if form == "back_emf_servo":
+        return dict(a_stall_rad_s2=[u(35.0, 70.0), u(350.0, 700.0)], v0_rad_s=[u(0.8, 1.2), u(8.0, 12.0)],
+                    f_c_hz=[u(10.0, 25.0), u(10.0, 25.0)])
+    if form == "triboelectric_adhesion":
+        return dict(force_n=u(0.2, 1.6) * TILE_WEIGHT_N, slip_m=u(0.005, 0.02), leak_s=u(2.0, 10.0),
+                    length_m=u(0.003, 0.008))
+    if form == "ratchet_friction":
+        return dict(a=u(0.15, 0.35))
+    if form == "table_rocking":
+        return dict(f_t_hz=u(12.0, 20.0), zeta=u(0.02, 0.08), kappa_per_m=u(0.4, 1.2), h_m=u(0.3, 0.5),
+                    l_m=u(0.9, 1.0))
+    if form == "extrapolated_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), latency_s=u(0.010, 0.040))
+    if form == "off_centre_sheet":
+        return dict(across_m=u(0.003, 0.007) * float(rng.choice([-1.0, 1.0])), along_m=u(-0.003, 0.003))
+    if form == "theta_zero_offset":
+        return dict(offset_deg=u(1.0, 3.0) * float(rng.choice([-1.0, 1.0])))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1086,6 +1178,33 @@ def _delayed_feedback(x, xd, dt, kp, nd, wv):
     return y
 
 
+@nb.njit(cache=True)
+def _bounded_accel(q, v, x, xd, xdd, kp, kd, a_max, inv_v0):
+    """The cascade's acceleration x'' + k_d (x' - q') + k_p (x - q), clipped to [-a_max (1 + q' / v0), a_max (1 -
+    q' / v0)]."""
+    a = xdd + kd * (xd - v) + kp * (x - q)
+    hi = a_max * (1.0 - v * inv_v0)
+    lo = -a_max * (1.0 + v * inv_v0)
+    return min(max(a, lo), hi)
+
+
+@nb.njit(cache=True)
+def _torque_limited(x, xd, xdd, dt, kp, kd, a_max, inv_v0):
+    """q'' = x'' + k_d (x' - q') + k_p (x - q) (a cascade with the trajectory's velocity and acceleration fed
+    forward: exact tracking while it can), bounded by what the drive gives, [-a_max (1 + q' / v0), a_max (1 - q' /
+    v0)] (inv_v0 = 1 / v0; 0: a flat current limit); midpoint steps (inputs linear between samples) from rest."""
+    y = np.zeros_like(x)
+    q, v = 0.0, 0.0
+    for i in range(1, len(x)):
+        a0 = _bounded_accel(q, v, x[i - 1], xd[i - 1], xdd[i - 1], kp, kd, a_max, inv_v0)
+        qm, vm = q + 0.5 * dt * v, v + 0.5 * dt * a0
+        am = _bounded_accel(qm, vm, 0.5 * (x[i - 1] + x[i]), 0.5 * (xd[i - 1] + xd[i]), 0.5 * (xdd[i - 1] + xdd[i]),
+                            kp, kd, a_max, inv_v0)
+        q, v = q + dt * vm, v + dt * am
+        y[i] = q
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -1129,6 +1248,21 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             g = grp[j]
             out[:, j] = _delayed_feedback(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt,
                                           p["k_p"][g], p["delay_s"] / dt, 2 * math.pi * p["f_v_hz"][g])
+        return out
+    if form in ("current_limited_servo", "back_emf_servo"):
+        # the trajectory's velocity and acceleration fed forward; the drive's torque bounded by its current
+        # limit (flat) or its supply voltage against the back-EMF (falling with the speed)
+        dq1 = np.gradient(dq, dt, axis=0)
+        dq2 = np.gradient(dq1, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            wc = 2 * math.pi * p["f_c_hz"][g]
+            if form == "current_limited_servo":
+                a_max, inv_v0 = p["a_max_rad_s2"][g], 0.0
+            else:
+                a_max, inv_v0 = p["a_stall_rad_s2"][g], 1.0 / p["v0_rad_s"][g]
+            c = [np.ascontiguousarray(a[:, j]) for a in (dq, dq1, dq2)]
+            out[:, j] = _torque_limited(*c, dt, wc * wc, 2.0 * wc, a_max, inv_v0)
         return out
     if form == "delayed_digital_servo":
         # the loop samples at 1 / T from a drawn phase; the joint moves at a constant speed over each period
@@ -1315,11 +1449,12 @@ def _add_derivs(out: np.ndarray, col: int, val, d1, d2) -> None:
 
 def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str | None = None, p: dict | None = None,
                      bar_length_m: float = 0.5, tilt_deg: float = 0.0, vibration: dict | None = None,
-                     raised_m: float = 0.0) -> np.ndarray:
+                     raised_m: float = 0.0, roll_offset_rad: float = 0.0) -> np.ndarray:
     """Rows (X, Y, Z, Theta, beta, first derivatives, second derivatives) of the plate top surface on the grid t
     from the joint-side X, Theta; with a compliance form the plate moves off the joints; vibration (plate_vibration's
     parameters) adds an external vertical vibration; raised_m (raised_plate) puts the top surface that far above the
-    bar's axis, so that it swings about the axis as Theta turns."""
+    bar's axis, so that it swings about the axis as Theta turns; roll_offset_rad (theta_zero_offset) turns the plate
+    that much further about the bar than the joint says."""
     dt = float(t[1] - t[0])
     out = np.zeros((len(t), 15))
     dX = np.gradient(X, dt)
@@ -1329,6 +1464,8 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
     out[:, 0], out[:, 5], out[:, 10] = X, dX, ddX
     out[:, 3], out[:, 8], out[:, 13] = theta, dth, ddth
     out[:, 4] = tilt_deg * math.pi / 180.0
+    if roll_offset_rad:
+        out[:, 3] += roll_offset_rad
     if form == "torsion_kv":
         wn = 2 * math.pi * p["f_c_hz"]
         phi, dphi, ddphi = _mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"])
@@ -1376,6 +1513,14 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         wn = 2 * math.pi * p["f_a_hz"]
         u, du, ddu = _mode(np.ascontiguousarray(-ddX), dt, wn, p["zeta"])
         _add_derivs(out, 0, u, du, ddu)
+    elif form == "table_rocking":
+        # the arm's base rocking about y on its table, driven by the reaction of the distal arm's X'': the plate l
+        # out and h up from the rocking axis moves by (h psi, 0, -l psi) and pitches by psi
+        wn = 2 * math.pi * p["f_t_hz"]
+        psi, dpsi, ddpsi = _mode(np.ascontiguousarray(-p["kappa_per_m"] * ddX), dt, wn, p["zeta"])
+        _add_derivs(out, 0, p["h_m"] * psi, p["h_m"] * dpsi, p["h_m"] * ddpsi)
+        _add_derivs(out, 2, -p["l_m"] * psi, -p["l_m"] * dpsi, -p["l_m"] * ddpsi)
+        _add_derivs(out, 4, psi, dpsi, ddpsi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     if raised_m:
@@ -1464,6 +1609,15 @@ def running_median(z: np.ndarray, n: int) -> np.ndarray:
     return np.array([np.median(z[max(0, k - n + 1):k + 1]) for k in range(len(z))])
 
 
+def extrapolate(z: np.ndarray, T: float, horizon_s: float) -> np.ndarray:
+    """Each frame's value carried horizon_s ahead along the last two frames' slope, z_k + horizon (z_k - z_k-1) / T
+    (the first frame as it is)."""
+    z = np.asarray(z, dtype=float)
+    d = np.zeros_like(z)
+    d[1:] = np.diff(z) / T
+    return z + horizon_s * d
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -1471,7 +1625,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
-                               "butterworth_pose", "resampled_pose", "median_pose") else 60.0
+                               "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -1526,6 +1680,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
             stamps = t_exp + p["latency_s"]
         elif form == "median_pose":
             x, y, yaw = (running_median(np.asarray(c, dtype=float), p["window"]) for c in (x, y, np.unwrap(yaw)))
+            stamps = t_exp + p["latency_s"]
+        elif form == "extrapolated_pose":
+            # latency compensation: the pose predicted to the publish time along the last two frames' slope
+            x, y, yaw = (extrapolate(c, 1.0 / fps, p["latency_s"]) for c in (x, y, np.unwrap(yaw)))
             stamps = t_exp + p["latency_s"]
         elif form == "resampled_pose":
             stamps, x, y, yaw = resample_hold(t_exp + p["latency_s"], (x, y, np.unwrap(yaw)), p["publish_hz"],

@@ -62,7 +62,12 @@ import numpy as np
                                             # touched in bond, as 1 + h_max; 0 = broken)
  R_FRIC_D,                                  # friction 9 (a wet film): Coulomb plus the film's viscous shear -c v_t
                                             # at a point in contact, c per tile here (a quarter at each point)
- R_NPARAM) = range(47)
+ R_ADH_SLIP,                                # adhesion mode 10 (triboelectric): a charge b per point (in bond), b' =
+                                            # (1 - b) |u| / s_c while the point slides, leaking as exp(-t / tau);
+                                            # pull F b^2 / (1 + h / len)^2 (touching too), cut at h = 4 len;
+                                            # friction 10 (a ratchet texture): mu_s, mu_k x (1 + a cos psi), psi
+                                            # the slip's angle to the plate's +x (a)
+ R_NPARAM) = range(48)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -235,6 +240,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, 20.0 * adh_len)
     elif adh_mode == 9:
         reach = max(reach, adh_len)
+    elif adh_mode == 10:
+        reach = max(reach, 4.0 * adh_len)
+    leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 else 1.0
+    tribo_s = prm[R_ADH_SLIP]
     adh_peak = prm[R_ADH_PEAK]
     film_c = 0.25 * prm[R_FRIC_D]
     P = np.empty(3)
@@ -255,7 +264,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
             ic = i * 4 + c
             if abs(lx) > hp or abs(ly) > hp or ov > 4.0 * hd or ov < -reach or (ov <= 0.0 and reach == 0.0):
                 incont[ic] = 0
-                bond[ic] = 0.0
+                if adh_mode == 10:
+                    bond[ic] *= leak_keep   # the charge stays on the lifted tile, leaking
+                else:
+                    bond[ic] = 0.0
                 continue
             # relative velocity of the point with respect to the plate surface, plate frame
             vr0 = v[i, 0] + w[i, 1] * rp[2] - w[i, 2] * rp[1] - (vp[0] + wp[1] * r2 - wp[2] * r1)
@@ -311,6 +323,9 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         fz -= adh_f * gap / adh_peak
                     else:                # damaged: along the secant to the envelope at the largest gap
                         fz -= adh_f * (adh_len - hm) / (adh_len - adh_peak) * gap / hm
+            elif adh_mode == 10:
+                bond[ic] *= leak_keep
+                fz -= adh_f * bond[ic] * bond[ic] / (1.0 + gap / adh_len) ** 2
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -381,6 +396,9 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     muk_e *= 1.0 - fa_ * c2
                 gx_ = 1.0
                 gy_ = 0.0
+                if fr_mode == 10 and fm > 0.0:   # a ratchet texture: the cap by the impending slip's direction
+                    mus_e *= 1.0 - fa_ * ftx / fm
+                    muk_e *= 1.0 - fa_ * ftx / fm
                 if fr_mode == 8:      # the tile's own x axis in the plate frame (the sheet's grain turns with it)
                     gx_ = Rp[0, 0] * Ri[0, 0] + Rp[1, 0] * Ri[1, 0] + Rp[2, 0] * Ri[2, 0]
                     gy_ = Rp[0, 1] * Ri[0, 0] + Rp[1, 1] * Ri[1, 0] + Rp[2, 1] * Ri[2, 0]
@@ -406,6 +424,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     elif fr_mode == 8:
                         ug = ux * gx_ + uy * gy_
                         muk_e = muk_b * (1.0 - fa_ * (2.0 * ug * ug - 1.0))
+                    elif fr_mode == 10:   # sliding: the cap along the slip direction (-ux)
+                        muk_e = muk_b * (1.0 - fa_ * ux)
                     ftx = muk_e * fnc * ux
                     fty = muk_e * fnc * uy
                     anc[ic, 0] = lx + ftx / kt
@@ -418,6 +438,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 elif fr_mode == 9:    # the film's viscous shear, on top of the asperities' Coulomb friction
                     ftx -= film_c * vtx
                     fty -= film_c * vty
+                if adh_mode == 10 and slide[ic] == 1:   # rubbing charges the point towards saturation
+                    bond[ic] += (1.0 - bond[ic]) * min(vm * dtk / tribo_s, 1.0)
             else:
                 incont[ic] = 0
 

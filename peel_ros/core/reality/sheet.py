@@ -32,7 +32,7 @@ class ContactForms:
     reality.effects for the ranges and their reasons)."""
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
-                                          # patch | pressure | cohesive
+                                          # patch | pressure | cohesive | triboelectric
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -41,9 +41,11 @@ class ContactForms:
     adhesion_patch_m: tuple = (0.0, 0.0, 0.0)   # patch: the film's disc (centre x, y, radius; plate frame, m)
     adhesion_nsat_n: float = 0.0          # pressure: the peak contact force per tile at which the pull is full (N)
     adhesion_peak_m: float = 0.0          # cohesive: the gap of the peak pull (the rupture gap in adhesion_len_m)
+    adhesion_slip_m: float = 0.0          # triboelectric: the slip path that charges a point (the leak time in
+                                          # adhesion_tau_s, the pull's decay length in adhesion_len_m)
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
                                           # stribeck_exp | anisotropic | dahl | slip_weakening | grain |
-                                          # wet_film
+                                          # wet_film | ratchet
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -58,13 +60,14 @@ class ContactForms:
     bending_rest_rad: float = 0.0         # every bending joint's rest angle (a warped sheet: > 0 dome, < 0 bowl)
     torn_tiles: int = 0                   # a torn sheet: this many tiles missing, those nearest the rim point
     torn_angle_rad: float = 0.0           # at this angle (sheet frame) beyond the layout's outer radius
+    placement_m: tuple = (0.0, 0.0)       # the sheet laid this far off the plate's centre (plate frame, m)
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
-                  "patch": 7, "pressure": 8, "cohesive": 9}
+                  "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
-                  "grain": 8, "wet_film": 9}
+                  "grain": 8, "wet_film": 9, "ratchet": 10}
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -142,6 +145,15 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if not cf.friction_film_n_s_per_m >= 0:
             raise ValueError(f"a wet film needs a shear coefficient >= 0, got {cf.friction_film_n_s_per_m}")
         p[K.R_FRIC_D] = cf.friction_film_n_s_per_m
+    if cf.adhesion == "triboelectric":
+        if not (cf.adhesion_slip_m > 0 and cf.adhesion_tau_s > 0 and cf.adhesion_len_m > 0):
+            raise ValueError(f"triboelectric adhesion needs a positive charging path, leak time and decay length, got "
+                             f"{cf.adhesion_slip_m}, {cf.adhesion_tau_s}, {cf.adhesion_len_m}")
+        if cf.friction == "slip_weakening":
+            raise ValueError("slip weakening and the triboelectric adhesion share the contact points' memory")
+        p[K.R_ADH_SLIP] = cf.adhesion_slip_m
+    if cf.friction == "ratchet" and not -1.0 < cf.friction_a < 1.0:
+        raise ValueError(f"the ratchet's friction asymmetry {cf.friction_a} must be within (-1, 1)")
     return p
 
 
@@ -198,6 +210,8 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     n = len(xy0)
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
+    if cf is not None and cf.placement_m != (0.0, 0.0):
+        dxy = dxy + np.asarray(cf.placement_m, dtype=float)
     dyaw = rng.uniform(-1, 1) * num.perturb_yaw_deg * DEG
     c, s = math.cos(dyaw), math.sin(dyaw)
     xy = xy0 @ np.array([[c, s], [-s, c]]) + dxy
