@@ -661,6 +661,8 @@ def format_tables(res: dict) -> str:
                            "diagnosis' code; never seen by any threshold)",
                  "fresh10": "fresh10 forms (written after the ninth round, by an author who had not seen the "
                             "diagnosis' code; never seen by any threshold)",
+                 "fresh11": "fresh11 forms (written after the tenth round, by an author who had not seen the "
+                            "diagnosis' code; never seen by any threshold)",
                  "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
                            "decision of the diagnosis)"}.get(
             split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
