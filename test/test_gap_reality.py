@@ -1383,6 +1383,8 @@ def test_scoring_pools_splits_into_one_set():
     assert res["both"]["cases"] == 3 and res["both"]["top1_in_library"] == 0.5 and res["both"]["n_none"] == 1
     assert res["both"]["pool"] == ["fresh9", "fresh10"]
     assert "### fresh9 + fresh10 pooled: 3 cases" in format_tables(res)
+    # a validation's result also carries its cases and its seed beside the tables
+    assert format_tables(dict(res, per_case=[{}], seed=3)) == format_tables(res)
     with pytest.raises(ValueError, match="fresh99"):
         score_reality(results, {"both": ("fresh9", "fresh99")})
 

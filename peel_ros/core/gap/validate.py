@@ -631,7 +631,8 @@ def _figure_rows(s: dict) -> list[str]:
 def format_tables(res: dict) -> str:
     """The per-split tables as Markdown (for people: the CLI and the bench print it)."""
     lines = []
-    for split in list(SPLITS) + [k for k in res if k not in SPLITS]:
+    pools = [k for k, v in res.items() if k not in SPLITS and isinstance(v, dict) and "pool" in v]
+    for split in list(SPLITS) + pools:
         s = res.get(split)
         if not s or not s["cases"]:
             continue
