@@ -680,6 +680,20 @@ def test_fresh6_fibrous_sheet_bends_stiffer_along_its_x():
         reality_params(obj, num, ContactForms(bending_anisotropy=1.0))
 
 
+def test_slip_weakening_refuses_an_adhesion_that_keeps_its_own_contact_memory():
+    from peel_ros.core.reality.sheet import MEMORY_ADHESIONS, reality_params
+
+    obj, num = ObjectConfig(), RealityNumerics()
+    weak = dict(friction="slip_weakening", friction_a=0.3, friction_b=1e-3, friction_heal_s=0.5)
+    valid = dict(adhesion_nsat_n=1e-3, adhesion_peak_m=1e-4, adhesion_len_m=5e-4, adhesion_slip_m=0.01,
+                 adhesion_tau_s=2.0)
+    for adh in MEMORY_ADHESIONS:
+        with pytest.raises(ValueError, match=f"the {adh} adhesion share"):
+            reality_params(obj, num, ContactForms(adhesion=adh, **weak, **valid))
+        assert np.isfinite(reality_params(obj, num, ContactForms(adhesion=adh, **valid))).all()
+    assert np.isfinite(reality_params(obj, num, ContactForms(adhesion="exp_decay", **weak))).all()
+
+
 def _wobbling_tiles(f: float, spin: float, wob: float):
     """2 s of the nominal layout's tiles at 1 kHz: a spin (rad/s) plus a yaw wobble (rad) at f Hz and an x
     wobble of 2 mm at f, 0.3 rad ahead: (times, tiles (n, tiles, 3), layout)."""

@@ -68,6 +68,8 @@ ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "pow
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10}
+# the adhesion forms that keep a state per contact point in the memory slip weakening uses too
+MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric")
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -119,27 +121,23 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         p[K.R_FRIC_B] = 2.0 * num.stick_damping_ratio * math.sqrt(4.0 * s0 * m) / 4.0
     p[K.R_KB_REST] = cf.bending_rest_rad
     p[K.R_PATCH_X], p[K.R_PATCH_Y], p[K.R_PATCH_R] = cf.adhesion_patch_m
+    if cf.friction == "slip_weakening" and cf.adhesion in MEMORY_ADHESIONS:
+        raise ValueError(f"slip weakening and the {cf.adhesion} adhesion share the contact points' memory")
     if cf.friction == "slip_weakening":
         if not (0.0 <= cf.friction_a < 1.0 and cf.friction_b > 0 and cf.friction_heal_s > 0):
             raise ValueError(f"slip weakening needs 0 <= a < 1, D_c > 0 and a healing time > 0, got {cf.friction_a}, "
                              f"{cf.friction_b}, {cf.friction_heal_s}")
-        if cf.adhesion == "dwell":
-            raise ValueError("slip weakening and the dwell adhesion share the contact points' memory")
         p[K.R_FRIC_C] = cf.friction_heal_s
     if cf.friction == "grain" and not -1.0 < cf.friction_a < 1.0:
         raise ValueError(f"the grain's friction anisotropy {cf.friction_a} must be within (-1, 1)")
     if cf.adhesion == "pressure":
         if not cf.adhesion_nsat_n > 0:
             raise ValueError(f"pressure-sensitive adhesion needs a positive saturation load, got {cf.adhesion_nsat_n}")
-        if cf.friction == "slip_weakening":
-            raise ValueError("slip weakening and the pressure adhesion share the contact points' memory")
         p[K.R_ADH_NSAT] = cf.adhesion_nsat_n
     if cf.adhesion == "cohesive":
         if not 0.0 < cf.adhesion_peak_m < cf.adhesion_len_m:
             raise ValueError(f"a cohesive zone needs 0 < h_peak < h_rupture, got {cf.adhesion_peak_m}, "
                              f"{cf.adhesion_len_m}")
-        if cf.friction == "slip_weakening":
-            raise ValueError("slip weakening and the cohesive adhesion share the contact points' memory")
         p[K.R_ADH_PEAK] = cf.adhesion_peak_m
     if cf.friction == "wet_film":
         if not cf.friction_film_n_s_per_m >= 0:
@@ -149,8 +147,6 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if not (cf.adhesion_slip_m > 0 and cf.adhesion_tau_s > 0 and cf.adhesion_len_m > 0):
             raise ValueError(f"triboelectric adhesion needs a positive charging path, leak time and decay length, got "
                              f"{cf.adhesion_slip_m}, {cf.adhesion_tau_s}, {cf.adhesion_len_m}")
-        if cf.friction == "slip_weakening":
-            raise ValueError("slip weakening and the triboelectric adhesion share the contact points' memory")
         p[K.R_ADH_SLIP] = cf.adhesion_slip_m
     if cf.friction == "ratchet" and not -1.0 < cf.friction_a < 1.0:
         raise ValueError(f"the ratchet's friction asymmetry {cf.friction_a} must be within (-1, 1)")
