@@ -196,10 +196,11 @@ def main() -> int:
             ap.error(f"--without-servo-forms: {e}")
     if a.score:
         recs = [r for f in a.score.split(",") for r in load_records(Path(f))]
-        pool = tuple(a.pool.split(",")) if a.pool else ()
-        if set(pool) - set(SPLITS):
-            ap.error(f"--pool: unknown split(s) {', '.join(sorted(set(pool) - set(SPLITS)))}")
-        score(recs, load_sizes(a.effect_sizes.split(",")) if a.effect_sizes else None, pool)
+        try:
+            score(recs, load_sizes(a.effect_sizes.split(",")) if a.effect_sizes else None,
+                  tuple(a.pool.split(",")) if a.pool else ())
+        except ValueError as e:   # score_reality refuses a pool of unknown splits
+            ap.error(f"--pool: {e}")
         return 0
     if a.baseline:
         baseline(a.seeds_baseline, not a.no_dt_check)

@@ -638,45 +638,8 @@ def format_tables(res: dict) -> str:
             continue
         if "pool" in s:
             lines.append(f"\n### {' + '.join(s['pool'])} pooled: {s['cases']} cases\n")
-            lines += _figure_rows(s)
-            sc = s.get("stands_clear")
-            if sc:
-                lines.append(f"\nOver the {sc['cases']} of them whose every effect stands clear and the no-effect "
-                             f"cases; {sc['left_out']} cases left out:\n")
-                lines += _figure_rows(sc)
-            continue
-        title = {"calibration": "calibration forms", "heldout": "held-out forms (never used for any threshold)",
-                 "fresh": "fresh forms (written after the library's latest forms; never seen by its design)",
-                 "fresh2": "fresh2 forms (written after the actuation form-residual rule; never seen by any "
-                           "decision of the diagnosis)",
-                 "fresh3": "fresh3 forms (sampled and non-smooth servos, written after the third round; never seen "
-                           "by any decision of the diagnosis)",
-                 "fresh4": "fresh4 forms (servos that shake the plate, written after the fourth round; never seen by "
-                           "any decision of the diagnosis)",
-                 "fresh6": "fresh6 forms (written after the sixth round; never seen by any threshold)",
-                 "fresh7": "fresh7 forms (written after fresh6, by an author who had not seen the diagnosis' code; "
-                           "never seen by any threshold)",
-                 "fresh8": "fresh8 forms (written after fresh7, by an author who had not seen the diagnosis' code; "
-                           "never seen by any threshold)",
-                 "fresh9": "fresh9 forms (written after the eighth round, by an author who had not seen the "
-                           "diagnosis' code; never seen by any threshold)",
-                 "fresh10": "fresh10 forms (written after the ninth round, by an author who had not seen the "
-                            "diagnosis' code; never seen by any threshold)",
-                 "fresh11": "fresh11 forms (written after the tenth round, by an author who had not seen the "
-                            "diagnosis' code; never seen by any threshold)",
-                 "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
-                           "decision of the diagnosis)"}.get(
-            split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
-                   f"threshold)")
-        lines.append(f"\n### {title}: {s['cases']} cases\n")
-        for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
-            conf = s[key]
-            cols = sorted({p for row in conf.values() for p in row})
-            lines.append("| " + head + " | " + " | ".join(cols) + " |")
-            lines.append("|---" * (len(cols) + 1) + "|")
-            for t in sorted(conf):
-                lines.append(f"| {t} | " + " | ".join(str(conf[t].get(c, "")) for c in cols) + " |")
-            lines.append("")
+        else:
+            lines += _split_head(split, s)
         lines += _figure_rows(s)
         sc = s.get("stands_clear")
         if sc:
@@ -685,3 +648,41 @@ def format_tables(res: dict) -> str:
                          f"no-effect cases; {sc['left_out']} cases left out:\n")
             lines += _figure_rows(sc)
     return "\n".join(lines)
+
+
+def _split_head(split: str, s: dict) -> list[str]:
+    """A split's title and its confusion tables (Markdown lines)."""
+    lines = []
+    title = {"calibration": "calibration forms", "heldout": "held-out forms (never used for any threshold)",
+             "fresh": "fresh forms (written after the library's latest forms; never seen by its design)",
+             "fresh2": "fresh2 forms (written after the actuation form-residual rule; never seen by any "
+                       "decision of the diagnosis)",
+             "fresh3": "fresh3 forms (sampled and non-smooth servos, written after the third round; never seen "
+                       "by any decision of the diagnosis)",
+             "fresh4": "fresh4 forms (servos that shake the plate, written after the fourth round; never seen by "
+                       "any decision of the diagnosis)",
+             "fresh6": "fresh6 forms (written after the sixth round; never seen by any threshold)",
+             "fresh7": "fresh7 forms (written after fresh6, by an author who had not seen the diagnosis' code; "
+                       "never seen by any threshold)",
+             "fresh8": "fresh8 forms (written after fresh7, by an author who had not seen the diagnosis' code; "
+                       "never seen by any threshold)",
+             "fresh9": "fresh9 forms (written after the eighth round, by an author who had not seen the "
+                       "diagnosis' code; never seen by any threshold)",
+             "fresh10": "fresh10 forms (written after the ninth round, by an author who had not seen the "
+                        "diagnosis' code; never seen by any threshold)",
+             "fresh11": "fresh11 forms (written after the tenth round, by an author who had not seen the "
+                        "diagnosis' code; never seen by any threshold)",
+             "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
+                       "decision of the diagnosis)"}.get(
+        split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
+               f"threshold)")
+    lines.append(f"\n### {title}: {s['cases']} cases\n")
+    for key, head in (("confusion_effect", "true form(s) \\ named"), ("confusion_stage", "true stage \\ flagged")):
+        conf = s[key]
+        cols = sorted({p for row in conf.values() for p in row})
+        lines.append("| " + head + " | " + " | ".join(cols) + " |")
+        lines.append("|---" * (len(cols) + 1) + "|")
+        for t in sorted(conf):
+            lines.append(f"| {t} | " + " | ".join(str(conf[t].get(c, "")) for c in cols) + " |")
+        lines.append("")
+    return lines
