@@ -53,14 +53,18 @@ def test_servo_fit_residual_is_the_models_transfer_function(form):
     stays there with chi2 ~ 0: the fit's residual (all runs at once) is the model's H, joint by joint."""
     om = np.array([1.5, 1.9, 2.3, 2.7]) * WN
     moving = np.array([False, True, True, True])
-    per = {"delay": (), "first_order": (0.011,), "lead_lag": (0.012, 0.02), "second_order": (14.0, 0.5)}
+    # the rate limit below the joints' commanded peak speeds (amps x omega: 1.4-3.3 and 7-16 rad/s)
+    per = {"delay": (), "first_order": (0.011,), "lead_lag": (0.012, 0.02), "second_order": (14.0, 0.5),
+           "rate_limit": (0.004, 1.5)}
+    amps = np.array([[0.0, 0.02, 0.01, 0.17 - 0.01 * i] for i in range(len(om))])
     kind = SV.servo_kind(form)
-    joints = tuple(None if not mv else tuple(v * (1 + 0.1 * j) for v in per[kind]) or None
+    joints = tuple(None if not mv else tuple(v * (1 + 0.1 * j) * (5 if j == 3 and k == 1 and kind == "rate_limit"
+                                                                   else 1) for k, v in enumerate(per[kind])) or None
                    for j, mv in enumerate(moving))
     true = SV.ServoModel(form, 0.012 if SV.has_delay(form) else 0.0, joints)
-    H = np.array([true.H(w) for w in om])
+    H = np.array([true.H(w, a) for w, a in zip(om, amps)])
     H[:, 0] = 0.3 + 0.1j   # a joint at rest is not fitted: its ratio must not enter
-    r = SV.fit_servo(form, om, H, np.full(H.shape, 0.004), moving, start=true.vector(moving))
+    r = SV.fit_servo(form, om, H, np.full(H.shape, 0.004), moving, start=true.vector(moving), amps=amps)
     assert r["chi2"] < 1e-12
     assert np.allclose(r["model"].vector(moving), true.vector(moving), rtol=1e-6, atol=1e-9)
 
@@ -89,11 +93,13 @@ def test_camera_grid_fit_is_the_grids_least_cost_point():
     assert abs(coarse[1] - d0) <= 2.5e-4 + 1e-12 and cost(d0, s0) <= coarse[0]
 
 
-def _family(H, sig, om):
-    """The actuation family fitted to joint ratios H (runs, 4) with their SE: (family, runs, act_z)."""
+def _family(H, sig, om, c_cmd=None):
+    """The actuation family fitted to joint ratios H (runs, 4) with their SE (the runs' commanded joint amplitudes
+    c_cmd (runs, 4), the same in every run if not given): (family, runs, act_z)."""
     from peel_ros.core.gap.fit import _actuation_family
     R = len(om)
-    runs = [SimpleNamespace(c_cmd=np.array([0.0076, 0.015, 0.0076, 0.17]), plate_harmonic_accel=float("nan")) for _ in om]
+    c_cmd = np.tile([0.0076, 0.015, 0.0076, 0.17], (R, 1)) if c_cmd is None else c_cmd
+    runs = [SimpleNamespace(c_cmd=np.asarray(c), plate_harmonic_accel=float("nan")) for c in c_cmd]
     boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
     act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
     return _actuation_family(runs, om, H, sig, boots, CFG, act_z), runs, act_z
@@ -123,7 +129,9 @@ def test_actuation_filter_matches_its_frequency_response():
     dt = 1e-3
     for model in (TRUE, SV.ServoModel("first_order", 0.0, ((0.01,), (0.02,), (0.0,), (0.03,))),
                   SV.ServoModel("delay", 0.0237, (None,) * 4),
-                  SV.ServoModel("lead_lag+delay", 0.004, ((0.004, 0.006), (0.02, 0.01), (0.01, 0.01), (0.003, 0.0)))):
+                  SV.ServoModel("lead_lag+delay", 0.004, ((0.004, 0.006), (0.02, 0.01), (0.01, 0.01), (0.003, 0.0))),
+                  # the limits bite at 2 omega_n (amplitude 1 rad): the describing function, not a linear H
+                  SV.ServoModel("rate_limit+delay", 0.003, ((0.004, 0.5 * WN), (0.01, 5 * WN), None, (0.002, WN)))):
         for w in (0.5 * WN, 2.0 * WN):
             f = SV.ActuationFilter(model, dt, np.full(4, 0.3))
             t = np.arange(0, 3.0, dt)
@@ -134,7 +142,71 @@ def test_actuation_filter_matches_its_frequency_response():
             e = np.exp(-1j * w * t[m])
             for j in range(4):
                 h = np.mean((y[m, j] - 0.3) * e) / np.mean((u[m, j] - 0.3) * e)
-                assert abs(h - model.H(w)[j]) < 0.01 + 0.02 * abs(model.H(w)[j]), (model.form, w, j)
+                Hw = model.H(w, np.ones(4))
+                assert abs(h - Hw[j]) < 0.01 + 0.02 * abs(Hw[j]), (model.form, w, j)
+
+
+def _rate_limited_ratio(w, A, tau, vmax, delay=0.0):
+    """The ratio of a rate-limited first-order loop, q' = clip((A sin(w (t - delay)) - q) / tau, -vmax, vmax),
+    integrated by scipy (not the family's table): its fundamental over 4 periods after 12."""
+    from scipy.integrate import solve_ivp
+
+    T = 2 * math.pi / w
+    f = lambda t, q: [min(max((A * math.sin(w * (t - delay)) - q[0]) / tau, -vmax), vmax)]
+    t = np.linspace(12 * T, 16 * T, 801)[:-1]
+    q = solve_ivp(f, (0.0, 16 * T), [0.0], t_eval=t, rtol=1e-9, atol=1e-12, max_step=T / 200).y[0]
+    return 2j * np.mean(q * np.exp(-1j * w * t)) / A
+
+
+def test_rate_limit_describing_function_against_an_integration_and_the_ideal_limiter():
+    # an independent integration at speeds below, at and far beyond the limit (joint 4's scale: A 0.14-0.2 rad)
+    for w, A, tau, vmax in ((60.0, 0.17, 0.004, 12.0), (80.0, 0.17, 0.004, 8.0), (80.0, 0.2, 0.015, 4.0),
+                            (50.0, 0.14, 0.002, 2.0), (70.0, 0.05, 0.003, 6.0)):
+        assert abs(SV.rate_limit_H(w, A, tau, vmax) - _rate_limited_ratio(w, A, tau, vmax)) < 0.01, (w, A, tau, vmax)
+    # the ideal rate limiter (tau -> 0) saturated throughout: a triangle wave, N = 4 rho / pi at -acos(pi rho / 2)
+    for rho in (0.08, 0.2, 0.35):
+        n = SV.rate_limit_H(1.0, 1.0, 1e-3, rho)
+        assert abs(n) == pytest.approx(4 * rho / math.pi, rel=0.02)
+        assert np.angle(n) == pytest.approx(-math.acos(math.pi * rho / 2), abs=0.02)
+    # below the limit it is the first-order loop; the table's step halved moves it by < 1e-3
+    assert SV.rate_limit_H(60.0, 0.1, 0.01, 20.0) == pytest.approx(1 / (1 + 0.6j))
+    rho, th = np.array([0.1, 0.4, 0.7, 0.95]), np.array([0.05, 0.3, 1.0, 4.0])
+    assert np.max(np.abs(SV.rate_limit_orbit(rho, th, steps=768) - SV.rate_limit_orbit(rho, th))) < 1e-3
+
+
+def test_family_names_a_rate_limit_from_runs_at_different_speeds():
+    """Ratios of a rate-limited servo with a delay integrated elsewhere, at five runs of different omega_p and A_p:
+    the family picks the rate-limited form and its limit, which no linear form reaches; a limit no run reaches is
+    a lower bound only."""
+    from peel_ros.core.gap.fit import _servo_parameters
+
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    a4 = np.radians([12.0, 8.0, 11.0, 9.0, 10.0])
+    c_cmd = np.array([[0.0076, 0.015, 0.0076, 0.17]]) * (a4 / 0.17)[:, None]
+    peak = np.median(c_cmd * om[:, None], axis=0)
+    # joints 2 and 4 limited below their median peak speed (both bite in most runs), joints 1 and 3 never
+    vmax, tau = np.array([10.0, 0.7, 10.0, 0.7]) * peak, (0.004, 0.006, 0.004, 0.003)
+    H = np.array([[_rate_limited_ratio(om[i], c_cmd[i, j], tau[j], vmax[j], delay=0.01) for j in range(4)]
+                  for i in range(5)])
+    rng = np.random.default_rng(5)
+    sig = np.full(H.shape, 0.004)
+    H = H + 0.004 * (rng.normal(size=H.shape) + 1j * rng.normal(size=H.shape))
+    fam, _, _ = _family(H, sig, om, c_cmd)
+    assert fam["chosen"] == "rate_limit+delay"
+    m = fam["forms"]["rate_limit+delay"]
+    assert m["ms"] < 3.0   # held out, to the scatter
+    assert all(fam["forms"][f]["ms"] > 10 * m["ms"] for f in SV.FORMS if not f.startswith("rate_limit"))
+    p = _servo_parameters(fam, "rate_limit+delay")
+    assert p["delay"]["value"] == pytest.approx(10.0, abs=1.0)
+    assert p["v_max_joint4"]["value"] == pytest.approx(vmax[3], rel=0.05) and p["v_max_joint4"]["unit"] == "rad/s"
+    assert p["v_max_joint2"]["value"] == pytest.approx(vmax[1], rel=0.05)
+    assert p["v_max_joint1"]["value"] is None and "lower bound" in p["v_max_joint1"]["note"]
+    # the same family on a plain lag: the limit lies above every run's peak speed, reported as a lower bound
+    H2 = np.array([SV.ServoModel("first_order", 0.0, ((0.004,),) * 4).H(w) for w in om])
+    fam2, _, _ = _family(H2 + 0.004 * (rng.normal(size=H.shape) + 1j * rng.normal(size=H.shape)), sig, om, c_cmd)
+    assert fam2["chosen"] == "first_order"
+    p2 = _servo_parameters(fam2, "rate_limit")
+    assert p2["v_max_joint4"]["value"] is None and "lower bound" in p2["v_max_joint4"]["note"]
 
 
 def test_lead_lag_fits_a_feed_forward_servo_written_elsewhere():
@@ -649,6 +721,90 @@ def test_a_plain_latency_is_not_taken_for_a_tracker():
     assert float(SN.fit_camera("delay", om, C_obs, C_ref, w, 1 / fps)) == pytest.approx(d, abs=0.001)
 
 
+def test_predictor_form_fits_a_latency_compensation_written_elsewhere():
+    """A vision pipeline that carries each pose ahead along the last two frames (the fresh11 reality's
+    extrapolation, not the library's code) and stamps it late: the held-out choice keeps a predictor form over the
+    delay and tracker forms, the fit recovers its horizon and offset, and the library's response agrees with that
+    filter and with PosePredictor."""
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.reality.effects import extrapolate
+
+    rng = np.random.default_rng(9)
+    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
+    fps, h, d = 60.0, 0.03, 0.012
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5   # mm
+    noise = 0.3
+    t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+    C_obs = np.zeros_like(C_ref)
+    for i, wk in enumerate(om):
+        for k in range(2):
+            v = np.imag(C_ref[i, k] * np.exp(1j * wk * t)) + rng.normal(0, noise, len(t))
+            C_obs[i, k] = B.fit_sinusoid(t[1:] + d, extrapolate(v, 1 / fps, h)[1:], wk, 0.0)[2]
+    sd = noise * math.sqrt(2 / (4.0 * fps)) * math.hypot(1 + h * fps, h * fps)   # the noise through the predictor
+    w = np.full(C_ref.shape, 1 / sd ** 2)
+    per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps) for f in SN.FORMS}
+    assert SN.choose_form(per, CFG) in ("predictor+delay", "predictor"), {f: v.mean() for f, v in per.items()}
+    assert min(per[f].mean() for f in SN.FORMS if not f.startswith("predictor")) > 5 * per["predictor+delay"].mean()
+    f = SN.fit_camera("predictor+delay", om, C_obs, C_ref, w, 1 / fps)
+    assert f.horizon_s == pytest.approx(h, abs=0.003) and float(f) == pytest.approx(d, abs=0.002)
+    # the frequency response against the time-domain filters (the reality's and PosePredictor); it leads
+    tt = np.arange(0.0, 2.0, 1 / fps)
+    for wk in (om[0], om[-1]):
+        x = np.sin(wk * tt)
+        pp = SN.PosePredictor(h)
+        for y in (extrapolate(x, 1 / fps, h), np.array([pp.step(tk, [xk])[0] for tk, xk in zip(tt, x)])):
+            hh = B.fit_sinusoid(tt[1:], y[1:], wk, 0.0)[2] / B.fit_sinusoid(tt[1:], x[1:], wk, 0.0)[2]
+            assert hh == pytest.approx(complex(SN.predictor_H(wk, 1 / fps, h)), abs=2e-3)
+            assert abs(hh) > 1 and np.angle(hh) > 0
+    pp = SN.PosePredictor(0.05)
+    assert pp.step(0.0, [1.0])[0] == 1.0 and pp.step(0.1, [2.0])[0] == pytest.approx(2.5)
+    assert pp.step(0.1, [7.0])[0] == pytest.approx(2.5)   # a repeated stamp keeps the last prediction
+    with pytest.raises(ValueError, match="horizon 300 ms is outside"):
+        SN.PosePredictor(0.3)
+
+
+def test_effects_file_carries_the_predictor_and_sim_robot_applies_it():
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.vision.camera import CameraConfig
+    from peel_ros.nodes.sim_robot import SimRobot
+    from peel_ros.sim.world import WorldConfig
+
+    d = json.loads(json.dumps(GOOD))
+    d["sensing"] = {"effect": "camera_latency", "form": "predictor+delay",
+                    "parameters": {"delay_ms": 12.0, "horizon_ms": 30.0, "frame_rate_hz": 60.0}}
+    ef = parse_effects(d)
+    assert ef.sensing.horizon_ms == 30.0 and ef.sensing.delay_ms == 12.0
+    assert parse_effects(effects_to_dict(ef)) == ef
+    pr = SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=60.0), WorldConfig())
+    assert isinstance(pr, SN.PosePredictor) and pr.horizon_s == pytest.approx(0.03)
+    with pytest.raises(ConfigError, match="frame_rate_hz is 60 Hz but camera_rate_hz is 30"):
+        SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=30.0), WorldConfig())
+    d["sensing"]["parameters"]["horizon_ms"] = 250.0
+    with pytest.raises(ConfigError, match=r"sensing\.parameters\.horizon_ms: 250.0 is outside"):
+        parse_effects(d)
+    del d["sensing"]["parameters"]["horizon_ms"]
+    with pytest.raises(ConfigError, match=r"sensing\.parameters\.horizon_ms: required"):
+        parse_effects(d)
+
+
+def test_effects_file_carries_the_rate_limit_and_refuses_its_bad_keys():
+    d = json.loads(json.dumps(GOOD))
+    d["actuation"] = {"effect": "actuator_lag", "form": "rate_limit+delay", "delay_ms": 5.0,
+                      "joints": [{"tau_ms": 4.0, "v_max_rad_s": 1.5}] * 3 + [{"tau_ms": 3.0, "v_max_rad_s": 9.0}]}
+    ef = parse_effects(d)
+    assert parse_effects(effects_to_dict(ef)) == ef
+    m = ef.actuation.servo_model()
+    assert m.joints[3] == pytest.approx((0.003, 9.0)) and m.delay_s == pytest.approx(0.005)
+    with pytest.raises(ValueError, match="commanded joint amplitudes"):
+        m.H(60.0)
+    d["actuation"]["joints"][0] = {"tau_ms": 4.0, "v_max_rad_s": 500.0}
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.v_max_rad_s: 500.0 is outside"):
+        parse_effects(d)
+    d["actuation"]["joints"][0] = {"tau_ms": 4.0}
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.v_max_rad_s: required"):
+        parse_effects(d)
+
+
 def test_effects_file_carries_the_tracker_and_refuses_its_bad_keys():
     from peel_ros.core.gap import sensing as SN
 
@@ -715,8 +871,8 @@ def _actuation_verdict(H, sig, om):
     for name in ("command_latency", "actuator_lag"):
         form = "delay" if name == "command_latency" else fam["servo_form"]
         f = fam["forms"][form]
-        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i])) for i in range(R)], None, f["full"]["model"],
-                      list(f["loo"]), f["boot"])
+        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i], runs[i].c_cmd)) for i in range(R)], None,
+                      f["full"]["model"], list(f["loo"]), f["boot"])
         c.form = form
         cands[name] = c
     return _stage_verdicts(cands, {}, CFG, fam, runs, om)["actuation"]
@@ -753,7 +909,8 @@ def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_bef
     for name in ("command_latency", "actuator_lag"):
         form = "delay" if name == "command_latency" else fam["servo_form"]
         f = fam["forms"][form]
-        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i]), obj_before) for i in range(R)], None,
+        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i], runs[i].c_cmd), obj_before) for i in range(R)],
+                      None,
                       f["full"]["model"], list(f["loo"]), f["boot"])
         c.form = form
         cands[name] = c

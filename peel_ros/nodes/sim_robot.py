@@ -84,8 +84,8 @@ PARAMS = {
     "sheet_backend": ("", "integrator of the sheet: kernel (compiled) | bullet (every tile a PyBullet body, ~50x "
                           "slower); empty = config/sim.yaml", None, True),
     "effects": ("", "effects.yaml from `peel gap diagnose`: the fitted servo filters the joint commands, the "
-                    "object effect goes into the sheet, the camera latency delays the image stamps (a tracker form: the "
-                    "frames show the object where the tracker reports it)", None, True),
+                    "object effect goes into the sheet, the camera latency delays the image stamps (a tracker or "
+                    "predictor form: the frames show the object where the filter reports it)", None, True),
     "wait_for_graph_s": (0.0, "before the first step, wait (wall time, at most this long) until a trajectory "
                          "publisher, an image subscriber (camera on) and a ground-truth subscriber (object on) "
                          "are matched (0 = start at once)",
@@ -188,19 +188,21 @@ class SimRobot(Node):
 
     @staticmethod
     def _make_tracker(sens, camera, wcfg):
-        """The effects file's tracker (camera_latency forms tracker, tracker+delay), or None: its gains hold at the
-        frame rate they were fitted at, so the camera must run at that rate, and the frames are drawn by the fast
-        renderer (which draws the object where the tracker reports it)."""
-        from peel_ros.core.gap.sensing import PoseTracker
+        """The effects file's tracker or predictor (camera_latency forms tracker, predictor and their +delay), or
+        None: its response holds at the frame rate it was fitted at, so the camera must run at that rate, and the
+        frames are drawn by the fast renderer (which draws the object where the filter reports it)."""
+        from peel_ros.core.gap.sensing import PosePredictor, PoseTracker
 
-        if sens.tracking_index is None or camera is None:
+        if (sens.tracking_index is None and sens.horizon_ms is None) or camera is None:
             return None
         if abs(camera.rate_hz - sens.frame_rate_hz) > 0.02 * sens.frame_rate_hz:
             raise ConfigError(f"effects: sensing.parameters.frame_rate_hz is {sens.frame_rate_hz:g} Hz but "
-                              f"camera_rate_hz is {camera.rate_hz:g}: the tracker's gains hold at its own frame rate")
+                              f"camera_rate_hz is {camera.rate_hz:g}: the {sens.form} form holds at its own frame rate")
         if wcfg.renderer != "fast":
             raise ConfigError(f"effects: the camera_latency form {sens.form} needs the fast renderer (world "
                               f"renderer is {wcfg.renderer!r})")
+        if sens.horizon_ms is not None:
+            return PosePredictor(sens.horizon_ms * 1e-3)
         return PoseTracker(*sens.tracker_gains())
 
     def _reset_tracker(self) -> None:

@@ -42,7 +42,9 @@ CAMERA_EARLY_MS_MAX = -30.0   # a stamp may be early by up to half an exposure +
 # the camera forms' keys (peel_ros.core.gap.sensing.FORMS): a tracker's gains hold at the frame rate it was fitted at
 SENS_FORM_KEYS = {"delay": ("delay_ms",), "delay+jitter": ("delay_ms", "jitter_ms"),
                   "tracker": ("tracking_index", "frame_rate_hz"),
-                  "tracker+delay": ("delay_ms", "tracking_index", "frame_rate_hz")}
+                  "tracker+delay": ("delay_ms", "tracking_index", "frame_rate_hz"),
+                  "predictor": ("horizon_ms", "frame_rate_hz"),
+                  "predictor+delay": ("delay_ms", "horizon_ms", "frame_rate_hz")}
 FRAME_RATE_HZ_RANGE = (1.0, 1000.0)
 
 
@@ -65,13 +67,14 @@ def _keys(where: str, d, allowed) -> dict:
 
 @dataclass(frozen=True)
 class JointServo:
-    """One joint's servo: first order (tau_ms), lead-lag (tau_ms, t_z_ms) or second order (f_n_hz,
-    damping_ratio)."""
+    """One joint's servo: first order (tau_ms), lead-lag (tau_ms, t_z_ms), second order (f_n_hz,
+    damping_ratio) or rate limit (tau_ms, v_max_rad_s)."""
 
     tau_ms: float | None = None
     f_n_hz: float | None = None
     damping_ratio: float | None = None
     t_z_ms: float | None = None
+    v_max_rad_s: float | None = None
 
 
 
@@ -111,6 +114,7 @@ class SensingEffect:
     jitter_ms: float = 0.0   # SD of the frame times (form delay+jitter)
     tracking_index: float | None = None   # the tracker forms: Kalata's Lambda, and the frame rate it holds at
     frame_rate_hz: float | None = None
+    horizon_ms: float | None = None   # the predictor forms: how far ahead each pose is carried
 
     def tracker_gains(self) -> tuple[float, float] | None:
         """(alpha, beta) per frame of the tracker forms, else None."""
@@ -259,7 +263,8 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         # negative: stamped early against the mean capture time (start of exposure or of a rolling readout)
         sens = SensingEffect("camera_latency", form, num("delay_ms", CAMERA_EARLY_MS_MAX, DELAY_MS_MAX["sensing"]) or 0.0,
                              num("jitter_ms", 0.0, 20.0) or 0.0, num("tracking_index", *SN.TRACKING_INDEX_RANGE),
-                             num("frame_rate_hz", *FRAME_RATE_HZ_RANGE))
+                             num("frame_rate_hz", *FRAME_RATE_HZ_RANGE),
+                             num("horizon_ms", *(1e3 * v for v in SN.HORIZON_RANGE_S)))
     return EffectsFile(act, obj, sens)
 
 
@@ -355,8 +360,9 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
     s = st["sensing"]
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
         f = fits["sensing"]   # a sensing.CameraFit
-        lam = f.tracking_index
+        lam, hz = f.tracking_index, getattr(f, "horizon_s", None)
         sens = SensingEffect("camera_latency", f.form, float(f) * 1e3, f.sigma * 1e3, lam,
-                             None if lam is None else 1.0 / f.frame_s)
+                             None if lam is None and hz is None else 1.0 / f.frame_s,
+                             None if hz is None else hz * 1e3)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file

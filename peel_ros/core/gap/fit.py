@@ -351,7 +351,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         f = act_fam["forms"][form]
         zs, preds = [], []
         for i in range(R):
-            Hp = f["loo"][i].H(omegas[i])
+            Hp = f["loo"][i].H(omegas[i], runs[i].c_cmd)
             zs.append(base_z(i, Hp=Hp))
             pp = _predicted_plate(p_cmd[i], runs[i].c_cmd, Hp, gx)
             if pp.close_to(p_obj[i], cfg.snap_amplitude_frac, cfg.snap_phase_deg):
@@ -360,7 +360,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
                 preds.append(("cmd", i))
             else:
                 preds.append(("new", bank.request(i, pp)))
-        phase2[name] = (preds, [_predicted_plate(p_cmd[i], runs[i].c_cmd, f["loo"][i].H(omegas[i]), gx)
+        phase2[name] = (preds, [_predicted_plate(p_cmd[i], runs[i].c_cmd, f["loo"][i].H(omegas[i], runs[i].c_cmd), gx)
                                 for i in range(R)])
         c = Candidate(name, "actuation", zs, None, f["full"]["model"], [m for m in f["loo"]], f["boot"])
         c.form = form
@@ -726,19 +726,20 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None
     when within 1 SE of the best)."""
     servo_forms = SV.FORMS if servo_forms is None else tuple(servo_forms)
     R = len(runs)
-    mv = SV.moving_joints(np.array([r.c_cmd for r in runs]))
+    A = np.abs(np.array([r.c_cmd for r in runs]))
+    mv = SV.moving_joints(A)
     nf = _distinct(omegas)
     forms = {}
     for form in servo_forms:
-        full = SV.fit_servo(form, omegas, H, Hsig, mv)
+        full = SV.fit_servo(form, omegas, H, Hsig, mv, amps=A)
         x0 = full.get("x")
         loo = []
         for i in range(R):
             idx = np.array([j for j in range(R) if j != i])
-            loo.append(SV.fit_servo(form, omegas[idx], H[idx], Hsig[idx], mv, start=x0)["model"])
-        zs = [act_z(i, loo[i].H(omegas[i])) for i in range(R)]
+            loo.append(SV.fit_servo(form, omegas[idx], H[idx], Hsig[idx], mv, start=x0, amps=A[idx])["model"])
+        zs = [act_z(i, loo[i].H(omegas[i], runs[i].c_cmd)) for i in range(R)]
         per_run = np.array([float(np.mean(z ** 2)) for z in zs])
-        boot = [SV.fit_servo(form, omegas[b], H[b], Hsig[b], mv, start=x0)["model"] for b in boots[:50]] \
+        boot = [SV.fit_servo(form, omegas[b], H[b], Hsig[b], mv, start=x0, amps=A[b])["model"] for b in boots[:50]] \
             if full["n_par"] else []
         forms[form] = dict(full=full, loo=loo, z=zs, per_run=per_run, ms=float(per_run.mean()),
                            aic=full["chi2"] + 2 * full["n_par"], boot=boot,
@@ -757,7 +758,8 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None
 
     servo_form = choose([f for f in servo_forms if f != "delay"])
     chosen = choose(["delay", servo_form])
-    return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf)
+    return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf,
+                peak_speed=np.max(A * np.asarray(omegas, float)[:, None], axis=0))
 
 
 def _servo_parameters(fam: dict, form: str) -> dict:
@@ -770,10 +772,11 @@ def _servo_parameters(fam: dict, form: str) -> dict:
 
     def put(key, name, j, val, bvals, scale, unit):
         se = f["full"]["se"].get((name, j), float("inf"))
-        ok, note = SV.identifiable(name, val, se)
+        peak = fam.get("peak_speed")
+        ok, note = SV.identifiable(name, val, se, None if j is None or peak is None else float(peak[j]))
         if len(SV.joint_params(form)) == 2 and fam["n_freq"] < 2 and name != "delay_s":
-            ok, note = False, ("one frequency point: f_n and damping ratio are not separable" if SV.order(form) == 2
-                               else "one frequency point: tau and t_z are not separable")
+            a, b = (SV.DISPLAY[n][0].replace("damping_ratio", "damping ratio") for n in SV.joint_params(form))
+            ok, note = False, f"one frequency point: {a} and {b} are not separable"
         unc = float(np.std(bvals)) * scale if len(bvals) > 1 else None
         out[key] = dict(value=val * scale if ok else None, uncertainty=unc if ok else None, unit=unit,
                         identifiable=bool(ok), note=note, fitted_value=val * scale)
@@ -1061,7 +1064,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
         out = {}
-        if form != "tracker":   # the tracker alone is stamped at exposure: no offset is fitted
+        if form not in ("tracker", "predictor"):   # stamped at exposure: no offset is fitted
             b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
             unc = float(b.std()) if len(b) > 1 else None
             ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
@@ -1081,6 +1084,16 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             for k, g in (("alpha", a), ("beta", bb)):
                 out[k] = dict(value=g if okl else None, uncertainty=None, unit="", identifiable=bool(okl),
                               fitted_value=g, note="" if okl else "follows the tracking index")
+        hz = getattr(val, "horizon_s", None)
+        if hz is not None:
+            bh = np.array([x.horizon_s for x in boot if getattr(x, "horizon_s", None) is not None]) * 1e3 \
+                if boot else np.zeros(0)
+            uh = float(bh.std()) if len(bh) > 1 else None
+            okh = uh is not None and uh < max(0.5 * hz * 1e3, 2.0)
+            out["horizon"] = dict(value=hz * 1e3 if okh else None, uncertainty=uh if okh else None, unit="ms",
+                                  identifiable=bool(okh), fitted_value=hz * 1e3,
+                                  note="" if okh else "bootstrap SD exceeds half the value")
+        if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")
         sg = getattr(val, "sigma", None)
@@ -1161,7 +1174,7 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
               phase_err_deg=dict(before=np.sqrt(np.mean(ph0 ** 2, axis=0)).tolist(), after=None))
     if fam is not None and a.get("form"):
         f = fam["forms"][a["form"]]
-        Hr = np.array([H[i] / f["loo"][i].H(omegas[i]) for i in range(R)])
+        Hr = np.array([H[i] / f["loo"][i].H(omegas[i], runs[i].c_cmd) for i in range(R)])
         amp1, ph1 = S.amp_phase(Hr)
         sh["amplitude_err_pct"]["after"] = np.sqrt(np.mean(amp1 ** 2, axis=0)).tolist()
         sh["phase_err_deg"]["after"] = np.sqrt(np.mean(ph1 ** 2, axis=0)).tolist()

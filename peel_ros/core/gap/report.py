@@ -216,7 +216,8 @@ def fmt_value(value, unc=None, unit="") -> str:
 
 PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "viscous": "viscous friction",
                "f_n": "f_n", "damping_ratio": "damping ratio", "tracking_index": "tracking index",
-               "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate"}
+               "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate",
+               "horizon": "prediction horizon"}
 
 
 def fmt_params(params: dict) -> str:
@@ -236,7 +237,7 @@ def fmt_params(params: dict) -> str:
             txt = f"{txt} (uncertain: {p['note']})"
         if "_joint" in k or k.startswith("joint"):
             base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
-            label = {"tau": "tau", "t_z": "T_z", "net_lead": "net lead", "f_n": "f_n",
+            label = {"tau": "tau", "t_z": "T_z", "net_lead": "net lead", "f_n": "f_n", "v_max": "v_max",
                      "damping_ratio": "damping ratio", "": ""}.get(base, base)
             if p.get("value") is None:
                 unknown.setdefault(p.get("note") or "", {}).setdefault(label, []).append(j)

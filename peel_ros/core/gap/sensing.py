@@ -10,7 +10,11 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   Kalman filter of a white-noise-acceleration model) at the camera's frame period T, stamped at exposure.
   Its gains follow from the tracking index Lambda = sigma_a T^2 / sigma_m (Kalata 1984). A type-2 loop: a
   constant rate passes without lag, so omega_B is unchanged, but the cycle motion is amplified and lagged;
-- ``tracker+delay``: the tracker and a stamp offset d.
+- ``tracker+delay``: the tracker and a stamp offset d;
+- ``predictor``: latency compensation: each pose is carried ahead by a horizon h along the velocity of the last two
+  frames, p_k = z_k + (h / T)(z_k - z_(k-1)): H = 1 + (h / T)(1 - exp(-i w T)). It leads: the cycle motion is
+  amplified (|H| > 1) and advanced, omega_B unchanged;
+- ``predictor+delay``: the predictor and a stamp offset d (a pipeline that predicts by h but stamps late by d).
 
 The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
 the same fundamentals as the delay, so the family needs no new simulations.
@@ -23,11 +27,15 @@ import numpy as np
 
 from peel_ros.core.gap import effects as E
 
-FORMS = ("delay", "tracker", "delay+jitter", "tracker+delay")   # simplest first (one parameter, then two)
+FORMS = ("delay", "tracker", "predictor", "delay+jitter", "tracker+delay", "predictor+delay")   # one parameter,
+# then two: simplest first
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
 TRACKING_INDEX_RANGE = (0.01, 100.0)
 _LAMBDA_NODES = np.geomspace(*TRACKING_INDEX_RANGE, 161)
+# a predictor's horizon 0-200 ms: it compensates a camera pipeline's latency (10-100 ms for USB/GigE capture,
+# marker detection and transport; 200 ms is beyond any pipeline that still tracks an 8-14 Hz motion)
+HORIZON_RANGE_S = (0.0, 0.2)
 
 
 def _kalata(lam):
@@ -54,20 +62,27 @@ def tracker_H(omega, frame_s: float, tracking_index) -> np.ndarray:
     return z * (a * z + b - a) / (z * z + (a + b - 2.0) * z + 1.0 - a)
 
 
+def predictor_H(omega, frame_s: float, horizon_s) -> np.ndarray:
+    """Frequency response of the two-frame predictor p_k = z_k + (h / T)(z_k - z_(k-1)); broadcasts."""
+    return 1.0 + np.asarray(horizon_s, float) / frame_s * (1.0 - np.exp(-1j * np.asarray(omega, float) * frame_s))
+
+
 class CameraFit(E.CamFit):
     """A fitted camera of the sensing family: the stamp offset d (s, the float value, so it reads as the latency),
-    the jitter SD sigma (s), and for the tracker forms the tracking index and the frame period (s)."""
+    the jitter SD sigma (s), for the tracker forms the tracking index, for the predictor forms the horizon (s),
+    and for both the frame period (s)."""
 
     def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
-                frame_s: float | None = None):
+                frame_s: float | None = None, horizon_s: float | None = None):
         o = E.CamFit.__new__(cls, d, sigma)
         o.form = form
         o.tracking_index = None if tracking_index is None else float(tracking_index)
         o.frame_s = None if frame_s is None else float(frame_s)
+        o.horizon_s = None if horizon_s is None else float(horizon_s)
         return o
 
     def __reduce__(self):
-        return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s))
+        return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s))
 
     def gains(self) -> tuple[float, float] | None:
         return None if self.tracking_index is None else tracker_gains(self.tracking_index)
@@ -79,6 +94,9 @@ def camera_H(omega: float, fit) -> complex:
     lam = getattr(fit, "tracking_index", None)
     if lam is not None:
         h *= complex(tracker_H(omega, fit.frame_s, lam))
+    hz = getattr(fit, "horizon_s", None)
+    if hz is not None:
+        h *= complex(predictor_H(omega, fit.frame_s, hz))
     return h
 
 
@@ -94,13 +112,31 @@ def frame_period(stamp_series) -> float:
 def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray,
                frame_s: float, d_max: float = 0.15) -> CameraFit:
     """The form's parameters minimising sum w |C_obs - C_ref H|^2 (C: (runs, k) complex), on grids: d from
-    E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over TRACKING_INDEX_RANGE (log), then refined."""
+    E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over TRACKING_INDEX_RANGE (log), the horizon over
+    HORIZON_RANGE_S in 1 ms steps (with d in 1 ms steps), then refined."""
     if form in ("delay", "delay+jitter"):
         f = E.fit_camera(omegas, C_obs, C_ref, w, form == "delay+jitter", d_max)
         return CameraFit(form, float(f), f.sigma)
     if form not in FORMS:
         raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
     om = np.asarray(omegas, float)
+    d_min = E.CAMERA_OFFSET_MIN_S
+    if form.startswith("predictor"):
+        def best_h(ds, hs):
+            Hp = predictor_H(om[None, :], frame_s, np.asarray(hs)[:, None])                   # (Hn, R)
+            rot = np.exp(-1j * np.asarray(ds)[:, None] * om[None, :])                        # (D, R)
+            pred = C_ref[None, None, :, :] * (rot[:, None, :, None] * Hp[None, :, :, None])  # (D, Hn, R, k)
+            cost = np.sum(w * np.abs(C_obs - pred) ** 2, axis=(2, 3))
+            i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+            return float(np.asarray(ds)[i]), float(np.asarray(hs)[j])
+
+        h_lo, h_hi = HORIZON_RANGE_S
+        with_d = form == "predictor+delay"
+        ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 1e-3)) + 1) if with_d else np.zeros(1)
+        d0, h0 = best_h(ds, np.linspace(h_lo, h_hi, int(round((h_hi - h_lo) / 1e-3)) + 1))
+        fine_d = np.linspace(max(d_min, d0 - 1e-3), min(d_max, d0 + 1e-3), 41) if with_d else np.zeros(1)
+        d1, h1 = best_h(fine_d, np.linspace(max(h_lo, h0 - 1e-3), min(h_hi, h0 + 1e-3), 41))
+        return CameraFit(form, d1, 0.0, None, frame_s, h1)
 
     def best(ds, lams):
         Ht = tracker_H(om[None, :], frame_s, np.asarray(lams)[:, None])                  # (L, R)
@@ -110,7 +146,6 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
         return float(np.asarray(ds)[i]), float(np.asarray(lams)[j])
 
-    d_min = E.CAMERA_OFFSET_MIN_S
     ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2.5e-4)) + 1) if form == "tracker+delay" \
         else np.zeros(1)
     d0, l0 = best(ds, _LAMBDA_NODES)
@@ -133,6 +168,30 @@ def choose_form(per_run: dict, cfg) -> str:
         if not (d.mean() < -max(cfg.ambiguity_se * se, 1e-9) and -d.mean() >= cfg.min_heldout_improvement):
             return f
     return best
+
+
+class PosePredictor:
+    """The predictor forms' filter on a pose (any vector): each frame carried ahead by the horizon h along the last
+    two frames' velocity, z + h (z - z_prev) / (t - t_prev) (the first frame as it is)."""
+
+    def __init__(self, horizon_s: float):
+        if not (HORIZON_RANGE_S[0] <= horizon_s <= HORIZON_RANGE_S[1]):
+            raise ValueError(f"predictor horizon {horizon_s * 1e3:g} ms is outside "
+                             f"{HORIZON_RANGE_S[0] * 1e3:g}-{HORIZON_RANGE_S[1] * 1e3:g} ms")
+        self.horizon_s = float(horizon_s)
+        self._z = self._t = self._out = None
+
+    def step(self, t: float, z) -> np.ndarray:
+        z = np.asarray(z, float)
+        if self._z is None:
+            self._z, self._t, self._out = z.copy(), float(t), z.copy()
+        elif float(t) > self._t:   # a repeated stamp keeps the last prediction
+            self._out = z + self.horizon_s * (z - self._z) / (float(t) - self._t)
+            self._z, self._t = z.copy(), float(t)
+        return self._out.copy()
+
+    def reset(self) -> None:
+        self._z = self._t = self._out = None
 
 
 class PoseTracker:

@@ -1,23 +1,31 @@
-"""The actuation family: per-joint linear servo up to second order plus a pure delay shared by the whole command.
+"""The actuation family: per-joint servo up to second order (or a rate-limited loop) plus a pure delay shared by the
+whole command.
 
     H_j(w) = exp(-i w d) * S_j(w),   S_j = 1                                   (form "delay")
                                       S_j = 1 / (1 + i w tau_j)                (first order)
                                       S_j = (1 + i w T_z_j) / (1 + i w tau_j)  (lead-lag)
                                       S_j = 1 / (1 - (w/w_j)^2 + 2 i zeta_j w/w_j),  w_j = 2 pi f_n_j  (second order)
+                                      S_j = N(A_j w / v_max_j, w tau_j)        (rate limit)
 
 identified from the measured/commanded joint ratios H_j of every run together (one run = one frequency point).
 ``command_latency`` and ``actuator_lag`` are the delay- and bandwidth-dominated ends of the family. The lead-lag
 form is a first-order loop with a zero: a position loop of time constant tau with velocity feed-forward of gain
 k_ff has T_z = k_ff tau below its velocity loop's bandwidth; T_z > tau leads the command (a feed-forward set above
-100 %), T_z < tau lags less than the plain loop. It is the only form whose phase may lead.
+100 %), T_z < tau lags less than the plain loop. It is the only form whose phase may lead. The rate-limited form is
+the first-order loop whose speed saturates, q' = clip((x - q) / tau, -v_max, v_max) (a drive at its motor's top
+speed or its profile velocity): not linear, its ratio N is the describing function of the commanded sinusoid
+(amplitude A_j), which falls and lags more the faster the joint is asked to move; below the limit it is the
+first-order loop. Runs at different omega_p and A_p ask for different speeds, which tells a slower loop from a
+lower limit.
 ``ActuationFilter`` is the same model in discrete time, for a joint command stream (sim_robot), and
 ``plate_through_servo`` the steady plate motion a commanded sinusoid becomes through it (peel simulate).
 
 Parameter ranges (physical, docs/gap.md): delay 0-200 ms (a ROS command pipeline is 1-50 ms; 200 ms is far beyond
 any controller that still tracks the motion); tau 0-200 ms; T_z 0-200 ms (k_ff 0-2 on the slowest loop, 0 being
-no feed-forward); f_n 0.5-200 Hz (joint servos of light arms sit at
-2-30 Hz; above 200 Hz a servo is indistinguishable from ideal at omega_p <= 15 Hz); damping ratio 0.05-3 (a
-lightly damped gear resonance to an overdamped loop that is nearly first order).
+no feed-forward); f_n 0.5-200 Hz (joint servos of light arms sit at 2-30 Hz; above 200 Hz a servo is
+indistinguishable from ideal at omega_p <= 15 Hz); damping ratio 0.05-3 (a lightly damped gear resonance to an
+overdamped loop that is nearly first order); v_max 0.05-100 rad/s (the motion asks joint 4 for 8-16 rad/s and
+joints 1-3 for 0.5-2 rad/s at their peaks; 100 rad/s is beyond any geared joint, i.e. no limit).
 """
 from __future__ import annotations
 
@@ -27,15 +35,16 @@ from dataclasses import dataclass
 import numpy as np
 
 FORMS = ("delay", "first_order", "first_order+delay", "lead_lag", "lead_lag+delay", "second_order",
-         "second_order+delay")
+         "second_order+delay", "rate_limit", "rate_limit+delay")
 JOINT_PARAMS = {"delay": (), "first_order": ("tau_s",), "lead_lag": ("tau_s", "t_z_s"),
-                "second_order": ("f_n_hz", "damping_ratio")}
+                "second_order": ("f_n_hz", "damping_ratio"), "rate_limit": ("tau_s", "v_max_rad_s")}
 RANGES = {"delay_s": (0.0, 0.2), "tau_s": (0.0, 0.2), "t_z_s": (0.0, 0.2), "f_n_hz": (0.5, 200.0),
-          "damping_ratio": (0.05, 3.0)}
+          "damping_ratio": (0.05, 3.0), "v_max_rad_s": (0.05, 100.0)}
+AMPLITUDE_FORMS = ("rate_limit",)   # servo kinds whose ratio depends on the commanded amplitude
 # a joint servo parameter in people's units: (name, unit, display units per SI unit); its report key is
 # "<name>_joint<j>", its effects.yaml key param_key(...)
 DISPLAY = {"tau_s": ("tau", "ms", 1e3), "t_z_s": ("t_z", "ms", 1e3), "f_n_hz": ("f_n", "Hz", 1.0),
-           "damping_ratio": ("damping_ratio", "1", 1.0)}
+           "damping_ratio": ("damping_ratio", "1", 1.0), "v_max_rad_s": ("v_max", "rad/s", 1.0)}
 MOVING_FRAC = 0.02   # a joint whose commanded amplitude is below 2 % of the largest one is "not moving"
 
 
@@ -57,7 +66,7 @@ def param_key(name: str) -> str:
     """A joint servo parameter's key in effects.yaml: its display name with its unit (tau_ms, f_n_hz,
     damping_ratio)."""
     base, unit, _ = DISPLAY[name]
-    return base if unit == "1" else f"{base}_{unit.lower()}"
+    return base if unit == "1" else f"{base}_{unit.lower().replace('/', '_')}"
 
 
 def reduced_forms(without) -> tuple:
@@ -72,12 +81,91 @@ def reduced_forms(without) -> tuple:
 
 def order(form: str) -> int:
     """The order of the joint servo's denominator (0 for a pure delay)."""
-    return {"delay": 0, "first_order": 1, "lead_lag": 1, "second_order": 2}[servo_kind(form)]
+    return {"delay": 0, "first_order": 1, "lead_lag": 1, "second_order": 2, "rate_limit": 1}[servo_kind(form)]
 
 
-def kind_H(kind: str, omega, p0, p1=None):
+def needs_amplitude(form: str) -> bool:
+    """Whether the form's ratio depends on the commanded amplitude (then H needs it)."""
+    return servo_kind(form) in AMPLITUDE_FORMS
+
+
+# ---- the rate-limited loop's describing function -----------------------------------------------------------
+# In units of the motion (omega = 1, amplitude 1): q' = clip((sin t - q) / theta, -rho, rho), theta = omega tau,
+# rho = v_max / (A omega). A first-order system with a clipped rate is a contraction, so every start settles on one
+# periodic orbit; N(rho, theta) is its fundamental over the input's, tabulated on a log grid by RK4 (384 steps a
+# period; halving the step moves N by < 1e-3) after 40 periods (the last two differ by < 1e-5).
+_RL_RHO = np.geomspace(0.05, 1.0, 49)
+_RL_THETA = np.geomspace(0.02, 20.0, 49)
+
+
+def rate_limit_orbit(rho, theta, steps: int = 384, periods: int = 40) -> np.ndarray:
+    """N for arrays rho, theta (same shape) by integration (see above)."""
+    R = np.asarray(rho, float).ravel()
+    TH = np.asarray(theta, float).ravel()
+    h = 2 * math.pi / steps
+    q = (1.0 / (1.0 + 1j * TH)).imag   # the linear loop's steady state at t = 0 (clipping makes it a transient)
+
+    def f(t, q):
+        return np.clip((math.sin(t) - q) / TH, -R, R)
+
+    for p in range(periods):
+        s = np.zeros_like(R, complex)
+        for k in range(steps):
+            t = (p * steps + k) * h
+            k1 = f(t, q)
+            k2 = f(t + h / 2, q + h / 2 * k1)
+            k3 = f(t + h / 2, q + h / 2 * k2)
+            k4 = f(t + h, q + h * k3)
+            q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            s += q * np.exp(-1j * (t + h))
+    return (2j * s / steps).reshape(np.shape(rho))
+
+
+_RL_TABLE: list = []
+
+
+def _rate_limit_table() -> np.ndarray:
+    if not _RL_TABLE:
+        R, TH = np.meshgrid(_RL_RHO, _RL_THETA, indexing="ij")
+        _RL_TABLE.append(rate_limit_orbit(R, TH))
+    return _RL_TABLE[0]
+
+
+def rate_limit_H(omega, amplitude, tau_s, v_max):
+    """The rate-limited first-order loop's describing function at omega (rad/s) for a commanded joint amplitude
+    (rad); broadcasts. Bilinear in (log rho, log theta) on the table; rho >= 1 (the limit never reached) is the
+    linear loop; below the table's rho the saturated loop's ratio scales with rho (a triangle wave: N -> 4 rho / pi);
+    theta is held in [0.02, 20] (a loop 50 times faster than the motion is ideal below its limit)."""
+    w = np.asarray(omega, float)
+    A = np.asarray(amplitude, float)
+    tau = np.asarray(tau_s, float)
+    vm = np.asarray(v_max, float)
+    w, A, tau, vm = np.broadcast_arrays(w, A, tau, vm)
+    rho = vm / np.maximum(A * w, 1e-300)
+    lin = 1.0 / (1.0 + 1j * w * tau)
+    th = np.clip(w * tau, _RL_THETA[0], _RL_THETA[-1])
+    lr, lt = np.log(_RL_RHO), np.log(_RL_THETA)
+    x = np.log(np.clip(rho, _RL_RHO[0], _RL_RHO[-1]))
+    y = np.log(th)
+    i = np.clip(np.searchsorted(lr, x) - 1, 0, len(lr) - 2)
+    j = np.clip(np.searchsorted(lt, y) - 1, 0, len(lt) - 2)
+    u = (x - lr[i]) / (lr[i + 1] - lr[i])
+    v = (y - lt[j]) / (lt[j + 1] - lt[j])
+    T = _rate_limit_table()
+    N = ((1 - u) * (1 - v) * T[i, j] + u * (1 - v) * T[i + 1, j] + (1 - u) * v * T[i, j + 1] + u * v * T[i + 1, j + 1])
+    N = N * np.where(rho < _RL_RHO[0], rho / _RL_RHO[0], 1.0)
+    out = np.where(rho >= 1.0, lin, N)
+    return out if out.ndim else complex(out)
+
+
+def kind_H(kind: str, omega, p0, p1=None, amplitude=None):
     """A joint servo's transfer function at omega (rad/s) from its parameters (``joint_params``): first order
-    (tau_s), lead-lag (tau_s, t_z_s) or second order (f_n_hz, damping_ratio); numbers or broadcasting arrays."""
+    (tau_s), lead-lag (tau_s, t_z_s), second order (f_n_hz, damping_ratio) or rate limit (tau_s, v_max_rad_s, at
+    the commanded amplitude in rad); numbers or broadcasting arrays."""
+    if kind == "rate_limit":
+        if amplitude is None:
+            raise ValueError("the rate-limited servo's ratio depends on the commanded amplitude: give it")
+        return rate_limit_H(omega, amplitude, p0, p1)
     if kind == "first_order":
         return 1.0 / (1.0 + 1j * omega * p0)
     if kind == "lead_lag":
@@ -99,17 +187,21 @@ class ServoModel:
         if self.form not in FORMS:
             raise ValueError(f"actuation form {self.form!r}: choose one of {', '.join(FORMS)}")
 
-    def joint_H(self, omega: float, j: int) -> complex:
+    def joint_H(self, omega: float, j: int, amplitude: float | None = None) -> complex:
         p = self.joints[j]
         kind = servo_kind(self.form)
         if p is None or kind == "delay":
             return 1.0 + 0j
-        return complex(kind_H(kind, omega, *p))
+        return complex(kind_H(kind, omega, *p, amplitude=amplitude))
 
-    def H(self, omega: float) -> np.ndarray:
-        """(4,) complex joint transfer functions at omega (rad/s)."""
+    def H(self, omega: float, amplitudes=None) -> np.ndarray:
+        """(4,) complex joint ratios at omega (rad/s); the rate-limited forms need the commanded joint amplitudes
+        (4,) in rad (the others ignore them)."""
         dl = np.exp(-1j * omega * self.delay_s)
-        return np.array([dl * self.joint_H(omega, j) for j in range(len(self.joints))])
+        if amplitudes is None and needs_amplitude(self.form):
+            raise ValueError(f"actuation form {self.form!r}: its ratio depends on the commanded joint amplitudes")
+        a = [None] * len(self.joints) if amplitudes is None else [float(v) for v in np.abs(amplitudes)]
+        return np.array([dl * self.joint_H(omega, j, a[j]) for j in range(len(self.joints))])
 
     # ---- parameter vector <-> model (for the fit) -------------------------------------------------------
     @staticmethod
@@ -152,19 +244,31 @@ def moving_joints(c_cmd: np.ndarray) -> np.ndarray:
     return a >= MOVING_FRAC * max(float(a.max()), 1e-12)
 
 
-def _starts(form: str, moving, omegas):
+def _starts(form: str, moving, omegas, amps=None):
     nm = int(np.sum(moving))
     dl = [0.0, 0.02, 0.06] if has_delay(form) else [None]
+    kind = servo_kind(form)
+    if kind == "rate_limit":
+        # the limit about the joints' commanded peak speeds (median over runs), each joint its own
+        peak = np.median(np.abs(np.asarray(amps, float))[:, np.asarray(moving, bool)]
+                         * np.asarray(omegas, float)[:, None], axis=0)
+        for d in dl:
+            for t in (0.003, 0.02):
+                for k in (0.4, 0.7, 1.2):
+                    yield np.array(([d] if d is not None else []) + [v for pk in peak for v in (t, k * pk)], float)
+        return
     per = {"delay": [()], "first_order": [(0.003,), (0.02,), (0.08,)],
            "lead_lag": [(t, k * t) for t in (0.003, 0.02, 0.08) for k in (0.5, 1.5)],
-           "second_order": [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)]}[servo_kind(form)]
+           "second_order": [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)]}[kind]
     for d in dl:
         for p in per:
             yield np.array(([d] if d is not None else []) + list(p) * nm, float)
 
 
-def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, moving, start=None) -> dict:
-    """Weighted least squares of the form on the runs' joint ratios H (runs, 4), SE sig (runs, 4).
+def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, moving, start=None,
+              amps=None) -> dict:
+    """Weighted least squares of the form on the runs' joint ratios H (runs, 4), SE sig (runs, 4); amps (runs, 4)
+    the commanded joint amplitudes (rad), which the rate-limited forms need.
 
     Returns model, chi2, n_res, n_par, se {param: SE} (from the Jacobian), identifiable {param: bool}."""
     from scipy.optimize import least_squares
@@ -178,6 +282,10 @@ def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, mov
     kind, k0, npj = servo_kind(form), int(has_delay(form)), len(joint_params(form))
     om = np.asarray(omegas, float)[:, None]
     Hm, Sm = H[:, js], sig[:, js]
+    if kind in AMPLITUDE_FORMS:
+        if amps is None:
+            raise ValueError(f"actuation form {form!r}: the fit needs the commanded joint amplitudes")
+        Am = np.abs(np.asarray(amps, float))[:, js]
 
     def resid(x):
         # ServoModel.H of the moving joints at every run's omega_p at once (x laid out as ServoModel.layout)
@@ -186,7 +294,7 @@ def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, mov
             Hj = np.ones((len(om), len(js)), complex)
         else:
             P = np.asarray(x[k0:], float).reshape(len(js), npj)
-            Hj = kind_H(kind, om, *P.T)
+            Hj = kind_H(kind, om, *P.T, amplitude=Am if kind in AMPLITUDE_FORMS else None)
         e = (Hm - dl * Hj) / Sm
         return np.concatenate([e.real.ravel(), e.imag.ravel()])
 
@@ -195,7 +303,7 @@ def fit_servo(form: str, omegas: np.ndarray, H: np.ndarray, sig: np.ndarray, mov
         r = resid(np.zeros(0))
         return dict(model=ServoModel.from_vector(form, moving, []), chi2=float(r @ r), n_res=n_res, n_par=0,
                     se={}, layout=lay)
-    starts = [np.clip(start, lo, hi)] if start is not None else list(_starts(form, moving, omegas))
+    starts = [np.clip(start, lo, hi)] if start is not None else list(_starts(form, moving, omegas, amps))
     best = None
     for x0 in starts:
         x0 = np.clip(x0, lo + 1e-12 * (hi - lo), hi - 1e-12 * (hi - lo))
@@ -244,9 +352,12 @@ def combination_se(fit: dict, coeffs: dict) -> float:
     return float(math.sqrt(max(float(c @ fit["cov"] @ c), 0.0)))
 
 
-def identifiable(name: str, value: float, se: float) -> tuple[bool, str]:
+def identifiable(name: str, value: float, se: float, peak_speed: float | None = None) -> tuple[bool, str]:
     """Whether a fitted parameter (or "net_lead_s", a lead-lag's T_z - tau - delay) is determined by the data
-    (SE from the Jacobian), and why not."""
+    (SE from the Jacobian), and why not. peak_speed (rad/s): for a speed limit, the fastest the runs ask of the
+    joint; a limit at or above it is never reached, so the data bound it from below only."""
+    if name == "v_max_rad_s" and peak_speed is not None and value >= peak_speed:
+        return False, f"only a lower bound (no run asks the joint for more than {peak_speed:.3g} rad/s)"
     if not math.isfinite(se):
         return False, "the data do not constrain it (too few frequency points for the form)"
     if name in ("delay_s", "tau_s", "t_z_s", "net_lead_s"):
@@ -268,7 +379,7 @@ def delay_share(model: ServoModel, omegas, c_cmd) -> float:
         a = np.abs(np.atleast_2d(c_cmd)[min(i, len(np.atleast_2d(c_cmd)) - 1)])
         for j in range(len(model.joints)):
             pd = w * model.delay_s
-            ps = -float(np.angle(model.joint_H(w, j)))
+            ps = -float(np.angle(model.joint_H(w, j, a[j])))
             num += a[j] * pd
             den += a[j] * (pd + abs(ps))
     return num / den if den > 0 else 1.0
@@ -280,7 +391,8 @@ class ActuationFilter:
     """The fitted actuation in discrete time at the control period dt_s: per joint, the command is delayed by
     delay_s (linear interpolation between samples) and passed through the joint's servo, discretised with the
     bilinear transform pre-warped at the servo's natural frequency (first order and lead-lag: at 1/tau; a lead-lag
-    with tau below half the period is given tau = dt/2, so that its gain at the Nyquist frequency stays bounded).
+    with tau below half the period is given tau = dt/2, so that its gain at the Nyquist frequency stays bounded);
+    the rate-limited loop steps exactly on the mean of the step's commands, each step clipped at v_max dt.
     Unit DC gain.
 
     step(q_cmd) -> the joint positions the arm reaches (feed them to the simulated joints)."""
@@ -307,6 +419,9 @@ class ActuationFilter:
         kind = servo_kind(self.model.form)
         if p is None or kind == "delay":
             return None
+        if kind == "rate_limit":
+            # the first-order loop's exact step on the step's mean input, its change clipped at v_max dt
+            return ("r", 1.0 - math.exp(-T / p[0]) if p[0] > 0 else 1.0, p[1] * T)
         if kind in ("first_order", "lead_lag"):
             tau = p[0]
             tz = p[1] if kind == "lead_lag" else 0.0
@@ -342,7 +457,10 @@ class ActuationFilter:
             if c is None:
                 continue
             kind, bb, aa = c
-            if kind == "1":
+            if kind == "r":
+                # toward the mean of this and the last command: a held input would lag by half a step
+                y[j] = self._y1[j] + min(max(bb * (0.5 * (u[j] + self._x1[j]) - self._y1[j]), -aa), aa)
+            elif kind == "1":
                 y[j] = bb[0] * u[j] + bb[1] * self._x1[j] - aa[0] * self._y1[j]
             else:
                 y[j] = (bb[0] * u[j] + bb[1] * self._x1[j] + bb[2] * self._x2[j]
@@ -376,7 +494,7 @@ def plate_through_servo(arm, model: ServoModel, amplitude_deg: float, linear_amp
 
     c = commanded_joint_amplitudes(arm, amplitude_deg, linear_amplitude_mm, omega_p)
     gx = E.x_gradient(arm)
-    Hp = model.H(omega_p)
+    Hp = model.H(omega_p, np.abs(c))
     cx0 = complex(np.dot(gx, c))
     hx = complex(np.dot(gx, c * Hp)) / cx0 if abs(cx0) > 1e-12 else 1.0
     h4 = complex(Hp[3])
