@@ -686,7 +686,7 @@ def test_slip_weakening_refuses_an_adhesion_that_keeps_its_own_contact_memory():
     obj, num = ObjectConfig(), RealityNumerics()
     weak = dict(friction="slip_weakening", friction_a=0.3, friction_b=1e-3, friction_heal_s=0.5)
     valid = dict(adhesion_nsat_n=1e-3, adhesion_peak_m=1e-4, adhesion_len_m=5e-4, adhesion_slip_m=0.01,
-                 adhesion_tau_s=2.0)
+                 adhesion_tau_s=2.0, adhesion_c_n_s_per_m=0.02, adhesion_film_m=3e-5)
     for adh in MEMORY_ADHESIONS:
         with pytest.raises(ValueError, match=f"the {adh} adhesion share"):
             reality_params(obj, num, ContactForms(adhesion=adh, **weak, **valid))
@@ -2102,10 +2102,286 @@ def test_fresh11_outside_forms_lay_the_sheet_off_centre_and_turn_the_plate_off_i
 def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh11"
+    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12",)
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
         "table_rocking": ("plate_compliance", "object_dynamics"), "extrapolated_pose": ("sensing", "sensing"),
         "off_centre_sheet": ("outside", "object_dynamics"), "theta_zero_offset": ("outside", "object_dynamics")},
         np.random.default_rng(1111))
+
+
+# ---- fresh12 --------------------------------------------------------------------------------------------------------
+
+def _windup_ode(t, x, xd, kp, kv, tn, a_max):
+    """The saturated P-PI loop with back-calculation, written out for scipy: states q, q', I; u = k_v e + I,
+    e = x' + k_p (x - q) - q', q'' = clip(u), I' = (k_v e + clip(u) - u) / T_n."""
+    from scipy.integrate import solve_ivp
+
+    def f(tq, y):
+        xa, xda = np.interp(tq, t, x), np.interp(tq, t, xd)
+        e = xda + kp * (xa - y[0]) - y[1]
+        u = kv * e + y[2]
+        a = min(max(u, -a_max), a_max)
+        return [y[1], a, (kv * e + a - u) / tn]
+
+    sol = solve_ivp(f, (t[0], t[-1]), [0.0, 0.0, 0.0], method="RK45", rtol=1e-8, atol=1e-11, max_step=1e-4, t_eval=t)
+    return sol.y[0]
+
+
+def test_fresh12_actuation_forms_match_their_physics():
+    from scipy import signal
+
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(0.45 / dt) + 1) * dt
+    w = 2 * math.pi * 11
+    amps = np.array([0.004, 0.008, 0.004, 0.17])
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), amps)
+    x = cmd(t)
+    # windup_servo below its limit: the linear P-PI loop's transfer function (scipy's lsim)
+    p = dict(a_max_rad_s2=[1e5, 1e6], f_v_hz=[50.0, 90.0], n_p=[4.0, 3.5], n_n=[4.0, 5.0])
+    out = RE.actuate("windup_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        kv = 2 * math.pi * p["f_v_hz"][g]
+        kp, tn = kv / p["n_p"][g], p["n_n"][g] / kv
+        num = np.polymul([kv * tn, kv], [1.0, kp])     # k_v (T_n s + 1)(s + k_p) over T_n s^3 + that
+        den = np.polyadd([tn, 0.0, 0.0, 0.0], num)
+        sub = slice(None, None, 8)
+        y = signal.lsim((num, den), x[sub, j], t[sub] - t[0])[1]
+        assert np.max(np.abs(out[sub, j] - y)) < 2e-3 * amps[j], j
+    # at its limit: the same loop integrated by scipy; the acceleration within the limit
+    p = dict(a_max_rad_s2=[45.0, 420.0], f_v_hz=[50.0, 90.0], n_p=[4.0, 3.5], n_n=[4.0, 5.0])
+    out = RE.actuate("windup_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        kv = 2 * math.pi * p["f_v_hz"][g]
+        xd = np.gradient(x[:, j], dt)
+        sub = slice(None, None, 4)
+        q = _windup_ode(t[sub], x[sub, j], xd[sub], kv / p["n_p"][g], kv, p["n_n"][g] / kv, p["a_max_rad_s2"][g])
+        assert np.max(np.abs(out[sub, j] - q)) < 5e-3 * amps[j], j
+        assert np.max(np.abs(out[:, j] - x[:, j])) > 0.1 * amps[j]          # the limit bites
+        a = np.gradient(np.gradient(out[:, j], dt), dt)
+        assert np.percentile(np.abs(a[5:-5]), 99.5) < 1.02 * p["a_max_rad_s2"][g]   # (but at its switchings)
+    # window_velocity_servo: the fundamental against (w_v / tau) / (s^2 + w_v (1 - e^(-s T_w)) / T_w + w_v / tau)
+    p = dict(f_v_hz=[80.0, 120.0], n_p=[4.0, 3.0], r_w=[1.2, 0.8])
+    out = RE.actuate("window_velocity_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        wv = 2 * math.pi * p["f_v_hz"][g]
+        tau, tw = p["n_p"][g] / wv, p["r_w"][g] / wv
+        s_ = 1j * w
+        want = (wv / tau) / (s_ * s_ + wv * (1 - np.exp(-s_ * tw)) / tw + wv / tau)
+        assert abs(_ratio(t, out[:, j], x[:, j], w, 0.2) - want) < 2e-3, j
+    # every draw of its range is stable: the characteristic equation with the window's delay as a Pade approximant,
+    # T_w s^2 D + w_v (D - N) + (w_v T_w / tau) D = 0
+    rng = np.random.default_rng(1212)
+    for _ in range(100):
+        d = RE.draw_params("window_velocity_servo", rng)
+        for g in (0, 1):
+            wv = 2 * math.pi * d["f_v_hz"][g]
+            tau, tw = d["n_p"][g] / wv, d["r_w"][g] / wv
+            N, D = _pade_delay(tw)
+            char = np.polyadd(np.polyadd(np.polymul([tw, 0.0, 0.0], D), wv * np.polysub(D, N)), wv * tw / tau * D)
+            assert np.all(np.roots(char).real < 0), d
+        e = RE.draw_params("windup_servo", rng)
+        assert 300 <= e["a_max_rad_s2"][1] <= 700 and 30 <= e["a_max_rad_s2"][0] <= 70
+
+
+def _tile_forces(cf: ContactForms, n: int = 1):
+    """Tiles (no joints) over a plate at rest: f(x, v) -> (F, T) (n, 3) for positions and velocities (n, 3), the
+    contact points' memory carried from call to call; x[:, 2] is the gap of the tile's lower face."""
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.sheet import reality_params
+
+    obj = ObjectConfig()
+    prm = reality_params(obj, RealityNumerics(), cf)
+    st = dict(anc=np.zeros((4 * n, 2)), slide=np.zeros(4 * n, np.int64), incont=np.zeros(4 * n, np.int64),
+              bond=np.zeros(4 * n))
+
+    def f(x, v, q=None, pairs=(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)))):
+        x = np.array(x, float) + np.array([0.0, 0.0, obj.thickness_m / 2])
+        F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+        q = np.tile([1.0, 0, 0, 0], (n, 1)) if q is None else np.asarray(q, float)
+        K.forces(x, np.array(v, float), q, np.zeros((n, 3)), st["anc"], st["slide"], st["incont"], st["bond"], prm,
+                 *pairs, np.zeros(15), F, T, Rt)
+        F[:, 2] += prm[K.R_M] * 9.81
+        return F, T
+
+    return f, prm
+
+
+def test_fresh12_stefan_adhesion_resists_only_the_films_thickening():
+    c, hf, hc = 0.5, 3e-5, 3e-4
+    cf = ContactForms(adhesion="stefan", adhesion_c_n_s_per_m=c, adhesion_film_m=hf, adhesion_len_m=hc)
+    f, _ = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    fz = lambda fn, h, u: fn([[0.0, 0.0, h]], [[0.0, 0.0, u]])[0][0, 2]
+    assert fz(f, 1e-4, 0.01) == 0.0                     # never touched: no film bridge, no pull
+    a = 2e-5
+    got = fz(f, -a, 0.01) - fz(f0, -a, 0.01)            # touching and unloading: the film at h_f resists
+    assert got == pytest.approx(-c * 0.01, rel=1e-9)
+    for h, u in ((5e-5, 0.02), (1e-4, 0.005), (2.5e-4, 0.03)):   # lifted: Stefan's 1 / h^3, with the film h_f
+        assert fz(f, h, u) == pytest.approx(-c * (hf / (hf + h)) ** 3 * u, rel=1e-9)
+        assert fz(f, h, -u) == 0.0                      # approaching: nothing (the film does not push)
+    assert fz(f, 3.5e-4, 0.01) == 0.0                   # beyond the bridge's rupture: broken,
+    assert fz(f, 1e-4, 0.01) == 0.0                     # and no pull back below it until the point touches again
+    fz(f, -a, 0.0)
+    assert fz(f, 1e-4, 0.01) == pytest.approx(-c * (hf / (hf + 1e-4)) ** 3 * 0.01, rel=1e-9)
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="stefan", adhesion_c_n_s_per_m=c, adhesion_film_m=hc, adhesion_len_m=hc))
+
+
+def test_fresh12_rate_state_friction_ages_at_rest_and_forgets_over_its_memory_length():
+    from peel_ros.core.reality import kernel as K
+
+    obj = ObjectConfig()
+    a_rs, dc, v0, age = 0.02, 2e-5, 1e-3, 1.0
+    cf = ContactForms(friction="rate_state", friction_a=a_rs, friction_b=dc, friction_v0_m_s=v0, friction_age_s=age)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    dt, th0 = prm[K.R_DT], dc / v0
+    b = (obj.mu_s - obj.mu_k) / math.log(1 + age / th0)   # a contact aged 1 s holds mu_s
+    press = 2e-5
+    fx = lambda fn, vt: fn([[0.0, 0.0, -press]], [[vt, 0.0, 0.0]])[0][0, 0]
+    n_rest = 800
+    for _ in range(n_rest):                               # at rest the contact ages: theta = t
+        fx(f, 0.0)
+        fx(f0, 0.0)
+    theta, vt = n_rest * dt, 0.2
+    for k in range(300):                                  # sliding: theta -> D_c / v over the memory length
+        mu = obj.mu_k + b * math.log(1 + theta / th0) + a_rs * math.log(1 + vt / v0)
+        got, coul = fx(f, vt), fx(f0, vt)
+        assert got == pytest.approx(mu / obj.mu_k * coul, rel=1e-9), k
+        lam = vt / dc
+        theta = 1 / lam + (theta - 1 / lam) * math.exp(-lam * dt)
+    # after a slip of 15 D_c the age is the steady D_c / v: only the direct effect is left
+    assert theta == pytest.approx(dc / vt, rel=1e-3)
+    assert fx(f, vt) / fx(f0, vt) == pytest.approx((obj.mu_k + b * math.log(1 + dc / vt / th0)
+                                                    + a_rs * math.log(1 + vt / v0)) / obj.mu_k, rel=1e-6)
+    from peel_ros.core.reality.sheet import reality_params
+    with pytest.raises(ValueError, match="share"):
+        reality_params(obj, RealityNumerics(), ContactForms(friction="rate_state", friction_b=dc, adhesion="dwell",
+                                                            adhesion_tau_s=0.1))
+
+
+def test_fresh12_wrist_pitch_modes_move_lift_and_pitch_the_plate_as_their_modes_say():
+    dt = 2.5e-5
+    t = np.arange(0, 1.0, dt)
+    w, B = 2 * math.pi * 11, 0.003
+    X = B * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    th = 0.17 * np.sin(w * t)
+    p = dict(f_u_hz=28.0, f_p_hz=35.0, zeta_u=0.05, zeta_p=0.06, mu=0.45, d_m=0.012, r_m=0.3, l_m=0.55)
+    tr = RE.plate_trajectory(t, X, th, "wrist_pitch_modes", p)
+    base = RE.plate_trajectory(t, X, th)
+    moved = [0, 2, 4, 5, 7, 9, 10, 12, 14]
+    assert np.array_equal(np.delete(tr, moved, axis=1), np.delete(base, moved, axis=1))
+    # steady state of m [[1, -mu d], [-mu d, mu r^2]] y'' + C y' + K y = -M (X'', 0), written out here
+    wu, wp, mu, d, r2 = 2 * math.pi * 28.0, 2 * math.pi * 35.0, 0.45, 0.012, 0.09
+    M = np.array([[1.0, -mu * d], [-mu * d, mu * r2]])
+    C = np.diag([2 * 0.05 * wu, mu * r2 * 2 * 0.06 * wp])
+    Kk = np.diag([wu * wu, mu * r2 * wp * wp])
+    Y = np.linalg.solve(-w * w * M + 1j * w * C + Kk, w * w * M @ np.array([1.0, 0.0]))   # per unit X
+    u_x, d_x = complex(Y[0]), complex(Y[1])
+    assert abs(_ratio(t, tr[:, 0] - X, X, w) - u_x) < 0.01 * abs(u_x)
+    assert abs(_ratio(t, tr[:, 4], X, w) - d_x) < 0.01 * abs(d_x)
+    assert np.allclose(tr[:, 2], -0.55 * tr[:, 4], rtol=0, atol=1e-15)
+    s = t > 0.3
+    assert np.allclose(tr[s, 9], np.gradient(tr[:, 4], dt)[s], atol=0.01 * np.max(np.abs(tr[s, 9])))
+
+
+def _ghk_A(theta: float, T: float) -> np.ndarray:
+    """The tracker's frame-to-frame state matrix (I - K h) F."""
+    g, h, k = 1 - theta ** 3, 1.5 * (1 - theta) ** 2 * (1 + theta), 0.5 * (1 - theta) ** 3
+    F = np.array([[1.0, T, T * T / 2], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+    return (np.eye(3) - np.outer([g, h / T, 2 * k / (T * T)], [1.0, 0.0, 0.0])) @ F
+
+
+def _ghk_H(theta: float, T: float, L: float, omega: float) -> complex:
+    """The g-h-k tracker with its prediction, frame to frame: s_n = (I - K h) F s_n-1 + K z_n, y = (1, L, L^2 / 2) s;
+    at z = e^(i w T) against the truth at the stamp (t + L)."""
+    g, h, k = 1 - theta ** 3, 1.5 * (1 - theta) ** 2 * (1 + theta), 0.5 * (1 - theta) ** 3
+    Kg = np.array([g, h / T, 2 * k / (T * T)])
+    A = _ghk_A(theta, T)
+    z = np.exp(1j * omega * T)
+    s = np.linalg.solve(np.eye(3) - A / z, Kg)
+    return complex(np.array([1.0, L, L * L / 2]) @ s) * np.exp(-1j * omega * L)
+
+
+def test_fresh12_ghk_predictor_predicts_a_parabola_and_leads_a_sinusoid():
+    T, L, th = 1 / 90.0, 0.025, 0.5
+    assert np.allclose(np.abs(np.linalg.eigvals(_ghk_A(th, T))), th, atol=1e-4)   # critically damped at theta
+    tk = np.arange(0, 1.5, T)
+    z = 0.3 * tk * tk + 0.02 * tk
+    zp = RE._ghk_predict(z, T, *RE.ghk_gains(th), L)
+    tl = tk + L
+    # a type-3 tracker: exact in steady state
+    assert np.allclose(zp[60:], 0.3 * tl[60:] ** 2 + 0.02 * tl[60:], rtol=0, atol=1e-9)
+    for f in (8.0, 11.0):
+        w = 2 * math.pi * f
+        zp = RE._ghk_predict(np.sin(w * tk), T, *RE.ghk_gains(th), L)
+        assert abs(_ratio(tl, zp, np.sin(w * tl), w, 0.6) - _ghk_H(th, T, L, w)) < 1e-3
+    # in the camera: frames at fps, stamped at exposure + L
+    v, Tr = 0.05, 1.0
+    rec_t, tiles, layout = _moving_tiles(v, Tr)
+    st, x, _, _ = RE.observe("ghk_predictor", dict(fps=90.0, theta=th, latency_s=L), rec_t, tiles, layout, 0.0, Tr,
+                             np.random.default_rng(0), pose_from_tiles)
+    st0, x0, _, _ = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0), pose_from_tiles)
+    assert np.allclose(np.diff(st), 1 / 90.0)
+    assert np.allclose(x[40:], v * st[40:] + (x0[0] - v * st0[0]), atol=1e-6)
+    assert abs(_ghk_H(0.3, 1 / 120, 0.01, 2 * math.pi * 10)) > 1.05   # its weak end overshoots
+
+
+def test_fresh12_outside_forms_curve_the_plate_and_skin_the_sheet():
+    from peel_ros.core.reality.cases import contact_forms
+
+    # a dished plate: at rest the sheet's tiles lie on the surface z = k r^2 / 2
+    k = 1.0 / 1.2
+    cf = contact_forms(dict(effects=[dict(form="dished_plate", params=dict(radius_m=1.2))]))
+    assert cf.plate_curvature_per_m == pytest.approx(k)
+    t, tr = _accel_traj(0.0, dur=0.05)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    for kk in (k, -k):
+        r = simulate_reality(ObjectConfig(), tr, num, ContactForms(plate_curvature_per_m=kk), seed=0)
+        P = r["tiles"][-1]
+        surf = 0.5 * kk * (P[:, 0] ** 2 + P[:, 1] ** 2)
+        assert np.ptp(surf) > 5e-4 and np.std(P[:, 2] - surf) < 0.03 * np.ptp(surf)
+    # a single point's contact is along the surface's normal: a tile on the dish's slope is pushed to its centre
+    f, _ = _tile_forces(ContactForms(plate_curvature_per_m=k))
+    rx = 0.03
+    al = math.atan(k * rx)     # the tile tilted to the surface under it (turned by -al about y)
+    F, _ = f([[rx, 0.0, 0.5 * k * rx * rx - 2e-5]], [[0.0, 0.0, 0.0]],
+             q=[[math.cos(al / 2), 0.0, -math.sin(al / 2), 0.0]])
+    assert F[0, 0] < 0 and F[0, 0] / F[0, 2] == pytest.approx(-k * rx, rel=0.02)
+    # a skinned sheet: the bending spring k_b (1 + a) bent rim-down (a positive angle about b), (1 - a) rim-up
+    obj = ObjectConfig()
+    h = obj.tile_m / 2
+    pairs = (np.array([0], np.int64), np.array([1], np.int64), np.array([[1.0, 0.0, 0.0]]))
+    a_s = 0.4
+    torque = {}
+    for a in (a_s, 0.0):
+        f, prm = _tile_forces(ContactForms(bending_skin=a), n=2)
+        for phi in (0.05, -0.05):
+            c, s_ = math.cos(phi), math.sin(phi)
+            qj = [math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0]    # tile j turned by phi about y
+            xj = np.array([h, 0, 0]) + h * np.array([c, 0.0, -s_])    # its -x edge on tile i's +x edge
+            _, T = f([[0.0, 0.0, 0.01], xj + [0.0, 0.0, 0.01]], np.zeros((2, 3)), q=[[1.0, 0, 0, 0], qj], pairs=pairs)
+            torque[a, phi] = T[1, 1]
+    from peel_ros.core.reality import kernel as K
+    assert torque[0.0, 0.05] == pytest.approx(-prm[K.R_KB] * 0.05, rel=1e-6)
+    assert torque[a_s, 0.05] == pytest.approx((1 + a_s) * torque[0.0, 0.05], rel=1e-9)
+    assert torque[a_s, -0.05] == pytest.approx((1 - a_s) * torque[0.0, -0.05], rel=1e-9)
+    for i in range(20):
+        d = RE.draw_params("dished_plate", np.random.default_rng(i))
+        assert 1.0 <= abs(d["radius_m"]) <= 1.5
+        d = RE.draw_params("skinned_sheet", np.random.default_rng(i))
+        assert 0.3 <= abs(d["skin"]) <= 0.6
+
+
+def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh12"
+    _check_split("fresh12", 12, {
+        "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
+        "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
+        "wrist_pitch_modes": ("plate_compliance", "object_dynamics"), "ghk_predictor": ("sensing", "sensing"),
+        "dished_plate": ("outside", "object_dynamics"), "skinned_sheet": ("outside", "object_dynamics")},
+        np.random.default_rng(1212))

@@ -151,6 +151,15 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="ratchet", friction_a=p["a"])
         elif f == "off_centre_sheet":  # where the sheet is laid
             cf = replace(cf, placement_m=(p["along_m"], p["across_m"]))
+        elif f == "stefan_adhesion":
+            cf = replace(cf, adhesion="stefan", adhesion_c_n_s_per_m=p["c_n_s_per_m"], adhesion_film_m=p["film_m"],
+                         adhesion_len_m=p["rupture_m"])
+        elif f == "rate_state_friction":
+            cf = replace(cf, friction="rate_state", friction_a=p["a"], friction_b=p["d_c_m"])
+        elif f == "dished_plate":      # the plate's surface curved (the kernel's contact takes it)
+            cf = replace(cf, plate_curvature_per_m=1.0 / p["radius_m"])
+        elif f == "skinned_sheet":     # a sheet property ObjectConfig has no field for
+            cf = replace(cf, bending_skin=p["skin"])
     return cf
 
 

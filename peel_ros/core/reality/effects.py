@@ -2,15 +2,15 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of thirteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of fourteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
-fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9 and ``fresh11`` forms after fresh10, blind
-to the diagnosis' code.
+fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10 and
+``fresh12`` forms after fresh11, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -485,6 +485,94 @@ fundamental's gain and phase for joint 4 at A_p 10 deg)
                     says, at rest and through the motion, so the sheet rests on a side slope and the swing is lopsided;
                     weak end (1 deg) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 70 / 97 deg/s, cycle amplitude 2.37 /
                     2.87 -> 2.39 / 3.32 mm (its y part 0.97 -> 2.13 mm at 2.0)
+fresh12 (written after fresh11, blind to the diagnosis' code and results; the same protocol: the reality with and
+without the form, same seeds, A_p 10 deg, 1.5 s runs fitted from 0.5 s on, nominal omega_B 69 / 122 deg/s, cycle
+amplitude 2.37 / 2.87 mm at ratios 1.6 / 2.0; for the servos the fundamental's gain and phase for joint 4 at A_p 10 deg;
+the strong ends checked at ratio 2.0, A_p 12 deg, where the nominal sheet's centre wanders up to 16 mm off the plate's
+(at 2.8 and 12 deg the nominal sheet itself leaves the plate))
+  windup_servo      a drive at its torque limit with a PI velocity loop: v_ref = x' + k_p (x - q) (velocity fed
+                    forward), u = k_v e + I, e = v_ref - q', q'' = sat(u) (+-a_max), the integrator with back-
+                    calculation anti-windup I' = (k_v e + sat(u) - u) / T_n (it keeps integrating while the limit holds,
+                    unwound no faster than its own time constant): below the limit H = k_v (T_n s + 1)(s + k_p) / (T_n
+                    s^3 + k_v (T_n s + 1)(s + k_p)) (x1.003-1.02 at 8-14 Hz, a slight overshoot); at the limit the
+                    wound-up integrator carries the joint past the turning points and the loop drops, beyond a threshold
+                    amplitude, into a lagging periodic motion (a jump: x0.5-0.7, -135..-150 deg), unlike the clipped
+                    fed-forward cascades of fresh11. a_max joint 4 300-700 rad/s^2 (0.18-0.42 N m on the bar, hub and
+                    plate's 6e-4 kg m^2), joints 1-3 30-70 rad/s^2 (12-28 N m on the 0.4 kg m^2 of the distal arm),
+                    against A_p w^2 of 440 / 690 / 1350 (joint 4) at 8 / 10 / 14 Hz; k_v = 2 pi f_v, f_v 40-80 Hz
+                    (joints 1-3), 60-120 Hz (joint 4), k_p = k_v / (3-6), T_n = (3-6) / k_v; with the fresh11 ranges
+                    (down to 250 rad/s^2) and no anti-windup the integrator ran away (x8 at 10 Hz), so the drive has
+                    back-calculation and the range starts at 300; weak end (70 / 700 rad/s^2, 80 / 120 Hz, 3, 6): joint
+                    4 x1.003 / 1.006 / 0.680, +0.2 / +0.4 / -151 deg at 8 / 10 / 14 Hz; at ratios 1.6 / 2.0: omega_B 69
+                    / 122 -> 70 / 126 deg/s, cycle amplitude 2.37 / 2.87 -> 2.42 / 2.94 mm; strong end (30 / 300, 40 /
+                    60 Hz, 6, 3): omega_B 135 -> 54 deg/s at 2.0, the sheet on the plate
+  window_velocity_servo
+                    a cascade whose velocity is counted over a fixed window (the M method of encoder speed
+                    measurement): q'' = w_v ((x - q) / tau - v_est), v_est = (q(t) - q(t - T_w)) / T_w: H = (w_v / tau)
+                    / (s^2 + w_v (1 - e^(-s T_w)) / T_w + w_v / tau) (a moving difference, a delay of T_w / 2 inside
+                    the velocity loop, not a first-order filter); f_v 60-150 Hz, tau = (3-6) / w_v, T_w = (0.5-1.5) /
+                    w_v (0.5-4 ms: a window long enough for a 12-16 bit encoder's counts at these speeds, the velocity
+                    loop tuned down with it; every draw stable, checked with a Pade approximant); weak end (150 Hz,
+                    3, 0.5) x0.994 / 0.990 / 0.981, -9.1 / -11.4 / -15.9 deg at 8 / 10 / 14 Hz; at ratios 1.6 / 2.0:
+                    omega_B 69 / 122 -> 68 / 120 deg/s, cycle amplitude 2.37 / 2.87 -> 2.34 / 2.84 mm (strong end 60
+                    Hz, 6, 1.5: x0.80 / 0.73 / 0.61, -39 / -46 / -56 deg)
+  stefan_adhesion   a thin liquid layer (brine or fat beads a slice sweats onto the plate) whose bridges resist their
+                    own thickening, Stefan's viscous adhesion: at a contact point that has touched, -c (h_f / (h_f +
+                    h))^3 u while it separates (u > 0), nothing while it approaches or rests, the bridge broken from a
+                    gap h_c until the point touches again. For droplets of radius r_d covering a fraction phi of a tile
+                    of area A, c = 1.5 eta phi A r_d^2 / h_f^3: eta 1-2 mPa s, phi 0.1-0.3, r_d 0.5-1 mm, h_f 20-50 um
+                    give 0.03-10 N s/m; c 0.2-1 N s/m per tile (a pull of 2-10 mN at 10 mm/s against the tile's 2.6 mN
+                    weight), h_f 20-50 um, h_c 0.2-0.5 mm (the beads' height); weak end (0.2, 20 um, 0.2 mm) at ratios
+                    1.6 / 2.0: omega_B 69 / 122 -> 62 / 118 deg/s, cycle amplitude 2.37 / 2.87 -> 2.28 / 2.80 mm;
+                    c 0.01-0.04 N s/m (a film of scattered small droplets) changed omega_B by < 1 % and was dropped
+  rate_state_friction
+                    Dieterich-Ruina rate-and-state friction at each contact point: mu = mu_k + a ln(1 + v / v0) + b
+                    ln(1 + theta / theta0), theta the contact's age (0 at touch-down, theta' = 1 - v theta / D_c: it
+                    grows with the time at rest and falls to D_c / v over a slip of a few D_c), theta0 = D_c / v0, v0 1
+                    mm/s; the stick cap min(mu_s, mu at v = 0), b set so that a contact aged 1 s holds the nominal mu_s
+                    (a breakaway test after a second's rest): fresh contacts slip at mu_k, the static friction heals
+                    logarithmically between slips, the kinetic friction strengthens with the speed. a 0.01-0.03 (the
+                    direct effect of polymers and gels, 0.01-0.03 of mu per e-fold of speed x the 0.4 of mu_k), D_c
+                    5-30 um (the memory length of a soft surface's micro-contacts: its roughness); weak end (0.01, 30
+                    um) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 70 / 123 deg/s, cycle amplitude 2.37 / 2.87 -> 2.20 /
+                    2.84 mm (a 0.005, D_c 50 um: 2.28 / 2.86 mm); strong end (0.03, 5 um): omega_B 135 -> 128 deg/s at
+                    2.0, on the plate
+  wrist_pitch_modes the distal arm along X on joints 1-2's gears (u) and the wrist, bar and plate pitching about joint
+                    3 on its gear (delta), coupled through the assembly's centre of mass d below joint 3's axis: M y'' +
+                    C y' + K y = -M (X'', 0), M = [[1, -mu d], [-mu d, mu r^2]] per unit of the X-moving mass, K =
+                    diag(w_u^2, mu r^2 w_p^2), C likewise; the plate, l out along the bar and level with the axis, moves
+                    by u along X, by -l delta vertically and pitches by delta (the pitch driven through the axial
+                    mode's inertia, not directly by X'' as table_rocking's and plate_rocking's); invisible to the
+                    encoders. f_u 25-35 Hz, f_p 30-45 Hz (a small harmonic drive, 2-6e3 N m/rad, under the 0.05-0.1 kg
+                    m^2 of wrist, bar and plate), zeta 0.03-0.1 each, mu 0.3-0.6 (the assembly's share of the moving
+                    mass), d 5-15 mm, r 0.25-0.35 m (0.5 m / sqrt 3 for the bar), l 0.5-0.6 m; softer draws (f_u 15-20,
+                    f_p 18-25 Hz, zeta 0.02, d 20-30 mm) walked the sheet off the plate (a vertical motion in phase
+                    with X), so the range starts at 25 / 30 Hz; weak end (35 / 45 Hz, 0.1, 0.3, 5 mm, 0.35 m, 0.5 m) at
+                    ratios 1.6 / 2.0: omega_B 69 / 122 -> 72 / 131 deg/s, cycle amplitude 2.37 / 2.87 -> 2.57 / 3.15
+                    mm; strong end (25 / 30 Hz, 0.03, 0.6, 15 mm, 0.25 m, 0.6 m): omega_B 135 -> 162 deg/s at 2.0, the
+                    sheet's centre at most 21 mm off the plate's (nominal 16)
+  ghk_predictor     the vision node's constant-acceleration tracker predicting the pose to its publish time: a
+                    fading-memory g-h-k filter (triple pole at theta: g = 1 - theta^3, h = 1.5 (1 - theta)^2 (1 +
+                    theta), k = 0.5 (1 - theta)^3), each frame's estimate carried ahead by the latency L, x + v L + a
+                    L^2 / 2, stamped at exposure + L: a parabola seen exactly at its stamp, a sinusoid led and
+                    amplified (unlike extrapolated_pose, a smoothed quadratic prediction); 60, 90 or 120 fps, theta
+                    0.3-0.7 (light to heavy smoothing of the 0.3 mm jitter), L 10-40 ms; weak end (120 fps, 0.3, 10 ms;
+                    |H| 1.22 / 1.42, +4 / +2 deg at 8 / 10 Hz) at ratios 1.6 / 2.0: omega_B unchanged (69 / 122), cycle
+                    amplitude 2.37 / 2.87 -> 2.90 / 4.09 mm; strong end (60 fps, 0.7, 40 ms) |H| 1.85 / 1.63, -132 /
+                    -165 deg
+  dished_plate      (outside) the plate's top surface not flat: z = (x^2 + y^2) / (2 R), dished (R > 0, the centre low)
+                    or domed (R < 0), the contact along the surface's local normal, the sheet laid on it; |R| 1-1.5 m,
+                    a sag of 0.8-1.25 mm over the 100 mm plate (a thin pressed or heat-warped sheet-metal blade); |R|
+                    2.5-6 m (0.2-0.5 mm) changed omega_B by 0.6-2 % only and was dropped; weak end (1.5 m) at ratios 1.6
+                    / 2.0: dished omega_B 69 / 122 -> 67 / 117, domed 71 / 126 deg/s, cycle amplitude unchanged (2.36-
+                    2.38 / 2.87 mm); at 1 m and ratio 2.0, A_p 12 deg: omega_B 135 -> 122 (dished) / 146 (domed) deg/s,
+                    the sheet's centre at most 21 mm off (a dome of 0.8 m pushed it to 27 mm)
+  skinned_sheet     (outside) a slice with a dried skin on one face: its bending joints k_b x (1 + a) bent rim-down
+                    (the skin in tension), x (1 - a) rim-up (the skin buckling in compression), a 0.3-0.6 (a stiffness
+                    ratio 1.9-4 between the two ways), its sign drawn (the skin up or down); ObjectConfig has one k_b;
+                    weak end (a +0.3 / -0.3) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 70 / 118 and 69 / 127 deg/s,
+                    cycle amplitude 2.37 / 2.87 -> 2.38 / 2.88 and 2.37 / 2.87 mm; +-0.6 at ratio 2.0, A_p 12 deg:
+                    omega_B 135 -> 133 / 145 deg/s, on the plate
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -583,6 +671,14 @@ FORMS = {
     "extrapolated_pose": ("sensing", "sensing", "fresh11"),
     "off_centre_sheet": ("outside", "object_dynamics", "fresh11"),
     "theta_zero_offset": ("outside", "object_dynamics", "fresh11"),
+    "windup_servo": ("actuation", "actuation", "fresh12"),
+    "window_velocity_servo": ("actuation", "actuation", "fresh12"),
+    "stefan_adhesion": ("adhesion", "object_dynamics", "fresh12"),
+    "rate_state_friction": ("friction", "object_dynamics", "fresh12"),
+    "wrist_pitch_modes": ("plate_compliance", "object_dynamics", "fresh12"),
+    "ghk_predictor": ("sensing", "sensing", "fresh12"),
+    "dished_plate": ("outside", "object_dynamics", "fresh12"),
+    "skinned_sheet": ("outside", "object_dynamics", "fresh12"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -791,6 +887,25 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(across_m=u(0.003, 0.007) * float(rng.choice([-1.0, 1.0])), along_m=u(-0.003, 0.003))
     if form == "theta_zero_offset":
         return dict(offset_deg=u(1.0, 3.0) * float(rng.choice([-1.0, 1.0])))
+    if form == "windup_servo":
+        return dict(a_max_rad_s2=[u(30.0, 70.0), u(300.0, 700.0)], f_v_hz=[u(40.0, 80.0), u(60.0, 120.0)],
+                    n_p=[u(3.0, 6.0), u(3.0, 6.0)], n_n=[u(3.0, 6.0), u(3.0, 6.0)])
+    if form == "window_velocity_servo":
+        return dict(f_v_hz=[u(60.0, 150.0), u(60.0, 150.0)], n_p=[u(3.0, 6.0), u(3.0, 6.0)],
+                    r_w=[u(0.5, 1.5), u(0.5, 1.5)])
+    if form == "stefan_adhesion":
+        return dict(c_n_s_per_m=u(0.2, 1.0), film_m=u(2e-5, 5e-5), rupture_m=u(2e-4, 5e-4))
+    if form == "rate_state_friction":
+        return dict(a=u(0.01, 0.03), d_c_m=u(5e-6, 3e-5))
+    if form == "wrist_pitch_modes":
+        return dict(f_u_hz=u(25.0, 35.0), f_p_hz=u(30.0, 45.0), zeta_u=u(0.03, 0.1), zeta_p=u(0.03, 0.1),
+                    mu=u(0.3, 0.6), d_m=u(0.005, 0.015), r_m=u(0.25, 0.35), l_m=u(0.5, 0.6))
+    if form == "ghk_predictor":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), theta=u(0.3, 0.7), latency_s=u(0.010, 0.040))
+    if form == "dished_plate":
+        return dict(radius_m=u(1.0, 1.5) * float(rng.choice([-1.0, 1.0])))
+    if form == "skinned_sheet":
+        return dict(skin=u(0.3, 0.6) * float(rng.choice([-1.0, 1.0])))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1205,6 +1320,60 @@ def _torque_limited(x, xd, xdd, dt, kp, kd, a_max, inv_v0):
     return y
 
 
+@nb.njit(cache=True)
+def _windup(x, xd, dt, kp, kv, tn, a_max):
+    """A P position loop with velocity feed-forward, v_ref = x' + k_p (x - q), around a PI velocity loop whose
+    output (torque / J) saturates: u = k_v e + I, e = v_ref - q', q'' = sat(u) = clip(u, -a_max, a_max), the
+    integrator with back-calculation anti-windup, I' = (k_v e + sat(u) - u) / T_n (it keeps winding while the limit
+    holds, unwound at its own rate); midpoint steps (x, x' linear between samples) from rest."""
+    y = np.zeros_like(x)
+    q, v, ig = 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        e = xd[i - 1] + kp * (x[i - 1] - q) - v
+        u = kv * e + ig
+        a0 = min(max(u, -a_max), a_max)
+        qm, vm, im = q + 0.5 * dt * v, v + 0.5 * dt * a0, ig + 0.5 * dt * (kv * e + a0 - u) / tn
+        e = 0.5 * (xd[i - 1] + xd[i]) + kp * (0.5 * (x[i - 1] + x[i]) - qm) - vm
+        u = kv * e + im
+        am = min(max(u, -a_max), a_max)
+        q, v, ig = q + dt * vm, v + dt * am, ig + dt * (kv * e + am - u) / tn
+        y[i] = q
+    return y
+
+
+def windup_tf(p: dict, g: int) -> tuple[list, list]:
+    """windup_servo's group g below its limit: H = k_v (T_n s + 1)(s + k_p) / (T_n s^3 + k_v (T_n s + 1)(s + k_p)),
+    k_v = w_v, k_p = w_v / n_p, T_n = n_n / w_v (numerator, denominator, highest power first)."""
+    kv = 2 * math.pi * p["f_v_hz"][g]
+    kp, tn = kv / p["n_p"][g], p["n_n"][g] / kv
+    num = [kv * tn, kv * (1.0 + kp * tn), kv * kp]
+    return num, [tn, num[0], num[1], num[2]]
+
+
+@nb.njit(cache=True)
+def _window_velocity(x, dt, wv, tau, nw):
+    """q'' = w_v ((x - q) / tau - v_est), v_est = (q(t) - q(t - T_w)) / T_w (T_w = nw dt; q at rest, 0, before the
+    start; interpolated between samples): a velocity from a fixed counting window. Midpoint steps from rest."""
+    y = np.zeros_like(x)
+    q, v = 0.0, 0.0
+    tw = nw * dt
+    for i in range(1, len(x)):
+        a0 = wv * ((x[i - 1] - q) / tau - (q - _past(y, i - 1 - nw)) / tw)
+        qm, vm = q + 0.5 * dt * v, v + 0.5 * dt * a0
+        am = wv * ((0.5 * (x[i - 1] + x[i]) - qm) / tau - (qm - _past(y, i - 0.5 - nw)) / tw)
+        q, v = q + dt * vm, v + dt * am
+        y[i] = q
+    return y
+
+
+def window_velocity_H(omega: float, f_v_hz: float, n_p: float, r_w: float) -> complex:
+    """window_velocity_servo: (w_v / tau) / (s^2 + w_v (1 - e^(-s T_w)) / T_w + w_v / tau), tau = n_p / w_v, T_w =
+    r_w / w_v, at omega (rad/s)."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    tau, tw = n_p / wv, r_w / wv
+    return complex((wv / tau) / (s * s + wv * (1 - np.exp(-s * tw)) / tw + wv / tau))
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -1263,6 +1432,21 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
                 a_max, inv_v0 = p["a_stall_rad_s2"][g], 1.0 / p["v0_rad_s"][g]
             c = [np.ascontiguousarray(a[:, j]) for a in (dq, dq1, dq2)]
             out[:, j] = _torque_limited(*c, dt, wc * wc, 2.0 * wc, a_max, inv_v0)
+        return out
+    if form == "windup_servo":
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            kv = 2 * math.pi * p["f_v_hz"][g]
+            out[:, j] = _windup(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, kv / p["n_p"][g],
+                                kv, p["n_n"][g] / kv, p["a_max_rad_s2"][g])
+        return out
+    if form == "window_velocity_servo":
+        for j in range(4):
+            g = grp[j]
+            wv = 2 * math.pi * p["f_v_hz"][g]
+            out[:, j] = _window_velocity(np.ascontiguousarray(dq[:, j]), dt, wv, p["n_p"][g] / wv,
+                                         p["r_w"][g] / wv / dt)
         return out
     if form == "delayed_digital_servo":
         # the loop samples at 1 / T from a drawn phase; the joint moves at a constant speed over each period
@@ -1440,6 +1624,17 @@ def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return M, C, K
 
 
+def wrist_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M, C, K (per unit of the X-moving mass) of wrist_pitch_modes for y = (u, delta): u along X on joints 1-2's
+    gears, delta the distal assembly's pitch about joint 3 on its gear; the assembly (a fraction mu of the moving mass)
+    has its centre of mass d below joint 3's axis and a radius of gyration r about it."""
+    wu, wp, mu, d, r2 = 2 * math.pi * p["f_u_hz"], 2 * math.pi * p["f_p_hz"], p["mu"], p["d_m"], p["r_m"] ** 2
+    M = np.array([[1.0, -mu * d], [-mu * d, mu * r2]])
+    C = np.diag([2 * p["zeta_u"] * wu, mu * r2 * 2 * p["zeta_p"] * wp])
+    K = np.diag([wu * wu, mu * r2 * wp * wp])
+    return M, C, K
+
+
 def _add_derivs(out: np.ndarray, col: int, val, d1, d2) -> None:
     """Add a motion and its two derivatives to the trajectory's column col (value, col + 5, col + 10)."""
     out[:, col] += val
@@ -1521,6 +1716,15 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         _add_derivs(out, 0, p["h_m"] * psi, p["h_m"] * dpsi, p["h_m"] * ddpsi)
         _add_derivs(out, 2, -p["l_m"] * psi, -p["l_m"] * dpsi, -p["l_m"] * ddpsi)
         _add_derivs(out, 4, psi, dpsi, ddpsi)
+    elif form == "wrist_pitch_modes":
+        # base-excited along X: M y'' + C y' + K y = -M (X'', 0); the plate l out from joint 3 along the bar, level
+        # with its axis: X by u, Z by -l delta, pitched by delta
+        M, C, K = wrist_modes_matrices(p)
+        Mi = np.linalg.inv(M)
+        y, dy, ddy = _modes2(np.ascontiguousarray(-ddX), np.zeros(len(t)), dt, Mi @ K, Mi @ C)
+        _add_derivs(out, 0, y[:, 0], dy[:, 0], ddy[:, 0])
+        _add_derivs(out, 2, -p["l_m"] * y[:, 1], -p["l_m"] * dy[:, 1], -p["l_m"] * ddy[:, 1])
+        _add_derivs(out, 4, y[:, 1], dy[:, 1], ddy[:, 1])
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     if raised_m:
@@ -1618,6 +1822,31 @@ def extrapolate(z: np.ndarray, T: float, horizon_s: float) -> np.ndarray:
     return z + horizon_s * d
 
 
+def ghk_gains(theta: float) -> tuple[float, float, float]:
+    """The fading-memory (critically damped) g-h-k filter's gains for the memory factor theta (its triple pole, frame
+    to frame; Brookner): g = 1 - theta^3, h = 1.5 (1 - theta)^2 (1 + theta), k = 0.5 (1 - theta)^3 (the acceleration
+    updated by 2 k / T^2 of the residual)."""
+    return 1 - theta ** 3, 1.5 * (1 - theta) ** 2 * (1 + theta), 0.5 * (1 - theta) ** 3
+
+
+@nb.njit(cache=True)
+def _ghk_predict(z, T, g, h, k, horizon):
+    """A constant-acceleration (g-h-k) tracker of the frames z (T apart), started on the first at rest, each
+    frame's estimate carried horizon ahead along its velocity and acceleration: x + v L + a L^2 / 2."""
+    out = np.empty_like(z)
+    xe, ve, ae = z[0], 0.0, 0.0
+    out[0] = xe
+    for n in range(1, len(z)):
+        xp = xe + T * ve + 0.5 * T * T * ae
+        vp = ve + T * ae
+        r = z[n] - xp
+        xe = xp + g * r
+        ve = vp + h / T * r
+        ae = ae + 2.0 * k / (T * T) * r
+        out[n] = xe + horizon * ve + 0.5 * horizon * horizon * ae
+    return out
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -1625,7 +1854,8 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
     is the rigid fit of the layout to (..., n, 2) tile centres."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
-                               "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose") else 60.0
+                               "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
+                               "ghk_predictor") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -1684,6 +1914,12 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         elif form == "extrapolated_pose":
             # latency compensation: the pose predicted to the publish time along the last two frames' slope
             x, y, yaw = (extrapolate(c, 1.0 / fps, p["latency_s"]) for c in (x, y, np.unwrap(yaw)))
+            stamps = t_exp + p["latency_s"]
+        elif form == "ghk_predictor":
+            # a constant-acceleration tracker predicting each frame's pose to its publish time
+            gk = ghk_gains(p["theta"])
+            x, y, yaw = (_ghk_predict(np.ascontiguousarray(c, dtype=float), 1.0 / fps, *gk, p["latency_s"])
+                         for c in (x, y, np.unwrap(yaw)))
             stamps = t_exp + p["latency_s"]
         elif form == "resampled_pose":
             stamps, x, y, yaw = resample_hold(t_exp + p["latency_s"], (x, y, np.unwrap(yaw)), p["publish_hz"],

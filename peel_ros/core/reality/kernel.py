@@ -67,7 +67,17 @@ import numpy as np
                                             # pull F b^2 / (1 + h / len)^2 (touching too), cut at h = 4 len;
                                             # friction 10 (a ratchet texture): mu_s, mu_k x (1 + a cos psi), psi
                                             # the slip's angle to the plate's +x (a)
- R_NPARAM) = range(48)
+ R_ADH_C, R_ADH_HF,                         # adhesion mode 11 (Stefan: a liquid film's viscous pull): -c (h_f / (h_f +
+                                            # h))^3 u while the point separates (u > 0), c per tile at contact, h_f the
+                                            # film; only after the point touched (bond 1) and below h = len
+ R_RS_DC, R_RS_TH0,                         # friction 11 (rate and state): mu = mu_k + a ln(1 + v / v0) + b ln(1 +
+                                            # theta / theta0) (a, b), theta the contact's age (in bond), theta' = 1 -
+                                            # v theta / D_c, theta0 = D_c / v0; the stick cap min(mu_s, that at v = 0)
+ R_PLATE_CURV,                              # the plate's top surface curved: z = curv (x^2 + y^2) / 2 (1 / R; > 0 a
+                                            # dish, < 0 a dome), the contact along its local normal
+ R_KB_SKIN,                                 # bending k_b x (1 + a) for a joint bent rim-down (angle > 0), (1 - a)
+                                            # rim-up (a skin on one face: stiff in tension, buckling in compression)
+ R_NPARAM) = range(54)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -123,6 +133,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     kb0, cb0, kyaw, cyaw = prm[R_KB], prm[R_CB], prm[R_KYAW], prm[R_CYAW]
     aniso = prm[R_KB_ANISO]
     kb_rest = prm[R_KB_REST]
+    kb_skin = prm[R_KB_SKIN]
     ri = np.empty(3)
     rj = np.empty(3)
     e = np.empty(3)
@@ -193,7 +204,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         wr0 = w[j, 0] - w[i, 0]
         wr1 = w[j, 1] - w[i, 1]
         wr2 = w[j, 2] - w[i, 2]
-        if kb_rest == 0.0:
+        if kb_skin != 0.0:   # a skinned sheet: the spring stiffer bent one way than the other
+            ang = px * b[0] + py * b[1] + pz * b[2] - kb_rest
+            kbs = kb * (1.0 + kb_skin) if ang > 0.0 else kb * (1.0 - kb_skin)
+            tb = -(kbs * ang + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
+        elif kb_rest == 0.0:
             tb = -(kb * (px * b[0] + py * b[1] + pz * b[2]) + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
         else:   # a warped sheet: the joint's spring relaxes at its rest angle
             tb = -(kb * (px * b[0] + py * b[1] + pz * b[2] - kb_rest)
@@ -242,10 +257,15 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 10:
         reach = max(reach, 4.0 * adh_len)
+    elif adh_mode == 11:
+        reach = max(reach, adh_len)
     leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 else 1.0
     tribo_s = prm[R_ADH_SLIP]
     adh_peak = prm[R_ADH_PEAK]
     film_c = 0.25 * prm[R_FRIC_D]
+    stefan_c, stefan_hf = 0.25 * prm[R_ADH_C], prm[R_ADH_HF]
+    rs_dc, rs_th0 = prm[R_RS_DC], prm[R_RS_TH0]
+    curv = prm[R_PLATE_CURV]
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -260,6 +280,12 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
             lx = Rp[0, 0] * r0 + Rp[1, 0] * r1 + Rp[2, 0] * r2
             ly = Rp[0, 1] * r0 + Rp[1, 1] * r1 + Rp[2, 1] * r2
             lz = Rp[0, 2] * r0 + Rp[1, 2] * r1 + Rp[2, 2] * r2
+            snx, sny, snz = 0.0, 0.0, 1.0
+            if curv != 0.0:   # a curved plate: the gap from its surface, the contact along its local normal
+                lz -= 0.5 * curv * (lx * lx + ly * ly)
+                snx, sny = -curv * lx, -curv * ly
+                sn_ = 1.0 / math.sqrt(1.0 + snx * snx + sny * sny)
+                snx, sny, snz = snx * sn_, sny * sn_, sn_
             ov = -lz  # overlap a of eq. (1) at this point
             ic = i * 4 + c
             if abs(lx) > hp or abs(ly) > hp or ov > 4.0 * hd or ov < -reach or (ov <= 0.0 and reach == 0.0):
@@ -276,6 +302,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
             vtx = Rp[0, 0] * vr0 + Rp[1, 0] * vr1 + Rp[2, 0] * vr2
             vty = Rp[0, 1] * vr0 + Rp[1, 1] * vr1 + Rp[2, 1] * vr2
             un = Rp[0, 2] * vr0 + Rp[1, 2] * vr1 + Rp[2, 2] * vr2  # separating speed = -da/dt
+            if curv != 0.0:
+                un = snx * vtx + sny * vty + snz * un
             fnc = 0.0
             if ov > 0.0:
                 fnc = kq * ov ** pex - cq * un
@@ -326,6 +354,14 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
             elif adh_mode == 10:
                 bond[ic] *= leak_keep
                 fz -= adh_f * bond[ic] * bond[ic] / (1.0 + gap / adh_len) ** 2
+            elif adh_mode == 11:
+                if gap >= adh_len:
+                    bond[ic] = 0.0     # the film's bridge broke: none until the point touches again
+                else:
+                    if ov > 0.0:
+                        bond[ic] = 1.0
+                    if bond[ic] > 0.0 and un > 0.0:   # Stefan: the film resists its thickening only
+                        fz -= stefan_c * (stefan_hf / (stefan_hf + gap)) ** 3 * un
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -365,8 +401,16 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     anc[ic, 1] = ly
                     incont[ic] = 1
                     slide[ic] = 0
+                    if fr_mode == 11:
+                        bond[ic] = 0.0   # a fresh contact: no age
                 vm = math.sqrt(vtx * vtx + vty * vty)
                 mus_e, muk_e = mus, muk
+                if fr_mode == 11:     # rate and state: the direct effect and the contact's age
+                    mu_age = muk + fb_ * math.log(1.0 + bond[ic] / rs_th0)
+                    mus_e = min(mus, mu_age)
+                    muk_e = mu_age + fa_ * math.log(1.0 + vm / (rs_dc / rs_th0))
+                    if muk_e > mus_e:
+                        mus_e = muk_e
                 if fr_mode == 1:      # Stribeck, Lorentzian fall from mu_s to mu_k over v_s
                     muk_e = muk + (mus - muk) / (1.0 + (vm / fa_) ** 2)
                 elif fr_mode == 2:    # velocity strengthening, logarithmic (rate-dependent)
@@ -438,11 +482,21 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 elif fr_mode == 9:    # the film's viscous shear, on top of the asperities' Coulomb friction
                     ftx -= film_c * vtx
                     fty -= film_c * vty
+                elif fr_mode == 11:   # the age: theta' = 1 - v theta / D_c, exact over the step at the point's v
+                    lam = vm / rs_dc
+                    if lam * dtk > 1e-12:
+                        bond[ic] = 1.0 / lam + (bond[ic] - 1.0 / lam) * math.exp(-lam * dtk)
+                    else:
+                        bond[ic] += dtk
                 if adh_mode == 10 and slide[ic] == 1:   # rubbing charges the point towards saturation
                     bond[ic] += (1.0 - bond[ic]) * min(vm * dtk / tribo_s, 1.0)
             else:
                 incont[ic] = 0
 
+            if curv != 0.0:   # the normal force along the surface's normal (friction kept in the plate's plane)
+                ftx += fz * snx
+                fty += fz * sny
+                fz *= snz
             fw0 = Rp[0, 0] * ftx + Rp[0, 1] * fty + Rp[0, 2] * fz
             fw1 = Rp[1, 0] * ftx + Rp[1, 1] * fty + Rp[1, 2] * fz
             fw2 = Rp[2, 0] * ftx + Rp[2, 1] * fty + Rp[2, 2] * fz

@@ -32,7 +32,7 @@ class ContactForms:
     reality.effects for the ranges and their reasons)."""
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
-                                          # patch | pressure | cohesive | triboelectric
+                                          # patch | pressure | cohesive | triboelectric | stefan
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -45,7 +45,8 @@ class ContactForms:
                                           # adhesion_tau_s, the pull's decay length in adhesion_len_m)
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
                                           # stribeck_exp | anisotropic | dahl | slip_weakening | grain |
-                                          # wet_film | ratchet
+                                          # wet_film | ratchet | rate_state (a: the direct effect's a,
+                                          # b: the memory length D_c (m))
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -61,15 +62,24 @@ class ContactForms:
     torn_tiles: int = 0                   # a torn sheet: this many tiles missing, those nearest the rim point
     torn_angle_rad: float = 0.0           # at this angle (sheet frame) beyond the layout's outer radius
     placement_m: tuple = (0.0, 0.0)       # the sheet laid this far off the plate's centre (plate frame, m)
+    adhesion_c_n_s_per_m: float = 0.0     # stefan: the film's viscous pull coefficient per tile at contact (N s/m)
+    adhesion_film_m: float = 0.0          # stefan: the film's thickness h_f (the bridge's rupture gap in
+                                          # adhesion_len_m)
+    friction_age_s: float = 1.0           # rate_state: the age at which a contact's static friction reaches mu_s
+    friction_v0_m_s: float = 1e-3         # rate_state: the direct effect's reference slip speed
+    plate_curvature_per_m: float = 0.0    # the plate's top surface z = k (x^2 + y^2) / 2 (> 0 dished, < 0 domed)
+    bending_skin: float = 0.0             # k_b x (1 + a) bent rim-down, x (1 - a) rim-up (a skin on one face)
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
-                  "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10}
+                  "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
-                  "grain": 8, "wet_film": 9, "ratchet": 10}
+                  "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
-MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric")
+MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan")
+# the frictions that keep a state per contact point there
+MEMORY_FRICTIONS = ("slip_weakening", "rate_state")
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -121,8 +131,8 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         p[K.R_FRIC_B] = 2.0 * num.stick_damping_ratio * math.sqrt(4.0 * s0 * m) / 4.0
     p[K.R_KB_REST] = cf.bending_rest_rad
     p[K.R_PATCH_X], p[K.R_PATCH_Y], p[K.R_PATCH_R] = cf.adhesion_patch_m
-    if cf.friction == "slip_weakening" and cf.adhesion in MEMORY_ADHESIONS:
-        raise ValueError(f"slip weakening and the {cf.adhesion} adhesion share the contact points' memory")
+    if cf.friction in MEMORY_FRICTIONS and cf.adhesion in MEMORY_ADHESIONS:
+        raise ValueError(f"{cf.friction} friction and the {cf.adhesion} adhesion share the contact points' memory")
     if cf.friction == "slip_weakening":
         if not (0.0 <= cf.friction_a < 1.0 and cf.friction_b > 0 and cf.friction_heal_s > 0):
             raise ValueError(f"slip weakening needs 0 <= a < 1, D_c > 0 and a healing time > 0, got {cf.friction_a}, "
@@ -150,6 +160,23 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         p[K.R_ADH_SLIP] = cf.adhesion_slip_m
     if cf.friction == "ratchet" and not -1.0 < cf.friction_a < 1.0:
         raise ValueError(f"the ratchet's friction asymmetry {cf.friction_a} must be within (-1, 1)")
+    if cf.adhesion == "stefan":
+        if not (cf.adhesion_c_n_s_per_m > 0 and 0 < cf.adhesion_film_m < cf.adhesion_len_m):
+            raise ValueError(f"Stefan adhesion needs c > 0 and 0 < h_f < the rupture gap, got "
+                             f"{cf.adhesion_c_n_s_per_m}, {cf.adhesion_film_m}, {cf.adhesion_len_m}")
+        p[K.R_ADH_C], p[K.R_ADH_HF] = cf.adhesion_c_n_s_per_m, cf.adhesion_film_m
+    if cf.friction == "rate_state":
+        # b from the age at which a contact's static friction reaches mu_s (the breakaway after a rest)
+        if not (cf.friction_a >= 0 and cf.friction_b > 0 and cf.friction_age_s > 0 and cf.friction_v0_m_s > 0):
+            raise ValueError(f"rate and state friction needs a >= 0, D_c > 0, an age > 0 and v0 > 0, got "
+                             f"{cf.friction_a}, {cf.friction_b}, {cf.friction_age_s}, {cf.friction_v0_m_s}")
+        th0 = cf.friction_b / cf.friction_v0_m_s
+        p[K.R_FRIC_B] = (obj.mu_s - obj.mu_k) / math.log(1.0 + cf.friction_age_s / th0)
+        p[K.R_RS_DC], p[K.R_RS_TH0] = cf.friction_b, th0
+    p[K.R_PLATE_CURV] = cf.plate_curvature_per_m
+    if not -1.0 < cf.bending_skin < 1.0:
+        raise ValueError(f"the skin's bending asymmetry {cf.bending_skin} must be within (-1, 1)")
+    p[K.R_KB_SKIN] = cf.bending_skin
     return p
 
 
@@ -216,10 +243,23 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     pp, Rp, vp, wp = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3)
     K.plate_frame(np.ascontiguousarray(traj[0]), pp, Rp, vp, wp)
     loc = np.column_stack([xy, np.full(n, obj.thickness_m / 2 - a0)])
-    x = np.ascontiguousarray(loc @ Rp.T + pp)
-    v = np.ascontiguousarray(vp + np.cross(wp, x - pp))
     Rt = Rp @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
     q = np.ascontiguousarray(np.tile(_rot_to_quat(Rt), (n, 1)))
+    if cf is not None and cf.plate_curvature_per_m != 0.0:
+        # laid on the curved surface: each tile on it, tilted to its local normal (-k x, -k y, 1)
+        kc = cf.plate_curvature_per_m
+        Rt0 = Rp.T @ Rt
+        for i in range(n):
+            nrm = np.array([-kc * xy[i, 0], -kc * xy[i, 1], 1.0])
+            nrm /= np.linalg.norm(nrm)
+            loc[i] = [xy[i, 0], xy[i, 1], 0.5 * kc * (xy[i] @ xy[i])] + (obj.thickness_m / 2 - a0) * nrm
+            ax = np.array([-nrm[1], nrm[0], 0.0])       # z x n
+            sa, ca = np.linalg.norm(ax), nrm[2]
+            Kx = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]]) / max(sa, 1e-300)
+            Rn = np.eye(3) + sa * Kx + (1 - ca) * Kx @ Kx
+            q[i] = _rot_to_quat(Rp @ Rn @ Rt0)
+    x = np.ascontiguousarray(loc @ Rp.T + pp)
+    v = np.ascontiguousarray(vp + np.cross(wp, x - pp))
     w = np.ascontiguousarray(np.tile(wp, (n, 1)))
     anc = np.zeros((4 * n, 2))
     slide = np.zeros(4 * n, np.int64)
