@@ -722,8 +722,8 @@ def _distinct(omegas, rel=0.01) -> int:
 
 def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None) -> dict:
     """Every form of the servo family (or of ``servo_forms``, default servo.FORMS): fit on all runs,
-    leave-one-run-out fits and z, bootstrap, AIC; the form chosen by held-out actuation error (fewer parameters
-    when within 1 SE of the best)."""
+    leave-one-run-out fits and z, AIC, bootstrap (of the forms used; ``bootstrap(form)`` makes another's); the
+    form chosen by held-out actuation error (fewer parameters when within 1 SE of the best)."""
     servo_forms = SV.FORMS if servo_forms is None else tuple(servo_forms)
     R = len(runs)
     A = np.abs(np.array([r.c_cmd for r in runs]))
@@ -739,10 +739,8 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None
             loo.append(SV.fit_servo(form, omegas[idx], H[idx], Hsig[idx], mv, start=x0, amps=A[idx])["model"])
         zs = [act_z(i, loo[i].H(omegas[i], runs[i].c_cmd)) for i in range(R)]
         per_run = np.array([float(np.mean(z ** 2)) for z in zs])
-        boot = [SV.fit_servo(form, omegas[b], H[b], Hsig[b], mv, start=x0, amps=A[b])["model"] for b in boots[:50]] \
-            if full["n_par"] else []
         forms[form] = dict(full=full, loo=loo, z=zs, per_run=per_run, ms=float(per_run.mean()),
-                           aic=full["chi2"] + 2 * full["n_par"], boot=boot,
+                           aic=full["chi2"] + 2 * full["n_par"], boot=None,
                            fitted=full["n_par"] <= full["n_res"]
                            and not (len(SV.joint_params(form)) == 2 and nf < 2))
 
@@ -756,9 +754,21 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None
                 return n
         return best
 
+    def bootstrap(form):
+        """The form's bootstrap fits (its parameters' uncertainty), made when first asked for: only the forms a
+        candidate or the report uses need them."""
+        f = forms[form]
+        if f["boot"] is None:
+            x0 = f["full"].get("x")
+            f["boot"] = [SV.fit_servo(form, omegas[b], H[b], Hsig[b], mv, start=x0, amps=A[b])["model"]
+                         for b in boots[:50]] if f["full"]["n_par"] else []
+        return f["boot"]
+
     servo_form = choose([f for f in servo_forms if f != "delay"])
     chosen = choose(["delay", servo_form])
-    return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf,
+    for form in {servo_form, chosen} | ({"delay"} & set(forms)):
+        bootstrap(form)
+    return dict(forms=forms, servo_form=servo_form, chosen=chosen, moving=mv, n_freq=nf, bootstrap=bootstrap,
                 peak_speed=np.max(A * np.asarray(omegas, float)[:, None], axis=0))
 
 
@@ -768,7 +778,7 @@ def _servo_parameters(fam: dict, form: str) -> dict:
     m = f["full"]["model"]
     mv = fam["moving"]
     out = {}
-    boot = f["boot"]
+    boot = fam["bootstrap"](form)
 
     def put(key, name, j, val, bvals, scale, unit):
         se = f["full"]["se"].get((name, j), float("inf"))

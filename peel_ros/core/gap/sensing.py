@@ -113,7 +113,7 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
                frame_s: float, d_max: float = 0.15) -> CameraFit:
     """The form's parameters minimising sum w |C_obs - C_ref H|^2 (C: (runs, k) complex), on grids: d from
     E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over TRACKING_INDEX_RANGE (log), the horizon over
-    HORIZON_RANGE_S in 1 ms steps (with d in 1 ms steps), then refined."""
+    HORIZON_RANGE_S in 2 ms steps (with d in 2 ms steps), then refined to 0.1 ms."""
     if form in ("delay", "delay+jitter"):
         f = E.fit_camera(omegas, C_obs, C_ref, w, form == "delay+jitter", d_max)
         return CameraFit(form, float(f), f.sigma)
@@ -132,10 +132,10 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
 
         h_lo, h_hi = HORIZON_RANGE_S
         with_d = form == "predictor+delay"
-        ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 1e-3)) + 1) if with_d else np.zeros(1)
-        d0, h0 = best_h(ds, np.linspace(h_lo, h_hi, int(round((h_hi - h_lo) / 1e-3)) + 1))
-        fine_d = np.linspace(max(d_min, d0 - 1e-3), min(d_max, d0 + 1e-3), 41) if with_d else np.zeros(1)
-        d1, h1 = best_h(fine_d, np.linspace(max(h_lo, h0 - 1e-3), min(h_hi, h0 + 1e-3), 41))
+        ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2e-3)) + 1) if with_d else np.zeros(1)
+        d0, h0 = best_h(ds, np.linspace(h_lo, h_hi, int(round((h_hi - h_lo) / 2e-3)) + 1))
+        fine_d = np.linspace(max(d_min, d0 - 2e-3), min(d_max, d0 + 2e-3), 41) if with_d else np.zeros(1)
+        d1, h1 = best_h(fine_d, np.linspace(max(h_lo, h0 - 2e-3), min(h_hi, h0 + 2e-3), 41))
         return CameraFit(form, d1, 0.0, None, frame_s, h1)
 
     def best(ds, lams):
