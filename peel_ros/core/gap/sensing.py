@@ -121,15 +121,17 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
     om = np.asarray(omegas, float)
     d_min = E.CAMERA_OFFSET_MIN_S
-    if form.startswith("predictor"):
-        def best_h(ds, hs):
-            Hp = predictor_H(om[None, :], frame_s, np.asarray(hs)[:, None])                   # (Hn, R)
-            rot = np.exp(-1j * np.asarray(ds)[:, None] * om[None, :])                        # (D, R)
-            pred = C_ref[None, None, :, :] * (rot[:, None, :, None] * Hp[None, :, :, None])  # (D, Hn, R, k)
-            cost = np.sum(w * np.abs(C_obs - pred) ** 2, axis=(2, 3))
-            i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
-            return float(np.asarray(ds)[i]), float(np.asarray(hs)[j])
+    def grid_best(resp, ds, ps):
+        """(d, p) of least cost on the grid ds x ps; resp(ps) the filter's response (P, R) at the runs' omegas."""
+        Hf = resp(np.asarray(ps)[:, None])                                              # (P, R)
+        rot = np.exp(-1j * np.asarray(ds)[:, None] * om[None, :])                        # (D, R)
+        pred = C_ref[None, None, :, :] * (rot[:, None, :, None] * Hf[None, :, :, None])  # (D, P, R, k)
+        cost = np.sum(w * np.abs(C_obs - pred) ** 2, axis=(2, 3))
+        i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+        return float(np.asarray(ds)[i]), float(np.asarray(ps)[j])
 
+    if form.startswith("predictor"):
+        best_h = lambda ds, hs: grid_best(lambda h: predictor_H(om[None, :], frame_s, h), ds, hs)
         h_lo, h_hi = HORIZON_RANGE_S
         with_d = form == "predictor+delay"
         ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2e-3)) + 1) if with_d else np.zeros(1)
@@ -138,13 +140,7 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         d1, h1 = best_h(fine_d, np.linspace(max(h_lo, h0 - 2e-3), min(h_hi, h0 + 2e-3), 41))
         return CameraFit(form, d1, 0.0, None, frame_s, h1)
 
-    def best(ds, lams):
-        Ht = tracker_H(om[None, :], frame_s, np.asarray(lams)[:, None])                  # (L, R)
-        rot = np.exp(-1j * np.asarray(ds)[:, None] * om[None, :])                        # (D, R)
-        pred = C_ref[None, None, :, :] * (rot[:, None, :, None] * Ht[None, :, :, None])  # (D, L, R, k)
-        cost = np.sum(w * np.abs(C_obs - pred) ** 2, axis=(2, 3))
-        i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
-        return float(np.asarray(ds)[i]), float(np.asarray(lams)[j])
+    best = lambda ds, lams: grid_best(lambda lam: tracker_H(om[None, :], frame_s, lam), ds, lams)
 
     ds = np.linspace(d_min, d_max, int(round((d_max - d_min) / 2.5e-4)) + 1) if form == "tracker+delay" \
         else np.zeros(1)
