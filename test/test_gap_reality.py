@@ -1936,13 +1936,20 @@ def _torque_limited_ode(t, x, xd, xdd, kp, kd, a_max, inv_v0):
     return sol.y[0]
 
 
-def test_fresh11_actuation_forms_match_their_physics():
-    dt = 2.5e-5
-    t = -0.05 + np.arange(int(0.35 / dt) + 1) * dt
+def _joint_sine_command(duration_s: float, dt: float = 2.5e-5):
+    """An 11 Hz joint command from rest at t = 0 (joint amplitudes of a typical run, joint 4 the spin): the time
+    grid from -50 ms, the angular frequency, the amplitudes, the command as a function of time and its samples on
+    the grid."""
+    t = -0.05 + np.arange(int(duration_s / dt) + 1) * dt
     w = 2 * math.pi * 11
     amps = np.array([0.004, 0.008, 0.004, 0.17])
     cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), amps)
-    x = cmd(t)
+    return t, w, amps, cmd, cmd(t)
+
+
+def test_fresh11_actuation_forms_match_their_physics():
+    dt = 2.5e-5
+    t, _, amps, cmd, x = _joint_sine_command(0.35, dt)
     # below its limit the fed-forward cascade tracks exactly (its error dynamics start from rest at rest)
     p = dict(a_max_rad_s2=[1e4, 1e5], f_c_hz=[15.0, 20.0])
     out = RE.actuate("current_limited_servo", p, t, cmd)
@@ -2133,11 +2140,7 @@ def test_fresh12_actuation_forms_match_their_physics():
     from scipy import signal
 
     dt = 2.5e-5
-    t = -0.05 + np.arange(int(0.45 / dt) + 1) * dt
-    w = 2 * math.pi * 11
-    amps = np.array([0.004, 0.008, 0.004, 0.17])
-    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * (tq > 0), amps)
-    x = cmd(t)
+    t, w, amps, cmd, x = _joint_sine_command(0.45, dt)
     # windup_servo below its limit: the linear P-PI loop's transfer function (scipy's lsim)
     p = dict(a_max_rad_s2=[1e5, 1e6], f_v_hz=[50.0, 90.0], n_p=[4.0, 3.5], n_n=[4.0, 5.0])
     out = RE.actuate("windup_servo", p, t, cmd)

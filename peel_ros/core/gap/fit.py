@@ -349,25 +349,25 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
             continue
         form = "delay" if name == "command_latency" else act_fam["servo_form"]
         f = act_fam["forms"][form]
-        zs, preds = [], []
+        zs, preds, plates = [], [], []
         for i in range(R):
             Hp = f["loo"][i].H(omegas[i], runs[i].c_cmd)
             zs.append(base_z(i, Hp=Hp))
             pp = _predicted_plate(p_cmd[i], runs[i].c_cmd, Hp, gx)
+            plates.append(pp)
             if pp.close_to(p_obj[i], cfg.snap_amplitude_frac, cfg.snap_phase_deg):
                 preds.append(("nom", i))
             elif pp.close_to(p_cmd[i], cfg.snap_amplitude_frac, cfg.snap_phase_deg):
                 preds.append(("cmd", i))
             else:
                 preds.append(("new", bank.request(i, pp)))
-        phase2[name] = (preds, [_predicted_plate(p_cmd[i], runs[i].c_cmd, f["loo"][i].H(omegas[i], runs[i].c_cmd), gx)
-                                for i in range(R)])
+        phase2[name] = preds
         c = Candidate(name, "actuation", zs, None, f["full"]["model"], [m for m in f["loo"]], f["boot"])
         c.form = form
-        c.plates = phase2[name][1]
+        c.plates = plates
         cands[name] = c
     bank.run("gap: actuation predictions")
-    for name, (preds, _) in phase2.items():
+    for name, preds in phase2.items():
         cands[name].pred = [nom[i] if kind == "nom" else cmd[i] if kind == "cmd" else bank.summary(i)
                             for kind, i in preds]
 
