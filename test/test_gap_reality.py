@@ -686,7 +686,8 @@ def test_slip_weakening_refuses_an_adhesion_that_keeps_its_own_contact_memory():
     obj, num = ObjectConfig(), RealityNumerics()
     weak = dict(friction="slip_weakening", friction_a=0.3, friction_b=1e-3, friction_heal_s=0.5)
     valid = dict(adhesion_nsat_n=1e-3, adhesion_peak_m=1e-4, adhesion_len_m=5e-4, adhesion_slip_m=0.01,
-                 adhesion_tau_s=2.0, adhesion_c_n_s_per_m=0.02, adhesion_film_m=3e-5)
+                 adhesion_tau_s=2.0, adhesion_c_n_s_per_m=0.02, adhesion_film_m=3e-5, adhesion_n=1e-3,
+                 adhesion_make_n=1e-3)
     for adh in MEMORY_ADHESIONS:
         with pytest.raises(ValueError, match=f"the {adh} adhesion share"):
             reality_params(obj, num, ContactForms(adhesion=adh, **weak, **valid))
@@ -2102,7 +2103,7 @@ def test_fresh11_outside_forms_lay_the_sheet_off_centre_and_turn_the_plate_off_i
 def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12",)
+    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2378,10 +2379,257 @@ def test_fresh12_outside_forms_curve_the_plate_and_skin_the_sheet():
 def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh12"
+    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13",)
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
         "wrist_pitch_modes": ("plate_compliance", "object_dynamics"), "ghk_predictor": ("sensing", "sensing"),
         "dished_plate": ("outside", "object_dynamics"), "skinned_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1212))
+
+
+# ---- fresh13 --------------------------------------------------------------------------------------------------------
+
+def _trapezoid(t, D, v, a):
+    """A time-optimal rest-to-rest move of D under |r'| <= v, |r''| <= a, from t = 0 (closed form)."""
+    if D < v * v / a:            # a triangle: the speed never reaches v
+        v = math.sqrt(D * a)
+    t1, T = v / a, D / v + v / a
+    r = np.where(t < t1, 0.5 * a * t * t, np.where(t < T - t1, 0.5 * v * t1 + v * (t - t1),
+                                                   D - 0.5 * a * np.clip(T - t, 0, None) ** 2))
+    return np.where(t < 0, 0.0, np.where(t > T, D, r))
+
+
+def test_fresh13_speed_saturating_servos_match_their_physics():
+    from scipy import signal
+    from scipy.integrate import solve_ivp
+
+    dt = 2.5e-5
+    t = -0.01 + np.arange(int(0.3 / dt) + 1) * dt
+    # profiled_setpoint_servo: a step's setpoint is the trapezoid, the joint its first-order lag
+    D, v, a, tau = 0.3, 10.0, 2000.0, 2e-3
+    p = dict(v_max_rad_s=[1.0, v], a_max_rad_s2=[100.0, a], tau_s=[1e-3, tau])
+    step = lambda tq: np.outer(tq >= 0, [0.0, 0.0, 0.0, D])
+    q = RE.actuate("profiled_setpoint_servo", p, t, step)[:, 3]
+    want = signal.lsim(([1.0], [tau, 1.0]), _trapezoid(t, D, v, a), t - t[0])[1]
+    assert np.max(np.abs(q - want)) < 5e-3 * D
+    # a slow, small sinusoid passes the generator untouched: the first-order loop alone
+    w = 2 * math.pi * 10
+    amps = np.array([0.02, 0.04, 0.02, 0.5])
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * np.minimum(np.clip(tq, 0, None) / 0.05, 1.0), amps)
+    x = cmd(t)
+    p = dict(v_max_rad_s=[4.0, 40.0], a_max_rad_s2=[400.0, 5000.0], tau_s=[1e-3, tau])
+    q = RE.actuate("profiled_setpoint_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        want = signal.lsim(([1.0], [p["tau_s"][g], 1.0]), x[:, j], t - t[0])[1]
+        assert np.max(np.abs(q[:, j] - want)) < 1e-3 * amps[j], j
+    # saturated (v_max below the commanded 31 rad/s): the joint's speed stays at or below v_max
+    p = dict(v_max_rad_s=[2.0, 15.0], a_max_rad_s2=[400.0, 5000.0], tau_s=[1e-3, tau])
+    q = RE.actuate("profiled_setpoint_servo", p, t, cmd)[:, 3]
+    assert np.max(np.abs(np.gradient(q, dt))) < 1.001 * 15.0 and np.ptp(q[t > 0.15]) < 0.9 * 2 * amps[3]
+    # valve_flow_servo: q' = v_max tanh((x(t - d) - q) / (v_max tau)) by scipy
+    p = dict(v_max_rad_s=[1.5, 15.0], tau_s=[3e-3, 4e-3], delay_s=1e-3)
+    q = RE.actuate("valve_flow_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        vm, ta = p["v_max_rad_s"][g], p["tau_s"][g]
+        f = lambda tq, y: [vm * math.tanh((float(cmd(np.array([tq - 1e-3]))[0, j]) - y[0]) / (vm * ta))]
+        sol = solve_ivp(f, (t[0], t[-1]), [0.0], rtol=1e-9, atol=1e-12, max_step=2e-4, t_eval=t[::8])
+        assert np.max(np.abs(q[::8, j] - sol.y[0])) < 2e-3 * amps[j], j
+    assert np.max(np.abs(np.gradient(q[:, 3], dt))) < 15.0 and np.ptp(q[t > 0.15, 3]) < 0.9 * 2 * amps[3]
+    # clamped_cascade_servo: the drive's recurrence at its control rate, written out here
+    p = dict(rate_hz=1000.0, v_max_rad_s=[0.3, 15.0], f_v_hz=[40.0, 50.0], n_p=[4.0, 5.0], n_n=[6.0, 5.0])
+    q = RE.actuate("clamped_cascade_servo", p, t, cmd)
+    ns = 40
+    for j, g in ((1, 0), (3, 1)):
+        kv = 2 * math.pi * p["f_v_hz"][g]
+        kp, tn, T, vm = kv / p["n_p"][g], p["n_n"][g] / kv, 1e-3, p["v_max_rad_s"][g]
+        xs = x[::ns, j]
+        qq, vv, ig, qp, xp, got = 0.0, 0.0, 0.0, 0.0, 0.0, []
+        for xk in xs:
+            got.append(qq)
+            vc = min(max((xk - xp) / T + kp * (xk - qq), -vm), vm)
+            e = vc - (qq - qp) / T
+            ig += kv * T / tn * e
+            u = kv * e + ig
+            qp, xp = qq, xk
+            qq, vv = qq + vv * T + 0.5 * u * T * T, vv + u * T
+        assert np.max(np.abs(q[::ns, j] - np.array(got))) < 1e-9 * amps[j] + 1e-15, j
+    assert np.ptp(q[t > 0.15, 1]) < 0.9 * 2 * amps[1]          # joint 2 clamped at 0.3 rad/s (asked 2.5)
+    # every draw's linear loop is stable: the sampled closed loop (q, v, I, q_k-1, at the control rate)
+    rng = np.random.default_rng(1313)
+    for _ in range(100):
+        d = RE.draw_params("clamped_cascade_servo", rng)
+        T = 1.0 / d["rate_hz"]
+        for g in (0, 1):
+            kv = 2 * math.pi * d["f_v_hz"][g]
+            kp, tn = kv / d["n_p"][g], d["n_n"][g] / kv
+            # e = -kp q - (q - qp) / T, I+ = I + kv T / tn e, u = kv e + I+
+            ce = np.array([-kp - 1 / T, 0.0, 0.0, 1 / T])
+            ci = np.array([0.0, 0.0, 1.0, 0.0]) + kv * T / tn * ce
+            cu = kv * ce + ci
+            A = np.array([[1.0, T, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], ci, [1.0, 0.0, 0.0, 0.0]])
+            A[0] += 0.5 * T * T * cu
+            A[1] += T * cu
+            assert np.max(np.abs(np.linalg.eigvals(A))) < 0.995, d
+        for f in ("profiled_setpoint_servo", "valve_flow_servo"):
+            e = RE.draw_params(f, rng)
+            assert 0.8 <= e["v_max_rad_s"][0] <= 2.0 and 9.0 <= e["v_max_rad_s"][1] <= 20.0
+
+
+def test_fresh13_yield_bridge_pulls_only_against_separation_once_pressed():
+    from peel_ros.core.reality import kernel as K
+
+    F0, make, hb = 4e-3, 4e-3, 3e-4
+    cf = ContactForms(adhesion="yield_bridge", adhesion_n=F0, adhesion_make_n=make, adhesion_len_m=hb)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    fz = lambda fn, h, u: fn([[0.0, 0.0, h]], [[0.0, 0.0, u]])[0][0, 2]
+    press = lambda fn, a: fn([[0.0, 0.0, -a]], [[0.0, 0.0, 0.0]])
+    # resting load (a quarter per point below make / 4): no bridge made, no pull lifting off
+    a_rest = (prm[K.R_M] * 9.81 / prm[K.R_KCON]) ** (1 / prm[K.R_EXP])
+    press(f, a_rest)
+    assert fz(f, 5e-5, 0.01) == 0.0
+    # pressed to a contact force above make: the bridge is made
+    a_make = 1.3 * (make / prm[K.R_KCON]) ** (1 / prm[K.R_EXP])
+    press(f, a_make)
+    for h, u in ((5e-5, 0.01), (1e-4, 5e-4), (2e-4, 0.03)):
+        assert fz(f, h, u) == pytest.approx(-F0 * min(u / 1e-3, 1.0), rel=1e-9)   # a yield-stress pull
+        assert fz(f, h, -u) == 0.0 and fz(f, h, 0.0) == 0.0                       # closing or at rest: nothing
+    got = fz(f, -a_rest, 0.01) - fz(f0, -a_rest, 0.01)           # touching and unloading: the pull too
+    assert got == pytest.approx(-F0, rel=1e-9)
+    assert fz(f, 3.5e-4, 0.01) == 0.0 and fz(f, 1e-4, 0.01) == 0.0    # broken at h_b, not remade lifted
+    press(f, a_rest)
+    assert fz(f, 1e-4, 0.01) == 0.0                               # nor by a light touch
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="yield_bridge", adhesion_n=F0, adhesion_len_m=hb))
+    d = RE.draw_params("yield_bridge_adhesion", np.random.default_rng(4))
+    assert 0.5 <= d["force_n"] / RE.TILE_WEIGHT_N <= 2 and 1.5 <= 4 * d["make_n"] / RE.TILE_WEIGHT_N <= 3
+
+
+def test_fresh13_elliptic_friction_caps_on_its_ellipse_and_slides_by_maximum_dissipation():
+    from scipy.optimize import minimize_scalar
+
+    obj = ObjectConfig()
+    a, psi = 0.3, 0.6
+    cf = ContactForms(friction="elliptic", friction_a=a, friction_b=psi)
+    press = 2e-5
+    for ang in (0.0, 0.4, 1.3, 2.2, -0.9):
+        f, prm = _tile_forces(cf)
+        f0, _ = _tile_forces(ContactForms())
+        vv = 0.1 * np.array([math.cos(ang), math.sin(ang), 0.0])
+        F, _ = f([[0.0, 0.0, -press]], [vv])
+        F0, _ = f0([[0.0, 0.0, -press]], [vv])
+        N = np.hypot(F0[0, 0], F0[0, 1]) / obj.mu_k          # the point loads (Coulomb: mu_k N along -v)
+        # maximum dissipation over the ellipse, by scipy: f(s) = mu_k N R(psi) (m1 cos s, m2 sin s)
+        c, s_ = math.cos(psi), math.sin(psi)
+        Rm = np.array([[c, -s_], [s_, c]])
+        fe = lambda th: obj.mu_k * N * Rm @ np.array([(1 + a) * math.cos(th), (1 - a) * math.sin(th)])
+        best = minimize_scalar(lambda th: fe(th) @ vv[:2], bounds=(-math.pi, math.pi), method="bounded",
+                               options=dict(xatol=1e-10))
+        cand = [fe(best.x), fe(best.x + math.pi)]
+        want = min(cand, key=lambda z: z @ vv[:2])
+        assert np.allclose(F[0, :2], want, rtol=0, atol=1e-6 * N), ang
+    # sticking: a tangential load inside the ellipse holds, outside it slips (at the static level)
+    f, prm = _tile_forces(cf)
+    from peel_ros.core.reality import kernel as K
+    assert prm[K.R_FRIC_MODE] == 12
+    d = RE.draw_params("elliptic_friction", np.random.default_rng(2))
+    assert 0.15 <= d["a"] <= 0.35 and 20 <= abs(d["axis_rad"]) * 180 / math.pi <= 70
+
+
+def test_fresh13_jenkins_mount_is_linear_stuck_and_slipping_and_dissipates_its_loop():
+    dt = 2.5e-5
+    t = np.arange(0, 1.0, dt)
+    w = 2 * math.pi * 11
+    A = 0.17
+    th = A * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    f0, zeta, r = 32.0, 0.02, 0.55
+    wn = 2 * math.pi * f0
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    for phi_y, wk in ((10.0, wn), (1e-9, wn * math.sqrt(1 - r))):
+        tr = RE.plate_trajectory(t, np.zeros_like(t), th, "jenkins_mount", dict(f_0_hz=f0, r=r, phi_y_rad=phi_y,
+                                                                                 zeta=zeta))
+        want = w * w / (wk * wk - w * w + 2j * zeta * wn * w)    # phi / Theta of the linear mode
+        assert abs(_ratio(t, tr[:, 3] - base[:, 3], th, w) - want) < 0.01 * abs(want), phi_y
+    # in between: the slider's loop, a parallelogram of area 4 z_y (Phi - phi_y) per cycle
+    phi_y = 0.004
+    ddth = np.gradient(np.gradient(th, dt), dt)
+    phi, dphi, _, z = RE._jenkins_mode(np.ascontiguousarray(-ddth), dt, wn, zeta, r, phi_y)
+    zy = r * wn * wn * phi_y
+    assert np.max(np.abs(z)) <= zy * (1 + 1e-12)
+    cyc = (t > 0.6) & (t <= 0.6 + 4 * 2 * math.pi / w)
+    Phi = 0.5 * np.ptp(phi[cyc])
+    assert Phi > 2 * phi_y
+    area = -np.sum(z[cyc][1:] * np.diff(phi[cyc])) / 4     # per cycle (clockwise: the work done on the slider)
+    assert abs(area) == pytest.approx(4 * zy * (Phi - phi_y), rel=0.03)
+    d = RE.draw_params("jenkins_mount", np.random.default_rng(3))
+    assert 30 <= d["f_0_hz"] <= 45 and 0.3 <= d["r"] <= 0.55 and 0.004 <= d["phi_y_rad"] <= 0.015
+
+
+def test_fresh13_held_pose_dropouts_repeat_the_last_good_pose_in_bursts():
+    rng = np.random.default_rng(5)
+    lost = RE.burst_losses(200000, 0.2, 3.0, rng)
+    assert lost.mean() == pytest.approx(0.2, abs=0.01)
+    starts = np.flatnonzero(lost[1:] & ~lost[:-1]) + 1
+    ends = np.flatnonzero(~lost[1:] & lost[:-1]) + 1
+    n = min(len(starts), len(ends[ends > starts[0]]))
+    assert np.mean(ends[ends > starts[0]][:n] - starts[:n]) == pytest.approx(3.0, rel=0.03)   # geometric bursts
+    v, Tr = 0.05, 1.0
+    rec_t, tiles, layout = _moving_tiles(v, Tr)
+    p = dict(fps=90.0, loss=0.25, burst=2.5, latency_s=0.004)
+    st, x, _, _ = RE.observe("held_pose_dropouts", p, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
+                             pose_from_tiles)
+    st0, x0, _, _ = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0), pose_from_tiles)
+    assert np.allclose(np.diff(st), 1 / 90.0)
+    texp = st - 0.004
+    true = v * texp + (x0[0] - v * st0[0])
+    held = ~np.isclose(x, true, atol=1e-9)
+    assert 0.15 < held.mean() < 0.35
+    assert np.all(np.diff(x) >= -1e-12) and np.all(np.isclose(np.diff(x)[held[1:]], 0.0, atol=1e-12))
+
+
+def test_fresh13_outside_forms_slot_the_plate_and_cut_an_oval_sheet():
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import oval_keep
+
+    cf = contact_forms(dict(effects=[dict(form="slotted_plate", params=dict(width_m=4e-3, pitch_m=15e-3,
+                                                                            offset_m=0.2))]))
+    assert cf.slots_m == (4e-3, 15e-3, 0.2)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    g = prm[__import__("peel_ros.core.reality.kernel", fromlist=["R_GAUSS"]).R_GAUSS]
+    for yc in np.linspace(-0.02, 0.02, 17):          # a tile at y: its points at y +- g over a slot carry nothing
+        pts = [yc - g, yc + g]
+        over = [((yy - 0.003) / 0.015 - math.floor((yy - 0.003) / 0.015)) * 0.015 < 4e-3 for yy in pts]
+        Fz = f([[0.0, yc, -2e-5]], [[0.0, 0.0, 0.0]])[0][0, 2]
+        Fz0 = f0([[0.0, yc, -2e-5]], [[0.0, 0.0, 0.0]])[0][0, 2]
+        assert Fz == pytest.approx(Fz0 * (2 - sum(over)) / 2, rel=1e-9, abs=1e-15), yc
+    # an oval sheet: the tiles inside the ellipse
+    xy, _ = tile_layout(ObjectConfig())
+    for asp in (0.65, 0.85):
+        k = oval_keep(xy, asp, 0.3)
+        assert 0.5 * asp * len(xy) < len(k) < min(1.3 * asp, 1.0) * len(xy)
+        d = xy[k] - xy.mean(axis=0)
+        short = d @ np.array([math.cos(0.3), math.sin(0.3)])
+        assert np.max(np.abs(short)) < asp * np.max(np.linalg.norm(xy - xy.mean(axis=0), axis=1)) + 1e-9
+    t, tr = _accel_traj(0.0, dur=0.05)
+    r = simulate_reality(ObjectConfig(), tr, RealityNumerics(), ContactForms(oval=(0.7, 0.3)), seed=0)
+    assert r["tiles"].shape[1] == len(oval_keep(xy, 0.7, 0.3)) and np.isfinite(r["tiles"]).all()
+    for i in range(20):
+        dd = RE.draw_params("slotted_plate", np.random.default_rng(i))
+        assert 3e-3 <= dd["width_m"] <= 5e-3 < 12e-3 <= dd["pitch_m"] <= 20e-3
+        dd = RE.draw_params("oval_sheet", np.random.default_rng(i))
+        assert 0.65 <= dd["aspect"] <= 0.85
+
+
+def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh13"
+    _check_split("fresh13", 13, {
+        "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
+        "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
+        "elliptic_friction": ("friction", "object_dynamics"), "jenkins_mount": ("plate_compliance", "object_dynamics"),
+        "held_pose_dropouts": ("sensing", "sensing"), "slotted_plate": ("outside", "object_dynamics"),
+        "oval_sheet": ("outside", "object_dynamics")}, np.random.default_rng(1313))

@@ -160,6 +160,15 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, plate_curvature_per_m=1.0 / p["radius_m"])
         elif f == "skinned_sheet":     # a sheet property ObjectConfig has no field for
             cf = replace(cf, bending_skin=p["skin"])
+        elif f == "yield_bridge_adhesion":
+            cf = replace(cf, adhesion="yield_bridge", adhesion_n=p["force_n"], adhesion_make_n=p["make_n"],
+                         adhesion_len_m=p["length_m"])
+        elif f == "elliptic_friction":
+            cf = replace(cf, friction="elliptic", friction_a=p["a"], friction_b=p["axis_rad"])
+        elif f == "slotted_plate":     # the plate's surface cut by slots along the bar (the kernel's contact)
+            cf = replace(cf, slots_m=(p["width_m"], p["pitch_m"], p["offset_m"]))
+        elif f == "oval_sheet":        # the sheet's layout
+            cf = replace(cf, oval=(p["aspect"], p["angle_rad"]))
     return cf
 
 

@@ -2,15 +2,15 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of fourteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of fifteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
 form-residual rule (itself written after looking at held-out and fresh failures), before any diagnosis ran on
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
-fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10 and
-``fresh12`` forms after fresh11, blind to the diagnosis' code.
+fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
+``fresh12`` forms after fresh11 and ``fresh13`` forms after fresh12, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -573,6 +573,87 @@ the strong ends checked at ratio 2.0, A_p 12 deg, where the nominal sheet's cent
                     weak end (a +0.3 / -0.3) at ratios 1.6 / 2.0: omega_B 69 / 122 -> 70 / 118 and 69 / 127 deg/s,
                     cycle amplitude 2.37 / 2.87 -> 2.38 / 2.88 and 2.37 / 2.87 mm; +-0.6 at ratio 2.0, A_p 12 deg:
                     omega_B 135 -> 133 / 145 deg/s, on the plate
+fresh13 (written after fresh12, blind to the diagnosis' code and results; the same protocol at ratio 2.0: the reality
+with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on, A_p 10 deg: nominal
+omega_B 126 deg/s, cycle amplitude 2.87 mm; the strong ends also at A_p 12 deg (nominal 138 deg/s, 3.00 mm, the sheet's
+centre at most 5 mm off the plate's); for the servos joint 4's fundamental gain and phase. Commanded joint speeds (ik
+of B_p 3 mm, A_p 8-12 deg at ratios 1.6-2.8): joint 4 7-18 rad/s, joints 1 / 2 / 3 up to 0.67 / 1.33 / 0.67 rad/s, so
+the speed limits below bite on joint 4 from about 9-20 rad/s and on joint 2 from 0.8-1.3 rad/s, in part of the runs)
+  profiled_setpoint_servo
+                    a motion controller's online setpoint generator re-planned every step toward the streamed target
+                    x: the setpoint's velocity steered to x' + sgn(e) sqrt(2 a_max |e|) (e = x - r, the braking curve of
+                    a trapezoidal profile onto the moving target), clipped to +-v_max, changed by at most a_max per unit
+                    time; then a stiff position loop q' = (r - q) / tau. v_max joint 4 9-20 rad/s (the controller's
+                    configured joint limit, set near the motion's 7-18 rad/s: a 3000-6000 rpm motor through 25-35:1
+                    is 9-25 rad/s), joints 1-3 0.8-2.0 rad/s (a 3000 rpm motor through 160-400:1 harmonic drives),
+                    a_max 2000-5000 (joint 4) and 150-400 rad/s^2 (joints 1-3, against their 600 and 6000 of
+                    config/arm.yaml, above the commanded 350-1600 and 20-120), tau 1.5-4 ms; weak end (20 / 2 rad/s,
+                    5000 / 400, 1.5 ms): joint 4 x0.996, -5.4 deg, omega_B 126 -> 125 deg/s, amplitude 2.86 mm; strong
+                    end (9 / 0.8, 2000 / 150, 4 ms): x0.933, -18.8 deg, omega_B 133 deg/s; at A_p 12: x0.833, -34 deg,
+                    omega_B 138 -> 126, on the plate
+  valve_flow_servo  a flow-limited actuator behind a servo valve (a hydraulic or pneumatic rotary vane): q' = v_max
+                    tanh((x(t - d) - q) / (v_max tau)), the valve's flow saturating smoothly with its spool's opening
+                    (linear gain 1 / tau), the command d late (the valve's spool and the line's transport); v_max = Q_max
+                    / D, the valve's rated flow over the vane's displacement: 9-20 rad/s (joint 4), 0.8-2.0 rad/s
+                    (joints 1-3), tau 2-5 ms, d 0.5-2 ms; weak end (20 / 2, 2 ms, 0.5 ms): x0.991, -9.6 deg, omega_B
+                    126 -> 125, amplitude 2.85 mm; strong end (9 / 0.8, 5 ms, 2 ms): x0.874, -34 deg, omega_B 118 deg/s,
+                    amplitude 2.57 mm; at A_p 12: x0.800, -41 deg, omega_B 125, on the plate
+  clamped_cascade_servo
+                    a drive's discrete cascade at its control rate 1 or 2 kHz: the velocity command x'_k + k_p (x_k -
+                    q_k) (the target's last increment fed forward) clamped at +-v_max, the velocity from the encoder's
+                    last increment, a PI velocity loop u = k_v e + I, I += k_v T e / T_n, the torque per inertia held
+                    over the period on motor and load (q'' = u); v_max the motor's no-load speed through its gear, 9-20
+                    rad/s (joint 4), 0.8-2.0 (joints 1-3), f_v 30-60 Hz, k_p = w_v / (3-6), T_n = (4-8) / w_v (every
+                    draw's sampled loop stable, checked on its eigenvalues); unlike clamped continuous slews, the PI
+                    overshoots and the clamp cuts the fed-forward speed; weak end (2 kHz, 20 / 2, 60 Hz, 3, 8): x1.061,
+                    +0.7 deg, omega_B 126 -> 135, amplitude 3.10 mm; strong end (1 kHz, 9 / 0.8, 30 Hz, 6, 4): x1.103,
+                    -11 deg, omega_B 150 deg/s; at A_p 12: x0.956, -15 deg, omega_B 152, on the plate
+  yield_bridge_adhesion
+                    a viscoplastic paste (melted cheese, a fat or sugar glaze) with a yield stress bridging the sheet
+                    and the plate: a bridge is made only where a contact point is pressed beyond a make force N_make
+                    (the paste wets the plate under pressure), it then pulls F_y min(u / 1 mm/s, 1) per tile against
+                    separation only (u > 0; nothing while the point rests or closes: a rigid-plastic, Bingham-like
+                    strand), and breaks at a gap h_b, not remade until pressed again (a hysteresis between make and
+                    break); F_y 0.5-2 x the tile's weight (the yield stress of a soft paste, 10-50 Pa, over 0.5-1 cm^2
+                    of bridges), N_make 1.5-3 x a point's resting load (made by the landings and the rotation's
+                    presses, not by resting), h_b 0.1-0.4 mm; weak end (0.5, 3, 0.1 mm): omega_B 126 -> 110 deg/s,
+                    amplitude 2.74 mm; strong end (2, 1.5, 0.4 mm): omega_B 71 (A_p 12: 78) deg/s, on the plate
+  elliptic_friction an orthotropic plate surface (a blade brushed or ground at an angle to the bar): the friction
+                    limit is an ellipse, mu (1 + a) along its axis and mu (1 - a) across it, the axis at +-(20-70) deg
+                    to the bar, and a sliding point's force follows maximum dissipation (f_i ~ m_i^2 (-v_i), normal to
+                    the ellipse): not opposite to the slip, a sideways component anisotropic_mu's cos 2 phi caps
+                    lack; a 0.15-0.35 (a friction ratio 1.35-2.1 along and across brushed or lapped metal); weak end
+                    (0.15, 20 deg): omega_B 126 -> 165 deg/s, amplitude 2.90 mm; strong end (0.35, 45 deg): omega_B
+                    154 (A_p 12: 155), the sheet's centre at most 17 mm off (nominal 5)
+  jenkins_mount     the torsional mode of bar and plate through a clamp whose joint micro-slips (a Jenkins element:
+                    a share r of the stuck stiffness through a Coulomb slider): phi'' + 2 zeta w_0 phi' + (1 - r) w_0^2
+                    phi + z = -Theta_joint'', z' = r w_0^2 phi' held at +-r w_0^2 phi_y while it slips,
+                    Theta_plate = Theta_joint + phi: stiff (f_0) and lightly damped at small twist, softer (f_0 sqrt(1
+                    - r)) and friction-damped beyond phi_y, the loop's energy 4 z_y (Phi - phi_y) a cycle
+                    (amplitude-dependent, unlike hardening_mount's elastic hardening and torsion_kv's viscous
+                    damping); f_0 30-45 Hz, r 0.3-0.55 (the slipping joint's share: the softened mode at 20-38 Hz,
+                    above the motion's 8-14 Hz; with f_0 25 Hz and r 0.7 (14 Hz) the sheet left the plate), phi_y
+                    4-15 mrad (the twist at which a bolted clamp's interface begins to slip, against the 10-30 mrad
+                    the motion twists it), zeta 0.01-0.03 (the metal's own); weak end (45 Hz, 0.3, 15 mrad, 0.03):
+                    omega_B 126 -> 130 deg/s, amplitude 2.90 mm; strong end (30 Hz, 0.55, 4 mrad, 0.01): omega_B 144
+                    (A_p 12: 195) deg/s, the sheet's centre at most 23 mm off (nominal 5), on the plate
+  held_pose_dropouts
+                    the marker lost in bursts (occluded, or washed out by glare on the wet sheet) and the node
+                    republishing the last good pose with each frame's own stamp: a two-state (Gilbert) chain, a loss
+                    followed by another with probability 1 - 1 / burst; 60, 90 or 120 fps, the fraction lost 0.1-0.3,
+                    the mean burst 1.5-4 frames, stamped at the exposure + 0-10 ms; stale poses with fresh stamps
+                    (frame_drops' frames are missing, not repeated); weak end (120 fps, 0.1, 1.5, 0): omega_B 126 ->
+                    128 deg/s, amplitude 2.87 -> 2.45 mm, the pose's error 1.1 mm rms; strong end (60 fps, 0.3, 4,
+                    10 ms): amplitude 2.19 mm, error 1.9 mm rms
+  slotted_plate     (outside) a slotted (perforated) peel blade, slots along the bar shedding flour and steam: no
+                    support where (y - offset) mod pitch < width; width 3-5 mm, pitch 12-20 mm (open area 15-42 %; real
+                    perforated peels), offset drawn; weak end (3 mm / 20 mm): omega_B 126 -> 123 deg/s (-2 %), amplitude
+                    2.90 mm; strong end (5 / 12 mm): omega_B 127 (A_p 12: 132), the sheet's centre at most 12 mm off;
+                    8 mm slots at 12 mm threw the sheet off the plate, 5 mm at 20 mm changed omega_B by 1 %
+  oval_sheet        (outside) an oval slice (a sausage or a loaf cut at a slant): the layout cut to an ellipse of the
+                    outer radius along its long axis, aspect 0.65-0.85 across (a slant of 32-50 deg), at a drawn angle;
+                    fewer tiles (each as heavy), an anisotropic inertia; weak end (0.85): omega_B 126 -> 94 deg/s,
+                    amplitude 2.78 mm; strong end (0.65): omega_B 52 (A_p 12: 84) deg/s, on the plate
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -679,6 +760,15 @@ FORMS = {
     "ghk_predictor": ("sensing", "sensing", "fresh12"),
     "dished_plate": ("outside", "object_dynamics", "fresh12"),
     "skinned_sheet": ("outside", "object_dynamics", "fresh12"),
+    "profiled_setpoint_servo": ("actuation", "actuation", "fresh13"),
+    "valve_flow_servo": ("actuation", "actuation", "fresh13"),
+    "clamped_cascade_servo": ("actuation", "actuation", "fresh13"),
+    "yield_bridge_adhesion": ("adhesion", "object_dynamics", "fresh13"),
+    "elliptic_friction": ("friction", "object_dynamics", "fresh13"),
+    "jenkins_mount": ("plate_compliance", "object_dynamics", "fresh13"),
+    "held_pose_dropouts": ("sensing", "sensing", "fresh13"),
+    "slotted_plate": ("outside", "object_dynamics", "fresh13"),
+    "oval_sheet": ("outside", "object_dynamics", "fresh13"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -906,6 +996,30 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(radius_m=u(1.0, 1.5) * float(rng.choice([-1.0, 1.0])))
     if form == "skinned_sheet":
         return dict(skin=u(0.3, 0.6) * float(rng.choice([-1.0, 1.0])))
+    if form == "profiled_setpoint_servo":
+        return dict(v_max_rad_s=[u(0.8, 2.0), u(9.0, 20.0)], a_max_rad_s2=[u(150.0, 400.0), u(2000.0, 5000.0)],
+                    tau_s=[u(1.5e-3, 4e-3), u(1.5e-3, 4e-3)])
+    if form == "valve_flow_servo":
+        return dict(v_max_rad_s=[u(0.8, 2.0), u(9.0, 20.0)], tau_s=[u(2e-3, 5e-3), u(2e-3, 5e-3)],
+                    delay_s=u(0.5e-3, 2e-3))
+    if form == "clamped_cascade_servo":
+        return dict(rate_hz=float(rng.choice([1000.0, 2000.0])), v_max_rad_s=[u(0.8, 2.0), u(9.0, 20.0)],
+                    f_v_hz=[u(30.0, 60.0), u(30.0, 60.0)], n_p=[u(3.0, 6.0), u(3.0, 6.0)],
+                    n_n=[u(4.0, 8.0), u(4.0, 8.0)])
+    if form == "yield_bridge_adhesion":
+        return dict(force_n=u(0.5, 2.0) * TILE_WEIGHT_N, make_n=u(1.5, 3.0) * TILE_WEIGHT_N / 4,
+                    length_m=u(1e-4, 4e-4))
+    if form == "elliptic_friction":
+        return dict(a=u(0.15, 0.35), axis_rad=u(20.0, 70.0) * math.pi / 180 * float(rng.choice([-1.0, 1.0])))
+    if form == "jenkins_mount":
+        return dict(f_0_hz=u(30.0, 45.0), r=u(0.3, 0.55), phi_y_rad=u(0.004, 0.015), zeta=u(0.01, 0.03))
+    if form == "held_pose_dropouts":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), loss=u(0.1, 0.3), burst=u(1.5, 4.0),
+                    latency_s=u(0.0, 0.010))
+    if form == "slotted_plate":
+        return dict(width_m=u(3e-3, 5e-3), pitch_m=u(12e-3, 20e-3), offset_m=u(0.0, 1.0))
+    if form == "oval_sheet":
+        return dict(aspect=u(0.65, 0.85), angle_rad=u(0.0, math.pi))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1374,6 +1488,72 @@ def window_velocity_H(omega: float, f_v_hz: float, n_p: float, r_w: float) -> co
     return complex((wv / tau) / (s * s + wv * (1 - np.exp(-s * tw)) / tw + wv / tau))
 
 
+@nb.njit(cache=True)
+def _profiled_setpoint(x, dt, vmax, amax, tau):
+    """A drive's online setpoint generator re-planned every step toward the streamed target x: the setpoint r's
+    velocity u steered to x' + sgn(e) sqrt(2 a_max |e|) (e = x - r: the braking curve of a trapezoidal profile
+    onto the target moving at its own rate), clipped to +-v_max, and changed by at most a_max dt a step; then a
+    stiff first-order position loop q' = (r - q) / tau (midpoint). From rest."""
+    y = np.zeros_like(x)
+    r, u, q = 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        xd = (x[i] - x[i - 1]) / dt
+        e = x[i - 1] - r
+        vd = xd + math.copysign(math.sqrt(2.0 * amax * abs(e)), e)
+        vd = min(max(vd, -vmax), vmax)
+        du = min(max(vd - u, -amax * dt), amax * dt)
+        r0 = r
+        u += du
+        r += dt * u
+        qm = q + 0.5 * dt * (r0 - q) / tau
+        q += dt * (0.5 * (r0 + r) - qm) / tau
+        y[i] = q
+    return y
+
+
+@nb.njit(cache=True)
+def _valve_flow(x, dt, vmax, tau, nd):
+    """A flow-limited actuator behind a servo valve: q' = v_max tanh((x(t - d) - q) / (v_max tau)) (the valve's
+    flow saturating smoothly with its spool's opening; linear gain 1 / tau), the command reaching the valve a
+    transport delay d = nd dt late (interpolated); midpoint steps from rest."""
+    y = np.zeros_like(x)
+    q = 0.0
+    k = vmax * tau
+    for i in range(1, len(x)):
+        q0 = q
+        xa = _past(x, i - 1 - nd)
+        qm = q0 + 0.5 * dt * vmax * math.tanh((xa - q0) / k)
+        xm = _past(x, i - 0.5 - nd)
+        q = q0 + dt * vmax * math.tanh((xm - qm) / k)
+        y[i] = q
+    return y
+
+
+@nb.njit(cache=True)
+def _clamped_cascade(x, dt, ns, vmax, kp, kv, tn):
+    """A drive's discrete cascade, every ns steps (its control period T = ns dt): the velocity command x'_k + k_p
+    (x_k - q_k) (the target's velocity from its last increment fed forward) clamped to +-v_max, the velocity from
+    the encoder's last increment w_k = (q_k - q_k-1) / T, a PI velocity loop u = k_v e + I, I += k_v T e / T_n,
+    e = v_cmd - w_k, the torque per inertia u held over the period on the motor and load (q'' = u, exact). From
+    rest; the first sample at step 0."""
+    y = np.zeros_like(x)
+    q, v, u, ig = 0.0, 0.0, 0.0, 0.0
+    T = ns * dt
+    qk_prev, xk_prev = 0.0, 0.0
+    for i in range(len(x)):
+        if i % ns == 0:
+            vc = (x[i] - xk_prev) / T + kp * (x[i] - q)
+            vc = min(max(vc, -vmax), vmax)
+            e = vc - (q - qk_prev) / T
+            ig += kv * T / tn * e
+            u = kv * e + ig
+            qk_prev, xk_prev = q, x[i]
+        y[i] = q
+        q += dt * v + 0.5 * dt * dt * u
+        v += dt * u
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -1447,6 +1627,26 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             wv = 2 * math.pi * p["f_v_hz"][g]
             out[:, j] = _window_velocity(np.ascontiguousarray(dq[:, j]), dt, wv, p["n_p"][g] / wv,
                                          p["r_w"][g] / wv / dt)
+        return out
+    if form == "profiled_setpoint_servo":
+        for j in range(4):
+            g = grp[j]
+            out[:, j] = _profiled_setpoint(np.ascontiguousarray(dq[:, j]), dt, p["v_max_rad_s"][g],
+                                           p["a_max_rad_s2"][g], p["tau_s"][g])
+        return out
+    if form == "valve_flow_servo":
+        for j in range(4):
+            g = grp[j]
+            out[:, j] = _valve_flow(np.ascontiguousarray(dq[:, j]), dt, p["v_max_rad_s"][g], p["tau_s"][g],
+                                    p["delay_s"] / dt)
+        return out
+    if form == "clamped_cascade_servo":
+        ns = max(1, int(round(1.0 / (p["rate_hz"] * dt))))
+        for j in range(4):
+            g = grp[j]
+            kv = 2 * math.pi * p["f_v_hz"][g]
+            out[:, j] = _clamped_cascade(np.ascontiguousarray(dq[:, j]), dt, ns, p["v_max_rad_s"][g],
+                                         kv / p["n_p"][g], kv, p["n_n"][g] / kv)
         return out
     if form == "delayed_digital_servo":
         # the loop samples at 1 / T from a drawn phase; the joint moves at a constant speed over each period
@@ -1615,6 +1815,36 @@ def _hardening_mode(force, dt, wn, zeta, phi_h):
     return u, du, ddu
 
 
+@nb.njit(cache=True)
+def _jenkins_mode(force, dt, wn, zeta, r, phi_y):
+    """The torsional mode through a clamp that micro-slips (a Jenkins element: a spring of share r of the stuck
+    stiffness in series with a Coulomb slider, in parallel with the rest): phi'' + 2 zeta w_n phi' + (1 - r) w_n^2
+    phi + z = force, z the slider branch's force per inertia, z' = r w_n^2 phi' but held at +-z_y = +-r w_n^2 phi_y
+    while it slips (a return mapping each step); midpoint steps from rest. Returns phi, phi', phi'', z."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    zz = np.zeros(n)
+    k1, k2 = (1.0 - r) * wn * wn, r * wn * wn
+    zy = k2 * phi_y
+    c = 2.0 * zeta * wn
+    z = 0.0
+    for i in range(1, n):
+        a0 = force[i - 1] - c * du[i - 1] - k1 * u[i - 1] - z
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        zm = min(max(z + k2 * (um - u[i - 1]), -zy), zy)
+        am = 0.5 * (force[i - 1] + force[i]) - c * vm - k1 * um - zm
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        z = min(max(z + k2 * (u[i] - u[i - 1]), -zy), zy)
+        zz[i] = z
+        ddu[i] = force[i] - c * du[i] - k1 * u[i] - z
+    ddu[0] = force[0]
+    return u, du, ddu, zz
+
+
 def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C, K (per unit mass) of bar_coupled_modes for y = (u, phi)."""
     wb, wt, e, r2 = 2 * math.pi * p["f_b_hz"], 2 * math.pi * p["f_t_hz"], p["e_m"], p["r_g_m"] ** 2
@@ -1725,6 +1955,11 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         _add_derivs(out, 0, y[:, 0], dy[:, 0], ddy[:, 0])
         _add_derivs(out, 2, -p["l_m"] * y[:, 1], -p["l_m"] * dy[:, 1], -p["l_m"] * ddy[:, 1])
         _add_derivs(out, 4, y[:, 1], dy[:, 1], ddy[:, 1])
+    elif form == "jenkins_mount":
+        # the torsional mode of bar and plate through a clamp whose joint micro-slips (a friction-like damping)
+        wn = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi, _ = _jenkins_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["r"], p["phi_y_rad"])
+        _add_derivs(out, 3, phi, dphi, ddphi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     if raised_m:
@@ -1847,6 +2082,24 @@ def _ghk_predict(z, T, g, h, k, horizon):
     return out
 
 
+def burst_losses(n: int, loss: float, burst: float, rng: np.random.Generator) -> np.ndarray:
+    """Which of n frames are lost (True): a two-state (Gilbert) chain, a lost frame followed by another with
+    probability 1 - 1 / burst (bursts of mean length burst), a good one by a lost one with probability q = loss /
+    (burst (1 - loss)), so that the fraction lost is loss; the first frame good."""
+    q = loss / (burst * (1.0 - loss))
+    u = rng.random(n)
+    lost = np.zeros(n, bool)
+    for k in range(1, n):
+        lost[k] = u[k] < (1.0 - 1.0 / burst if lost[k - 1] else q)
+    return lost
+
+
+def hold_lost(series: np.ndarray, lost: np.ndarray) -> np.ndarray:
+    """Each lost frame's value replaced by the last good frame's (a tracker that republishes its last pose)."""
+    idx = np.where(lost, 0, np.arange(len(lost)))
+    return np.asarray(series)[np.maximum.accumulate(idx)]
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -1855,7 +2108,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     is the rigid fit of the layout to (..., n, 2) tile centres."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
-                               "ghk_predictor") else 60.0
+                               "ghk_predictor", "held_pose_dropouts") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -1920,6 +2173,12 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
             gk = ghk_gains(p["theta"])
             x, y, yaw = (_ghk_predict(np.ascontiguousarray(c, dtype=float), 1.0 / fps, *gk, p["latency_s"])
                          for c in (x, y, np.unwrap(yaw)))
+            stamps = t_exp + p["latency_s"]
+        elif form == "held_pose_dropouts":
+            # frames lost in bursts (the marker occluded or washed out): the node republishes the last good pose
+            # with each frame's own stamp
+            lost = burst_losses(len(t_exp), p["loss"], p["burst"], rng)
+            x, y, yaw = (hold_lost(c, lost) for c in (x, y, np.unwrap(yaw)))
             stamps = t_exp + p["latency_s"]
         elif form == "resampled_pose":
             stamps, x, y, yaw = resample_hold(t_exp + p["latency_s"], (x, y, np.unwrap(yaw)), p["publish_hz"],

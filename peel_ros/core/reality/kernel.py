@@ -77,7 +77,14 @@ import numpy as np
                                             # dish, < 0 a dome), the contact along its local normal
  R_KB_SKIN,                                 # bending k_b x (1 + a) for a joint bent rim-down (angle > 0), (1 - a)
                                             # rim-up (a skin on one face: stiff in tension, buckling in compression)
- R_NPARAM) = range(54)
+ R_ADH_MAKE,                                # adhesion mode 12 (a yield-stress bridge): made at a point whose contact
+                                            # force exceeds this (N), -F min(u / 1 mm/s, 1) while it separates (u >
+                                            # 0) and the bridge holds (h < len), nothing while it closes or rests;
+                                            # friction 12 (elliptic, orthotropic): the limit ellipse mu (1 + a), mu
+                                            # (1 - a) along and across axes turned b (rad) from the plate's x, the
+                                            # sliding force by maximum dissipation (not opposite to the slip)
+ R_SLOT_W, R_SLOT_P, R_SLOT_O,              # a slotted plate: no support where (y - offset) mod pitch < width
+ R_NPARAM) = range(58)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -257,7 +264,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 10:
         reach = max(reach, 4.0 * adh_len)
-    elif adh_mode == 11:
+    elif adh_mode == 11 or adh_mode == 12:
         reach = max(reach, adh_len)
     leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 else 1.0
     tribo_s = prm[R_ADH_SLIP]
@@ -266,6 +273,9 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     stefan_c, stefan_hf = 0.25 * prm[R_ADH_C], prm[R_ADH_HF]
     rs_dc, rs_th0 = prm[R_RS_DC], prm[R_RS_TH0]
     curv = prm[R_PLATE_CURV]
+    adh_make = 0.25 * prm[R_ADH_MAKE]
+    slot_w, slot_p, slot_o = prm[R_SLOT_W], prm[R_SLOT_P], prm[R_SLOT_O]
+    el_c, el_s = (math.cos(fb_), math.sin(fb_)) if fr_mode == 12 else (1.0, 0.0)
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -288,7 +298,12 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 snx, sny, snz = snx * sn_, sny * sn_, sn_
             ov = -lz  # overlap a of eq. (1) at this point
             ic = i * 4 + c
-            if abs(lx) > hp or abs(ly) > hp or ov > 4.0 * hd or ov < -reach or (ov <= 0.0 and reach == 0.0):
+            over_slot = False
+            if slot_w > 0.0:   # a slotted plate: the point over a slot has no support
+                fr_ = (ly - slot_o) / slot_p
+                over_slot = (fr_ - math.floor(fr_)) * slot_p < slot_w
+            if (abs(lx) > hp or abs(ly) > hp or ov > 4.0 * hd or ov < -reach or (ov <= 0.0 and reach == 0.0)
+                    or over_slot):
                 incont[ic] = 0
                 if adh_mode == 10:
                     bond[ic] *= leak_keep   # the charge stays on the lifted tile, leaking
@@ -362,6 +377,14 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         bond[ic] = 1.0
                     if bond[ic] > 0.0 and un > 0.0:   # Stefan: the film resists its thickening only
                         fz -= stefan_c * (stefan_hf / (stefan_hf + gap)) ** 3 * un
+            elif adh_mode == 12:
+                if gap >= adh_len:
+                    bond[ic] = 0.0     # the bridge broke: none until the point is pressed on again
+                else:
+                    if fnc > adh_make:
+                        bond[ic] = 1.0     # pressed hard enough: the paste wets the plate, a bridge is made
+                    if bond[ic] > 0.0 and un > 0.0:   # a yield stress: the pull only against separation
+                        fz -= adh_f * min(un / 1e-3, 1.0)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -455,7 +478,29 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         mus_e *= 1.0 - fa_ * c2
                         muk_e *= 1.0 - fa_ * c2
                 lim = (muk_e if slide[ic] == 1 else mus_e) * fnc
-                if fm <= lim:
+                if fr_mode == 12:
+                    # the limit ellipse in its axes (1, 2): (f1 / (1 + a))^2 + (f2 / (1 - a))^2 <= (mu N)^2
+                    m1, m2 = 1.0 + fa_, 1.0 - fa_
+                    f1 = el_c * ftx + el_s * fty
+                    f2 = -el_s * ftx + el_c * fty
+                    re_ = math.sqrt((f1 / m1) ** 2 + (f2 / m2) ** 2)
+                    if re_ <= lim:
+                        slide[ic] = 0
+                    else:
+                        slide[ic] = 1
+                        lk = muk_e * fnc
+                        if vm > 1e-5:   # maximum dissipation: f_i ~ m_i^2 (-v_i), on the ellipse
+                            w1 = -(el_c * vtx + el_s * vty)
+                            w2 = -(-el_s * vtx + el_c * vty)
+                            dn_ = math.sqrt((m1 * w1) ** 2 + (m2 * w2) ** 2)
+                            f1, f2 = lk * m1 * m1 * w1 / dn_, lk * m2 * m2 * w2 / dn_
+                        else:           # at a slip's onset: the trial force scaled onto the ellipse
+                            f1, f2 = f1 * lk / re_, f2 * lk / re_
+                        ftx = el_c * f1 - el_s * f2
+                        fty = el_s * f1 + el_c * f2
+                        anc[ic, 0] = lx + ftx / kt
+                        anc[ic, 1] = ly + fty / kt
+                elif fm <= lim:
                     slide[ic] = 0
                 else:
                     slide[ic] = 1

@@ -32,7 +32,7 @@ class ContactForms:
     reality.effects for the ranges and their reasons)."""
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
-                                          # patch | pressure | cohesive | triboelectric | stefan
+                                          # patch | pressure | cohesive | triboelectric | stefan | yield_bridge
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -46,7 +46,8 @@ class ContactForms:
     friction: str = "coulomb"             # coulomb | stribeck_lorentz | log_strengthening | load_dependent |
                                           # stribeck_exp | anisotropic | dahl | slip_weakening | grain |
                                           # wet_film | ratchet | rate_state (a: the direct effect's a,
-                                          # b: the memory length D_c (m))
+                                          # b: the memory length D_c (m)) | elliptic (a: the ellipse's
+                                          # a, b: its axis' angle to the plate's x, rad)
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -69,15 +70,21 @@ class ContactForms:
     friction_v0_m_s: float = 1e-3         # rate_state: the direct effect's reference slip speed
     plate_curvature_per_m: float = 0.0    # the plate's top surface z = k (x^2 + y^2) / 2 (> 0 dished, < 0 domed)
     bending_skin: float = 0.0             # k_b x (1 + a) bent rim-down, x (1 - a) rim-up (a skin on one face)
+    adhesion_make_n: float = 0.0          # yield_bridge: the contact force per tile that makes a bridge (N)
+    slots_m: tuple = (0.0, 0.0, 0.0)      # a slotted plate: slot width, pitch, offset (of the pitch's fraction)
+    oval: tuple = (1.0, 0.0)              # an oval sheet: the layout cut to an ellipse of this aspect (< 1), its
+                                          # short axis at this angle (sheet frame, rad)
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
-                  "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11}
+                  "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
+                  "yield_bridge": 12}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
-                  "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11}
+                  "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
+                  "elliptic": 12}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
-MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan")
+MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge")
 # the frictions that keep a state per contact point there
 MEMORY_FRICTIONS = ("slip_weakening", "rate_state")
 
@@ -177,6 +184,18 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
     if not -1.0 < cf.bending_skin < 1.0:
         raise ValueError(f"the skin's bending asymmetry {cf.bending_skin} must be within (-1, 1)")
     p[K.R_KB_SKIN] = cf.bending_skin
+    if cf.adhesion == "yield_bridge":
+        if not (cf.adhesion_n > 0 and cf.adhesion_make_n > 0 and cf.adhesion_len_m > 0):
+            raise ValueError(f"a yield-stress bridge needs a pull, a make force and a break gap > 0, got "
+                             f"{cf.adhesion_n}, {cf.adhesion_make_n}, {cf.adhesion_len_m}")
+        p[K.R_ADH_MAKE] = cf.adhesion_make_n
+    if cf.friction == "elliptic" and not 0.0 <= cf.friction_a < 1.0:
+        raise ValueError(f"the friction ellipse's a {cf.friction_a} must be within [0, 1)")
+    if cf.slots_m[0] > 0.0:
+        w_, pit, off = cf.slots_m
+        if not w_ < pit:
+            raise ValueError(f"the slots ({w_} m) must be narrower than their pitch ({pit} m)")
+        p[K.R_SLOT_W], p[K.R_SLOT_P], p[K.R_SLOT_O] = w_, pit, off * pit
     return p
 
 
@@ -189,6 +208,18 @@ def torn_keep(xy0: np.ndarray, n_torn: int, angle_rad: float) -> np.ndarray:
     r = 1.2 * np.max(np.linalg.norm(xy0 - c, axis=1))
     d = np.linalg.norm(xy0 - (c + r * np.array([math.cos(angle_rad), math.sin(angle_rad)])), axis=1)
     return np.sort(np.argsort(d, kind="stable")[n_torn:])
+
+
+def oval_keep(xy0: np.ndarray, aspect: float, angle_rad: float) -> np.ndarray:
+    """Indices of the tiles an oval sheet keeps: those whose centres lie in the ellipse of the layout's outer
+    radius along its long axis and aspect x that along its short axis (at angle_rad, about the layout's centre)."""
+    c = xy0.mean(axis=0)
+    d = xy0 - c
+    r = np.max(np.linalg.norm(d, axis=1))
+    ca, sa = math.cos(angle_rad), math.sin(angle_rad)
+    s_ = d @ np.array([ca, sa])          # along the short axis
+    l_ = d @ np.array([-sa, ca])
+    return np.flatnonzero((l_ / r) ** 2 + (s_ / (aspect * r)) ** 2 <= 1.0 + 1e-9)
 
 
 def _pairs(obj: ObjectConfig, keep: np.ndarray | None = None):
@@ -230,6 +261,10 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     if cf is not None and cf.torn_tiles > 0:
         keep = torn_keep(xy0, cf.torn_tiles, cf.torn_angle_rad)
         xy0 = xy0[keep]
+    if cf is not None and cf.oval[0] < 1.0:
+        ko = oval_keep(xy0, *cf.oval)
+        keep = ko if keep is None else keep[ko]
+        xy0 = xy0[ko]
     n = len(xy0)
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
