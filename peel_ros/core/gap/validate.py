@@ -674,6 +674,8 @@ def _split_head(split: str, s: dict) -> list[str]:
                         "diagnosis' code; never seen by any threshold)",
              "fresh12": "fresh12 forms (written after the rate-limited servo and the pose predictor, by an author "
                         "who had not seen the diagnosis' code; never seen by any threshold)",
+             "fresh13": "fresh13 forms (written after fresh12, with three speed-saturating servos, by an author "
+                        "who had not seen the diagnosis' code; never seen by any threshold)",
              "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
                        "decision of the diagnosis)"}.get(
         split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
