@@ -328,6 +328,28 @@ def test_effects_file_carries_the_newer_object_forms(form, params, check):
         parse_effects(d)
 
 
+@pytest.mark.parametrize("form", ["compliance", "bending"])
+def test_effects_file_plate_compliance_at_its_resonance(form):
+    """At omega = 2 pi f_n a mode of damping ratio zeta answers with 1 / (2 zeta), a quarter period late: the
+    torsion forms scale A_p and put X 90 deg ahead of -Theta, the bending form scales B_p and puts X 90 deg
+    behind; below the mode (omega -> 0) the plate is the commanded one."""
+    from peel_ros.core.physics.params import PlateMotion
+
+    d = json.loads(json.dumps(GOOD))
+    d["actuation"] = None
+    d["object_dynamics"] = {"effect": "plate_compliance", "form": form,
+                            "parameters": {"f_n_hz": 12.0, "damping_ratio": 0.2}}
+    ef = parse_effects(d)
+    m = PlateMotion(amplitude_deg=10.0, linear_amplitude_mm=3.0, omega_p_rad_s=2 * math.pi * 12.0)
+    got, xph = ef.plate_motion(m, load_arm(None))
+    if form == "bending":
+        assert (got.amplitude_deg, got.linear_amplitude_mm, xph) == pytest.approx((10.0, 3.0 / 0.4, -90.0))
+    else:
+        assert (got.amplitude_deg, got.linear_amplitude_mm, xph) == pytest.approx((10.0 / 0.4, 3.0, 90.0))
+    slow, xph0 = ef.plate_motion(replace(m, omega_p_rad_s=1e-3), load_arm(None))
+    assert (slow.amplitude_deg, slow.linear_amplitude_mm, xph0) == pytest.approx((10.0, 3.0, 0.0), abs=1e-3)
+
+
 def test_effects_file_carries_the_film_form():
     d = json.loads(json.dumps(GOOD))
     d["object_dynamics"] = {"effect": "air_drag", "form": "film",

@@ -161,14 +161,16 @@ class EffectsFile:
 
     def plate_motion(self, motion, arm):
         """(PlateMotion, x_phase_deg): the steady plate motion the object sees when ``motion`` is commanded: through
-        the fitted servo (A_p, B_p, X phase), then the plate's compliance (Theta only, invisible to encoders)."""
+        the fitted servo (A_p, B_p, X phase), then the plate's compliance (a torsion mode on Theta, the bending mode
+        on X; invisible to the encoders)."""
         A, Bmm, xph = motion.amplitude_deg, motion.linear_amplitude_mm, 0.0
         if self.actuation is not None:
             A, Bmm, xph = SV.plate_through_servo(arm, self.actuation.servo_model(), A, Bmm, motion.omega_p_rad_s)
         o = self.object_dynamics
         if o is not None and o.effect == "plate_compliance" and o.form not in E.SWAY_FORMS:
-            r = motion.omega_p_rad_s / (2 * math.pi * o.get("f_n_hz"))
-            Hc = 1.0 / complex(1.0 - r * r, 2.0 * o.get("damping_ratio") * r)
+            # the library's resonance (u = (f_ref / f_n)^2 puts its natural frequency at f_n)
+            Hc = E.compliance_H(motion.omega_p_rad_s, (E.COMPLIANCE_REF_HZ / o.get("f_n_hz")) ** 2,
+                                o.get("damping_ratio"))
             if o.form == "bending":   # a bending mode moves X, not Theta
                 Bmm *= abs(Hc)
                 xph += math.degrees(math.atan2(Hc.imag, Hc.real))
