@@ -201,6 +201,16 @@ def test_family_names_a_rate_limit_from_runs_at_different_speeds():
     assert p["v_max_joint4"]["value"] == pytest.approx(vmax[3], rel=0.05) and p["v_max_joint4"]["unit"] == "rad/s"
     assert p["v_max_joint2"]["value"] == pytest.approx(vmax[1], rel=0.05)
     assert p["v_max_joint1"]["value"] is None and "lower bound" in p["v_max_joint1"]["note"]
+    # resampled fits that spread a limit past the demand (a gradual saturation fitted by a hard one): a lower bound,
+    # not a value with an uncertainty wider than itself
+    full = m["full"]["model"]
+    spread = [SV.ServoModel(full.form, full.delay_s,
+                            tuple((jp[0], jp[1] * k) if j == 1 else jp for j, jp in enumerate(full.joints)))
+              for k in (0.9, 1.0, 3.0, 10.0)]
+    p3 = _servo_parameters(dict(fam, bootstrap=lambda form: spread), "rate_limit+delay")
+    assert p3["v_max_joint2"]["value"] is None and not p3["v_max_joint2"]["identifiable"]
+    assert "resampled fits spread" in p3["v_max_joint2"]["note"]
+    assert p3["v_max_joint4"]["value"] == pytest.approx(vmax[3], rel=0.05)
     # the same family on a plain lag: the limit lies above every run's peak speed, reported as a lower bound
     H2 = np.array([SV.ServoModel("first_order", 0.0, ((0.004,),) * 4).H(w) for w in om])
     fam2, _, _ = _family(H2 + 0.004 * (rng.normal(size=H.shape) + 1j * rng.normal(size=H.shape)), sig, om, c_cmd)
