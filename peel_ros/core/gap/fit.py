@@ -783,16 +783,12 @@ def _servo_parameters(fam: dict, form: str) -> dict:
     def put(key, name, j, val, bvals, scale, unit):
         se = f["full"]["se"].get((name, j), float("inf"))
         peak = fam.get("peak_speed")
-        peak_j = None if j is None or peak is None else float(peak[j])
-        ok, note = SV.identifiable(name, val, se, peak_j)
+        boot_sd = float(np.std(bvals)) if len(bvals) > 1 else None
+        ok, note = SV.identifiable(name, val, se, None if j is None or peak is None else float(peak[j]), boot_sd)
         if len(SV.joint_params(form)) == 2 and fam["n_freq"] < 2 and name != "delay_s":
             a, b = (SV.DISPLAY[n][0].replace("damping_ratio", "damping ratio") for n in SV.joint_params(form))
             ok, note = False, f"one frequency point: {a} and {b} are not separable"
-        unc = float(np.std(bvals)) * scale if len(bvals) > 1 else None
-        if ok and name == "v_max_rad_s" and unc is not None and unc >= 0.5 * abs(val * scale):
-            # a limit just below the runs' demand: resampled runs put it past the demand, where nothing bounds it
-            ok, note = False, (f"only a lower bound (resampled fits spread it by {unc:.3g} rad/s"
-                               + (f", past the runs' fastest demand of {peak_j:.3g} rad/s)" if peak_j else ")"))
+        unc = boot_sd * scale if boot_sd is not None else None
         out[key] = dict(value=val * scale if ok else None, uncertainty=unc if ok else None, unit=unit,
                         identifiable=bool(ok), note=note, fitted_value=val * scale)
 

@@ -352,10 +352,13 @@ def combination_se(fit: dict, coeffs: dict) -> float:
     return float(math.sqrt(max(float(c @ fit["cov"] @ c), 0.0)))
 
 
-def identifiable(name: str, value: float, se: float, peak_speed: float | None = None) -> tuple[bool, str]:
+def identifiable(name: str, value: float, se: float, peak_speed: float | None = None,
+                 boot_sd: float | None = None) -> tuple[bool, str]:
     """Whether a fitted parameter (or "net_lead_s", a lead-lag's T_z - tau - delay) is determined by the data
     (SE from the Jacobian), and why not. peak_speed (rad/s): for a speed limit, the fastest the runs ask of the
-    joint; a limit at or above it is never reached, so the data bound it from below only."""
+    joint; a limit at or above it is never reached, so the data bound it from below only. boot_sd (SI): the
+    spread of the resampled fits; a speed limit they spread by half its value or more (one fitted just below the
+    demand, which resampled runs put past it, where nothing bounds it) is a lower bound too."""
     if name == "v_max_rad_s" and peak_speed is not None and value >= peak_speed:
         return False, f"only a lower bound (no run asks the joint for more than {peak_speed:.3g} rad/s)"
     if not math.isfinite(se):
@@ -366,6 +369,9 @@ def identifiable(name: str, value: float, se: float, peak_speed: float | None = 
     ok = se < 0.5 * abs(value)
     if not ok:
         return False, f"SE {se:.3g} exceeds half the value"
+    if name == "v_max_rad_s" and boot_sd is not None and boot_sd >= 0.5 * abs(value):
+        return False, (f"only a lower bound (resampled fits spread it by {boot_sd:.3g} rad/s"
+                       + (f", past the runs' fastest demand of {peak_speed:.3g} rad/s)" if peak_speed else ")"))
     if name == "f_n_hz" and value > 0.9 * RANGES[name][1]:
         return False, "only a lower bound (the servo is far faster than the motion)"
     return True, ""
