@@ -1027,6 +1027,18 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     assert fmt_params({"mode": mode}) == "mode: torsional, driven by Theta''"
     txt = fmt_params({"delay": dict(value=3.3e-19, uncertainty=3.7e-13, unit="ms", identifiable=True, note="")})
     assert "0000" not in txt and "e-" not in txt
+    # a value the form fixes is said to be fixed, not "uncertain"; a wide bootstrap is said to be uncertain
+    from peel_ros.core.gap.fit import FIXED_BY_FORM, _grid_parameters
+    fixed = dict(value=0.4, uncertainty=None, unit="1", identifiable=False, note=FIXED_BY_FORM)
+    wide = dict(value=2.154, uncertainty=1.41, unit="mN per tile", identifiable=False,
+                note="bootstrap SD exceeds half the value")
+    assert fmt_params({"damping_ratio": fixed}) == "damping ratio 0.400 (fixed by the chosen form, not fitted)"
+    assert fmt_params({"adhesion": wide}) == "adhesion 2.2 ± 1.4 mN per tile (uncertain: bootstrap SD exceeds half the value)"
+    # a compliance the grid left at the paper's model has no damping ratio or lever to report, only that
+    unfitted = _grid_parameters("plate_compliance", 0.0, [0.0, 0.0], "sway")
+    assert set(unfitted) == {"f_n", "mode"} and unfitted["f_n"]["value"] is None
+    fitted = _grid_parameters("plate_compliance", 0.25, [0.24, 0.26], "compliance")
+    assert fitted["damping_ratio"]["note"] == FIXED_BY_FORM and fitted["f_n"]["value"] > 0
 
 
 def test_parameter_check_note_says_the_stiffness_factor_and_what_to_do():

@@ -1067,6 +1067,7 @@ def _servo_raw(m: "SV.ServoModel"):
     return dict(form=m.form, delay_s=float(m.delay_s), joints=[list(p) if p is not None else None for p in m.joints])
 
 
+FIXED_BY_FORM = "fixed by the chosen form, not fitted"   # a parameter the family's forms fix, one value each
 GRID_UNITS = {"adhesion": ("adhesion", 1e3, "mN per tile"), "air_drag": ("drag", 1.0, "N s/m per tile"),
               "viscous_friction": ("viscous", 1.0, "N s/m per tile")}
 
@@ -1122,13 +1123,14 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         z = E.form_damping(cfg, form or "compliance") if cfg is not None else None
         out = {"f_n": dict(value=f, uncertainty=unc, unit="Hz", identifiable=f is not None, fitted_value=f,
                            note="" if f is not None else "no compliance fitted")}
-        if form in E.SWAY_FORMS:
+        if form in E.SWAY_FORMS and f is not None:   # an unfitted mode has no lever or damping to report
             lev = E.sway_lever_mm(cfg, form) if cfg is not None else None
             out["lever"] = dict(value=lev, uncertainty=None, unit="mm", identifiable=False, fitted_value=lev,
                                 note="fixed by the form: below the resonance the runs see h / f_n^2, so another "
                                      "lever reads as another f_n")
-        out["damping_ratio"] = dict(value=z, uncertainty=None, unit="1", identifiable=False, fitted_value=z,
-                                    note="fixed by the form (chosen among the forms, not fitted continuously)")
+        if f is not None:
+            out["damping_ratio"] = dict(value=z, uncertainty=None, unit="1", identifiable=False, fitted_value=z,
+                                        note=FIXED_BY_FORM)
         out["mode"] = dict(value=None, uncertainty=None, unit="", identifiable=True, fitted_value=None,
                            note="bending, driven by the linear acceleration (X)" if form == "bending" else
                            "lateral sway of the bar (Y), driven by the angular acceleration" if form in E.SWAY_FORMS else
@@ -1152,7 +1154,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     if form in ("adhesion_range", "adhesion_load") and cfg is not None:
         rng = cfg.adhesion_range_mm if form == "adhesion_range" else cfg.adhesion_load_range_mm
         out["range"] = dict(value=rng, uncertainty=None, unit="mm", identifiable=False, fitted_value=rng,
-                            note="fixed by the form (the forms are chosen among, not fitted continuously)")
+                            note=FIXED_BY_FORM)
     if form == "film" and cfg is not None:
         out["range"] = dict(value=cfg.film_range_mm, uncertainty=None, unit="mm", identifiable=False,
                             fitted_value=cfg.film_range_mm, note="fixed by the form")
@@ -1321,10 +1323,11 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         od_st = (stage_out or {}).get("object_dynamics") or {}
         verb = ("is named, the object stage's gap attributed to it, not removed by it (the shaken plate is "
                 f"simulated only below {cfg.plate_residual_cutoff_hz:.0f} Hz)"
-                if od_st.get("attributed_to") else "explain(s) the gap")
+                if od_st.get("attributed_to") else ("explain" if " + " in eff else "explains") + " the gap")
         head = (f"{eff} {verb}: held-out worst-stage RMS z {G0:.2f} -> "
                 f"{g_after if g_after is not None else G[effect]:.2f}, "
                 f"end to end omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
         if ties:
-            head += f"; {', '.join(ties)} explain(s) it equally well (within 1 bootstrap SE)"
+            head += (f"; {', '.join(ties)} {'explain' if len(ties) > 1 else 'explains'} it equally well "
+                     "(within 1 bootstrap SE)")
     return "; ".join([head] + parts)

@@ -69,10 +69,10 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     ax.set_xlabel("run (omega_p/omega_n, A_p)")
     if ax.get_yscale() != "log":
         ax.set_ylabel("RMS z (paper's model)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))   # beside the bars, never over one
     ax.set_title("Gap per stage per run")
     fig.tight_layout()
-    fig.savefig(d / "gap_per_stage.png", dpi=90)
+    fig.savefig(d / "gap_per_stage.png", dpi=90, bbox_inches="tight")
     plt.close(fig)
     out.append(("gap_per_stage.png", "Gap per stage and run (RMS z against the simulator's scatter + floors)"))
     # 2. omega_B vs ratio: real, sim, sim + effect; one series per A_p
@@ -144,9 +144,11 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     for a in axs:
         a.set_xlabel("plate phase psi (deg; X = B_p sin psi)")
         a.axhline(0, color="grey", lw=0.5)
-    axs[0].legend(fontsize=6, ncol=2)
     fig.tight_layout()
-    fig.savefig(d / "phase_residuals.png", dpi=90)
+    # one legend beside both panels (the same runs in each), never over a curve
+    fig.legend(*axs[0].get_legend_handles_labels(), loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7,
+               title="omega_p/omega_n", title_fontsize=7)
+    fig.savefig(d / "phase_residuals.png", dpi=90, bbox_inches="tight")
     plt.close(fig)
     out.append(("phase_residuals.png", "Phase-averaged residuals over the plate cycle"))
     # 4. candidates
@@ -234,7 +236,9 @@ def fmt_params(params: dict) -> str:
             continue
         txt = fmt_value(p.get("value"), p.get("uncertainty"), p.get("unit", ""))
         if not p.get("identifiable", True) and p.get("note") and p.get("value") is not None:
-            txt = f"{txt} (uncertain: {p['note']})"
+            # a value the form fixes, or the paper's zero, is not an uncertain fit: its note says which
+            fixed = p["note"].startswith(("fixed by", "zero"))
+            txt = f"{txt} ({'' if fixed else 'uncertain: '}{p['note']})"
         if "_joint" in k or k.startswith("joint"):
             base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
             label = {"tau": "tau", "t_z": "T_z", "net_lead": "net lead", "f_n": "f_n", "v_max": "v_max",
@@ -357,7 +361,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
 td,th{{padding:3px 8px;border-bottom:1px solid #ddd;text-align:left;vertical-align:top;font-size:14px}}
 th{{background:#f3f3f3}} .v{{font-size:20px}}</style>
 </head><body><h1>Sim-to-real gap diagnosis</h1>
-<p class="v"><b>Verdict: {e(names)}</b></p><p>{e(v['summary'])}</p>{e2e_txt}
+<p class="v"><b>Verdict: {e(names)}</b></p><p>{e(v['summary'].replace(' -> ', ' → '))}</p>{e2e_txt}
 <h2>Per stage (held-out, leave-one-run-out)</h2>
 <table><tr><th>stage</th><th>verdict</th><th>fitted form</th><th>parameters (fit on all runs ± bootstrap SD)</th>
 <th>gap, RMS z (before → after)</th><th>shrinkage in the stage's units (RMS over runs, before → after)</th></tr>{srows}</table>
