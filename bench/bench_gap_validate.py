@@ -179,6 +179,9 @@ def main() -> int:
                     help="comma list of case kinds to draw from (repeats weight a kind): single,two,none,outside")
     ap.add_argument("--pool", default=None,
                     help="with --score: comma list of splits diagnosed by the same code, also scored as one set")
+    ap.add_argument("--reports", default=None,
+                    help="also write each diagnosed case's full report (report.json, report.html, plots) to "
+                         "DIR/case_NNN, to look at")
     ap.add_argument("--cached-only", action="store_true",
                     help="with --cache: only the cases whose simulations are already cached (a re-score)")
     ap.add_argument("--without-servo-forms", default=None,
@@ -231,6 +234,9 @@ def main() -> int:
                     rec.update(without_servo_forms=list(without))
                 with open(out, "a") as fh:
                     fh.write(json.dumps(rec, default=float) + "\n")
+                if a.reports:
+                    from peel_ros.core.gap.report import write_report
+                    write_report(res_c["report"], Path(a.reports) / f"case_{res_c['index']:03d}")
 
             run_validation(1, a.seed, obj, arm, cfg, n_runs=a.runs, workers=a.workers, progress=False,
                            log=lambda s: print(s, flush=True), split=a.split, first_case=ci, on_case=keep,
