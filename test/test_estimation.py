@@ -170,6 +170,24 @@ def test_cli_estimate_then_simulator_object(tmp_path, bend_noisy, comp_noisy, ca
     for f in ("bending.png", "compression.png", "report.html", "estimate.json"):
         assert (out / f).stat().st_size > 500
     assert (out / "bending.png").read_bytes()[:4] == b"\x89PNG"
+    page = (out / "report.html").read_text()
+    # for people: named quantities with units, no Python reprs (no e-notation, no bracketed lists)
+    assert "k_b, bending stiffness" in page and "N mm/deg" in page and "intervals at 95%" in page
+    assert "e-0" not in page and "[" not in page
+
+
+def test_estimate_report_rows_round_to_the_interval_and_write_powers_of_ten():
+    from peel_ros.cli.estimate import report_rows
+    j = dict(k_b_nmm_per_deg=0.0027199373, k_b_nmm_per_deg_ci=[0.0027104883, 0.0027293863], confidence=0.95,
+             c_b_nmm_s_per_deg=4.19776e-06, c_b_nmm_s_per_deg_ci=[4.03864e-06, 4.35687e-06], n_samples=401,
+             residual_n=0.0259826, thickness_mm=2.5, method="least_squares")
+    rows = {q: (v, i) for q, v, i in report_rows(j)}
+    # half-width 9.4e-6: two significant figures of it -> 7 decimals
+    assert rows["k_b, bending stiffness"] == ("0.0027199 N mm/deg", "0.0027105 to 0.0027294 N mm/deg")
+    assert rows["c_b, bending damping"] == ("4.20 × 10⁻⁶ N mm s/deg", "4.04 × 10⁻⁶ to 4.36 × 10⁻⁶ N mm s/deg")
+    assert rows["samples"] == ("401", "") and rows["thickness"] == ("2.5 mm", "")
+    assert rows["fit residual (RMS)"] == ("25.98 mN", "")        # stored in N, shown in mN
+    assert "confidence" not in rows and "least_squares" not in " ".join(rows)
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):

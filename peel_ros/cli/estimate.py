@@ -125,8 +125,82 @@ def run(args) -> int:
     return 0
 
 
+METHODS = {"output_error": "output-error fit", "least_squares": "least squares"}
+# an estimate's quantity for people: (label, unit, display units per stored unit); the stored key says its unit
+ROW_LABELS = {
+    "k_b_nmm_per_deg": ("k_b, bending stiffness", "N mm/deg", 1.0),
+    "c_b_nmm_s_per_deg": ("c_b, bending damping", "N mm s/deg", 1.0),
+    "natural_frequency_hz": ("natural frequency of the bending oscillation", "Hz", 1.0),
+    "damping_ratio": ("damping ratio", "", 1.0),
+    "residual_deg": ("fit residual (RMS)", "deg", 1.0),
+    "least_squares_k_b_nmm_per_deg": ("k_b by plain least squares (for comparison)", "N mm/deg", 1.0),
+    "least_squares_c_b_nmm_s_per_deg": ("c_b by plain least squares (for comparison)", "N mm s/deg", 1.0),
+    "k_s_n_per_mm": ("k_s, compression stiffness", "N/mm", 1.0),
+    "c_s_n_s_per_mm": ("c_s, compression damping", "N s/mm", 1.0),
+    "k_c_n_per_mm": ("k_c, contact stiffness (eq. 9)", "N/mm", 1.0),
+    "c_c_n_s_per_mm": ("c_c, contact damping (eq. 9)", "N s/mm", 1.0),
+    "conversion_d_over_l_squared": ("(d/l)^2, compression to contact (eq. 9)", "", 1.0),
+    "residual_n": ("fit residual (RMS)", "mN", 1e3),
+    "time_constant_ms": ("time constant c_s / k_s", "ms", 1.0),
+    "n_samples": ("samples", "", 1.0),
+    "n_eff": ("effective independent samples", "", 1.0),
+    "mass_g": ("specimen mass", "g", 1.0),
+    "link_mm": ("link length", "mm", 1.0),
+    "thickness_mm": ("thickness", "mm", 1.0),
+    "plate_mass_g": ("plate mass", "g", 1.0),
+}
+
+
+def _num(v: float, digits: int | None = None) -> str:
+    """A number for people: fixed point with ``digits`` decimals (or 4 significant figures), a power of ten written
+    out (4.20 × 10⁻⁶) where fixed point would need more than five leading zeros; never a Python repr."""
+    if v == 0 or not math.isfinite(v):
+        return "0" if v == 0 else str(v)
+    ex = int(math.floor(math.log10(abs(v))))
+    if ex < -5 or ex >= 6:
+        sig = 3 if digits is None else max(1, min(6, digits + ex + 1))
+        return f"{v / 10 ** ex:.{sig - 1}f} × 10{str(ex).translate(_SUPERSCRIPT)}"
+    if digits is None:   # no interval: four significant figures, no trailing zeros
+        t = f"{v:.{max(0, 3 - ex)}f}"
+        return t.rstrip("0").rstrip(".") if "." in t else t
+    return f"{v:.{max(0, digits)}f}"
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _with_interval(x: float, lo: float, hi: float, unit: str) -> tuple[str, str]:
+    """('0.0027199 N mm/deg', '0.0027105 to 0.0027294 N mm/deg'): the value and its interval rounded to two
+    significant figures of the interval's half-width."""
+    u = f" {unit}" if unit else ""
+    h = abs(hi - lo) / 2
+    d = (1 - int(math.floor(math.log10(h)))) if h > 0 else None
+    return f"{_num(x, d)}{u}", f"{_num(lo, d)} to {_num(hi, d)}{u}"
+
+
+def report_rows(j: dict) -> list[tuple[str, str, str]]:
+    """(quantity, value with unit, interval) of one test's estimate: the value rounded to its interval (two
+    significant figures of the interval's half-width), integers as integers."""
+    rows = []
+    for k, v in j.items():
+        if k.endswith("_ci") or k == "confidence" or isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        label, unit, sc = ROW_LABELS.get(k, (k, "", 1.0))
+        u = f" {unit}" if unit else ""
+        ci = j.get(f"{k}_ci")
+        x = float(v) * sc
+        if ci is not None:
+            rows.append((label, *_with_interval(x, float(ci[0]) * sc, float(ci[1]) * sc, unit)))
+        elif isinstance(v, int) or (k.startswith("n_") and float(v).is_integer()):
+            rows.append((label, f"{int(v)}{u}", ""))
+        else:
+            rows.append((label, f"{_num(x)}{u}", ""))
+    return rows
+
+
 def _fmt(v, ci, unit):
-    return f"{v:.4g} {unit}  [{ci[0]:.4g}, {ci[1]:.4g}]"
+    val, interval = _with_interval(v, ci[0], ci[1], unit)
+    return f"{val}  ({interval})"
 
 
 def _print_human(bend, comp, files) -> None:
@@ -161,8 +235,8 @@ def _plot_bending(res, path: Path) -> None:
     ax.plot(res.t, [math.degrees(v) for v in res.phi1], "-", color="C0", lw=0.8, alpha=0.6, label="$\\phi_1$")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [deg]")
-    ax.set_title(f"bending: k_b={res.k_b_nmm_per_deg:.3g} N mm/deg, c_b={res.c_b_nmm_s_per_deg:.3g} N mm/(deg/s)",
-                 fontsize=9)
+    ax.set_title(f"bending: k_b = {_num(res.k_b_nmm_per_deg)} N mm/deg, c_b = {_num(res.c_b_nmm_s_per_deg)} "
+                 "N mm s/deg", fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -186,7 +260,8 @@ def _plot_compression(res, path: Path) -> None:
     a2.set_ylabel("force [N]")
     a2.legend(fontsize=8)
     a2.grid(alpha=0.3)
-    a1.set_title(f"compression: k_s={res.k_s_si * 1e-3:.3g} N/mm, c_s={res.c_s_si * 1e-3:.3g} N/(mm/s)", fontsize=9)
+    a1.set_title(f"compression: k_s = {_num(res.k_s_si * 1e-3)} N/mm, c_s = {_num(res.c_s_si * 1e-3)} N s/mm",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -215,26 +290,22 @@ def write_outputs(out: Path, bend, comp, obj, summary: dict) -> dict:
     files["object_yaml"] = str(ypath)
     files["report"] = str(out / "report.html")
     files["json"] = str(out / "estimate.json")
-    rows = []
+    tables = []
     for test in ("bending", "compression"):
         j = summary.get(test)
-        if not j:
-            continue
-        for k, v in j.items():
-            if isinstance(v, float):
-                ci = j.get(f"{k}_ci")
-                rows.append(f"<tr><td>{test}</td><td>{html.escape(k)}</td><td>{v:.5g}</td>"
-                            f"<td>{'' if ci is None else f'[{ci[0]:.5g}, {ci[1]:.5g}]'}</td></tr>")
-    imgs = "".join(f'<h2>{t}</h2><img src="{t}.png" alt="{t} measured vs reconstructed">'
-                   for t in ("bending", "compression") if t in summary)
+        if j:
+            tables.append(f"<h2>{test}</h2><p>{html.escape(str(j.get('source', '')))} ({html.escape(METHODS.get(j.get('method'), str(j.get('method', ''))))}); "
+                          f"intervals at {j.get('confidence', 0.95):.0%}</p>"
+                          "<table><tr><th>quantity</th><th>value</th><th>interval</th></tr>"
+                          + "".join(f"<tr><td>{html.escape(q)}</td><td>{html.escape(v)}</td><td>{html.escape(i)}</td></tr>"
+                                    for q, v, i in report_rows(j)) + "</table>"
+                          f'<img src="{test}.png" alt="{test}: measured vs reconstructed">')
     page = (f"<!doctype html><html><head><meta charset='utf-8'><title>peel estimate: {html.escape(obj.name)}</title>"
-            "<style>body{font-family:sans-serif;max-width:50em;margin:auto}td,th{padding:2px 8px;text-align:left}"
-            "</style></head><body>"
+            "<style>body{font-family:sans-serif;max-width:50em;margin:auto}td,th{padding:2px 8px;text-align:left;"
+            "border-bottom:1px solid #ddd}th{background:#f3f3f3}table{border-collapse:collapse}</style></head><body>"
             f"<h1>Estimated parameters: {html.escape(obj.name)}</h1>"
-            "<table><tr><th>test</th><th>quantity</th><th>value</th><th>interval</th></tr>"
-            + "".join(rows) + "</table>"
             f"<p>Simulator object: <code>object.yaml</code> (<code>peel simulate --object {html.escape(str(ypath))}"
-            f"</code>).</p>{imgs}</body></html>")
+            f"</code>).</p>" + "".join(tables) + "</body></html>")
     (out / "report.html").write_text(page, encoding="utf-8")
     (out / "estimate.json").write_text(json.dumps({k: v for k, v in summary.items() if k != "files"}, indent=2,
                                                   default=float), encoding="utf-8")

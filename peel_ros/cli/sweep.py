@@ -143,7 +143,7 @@ def report_summary(meta: dict, sim) -> dict:
         "seeds per point": str(meta["seeds"]),
         "simulated time per run [s]": f"{meta['duration_s']:g}"
                                       + (" (a run stops at its first failure)" if meta["stop_on_failure"] else ""),
-        "integration step [s]": f"{meta['dt_s']:g}",
+        "integration step [µs]": f"{meta['dt_s'] * 1e6:g}",
         "pre-failure window": meta["window"]["rule"],
         "peak (bootstrap over seeds)": peaks,
         "runs": f"{meta['runs']} ({meta['sim_seconds']:.0f} s simulated in {meta['wall_s']:.0f} s wall)",
