@@ -308,3 +308,16 @@ def test_a_real_throw_agrees_only_with_a_model_that_throws():
     assert np.max(np.abs(object_z(real, _model(), cfg, 2))) > 50.0
     # the model throwing the object off while the real one stays is a gap too
     assert np.max(np.abs(object_z(_stats(), dict(_model(drift_mm=200.0), thrown=1.0), cfg, 2))) > 2 * cfg.run_significant_z
+    # "omit": the agreeing throw carries no statistics, so the stage's mean is over the other runs alone
+    from dataclasses import replace
+
+    from peel_ros.core.gap.fit import _stage_ms
+    omit = replace(cfg, thrown_runs="omit")
+    assert object_z(real, throws, omit, 2).size == 0
+    assert np.max(np.abs(object_z(real, _model(), omit, 2))) > 50.0   # a throw the model never makes still counts
+    off = object_z(_stats(omega_deg_s=130.0), _model(), cfg, 2)      # one run off the model
+    agree = _stage_ms([{"object_dynamics": off}, {"object_dynamics": object_z(real, throws, cfg, 2)}])
+    left = _stage_ms([{"object_dynamics": off}, {"object_dynamics": object_z(real, throws, omit, 2)}])
+    assert left["object_dynamics"] == pytest.approx(2 * agree["object_dynamics"]) and agree["object_dynamics"] > 0
+    with pytest.raises(ValueError, match="thrown_runs"):
+        replace(cfg, thrown_runs="ignore")

@@ -32,6 +32,9 @@ class GapConfig:
     floor_structural_factor: float = 1.0
     structural_contact: str = "corners"
     thrown_off_mm: float = 40.0          # the object left the 100 mm plate: its centre walked this far
+    # a real throw where the model throws or fails too: "agree" (the run's object z is 0) or "omit" (the run is
+    # left out of the object stage's mean: no evidence either way)
+    thrown_runs: str = "agree"
     # --- decisions -------------------------------------------------------------------------------------------
     significant_gap: float = 2.0         # overall RMS z above this = a gap (z ~ N(0,1) under the null)
     run_significant_z: float = 3.0       # a run/stage "stands clear" of the scatter when its RMS z exceeds this
@@ -94,6 +97,8 @@ class GapConfig:
         check_positive(self, "floor_omega_frac", "floor_drift_frac", "floor_cyc_frac", "floor_structural_factor",
                        "drive_plate_residual_above", "floor_plate_residual_factor", allow_zero=True)
         check_positive(self, "thrown_off_mm")
+        check(self.thrown_runs in ("agree", "omit"), "GapConfig.thrown_runs",
+              f"must be agree or omit, got {self.thrown_runs!r}")
         check(self.structural_contact in ("node", "corners", "lowest_point"), "GapConfig.structural_contact",
               f"must be node, corners or lowest_point, got {self.structural_contact!r}")
         check(self.settle_s + 0.3 <= self.sim_duration_s, "GapConfig.settle_s",

@@ -147,10 +147,11 @@ def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
     difference between two admissible discretisations of the paper's model at this run, see
     structural_sd). A run whose object left the plate in reality (drift > thrown_off_mm) agrees with a model
     that throws it off, or fails the paper's criterion, in some of its seeds: nothing after the throw is
-    comparable, so its z is 0."""
+    comparable, so its z is 0 (cfg.thrown_runs "agree"), or it has none (empty: "omit", the run is left out of
+    the stage's mean)."""
     k = 1.0 + 1.0 / max(nseeds, 1)
     if real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0):
-        return np.zeros(len(S.OBJ_STATS))
+        return np.zeros(0 if cfg.thrown_runs == "omit" else len(S.OBJ_STATS))
     st = real.get("struct") or {}
     z = []
     for s in S.OBJ_STATS:
