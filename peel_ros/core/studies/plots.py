@@ -79,7 +79,11 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
     ax.plot([2.4], [PAPER_POINTS["exp_2.4"]], "kP", label="paper exp (Fig. 10): 370 deg/s at 2.4")
     ax.axvline(PAPER_POINTS["peak_ratio"], color="k", ls=":", lw=1, label="paper: peak at 2.8 (sim and exp)")
     ax.set_ylabel("pre-failure omega_B [deg/s]")
-    ax.set_ylim(bottom=0)
+    ax.set_ylim(0, 1.06 * max(ax.get_ylim()[1], PAPER_POINTS["exp_2.4"]))   # no marker cut at the top
+    # every swept ratio on the axis, with a value or not, and the paper's marks (2.4 and its peak at 2.8)
+    xs = [p["ratio"] for p in points] + [2.4, PAPER_POINTS["peak_ratio"]]
+    pad = 0.04 * (max(xs) - min(xs))
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
     win = f"[{window:g} s, first failure or end]" if window is not None else "before the first failure"
     ax.set_title(f"Fig. 11: omega_B (mean per-cycle rate over {win}) vs plate frequency\n"
                  "markers: phase before failure (square sliding, triangle walking, circle running); "
