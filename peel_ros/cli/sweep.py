@@ -134,7 +134,9 @@ def report_summary(meta: dict, sim) -> dict:
     import math as _m
 
     variants = ", ".join(f"{n} (omega_n {w / _m.pi:.3g} pi rad/s)" for n, w in meta["variants"])
-    peaks = "; ".join(_peak_text(pk) for pk in meta["peaks"]) or "not located (fewer than 3 ratios with a value)"
+    peaks = "; ".join(_peak_text(pk) for pk in meta["peaks"]) or (
+        "not located: one seed per point has no spread to resample (--seeds 2 or more)" if meta["seeds"] < 2 else
+        "not located (fewer than 3 ratios where most seeds, and at least 2, have a value)")
     return {
         "object (omega_n used for the ratio)": variants,
         "A_p [deg]": ", ".join(f"{a:g}" for a in meta["amplitudes_deg"]),

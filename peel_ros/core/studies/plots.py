@@ -39,7 +39,7 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
         sd = np.array([_nan(p.get("omega_b_pre_std")) for p in pts])
         lo = np.array([_nan(p.get("omega_b_pre_min")) for p in pts])
         hi = np.array([_nan(p.get("omega_b_pre_max")) for p in pts])
-        major = np.array([counts_for_peak(p) for p in pts])
+        major = np.array([counts_for_peak(p, min_seeds=1) for p in pts])
         mm_major = np.where(major, m, np.nan)
         line, = ax.plot(r, mm_major, "-", label=f"{variant}, A_p = {a:g} deg: seed mean, band +- sd, bar min..max")
         c = line.get_color()
@@ -121,7 +121,7 @@ def fig12(points: list[dict], path: Path) -> Path | None:
     Z = np.full((len(amps), len(ratios)), np.nan)
     for p in points:
         v = p.get("omega_b_pre_mean", p["omega_b_mean"])
-        if v is not None and ("omega_b_pre_seeds" not in p or counts_for_peak(p)):
+        if v is not None and ("omega_b_pre_seeds" not in p or counts_for_peak(p, min_seeds=1)):
             Z[amps.index(p["amplitude_deg"]), ratios.index(p["ratio"])] = v
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     if np.isfinite(Z).sum() >= 4:
@@ -135,15 +135,15 @@ def fig12(points: list[dict], path: Path) -> Path | None:
     for i, a in enumerate(amps):
         if np.isfinite(Z[i]).any():
             j = int(np.nanargmax(Z[i]))
-            ax.plot(ratios[j], a, "r*", ms=10)
+            ax.plot(ratios[j], a, "r*", ms=10, clip_on=False)   # drawn whole on the grid's edge
     fails = [(p["ratio"], p["amplitude_deg"]) for p in points if p["failure_rate"] > 0.5]
-    if fails:
-        ax.plot(*zip(*fails), "wx", ms=5, label="failure in > 50% of seeds")
-        ax.legend(fontsize=7, loc="upper right")
+    if fails:   # said in the title: a legend box would cover the grid's top row
+        ax.plot(*zip(*fails), "x", color="w", mec="k", mew=0.4, ms=6, clip_on=False)
     ax.set_xlabel("omega_p / omega_n")
     ax.set_ylabel("A_p [deg]")
-    ax.set_title("Fig. 12: pre-failure omega_B over A_p and omega_p/omega_n\nred star: max per A_p; blank: half "
-                 "of the seeds or fewer last 3 cycles", fontsize=8)
+    ax.set_title("Fig. 12: pre-failure omega_B over A_p and omega_p/omega_n\nred star: max per A_p; "
+                 + ("x: failure in > 50 % of seeds; " if fails else "")
+                 + "blank: half of the seeds or fewer last 3 cycles", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -161,7 +161,7 @@ def fig13(points: list[dict], path: Path) -> Path:
             apts = sorted(apts, key=lambda p: p["angular_acceleration_rad_s2"])
             x = [p["angular_acceleration_rad_s2"] for p in apts]
             y = [_nan(p.get("omega_b_pre_mean", p["omega_b_mean"])) for p in apts]
-            major = [counts_for_peak(p) if "omega_b_pre_seeds" in p else True for p in apts]
+            major = [counts_for_peak(p, min_seeds=1) if "omega_b_pre_seeds" in p else True for p in apts]
             line, = ax.plot(x, [yy if ok else np.nan for yy, ok in zip(y, major)], "-", lw=0.8, label=f"{a[0]:g}")
             for p, xx, yy, ok in zip(apts, x, y, major):
                 c = line.get_color() if ok else "0.55"
