@@ -1260,7 +1260,7 @@ def test_every_field_that_can_change_a_simulation_changes_the_cache_key():
     for f in fields(GapConfig):
         v = getattr(cfg, f.name)
         nv = (v + 1 if isinstance(v, int) else v * 1.01 if isinstance(v, float) else tuple(x * 1.01 for x in v)
-              if isinstance(v, tuple) else "node" if v != "node" else "corners")
+              if isinstance(v, tuple) else {"node": "corners", "agree": "omit"}.get(v, "node"))   # a valid other choice
         changed = sim_cache_key(replace(cfg, **{f.name: nv}), obj) != k0
         assert changed == (f.name not in DECISION_FIELDS), f.name
     assert sim_cache_key(cfg, replace(obj, mass_g=obj.mass_g * 1.01)) != k0
