@@ -216,7 +216,6 @@ def test_fuzzed_trajectories_are_refused_and_the_last_command_held(arm_sim):
     s.pub.publish(traj_msg(0.0, [0.3], target[None, :]))
     # reached, then held; waited for by position: a fixed 0.6 s of this process's view of sim time once ended with
     # joint 4 half-way (a full-suite run), the good trajectory's start seen later than the test expected
-    s.spin_sim(0.6)
     s.h.spin_until(lambda: abs(s.js[-1][1].position[3] - 0.2) < 1e-4, 10.0, "joint 4 at the good trajectory's 0.2 rad")
     s.spin_sim(0.2)
     assert abs(s.js[-1][1].position[3] - 0.2) < 1e-4

@@ -1158,7 +1158,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
                             note=FIXED_BY_FORM)
     if form == "film" and cfg is not None:
         out["range"] = dict(value=cfg.film_range_mm, uncertainty=None, unit="mm", identifiable=False,
-                            fitted_value=cfg.film_range_mm, note="fixed by the form")
+                            fitted_value=cfg.film_range_mm, note=FIXED_BY_FORM)
     return out
 
 
@@ -1320,11 +1320,12 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
                 f"{red[best]:.0%} of the held-out excess and leaves RMS z {G[best]:.2f} (needs >= "
                 f"{cfg.min_reduction:.0%} and <= {cfg.max_after_factor * cfg.significant_gap:.1f})")
     else:
-        eff = " + ".join(overall["effects"]) if overall and overall["effects"] else effect
+        names = overall["effects"] if overall and overall["effects"] else [effect]
+        eff = " + ".join(names)
         od_st = (stage_out or {}).get("object_dynamics") or {}
         verb = ("is named, the object stage's gap attributed to it, not removed by it (the shaken plate is "
                 f"simulated only below {cfg.plate_residual_cutoff_hz:.0f} Hz)"
-                if od_st.get("attributed_to") else ("explain" if " + " in eff else "explains") + " the gap")
+                if od_st.get("attributed_to") else ("explain" if len(names) > 1 else "explains") + " the gap")
         head = (f"{eff} {verb}: held-out worst-stage RMS z {G0:.2f} -> "
                 f"{g_after if g_after is not None else G[effect]:.2f}, "
                 f"end to end omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")

@@ -39,7 +39,7 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
         sd = np.array([_nan(p.get("omega_b_pre_std")) for p in pts])
         lo = np.array([_nan(p.get("omega_b_pre_min")) for p in pts])
         hi = np.array([_nan(p.get("omega_b_pre_max")) for p in pts])
-        major = np.array([counts_for_peak(p, min_seeds=1) for p in pts])
+        major = np.array([_lasts(p) for p in pts])
         mm_major = np.where(major, m, np.nan)
         line, = ax.plot(r, mm_major, "-", label=f"{variant}, A_p = {a:g} deg: seed mean, band +- sd, bar min..max")
         c = line.get_color()
@@ -105,6 +105,12 @@ def fig11(points: list[dict], path: Path, peaks: list[dict] | None = None) -> Pa
     return path
 
 
+def _lasts(p: dict) -> bool:
+    """Whether a grid point is drawn as a value: most of its seeds have a pre-failure window (one seed is enough;
+    the peak search, which resamples seeds, needs two)."""
+    return counts_for_peak(p, min_seeds=1)
+
+
 def _nan(v):
     return np.nan if v is None else float(v)
 
@@ -121,7 +127,7 @@ def fig12(points: list[dict], path: Path) -> Path | None:
     Z = np.full((len(amps), len(ratios)), np.nan)
     for p in points:
         v = p.get("omega_b_pre_mean", p["omega_b_mean"])
-        if v is not None and ("omega_b_pre_seeds" not in p or counts_for_peak(p, min_seeds=1)):
+        if v is not None and ("omega_b_pre_seeds" not in p or _lasts(p)):
             Z[amps.index(p["amplitude_deg"]), ratios.index(p["ratio"])] = v
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     if np.isfinite(Z).sum() >= 4:
@@ -161,7 +167,7 @@ def fig13(points: list[dict], path: Path) -> Path:
             apts = sorted(apts, key=lambda p: p["angular_acceleration_rad_s2"])
             x = [p["angular_acceleration_rad_s2"] for p in apts]
             y = [_nan(p.get("omega_b_pre_mean", p["omega_b_mean"])) for p in apts]
-            major = [counts_for_peak(p, min_seeds=1) if "omega_b_pre_seeds" in p else True for p in apts]
+            major = [_lasts(p) if "omega_b_pre_seeds" in p else True for p in apts]
             line, = ax.plot(x, [yy if ok else np.nan for yy, ok in zip(y, major)], "-", lw=0.8, label=f"{a[0]:g}")
             for p, xx, yy, ok in zip(apts, x, y, major):
                 c = line.get_color() if ok else "0.55"
