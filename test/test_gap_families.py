@@ -1005,6 +1005,62 @@ def test_a_weak_object_gap_beside_a_named_servo_is_not_flagged_by_an_improvement
     assert v["actuation"]["effect"] == "actuator_lag" and v["object_dynamics"]["effect"] == "adhesion"
 
 
+def _camera_beside_an_unexplained_rest(cyc_before, cyc_after, rest=5.0, cfg=CFG):
+    """Stage verdicts without ground truth: every run's object statistics carry z ``rest`` on omega_B and drift
+    (what no candidate removes) and ``cyc_before`` on the four cycle components, which a camera latency fitted on
+    top brings to ``cyc_after``; an object effect that changes nothing competes. No actuation family."""
+    from peel_ros.core.gap.fit import Candidate, _stage_verdicts
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    R = len(om)
+    _, runs, act_z = _family(np.ones((R, 4), complex), np.full((R, 4), 0.004), om)
+    for r in runs:
+        r.plate_harmonic_accel = 0.1
+
+    def z(c):
+        return [{"actuation": act_z(i, np.ones(4)), "object_dynamics": np.array([rest, -rest] + [c, -c, c, -c]),
+                 "sensing": np.zeros(0)} for i in range(R)]
+    cands = {"none": Candidate("none", "-", z(cyc_before), None, None, [None] * R, []),
+             "camera_latency": Candidate("camera_latency", "sensing", z(cyc_after), None, 0.005, [0.005] * R, [],
+                                         form="delay"),
+             "adhesion": Candidate("adhesion", "object_dynamics", z(cyc_before), None, None, [None] * R, [])}
+    return _stage_verdicts(cands, {}, cfg, None, runs, om)
+
+
+def test_a_camera_latency_is_named_on_the_cycle_statistics_beside_an_unexplained_object_rest():
+    # the camera removes the whole cycle part (z 4 -> 0.5) but omega_B and drift keep z 5: over all six object
+    # statistics it removes 58 % of the excess (< 60 %), so only the cycle statistics can show it
+    v = _camera_beside_an_unexplained_rest(4.0, 0.5)
+    assert v["sensing"]["effect"] == "camera_latency" and v["sensing"]["tested_on"] == "cycle statistics"
+    assert v["sensing"]["gap_before"] == pytest.approx(4.0) and v["sensing"]["gap_after"] == pytest.approx(0.5)
+    assert v["object_dynamics"]["effect"] == "unexplained"
+    assert v["_object_side"]["chosen"] == "camera_latency"
+    # switched off, a camera that leaves the cycle part standing, or a cycle part within the scatter: not named
+    for args, cfg in (((4.0, 0.5), replace(CFG, camera_on_cycle_statistics=False)), ((4.0, 3.5), CFG),
+                      ((1.8, 0.5), CFG)):
+        v = _camera_beside_an_unexplained_rest(*args, cfg=cfg)
+        assert v["sensing"]["effect"] == "none" and "tested_on" not in v["sensing"], (args, cfg)
+    # where the whole object side is explained (the rest within the scatter) the ordinary test names it
+    v = _camera_beside_an_unexplained_rest(4.0, 0.5, rest=0.8)
+    assert v["sensing"]["effect"] == "camera_latency" and "tested_on" not in v["sensing"]
+    assert v["object_dynamics"]["effect"] == "none"
+
+
+def test_the_summary_says_which_stage_stays_unexplained_beside_a_named_one():
+    from peel_ros.core.gap.fit import _summary
+    where = {"object_dynamics": {"onset_ratio": None, "ratio_range": None}, "actuation": {"runs": []}}
+    st = {"actuation": {"effect": "none"}, "sensing": {"effect": "camera_latency", "form": "delay"},
+          "object_dynamics": {"effect": "unexplained"}}
+    u = {"omega_rms_deg_s": 20.0}
+    text = _summary("camera_latency", "camera_latency", [], 2.9, {"camera_latency": 2.1}, {"camera_latency": 0.5},
+                    {}, where, u, u, CFG, st, {"effects": ["camera_latency"]}, 2.1)
+    assert text.startswith("camera_latency explains part of the gap")
+    assert "the object dynamics stage's gap stays unexplained" in text
+    st["object_dynamics"] = {"effect": "none"}
+    text = _summary("camera_latency", "camera_latency", [], 2.9, {"camera_latency": 1.1}, {"camera_latency": 0.9},
+                    {}, where, u, u, CFG, st, {"effects": ["camera_latency"]}, 1.1)
+    assert text.startswith("camera_latency explains the gap") and "stays unexplained" not in text
+
+
 def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zeros():
     from peel_ros.core.gap.report import fmt_params, fmt_value
     assert fmt_value(20.43, 0.8, "ms") == "20.4 ± 0.8 ms"

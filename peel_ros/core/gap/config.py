@@ -80,6 +80,10 @@ class GapConfig:
                                                        # alone (object RMS z <= significant_gap) flag the object stage
     attribute_plate_harmonics: bool = True  # an unexplained object gap with the plate above that limit in at least
                                             # half the runs, and the actuation stage named, is put on the actuation
+    camera_on_cycle_statistics: bool = True  # without ground truth, a camera latency the object side's choice
+                                             # carries is also tested on the cycle statistics alone (the only ones
+                                             # a stamp offset moves): named there though the object stage's rest
+                                             # stays unexplained
     # the parameter check: the paper's model with the sheet's bending stiffness k_b times these factors (omega_n
     # times their square root), scanned like an effect; a named object effect must explain the object statistics
     # better than the best of them. () turns the check off

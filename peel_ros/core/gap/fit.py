@@ -589,6 +589,14 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
             # measured only to the joint states' rate and noise: an object gap below significance that a candidate
             # lowers on the held-out runs is no evidence of an object effect
             t = dict(t, significant=False)
+        if stage == "sensing" and not has_stats and cam_part and cfg.camera_on_cycle_statistics \
+                and t["significant"] and not t["explained"]:
+            # the camera's own part, where the object side's rest is not explained: a stamp offset moves only the
+            # cycle statistics, so it is tested there against the same choice without the camera
+            base = cands["none"] if obj_part is None else pool.get(obj_part)
+            ct = _stage_test(_cycle_z(base.z), _cycle_z(cc.z), "object_dynamics", cfg) if base is not None else None
+            if ct is not None and ct["gap_before"] > cfg.significant_gap and ct["explained"]:
+                t = dict(ct, significant=True, tested_on="cycle statistics")
         sv.update(t)
         best_in = [n for n in cand_names if n in pool]
         if best_in:
@@ -628,6 +636,16 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
         od.update(effect="none", attributed_to="actuation")
     out["_object_side"] = dict(chosen=chosen, cand=cc)
     return out
+
+
+CYCLE_STATS = np.array([i for i, s in enumerate(S.OBJ_STATS) if s.startswith(("cx", "cy"))])
+
+
+def _cycle_z(zs: list) -> list:
+    """Each run's object-stage z restricted to the centre's cycle fundamental (cx, cy), the only object statistics
+    a camera's stamp offset, filter or jitter moves; a run without statistics (omitted throw) stays empty."""
+    return [{"object_dynamics": z["object_dynamics"][CYCLE_STATS] if len(z["object_dynamics"])
+             else z["object_dynamics"]} for z in zs]
 
 
 def _obj_form(name: str) -> str:
@@ -1248,6 +1266,7 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                 st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(real, nom, omegas),
                                                       after=_timing_ms(real, aft, omegas) if aft else None))
             st["has_ground_truth"] = truth
+            st["tested_on"] = v.get("tested_on") or ("sensing statistics" if truth else "object statistics")
         out[stage] = st
     return out
 
@@ -1323,13 +1342,18 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         names = overall["effects"] if overall and overall["effects"] else [effect]
         eff = " + ".join(names)
         od_st = (stage_out or {}).get("object_dynamics") or {}
+        left = [st.replace("_", " ") for st in ("actuation", "object_dynamics", "sensing")
+                if ((stage_out or {}).get(st) or {}).get("effect") == "unexplained"]
         verb = ("is named, the object stage's gap attributed to it, not removed by it (the shaken plate is "
                 f"simulated only below {cfg.plate_residual_cutoff_hz:.0f} Hz)"
-                if od_st.get("attributed_to") else ("explain" if len(names) > 1 else "explains") + " the gap")
+                if od_st.get("attributed_to") else ("explain" if len(names) > 1 else "explains")
+                + (" part of the gap" if left else " the gap"))
         head = (f"{eff} {verb}: held-out worst-stage RMS z {G0:.2f} -> "
                 f"{g_after if g_after is not None else G[effect]:.2f}, "
                 f"end to end omega_B RMS {before['omega_rms_deg_s']:.1f} -> {after['omega_rms_deg_s']:.1f} deg/s")
         if ties:
             head += (f"; {', '.join(ties)} {'explain' if len(ties) > 1 else 'explains'} it equally well "
                      "(within 1 bootstrap SE)")
+        if left:
+            head += f"; the {' and the '.join(left)} stage's gap stays unexplained"
     return "; ".join([head] + parts)

@@ -311,6 +311,9 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
             eff += f"; its gap attributed to the {s['attributed_to']} (the measured plate is not a sinusoid)"
         if s.get("ambiguous_with"):
             eff += "; " + parameter_check_note(s.get("parameter_check"), True)
+        if s.get("tested_on") == "cycle statistics":
+            eff += ("; named on the cycle statistics alone (the centre's x, y fundamentals, the only ones a camera "
+                    "moves)")
         if s.get("form_residual"):
             eff += (f"; form residual: {fmt_share(s['reduction'])} of the excess removed, the rest lies outside "
                     f"the linear servo family")

@@ -415,7 +415,7 @@ DECISION_FIELDS = frozenset({
     "floor_plate_residual_factor", "thrown_off_mm", "thrown_runs",
     "significant_gap", "run_significant_z", "min_heldout_improvement", "min_reduction", "max_after_factor",
     "ambiguity_se", "bootstrap", "snap_amplitude_frac", "snap_phase_deg", "fine_points", "attribute_plate_harmonics",
-    "object_improvement_beside_actuation",
+    "object_improvement_beside_actuation", "camera_on_cycle_statistics",
     # the parameter check's factors: each variant simulation is keyed by its own factor, so that changing them
     # requests new simulations beside the cached ones and changes none of them; the same holds for the sway
     # forms' frequencies and levers (each swaying plate is keyed by its own lateral amplitude and phase)
