@@ -6,7 +6,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ROOT / "peel_ros" / "core"
-PARTS = ("physics", "arm", "studies", "estimation", "vision", "gap", "reality", "recording")
+PARTS = ("physics", "arm", "studies", "estimation", "vision", "gap", "reality", "recording", "report")
 
 
 def _core_modules() -> list[str]:

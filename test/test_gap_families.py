@@ -1062,7 +1062,8 @@ def test_the_summary_says_which_stage_stays_unexplained_beside_a_named_one():
 
 
 def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zeros():
-    from peel_ros.core.gap.report import fmt_params, fmt_value
+    from peel_ros.core.gap.report import fmt_params
+    from peel_ros.core.report.numbers import with_uncertainty as fmt_value
     assert fmt_value(20.43, 0.8, "ms") == "20.4 ± 0.8 ms"
     assert fmt_value(5.951, 0.128, "ms") == "5.95 ± 0.13 ms"
     assert fmt_value(None) == "not identifiable"

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from peel_ros.cli import UserError, emit_json
 from peel_ros.config import ConfigError, dump_yaml, from_dict, load_yaml
+from peel_ros.core.report.numbers import num, sig, with_interval
 
 
 def add_parser(subparsers) -> None:
@@ -151,33 +152,6 @@ ROW_LABELS = {
 }
 
 
-def _num(v: float, digits: int | None = None) -> str:
-    """A number for people: fixed point with ``digits`` decimals (or 4 significant figures), a power of ten written
-    out (4.20 × 10⁻⁶) where fixed point would need more than five leading zeros; never a Python repr."""
-    if v == 0 or not math.isfinite(v):
-        return "0" if v == 0 else str(v)
-    ex = int(math.floor(math.log10(abs(v))))
-    if ex < -5 or ex >= 6:
-        sig = 3 if digits is None else max(1, min(6, digits + ex + 1))
-        return f"{v / 10 ** ex:.{sig - 1}f} × 10{str(ex).translate(_SUPERSCRIPT)}"
-    if digits is None:   # no interval: four significant figures, no trailing zeros
-        t = f"{v:.{max(0, 3 - ex)}f}"
-        return t.rstrip("0").rstrip(".") if "." in t else t
-    return f"{v:.{max(0, digits)}f}"
-
-
-_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
-
-
-def _with_interval(x: float, lo: float, hi: float, unit: str) -> tuple[str, str]:
-    """('0.0027199 N mm/deg', '0.0027105 to 0.0027294 N mm/deg'): the value and its interval rounded to two
-    significant figures of the interval's half-width."""
-    u = f" {unit}" if unit else ""
-    h = abs(hi - lo) / 2
-    d = (1 - int(math.floor(math.log10(h)))) if h > 0 else None
-    return f"{_num(x, d)}{u}", f"{_num(lo, d)} to {_num(hi, d)}{u}"
-
-
 def report_rows(j: dict) -> list[tuple[str, str, str]]:
     """(quantity, value with unit, interval) of one test's estimate: the value rounded to its interval (two
     significant figures of the interval's half-width), integers as integers."""
@@ -190,16 +164,16 @@ def report_rows(j: dict) -> list[tuple[str, str, str]]:
         ci = j.get(f"{k}_ci")
         x = float(v) * sc
         if ci is not None:
-            rows.append((label, *_with_interval(x, float(ci[0]) * sc, float(ci[1]) * sc, unit)))
+            rows.append((label, *with_interval(x, float(ci[0]) * sc, float(ci[1]) * sc, unit)))
         elif isinstance(v, int) or (k.startswith("n_") and float(v).is_integer()):
             rows.append((label, f"{int(v)}{u}", ""))
         else:
-            rows.append((label, f"{_num(x)}{u}", ""))
+            rows.append((label, f"{num(x)}{u}", ""))
     return rows
 
 
 def _fmt(v, ci, unit):
-    val, interval = _with_interval(v, ci[0], ci[1], unit)
+    val, interval = with_interval(v, ci[0], ci[1], unit)
     return f"{val}  ({interval})"
 
 
@@ -209,16 +183,16 @@ def _print_human(bend, comp, files) -> None:
         print(f"bending ({j['source']}, {j['method']}, {j['confidence']:.0%} intervals):")
         print("  k_b = " + _fmt(j["k_b_nmm_per_deg"], j["k_b_nmm_per_deg_ci"], "N mm/deg"))
         print("  c_b = " + _fmt(j["c_b_nmm_s_per_deg"], j["c_b_nmm_s_per_deg_ci"], "N mm/(deg/s)"))
-        print(f"  residual {j['residual_deg']:.3g} deg rms; f_n {j['natural_frequency_hz']:.3g} Hz, "
-              f"zeta {j['damping_ratio']:.3g}")
+        print(f"  residual {sig(j['residual_deg'])} deg rms; f_n {sig(j['natural_frequency_hz'])} Hz, "
+              f"zeta {sig(j['damping_ratio'])}")
     if comp is not None:
         j = comp.to_json()
         print(f"compression ({j['source']}, {j['confidence']:.0%} intervals):")
         print("  k_s = " + _fmt(j["k_s_n_per_mm"], j["k_s_n_per_mm_ci"], "N/mm"))
         print("  c_s = " + _fmt(j["c_s_n_s_per_mm"], j["c_s_n_s_per_mm_ci"], "N/(mm/s)"))
-        print(f"  k_c = {j['k_c_n_per_mm']:.4g} N/mm, c_c = {j['c_c_n_s_per_mm']:.4g} N/(mm/s)  "
-              f"(x (d/l)^2 = {j['conversion_d_over_l_squared']:.4g}, eq. 9)")
-        print(f"  residual {j['residual_n'] * 1e3:.3g} mN rms")
+        print(f"  k_c = {num(j['k_c_n_per_mm'])} N/mm, c_c = {num(j['c_c_n_s_per_mm'])} N/(mm/s)  "
+              f"(x (d/l)^2 = {num(j['conversion_d_over_l_squared'])}, eq. 9)")
+        print(f"  residual {sig(j['residual_n'] * 1e3)} mN rms")
     for k, v in (files or {}).items():
         print(f"wrote {k}: {v}")
 
@@ -235,7 +209,7 @@ def _plot_bending(res, path: Path) -> None:
     ax.plot(res.t, [math.degrees(v) for v in res.phi1], "-", color="C0", lw=0.8, alpha=0.6, label="$\\phi_1$")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [deg]")
-    ax.set_title(f"bending: k_b = {_num(res.k_b_nmm_per_deg)} N mm/deg, c_b = {_num(res.c_b_nmm_s_per_deg)} "
+    ax.set_title(f"bending: k_b = {num(res.k_b_nmm_per_deg)} N mm/deg, c_b = {num(res.c_b_nmm_s_per_deg)} "
                  "N mm s/deg", fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
@@ -260,7 +234,7 @@ def _plot_compression(res, path: Path) -> None:
     a2.set_ylabel("force [N]")
     a2.legend(fontsize=8)
     a2.grid(alpha=0.3)
-    a1.set_title(f"compression: k_s = {_num(res.k_s_si * 1e-3)} N/mm, c_s = {_num(res.c_s_si * 1e-3)} N s/mm",
+    a1.set_title(f"compression: k_s = {num(res.k_s_si * 1e-3)} N/mm, c_s = {num(res.c_s_si * 1e-3)} N s/mm",
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(path)

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from peel_ros.core.report.numbers import sig, with_uncertainty
+
 
 def _plate_beyond(pm: dict) -> str:
     """The measured plate's acceleration beyond its sinusoid, and whether the object stage was driven by it."""
@@ -169,16 +171,6 @@ def plots(rep: dict, d: Path) -> list[tuple[str, str]]:
     return out
 
 
-def _sig(x: float, n: int = 3) -> str:
-    """x with n significant digits, no exponent for everyday magnitudes."""
-    if x is None or not math.isfinite(x):
-        return "n/a"
-    if x == 0:
-        return "0"
-    d = max(0, n - 1 - int(math.floor(math.log10(abs(x)))))
-    return f"{x:.{d}f}"
-
-
 def fmt_share(r: float) -> str:
     """A share as a percentage; one decimal near 100 % (a residual left after "100 %" would read as a contradiction)."""
     return f"{r * 100:.1f} %" if 0.99 <= r < 1.0 else f"{r * 100:.0f} %"
@@ -202,20 +194,6 @@ def _pct(r: float) -> str:
     return f"{(r if abs(r) >= 0.005 else 0.0) * 100:.0f}"
 
 
-def fmt_value(value, unc=None, unit="") -> str:
-    """'20.4 ± 0.8 ms': the value rounded to the uncertainty's first significant digit."""
-    if value is None:
-        return "not identifiable"
-    u = f" {unit}" if unit and unit != "1" else ""
-    if unc is not None and math.isfinite(unc) and unc > 0:
-        ex = int(math.floor(math.log10(unc)))
-        d = max(0, -ex + (1 if unc / 10 ** ex < 2 else 0))   # one significant digit (two when it starts with 1)
-        if d > 3:   # below a thousandth of the unit (a delay fitted to zero): no 16-digit zeros
-            return f"{0.0 if abs(value) < 5e-4 else value:.3f}{u} (± < 0.001{u})"
-        return f"{value:.{d}f} ± {unc:.{d}f}{u}"
-    return f"{_sig(value)}{u}"
-
-
 PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "viscous": "viscous friction",
                "f_n": "f_n", "damping_ratio": "damping ratio", "tracking_index": "tracking index",
                "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate",
@@ -234,7 +212,7 @@ def fmt_params(params: dict) -> str:
         if p.get("value") is None and p.get("identifiable", True) and p.get("note"):
             plain.append(f"{PARAM_LABEL.get(k, k)}: {p['note']}")   # a descriptive entry (which mode), not a number
             continue
-        txt = fmt_value(p.get("value"), p.get("uncertainty"), p.get("unit", ""))
+        txt = with_uncertainty(p.get("value"), p.get("uncertainty"), p.get("unit", ""))
         if not p.get("identifiable", True) and p.get("note") and p.get("value") is not None:
             # a value the form fixes, or the paper's zero, is not an uncertain fit: its note says which
             fixed = p["note"].startswith(("fixed by", "zero"))
@@ -278,16 +256,16 @@ def _shrink_html(stage: str, sh: dict) -> str:
     e = html.escape
     if stage == "actuation":
         def j4(v):
-            return "/".join(_sig(x, 2) for x in v) if v else "n/a"
+            return "/".join(sig(x, 2) for x in v) if v else "n/a"
         return e(f"amplitude error per joint {j4(sh['amplitude_err_pct']['before'])} → "
                  f"{j4(sh['amplitude_err_pct']['after'])} %; phase error {j4(sh['phase_err_deg']['before'])} → "
                  f"{j4(sh['phase_err_deg']['after'])} deg")
     if stage == "object_dynamics":
-        f = lambda k, u: f"{_sig(sh[k]['before'], 2)} → {_sig(sh[k]['after'], 2) if sh[k]['after'] is not None else 'n/a'} {u}"
+        f = lambda k, u: f"{sig(sh[k]['before'], 2)} → {sig(sh[k]['after'], 2) if sh[k]['after'] is not None else 'n/a'} {u}"
         return e(f"omega_B {f('omega_B_deg_s', 'deg/s')}; drift {f('drift_mm', 'mm')}; cycle phase "
                  f"{f('cycle_phase_deg', 'deg')}")
     t = sh.get("timing_ms") or {}
-    return e(f"timing {_sig(t.get('before'), 2)} → {_sig(t.get('after'), 2) if t.get('after') is not None else 'n/a'} ms")
+    return e(f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2) if t.get('after') is not None else 'n/a'} ms")
 
 
 STAGE_LABEL = {"actuation": "actuation (joint encoders vs command)",

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
+from peel_ros.core.report.numbers import num  # noqa: E402
 from peel_ros.core.studies.sweep import counts_for_peak  # noqa: E402
 
 # Values read off the paper's text (not its plots): Fig. 9/10 at ratio 2.4 and the stated peak ratio.
@@ -254,8 +255,8 @@ def fmt_value(v, spec: str | None = None) -> str:
         v = float(v)
         if not math.isfinite(v):
             return "n/a"
-        txt = format(v, spec) if spec else f"{v:.4g}"
-        if txt.startswith("-") and float(txt) == 0.0:
+        txt = format(v, spec) if spec else num(v)
+        if txt.startswith("-") and not txt.strip("-0."):
             txt = txt[1:]  # no "-0.0"
         return txt
     if isinstance(v, dict):
