@@ -1086,7 +1086,7 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     assert "0000" not in txt and "e-" not in txt
     # a value the form fixes is said to be fixed, not "uncertain"; a wide bootstrap is said to be uncertain
     from peel_ros.core.gap.fit import FIXED_BY_FORM, _grid_parameters
-    fixed = dict(value=0.4, uncertainty=None, unit="1", identifiable=False, note=FIXED_BY_FORM)
+    fixed = dict(value=0.4, uncertainty=None, unit="1", identifiable=False, fixed=True, note=FIXED_BY_FORM)
     wide = dict(value=2.154, uncertainty=1.41, unit="mN per tile", identifiable=False,
                 note="bootstrap SD exceeds half the value")
     assert fmt_params({"damping_ratio": fixed}) == "damping ratio 0.400 (fixed by the chosen form, not fitted)"
@@ -1096,6 +1096,12 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     assert set(unfitted) == {"f_n", "mode"} and unfitted["f_n"]["value"] is None
     fitted = _grid_parameters("plate_compliance", 0.25, [0.24, 0.26], "compliance")
     assert fitted["damping_ratio"]["note"] == FIXED_BY_FORM and fitted["f_n"]["value"] > 0
+    assert fitted["damping_ratio"]["fixed"] and "fixed" not in fitted["f_n"]
+    # the paper's zero is not an uncertain fit either; a fitted value is not fixed
+    zero = _grid_parameters("adhesion", 0.0, [0.0, 0.0, 0.0], "adhesion")
+    assert zero["adhesion"]["fixed"] and fmt_params(zero) == "adhesion 0 mN per tile (zero: the paper's model)"
+    some = _grid_parameters("adhesion", 0.004, [0.0039, 0.0041, 0.0040], "adhesion")
+    assert not some["adhesion"]["fixed"] and fmt_params(some) == "adhesion 4.00 ± 0.08 mN per tile"
 
 
 def test_parameter_check_note_says_the_stiffness_factor_and_what_to_do():

@@ -215,8 +215,7 @@ def fmt_params(params: dict) -> str:
         txt = with_uncertainty(p.get("value"), p.get("uncertainty"), p.get("unit", ""))
         if not p.get("identifiable", True) and p.get("note") and p.get("value") is not None:
             # a value the form fixes, or the paper's zero, is not an uncertain fit: its note says which
-            fixed = p["note"].startswith(("fixed by", "zero"))
-            txt = f"{txt} ({'' if fixed else 'uncertain: '}{p['note']})"
+            txt = f"{txt} ({'' if p.get('fixed') else 'uncertain: '}{p['note']})"
         if "_joint" in k or k.startswith("joint"):
             base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
             label = {"tau": "tau", "t_z": "T_z", "net_lead": "net lead", "f_n": "f_n", "v_max": "v_max",
