@@ -76,8 +76,8 @@ object_improvement_beside_actuation: false  # with the actuation stage named, an
                                    # flagged by a held-out improvement alone (the plate is measured only to the joint states)
 attribute_plate_harmonics: true    # an object gap no effect explains, the plate above that limit in >= half the runs and
                                    # the actuation stage named: the object stage says none, its gap attributed to the actuation
-camera_on_cycle_statistics: true  # no ground truth: a camera latency the object side's choice carries is named on the
-                                   # cycle statistics alone (the only ones a stamp offset moves) when the rest is unexplained
+camera_on_cycle_statistics: true  # no ground truth: a camera latency the object side's choice carries is named on
+                                   # the cycle statistics alone (the only ones a camera moves) when the rest is unexplained
 # The parameter check: the paper's model with the sheet's bending stiffness k_b x 0.5-2 (omega_n x 0.71-1.41: a
 # plate's bending stiffness goes as its thickness cubed, so a slice 2.0 or 3.15 mm thick instead of 2.5 mm, or a
 # softer or firmer batch; the paper's Fig. 13 varies omega_n so),

@@ -1145,8 +1145,8 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         if form in E.SWAY_FORMS and f is not None:   # an unfitted mode has no lever or damping to report
             lev = E.sway_lever_mm(cfg, form) if cfg is not None else None
             out["lever"] = dict(value=lev, uncertainty=None, unit="mm", identifiable=False, fitted_value=lev,
-                                fixed=True, note="fixed by the form: below the resonance the runs see h / f_n^2, so another "
-                                     "lever reads as another f_n")
+                                fixed=True, note="fixed by the form: below the resonance the runs see h / f_n^2, so "
+                                                 "another lever reads as another f_n")
         if f is not None:
             out["damping_ratio"] = dict(value=z, uncertainty=None, unit="1", identifiable=False, fitted_value=z,
                                         fixed=True, note=FIXED_BY_FORM)
@@ -1169,7 +1169,8 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     unc = float(b.std()) if len(b) > 1 else None
     ok = val > 0 and unc is not None and unc < 0.5 * val * sc
     out = {key: dict(value=val * sc, uncertainty=unc, unit=unit, identifiable=bool(ok), fitted_value=val * sc,
-                     fixed=bool(val <= 0), note="" if ok else ("zero: the paper's model" if val <= 0 else "bootstrap SD exceeds half the value"))}
+                     fixed=bool(val <= 0),
+                     note="" if ok else ("zero: the paper's model" if val <= 0 else "bootstrap SD exceeds half the value"))}
     if form in ("adhesion_range", "adhesion_load") and cfg is not None:
         rng = cfg.adhesion_range_mm if form == "adhesion_range" else cfg.adhesion_load_range_mm
         out["range"] = dict(value=rng, uncertainty=None, unit="mm", identifiable=False, fitted_value=rng,
