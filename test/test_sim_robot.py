@@ -2,6 +2,7 @@
 fuzzed input, ground truth, camera, reset, parameter validation."""
 import math
 import os
+import re
 import signal
 import time
 
@@ -287,10 +288,12 @@ def test_ground_truth_camera_and_reset(ros):
     yaw_last = yaw[-1]
     res = ros.call(Trigger, "/sim_robot/reset", Trigger.Request(), timeout=10.0)
     assert res.success
-    n0 = len(pose)
-    ros.spin_until(lambda: len(pose) > n0 + 5, 20.0, "ground truth after reset")
-    p = pose[-1][1].pose.position
-    yaw_after = 2 * math.atan2(pose[-1][1].pose.orientation.z, pose[-1][1].pose.orientation.w)
+    # the poses stamped from the reset's sim time on (a busy test process may still hold earlier ones)
+    t_reset = float(re.search(r"at sim time ([0-9.]+) s", res.message).group(1))
+    after = lambda: [m for _, m in pose if t_of(m.header.stamp) >= t_reset]
+    ros.spin_until(lambda: len(after()) > 5, 20.0, "ground truth after reset")
+    p = after()[-1].pose.position
+    yaw_after = 2 * math.atan2(after()[-1].pose.orientation.z, after()[-1].pose.orientation.w)
     assert math.hypot(p.x, p.y) < 2e-3 and abs(yaw_after) < math.radians(5)
     assert math.hypot(last.x, last.y) > 0 and abs(yaw_last) > 0.1  # it had moved before the reset
     assert s.proc.alive()

@@ -309,11 +309,13 @@ class SimRobot(Node):
             self._reject(f"malformed trajectory ({type(e).__name__}: {e})")
 
     def _on_reset(self, request, response):
-        done = threading.Event()
-        self._reset_requests.append(done)
+        done, at = threading.Event(), {}
+        self._reset_requests.append((done, at))
         ok = done.wait(5.0)
         response.success = bool(ok)
-        response.message = "object put back on the plate" if ok else "simulation did not respond within 5 s"
+        # the simulated time of the reset: what is stamped from it on shows the object put back
+        response.message = (f"object put back on the plate at sim time {at['t']:.6f} s" if ok
+                            else "simulation did not respond within 5 s")
         return response
 
     def _reject(self, reason: str) -> None:
@@ -353,7 +355,9 @@ class SimRobot(Node):
                     self._put(("gt_reset",))
                     self._lost_logged = False
                     self._counts["resets"] += 1
-                    self._reset_requests.popleft().set()
+                    done, at = self._reset_requests.popleft()
+                    at["t"] = w.time_s
+                    done.set()
                 if (self._sync_s > 0 and self._last_accept_t is not None
                         and w.time_s - self._last_accept_t >= self._sync_s - 0.5 * self.dt):
                     self._counts["sync_waits"] += 1
