@@ -292,8 +292,9 @@ def test_ground_truth_camera_and_reset(ros):
     t_reset = float(re.search(r"at sim time ([0-9.]+) s", res.message).group(1))
     after = lambda: [m for _, m in pose if t_of(m.header.stamp) >= t_reset]
     ros.spin_until(lambda: len(after()) > 5, 20.0, "ground truth after reset")
-    p = after()[-1].pose.position
-    yaw_after = 2 * math.atan2(after()[-1].pose.orientation.z, after()[-1].pose.orientation.w)
+    newest_after = after()[-1].pose
+    p = newest_after.position
+    yaw_after = 2 * math.atan2(newest_after.orientation.z, newest_after.orientation.w)
     assert math.hypot(p.x, p.y) < 2e-3 and abs(yaw_after) < math.radians(5)
     assert math.hypot(last.x, last.y) > 0 and abs(yaw_last) > 0.1  # it had moved before the reset
     assert s.proc.alive()

@@ -593,9 +593,9 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
                 and t["significant"] and not t["explained"]:
             # the camera's own part, where the object side's rest is not explained: a stamp offset moves only the
             # cycle statistics, so it is tested there against the same choice without the camera
-            base = cands["none"] if obj_part is None else pool.get(obj_part)
-            ct = _stage_test(_cycle_z(base.z), _cycle_z(cc.z), "object_dynamics", cfg) if base is not None else None
-            if ct is not None and ct["gap_before"] > cfg.significant_gap and ct["explained"]:
+            base = cands["none"] if obj_part is None else pool[obj_part]   # every pair is a pool effect + camera
+            ct = _stage_test(_cycle_z(base.z), _cycle_z(cc.z), "object_dynamics", cfg)
+            if ct["gap_before"] > cfg.significant_gap and ct["explained"]:
                 t = dict(ct, significant=True, tested_on="cycle statistics")
         sv.update(t)
         best_in = [n for n in cand_names if n in pool]

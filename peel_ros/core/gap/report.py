@@ -260,11 +260,11 @@ def _shrink_html(stage: str, sh: dict) -> str:
                  f"{j4(sh['amplitude_err_pct']['after'])} %; phase error {j4(sh['phase_err_deg']['before'])} → "
                  f"{j4(sh['phase_err_deg']['after'])} deg")
     if stage == "object_dynamics":
-        f = lambda k, u: f"{sig(sh[k]['before'], 2)} → {sig(sh[k]['after'], 2) if sh[k]['after'] is not None else 'n/a'} {u}"
+        f = lambda k, u: f"{sig(sh[k]['before'], 2)} → {sig(sh[k]['after'], 2)} {u}"   # sig: None -> n/a
         return e(f"omega_B {f('omega_B_deg_s', 'deg/s')}; drift {f('drift_mm', 'mm')}; cycle phase "
                  f"{f('cycle_phase_deg', 'deg')}")
     t = sh.get("timing_ms") or {}
-    return e(f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2) if t.get('after') is not None else 'n/a'} ms")
+    return e(f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2)} ms")
 
 
 STAGE_LABEL = {"actuation": "actuation (joint encoders vs command)",
