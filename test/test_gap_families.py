@@ -1045,6 +1045,22 @@ def test_a_camera_latency_is_named_on_the_cycle_statistics_beside_an_unexplained
     assert v["object_dynamics"]["effect"] == "none"
 
 
+def test_a_camera_named_on_the_cycle_statistics_ties_only_with_what_explains_those():
+    from peel_ros.core.gap.fit import _cycle_z, _ties
+    R = 5
+    rng = np.random.default_rng(5)
+    boots = [rng.integers(0, R, R) for _ in range(200)]
+
+    def z(rest, cyc):
+        return [{"object_dynamics": np.array([rest, -rest, cyc, -cyc, cyc, -cyc]) * (1 + 0.1 * i)} for i in range(R)]
+    # over the whole object side the compliance leaves exactly the camera's excess (2 x 9 + 4 x 8.25 = 2 x 25 + 4 x
+    # 0.25), but on the cycle statistics it leaves z 2.9 where the camera leaves 0.5; the adhesion leaves the
+    # camera's cycle part and a little more of the rest
+    zs = {"camera_latency": z(5.0, 0.5), "plate_compliance": z(3.0, math.sqrt(8.25)), "adhesion": z(5.0, 0.6)}
+    assert _ties(zs, "camera_latency", boots, CFG) == ["plate_compliance"]
+    assert _ties({n: _cycle_z(v) for n, v in zs.items()}, "camera_latency", boots, CFG) == ["adhesion"]
+
+
 def test_the_summary_says_which_stage_stays_unexplained_beside_a_named_one():
     from peel_ros.core.gap.fit import _summary
     where = {"object_dynamics": {"onset_ratio": None, "ratio_range": None}, "actuation": {"runs": []}}

@@ -882,6 +882,14 @@ def _excess(zs: list, idx=None) -> float:
     return float(sum(max(v - 1.0, 0.0) for v in _stage_ms(zs, idx).values()))
 
 
+def _ties(zs: dict, ref: str, boots, cfg) -> list:
+    """The candidates (name -> held-out z) whose held-out excess lies within ambiguity_se bootstrap SE of ref's,
+    in zs' order: the effects that explain the gap as well as ref does."""
+    xb = {n: np.array([_excess(z, b) for b in boots]) for n, z in zs.items()}
+    return [n for n, z in zs.items() if n != ref and
+            _excess(z) - _excess(zs[ref]) < cfg.ambiguity_se * (float((xb[n] - xb[ref]).std()) or 1e-12)]
+
+
 def _rms(a) -> float:
     a = np.asarray(a, float)
     return float(math.sqrt(np.mean(a ** 2))) if len(a) else 0.0
@@ -920,13 +928,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     significant = G0 > cfg.significant_gap or improvement >= cfg.min_heldout_improvement
     red = {n: (1.0 - X[n] / X["none"]) if X["none"] > 0 else 0.0 for n in names}
     red_b = {n: 1.0 - Xb[n] / np.maximum(Xb["none"], 1e-12) for n in names}
-    ties = []
-    if best is not None:
-        for n in order[1:]:
-            d = Xb[n] - Xb[best]
-            se = float(d.std()) or 1e-12
-            if X[n] - X[best] < cfg.ambiguity_se * se:
-                ties.append(n)
+    ties = _ties({n: cands[n].z for n in order}, best, boots, cfg) if best is not None else []
     stage_v, overall = extra["stage_v"], extra["overall"]
     st_names = ("actuation", "object_dynamics", "sensing")
     named_st = [st for st in st_names if stage_v[st]["effect"] not in ("none", "unexplained")]
@@ -941,6 +943,10 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     else:
         effect = "none"
     significant = bool(any_sig)
+    if named_st and stage_v[lead].get("tested_on") == "cycle statistics" and effect in cands:
+        # a camera named on the cycle statistics alone ties only with what explains those as well: a rival that
+        # matched it over the whole object side (where neither explains the rest) is no alternative to it
+        ties = _ties({n: _cycle_z(cands[n].z) for n in order}, effect, boots, cfg)
 
     # user-unit gaps (held-out): omega_B RMS, drift RMS, cycle-phase error
     real_w = np.array([r["omega_deg_s"] for r in real])
