@@ -2110,7 +2110,7 @@ def test_fresh11_outside_forms_lay_the_sheet_off_centre_and_turn_the_plate_off_i
 def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13")
+    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2382,7 +2382,7 @@ def test_fresh12_outside_forms_curve_the_plate_and_skin_the_sheet():
 def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13",)
+    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2629,10 +2629,242 @@ def test_fresh13_outside_forms_slot_the_plate_and_cut_an_oval_sheet():
 def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh13"
+    assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14",)
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
         "elliptic_friction": ("friction", "object_dynamics"), "jenkins_mount": ("plate_compliance", "object_dynamics"),
         "held_pose_dropouts": ("sensing", "sensing"), "slotted_plate": ("outside", "object_dynamics"),
         "oval_sheet": ("outside", "object_dynamics")}, np.random.default_rng(1313))
+
+
+# ---- fresh14 --------------------------------------------------------------------------------------------------------
+
+def _smooth_joint_command(duration_s: float, dt: float = 2.5e-5):
+    """An 11 Hz joint command ramped up over 50 ms from rest at t = 0: grid, amplitudes, the command function and its
+    samples."""
+    t = -0.01 + np.arange(int(duration_s / dt) + 1) * dt
+    w = 2 * math.pi * 11
+    amps = np.array([0.004, 0.008, 0.004, 0.17])
+    env = lambda tq: 0.5 * (1 - np.cos(math.pi * np.clip(tq, 0, 0.05) / 0.05))
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * env(tq), amps)
+    return t, amps, cmd, cmd(t)
+
+
+def test_fresh14_actuation_forms_match_their_physics():
+    from scipy import signal
+    from scipy.integrate import solve_ivp
+
+    t, amps, cmd, x = _smooth_joint_command(0.25)
+    dt = t[1] - t[0]
+    lag = lambda y, tau: signal.lsim(([1.0], [tau, 1.0]), y, t - t[0])[1]
+    # mesh_friction_servo: without friction the fed-forward cascade tracks; with it, q'' = u - c |u| tanh(q' / v_s)
+    p = dict(c=[0.0, 0.0], f_c_hz=[15.0, 15.0])
+    q = RE.actuate("mesh_friction_servo", p, t, cmd)
+    assert np.max(np.abs(q - x) / amps) < 2e-3
+    p = dict(c=[0.25, 0.3], f_c_hz=[12.0, 18.0])
+    q = RE.actuate("mesh_friction_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        wc, c = 2 * math.pi * p["f_c_hz"][g], p["c"][g]
+        xd = np.gradient(x[:, j], dt)
+        xdd = np.gradient(xd, dt)
+
+        def f(tq, y, xj=x[:, j], xd=xd, xdd=xdd, wc=wc, c=c):
+            xi, xdi, xddi = (np.interp(tq, t, a) for a in (xj, xd, xdd))
+            u = xddi + 2 * wc * (xdi - y[1]) + wc * wc * (xi - y[0])
+            return [y[1], u - c * abs(u) * math.tanh(y[1] / 0.02)]
+        sol = solve_ivp(f, (t[0], t[-1]), [0.0, 0.0], rtol=1e-8, atol=1e-11, max_step=5e-5, t_eval=t[::10])
+        assert np.max(np.abs(q[::10, j] - sol.y[0])) < 3e-3 * amps[j], j
+        assert np.max(np.abs(q[:, j] - x[:, j])) > 0.02 * amps[j]
+    # speed_scaled_servo: below its limits the first-order drive alone
+    p = dict(v_lim_rad_s=[100.0, 100.0], t_s=8e-3, tau_s=2e-3)
+    q = RE.actuate("speed_scaled_servo", p, t, cmd)
+    for j in range(4):
+        assert np.max(np.abs(q[:, j] - lag(x[:, j], 2e-3))) < 1e-3 * amps[j], j
+    # a ramp faster than joint 4's limit: s = st + (1 - st) exp(-t / t_s), the trajectory's time its integral
+    v0, vl, ts, tau = 12.0, 8.0, 8e-3, 2e-3
+    ramp = lambda tq: np.outer(v0 * np.clip(tq, 0, None), [0.0, 0.0, 0.0, 1.0])
+    q, s = RE._speed_scaled(np.ascontiguousarray(ramp(t)), np.ascontiguousarray(np.gradient(ramp(t), dt, axis=0)),
+                            dt, np.array([2.0, 2.0, 2.0, vl]), ts, tau)
+    st = vl / v0
+    tt = np.clip(t, 0, None)
+    assert np.max(np.abs(s[t > 1e-3] - (st + (1 - st) * np.exp(-tt[t > 1e-3] / ts)))) < 2e-3
+    want = lag(v0 * (st * tt + (1 - st) * ts * (1 - np.exp(-tt / ts))), tau)
+    assert np.max(np.abs(q[:, 3] - want)) < 1e-4 * v0 * t[-1]
+    assert np.gradient(q[:, 3], dt)[-1] == pytest.approx(vl, rel=1e-3)       # the joint at its limit, not faster
+    # slip_clutch_servo: a strong clutch is the motor's first-order loop; a weak one slips and keeps its offset
+    p = dict(a_slip_rad_s2=[1e6, 1e7], tau_s=[2e-3, 2.5e-3])
+    q = RE.actuate("slip_clutch_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        assert np.max(np.abs(q[:, j] - lag(x[:, j], p["tau_s"][g]))) < 1e-3 * amps[j], j
+    a_s, v0 = 200.0, 5.0
+    qo = RE._slip_clutch(np.ascontiguousarray(v0 * tt), dt, 2e-3, a_s)
+    assert np.max(np.abs(np.diff(qo, 2))) / dt ** 2 <= a_s * (1 + 1e-6)
+    assert (v0 * tt - qo)[-1] == pytest.approx(v0 * v0 / (2 * a_s), rel=2e-3)   # accelerated at a_s until v0
+    p = dict(a_slip_rad_s2=[40.0, 400.0], tau_s=[2e-3, 2e-3])
+    q = RE.actuate("slip_clutch_servo", p, t, cmd)
+    assert np.max(np.abs(np.diff(q[:, 3], 2))) / dt ** 2 <= 400.0 * (1 + 1e-6)
+    assert np.max(np.abs(q[:, 3] - lag(x[:, 3], 2e-3))) > 0.05 * amps[3]
+    rng = np.random.default_rng(1414)
+    for _ in range(20):
+        d = RE.draw_params("speed_scaled_servo", rng)
+        assert 7.0 <= d["v_lim_rad_s"][1] <= 10.0 and 1.5 <= d["v_lim_rad_s"][0] <= 3.0
+        d = RE.draw_params("slip_clutch_servo", rng)
+        assert 350.0 <= d["a_slip_rad_s2"][1] <= 600.0 and 35.0 <= d["a_slip_rad_s2"][0] <= 60.0
+        d = RE.draw_params("mesh_friction_servo", rng)
+        assert all(0.15 <= c <= 0.35 for c in d["c"])
+
+
+def test_fresh14_wiped_film_is_wiped_by_sliding_and_wets_again_while_stuck():
+    F0, s_w, tau_r, hb = 3e-3, 2e-3, 0.05, 2e-4
+    cf = ContactForms(adhesion="wiped_film", adhesion_n=F0, adhesion_slip_m=s_w, adhesion_tau_s=tau_r,
+                      adhesion_len_m=hb)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    from peel_ros.core.reality import kernel as K
+    dt = prm[K.R_DT]
+    press, v = 2e-5, 0.1
+
+    def pull(vx):   # the adhesion's share of the vertical force at a pressed point sliding at vx
+        args = ([[0.0, 0.0, -press]], [[vx, 0.0, 0.0]])
+        return f(*args)[0][0, 2] - f0(*args)[0][0, 2]
+    a = v * dt / s_w
+    for k in range(300):                       # sliding: F0 (1 - a)^k, full at touch-down
+        assert pull(v) == pytest.approx(-F0 * (1 - a) ** k, rel=1e-9), k
+    w = 1 - (1 - a) ** 300
+    keep = math.exp(-dt / tau_r)
+    for k in range(200):                       # stuck: the wiped share decays with tau_r
+        assert pull(0.0) == pytest.approx(-F0 * (1 - w * keep ** k), rel=1e-9), k
+    w *= keep ** 200
+    lift = lambda h: f([[0.0, 0.0, h]], [[0.0, 0.0, 0.0]])[0][0, 2]
+    assert lift(1e-4) == pytest.approx(-F0 * (1 - w), rel=1e-9)       # lifted below h_b: kept
+    assert lift(3e-4) == 0.0                                            # beyond h_b: broken
+    assert pull(0.0) == pytest.approx(-F0, rel=1e-9)                    # back on: a fresh film
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="wiped_film", adhesion_n=F0, adhesion_len_m=hb))
+    d = RE.draw_params("wiped_film_adhesion", np.random.default_rng(6))
+    assert 0.5 <= d["force_n"] / RE.TILE_WEIGHT_N <= 2 and 1e-3 <= d["wipe_m"] <= 5e-3
+
+
+def test_fresh14_area_lag_friction_grows_with_the_load_and_falls_with_it_at_once():
+    from peel_ros.core.reality import kernel as K
+
+    tau, b = 0.02, 0.3
+    cf = ContactForms(friction="area_lag", friction_a=tau, friction_b=b)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    keep = math.exp(-prm[K.R_DT] / tau)
+    vv = [[0.1, 0.0, 0.0]]
+    for k in range(1, 400):                    # sliding on a fresh contact: mu_k N (1 - b keep^k)
+        F = f([[0.0, 0.0, -2e-5]], vv)[0][0, 0]
+        F0 = f0([[0.0, 0.0, -2e-5]], vv)[0][0, 0]
+        assert F == pytest.approx(F0 * (1 - b * keep ** k), rel=1e-9), k
+    for ov in (1e-5, 5e-6):                    # unloading: the area follows at once
+        assert f([[0.0, 0.0, -ov]], vv)[0][0, 0] == pytest.approx(f0([[0.0, 0.0, -ov]], vv)[0][0, 0], rel=1e-9)
+    # reloading from the lower load: the retarded share starts from it
+    N1 = f0([[0.0, 0.0, -5e-6]], vv)[0][0, 0]
+    N2 = f0([[0.0, 0.0, -2e-5]], vv)[0][0, 0]
+    got = f([[0.0, 0.0, -2e-5]], vv)[0][0, 0]
+    assert got == pytest.approx((1 - b) * N2 + b * (N2 + (N1 - N2) * keep), rel=1e-9)
+    assert prm[K.R_FRIC_MODE] == 13
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(friction="area_lag", friction_a=0.0, friction_b=b))
+    with pytest.raises(ValueError):            # both keep their state in the contact points' memory
+        _tile_forces(ContactForms(friction="area_lag", friction_a=tau, friction_b=b, adhesion="wiped_film",
+                                  adhesion_n=1e-3, adhesion_slip_m=1e-3, adhesion_tau_s=0.05, adhesion_len_m=1e-4))
+    d = RE.draw_params("area_lag_friction", np.random.default_rng(7))
+    assert 0.01 <= d["tau_s"] <= 0.05 and 0.2 <= d["share"] <= 0.4
+
+
+def test_fresh14_keyed_hub_play_is_free_in_its_clearance_and_linear_without_it():
+    from scipy.integrate import solve_ivp
+
+    dt = 2.5e-5
+    t = np.arange(0, 0.8, dt)
+    w = 2 * math.pi * 11
+    A = 0.17
+    th = A * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    f0, zeta = 40.0, 0.03
+    wn = 2 * math.pi * f0
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, "keyed_hub_play", dict(f_0_hz=f0, zeta=zeta, gap_rad=0.0))
+    want = w * w / (wn * wn - w * w + 2j * zeta * wn * w)      # no clearance: the linear mode
+    assert abs(_ratio(t, tr[:, 3] - base[:, 3], th, w, t_from=0.5) - want) < 0.01 * abs(want)
+    # with a clearance: the piecewise ODE by scipy
+    gap = 0.004
+    ddth = np.gradient(np.gradient(th, dt), dt)
+    phi, _, _ = RE._play_mode(np.ascontiguousarray(-ddth), dt, wn, zeta, gap)
+
+    def rhs(tq, y):
+        r = 0.0
+        if abs(y[0]) > gap:
+            r = wn * wn * (y[0] - math.copysign(gap, y[0])) + 2 * zeta * wn * y[1]
+        return [y[1], -np.interp(tq, t, ddth) - r]
+    sol = solve_ivp(rhs, (0, 0.4), [0.0, 0.0], rtol=1e-9, atol=1e-12, max_step=2e-5, t_eval=t[t <= 0.4][::20])
+    assert np.max(np.abs(phi[t <= 0.4][::20] - sol.y[0])) < 0.01 * np.max(np.abs(sol.y[0]))
+    assert np.max(np.abs(phi)) > 1.5 * gap
+    # a motion too gentle to close the clearance: the plate keeps still in space (phi = -Theta)
+    small = 1e-4 * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+    dds = np.gradient(np.gradient(small, dt), dt)
+    ph, _, _ = RE._play_mode(np.ascontiguousarray(-dds), dt, wn, zeta, gap)
+    assert np.max(np.abs(ph + small - small[0])) < 0.02 * 1e-4
+    d = RE.draw_params("keyed_hub_play", np.random.default_rng(8))
+    assert 30 <= d["f_0_hz"] <= 50 and 0.0015 <= d["gap_rad"] <= 0.005
+
+
+def test_fresh14_stale_transform_pose_adds_the_plates_own_motion():
+    v, Tr = 0.05, 1.0
+    rec_t, tiles, layout = _moving_tiles(v, Tr)
+    tiles[:, :, 2] = 2e-3
+    B, A, w = 3e-3, 0.17, 2 * math.pi * 10
+    plate = (rec_t, B * np.sin(w * rec_t), A * np.sin(w * rec_t))
+    st0, x0, y0, yaw0 = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
+                                   pose_from_tiles)
+    p = dict(fps=60.0, lead_s=0.0)
+    st, x, y, yaw = RE.observe("stale_transform_pose", p, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
+                               pose_from_tiles, plate=plate)
+    assert np.array_equal(st, st0) and np.array_equal(x, x0) and np.array_equal(y, y0)    # no lead: the base camera
+    d = 0.012
+    st, x, y, yaw = RE.observe("stale_transform_pose", dict(fps=60.0, lead_s=d), rec_t, tiles, layout, 0.0, Tr,
+                               np.random.default_rng(0), pose_from_tiles, plate=plate)
+    assert np.array_equal(st, st0)                                      # stamped at the exposure
+    dX = np.interp(st, *plate[:2]) - np.interp(st + d, *plate[:2])
+    dth = np.interp(st, plate[0], plate[2]) - np.interp(st + d, plate[0], plate[2])
+    assert np.max(np.abs(dX)) > 0.5 * B * w * d
+    assert np.max(np.abs(x - (x0 + dX))) < 1e-3 * B
+    assert np.max(np.abs(y - (y0 * np.cos(dth) - 2e-3 * np.sin(dth)))) < 1e-3 * B
+    assert np.allclose(yaw, yaw0, atol=1e-3)
+    d = RE.draw_params("stale_transform_pose", np.random.default_rng(9))
+    assert d["fps"] in (60.0, 90.0, 120.0) and 5e-3 <= d["lead_s"] <= 25e-3
+
+
+def test_fresh14_ring_sheet_misses_its_centre():
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import ring_keep
+
+    xy, _ = tile_layout(ObjectConfig())
+    r = np.linalg.norm(xy - xy.mean(axis=0), axis=1)
+    for hole in (0.3, 0.5):
+        k = ring_keep(xy, hole)
+        assert set(k) == set(np.flatnonzero(r >= hole * r.max() - 1e-12)) and 0 < len(xy) - len(k) <= 12
+    cf = contact_forms(dict(effects=[dict(form="ring_sheet", params=dict(hole=0.4))]))
+    assert cf.ring_hole == 0.4
+    _, tr = _accel_traj(0.0, dur=0.05)
+    res = simulate_reality(ObjectConfig(), tr, RealityNumerics(), cf, seed=0)
+    assert res["tiles"].shape[1] == len(ring_keep(xy, 0.4)) and np.isfinite(res["tiles"]).all()
+    assert np.allclose(res["tiles"][-1, :, :2].mean(axis=0), xy[ring_keep(xy, 0.4)].mean(axis=0), atol=2e-3)
+    for i in range(20):
+        assert 0.3 <= RE.draw_params("ring_sheet", np.random.default_rng(i))["hole"] <= 0.5
+
+
+def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh14"
+    _check_split("fresh14", 14, {
+        "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
+        "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
+        "area_lag_friction": ("friction", "object_dynamics"), "keyed_hub_play": ("plate_compliance", "object_dynamics"),
+        "stale_transform_pose": ("sensing", "sensing"), "ring_sheet": ("outside", "object_dynamics")},
+        np.random.default_rng(1414))

@@ -169,6 +169,13 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, slots_m=(p["width_m"], p["pitch_m"], p["offset_m"]))
         elif f == "oval_sheet":        # the sheet's layout
             cf = replace(cf, oval=(p["aspect"], p["angle_rad"]))
+        elif f == "wiped_film_adhesion":
+            cf = replace(cf, adhesion="wiped_film", adhesion_n=p["force_n"], adhesion_slip_m=p["wipe_m"],
+                         adhesion_tau_s=p["rewet_s"], adhesion_len_m=p["length_m"])
+        elif f == "area_lag_friction":
+            cf = replace(cf, friction="area_lag", friction_a=p["tau_s"], friction_b=p["share"])
+        elif f == "ring_sheet":        # the sheet's layout: a hole at its centre
+            cf = replace(cf, ring_hole=p["hole"])
     return cf
 
 
@@ -215,7 +222,8 @@ def simulate_run(task) -> dict:
     rec_t = r["t"] + T_START_S
     f_s, p_s = _form(case, "sensing")
     rng = np.random.default_rng(case["noise_seed"] + 7919 * k)
-    stamps, x, y, yaw = RE.observe(f_s, p_s, rec_t, r["tiles"], r["layout"], -0.4, dur, rng, pose_from_tiles)
+    stamps, x, y, yaw = RE.observe(f_s, p_s, rec_t, r["tiles"], r["layout"], -0.4, dur, rng, pose_from_tiles,
+                                   plate=(t[:ns], traj[:, 0], traj[:, 3]))
     _, p_cam = _form(case, "camera_scale_error")   # an outside form of the sensing stage: after the camera's form
     if p_cam:
         x, y, yaw = RE.camera_error(p_cam, x, y, yaw)

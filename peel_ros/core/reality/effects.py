@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of fifteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of sixteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -10,7 +10,8 @@ form-residual rule (itself written after looking at held-out and fresh failures)
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
-``fresh12`` forms after fresh11 and ``fresh13`` forms after fresh12, blind to the diagnosis' code.
+``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12 and ``fresh14`` forms after fresh13, blind to the
+diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -654,6 +655,90 @@ the speed limits below bite on joint 4 from about 9-20 rad/s and on joint 2 from
                     outer radius along its long axis, aspect 0.65-0.85 across (a slant of 32-50 deg), at a drawn angle;
                     fewer tiles (each as heavy), an anisotropic inertia; weak end (0.85): omega_B 126 -> 94 deg/s,
                     amplitude 2.78 mm; strong end (0.65): omega_B 52 (A_p 12: 84) deg/s, on the plate
+fresh14 (written after fresh13, blind to the diagnosis' code and results; fresh13's protocol at ratio 2.0: the reality
+with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on, A_p 10 deg: nominal
+omega_B 125 deg/s, cycle amplitude 2.88 mm, the sheet's centre at most 6 mm off the plate's; the strong ends also at A_p
+12 deg (nominal 138 deg/s, 3.00 mm, at most 9 mm off); for the servos joint 4's fundamental gain and phase against the
+ideal arm's. At ratio 2.0, A_p 10 deg joint 4 is asked for 11 rad/s and 690 rad/s^2 at most, joint 2 for about 0.9
+rad/s and 59 rad/s^2)
+  mesh_friction_servo
+                    a gear whose friction is a share c of the torque it carries (the Coulomb friction of loaded tooth
+                    or flexspline contacts grows with the mesh load; zero at zero torque, unlike the joints' constant
+                    Coulomb friction of friction_comp_servo and dob_servo): the cascade with the trajectory's velocity
+                    and acceleration fed forward, u = x'' + 2 w_c (x' - q') + w_c^2 (x - q), the joint q'' = u - c |u|
+                    tanh(q' / 0.02 rad/s): the drive's efficiency 1 - c while it drives the load, its braking x (1 +
+                    c) while the load drives it; c 0.15-0.35 (harmonic drives and small planetary gearboxes at 65-85 %
+                    efficiency at these speeds, cold or lightly loaded), w_c / 2 pi 10-20 Hz (current_limited_servo's
+                    cascade); weak end (0.15, 20 Hz): joint 4 x0.985, -0.9 deg, omega_B 125 -> 124 deg/s, amplitude
+                    2.82 mm; strong end (0.35, 10 Hz): x0.870, -3.1 deg, omega_B 110 deg/s, amplitude 2.44 mm; at A_p
+                    12: x0.870, omega_B 138 -> 123, on the plate
+  speed_scaled_servo
+                    a trajectory controller with speed scaling (a collaborative arm's controller slowing the program
+                    down instead of stopping at a joint speed limit, the host's scaled trajectory controller
+                    following it): the trajectory's own time tau runs at the rate s, s following min(1, min_j v_lim_j
+                    / |x_j'(tau)|) through a first-order filter (t_s), every joint's set-point x_j(tau), then a
+                    first-order drive (1.5-3 ms): the motion's shape kept, stretched in time where it is fast (the
+                    joints fall behind the commanded clock, ever more; no clipping, unlike slew_limited and the speed
+                    limits of fresh13); v_lim joint 4 7-10 rad/s (the wrist's configured limit, 400-570 deg/s, set
+                    near the motion's 7-18 rad/s), joints 1-3 1.5-3 rad/s (reduced-mode limits of 90-170 deg/s), t_s
+                    4-16 ms (the scaling follows within one or two of the controller's 2-8 ms cycles); weak end (10 /
+                    3 rad/s, 4 ms, 1.5 ms): joint 4 x0.975, -49 deg (the clock's lag over the fit), omega_B 125 -> 120
+                    deg/s, amplitude 2.78 mm; strong end (7 / 1.5 rad/s, 16 ms, 3 ms): omega_B 74 deg/s, amplitude
+                    0.12 mm (the motion at about two thirds of the commanded rate, nothing left at the commanded
+                    frequency); at A_p 12: omega_B 60, on the plate
+  slip_clutch_servo a friction torque limiter (a slip clutch protecting the gear) between the motor, on a first-order
+                    loop (1.5-3 ms) closed on its own encoder, and the joint's output, read by the output's encoder:
+                    the output's speed follows the motor's with its acceleration held at +-a_s (slipping beyond,
+                    static = kinetic), the slip's offset never corrected (the loop sees the motor); at each turning
+                    point where the motion asks for more than a_s the output runs on, an offset that stays (the joint
+                    wanders, unlike current_limited_servo, whose loop closes on the joint); a_s joint 4 350-600 rad/s^2
+                    (a limiter set at 0.21-0.36 N m on the bar, hub and plate's 6e-4 kg m^2: 1-1.5 x a small motor's
+                    rated torque), joints 1-3 35-60 rad/s^2; weak end (600 / 60, 1.5 ms): joint 4 x0.979, -7.6 deg,
+                    omega_B 125 -> 127 deg/s, amplitude 2.83 mm, the sheet's centre at most 11 mm off; strong end (350 /
+                    35, 3 ms): x0.647, -45 deg, omega_B 73 deg/s, amplitude 1.84 mm; at A_p 12: omega_B 82, on the
+                    plate
+  wiped_film_adhesion
+                    a sticky film (a fat or syrup layer on the plate) that sliding wipes thin under a contact and that
+                    wets it again while it sticks: at each contact point a pull F0 (1 - w) per tile up to a gap h_b,
+                    full at touch-down (w = 0), w' = (1 - w) |u| / s_w while the point slides (u its slip speed), w'
+                    = -w / tau_r while it sticks, kept while lifted below h_b, fresh after h_b (the adhesion falls
+                    with the slip, where triboelectric_adhesion's grows with it and adhesion_dwell's grows with the
+                    dwell from nothing); F0 0.5-2 x the tile's weight (as the other films), s_w 1-5 mm (of the order
+                    of the contact's size under a 10 mm tile), tau_r 20-100 ms (a fat film's spreading back under a
+                    stuck contact), h_b 0.05-0.3 mm; weak end (0.5, 5 mm, 100 ms, 0.05 mm): omega_B 125 -> 129 deg/s,
+                    amplitude 2.77 mm; strong end (2, 1 mm, 20 ms, 0.3 mm): omega_B 141 (A_p 12: 149) deg/s, amplitude
+                    2.69 mm, on the plate
+  area_lag_friction the real contact area of a soft slice creeping after it is loaded (a standard linear solid: an
+                    elastic share of the area at once, a share b retarded by tau): the friction caps mu (1 - b) N + mu
+                    b N_a, N_a (per contact point, 0 at touch-down) following N with tau while the load grows and at
+                    once while it falls (the area shrinks elastically); a landing point slides more easily than a
+                    resting one of the same load (a load history, unlike rate_state_friction's age and speed); b
+                    0.2-0.4, tau 10-50 ms (the fast retardation of soft cheese and dough); with the whole area
+                    retarded (b = 1, tau 5 ms) the sheet's centre walked 36 mm off the plate's; weak end (10 ms, 0.2):
+                    omega_B 125.4 -> 124.5 deg/s, amplitude 2.96 mm; strong end (50 ms, 0.4): omega_B 121 (A_p 12:
+                    140) deg/s, amplitude 3.04 mm, on the plate
+  keyed_hub_play    the plate's hub keyed (or set-screwed) on the bar with a clearance: free within +-delta (the plate
+                    turning on its own inertia), the key's torsional stiffness and damping beyond it, phi'' + [|phi|
+                    > delta] (2 zeta w_0 phi' + w_0^2 (phi - delta sgn phi)) = -Theta_joint'', Theta_plate =
+                    Theta_joint + phi (a play with impacts at the plate, invisible to the encoders: backlash_lag's
+                    play is the joint's); f_0 30-50 Hz (the key engaged: the bar's torsion with its hub), zeta
+                    0.02-0.05 (metal on metal), delta 1.5-5 mrad (a clearance of 0.015-0.05 mm at a 5 mm key: a loose
+                    fit or a worn keyway); weak end (50 Hz, 0.05, 1.5 mrad): omega_B 125 -> 138 deg/s (without the
+                    clearance 130), amplitude 2.93 mm; strong end (30 Hz, 0.02, 5 mrad): omega_B 133 (without the
+                    clearance 136; A_p 12: 149) deg/s, amplitude 3.13 mm, the sheet's centre at most 16 mm off at A_p
+                    12 (nominal 9), on the plate
+  stale_transform_pose
+                    a world-fixed camera whose node puts each exposure's view into the plate's frame with the newest
+                    plate transform it has when done, d after the exposure (tf's latest instead of the exposure's
+                    time): p_est = T(t + d)^-1 T(t) p, T the plate's X along the bar and roll Theta, so x gains X(t) -
+                    X(t + d) and (y, z) turn by Theta(t) - Theta(t + d): the plate's own motion leaks into the pose,
+                    stamped right at the exposure (frame_latency's poses are right and their stamps late); 60, 90 or
+                    120 fps, d 5-25 ms (processing 8-30 ms, the joint states 2-5 ms old); weak end (120 fps, 5 ms):
+                    omega_B unchanged (125 deg/s), amplitude 2.88 -> 3.15 mm; strong end (60 fps, 25 ms): 3.86 mm
+  ring_sheet        (outside) a ring slice (a pineapple or bagel ring, a slice cut around a core): the tiles within
+                    hole x the outer radius missing, hole 0.3-0.5 (4-12 of the 52 tiles, each as heavy), the sheet's
+                    inertia per mass higher; weak end (0.3): omega_B 125 -> 121 deg/s, amplitude 2.90 mm; strong end
+                    (0.5): omega_B 113 (A_p 12: 126) deg/s, amplitude 2.94 mm, on the plate
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -769,6 +854,14 @@ FORMS = {
     "held_pose_dropouts": ("sensing", "sensing", "fresh13"),
     "slotted_plate": ("outside", "object_dynamics", "fresh13"),
     "oval_sheet": ("outside", "object_dynamics", "fresh13"),
+    "mesh_friction_servo": ("actuation", "actuation", "fresh14"),
+    "speed_scaled_servo": ("actuation", "actuation", "fresh14"),
+    "slip_clutch_servo": ("actuation", "actuation", "fresh14"),
+    "wiped_film_adhesion": ("adhesion", "object_dynamics", "fresh14"),
+    "area_lag_friction": ("friction", "object_dynamics", "fresh14"),
+    "keyed_hub_play": ("plate_compliance", "object_dynamics", "fresh14"),
+    "stale_transform_pose": ("sensing", "sensing", "fresh14"),
+    "ring_sheet": ("outside", "object_dynamics", "fresh14"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1020,6 +1113,23 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(width_m=u(3e-3, 5e-3), pitch_m=u(12e-3, 20e-3), offset_m=u(0.0, 1.0))
     if form == "oval_sheet":
         return dict(aspect=u(0.65, 0.85), angle_rad=u(0.0, math.pi))
+    if form == "mesh_friction_servo":
+        return dict(c=[u(0.15, 0.35), u(0.15, 0.35)], f_c_hz=[u(10.0, 20.0), u(10.0, 20.0)])
+    if form == "speed_scaled_servo":
+        return dict(v_lim_rad_s=[u(1.5, 3.0), u(7.0, 10.0)], t_s=u(4e-3, 16e-3), tau_s=u(1.5e-3, 3e-3))
+    if form == "slip_clutch_servo":
+        return dict(a_slip_rad_s2=[u(35.0, 60.0), u(350.0, 600.0)], tau_s=[u(1.5e-3, 3e-3), u(1.5e-3, 3e-3)])
+    if form == "wiped_film_adhesion":
+        return dict(force_n=u(0.5, 2.0) * TILE_WEIGHT_N, wipe_m=u(1e-3, 5e-3), rewet_s=u(0.02, 0.1),
+                    length_m=u(5e-5, 3e-4))
+    if form == "area_lag_friction":
+        return dict(tau_s=u(10e-3, 50e-3), share=u(0.2, 0.4))
+    if form == "keyed_hub_play":
+        return dict(f_0_hz=u(30.0, 50.0), zeta=u(0.02, 0.05), gap_rad=u(0.0015, 0.005))
+    if form == "stale_transform_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), lead_s=u(5e-3, 25e-3))
+    if form == "ring_sheet":
+        return dict(hole=u(0.3, 0.5))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1554,6 +1664,93 @@ def _clamped_cascade(x, dt, ns, vmax, kp, kv, tn):
     return y
 
 
+@nb.njit(cache=True)
+def _mesh_accel(q, v, x, xd, xdd, kp, kd, c, v_s):
+    """The cascade's drive u = x'' + k_d (x' - q') + k_p (x - q) through a gear whose friction is a share c of the
+    torque it carries, against the motion: u - c |u| tanh(q' / v_s)."""
+    u = xdd + kd * (xd - v) + kp * (x - q)
+    return u - c * abs(u) * math.tanh(v / v_s)
+
+
+@nb.njit(cache=True)
+def _mesh_friction(x, xd, xdd, dt, kp, kd, c, v_s):
+    """q'' = u - c |u| tanh(q' / v_s), u the fed-forward cascade's drive (load-dependent mesh friction: the gear's
+    efficiency 1 - c while it drives the load, its braking x (1 + c)); midpoint steps from rest."""
+    y = np.zeros_like(x)
+    q, v = 0.0, 0.0
+    for i in range(1, len(x)):
+        a0 = _mesh_accel(q, v, x[i - 1], xd[i - 1], xdd[i - 1], kp, kd, c, v_s)
+        qm, vm = q + 0.5 * dt * v, v + 0.5 * dt * a0
+        am = _mesh_accel(qm, vm, 0.5 * (x[i - 1] + x[i]), 0.5 * (xd[i - 1] + xd[i]), 0.5 * (xdd[i - 1] + xdd[i]),
+                         kp, kd, c, v_s)
+        q, v = q + dt * vm, v + dt * am
+        y[i] = q
+    return y
+
+
+@nb.njit(cache=True)
+def _at(y, f):
+    """y (a uniform grid) at the fractional index f (linear; clamped at the ends)."""
+    if f <= 0.0:
+        return y[0]
+    k = int(f)
+    if k >= len(y) - 1:
+        return y[len(y) - 1]
+    a = f - k
+    return y[k] * (1.0 - a) + y[k + 1] * a
+
+
+@nb.njit(cache=True)
+def _speed_scaled(x, xd, dt, vlim, ts, tau):
+    """A trajectory controller with speed scaling: the trajectory's own time T runs at the rate s <= 1, s following
+    min(1, min_j v_lim_j / |x_j'(T)|) through a first-order filter (time constant ts), so that no joint is asked
+    for more than its limit; every joint's set-point x_j(T), then a first-order drive (time constant tau). x, xd
+    (T, 4) on the grid; T kept as a fractional grid index. Returns the joints (T, 4) and s (T,)."""
+    n = x.shape[0]
+    out = np.zeros_like(x)
+    ss = np.ones(n)
+    f, s = 0.0, 1.0
+    keep = math.exp(-dt / ts)
+    q = np.zeros(4)
+    r0 = np.empty(4)
+    for i in range(1, n):
+        for j in range(4):
+            r0[j] = _at(x[:, j], f)
+        st = 1.0
+        for j in range(4):
+            vj = abs(_at(xd[:, j], f))
+            if vj * st > vlim[j]:
+                st = vlim[j] / vj
+        s = st + (s - st) * keep
+        f += s
+        for j in range(4):
+            r1 = _at(x[:, j], f)
+            qm = q[j] + 0.5 * dt * (r0[j] - q[j]) / tau
+            q[j] += dt * (0.5 * (r0[j] + r1) - qm) / tau
+            out[i, j] = q[j]
+        ss[i] = s
+    return out, ss
+
+
+@nb.njit(cache=True)
+def _slip_clutch(x, dt, tau, a_s):
+    """A motor on a first-order loop (tau, closed on the motor's encoder) driving the joint's output through a
+    friction torque limiter: the output's speed follows the motor's with its acceleration held at +-a_s (slipping
+    beyond; static = kinetic), its offset from the motor never corrected; returns the output (its own encoder)."""
+    y = np.zeros_like(x)
+    qm, q, v = 0.0, 0.0, 0.0
+    da = a_s * dt
+    for i in range(1, len(x)):
+        qh = qm + 0.5 * dt * (x[i - 1] - qm) / tau
+        qm += dt * (0.5 * (x[i - 1] + x[i]) - qh) / tau
+        vm = (x[i] - qm) / tau
+        v0 = v
+        v += min(max(vm - v, -da), da)
+        q += 0.5 * dt * (v0 + v)
+        y[i] = q
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -1627,6 +1824,25 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             wv = 2 * math.pi * p["f_v_hz"][g]
             out[:, j] = _window_velocity(np.ascontiguousarray(dq[:, j]), dt, wv, p["n_p"][g] / wv,
                                          p["r_w"][g] / wv / dt)
+        return out
+    if form == "mesh_friction_servo":
+        dq1 = np.gradient(dq, dt, axis=0)
+        dq2 = np.gradient(dq1, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            wc = 2 * math.pi * p["f_c_hz"][g]
+            c = [np.ascontiguousarray(a[:, j]) for a in (dq, dq1, dq2)]
+            out[:, j] = _mesh_friction(*c, dt, wc * wc, 2.0 * wc, p["c"][g], 0.02)
+        return out
+    if form == "speed_scaled_servo":
+        vl = np.array([p["v_lim_rad_s"][g] for g in grp], float)
+        q, _ = _speed_scaled(np.ascontiguousarray(dq), np.ascontiguousarray(np.gradient(dq, dt, axis=0)), dt, vl,
+                             p["t_s"], p["tau_s"])
+        return q
+    if form == "slip_clutch_servo":
+        for j in range(4):
+            g = grp[j]
+            out[:, j] = _slip_clutch(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], p["a_slip_rad_s2"][g])
         return out
     if form == "profiled_setpoint_servo":
         for j in range(4):
@@ -1845,6 +2061,37 @@ def _jenkins_mode(force, dt, wn, zeta, r, phi_y):
     return u, du, ddu, zz
 
 
+@nb.njit(cache=True)
+def _play_force(phi, dphi, wn, zeta, gap):
+    """The keyed hub's restoring force per inertia: none inside the clearance |phi| <= gap (the plate free on the
+    bar), the key's stiffness and damping beyond it."""
+    if phi > gap:
+        return wn * wn * (phi - gap) + 2.0 * zeta * wn * dphi
+    if phi < -gap:
+        return wn * wn * (phi + gap) + 2.0 * zeta * wn * dphi
+    return 0.0
+
+
+@nb.njit(cache=True)
+def _play_mode(force, dt, wn, zeta, gap):
+    """phi'' + r(phi, phi') = force from rest, r the clearance's piecewise law (_play_force); midpoint steps.
+    Returns phi, phi', phi''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    for i in range(1, n):
+        a0 = force[i - 1] - _play_force(u[i - 1], du[i - 1], wn, zeta, gap)
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        am = 0.5 * (force[i - 1] + force[i]) - _play_force(um, vm, wn, zeta, gap)
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        ddu[i] = force[i] - _play_force(u[i], du[i], wn, zeta, gap)
+    ddu[0] = force[0]
+    return u, du, ddu
+
+
 def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C, K (per unit mass) of bar_coupled_modes for y = (u, phi)."""
     wb, wt, e, r2 = 2 * math.pi * p["f_b_hz"], 2 * math.pi * p["f_t_hz"], p["e_m"], p["r_g_m"] ** 2
@@ -1959,6 +2206,11 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         # the torsional mode of bar and plate through a clamp whose joint micro-slips (a friction-like damping)
         wn = 2 * math.pi * p["f_0_hz"]
         phi, dphi, ddphi, _ = _jenkins_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["r"], p["phi_y_rad"])
+        _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "keyed_hub_play":
+        # the plate's hub keyed on the bar with a clearance: free within +-gap, the key's torsional stiffness beyond
+        wn = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi = _play_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["gap_rad"])
         _add_derivs(out, 3, phi, dphi, ddphi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
@@ -2100,15 +2352,28 @@ def hold_lost(series: np.ndarray, lost: np.ndarray) -> np.ndarray:
     return np.asarray(series)[np.maximum.accumulate(idx)]
 
 
+def stale_transform(t: np.ndarray, P: np.ndarray, z: np.ndarray, plate, lead_s: float) -> np.ndarray:
+    """Plate-frame points P (frames, n, 2) at height z (frames,) seen by a world-fixed camera at times t and put
+    back into the plate's frame of time t + lead_s: x + X(t) - X(t + d), (y, z) turned by Theta(t) - Theta(t + d)."""
+    tp, Xp, Th = plate
+    dX = np.interp(t, tp, Xp) - np.interp(t + lead_s, tp, Xp)
+    dth = np.interp(t, tp, Th) - np.interp(t + lead_s, tp, Th)
+    out = np.empty_like(P)
+    out[..., 0] = P[..., 0] + dX[:, None]
+    out[..., 1] = P[..., 1] * np.cos(dth)[:, None] - z[:, None] * np.sin(dth)[:, None]
+    return out
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
-            t_from: float, t_to: float, rng: np.random.Generator, pose_fn) -> tuple[np.ndarray, ...]:
+            t_from: float, t_to: float, rng: np.random.Generator, pose_fn, plate=None) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
 
     Base camera (form None): 60 fps at a random phase, stamped at exposure. pose_fn(layout, tiles) -> x, y, yaw
-    is the rigid fit of the layout to (..., n, 2) tile centres."""
+    is the rigid fit of the layout to (..., n, 2) tile centres. plate (t, X, Theta) on rec_t's clock: the plate's
+    pose (stale_transform_pose re-expresses the world-fixed camera's view in a plate frame of another time)."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
-                               "ghk_predictor", "held_pose_dropouts") else 60.0
+                               "ghk_predictor", "held_pose_dropouts", "stale_transform_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -2138,6 +2403,13 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         P = np.mean([tiles_at(t_exp + s) for s in sub], axis=0)
         x, y, yaw = pose_fn(layout, P)
         stamps = t_exp + p["latency_s"]
+    elif form == "stale_transform_pose":
+        # a world-fixed camera; the node puts each exposure's view into the plate's frame with the newest transform
+        # it has when done, lead_s after the exposure: p_est = T(t + d)^-1 T(t) p, T = (X along x, Theta about x)
+        P3 = stale_transform(t_exp, tiles_at(t_exp), np.interp(t_exp, rec_t, tiles[:, :, 2].mean(axis=1)), plate,
+                             p["lead_s"])
+        x, y, yaw = pose_fn(layout, P3)
+        stamps = t_exp.copy()
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))
         stamps = t_exp.copy()

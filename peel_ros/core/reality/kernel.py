@@ -84,6 +84,11 @@ import numpy as np
                                             # (1 - a) along and across axes turned b (rad) from the plate's x, the
                                             # sliding force by maximum dissipation (not opposite to the slip)
  R_SLOT_W, R_SLOT_P, R_SLOT_O,              # a slotted plate: no support where (y - offset) mod pitch < width
+                                            # adhesion mode 13 (a wiped film): F (1 - w) up to h < len, w the
+                                            # wiped share (in bond, 0 at touch-down), w += (1 - w) |u| dt / s
+                                            # (R_ADH_SLIP) while sliding, x exp(-dt / tau) (R_ADH_TAU) while stuck;
+                                            # friction 13 (the contact area creeping): the caps on (1 - b) N + b
+                                            # N_a, N_a (in bond) -> N with tau = a while N > N_a, = N once N falls
  R_NPARAM) = range(58)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
@@ -264,9 +269,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 10:
         reach = max(reach, 4.0 * adh_len)
-    elif adh_mode == 11 or adh_mode == 12:
+    elif adh_mode == 11 or adh_mode == 12 or adh_mode == 13:
         reach = max(reach, adh_len)
-    leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 else 1.0
+    leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 else 1.0
+    area_keep = math.exp(-dtk / fa_) if fr_mode == 13 else 0.0
     tribo_s = prm[R_ADH_SLIP]
     adh_peak = prm[R_ADH_PEAK]
     film_c = 0.25 * prm[R_FRIC_D]
@@ -385,6 +391,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         bond[ic] = 1.0     # pressed hard enough: the paste wets the plate, a bridge is made
                     if bond[ic] > 0.0 and un > 0.0:   # a yield stress: the pull only against separation
                         fz -= adh_f * min(un / 1e-3, 1.0)
+            elif adh_mode == 13 and gap < adh_len:
+                fz -= adh_f * (1.0 - bond[ic])   # a film wiped by sliding (bond: the wiped share, 0 fresh)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -424,8 +432,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     anc[ic, 1] = ly
                     incont[ic] = 1
                     slide[ic] = 0
-                    if fr_mode == 11:
-                        bond[ic] = 0.0   # a fresh contact: no age
+                    if fr_mode == 11 or fr_mode == 13:
+                        bond[ic] = 0.0   # a fresh contact: no age, no retarded area
                 vm = math.sqrt(vtx * vtx + vty * vty)
                 mus_e, muk_e = mus, muk
                 if fr_mode == 11:     # rate and state: the direct effect and the contact's age
@@ -477,7 +485,14 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         c2 = 2.0 * fg * fg - 1.0   # cos 2 psi
                         mus_e *= 1.0 - fa_ * c2
                         muk_e *= 1.0 - fa_ * c2
-                lim = (muk_e if slide[ic] == 1 else mus_e) * fnc
+                fnf = fnc
+                if fr_mode == 13:     # the area's creeping share b follows the load with tau, shrinks at once
+                    if fnc > bond[ic]:
+                        bond[ic] = fnc + (bond[ic] - fnc) * area_keep
+                    else:
+                        bond[ic] = fnc
+                    fnf = (1.0 - fb_) * fnc + fb_ * bond[ic]
+                lim = (muk_e if slide[ic] == 1 else mus_e) * fnf
                 if fr_mode == 12:
                     # the limit ellipse in its axes (1, 2): (f1 / (1 + a))^2 + (f2 / (1 - a))^2 <= (mu N)^2
                     m1, m2 = 1.0 + fa_, 1.0 - fa_
@@ -515,8 +530,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         muk_e = muk_b * (1.0 - fa_ * (2.0 * ug * ug - 1.0))
                     elif fr_mode == 10:   # sliding: the cap along the slip direction (-ux)
                         muk_e = muk_b * (1.0 - fa_ * ux)
-                    ftx = muk_e * fnc * ux
-                    fty = muk_e * fnc * uy
+                    ftx = muk_e * fnf * ux
+                    fty = muk_e * fnf * uy
                     anc[ic, 0] = lx + ftx / kt
                     anc[ic, 1] = ly + fty / kt
                 if fr_mode == 7:      # the slip path grows while sliding, heals while stuck
@@ -535,6 +550,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         bond[ic] += dtk
                 if adh_mode == 10 and slide[ic] == 1:   # rubbing charges the point towards saturation
                     bond[ic] += (1.0 - bond[ic]) * min(vm * dtk / tribo_s, 1.0)
+                if adh_mode == 13:    # sliding wipes the film (over tribo_s of slip), sticking lets it wet again
+                    if slide[ic] == 1:
+                        bond[ic] += (1.0 - bond[ic]) * min(vm * dtk / tribo_s, 1.0)
+                    else:
+                        bond[ic] *= leak_keep
             else:
                 incont[ic] = 0
 

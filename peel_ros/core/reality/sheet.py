@@ -32,7 +32,8 @@ class ContactForms:
     reality.effects for the ranges and their reasons)."""
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
-                                          # patch | pressure | cohesive | triboelectric | stefan | yield_bridge
+                                          # patch | pressure | cohesive | triboelectric | stefan | yield_bridge |
+                                          # wiped_film
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -47,7 +48,8 @@ class ContactForms:
                                           # stribeck_exp | anisotropic | dahl | slip_weakening | grain |
                                           # wet_film | ratchet | rate_state (a: the direct effect's a,
                                           # b: the memory length D_c (m)) | elliptic (a: the ellipse's
-                                          # a, b: its axis' angle to the plate's x, rad)
+                                          # a, b: its axis' angle to the plate's x, rad) | area_lag
+                                          # (a: the contact area's creep time, s, b: its creeping share)
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -74,19 +76,20 @@ class ContactForms:
     slots_m: tuple = (0.0, 0.0, 0.0)      # a slotted plate: slot width, pitch, offset (of the pitch's fraction)
     oval: tuple = (1.0, 0.0)              # an oval sheet: the layout cut to an ellipse of this aspect (< 1), its
                                           # short axis at this angle (sheet frame, rad)
+    ring_hole: float = 0.0                # a ring sheet: the tiles within this share of the outer radius missing
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
-                  "yield_bridge": 12}
+                  "yield_bridge": 12, "wiped_film": 13}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
-                  "elliptic": 12}
+                  "elliptic": 12, "area_lag": 13}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
-MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge")
+MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge", "wiped_film")
 # the frictions that keep a state per contact point there
-MEMORY_FRICTIONS = ("slip_weakening", "rate_state")
+MEMORY_FRICTIONS = ("slip_weakening", "rate_state", "area_lag")
 
 
 def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | None = None) -> np.ndarray:
@@ -191,6 +194,16 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         p[K.R_ADH_MAKE] = cf.adhesion_make_n
     if cf.friction == "elliptic" and not 0.0 <= cf.friction_a < 1.0:
         raise ValueError(f"the friction ellipse's a {cf.friction_a} must be within [0, 1)")
+    if cf.adhesion == "wiped_film":
+        if not (cf.adhesion_n > 0 and cf.adhesion_slip_m > 0 and cf.adhesion_tau_s > 0 and cf.adhesion_len_m > 0):
+            raise ValueError(f"a wiped film needs a pull, a wiping path, a re-wetting time and a break gap > 0, got "
+                             f"{cf.adhesion_n}, {cf.adhesion_slip_m}, {cf.adhesion_tau_s}, {cf.adhesion_len_m}")
+        p[K.R_ADH_SLIP] = cf.adhesion_slip_m
+    if cf.friction == "area_lag" and not (cf.friction_a > 0 and 0.0 <= cf.friction_b <= 1.0):
+        raise ValueError(f"the contact area's creep needs a time > 0 and a share within [0, 1], got "
+                         f"{cf.friction_a}, {cf.friction_b}")
+    if not 0.0 <= cf.ring_hole < 0.8:
+        raise ValueError(f"the ring's hole {cf.ring_hole} must be within [0, 0.8) of the outer radius")
     if cf.slots_m[0] > 0.0:
         w_, pit, off = cf.slots_m
         if not w_ < pit:
@@ -220,6 +233,13 @@ def oval_keep(xy0: np.ndarray, aspect: float, angle_rad: float) -> np.ndarray:
     s_ = d @ np.array([ca, sa])          # along the short axis
     l_ = d @ np.array([-sa, ca])
     return np.flatnonzero((l_ / r) ** 2 + (s_ / (aspect * r)) ** 2 <= 1.0 + 1e-9)
+
+
+def ring_keep(xy0: np.ndarray, hole: float) -> np.ndarray:
+    """Indices of the tiles a ring sheet keeps: those whose centres lie at least hole x the layout's outer radius
+    from its centre."""
+    d = np.linalg.norm(xy0 - xy0.mean(axis=0), axis=1)
+    return np.flatnonzero(d >= hole * np.max(d) - 1e-12)
 
 
 def _pairs(obj: ObjectConfig, keep: np.ndarray | None = None):
@@ -265,6 +285,10 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
         ko = oval_keep(xy0, *cf.oval)
         keep = ko if keep is None else keep[ko]
         xy0 = xy0[ko]
+    if cf is not None and cf.ring_hole > 0.0:
+        kr = ring_keep(xy0, cf.ring_hole)
+        keep = kr if keep is None else keep[kr]
+        xy0 = xy0[kr]
     n = len(xy0)
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
