@@ -99,7 +99,10 @@ def _family(H, sig, om, c_cmd=None):
     from peel_ros.core.gap.fit import _actuation_family
     R = len(om)
     c_cmd = np.tile([0.0076, 0.015, 0.0076, 0.17], (R, 1)) if c_cmd is None else c_cmd
-    runs = [SimpleNamespace(c_cmd=np.asarray(c), plate_harmonic_accel=float("nan")) for c in c_cmd]
+    nan = float("nan")
+    runs = [SimpleNamespace(c_cmd=np.asarray(c), plate_harmonic_accel=nan, amplitude_deg=10.0, linear_amplitude_mm=3.0,
+                            plate_theta_offset_deg=nan, plate_yaw_deg=nan, plate_lateral_mm=nan, label=f"b#{k}")
+            for k, c in enumerate(c_cmd)]
     boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
     act_z = lambda i, Hp: np.concatenate([((H[i] - Hp) / sig[i]).real, ((H[i] - Hp) / sig[i]).imag])
     return _actuation_family(runs, om, H, sig, boots, CFG, act_z), runs, act_z
@@ -579,7 +582,7 @@ def test_servo_and_camera_case_both_named_and_effects_file_reproduces_heldout(tm
     model = bank.summary(keys)
     from peel_ros.core.gap.fit import shifted
 
-    model = shifted(model, run.omega_p_rad_s, ef.sensing.delay_ms * 1e-3)
+    model = shifted(model, run.omega_p_rad_s, ef.sensing.delay_ms * 1e-3, run.plate_meas[1])
     g_file = float(np.sqrt(np.mean(object_z(S.real_object_stats(run, CFG), model, CFG, CFG.seeds) ** 2)))
     r = rep["runs"][k]["after"]
     assert r["end_to_end_object_gap"] < 0.5 * rep["runs"][k]["after"]["end_to_end_object_gap_before"] or \
@@ -681,17 +684,58 @@ def _tracked_fundamentals(om, C_ref, lam, d, fps, noise_mm, rng):
     return C_obs
 
 
-def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s):
-    """Per-run squared error of each run's fundamentals under the form fitted on the other runs."""
+def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s, plate_x_mm=None):
+    """Per-run squared error of each run's fundamentals (along, across the bar) under the form fitted on the other
+    runs; the measured plate's X amplitude 3 mm in every run unless given."""
     from peel_ros.core.gap import sensing as SN
 
     R = len(om)
+    Bx = np.full(R, 3.0) if plate_x_mm is None else np.asarray(plate_x_mm, float)
     out = []
     for i in range(R):
         idx = np.array([j for j in range(R) if j != i])
-        f = SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s)
-        out.append(float(np.sum(w[i] * np.abs(C_obs[i] - C_ref[i] * SN.camera_H(om[i], f)) ** 2)))
+        f = SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s, plate_x_mm=Bx[idx])
+        pred = C_ref[i] * SN.camera_H(om[i], f) + np.array([SN.camera_added(om[i], f, Bx[i]), 0.0])
+        out.append(float(np.sum(w[i] * np.abs(C_obs[i] - pred) ** 2)))
     return np.array(out)
+
+
+def test_transform_form_fits_a_plate_transform_of_another_time_in_the_time_domain():
+    """A world-fixed camera's pose put into the plate frame with the plate's transform of another time than the
+    exposure (newer: the latest transform for an image that arrives late; older: a transform buffer behind): the
+    estimate along the bar is x(t) + X(t) - X(t + delta), built here frame by frame and fitted like the vision's
+    statistics. The held-out choice keeps the transform form over every other, the fit recovers delta, and the
+    multiplying forms cannot stand for it (it adds the plate's motion)."""
+    from peel_ros.core.gap import sensing as SN
+
+    rng = np.random.default_rng(11)
+    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
+    fps, noise = 60.0, 0.3
+    Bx = np.array([2.9, 3.0, 3.1, 2.8, 3.0])                      # the measured plate's X amplitude (mm)
+    for delta in (0.023, -0.012):
+        C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
+        t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+        C_obs = np.zeros_like(C_ref)
+        for i, wk in enumerate(om):
+            X = lambda tt: Bx[i] * np.sin(wk * tt)                  # the plate along the bar, its phase the reference
+            x = np.imag(C_ref[i, 0] * np.exp(1j * wk * t)) + X(t) - X(t + delta) + rng.normal(0, noise, len(t))
+            y = np.imag(C_ref[i, 1] * np.exp(1j * wk * t)) + rng.normal(0, noise, len(t))
+            C_obs[i] = [_fund(t, x, wk), _fund(t, y, wk)]
+        sd = noise * math.sqrt(2 / (4.0 * fps))
+        w = np.full(C_ref.shape, 1 / sd ** 2)
+        per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps, Bx) for f in SN.FORMS}
+        assert SN.choose_form(per, CFG) == "transform", {f: v.mean() for f, v in per.items()}
+        others = min(v.mean() for f, v in per.items() if f != "transform")
+        assert others > 5 * per["transform"].mean()
+        f = SN.fit_camera("transform", om, C_obs, C_ref, w, 1 / fps, plate_x_mm=Bx)
+        assert f.transform_s == pytest.approx(delta, abs=5e-4) and float(f) == 0.0
+    with pytest.raises(ValueError, match="plate_x_mm"):
+        SN.fit_camera("transform", om, C_obs, C_ref, w, 1 / fps)
+
+
+def _fund(t, v, w):
+    """The fundamental at w of v(t) (phase reference t = 0), as the object statistics fit it."""
+    return B.fit_sinusoid(t, v, w, 0.0)[2]
 
 
 def test_tracker_form_fits_a_tracker_written_elsewhere():
@@ -819,6 +863,28 @@ def test_effects_file_carries_the_predictor_and_sim_robot_applies_it():
         parse_effects(d)
 
 
+def test_effects_file_carries_the_transform_form_and_sim_robot_refuses_it(tmp_path):
+    import yaml
+
+    from peel_ros.nodes.sim_robot import SimRobot
+
+    d = json.loads(json.dumps(GOOD))
+    d["sensing"] = {"effect": "camera_latency", "form": "transform", "parameters": {"transform_lead_ms": 23.0}}
+    ef = parse_effects(d)
+    assert ef.sensing.transform_lead_ms == 23.0 and ef.sensing.delay_ms == 0.0
+    assert parse_effects(effects_to_dict(ef)) == ef
+    f = tmp_path / "effects.yaml"
+    f.write_text(yaml.safe_dump(d))
+    with pytest.raises(ConfigError, match="transform.*look the plate's transform up at the image's stamp"):
+        SimRobot._check_params(None, {"effects": str(f)})
+    d["sensing"]["parameters"]["transform_lead_ms"] = 200.0
+    with pytest.raises(ConfigError, match=r"sensing\.parameters\.transform_lead_ms: 200.0 is outside"):
+        parse_effects(d)
+    d["sensing"]["parameters"] = {"delay_ms": 5.0}
+    with pytest.raises(ConfigError, match=r"sensing\.parameters\.delay_ms"):
+        parse_effects(d)
+
+
 def test_effects_file_carries_the_rate_limit_and_refuses_its_bad_keys():
     d = json.loads(json.dumps(GOOD))
     d["actuation"] = {"effect": "actuator_lag", "form": "rate_limit+delay", "delay_ms": 5.0,
@@ -927,21 +993,33 @@ def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
     assert v["significant"] and v["effect"] == "unexplained" and not v["form_residual"] and v["reduction"] < 0.6
 
 
-def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_before=5.0):
-    """Stage verdicts with an object-stage gap of RMS z ``obj_before`` in every run and one object candidate
-    ("adhesion") that leaves RMS z ``obj_after``; the runs' measured plate harmonics ratio is ``harmonics``."""
+_FAMILIES: dict = {}
+
+
+def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_before=5.0, plate=None):
+    """Stage verdicts with an object-stage gap of RMS z ``obj_before`` in every run (or per run, a sequence) and
+    one object candidate ("adhesion") that leaves RMS z ``obj_after``; the runs' measured plate harmonics ratio
+    is ``harmonics``, ``plate`` sets other measured-plate fields per run ({field: values})."""
     from peel_ros.core.gap.fit import Candidate, _stage_verdicts
     R = len(om)
-    fam, runs, act_z = _family(H, sig, om)
+    key = (H.tobytes(), sig.tobytes(), om.tobytes())
+    if key not in _FAMILIES:   # the actuation family's fit is the slow part: once per arm
+        _FAMILIES[key] = _family(H, sig, om)
+    fam, runs, act_z = _FAMILIES[key]
+    runs = [SimpleNamespace(**vars(r)) for r in runs]
     for r, h in zip(runs, harmonics):
         r.plate_harmonic_accel = h
+    for k, vals in (plate or {}).items():
+        for r, v in zip(runs, vals):
+            setattr(r, k, v)
+    before = np.broadcast_to(np.asarray(obj_before, float), (R,))
     z = lambda i, Hp, o: {"actuation": act_z(i, Hp), "object_dynamics": np.full(6, o), "sensing": np.zeros(0)}
-    cands = {"none": Candidate("none", "-", [z(i, np.ones(4), obj_before) for i in range(R)], None, None, [None] * R,
+    cands = {"none": Candidate("none", "-", [z(i, np.ones(4), before[i]) for i in range(R)], None, None, [None] * R,
                                [])}
     for name in ("command_latency", "actuator_lag"):
         form = "delay" if name == "command_latency" else fam["servo_form"]
         f = fam["forms"][form]
-        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i], runs[i].c_cmd), obj_before) for i in range(R)],
+        c = Candidate(name, "actuation", [z(i, f["loo"][i].H(om[i], runs[i].c_cmd), before[i]) for i in range(R)],
                       None,
                       f["full"]["model"], list(f["loo"]), f["boot"])
         c.form = form
@@ -971,6 +1049,44 @@ def test_an_object_gap_no_effect_explains_is_put_on_a_servo_that_shakes_the_plat
     # no actuation effect named (an ideal arm): nothing to put the gap on
     v = _verdicts_with_object_gap(np.ones((5, 4), complex), sig, om, shaken, obj_after=4.8)
     assert v["actuation"]["effect"] == "none" and v["object_dynamics"]["effect"] == "unexplained"
+    # shaken in 3 of 5 runs, the gap only there: the actuation's; the other two carrying it too: unexplained
+    part = [3.0, 3.0, 3.0, 0.1, 0.1]
+    v = _verdicts_with_object_gap(H, sig, om, part, obj_after=4.8, obj_before=[5.0, 5.0, 5.0, 0.8, 0.8])
+    assert v["object_dynamics"]["attributed_to"] == "actuation"
+    assert v["object_dynamics"]["attributed_runs"] == ["b#0", "b#1", "b#2"]
+    v = _verdicts_with_object_gap(H, sig, om, part, obj_after=4.8)
+    assert v["object_dynamics"]["effect"] == "unexplained" and v["object_dynamics"]["attributed_to"] is None
+
+
+def test_an_object_gap_is_put_on_joints_that_tilt_or_yaw_the_plate_where_the_others_carry_none():
+    """A plate the object stage does not simulate as measured: a mean tilt about the bar, a yaw of the bar, a
+    motion across it (joints that do not follow alike). Only where the runs it simulates faithfully carry no
+    object gap of their own."""
+    from peel_ros.core.gap.fit import plate_off_model
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    H, sig = _noisy_H(SV.ServoModel("first_order", 0.0, ((0.004,),) * 4), om, seed=4)
+    smooth = [0.1] * 5
+    gap = [0.8, 0.8, 5.0, 5.0, 5.0]
+    for field, off, why in (("plate_yaw_deg", 0.3, "yaw"), ("plate_theta_offset_deg", -1.2, "theta_offset"),
+                            ("plate_lateral_mm", 0.8, "lateral")):
+        plate = {field: [0.0, 0.0, off, off, off]}
+        v = _verdicts_with_object_gap(H, sig, om, smooth, obj_after=4.8, obj_before=gap, plate=plate)
+        od = v["object_dynamics"]
+        assert od["effect"] == "none" and od["attributed_to"] == "actuation" and od["significant"], field
+        assert od["attributed_because"] == [why] and od["attributed_runs"] == ["b#2", "b#3", "b#4"]
+        # the runs on the model carry a gap too: the object stage stays unexplained
+        v = _verdicts_with_object_gap(H, sig, om, smooth, obj_after=4.8, obj_before=[3.5, 3.5, 5, 5, 5],
+                                      plate=plate)
+        assert v["object_dynamics"]["effect"] == "unexplained", field
+    # within the tolerance at which a measured plate counts as the commanded one: on the model
+    tol = CFG.snap_amplitude_frac * 10.0
+    plate = {"plate_yaw_deg": [0.9 * tol] * 5, "plate_theta_offset_deg": [-0.9 * tol] * 5,
+             "plate_lateral_mm": [0.09] * 5}
+    v = _verdicts_with_object_gap(H, sig, om, smooth, obj_after=4.8, obj_before=gap, plate=plate)
+    assert v["object_dynamics"]["effect"] == "unexplained"
+    r = SimpleNamespace(plate_harmonic_accel=float("nan"), amplitude_deg=10.0, linear_amplitude_mm=3.0,
+                        plate_theta_offset_deg=1.1 * tol, plate_yaw_deg=1.1 * tol, plate_lateral_mm=0.2)
+    assert plate_off_model(r, CFG) == ["theta_offset", "yaw", "lateral"]
 
 
 def test_both_actuation_ends_are_named_best_fitting_first():
@@ -1046,7 +1162,7 @@ def test_a_camera_latency_is_named_on_the_cycle_statistics_beside_an_unexplained
 
 
 def test_a_camera_named_on_the_cycle_statistics_ties_only_with_what_explains_those():
-    from peel_ros.core.gap.fit import _cycle_z, _ties
+    from peel_ros.core.gap.fit import _cycle_z, _excesses, _ties
     R = 5
     rng = np.random.default_rng(5)
     boots = [rng.integers(0, R, R) for _ in range(200)]
@@ -1057,8 +1173,10 @@ def test_a_camera_named_on_the_cycle_statistics_ties_only_with_what_explains_tho
     # 0.25), but on the cycle statistics it leaves z 2.9 where the camera leaves 0.5; the adhesion leaves the
     # camera's cycle part and a little more of the rest
     zs = {"camera_latency": z(5.0, 0.5), "plate_compliance": z(3.0, math.sqrt(8.25)), "adhesion": z(5.0, 0.6)}
-    assert _ties(zs, "camera_latency", boots, CFG) == ["plate_compliance"]
-    assert _ties({n: _cycle_z(v) for n, v in zs.items()}, "camera_latency", boots, CFG) == ["adhesion"]
+    names = list(zs)
+    assert _ties(*_excesses(zs, boots), "camera_latency", names, CFG) == ["plate_compliance"]
+    assert _ties(*_excesses({n: _cycle_z(v) for n, v in zs.items()}, boots), "camera_latency", names,
+                 CFG) == ["adhesion"]
 
 
 def test_the_summary_says_which_stage_stays_unexplained_beside_a_named_one():

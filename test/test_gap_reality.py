@@ -1291,10 +1291,20 @@ def test_the_validation_cache_is_reused_until_what_it_depends_on_changes(tmp_pat
     _, sims2, bag2 = run(replace(cfg, drift_tail_s=0.2))                       # the statistics change: simulated again
     assert sims2 != sims1 and bag2 == bag1
     monkeypatch.setattr(V, "reality_key", lambda arm: dict(code="another reality"))
-    _, _, bag3 = run(cfg)                                                      # another reality: a new bag
+    _, sims3, bag3 = run(cfg)                                                  # another reality: a new bag ...
     assert bag3 != bag1
     stamp = json.loads((V.case_cache_dir(cache, "heldout", 3, 3, 0) / "case.json").read_text())
     assert stamp["reality"] == dict(code="another reality")
+    monkeypatch.setattr(V, "reality_key", lambda arm: dict(code="a third reality"))
+    _, sims4, bag4 = run(cfg)          # a new bag drawn bit for bit as before (that form's code did not change) ...
+    assert bag4 != bag3 and sims4 == sims3                                     # ... keeps its simulations
+    from peel_ros.core.reality import cases as RC
+    real_object = RC.real_object
+    monkeypatch.setattr(RC, "real_object", lambda nominal, case: replace(real_object(nominal, case),
+                                                                         mass_g=1.05 * real_object(nominal, case).mass_g))
+    monkeypatch.setattr(V, "reality_key", lambda arm: dict(code="a heavier reality"))
+    _, sims5, bag5 = run(cfg)                                                  # a bag that differs: simulated again
+    assert bag5 != bag4 and sims5 != sims4
 
 
 def test_figure_intervals_against_scipy_and_by_coverage():

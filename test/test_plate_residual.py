@@ -137,3 +137,24 @@ def test_only_a_run_whose_plate_is_shaken_beyond_the_encoders_noise_is_driven_by
     assert mk(ps) != mk(replace(ps, residual=None))
     assert E.apply_plate_effect("compliance", 0.1, ps, W, cfg).residual == res
     assert not ps.close_to(replace(ps, residual=None), 0.01, 1.0)
+
+
+def test_the_plate_off_the_bar_axes_is_measured_from_the_joints():
+    """The bar's yaw and the plate's motion across the bar, which eqs. (10)-(11) do not have: zero for joints that
+    follow the inverse kinematics, the yaw a joint's own wobble puts in, the lateral motion the forward kinematics
+    (kinematics.fk, the plate frame's position) gives."""
+    from peel_ros.core.arm.kinematics import fk, ik, load_arm
+    from peel_ros.core.gap.bags import fit_sinusoid, plate_off_axes
+
+    arm = load_arm(None)
+    t = np.arange(0.0, 2.0, 1e-3)
+    q = ik(arm, 3e-3 * np.sin(W * t), -math.radians(10.0) * np.sin(W * t))
+    yaw, lateral = plate_off_axes(arm, t, q, W, 0.0)
+    assert yaw < 1e-9 and lateral < 1e-9
+    dq = 0.004 * np.sin(W * t + 0.7)                        # joint 1 wobbles; joints 2-3 do not follow
+    q1 = q.copy()
+    q1[:, 0] += dq
+    yaw, lateral = plate_off_axes(arm, t, q1, W, 0.0)
+    assert yaw == pytest.approx(math.degrees(0.004), rel=1e-3)
+    want = abs(fit_sinusoid(t, fk(arm, q1)[0][:, 1], W, 0.0)[2]) * 1e3
+    assert lateral == pytest.approx(want, rel=1e-6) and lateral > 1.0

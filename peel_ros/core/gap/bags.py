@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from peel_ros.core.arm.kinematics import JOINT_NAMES, ArmConfig, plate_xtheta
+from peel_ros.core.arm.kinematics import JOINT_NAMES, ArmConfig, plate_xtheta, wrist_point
 from peel_ros.core.physics.params import PlateResidual
 
 T_CMD = "/joint_trajectory_controller/joint_trajectory"
@@ -202,6 +202,16 @@ def plate_harmonic_accel(t: np.ndarray, theta: np.ndarray, w: float, t_ref: floa
     return float(np.sqrt(np.mean(acc ** 2)) / (abs(c) * w * w / math.sqrt(2.0)))
 
 
+def plate_off_axes(arm: ArmConfig, t: np.ndarray, q: np.ndarray, w: float, t_ref: float) -> tuple[float, float]:
+    """The measured plate's motion about the axes the object stage does not simulate (eqs. 10-11 move it along
+    the bar, X, and about it, Theta, only): the fundamentals at w of the bar's yaw psi = q1 + q2 + q3 (deg; the
+    inverse kinematics keeps it 0) and of the plate centre's position across the bar, world y (mm; 0 likewise).
+    Joints that do not follow their commands alike (a slip, a per-joint limit) move the plate so."""
+    psi = q[:, 0] + q[:, 1] + q[:, 2]
+    y = wrist_point(arm, q)[:, 1] + arm.bar_length_m * np.sin(psi)
+    return (math.degrees(abs(fit_sinusoid(t, psi, w, t_ref)[2])), abs(fit_sinusoid(t, y, w, t_ref)[2]) * 1e3)
+
+
 UPSAMPLE = 4   # rows of a plate residual per joint-state sample
 
 
@@ -310,6 +320,11 @@ class RunData:
     plate_harmonic_accel: float = float("nan")
     # the measured plate beyond its fundamentals, in the simulation's time (plate_residual); None: too few samples
     plate_residual: PlateResidual | None = None
+    # the measured plate's mean Theta (deg; the object stage's sinusoid has none), its yaw's fundamental (deg) and
+    # its fundamental across the bar (mm) (plate_off_axes)
+    plate_theta_offset_deg: float = float("nan")
+    plate_yaw_deg: float = float("nan")
+    plate_lateral_mm: float = float("nan")
 
     @property
     def label(self) -> str:
@@ -425,6 +440,7 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
     Xm, Thm = plate_xtheta(arm, qj)
     a_th, _, cthm, _ = fit_sinusoid(tj, Thm, w, t0)
     harm = plate_harmonic_accel(tj, Thm, w, t0, a_th, cthm)
+    yaw_deg, lateral_mm = plate_off_axes(arm, tj, qj, w, t0)
     a_x, _, cxm, _ = fit_sinusoid(tj, Xm, w, t0)
     # the plate's motion beyond the fundamentals over the simulated window (one period either side: its phase
     # shift), for a run whose plate is driven so
@@ -453,7 +469,7 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
             gt[:, 0] -= t0
     return RunData(bd.path, k, t0, float(ramp_s), float(w), math.degrees(A), abs(cx) * 1e3, float(steady_s),
                    c_cmd, c_js, np.array([f[3] for f in fits]), int(mj.sum()), plate_meas, plate_cmd, x_ref,
-                   pose, vel, gt, harm, resid)
+                   pose, vel, gt, harm, resid, math.degrees(a_th), yaw_deg, lateral_mm)
 
 
 def load_runs(paths, arm: ArmConfig, cfg) -> list[RunData]:

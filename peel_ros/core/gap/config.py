@@ -78,8 +78,9 @@ class GapConfig:
                                               # is not measured)
     object_improvement_beside_actuation: bool = False  # with the actuation stage named, may a held-out improvement
                                                        # alone (object RMS z <= significant_gap) flag the object stage
-    attribute_plate_harmonics: bool = True  # an unexplained object gap with the plate above that limit in at least
-                                            # half the runs, and the actuation stage named, is put on the actuation
+    attribute_plate_harmonics: bool = True  # an unexplained object gap beside a named actuation, with runs whose
+                                            # measured plate leaves the model (fit.plate_off_model) and none of
+                                            # the others carrying one, is put on the actuation
     camera_on_cycle_statistics: bool = True  # without ground truth, a camera latency the object side's choice
                                              # carries is also tested on the cycle statistics alone (the only ones
                                              # a stamp offset moves): named there though the object stage's rest

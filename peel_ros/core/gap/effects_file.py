@@ -44,7 +44,8 @@ SENS_FORM_KEYS = {"delay": ("delay_ms",), "delay+jitter": ("delay_ms", "jitter_m
                   "tracker": ("tracking_index", "frame_rate_hz"),
                   "tracker+delay": ("delay_ms", "tracking_index", "frame_rate_hz"),
                   "predictor": ("horizon_ms", "frame_rate_hz"),
-                  "predictor+delay": ("delay_ms", "horizon_ms", "frame_rate_hz")}
+                  "predictor+delay": ("delay_ms", "horizon_ms", "frame_rate_hz"),
+                  "transform": ("transform_lead_ms",)}
 FRAME_RATE_HZ_RANGE = (1.0, 1000.0)
 
 
@@ -115,6 +116,7 @@ class SensingEffect:
     tracking_index: float | None = None   # the tracker forms: Kalata's Lambda, and the frame rate it holds at
     frame_rate_hz: float | None = None
     horizon_ms: float | None = None   # the predictor forms: how far ahead each pose is carried
+    transform_lead_ms: float | None = None   # the transform form: the plate's transform newer than the exposure
 
     def tracker_gains(self) -> tuple[float, float] | None:
         """(alpha, beta) per frame of the tracker forms, else None."""
@@ -266,7 +268,8 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
         sens = SensingEffect("camera_latency", form, num("delay_ms", CAMERA_EARLY_MS_MAX, DELAY_MS_MAX["sensing"]) or 0.0,
                              num("jitter_ms", 0.0, 20.0) or 0.0, num("tracking_index", *SN.TRACKING_INDEX_RANGE),
                              num("frame_rate_hz", *FRAME_RATE_HZ_RANGE),
-                             num("horizon_ms", *(1e3 * v for v in SN.HORIZON_RANGE_S)))
+                             num("horizon_ms", *(1e3 * v for v in SN.HORIZON_RANGE_S)),
+                             num("transform_lead_ms", *(1e3 * v for v in SN.TRANSFORM_RANGE_S)))
     return EffectsFile(act, obj, sens)
 
 
@@ -363,8 +366,9 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
     if s["effect"] == "camera_latency" and fits.get("sensing") is not None:
         f = fits["sensing"]   # a sensing.CameraFit
         lam, hz = f.tracking_index, getattr(f, "horizon_s", None)
+        tr = getattr(f, "transform_s", None)
         sens = SensingEffect("camera_latency", f.form, float(f) * 1e3, f.sigma * 1e3, lam,
                              None if lam is None and hz is None else 1.0 / f.frame_s,
-                             None if hz is None else hz * 1e3)
+                             None if hz is None else hz * 1e3, None if tr is None else tr * 1e3)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file

@@ -21,7 +21,8 @@ from peel_ros.core.gap import sensing as SN
 from peel_ros.core.gap import servo as SV
 from peel_ros.core.gap import stages as S
 from peel_ros.core.gap.bags import RunData
-from peel_ros.core.gap.report import fmt_share, parameter_check_note
+from peel_ros.core.gap.report import OFF_MODEL, attributed_note, fmt_share, parameter_check_note
+from peel_ros.core.report.numbers import sig as fmt_sig
 from peel_ros.core.studies.sweep import run_tasks
 from peel_ros.core.physics.params import ObjectConfig, PlateMotion, SheetEffects, SimConfig
 
@@ -177,24 +178,25 @@ def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
     return out
 
 
-def shifted(model: dict, omega: float, d: float) -> dict:
-    """Model summary with the centre fundamental delayed by d (camera latency)."""
+def shifted(model: dict, omega: float, d: float, plate_x_mm: float) -> dict:
+    """Model summary with the centre fundamental seen through the fitted camera d (a delay in s or a
+    sensing.CameraFit; plate_x_mm: the run's measured plate X amplitude, which a transform form adds a share of)."""
     m = dict(model)
     rot = SN.camera_H(omega, d)
     for c in ("cx", "cy"):
-        v = complex(m[c + "_re"], m[c + "_im"]) * rot
+        v = complex(m[c + "_re"], m[c + "_im"]) * rot + (SN.camera_added(omega, d, plate_x_mm) if c == "cx" else 0)
         m[c + "_re"], m[c + "_im"] = v.real, v.imag
     return m
 
 
-def sensing_z(sens: dict | None, omega: float, d: float, cfg) -> np.ndarray:
+def sensing_z(sens: dict | None, omega: float, d: float, cfg, plate_x_mm: float) -> np.ndarray:
     if sens is None:
         return np.zeros(0)
     g = sens["truth"]
     rot = SN.camera_H(omega, d) - 1.0
     pred = {"d_omega_deg_s": 0.0}
     for c in ("cx", "cy"):
-        v = complex(g[c + "_re"], g[c + "_im"]) * rot
+        v = complex(g[c + "_re"], g[c + "_im"]) * rot + (SN.camera_added(omega, d, plate_x_mm) if c == "cx" else 0)
         pred["d" + c + "_re"], pred["d" + c + "_im"] = v.real, v.imag
     z = [(sens["d_omega_deg_s"] - 0.0) / cfg.floor_sensing_omega_deg_s]
     for s in S.SENS_STATS[1:]:
@@ -254,6 +256,25 @@ def residual_driven(r: RunData, cfg) -> bool:
             and h > cfg.drive_plate_residual_above)
 
 
+def plate_off_model(r: RunData, cfg) -> list[str]:
+    """How the run's measured plate moves otherwise than the object stage simulates it (keys of
+    report.OFF_MODEL):
+    acceleration beyond the sinusoid above max_plate_harmonic_accel (simulated only below the cutoff, and only
+    in Theta), a mean Theta, a yaw or a motion across the bar (not simulated at all) beyond the tolerances at
+    which a measured plate counts as the commanded one (snap_amplitude_frac of A_p, of B_p + 0.1 mm across the
+    bar, as E.Plate.close_to). Empty: the stage simulates the plate as measured. NaN (too few samples) is not
+    flagged."""
+    a = cfg.snap_amplitude_frac * r.amplitude_deg
+    out = []
+    for key, v, lim in (("harmonics", r.plate_harmonic_accel, cfg.max_plate_harmonic_accel),
+                        ("theta_offset", abs(r.plate_theta_offset_deg), a), ("yaw", r.plate_yaw_deg, a),
+                        ("lateral", r.plate_lateral_mm,
+                         cfg.snap_amplitude_frac * max(r.linear_amplitude_mm, 1.0) + 0.1)):
+        if math.isfinite(v) and v > lim:
+            out.append(key)
+    return out
+
+
 def object_plates(runs: list[RunData], cfg, residual: bool = True) -> list[E.Plate]:
     """The plate motion the object stage is simulated with, per run: the measured one (with its motion beyond
     the sinusoid where that is above the encoder's noise, ``residual_driven``, unless residual is False), or
@@ -282,6 +303,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     real = [S.real_object_stats(r, cfg) for r in runs]
     sens = [S.sensing_stats(r, cfg) for r in runs]
     frame_s = SN.frame_period([r.pose[:, 0] for r in runs])
+    plate_x = np.array([r.plate_meas[1] for r in runs])   # the measured plate's X amplitude (mm)
     H = np.array([S.actuation_ratios(r) for r in runs])
     Hsig = np.array([S.actuation_sigma(r, cfg) for r in runs])
     gx = E.x_gradient(arm)
@@ -335,7 +357,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         model = nom[i] if model is None else model
         return {"actuation": act_z(i, np.ones(4) if Hp is None else Hp),
                 "object_dynamics": object_z(real[i], model, cfg, S_),
-                "sensing": sensing_z(sens[i], omegas[i], d_cam, cfg)}
+                "sensing": sensing_z(sens[i], omegas[i], d_cam, cfg, plate_x[i])}
 
     cands: dict[str, Candidate] = {}
     # paper's model: object stage driven by the measured plate motion
@@ -374,7 +396,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
 
     # camera latency (closed form against the simulation, or against the truth when there is one)
     if "camera_latency" in effects:
-        cam = _camera_family(nom, real, sens, omegas, cfg, base_z, frame_s, boots)
+        cam = _camera_family(nom, real, sens, omegas, cfg, base_z, frame_s, boots, plate_x)
         c = Candidate("camera_latency", "sensing", cam["z"], cam["pred"], cam["full"], cam["loo"], cam["boot"])
         c.form = cam["form"]
         c.forms_tried = cam["forms"]
@@ -411,14 +433,14 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     if "camera_latency" in effects:
         for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
             combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, frame_s,
-                                                            boots)
+                                                            boots, plate_x)
     # the parameter check: the scan of the bending stiffness with the smaller held-out object error (the node
     # coordinate is the scale itself, so that the fitted value reads as the factor on k_b)
     par = [scan("object_parameters", side, np.array([1.0] + list(vals)), par_keys[side])
            for side, vals in _parameter_scans(cfg).items()]
     par_c = min(par, key=_side_ms) if par else None
     if par_c is not None and "camera_latency" in effects:
-        par_c.with_camera = _with_camera(par_c, real, sens, omegas, cfg, base_z, frame_s, boots)
+        par_c.with_camera = _with_camera(par_c, real, sens, omegas, cfg, base_z, frame_s, boots, plate_x)
     stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas, par_c)
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
@@ -432,12 +454,12 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
                                               E.sheet_effects(gform, u, cfg)) for u in nodes] for i in range(R)]
     bank.run("gap: end-to-end predictions")
     e2e_models = {an: [[bank.summary(k) for k in ks[i]] for i in range(R)] for an, ks in e2e_keys.items()}
-    overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R)
+    overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R, plate_x)
     extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg, alt=alt)
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
-def _camera_family(models, real, sens, omegas, cfg, base_z, frame_s: float, boots) -> dict:
+def _camera_family(models, real, sens, omegas, cfg, base_z, frame_s: float, boots, plate_x) -> dict:
     """The sensing family (peel_ros.core.gap.sensing) fitted on top of the models' predictions: every form
     leave-one-run-out, the form kept by sensing.choose_form; its fit on all runs and on bootstrap draws, and each
     form's held-out gap (on the sensing statistics with ground truth, else on the object's)."""
@@ -445,24 +467,26 @@ def _camera_family(models, real, sens, omegas, cfg, base_z, frame_s: float, boot
     C_obs, C_ref, Wc = _camera_arrays(real, sens, models, cfg)
     fits = {}
     for form in SN.FORMS:
-        loo = [SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
+        loo = [SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s, plate_x_mm=plate_x[idx])
                for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
-        preds = [shifted(models[i], omegas[i], loo[i]) for i in range(R)]
+        preds = [shifted(models[i], omegas[i], loo[i], plate_x[i]) for i in range(R)]
         zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
         per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
         fits[form] = dict(loo=loo, pred=preds, z=zs, per=per)
     form = SN.choose_form({f: v["per"] for f, v in fits.items()}, cfg)
-    fit = lambda idx: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s)
+    fit = lambda idx: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s,
+                                    plate_x_mm=plate_x[idx])
     st = "sensing" if all(x is not None for x in sens) else "object_dynamics"
     return dict(fits[form], form=form, full=fit(np.arange(R)), boot=[fit(b) for b in boots[:50]],
                 forms=[dict(form=f, heldout_gap=math.sqrt(_stage_ms(v["z"]).get(st, 0.0)), value=None)
                        for f, v in fits.items()])
 
 
-def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, frame_s: float, boots) -> "Candidate":
+def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, frame_s: float, boots,
+                 plate_x) -> "Candidate":
     """Candidate c with the camera family fitted on top of its held-out predictions (the camera form chosen on
     them, as on the paper's model)."""
-    cam = _camera_family(c.pred, real, sens, omegas, cfg, base_z, frame_s, boots)
+    cam = _camera_family(c.pred, real, sens, omegas, cfg, base_z, frame_s, boots, plate_x)
     out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", cam["z"], cam["pred"],
                     (c.params_all, cam["full"]), list(zip(c.params_loo, cam["loo"])), [])
     out.form = c.form
@@ -626,14 +650,22 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
                                      effect_heldout_gap=math.sqrt(_side_ms(cc)), effect_clear=clear)
         if od["effect"] not in ("none", "unexplained") and not clear:
             od.update(effect="unexplained", effects=[], ambiguous_with="object_parameters")
-    # the object stage is simulated on the measured plate's fundamental and its Theta beyond it up to a cutoff:
-    # where the plate is far from a sinusoid (a sampled command's staircase), a gap no object effect explains
-    # is the actuation's
-    harm = np.array([r.plate_harmonic_accel for r in runs], float)
-    shaken = np.isfinite(harm) & (harm > cfg.max_plate_harmonic_accel)
+    # the object stage is simulated on the measured plate's fundamentals along and about the bar and its Theta
+    # beyond them up to a cutoff: where the measured plate moves otherwise (a sampled command's staircase, a
+    # tilt or a yaw of joints that do not follow alike) and the runs whose plate it does simulate carry no
+    # object gap, a gap no object effect explains is the actuation's
+    off = [plate_off_model(r, cfg) for r in runs]
+    on = [i for i, o in enumerate(off) if not o]
+    # the runs on the model, with a camera the sensing stage names taken out (without ground truth its stamp
+    # offset or transform shows in the object statistics too)
+    ref_z = cands["camera_latency"].z if out["sensing"]["effect"] == "camera_latency" and "camera_latency" in cands \
+        else none_z
     od["attributed_to"] = None
-    if cfg.attribute_plate_harmonics and od["effect"] == "unexplained" and shaken.mean() >= 0.5 and act_named:
-        od.update(effect="none", attributed_to="actuation")
+    if cfg.attribute_plate_harmonics and od["effect"] == "unexplained" and act_named and len(on) < len(runs) \
+            and math.sqrt(_stage_ms([ref_z[i] for i in on]).get("object_dynamics", 0.0)) <= cfg.significant_gap:
+        od.update(effect="none", attributed_to="actuation",
+                  attributed_because=[k for k in OFF_MODEL if any(k in o for o in off)],
+                  attributed_runs=[runs[i].label for i, o in enumerate(off) if o])
     out["_object_side"] = dict(chosen=chosen, cand=cc)
     return out
 
@@ -661,7 +693,7 @@ def _units(real, models) -> dict:
                 cycle_phase_deg=float(np.mean([_phase_err_deg(r, m) for r, m in zip(real, models)])))
 
 
-def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R) -> dict:
+def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R, plate_x) -> dict:
     """End to end: every combination of an actuation option (none / each end of the family) and the object-side
     choice, its held-out predictions of the measured object from the COMMANDED motion; the best by object excess."""
     side = stage_v["_object_side"]
@@ -676,7 +708,7 @@ def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R) -> d
             return models
         c = side["cand"]
         loo = [p[1] if isinstance(p, tuple) else p for p in c.params_loo]
-        return [shifted(m, omegas[i], loo[i]) for i, m in enumerate(models)], names + ["camera_latency"]
+        return [shifted(m, omegas[i], loo[i], plate_x[i]) for i, m in enumerate(models)], names + ["camera_latency"]
 
     opts = []
     act_opts = [None] + [n for n in ("command_latency", "actuator_lag") if n in cands and cands[n].pred is not None]
@@ -882,12 +914,17 @@ def _excess(zs: list, idx=None) -> float:
     return float(sum(max(v - 1.0, 0.0) for v in _stage_ms(zs, idx).values()))
 
 
-def _ties(zs: dict, ref: str, boots, cfg) -> list:
-    """The candidates (name -> held-out z) whose held-out excess lies within ambiguity_se bootstrap SE of ref's,
-    in zs' order: the effects that explain the gap as well as ref does."""
-    xb = {n: np.array([_excess(z, b) for b in boots]) for n, z in zs.items()}
-    return [n for n, z in zs.items() if n != ref and
-            _excess(z) - _excess(zs[ref]) < cfg.ambiguity_se * (float((xb[n] - xb[ref]).std()) or 1e-12)]
+def _excesses(zs: dict, boots) -> tuple[dict, dict]:
+    """Each candidate's (name -> held-out z) held-out excess, and its values over the bootstrap draws."""
+    return ({n: _excess(z) for n, z in zs.items()},
+            {n: np.array([_excess(z, b) for b in boots]) for n, z in zs.items()})
+
+
+def _ties(X: dict, Xb: dict, ref: str, among: list, cfg) -> list:
+    """The candidates of ``among`` (in its order) whose held-out excess X lies within ambiguity_se bootstrap SE
+    (from Xb, ``_excesses``) of ref's: the effects that explain the gap as well as ref does."""
+    return [n for n in among if n != ref and
+            X[n] - X[ref] < cfg.ambiguity_se * (float((Xb[n] - Xb[ref]).std()) or 1e-12)]
 
 
 def _rms(a) -> float:
@@ -917,8 +954,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     names = list(cands)
     G = {n: _gap(cands[n].z) for n in names}
     Gb = {n: np.array([_gap(cands[n].z, b) for b in boots]) for n in names}
-    X = {n: _excess(cands[n].z) for n in names}
-    Xb = {n: np.array([_excess(cands[n].z, b) for b in boots]) for n in names}
+    X, Xb = _excesses({n: cands[n].z for n in names}, boots)
     MS = {n: float(sum(_stage_ms(cands[n].z).values())) for n in names}
     G0 = G["none"]
     order = sorted([n for n in names if n != "none"], key=lambda n: (X[n], MS[n]))
@@ -928,7 +964,6 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     significant = G0 > cfg.significant_gap or improvement >= cfg.min_heldout_improvement
     red = {n: (1.0 - X[n] / X["none"]) if X["none"] > 0 else 0.0 for n in names}
     red_b = {n: 1.0 - Xb[n] / np.maximum(Xb["none"], 1e-12) for n in names}
-    ties = _ties({n: cands[n].z for n in order}, best, boots, cfg) if best is not None else []
     stage_v, overall = extra["stage_v"], extra["overall"]
     st_names = ("actuation", "object_dynamics", "sensing")
     named_st = [st for st in st_names if stage_v[st]["effect"] not in ("none", "unexplained")]
@@ -946,7 +981,9 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
     if named_st and stage_v[lead].get("tested_on") == "cycle statistics" and effect in cands:
         # a camera named on the cycle statistics alone ties only with what explains those as well: a rival that
         # matched it over the whole object side (where neither explains the rest) is no alternative to it
-        ties = _ties({n: _cycle_z(cands[n].z) for n in order}, effect, boots, cfg)
+        ties = _ties(*_excesses({n: _cycle_z(cands[n].z) for n in order}, boots), effect, order, cfg)
+    else:
+        ties = _ties(X, Xb, best, order, cfg) if best is not None else []
 
     # user-unit gaps (held-out): omega_B RMS, drift RMS, cycle-phase error
     real_w = np.array([r["omega_deg_s"] for r in real])
@@ -1013,7 +1050,9 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
             linear_amplitude_mm=r.linear_amplitude_mm,
             plate_measured=dict(zip(("amplitude_deg", "linear_amplitude_mm", "x_phase_deg"), r.plate_meas),
                                 harmonic_accel_ratio=float(r.plate_harmonic_accel),
-                                driven_by_residual=residual_driven(r, cfg)),
+                                driven_by_residual=residual_driven(r, cfg),
+                                theta_offset_deg=float(r.plate_theta_offset_deg), yaw_deg=float(r.plate_yaw_deg),
+                                lateral_mm=float(r.plate_lateral_mm), off_model=plate_off_model(r, cfg)),
             actuation=dict(amplitude_err_pct=amp.tolist(), phase_err_deg=ph.tolist(),
                            gap=_rms(zr["actuation"]),
                            significant=bool(_rms(zr["actuation"]) > cfg.run_significant_z)),
@@ -1101,7 +1140,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
         out = {}
-        if form not in ("tracker", "predictor"):   # stamped at exposure: no offset is fitted
+        if form not in ("tracker", "predictor", "transform"):   # stamped at exposure: no offset is fitted
             b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
             unc = float(b.std()) if len(b) > 1 else None
             ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
@@ -1130,6 +1169,15 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             out["horizon"] = dict(value=hz * 1e3 if okh else None, uncertainty=uh if okh else None, unit="ms",
                                   identifiable=bool(okh), fitted_value=hz * 1e3,
                                   note="" if okh else "bootstrap SD exceeds half the value")
+        tr = getattr(val, "transform_s", None)
+        if tr is not None:
+            bt = np.array([x.transform_s for x in boot if getattr(x, "transform_s", None) is not None]) * 1e3 \
+                if boot else np.zeros(0)
+            ut = float(bt.std()) if len(bt) > 1 else None
+            okt = ut is not None and ut < max(0.5 * abs(tr) * 1e3, 2.0)
+            out["transform_lead"] = dict(value=tr * 1e3, uncertainty=ut, unit="ms", identifiable=bool(okt),
+                                         fitted_value=tr * 1e3,
+                                         note="" if okt else "bootstrap SD exceeds half the value")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")
@@ -1238,6 +1286,8 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
         st = {k: v.get(k) for k in keys}
         if stage == "object_dynamics":
             st["attributed_to"] = v.get("attributed_to")
+            st["attributed_because"] = v.get("attributed_because")
+            st["attributed_runs"] = v.get("attributed_runs")
             st["ambiguous_with"] = v.get("ambiguous_with")
             st["parameter_check"] = v.get("parameter_check")
         name = v["effect"] if v["effect"] not in ("none", "unexplained") else v.get("best_candidate")
@@ -1266,7 +1316,8 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                 d = (c.params_loo if c is not None else [0.0] * R)
                 d = [p[1] if isinstance(p, tuple) else p for p in d]
                 st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(vis, ref, omegas),
-                                                      after=_timing_ms(vis, [shifted(ref[i], omegas[i], d[i])
+                                                      after=_timing_ms(vis, [shifted(ref[i], omegas[i], d[i],
+                                                                                     runs[i].plate_meas[1])
                                                                              for i in range(R)], omegas)))
             else:
                 aft = pred if pred is not None else (c.pred if c is not None else None)
@@ -1302,6 +1353,12 @@ def _where(per_run: list, cfg) -> dict:
             if p["plate_measured"]["harmonic_accel_ratio"] > cfg.max_plate_harmonic_accel]  # NaN: not flagged
     out["plate_not_sinusoidal"] = (dict(runs=[r for r, _ in harm], max_ratio=max(v for _, v in harm))
                                    if harm else None)
+    off = [p for p in per_run if set(p["plate_measured"]["off_model"]) - {"harmonics"}]
+    pm = [p["plate_measured"] for p in off]
+    out["plate_off_axes"] = (dict(runs=[p["run"] for p in off],
+                                  max_theta_offset_deg=max(abs(m["theta_offset_deg"]) for m in pm),
+                                  max_yaw_deg=max(m["yaw_deg"] for m in pm),
+                                  max_lateral_mm=max(m["lateral_mm"] for m in pm)) if off else None)
     return out
 
 
@@ -1311,7 +1368,7 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
     if stage_out is not None:
         per = [f"{st}: {stage_out[st]['effect']}" + (f" ({stage_out[st]['form']})" if stage_out[st].get("form") and
                                                       stage_out[st]["effect"] not in ("none",) else "") +
-               (" (its gap attributed to the actuation: the measured plate is not a sinusoid)"
+               (f" ({attributed_note(stage_out[st])})"
                 if stage_out[st].get("attributed_to") == "actuation" else "") +
                (f" ({parameter_check_note(stage_out[st].get('parameter_check'), True)})"
                 if stage_out[st].get("ambiguous_with") else "") +
@@ -1338,6 +1395,13 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
                      f"update rate): the object stage is driven there by the measured Theta beyond its sinusoid up "
                      f"to {cfg.plate_residual_cutoff_hz:.0f} Hz, not by what lies above it nor by X's part, so an "
                      f"object gap there may still come from the actuation")
+    if where.get("plate_off_axes"):
+        nn = where["plate_off_axes"]
+        parts.append(f"the measured plate moves where the object stage does not simulate it in {len(nn['runs'])} "
+                     f"run(s) (mean Theta up to {fmt_sig(nn['max_theta_offset_deg'], 2)} deg, the bar's yaw up to "
+                     f"{fmt_sig(nn['max_yaw_deg'], 2)} deg, across the bar up to "
+                     f"{fmt_sig(nn['max_lateral_mm'], 2)} mm at omega_p): its joints do not follow their commands alike, so an object gap there may come "
+                     f"from the actuation")
     if effect == "none":
         head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
                 f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")
@@ -1351,8 +1415,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         od_st = (stage_out or {}).get("object_dynamics") or {}
         left = [st.replace("_", " ") for st in ("actuation", "object_dynamics", "sensing")
                 if ((stage_out or {}).get(st) or {}).get("effect") == "unexplained"]
-        verb = ("is named, the object stage's gap attributed to it, not removed by it (the shaken plate is "
-                f"simulated only below {cfg.plate_residual_cutoff_hz:.0f} Hz)"
+        verb = ("is named, the object stage's gap attributed to it, not removed by it (the object stage does not "
+                "simulate the plate as measured)"
                 if od_st.get("attributed_to") else ("explain" if len(names) > 1 else "explains")
                 + (" part of the gap" if left else " the gap"))
         head = (f"{eff} {verb}: held-out worst-stage RMS z {G0:.2f} -> "

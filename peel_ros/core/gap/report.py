@@ -23,6 +23,31 @@ def _plate_beyond(pm: dict) -> str:
     return f"{v:.2f}" + (", simulated" if pm.get("driven_by_residual") else "")
 
 
+OFF_MODEL = {"harmonics": "shaken beyond its sinusoid", "theta_offset": "tilted about the bar on average",
+             "yaw": "yawing", "lateral": "moving across the bar"}
+
+
+def attributed_note(st: dict) -> str:
+    """Why an object stage's gap was put on the actuation (its attributed_because, attributed_runs), in words."""
+    ks = [OFF_MODEL.get(k, k) for k in st.get("attributed_because") or ()]
+    how = " and ".join([", ".join(ks[:-1]), ks[-1]] if len(ks) > 1 else ks)
+    n = len(st.get("attributed_runs") or ())
+    if not how:
+        return "its gap attributed to the actuation: the measured plate is not a sinusoid"
+    return (f"its gap attributed to the actuation: the measured plate moves otherwise than the object stage "
+            f"simulates it ({how}) in {n} run(s), and the others carry no significant object gap")
+
+
+def _plate_off_axes(pm: dict) -> str:
+    """The measured plate's mean Theta, the bar's yaw and its motion across the bar (none is simulated), and
+    whether any of them lies beyond the tolerance at which a measured plate counts as the modelled one."""
+    v = [pm.get(k) for k in ("theta_offset_deg", "yaw_deg", "lateral_mm")]
+    if any(x is None or not math.isfinite(x) for x in v):
+        return "—"
+    off = set(pm.get("off_model") or ()) - {"harmonics"}
+    return f"{v[0]:.2f} / {v[1]:.3f} / {v[2]:.2f}" + (" (beyond the model)" if off else "")
+
+
 def _json_default(o):
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
@@ -197,7 +222,7 @@ def _pct(r: float) -> str:
 PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "viscous": "viscous friction",
                "f_n": "f_n", "damping_ratio": "damping ratio", "tracking_index": "tracking index",
                "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate",
-               "horizon": "prediction horizon"}
+               "horizon": "prediction horizon", "transform_lead": "plate transform's lead over the image"}
 
 
 def fmt_params(params: dict) -> str:
@@ -285,7 +310,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
         if s["effect"] in ("none", "unexplained") and s.get("best_candidate"):
             eff += f"; best candidate {s['best_candidate']}"
         if s.get("attributed_to"):
-            eff += f"; its gap attributed to the {s['attributed_to']} (the measured plate is not a sinusoid)"
+            eff += "; " + attributed_note(s)
         if s.get("ambiguous_with"):
             eff += "; " + parameter_check_note(s.get("parameter_check"), True)
         if s.get("tested_on") == "cycle statistics":
@@ -317,6 +342,7 @@ def write_html(rep: dict, d: Path, figs: list) -> None:
     runs = "".join(
         f"<tr><td>{e(r['run'])}</td><td>{r['ratio']:.2f}</td><td>{r['amplitude_deg']:.1f}</td>"
         f"<td>{r['linear_amplitude_mm']:.1f}</td><td>{_plate_beyond(r.get('plate_measured') or {})}</td>"
+        f"<td>{_plate_off_axes(r.get('plate_measured') or {})}</td>"
         f"<td>{r['actuation']['gap']:.1f}</td><td>{r['object_dynamics']['gap']:.1f}</td>"
         f"<td>{'—' if r['sensing'] is None else format(r['sensing']['gap'], '.1f')}</td>"
         f"<td>{r['object_dynamics']['real_omega_deg_s']:.1f}</td><td>{r['omega_cmd_sim_deg_s']:.1f} ± "
@@ -353,6 +379,7 @@ th{{background:#f3f3f3}} .v{{font-size:20px}}</style>
 <th>excess removed (%)</th><th>omega_B RMS error (deg/s)</th><th>parameters (all runs)</th></tr>{rows}</table>
 <h2>Runs (paper's model)</h2><table><tr><th>run</th><th>omega_p/omega_n (1)</th><th>A_p (deg)</th><th>B_p (mm)</th>
 <th>measured plate's acceleration beyond its sinusoid (x the fundamental's)</th>
+<th>measured plate, not simulated: mean Theta (deg) / bar's yaw (deg) / across the bar (mm), at omega_p</th>
 <th>actuation RMS z</th><th>object RMS z</th><th>sensing RMS z</th><th>omega_B measured (deg/s)</th>
 <th>omega_B sim (deg/s, ± SD over seeds)</th><th>omega_B sim, other contact discretisation (deg/s; structural check)</th>
 <th>omega_B sim + effects (deg/s, held-out)</th><th>sim locomotion phase</th></tr>{runs}</table>

@@ -14,7 +14,14 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
 - ``predictor``: latency compensation: each pose is carried ahead by a horizon h along the velocity of the last two
   frames, p_k = z_k + (h / T)(z_k - z_(k-1)): H = 1 + (h / T)(1 - exp(-i w T)). It leads: the cycle motion is
   amplified (|H| > 1) and advanced, omega_B unchanged;
-- ``predictor+delay``: the predictor and a stamp offset d (a pipeline that predicts by h but stamps late by d).
+- ``predictor+delay``: the predictor and a stamp offset d (a pipeline that predicts by h but stamps late by d);
+- ``transform``: a world-fixed camera whose pose of the object is put into the plate frame with the plate's
+  transform of another time than the exposure, t + delta (delta > 0: newer, a lookup of the latest transform
+  for an image that arrives late; < 0: older, a transform buffer behind). The stamps are right, but the plate's
+  own motion along the bar leaks into the pose: x_est(t) = x(t) + X(t) - X(t + delta), so the observed
+  fundamental along the bar is the true one plus B (1 - exp(i w delta)), B the measured plate's X amplitude in
+  the cycle statistics' phase reference (the plate X's own phase). Across the bar the leak is of second order
+  in Theta and left out. It adds to the fundamental where the other forms multiply it.
 
 The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
 the same fundamentals as the delay, so the family needs no new simulations.
@@ -27,8 +34,8 @@ import numpy as np
 
 from peel_ros.core.gap import effects as E
 
-FORMS = ("delay", "tracker", "predictor", "delay+jitter", "tracker+delay", "predictor+delay")   # one parameter,
-# then two: simplest first
+FORMS = ("delay", "transform", "tracker", "predictor", "delay+jitter", "tracker+delay",
+         "predictor+delay")   # one parameter, then two: simplest first
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
 TRACKING_INDEX_RANGE = (0.01, 100.0)
@@ -36,6 +43,10 @@ _LAMBDA_NODES = np.geomspace(*TRACKING_INDEX_RANGE, 161)
 # a predictor's horizon 0-200 ms: it compensates a camera pipeline's latency (10-100 ms for USB/GigE capture,
 # marker detection and transport; 200 ms is beyond any pipeline that still tracks an 8-14 Hz motion)
 HORIZON_RANGE_S = (0.0, 0.2)
+# the transform's time against the exposure: newer by up to 150 ms (the camera's own latency range: an image that
+# arrives that late, put into the plate frame with the newest transform), older by up to 50 ms (a transform
+# buffer fed at 20 Hz or more)
+TRANSFORM_RANGE_S = (-0.05, 0.15)
 
 
 def _kalata(lam):
@@ -73,16 +84,18 @@ class CameraFit(E.CamFit):
     and for both the frame period (s)."""
 
     def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
-                frame_s: float | None = None, horizon_s: float | None = None):
+                frame_s: float | None = None, horizon_s: float | None = None, transform_s: float | None = None):
         o = E.CamFit.__new__(cls, d, sigma)
         o.form = form
         o.tracking_index = None if tracking_index is None else float(tracking_index)
         o.frame_s = None if frame_s is None else float(frame_s)
         o.horizon_s = None if horizon_s is None else float(horizon_s)
+        o.transform_s = None if transform_s is None else float(transform_s)
         return o
 
     def __reduce__(self):
-        return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s))
+        return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s,
+                            self.transform_s))
 
     def gains(self) -> tuple[float, float] | None:
         return None if self.tracking_index is None else tracker_gains(self.tracking_index)
@@ -100,6 +113,15 @@ def camera_H(omega: float, fit) -> complex:
     return h
 
 
+def camera_added(omega: float, fit, plate_x_mm: float) -> complex:
+    """What a fitted camera adds to the cycle motion's fundamental along the bar (mm, the cycle statistics' phase
+    reference): B (1 - exp(i w delta)) for the transform form (plate_x_mm = B), else 0."""
+    dt = getattr(fit, "transform_s", None)
+    if dt is None:
+        return 0j
+    return complex(plate_x_mm * (1.0 - np.exp(1j * omega * dt)))
+
+
 def frame_period(stamp_series) -> float:
     """The vision's frame period (s): the median interval of its stamps over all runs."""
     dts = np.concatenate([np.diff(np.sort(np.asarray(t, float))) for t in stamp_series if len(t) > 1])
@@ -110,10 +132,12 @@ def frame_period(stamp_series) -> float:
 
 
 def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray,
-               frame_s: float, d_max: float = 0.15) -> CameraFit:
-    """The form's parameters minimising sum w |C_obs - C_ref H|^2 (C: (runs, k) complex), on grids: d from
-    E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over TRACKING_INDEX_RANGE (log), the horizon over
-    HORIZON_RANGE_S in 2 ms steps (with d in 2 ms steps), then refined to 0.1 ms."""
+               frame_s: float, d_max: float = 0.15, plate_x_mm: np.ndarray | None = None) -> CameraFit:
+    """The form's parameters minimising sum w |C_obs - (C_ref H + added)|^2 (C: (runs, k) complex, column 0
+    along the bar), on grids: d from E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over
+    TRACKING_INDEX_RANGE (log), the horizon over HORIZON_RANGE_S in 2 ms steps (with d in 2 ms steps), the
+    transform's time over TRANSFORM_RANGE_S in 0.25 ms steps, then refined to 0.1 ms (0.0125 ms for the
+    transform). plate_x_mm (runs,): the measured plate's X amplitudes, which the transform form needs."""
     if form in ("delay", "delay+jitter"):
         f = E.fit_camera(omegas, C_obs, C_ref, w, form == "delay+jitter", d_max)
         return CameraFit(form, float(f), f.sigma)
@@ -121,6 +145,20 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
     om = np.asarray(omegas, float)
     d_min = E.CAMERA_OFFSET_MIN_S
+    if form == "transform":
+        if plate_x_mm is None or len(plate_x_mm) != len(om):
+            raise ValueError("the transform form needs each run's measured plate X amplitude (plate_x_mm)")
+        B = np.asarray(plate_x_mm, float)
+
+        def best_t(ts):
+            add = B[None, :] * (1.0 - np.exp(1j * ts[:, None] * om[None, :]))            # (T, R)
+            res = C_obs[None] - C_ref[None]
+            res = res - np.stack([add, np.zeros_like(add)], axis=-1)[..., :C_obs.shape[1]]
+            return float(ts[int(np.argmin(np.sum(w * np.abs(res) ** 2, axis=(1, 2))))])
+        lo, hi = TRANSFORM_RANGE_S
+        t0 = best_t(np.linspace(lo, hi, int(round((hi - lo) / 2.5e-4)) + 1))
+        t1 = best_t(np.linspace(max(lo, t0 - 2.5e-4), min(hi, t0 + 2.5e-4), 41))
+        return CameraFit(form, 0.0, 0.0, transform_s=t1)
     def grid_best(resp, ds, ps):
         """(d, p) of least cost on the grid ds x ps; resp(ps) the filter's response (P, R) at the runs' omegas."""
         Hf = resp(np.asarray(ps)[:, None])                                              # (P, R)

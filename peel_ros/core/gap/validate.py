@@ -457,6 +457,31 @@ def reality_key(arm) -> dict:
     return dict(code=_source_digest(reality), arm=json.loads(json.dumps(asdict(arm), default=str)))
 
 
+def runs_digest(bag: Path, arm, cfg) -> str | None:
+    """SHA-256 of everything the diagnosis reads from a bag's runs (every field of each RunData), or None for a
+    bag that does not load."""
+    import dataclasses
+    import hashlib
+
+    from peel_ros.core.gap.bags import BagError, load_runs
+
+    try:
+        runs = load_runs([bag], arm, cfg)
+    except (BagError, OSError, ValueError):
+        return None
+    h = hashlib.sha256()
+    for r in runs:
+        for f in dataclasses.fields(r):
+            v = getattr(r, f.name)
+            if isinstance(v, np.ndarray):
+                h.update(np.ascontiguousarray(v).tobytes())
+            elif hasattr(v, "digest"):
+                h.update(v.digest.encode())
+            else:
+                h.update(repr(v).encode())
+    return h.hexdigest()
+
+
 def case_cache_dir(cache_dir: Path, split: str, seed: int, n_runs: int, index: int) -> Path:
     """Where run_validation keeps case ``index``'s bag, drawn case and simulations under cache_dir."""
     return Path(cache_dir) / f"{split}_s{seed}_r{n_runs}" / f"case_{index:03d}"
@@ -518,12 +543,18 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
             cached = cache_dir is not None and bag.exists() and (cdir / "case.json").exists() and \
                 json.loads((cdir / "case.json").read_text()) == json.loads(json.dumps(stamp, default=float))
             sim_cache: dict = {}
-            if cached and (cdir / "sims.pkl").exists():
+            stored = None
+            if cache_dir is not None and (cdir / "sims.pkl").exists():
                 with open(cdir / "sims.pkl", "rb") as fh:
                     stored = pickle.load(fh)
-                if stored.get("sim_key") == sim_key:
-                    sim_cache = stored["done"]
+                if stored.get("sim_key") != sim_key:
+                    stored = None
+            if cached and stored is not None:
+                sim_cache = stored["done"]
             if not cached:
+                # a changed reality source may still draw this case's bag bit for bit (another form's code
+                # changed): its simulations stand if the new bag's runs are the old one's
+                old_runs = runs_digest(bag, arm, cfg) if stored is not None and bag.exists() else None
                 if bag.exists():
                     shutil.rmtree(bag)
                 obj = RC.real_object(nominal, case)
@@ -534,6 +565,8 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                 RC.write_bag(bag, case, runs_sim, arm, ground_truth=ground_truth, writer_cls=BagWriter)
                 if cache_dir is not None:
                     (cdir / "case.json").write_text(json.dumps(stamp, default=float))
+                if old_runs is not None and old_runs == runs_digest(bag, arm, cfg):
+                    sim_cache = stored["done"]
             t_sim = time.perf_counter() - t0
             # the diagnosis sees only the bag and the object YAML; the truth is written after it
             runs = load_runs([bag], arm, cfg)
