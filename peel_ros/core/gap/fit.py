@@ -1400,8 +1400,8 @@ def _summary(effect, best, ties, G0, G, red, cands, where, before, after, cfg, s
         parts.append(f"the measured plate moves where the object stage does not simulate it in {len(nn['runs'])} "
                      f"run(s) (mean Theta up to {fmt_sig(nn['max_theta_offset_deg'], 2)} deg, the bar's yaw up to "
                      f"{fmt_sig(nn['max_yaw_deg'], 2)} deg, across the bar up to "
-                     f"{fmt_sig(nn['max_lateral_mm'], 2)} mm at omega_p): its joints do not follow their commands alike, so an object gap there may come "
-                     f"from the actuation")
+                     f"{fmt_sig(nn['max_lateral_mm'], 2)} mm at omega_p): its joints do not follow their commands "
+                     f"alike, so an object gap there may come from the actuation")
     if effect == "none":
         head = (f"no significant gap (worst-stage RMS z {G0:.2f} <= {cfg.significant_gap}, and no effect improves "
                 f"the held-out runs by >= {cfg.min_heldout_improvement} in mean z^2)")
