@@ -687,7 +687,7 @@ def test_slip_weakening_refuses_an_adhesion_that_keeps_its_own_contact_memory():
     weak = dict(friction="slip_weakening", friction_a=0.3, friction_b=1e-3, friction_heal_s=0.5)
     valid = dict(adhesion_nsat_n=1e-3, adhesion_peak_m=1e-4, adhesion_len_m=5e-4, adhesion_slip_m=0.01,
                  adhesion_tau_s=2.0, adhesion_c_n_s_per_m=0.02, adhesion_film_m=3e-5, adhesion_n=1e-3,
-                 adhesion_make_n=1e-3)
+                 adhesion_make_n=1e-3, adhesion_dry_s=5.0)
     for adh in MEMORY_ADHESIONS:
         with pytest.raises(ValueError, match=f"the {adh} adhesion share"):
             reality_params(obj, num, ContactForms(adhesion=adh, **weak, **valid))
@@ -2120,7 +2120,8 @@ def test_fresh11_outside_forms_lay_the_sheet_off_centre_and_turn_the_plate_off_i
 def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14")
+    assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14",
+                                                                                 "fresh15")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2392,7 +2393,7 @@ def test_fresh12_outside_forms_curve_the_plate_and_skin_the_sheet():
 def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14")
+    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2639,7 +2640,7 @@ def test_fresh13_outside_forms_slot_the_plate_and_cut_an_oval_sheet():
 def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14",)
+    assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15")
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
@@ -2871,10 +2872,282 @@ def test_fresh14_ring_sheet_misses_its_centre():
 def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh14"
+    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15",)
     _check_split("fresh14", 14, {
         "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
         "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
         "area_lag_friction": ("friction", "object_dynamics"), "keyed_hub_play": ("plate_compliance", "object_dynamics"),
         "stale_transform_pose": ("sensing", "sensing"), "ring_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1414))
+
+
+# ---- fresh15 --------------------------------------------------------------------------------------------------------
+
+def test_fresh15_backlash_link_coasts_in_its_play_on_one_joint():
+    from scipy import signal
+    from scipy.integrate import solve_ivp
+
+    t, amps, cmd, x = _smooth_joint_command(0.25)
+    lag = lambda y, tau: signal.lsim(([1.0], [tau, 1.0]), y, t - t[0])[1]
+    f_g, zeta, tau = 40.0, 0.1, 2e-3
+    wg = 2 * math.pi * f_g
+    for j in (0, 1):
+        # no play: the link on its gear's spring, base-excited by the motor: (2 zeta w s + w^2) / (s^2 + ...)
+        p = dict(joint=j, tau_s=[tau, 2.5e-3], gap_rad=0.0, f_g_hz=f_g, zeta=zeta)
+        q = RE.actuate("backlash_link_servo", p, t, cmd)
+        want = signal.lsim(([2 * zeta * wg, wg * wg], np.polymul([1.0, 2 * zeta * wg, wg * wg], [tau, 1.0])), x[:, j],
+                           t - t[0])[1]
+        assert np.max(np.abs(q[:, j] - want)) < 3e-3 * amps[j], j
+        for k in set(range(4)) - {j}:          # the other joints: the motor's loop alone
+            assert np.max(np.abs(q[:, k] - lag(x[:, k], p["tau_s"][1 if k == 3 else 0]))) < 1e-3 * amps[k], k
+    # with a play: the motor's lag and the link's piecewise law by scipy (absolute coordinates)
+    gap = 8e-4
+    p = dict(joint=1, tau_s=[tau, 2.5e-3], gap_rad=gap, f_g_hz=f_g, zeta=zeta)
+    q = RE.actuate("backlash_link_servo", p, t, cmd)
+
+    def rhs(tq, y):
+        m, ql, vl = y
+        dm = (np.interp(tq, t, x[:, 1]) - m) / tau
+        ph, dph = ql - m, vl - dm
+        r = 0.0
+        if abs(ph) > gap:
+            r = wg * wg * (ph - math.copysign(gap, ph)) + 2 * zeta * wg * dph
+        return [dm, vl, -r]
+    sol = solve_ivp(rhs, (t[0], t[-1]), [0.0, 0.0, 0.0], rtol=1e-9, atol=1e-12, max_step=2e-5, t_eval=t[::20])
+    phi = sol.y[1] - sol.y[0]
+    assert np.max(np.abs(q[::20, 1] - sol.y[1])) < 0.02 * np.max(np.abs(phi))
+    assert np.max(np.abs(phi)) > 1.2 * gap                              # the link hits the gear's flanks
+    assert np.array_equal(q[:, 0], RE.actuate("backlash_link_servo", dict(p, gap_rad=0.0), t, cmd)[:, 0])
+    for i in range(20):
+        d = RE.draw_params("backlash_link_servo", np.random.default_rng(i))
+        assert d["joint"] in (0, 1) and 5e-4 <= d["gap_rad"] <= 1.5e-3 and 30 <= d["f_g_hz"] <= 50
+
+
+def test_fresh15_dragging_brake_sticks_until_the_drive_breaks_it_away():
+    from scipy import signal
+
+    t, amps, cmd, x = _smooth_joint_command(0.25)
+    dt = t[1] - t[0]
+    p = dict(joint=1, f_v_hz=[80.0, 120.0], n_p=[4.0, 4.0], n_n=[5.0, 5.0], a_s_rad_s2=0.0, kinetic=0.6,
+             v_s_rad_s=0.01)
+    q0 = RE.actuate("dragging_brake_servo", p, t, cmd)
+    for j in range(4):                          # no drag: the P-PI cascade's transfer function
+        kv = 2 * math.pi * p["f_v_hz"][1 if j == 3 else 0]
+        kp, tn = kv / 4.0, 5.0 / kv
+        num = np.polymul([kv * tn, kv], [1.0, kp])
+        want = signal.lsim((num, np.polyadd([tn, 0.0, 0.0, 0.0], num)), x[:, j], t - t[0])[1]
+        assert np.max(np.abs(q0[:, j] - want)) < 3e-3 * amps[j], j
+    q = RE.actuate("dragging_brake_servo", dict(p, a_s_rad_s2=60.0), t, cmd)
+    assert np.array_equal(q[:, [0, 2, 3]], q0[:, [0, 2, 3]])            # the other joints untouched
+    assert np.max(np.abs(q[:, 1] - q0[:, 1])) > 0.03 * amps[1]
+    # a ramp from rest: stuck (exactly still) until the drive's u = k_v v0 (1 + k_p t) + (k_v / T_n) v0 (t + k_p t^2
+    # / 2) reaches a_s, then at the ramp's speed (the integrator takes the kinetic drag)
+    kv, kp, tn, a_s, v0 = 2 * math.pi * 80, 2 * math.pi * 20, 5.0 / (2 * math.pi * 80), 60.0, 0.05
+    tt = np.arange(0, 0.3, dt)
+    y = RE._stiction_cascade(v0 * tt, np.full_like(tt, v0), dt, kp, kv, tn, a_s, 0.6 * a_s, 0.01)
+    a2, a1, a0 = kv * kp * v0 / (2 * tn), kv * v0 * (kp + 1 / tn), kv * v0 - a_s
+    t_b = (-a1 + math.sqrt(a1 * a1 - 4 * a2 * a0)) / (2 * a2)
+    moving = np.flatnonzero(y != 0.0)[0]
+    assert abs(tt[moving] - t_b) < 3 * dt and np.all(y[:moving] == 0.0)
+    assert np.gradient(y, dt)[-1] == pytest.approx(v0, rel=1e-3)
+    for i in range(20):
+        d = RE.draw_params("dragging_brake_servo", np.random.default_rng(i))
+        assert d["joint"] in (0, 1) and 40 <= d["a_s_rad_s2"] <= 100 and 0.5 <= d["kinetic"] <= 0.8
+
+
+def test_fresh15_host_stall_holds_every_joints_last_velocity():
+    from scipy.linalg import expm
+
+    t, amps, cmd, x = _smooth_joint_command(0.25)
+    dt = t[1] - t[0]
+    xd = np.gradient(x, dt, axis=0)
+    p = dict(host_hz=1000.0, host_phase=0.5, k_p=50.0, f_v_hz=[150.0, 120.0], stall_rate_hz=20.0, stall_s=8e-3,
+             seed=3)
+    nh, i0 = 40, 20
+    lost = RE.stalled_cycles((len(t) - i0) // nh + 1, nh * dt, p["stall_rate_hz"], p["stall_s"], p["seed"])
+    assert lost.any() and not lost.all()
+    for stalls in (False, True):
+        pp = p if stalls else dict(p, stall_rate_hz=1e-12)
+        q = RE.actuate("host_stall_servo", pp, t, cmd)
+        miss = lost if stalls else np.zeros_like(lost)
+        for j in (1, 3):
+            # the reference: the drive's (q, v) carried exactly over each host period under the held command
+            wv = 2 * math.pi * pp["f_v_hz"][1 if j == 3 else 0]
+            Ad = expm(np.array([[0.0, 1.0, 0.0], [0.0, -wv, wv], [0.0, 0.0, 0.0]]) * nh * dt)
+            y, u = np.zeros(3), 0.0
+            for k, i in enumerate(range(i0, len(t) - nh, nh)):
+                y[:2] = np.interp(t[i], t, q[:, j]), y[1]   # the position at the tick from the form (checked below)
+                if not miss[k]:
+                    u = xd[i, j] + pp["k_p"] * (x[i, j] - y[0])
+                y[2] = u
+                y = Ad @ y
+                assert y[0] == pytest.approx(q[i + nh, j], abs=1e-9 * amps[j] + 1e-6 * abs(q[i + nh, j])), (j, k)
+        if stalls:
+            assert np.max(np.abs(q[:, 3] - x[:, 3])) > 0.03 * amps[3]
+    # the stalls' share of the cycles: 1 - exp(-rate x mean stall) and a cycle's rounding
+    lost = RE.stalled_cycles(200000, 1e-3, 4.0, 8e-3, 11)
+    assert lost.mean() == pytest.approx(1 - math.exp(-4.0 * (8e-3 + 1e-3)), rel=0.15)
+    for i in range(20):
+        d = RE.draw_params("host_stall_servo", np.random.default_rng(i))
+        assert d["host_hz"] in (500.0, 1000.0) and 1.0 <= d["stall_rate_hz"] <= 4.0 and 3e-3 <= d["stall_s"] <= 8e-3
+
+
+def test_fresh15_wetting_adhesion_grows_while_touching_and_dries_while_lifted():
+    from peel_ros.core.reality import kernel as K
+
+    F0, tau_w, tau_d, hb = 3e-3, 0.5, 4.0, 2e-4
+    cf = ContactForms(adhesion="wetting", adhesion_n=F0, adhesion_tau_s=tau_w, adhesion_dry_s=tau_d, adhesion_len_m=hb)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    dt = prm[K.R_DT]
+    wet, dry = math.exp(-dt / tau_w), math.exp(-dt / tau_d)
+
+    def pull(z):
+        args = ([[0.0, 0.0, z]], [[0.0, 0.0, 0.0]])
+        return f(*args)[0][0, 2] - f0(*args)[0][0, 2]
+    for k in range(1, 300):                    # touching: the underside wets, w = 1 - wet^k
+        assert pull(-2e-5) == pytest.approx(-F0 * (1 - wet ** k), rel=1e-9), k
+    w = 1 - wet ** 299
+    for k in range(1, 100):                    # lifted below h_b: it dries, the pull F0 w
+        assert pull(1e-4) == pytest.approx(-F0 * w * dry ** k, rel=1e-9), k
+    w *= dry ** 99
+    assert pull(5e-3) == 0.0                   # far off: no pull, the wetness kept (drying)
+    w *= dry
+    assert pull(-2e-5) == pytest.approx(-F0 * (1 - (1 - w) * wet), rel=1e-9)   # back on: wetter still
+    assert prm[K.R_ADH_MODE] == 14 and prm[K.R_ADH_DRY] == tau_d
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="wetting", adhesion_n=F0, adhesion_tau_s=tau_w, adhesion_len_m=hb))
+    d = RE.draw_params("wetting_adhesion", np.random.default_rng(5))
+    assert 0.5 <= d["force_n"] / RE.TILE_WEIGHT_N <= 2 and 0.2 <= d["uptake_s"] <= 1.0 and 3 <= d["dry_s"] <= 10
+
+
+def test_fresh15_nap_friction_is_odd_in_the_sheets_frame():
+    from peel_ros.core.reality import kernel as K
+
+    a_n = 0.1
+    yaw = lambda ang: [[math.cos(ang / 2), 0.0, 0.0, math.sin(ang / 2)]]
+    for ang, b, fac in ((0.0, 0.0, (1 + a_n, 1 - a_n)), (math.pi / 2, 0.0, (1.0, 1.0)),
+                        (math.pi / 2, -math.pi / 2, (1 + a_n, 1 - a_n)), (0.0, math.pi, (1 - a_n, 1 + a_n)),
+                        (math.pi / 3, 0.0, (1 + a_n / 2, 1 - a_n / 2))):
+        f, prm = _tile_forces(ContactForms(friction="nap", friction_a=a_n, friction_b=b))
+        f0, _ = _tile_forces(ContactForms())
+        for vt, fc in zip((0.1, -0.1), fac):   # sliding along the plate's +x and -x, the tile turned by ang
+            args = ([[0.0, 0.0, -2e-5]], [[vt, 0.0, 0.0]], yaw(ang))
+            F, F0 = f(*args)[0][0], f0(*args)[0][0]
+            assert F0[0] * vt < 0 and F[0] == pytest.approx(fc * F0[0], rel=1e-9), (ang, b, vt)
+            assert F[1] == pytest.approx(fc * F0[1], abs=1e-12)
+    assert prm[K.R_FRIC_MODE] == 14
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(friction="nap", friction_a=1.0))
+    for i in range(20):
+        d = RE.draw_params("nap_friction", np.random.default_rng(i))
+        assert 0.04 <= d["a"] <= 0.1 and 0 <= d["angle_rad"] <= 2 * math.pi
+
+
+def test_fresh15_zener_bushing_against_its_transfer_function():
+    dt = 2.5e-5
+    t = np.arange(0, 0.8, dt)
+    A = 0.17
+    base = None
+    for w in (2 * math.pi * 8, 2 * math.pi * 14):
+        th = A * np.sin(w * t) * np.minimum(t / 0.2, 1.0)
+        base = RE.plate_trajectory(t, np.zeros_like(t), th)
+        for p in (dict(f_0_hz=20.0, stiffening=1.6, tau_s=4e-3), dict(f_0_hz=26.0, stiffening=1.3, tau_s=8e-3)):
+            tr = RE.plate_trajectory(t, np.zeros_like(t), th, "zener_bushing", p)
+            want = RE.zener_H(w, p)
+            assert abs(_ratio(t, tr[:, 3] - base[:, 3], th, w, t_from=0.5) - want) < 0.01 * abs(want), (w, p)
+            assert np.max(np.abs(tr[:, 8] - np.gradient(tr[:, 3], dt))) < 1e-3 * np.max(np.abs(tr[:, 8]))
+    # the two limits: relaxed (tau -> 0) and unrelaxed (tau -> infinity) springs, no damping
+    w, p = 2 * math.pi * 10, dict(f_0_hz=20.0, stiffening=1.5, tau_s=1e-9)
+    assert RE.zener_H(w, p) == pytest.approx(w * w / ((2 * math.pi * 20) ** 2 - w * w), rel=1e-5)
+    assert RE.zener_H(w, dict(p, tau_s=1e9)) == pytest.approx(w * w / ((2 * math.pi * 30) ** 2 - w * w), rel=1e-5)
+    d = RE.draw_params("zener_bushing", np.random.default_rng(3))
+    assert 22 <= d["f_0_hz"] <= 30 and 1.3 <= d["stiffening"] <= 1.7 and 2e-3 <= d["tau_s"] <= 8e-3
+
+
+def test_fresh15_interpolated_tf_pose_misses_the_plates_motion_between_its_samples():
+    v, Tr = 0.05, 1.0
+    rec_t, tiles, layout = _moving_tiles(v, Tr)
+    tiles[:, :, 2] = 2e-3
+    B, A, w = 3e-3, 0.17, 2 * math.pi * 10
+    plate = (rec_t, B * np.sin(w * rec_t), A * np.sin(w * rec_t))
+    st0, x0, y0, yaw0 = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
+                                   pose_from_tiles)
+    p = dict(fps=60.0, tf_hz=1e5, tf_phase=0.0)
+    st, x, y, yaw = RE.observe("interpolated_tf_pose", p, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
+                               pose_from_tiles, plate=plate)
+    assert np.array_equal(st, st0) and np.allclose(x, x0, atol=1e-12) and np.allclose(y, y0, atol=1e-12)
+    ramp = (rec_t, 0.02 * rec_t, 0.3 * rec_t)          # a linear motion: interpolated exactly
+    st, x, y, yaw = RE.observe("interpolated_tf_pose", dict(p, tf_hz=30.0, tf_phase=0.4), rec_t, tiles, layout, 0.0,
+                               Tr, np.random.default_rng(0), pose_from_tiles, plate=ramp)
+    within = (st >= 0.4 / 30.0) & (st <= (0.4 + int((Tr - 0.4 / 30.0) * 30.0)) / 30.0)   # between the first and last
+    assert within.sum() > 50 and np.allclose(x[within], x0[within], atol=1e-12)
+    assert np.allclose(y[within], y0[within], atol=1e-12)
+    f_tf, ph = 40.0, 0.3
+    st, x, y, yaw = RE.observe("interpolated_tf_pose", dict(p, tf_hz=f_tf, tf_phase=ph), rec_t, tiles, layout, 0.0,
+                               Tr, np.random.default_rng(0), pose_from_tiles, plate=plate)
+    assert np.array_equal(st, st0)                     # stamped at the exposure
+    tk = (ph + np.arange(int(Tr * f_tf) + 1)) / f_tf   # the tf samples, the plate's own motion at them
+    tk = tk[tk < rec_t[-1]]
+    Xi, Thi = np.interp(st, tk, B * np.sin(w * tk)), np.interp(st, tk, A * np.sin(w * tk))
+    dX, dth = B * np.sin(w * st) - Xi, A * np.sin(w * st) - Thi
+    inside = (st > tk[0]) & (st < tk[-1])
+    assert np.max(np.abs(dX[inside])) > 0.1 * B
+    assert np.max(np.abs((x - (x0 + dX))[inside])) < 1e-3 * B
+    assert np.max(np.abs((y - (y0 * np.cos(dth) - 2e-3 * np.sin(dth)))[inside])) < 1e-3 * B
+    assert np.allclose(yaw, yaw0, atol=1e-3)
+    d = RE.draw_params("interpolated_tf_pose", np.random.default_rng(9))
+    assert d["fps"] in (60.0, 90.0, 120.0) and 30.0 <= d["tf_hz"] <= 60.0
+
+
+def test_fresh15_lopsided_sheet_is_heavier_on_one_side():
+    from dataclasses import replace
+
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import mass_scale, reality_params
+
+    obj = ObjectConfig()
+    xy, _ = tile_layout(obj)
+    g, ang = 0.3, 0.7
+    ms = mass_scale(xy, g, ang)
+    d = (xy - xy.mean(axis=0)) @ [math.cos(ang), math.sin(ang)]
+    assert ms.mean() == pytest.approx(1.0, abs=1e-12) and np.max(np.abs(ms - 1.0)) == pytest.approx(g, rel=1e-12)
+    assert np.allclose(ms - 1.0, g * d / np.max(np.abs(d)), atol=1e-15)
+    # each tile's weight in the kernel
+    prm = reality_params(obj, RealityNumerics())
+    n = 3
+    F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+    z = np.zeros((n, 3))
+    z[:, 2] = 0.05
+    K.forces(z, np.zeros((n, 3)), np.tile([1.0, 0, 0, 0], (n, 1)), np.zeros((n, 3)), np.zeros((4 * n, 2)),
+             np.zeros(4 * n, np.int64), np.zeros(4 * n, np.int64), np.zeros(4 * n), prm, np.zeros(0, np.int64),
+             np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(15), F, T, Rt, np.array([0.7, 1.0, 1.3]))
+    assert np.array_equal(F[:, 2], -np.array([0.7, 1.0, 1.3]) * prm[K.R_M] * prm[K.R_G])
+    cf = contact_forms(dict(effects=[dict(form="lopsided_sheet", params=dict(gradient=g, angle_rad=ang))]))
+    assert cf.mass_gradient == (g, ang)
+    # at rest on the plate each tile sinks to its own static overlap (m_i g / k)^(1 / e)
+    num = RealityNumerics(perturb_position_mm=0, perturb_yaw_deg=0)
+    _, tr = _accel_traj(0.0, dur=0.05)
+    res = simulate_reality(obj, tr, num, cf, seed=0)
+    sink = obj.thickness_m / 2 - res["tiles"][-1, :, 2]
+    want = (prm[K.R_M] * ms * 9.81 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
+    assert np.corrcoef(sink, want)[0, 1] > 0.99 and np.max(np.abs(sink - want)) < 0.1 * want.max()
+    res0 = simulate_reality(obj, tr, num, replace(cf, mass_gradient=(0.0, 0.0)), seed=0)
+    assert np.ptp(obj.thickness_m / 2 - res0["tiles"][-1, :, 2]) < 0.2 * np.ptp(sink)
+    for i in range(20):
+        d = RE.draw_params("lopsided_sheet", np.random.default_rng(i))
+        assert 0.15 <= d["gradient"] <= 0.35
+
+
+def test_fresh15_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh15"
+    _check_split("fresh15", 15, {
+        "backlash_link_servo": ("actuation", "actuation"), "dragging_brake_servo": ("actuation", "actuation"),
+        "host_stall_servo": ("actuation", "actuation"), "wetting_adhesion": ("adhesion", "object_dynamics"),
+        "nap_friction": ("friction", "object_dynamics"), "zener_bushing": ("plate_compliance", "object_dynamics"),
+        "interpolated_tf_pose": ("sensing", "sensing"), "lopsided_sheet": ("outside", "object_dynamics")},
+        np.random.default_rng(1515))

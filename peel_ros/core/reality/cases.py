@@ -176,6 +176,13 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="area_lag", friction_a=p["tau_s"], friction_b=p["share"])
         elif f == "ring_sheet":        # the sheet's layout: a hole at its centre
             cf = replace(cf, ring_hole=p["hole"])
+        elif f == "wetting_adhesion":
+            cf = replace(cf, adhesion="wetting", adhesion_n=p["force_n"], adhesion_tau_s=p["uptake_s"],
+                         adhesion_dry_s=p["dry_s"], adhesion_len_m=p["length_m"])
+        elif f == "nap_friction":
+            cf = replace(cf, friction="nap", friction_a=p["a"], friction_b=p["angle_rad"])
+        elif f == "lopsided_sheet":    # a sheet property ObjectConfig has no field for: the tiles' masses
+            cf = replace(cf, mass_gradient=(p["gradient"], p["angle_rad"]))
     return cf
 
 

@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of sixteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of seventeen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -10,8 +10,8 @@ form-residual rule (itself written after looking at held-out and fresh failures)
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
-``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12 and ``fresh14`` forms after fresh13, blind to the
-diagnosis' code.
+``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13 and ``fresh15``
+forms after fresh14, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -739,6 +739,103 @@ rad/s and 59 rad/s^2)
                     hole x the outer radius missing, hole 0.3-0.5 (4-12 of the 52 tiles, each as heavy), the sheet's
                     inertia per mass higher; weak end (0.3): omega_B 125 -> 121 deg/s, amplitude 2.90 mm; strong end
                     (0.5): omega_B 113 (A_p 12: 126) deg/s, amplitude 2.94 mm, on the plate
+fresh15 (written after fresh14, blind to the diagnosis' code and results; fresh14's protocol at ratio 2.0 with another
+run seed: the reality with and without the form, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on, A_p 10 deg:
+nominal omega_B 125.5 deg/s, cycle amplitude 3.04 mm, the sheet's centre at most 7 mm off the plate's; the strong ends
+also at A_p 12 deg (nominal 139 deg/s, 3.20 mm, at most 9 mm off); for the servos the fundamental gain and phase of
+joints 2 and 4 against the ideal arm's (at A_p 10 deg joint 1 moves 7.6 mrad, joint 2 15 mrad, joint 4 175 mrad; joint
+2 is asked for 60 rad/s^2 at most, joint 1 for 30). Two of the servos fault one joint only, as real arms do (joint 1
+or 2: the joints that move the plate along the bar; joint 3 moves no X); the third fault all joints share)
+  backlash_link_servo
+                    every joint's motor on a first-order loop (tau 1.5-3 ms) closed on the motor; one link (joint 1 or
+                    2, drawn) behind a gear with a play, coasting on its own inertia inside it and on the gear's mesh
+                    stiffness beyond: phi'' + [|phi| > delta] (2 zeta w_g phi' + w_g^2 (phi - delta sgn phi)) = -q_m'',
+                    q_link = q_m + phi (backlash_lag's play is massless and on every joint, keyed_hub_play's at the
+                    plate, invisible to the encoders); delta 0.5-1.5 mrad (a lost motion of 1-3 mrad, 3.4-10 arcmin:
+                    a worn planetary stage or a loose output coupling), f_g 30-50 Hz (a link of 0.1-0.5 kg m^2 on 1-5e4
+                    N m/rad once engaged, two_mass_servo's range), zeta 0.05-0.15 (steel teeth with their grease);
+                    weak end (joint 2, 1.5 ms, 0.5 mrad, 50 Hz, 0.15): joint 2 x1.083, -6.1 deg (joint 4 x0.996, -5.4
+                    deg: the loop alone), omega_B 125.5 -> 129.6 deg/s, amplitude 3.03 mm; strong end (3 ms, 1.5 mrad,
+                    30 Hz, 0.05): on joint 2 x1.225, -11.8 deg, omega_B 138 deg/s, amplitude 4.28 mm, the sheet's
+                    centre at most 13 mm off (A_p 12: omega_B 163 deg/s, 13 mm), on joint 1 omega_B 122 deg/s
+  dragging_brake_servo
+                    a joint's holding brake that does not fully release (a worn brake's air gap, a low brake supply:
+                    the disc drags), on joint 1 or 2 (drawn): the P-PI cascade of every joint with the velocity fed
+                    forward, v_ref = x' + k_p (x - q), u = k_v e + I, I' = k_v e / T_n (e = v_ref - q'), q'' = u - f;
+                    on the braked joint f a breakaway friction: stuck (q' = 0) while |u| <= a_s, sliding against a_c +
+                    (a_s - a_c) exp(-(q' / v_s)^2) (a Stribeck fall to a_c), so that it sticks at the turning points
+                    where the drive asks for less than a_s and the integrator breaks it away (friction_comp_servo's
+                    Coulomb friction is on every joint, with a compensation, and has no breakaway); a_s 40-100 rad/s^2
+                    (16-40 N m on the distal arm's 0.4 kg m^2: a dragging brake's share of a 100-200 N m holding
+                    torque, against the 30-60 rad/s^2 the motion asks of joints 1-2 at their turning points), a_c
+                    0.5-0.8 a_s, v_s 5-20 mrad/s (joint 2 moves at up to 0.95 rad/s), k_v = 2 pi f_v, f_v 60-120 Hz
+                    (joints 1-3), 80-150 Hz (joint 4), k_p = k_v / (3-5), T_n = (4-6) / k_v (the drive's linear part
+                    within x1.00-1.03 at 10 Hz); weak end (joint 2, 40 rad/s^2, 0.8, 20 mrad/s, 120 / 150 Hz, 3, 6):
+                    joint 2 x1.011, +0.2 deg, omega_B 125.5 -> 124.6 deg/s, amplitude 3.05 mm; strong end (100 rad/s^2,
+                    0.5, 5 mrad/s, 60 / 80 Hz, 5, 4): on joint 1 omega_B 134 deg/s (A_p 12: 146), amplitude 3.18 mm; on
+                    joint 2 x1.084, -2.6 deg there (the cascade alone x1.06, +1.2 deg), omega_B 121 deg/s; on the
+                    plate
+  host_stall_servo  a host loop on the drives' velocity interface (ros2_control's velocity command interfaces, a
+                    vendor's speedj streaming) on a non-real-time host that stalls now and then (a page fault, the
+                    vision pipeline on the same cores: the controller manager's overruns): every host cycle at 500 or
+                    1000 Hz sends x' + k_p (x - q) to all joints in one packet, a stalled cycle sends nothing and every
+                    drive keeps its last velocity command; the drive's velocity loop first order, v' = w_v (u - v);
+                    stalls start as a Poisson process of 1-4 per second and last 0.5-1.5 x 3-8 ms (the overruns of a
+                    loaded desktop kernel), k_p 40-60 1/s (the controller's position gain), f_v 100-200 Hz; the joints
+                    run on with their last speed through a stall, the position gain pulls them back over 1 / k_p
+                    (every joint at once: the fault all joints share; delayed_feedback_servo's loop has a fixed delay
+                    and no stall); weak end (1000 Hz, 60 1/s, 200 Hz, 1 per s, 3 ms): joint 4 x1.045, -2.6 deg (the
+                    host loop without stalls x1.044, -2.4 deg), omega_B 125.5 -> 134 deg/s, amplitude 3.12 mm; strong
+                    end (500 Hz, 40 1/s, 100 Hz, 4 per s, 8 ms): x1.107, -8.1 deg, omega_B 151 (A_p 12: 165) deg/s,
+                    amplitude 3.47 mm, the sheet's centre at most 16 mm off at A_p 12; 8 stalls a second of 12 ms threw
+                    the sheet off the plate
+  wetting_adhesion  a dry slice laid on a wet plate (rinsed, or brine on it), its underside taking the water up where
+                    it touches and drying where it is lifted: at each contact point a pull F0 w per tile up to a gap
+                    h_b, w the underside's wetness, w' = (1 - w) / tau_w while touching, w' = -w / tau_d while lifted
+                    (kept on the sheet, never broken, 0 at the run's start): the adhesion grows through the run where
+                    the sheet rests and is weak where it slides off onto dry plate (adhesion_dwell's bond is the
+                    contact's, broken at h_b and re-made, within 20-200 ms); F0 0.5-2 x the tile's weight (as the other
+                    films), tau_w 0.2-1 s (a cheese or bread surface's uptake from a water film), tau_d 3-10 s (drying
+                    in room air), h_b 0.05-0.3 mm; weak end (0.5, 1 s, 3 s, 0.05 mm): omega_B 125.5 -> 124.8 deg/s,
+                    amplitude 3.02 mm; strong end (2, 0.2 s, 10 s, 0.3 mm): omega_B 112 (A_p 12: 130) deg/s, amplitude
+                    2.70 mm, on the plate
+  nap_friction      a slice whose underside has a nap (the slicer's blade drags the surface's fibres one way: like
+                    velvet, rougher against the lay): mu_s, mu_k x (1 + a cos psi), psi the slip's (or while sticking
+                    the impending slip's) angle to the sheet's rough direction, at a drawn angle b in the sheet's frame
+                    (odd in the direction and turning with the sheet: ratchet_friction's texture is the plate's,
+                    grain_friction's cos 2 psi even); a 0.04-0.1 (forward / backward friction ratios 1.08-1.22; a 0.15
+                    walked the sheet 28 mm off the plate's centre, 0.35 off the plate), b 0-2 pi; weak end (0.04):
+                    omega_B 125.5 -> 123.7 deg/s, amplitude 3.28 mm, the sheet's centre at most 12 mm off; strong end
+                    (0.1): omega_B 120 (A_p 12: 136) deg/s, amplitude 3.63 mm, at most 19 mm off (A_p 12: 24)
+  zener_bushing     the plate's hub on a rubber torsion bushing, a standard linear solid: a relaxed spring w_0^2 and a
+                    Maxwell branch (spring w_1^2 in series with a dashpot, relaxing with tau) in parallel, phi'' + w_0^2
+                    phi + w_1^2 (phi - z) = -Theta_joint'', z' = (phi - z) / tau, Theta_plate = Theta_joint + phi: the
+                    bushing stiffer the faster it is twisted (f_0 relaxed, f_0 r unrelaxed) and damped most near 1 / (2
+                    pi tau), no viscous term (torsion_kv's damping is viscous, hardening_mount's stiffness grows with
+                    the twist, not its rate); f_0 22-30 Hz (a bushed hub: softer than keyed_hub_play's 30-50 Hz), r
+                    1.3-1.7 (rubber mounts' dynamic-to-static stiffness ratio), tau 2-8 ms (the loss peak at 20-80 Hz,
+                    about the mode); weak end (30 Hz, 1.3, 8 ms): omega_B 125.5 -> 135 deg/s, amplitude 3.05 mm;
+                    strong end (22 Hz, 1.7, 2 ms): omega_B 144 (A_p 12: 179) deg/s, amplitude 3.32 mm, the sheet's
+                    centre at most 11 mm off (A_p 12: 23); f_0 18 Hz, r 1.8 threw the sheet off the plate at A_p 12
+  interpolated_tf_pose
+                    a world-fixed camera whose node looks the plate's transform up at each exposure's stamp, which tf2
+                    interpolates (linearly, slerp about the bar's fixed axis) between the transforms published from
+                    the joint states at a low rate (a servo bus polled at 30-60 Hz, or a throttled joint-states
+                    topic): p_est = T_i(t)^-1 T(t) p, x gains X(t) - X_i(t), (y, z) turn by Theta(t) - Theta_i(t), X_i,
+                    Theta_i the interpolation between samples at f_tf (its phase drawn): the motion between the
+                    samples leaks into the pose, at the sampling's beat with the motion (stale_transform_pose's
+                    transform is a fixed lead ahead, this one right at the samples and cut short between them),
+                    stamped at the exposure; 60, 90 or 120 fps, f_tf 30-60 Hz (2-8 samples a cycle of 8-14 Hz); weak
+                    end (120 fps, 60 Hz): omega_B unchanged (125.5 deg/s), amplitude 3.04 -> 2.79 mm; strong end (60
+                    fps, 30 Hz): 2.18 mm (A_p 12: 3.20 -> 2.31 mm)
+  lopsided_sheet    (outside) a slice cut as a wedge (the slicer's carriage not square to the block, a loaf's face
+                    slanting): its tiles' mass (and inertia) x (1 + g d / d_max), d the tile centre's distance from the
+                    sheet's centre along a drawn direction, g 0.15-0.35 (the thick edge 1.35-2.1 x the thin one), the
+                    sheet's mass kept, its geometry, contact and stiffness unchanged: the centre of mass 1.7-4 mm off
+                    the centre the camera fits, uneven loads on the contact points (ObjectConfig has one tile mass);
+                    weak end (0.15): omega_B 125.5 -> 123 deg/s (along the plate's y: 126), amplitude 3.23 mm, the
+                    sheet's centre at most 13 mm off; strong end (0.35): omega_B 119 (A_p 12: 136) deg/s, amplitude
+                    3.48 mm, at most 20 mm off (A_p 12: 25); 0.6 walked it 30 mm off
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -862,6 +959,14 @@ FORMS = {
     "keyed_hub_play": ("plate_compliance", "object_dynamics", "fresh14"),
     "stale_transform_pose": ("sensing", "sensing", "fresh14"),
     "ring_sheet": ("outside", "object_dynamics", "fresh14"),
+    "backlash_link_servo": ("actuation", "actuation", "fresh15"),
+    "dragging_brake_servo": ("actuation", "actuation", "fresh15"),
+    "host_stall_servo": ("actuation", "actuation", "fresh15"),
+    "wetting_adhesion": ("adhesion", "object_dynamics", "fresh15"),
+    "nap_friction": ("friction", "object_dynamics", "fresh15"),
+    "zener_bushing": ("plate_compliance", "object_dynamics", "fresh15"),
+    "interpolated_tf_pose": ("sensing", "sensing", "fresh15"),
+    "lopsided_sheet": ("outside", "object_dynamics", "fresh15"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1130,6 +1235,28 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), lead_s=u(5e-3, 25e-3))
     if form == "ring_sheet":
         return dict(hole=u(0.3, 0.5))
+    if form == "backlash_link_servo":
+        return dict(joint=int(rng.integers(0, 2)), tau_s=[u(1.5e-3, 3e-3), u(1.5e-3, 3e-3)], gap_rad=u(5e-4, 1.5e-3),
+                    f_g_hz=u(30.0, 50.0), zeta=u(0.05, 0.15))
+    if form == "dragging_brake_servo":
+        return dict(joint=int(rng.integers(0, 2)), f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)],
+                    n_p=[u(3.0, 5.0), u(3.0, 5.0)], n_n=[u(4.0, 6.0), u(4.0, 6.0)], a_s_rad_s2=u(40.0, 100.0),
+                    kinetic=u(0.5, 0.8), v_s_rad_s=u(0.005, 0.02))
+    if form == "host_stall_servo":
+        return dict(host_hz=float(rng.choice([500.0, 1000.0])), host_phase=u(0.0, 1.0), k_p=u(40.0, 60.0),
+                    f_v_hz=[u(100.0, 200.0), u(100.0, 200.0)], stall_rate_hz=u(1.0, 4.0), stall_s=u(3e-3, 8e-3),
+                    seed=int(rng.integers(0, 2 ** 31)))
+    if form == "wetting_adhesion":
+        return dict(force_n=u(0.5, 2.0) * TILE_WEIGHT_N, uptake_s=u(0.2, 1.0), dry_s=u(3.0, 10.0),
+                    length_m=u(5e-5, 3e-4))
+    if form == "nap_friction":
+        return dict(a=u(0.04, 0.1), angle_rad=u(0.0, 2 * math.pi))
+    if form == "zener_bushing":
+        return dict(f_0_hz=u(22.0, 30.0), stiffening=u(1.3, 1.7), tau_s=u(2e-3, 8e-3))
+    if form == "interpolated_tf_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tf_hz=u(30.0, 60.0), tf_phase=u(0.0, 1.0))
+    if form == "lopsided_sheet":
+        return dict(gradient=u(0.15, 0.35), angle_rad=u(0.0, 2 * math.pi))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1751,6 +1878,64 @@ def _slip_clutch(x, dt, tau, a_s):
     return y
 
 
+@nb.njit(cache=True)
+def _stiction_cascade(x, xd, dt, kp, kv, tn, a_s, a_c, v_s):
+    """The P-PI cascade with the trajectory's velocity fed forward, v_ref = x' + k_p (x - q), u = k_v e + I, I' =
+    k_v e / T_n (e = v_ref - q'), on a joint with a breakaway friction: stuck (q' = 0) while |u| <= a_s, sliding
+    against a_c + (a_s - a_c) exp(-(q' / v_s)^2) (a Stribeck fall from the breakaway a_s); semi-implicit Euler
+    steps, a reversal within a step ends it stuck."""
+    y = np.zeros_like(x)
+    q, v, integ = 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        e = xd[i - 1] + kp * (x[i - 1] - q) - v
+        u = kv * e + integ
+        integ += kv * e * dt / tn
+        if not (v == 0.0 and abs(u) <= a_s):
+            sv = v if v != 0.0 else u
+            f = a_c + (a_s - a_c) * math.exp(-(v / v_s) ** 2) if a_s > 0.0 else 0.0
+            vn = v + dt * (u - math.copysign(f, sv))
+            if a_s > 0.0 and vn * sv < 0.0:
+                vn = 0.0
+            v = vn
+        q += dt * v
+        y[i] = q
+    return y
+
+
+def stalled_cycles(n: int, period_s: float, rate_hz: float, stall_s: float, seed: int) -> np.ndarray:
+    """Which of a host's n cycles (of period_s) send no command: stalls starting at the times of a Poisson process
+    of rate_hz, each lasting 0.5-1.5 x stall_s (uniform)."""
+    rng = np.random.default_rng(seed)
+    lost = np.zeros(n, bool)
+    t, t_end = 0.0, n * period_s
+    while True:
+        t += rng.exponential(1.0 / rate_hz)
+        if t >= t_end:
+            return lost
+        d = stall_s * rng.uniform(0.5, 1.5)
+        lost[int(t / period_s):int(math.ceil((t + d) / period_s))] = True
+
+
+@nb.njit(cache=True)
+def _held_velocity(x, xd, dt, nh, i0, lost, kp, wv):
+    """A host loop on a velocity interface: at its ticks (grid steps i0 + k nh) it sends x' + k_p (x - q) unless
+    the tick is lost (the drive then holds the last command); the drive's velocity loop v' = w_v (u - v), q' = v,
+    exact over each step."""
+    y = np.zeros_like(x)
+    q, v, u = 0.0, 0.0, 0.0
+    keep = math.exp(-wv * dt)
+    k = 0
+    for i in range(1, len(x)):
+        if i - 1 >= i0 and (i - 1 - i0) % nh == 0:
+            if not lost[k]:
+                u = xd[i - 1] + kp * (x[i - 1] - q)
+            k += 1
+        q += u * dt + (v - u) * (1.0 - keep) / wv
+        v = u + (v - u) * keep
+        y[i] = q
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -1843,6 +2028,37 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         for j in range(4):
             g = grp[j]
             out[:, j] = _slip_clutch(np.ascontiguousarray(dq[:, j]), dt, p["tau_s"][g], p["a_slip_rad_s2"][g])
+        return out
+    if form == "backlash_link_servo":
+        # every joint's motor on a first-order loop; one link (joint 1 or 2) behind a gear with a play, coasting
+        # on its own inertia inside it, the gear's stiffness beyond
+        for j in range(4):
+            out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], dq[:, j], dt)
+        j = p["joint"]
+        ddm = np.gradient(np.gradient(out[:, j], dt), dt)
+        phi, _, _ = _play_mode(np.ascontiguousarray(-ddm), dt, 2 * math.pi * p["f_g_hz"], p["zeta"], p["gap_rad"])
+        out[:, j] += phi
+        return out
+    if form == "dragging_brake_servo":
+        # the P-PI cascade on every joint; one joint's (1 or 2) holding brake drags: it sticks and breaks away
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            kv = 2 * math.pi * p["f_v_hz"][g]
+            a_s = p["a_s_rad_s2"] if j == p["joint"] else 0.0
+            out[:, j] = _stiction_cascade(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt,
+                                          kv / p["n_p"][g], kv, p["n_n"][g] / kv, a_s, p["kinetic"] * a_s,
+                                          p["v_s_rad_s"])
+        return out
+    if form == "host_stall_servo":
+        # one host cycle commands every joint: a stalled host leaves all of them at their last velocity
+        nh = max(1, int(round(1.0 / (p["host_hz"] * dt))))
+        i0 = int(p["host_phase"] * nh)
+        lost = stalled_cycles((len(t) - i0) // nh + 1, nh * dt, p["stall_rate_hz"], p["stall_s"], p["seed"])
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            out[:, j] = _held_velocity(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, nh, i0,
+                                       lost, p["k_p"], 2 * math.pi * p["f_v_hz"][grp[j]])
         return out
     if form == "profiled_setpoint_servo":
         for j in range(4):
@@ -2092,6 +2308,38 @@ def _play_mode(force, dt, wn, zeta, gap):
     return u, du, ddu
 
 
+@nb.njit(cache=True)
+def _zener_mode(force, dt, w0, w1, tau):
+    """phi'' + w0^2 phi + w1^2 (phi - z) = force, z' = (phi - z) / tau from rest (a standard linear solid: the
+    relaxed spring w0^2 and a Maxwell branch w1^2 relaxing with tau); midpoint steps. Returns phi, phi', phi''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    z = 0.0
+    k0, k1 = w0 * w0, w1 * w1
+    for i in range(1, n):
+        a0 = force[i - 1] - k0 * u[i - 1] - k1 * (u[i - 1] - z)
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        zm = z + 0.5 * dt * (u[i - 1] - z) / tau
+        am = 0.5 * (force[i - 1] + force[i]) - k0 * um - k1 * (um - zm)
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        z += dt * (um - zm) / tau
+        ddu[i] = force[i] - k0 * u[i] - k1 * (u[i] - z)
+    ddu[0] = force[0]
+    return u, du, ddu
+
+
+def zener_H(omega: float, p: dict) -> complex:
+    """The zener bushing's twist over the joint's roll, phi / Theta_joint, at omega (rad/s)."""
+    w0 = 2 * math.pi * p["f_0_hz"]
+    k1 = w0 * w0 * (p["stiffening"] ** 2 - 1.0)
+    s = 1j * omega
+    return omega * omega / (w0 * w0 + k1 * s * p["tau_s"] / (1.0 + s * p["tau_s"]) - omega * omega)
+
+
 def coupled_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """M, C, K (per unit mass) of bar_coupled_modes for y = (u, phi)."""
     wb, wt, e, r2 = 2 * math.pi * p["f_b_hz"], 2 * math.pi * p["f_t_hz"], p["e_m"], p["r_g_m"] ** 2
@@ -2211,6 +2459,12 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         # the plate's hub keyed on the bar with a clearance: free within +-gap, the key's torsional stiffness beyond
         wn = 2 * math.pi * p["f_0_hz"]
         phi, dphi, ddphi = _play_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["gap_rad"])
+        _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "zener_bushing":
+        # the plate on a rubber torsion bushing: a relaxed spring and a Maxwell branch (stiffer the faster it turns)
+        w0 = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi = _zener_mode(np.ascontiguousarray(-ddth), dt, w0, w0 * math.sqrt(p["stiffening"] ** 2 - 1.0),
+                                       p["tau_s"])
         _add_derivs(out, 3, phi, dphi, ddphi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
@@ -2364,6 +2618,22 @@ def stale_transform(t: np.ndarray, P: np.ndarray, z: np.ndarray, plate, lead_s: 
     return out
 
 
+def interpolated_transform(t: np.ndarray, P: np.ndarray, z: np.ndarray, plate, tf_hz: float,
+                           tf_phase: float) -> np.ndarray:
+    """Plate-frame points P (frames, n, 2) at height z (frames,) seen by a world-fixed camera at times t and put
+    into the plate's frame with the transform interpolated at t between tf samples at tf_hz (from a phase of
+    tf_phase of a period): x + X(t) - X_i(t), (y, z) turned by Theta(t) - Theta_i(t), X_i, Theta_i the linear
+    interpolation (tf2's, slerp about the bar's fixed axis) of the samples."""
+    tp, Xp, Th = plate
+    tk = np.arange(tp[0] + tf_phase / tf_hz, tp[-1], 1.0 / tf_hz)
+    dX = np.interp(t, tp, Xp) - np.interp(t, tk, np.interp(tk, tp, Xp))
+    dth = np.interp(t, tp, Th) - np.interp(t, tk, np.interp(tk, tp, Th))
+    out = np.empty_like(P)
+    out[..., 0] = P[..., 0] + dX[:, None]
+    out[..., 1] = P[..., 1] * np.cos(dth)[:, None] - z[:, None] * np.sin(dth)[:, None]
+    return out
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn, plate=None) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -2373,7 +2643,8 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     pose (stale_transform_pose re-expresses the world-fixed camera's view in a plate frame of another time)."""
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
-                               "ghk_predictor", "held_pose_dropouts", "stale_transform_pose") else 60.0
+                               "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
+                               "interpolated_tf_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -2408,6 +2679,13 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         # it has when done, lead_s after the exposure: p_est = T(t + d)^-1 T(t) p, T = (X along x, Theta about x)
         P3 = stale_transform(t_exp, tiles_at(t_exp), np.interp(t_exp, rec_t, tiles[:, :, 2].mean(axis=1)), plate,
                              p["lead_s"])
+        x, y, yaw = pose_fn(layout, P3)
+        stamps = t_exp.copy()
+    elif form == "interpolated_tf_pose":
+        # a world-fixed camera; the node looks the plate's transform up at the exposure's stamp, which tf2
+        # interpolates between the joint states' transforms published at tf_hz
+        P3 = interpolated_transform(t_exp, tiles_at(t_exp), np.interp(t_exp, rec_t, tiles[:, :, 2].mean(axis=1)),
+                                    plate, p["tf_hz"], p["tf_phase"])
         x, y, yaw = pose_fn(layout, P3)
         stamps = t_exp.copy()
     else:

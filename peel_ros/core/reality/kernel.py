@@ -89,7 +89,12 @@ import numpy as np
                                             # (R_ADH_SLIP) while sliding, x exp(-dt / tau) (R_ADH_TAU) while stuck;
                                             # friction 13 (the contact area creeping): the caps on (1 - b) N + b
                                             # N_a, N_a (in bond) -> N with tau = a while N > N_a, = N once N falls
- R_NPARAM) = range(58)
+ R_ADH_DRY,                                 # adhesion mode 14 (the sheet's underside wetting): F w up to h < len,
+                                            # w the point's wetness (in bond), w -> 1 with tau (R_ADH_TAU) while
+                                            # touching, x exp(-dt / R_ADH_DRY) while lifted (kept, never broken);
+                                            # friction 14 (a nap on the sheet): mu_s, mu_k x (1 + a cos psi), psi the
+                                            # slip's angle to the nap, turned b (rad) from the TILE's own x axis
+ R_NPARAM) = range(59)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -126,17 +131,17 @@ def plate_frame(row, pp, Rp, vp, wp):
 
 
 @nb.njit(cache=True)
-def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt):
+def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None):
     """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
     the bristle anchors anc (plate frame), slide and contact flags and the dwell bonds (adhesion mode 5, one step
-    of growth a call) of the 4 contact points per tile."""
+    of growth a call) of the 4 contact points per tile. ms: each tile's mass over prm's (None: all alike)."""
     n = x.shape[0]
     m = prm[R_M]
     for i in range(n):
         _qmat(q[i], Rt[i])
         F[i, 0] = 0.0
         F[i, 1] = 0.0
-        F[i, 2] = -m * prm[R_G]
+        F[i, 2] = -(m if ms is None else m * ms[i]) * prm[R_G]
         T[i, 0] = 0.0
         T[i, 1] = 0.0
         T[i, 2] = 0.0
@@ -269,9 +274,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 10:
         reach = max(reach, 4.0 * adh_len)
-    elif adh_mode == 11 or adh_mode == 12 or adh_mode == 13:
+    elif adh_mode == 11 or adh_mode == 12 or adh_mode == 13 or adh_mode == 14:
         reach = max(reach, adh_len)
-    leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 else 1.0
+    leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 or adh_mode == 14 else 1.0
+    dry_keep = math.exp(-dtk / prm[R_ADH_DRY]) if adh_mode == 14 else 1.0
     area_keep = math.exp(-dtk / fa_) if fr_mode == 13 else 0.0
     tribo_s = prm[R_ADH_SLIP]
     adh_peak = prm[R_ADH_PEAK]
@@ -313,6 +319,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 incont[ic] = 0
                 if adh_mode == 10:
                     bond[ic] *= leak_keep   # the charge stays on the lifted tile, leaking
+                elif adh_mode == 14:
+                    bond[ic] *= dry_keep    # the sheet's wet underside drying while lifted
                 else:
                     bond[ic] = 0.0
                 continue
@@ -393,6 +401,13 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         fz -= adh_f * min(un / 1e-3, 1.0)
             elif adh_mode == 13 and gap < adh_len:
                 fz -= adh_f * (1.0 - bond[ic])   # a film wiped by sliding (bond: the wiped share, 0 fresh)
+            elif adh_mode == 14:
+                if ov > 0.0:   # touching the wet plate: the underside takes up water (exact over the step)
+                    bond[ic] = 1.0 - (1.0 - bond[ic]) * leak_keep
+                else:          # lifted: it dries, the wetness kept on the sheet
+                    bond[ic] *= dry_keep
+                if gap < adh_len:
+                    fz -= adh_f * bond[ic]
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -485,6 +500,20 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         c2 = 2.0 * fg * fg - 1.0   # cos 2 psi
                         mus_e *= 1.0 - fa_ * c2
                         muk_e *= 1.0 - fa_ * c2
+                if fr_mode == 14:     # the nap's direction, b from the tile's own x axis, in the plate frame
+                    cb_, sb_ = math.cos(fb_), math.sin(fb_)
+                    gx_ = 0.0
+                    gy_ = 0.0
+                    for a in range(3):
+                        na = cb_ * Ri[a, 0] + sb_ * Ri[a, 1]
+                        gx_ += Rp[a, 0] * na
+                        gy_ += Rp[a, 1] * na
+                    gn_ = math.sqrt(gx_ * gx_ + gy_ * gy_)
+                    gx_ /= gn_
+                    gy_ /= gn_
+                    if fm > 0.0:      # the cap by the impending slip's direction (against the force) to the nap
+                        mus_e *= 1.0 - fa_ * (ftx * gx_ + fty * gy_) / fm
+                        muk_e *= 1.0 - fa_ * (ftx * gx_ + fty * gy_) / fm
                 fnf = fnc
                 if fr_mode == 13:     # the area's creeping share b follows the load with tau, shrinks at once
                     if fnc > bond[ic]:
@@ -530,6 +559,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         muk_e = muk_b * (1.0 - fa_ * (2.0 * ug * ug - 1.0))
                     elif fr_mode == 10:   # sliding: the cap along the slip direction (-ux)
                         muk_e = muk_b * (1.0 - fa_ * ux)
+                    elif fr_mode == 14:   # sliding: the cap by the slip's direction (-u) to the nap
+                        muk_e = muk_b * (1.0 - fa_ * (ux * gx_ + uy * gy_))
                     ftx = muk_e * fnf * ux
                     fty = muk_e * fnf * uy
                     anc[ic, 0] = lx + ftx / kt
@@ -574,11 +605,12 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
 
 
 @nb.njit(cache=True)
-def _kick(v, w, F, T, Rt, prm, h):
-    """Half kick: v += h F/m, w += h I_w^-1 (T - w x I_w w), I_w = R diag(I) R^T (world frame)."""
-    m = prm[R_M]
-    I = (prm[R_I0], prm[R_I1], prm[R_I2])
+def _kick(v, w, F, T, Rt, prm, h, ms):
+    """Half kick: v += h F/m, w += h I_w^-1 (T - w x I_w w), I_w = R diag(I) R^T (world frame); each tile's mass
+    and inertia x ms."""
     for i in range(v.shape[0]):
+        m = prm[R_M] * ms[i]
+        I = (prm[R_I0] * ms[i], prm[R_I1] * ms[i], prm[R_I2] * ms[i])
         R = Rt[i]
         for a in range(3):
             v[i, a] += h * F[i, a] / m
@@ -619,24 +651,25 @@ def _drift(x, v, q, w, dt):
 
 
 @nb.njit(cache=True)
-def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt):
-    """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time).
+def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms):
+    """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time); ms each tile's
+    mass (and inertia) over prm's.
 
     Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
     number of records written, or -1 if the state became non-finite (the caller raises)."""
     nsteps = traj.shape[0] - 1
     n = x.shape[0]
-    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt)
+    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms)
     pp = np.empty(3)
     Rp = np.empty((3, 3))
     vp = np.empty(3)
     wp = np.empty(3)
     nrec = 0
     for k in range(nsteps):
-        _kick(v, w, F, T, Rt, prm, 0.5 * dt)
+        _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         _drift(x, v, q, w, dt)
-        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt)
-        _kick(v, w, F, T, Rt, prm, 0.5 * dt)
+        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms)
+        _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
             plate_frame(traj[k + 1], pp, Rp, vp, wp)
             for i in range(n):

@@ -33,7 +33,8 @@ class ContactForms:
 
     adhesion: str = "none"                # none | exp_decay | break_off | meniscus | power_law | dwell | rate |
                                           # patch | pressure | cohesive | triboelectric | stefan | yield_bridge |
-                                          # wiped_film
+                                          # wiped_film | wetting (the uptake time in adhesion_tau_s, the
+                                          # drying time in adhesion_dry_s)
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -49,7 +50,8 @@ class ContactForms:
                                           # wet_film | ratchet | rate_state (a: the direct effect's a,
                                           # b: the memory length D_c (m)) | elliptic (a: the ellipse's
                                           # a, b: its axis' angle to the plate's x, rad) | area_lag
-                                          # (a: the contact area's creep time, s, b: its creeping share)
+                                          # (a: the contact area's creep time, s, b: its creeping share) |
+                                          # nap (a: the asymmetry, b: the nap's angle to the tile's x, rad)
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -77,17 +79,21 @@ class ContactForms:
     oval: tuple = (1.0, 0.0)              # an oval sheet: the layout cut to an ellipse of this aspect (< 1), its
                                           # short axis at this angle (sheet frame, rad)
     ring_hole: float = 0.0                # a ring sheet: the tiles within this share of the outer radius missing
+    adhesion_dry_s: float = 0.0           # wetting: the wet underside's drying time while lifted
+    mass_gradient: tuple = (0.0, 0.0)     # a lopsided sheet: each tile's mass x (1 + g d / d_max), d its centre's
+                                          # distance from the layout's centre along the angle (sheet frame, rad)
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
-                  "yield_bridge": 12, "wiped_film": 13}
+                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
-                  "elliptic": 12, "area_lag": 13}
+                  "elliptic": 12, "area_lag": 13, "nap": 14}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
-MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge", "wiped_film")
+MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge", "wiped_film",
+                    "wetting")
 # the frictions that keep a state per contact point there
 MEMORY_FRICTIONS = ("slip_weakening", "rate_state", "area_lag")
 
@@ -202,6 +208,15 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
     if cf.friction == "area_lag" and not (cf.friction_a > 0 and 0.0 <= cf.friction_b <= 1.0):
         raise ValueError(f"the contact area's creep needs a time > 0 and a share within [0, 1], got "
                          f"{cf.friction_a}, {cf.friction_b}")
+    if cf.adhesion == "wetting":
+        if not (cf.adhesion_n > 0 and cf.adhesion_tau_s > 0 and cf.adhesion_dry_s > 0 and cf.adhesion_len_m > 0):
+            raise ValueError(f"a wetting underside needs a pull, an uptake time, a drying time and a break gap > 0, "
+                             f"got {cf.adhesion_n}, {cf.adhesion_tau_s}, {cf.adhesion_dry_s}, {cf.adhesion_len_m}")
+        p[K.R_ADH_DRY] = cf.adhesion_dry_s
+    if cf.friction == "nap" and not -1.0 < cf.friction_a < 1.0:
+        raise ValueError(f"the nap's friction asymmetry {cf.friction_a} must be within (-1, 1)")
+    if not -1.0 < cf.mass_gradient[0] < 1.0:
+        raise ValueError(f"the sheet's mass gradient {cf.mass_gradient[0]} must be within (-1, 1)")
     if not 0.0 <= cf.ring_hole < 0.8:
         raise ValueError(f"the ring's hole {cf.ring_hole} must be within [0, 0.8) of the outer radius")
     if cf.slots_m[0] > 0.0:
@@ -240,6 +255,13 @@ def ring_keep(xy0: np.ndarray, hole: float) -> np.ndarray:
     from its centre."""
     d = np.linalg.norm(xy0 - xy0.mean(axis=0), axis=1)
     return np.flatnonzero(d >= hole * np.max(d) - 1e-12)
+
+
+def mass_scale(xy0: np.ndarray, gradient: float, angle_rad: float) -> np.ndarray:
+    """Each tile's mass over the mean tile's in a lopsided sheet: 1 + g d / max |d|, d the tile centre's distance
+    from the layout's centre along angle_rad (the sheet's mass kept: d averages to zero)."""
+    d = (xy0 - xy0.mean(axis=0)) @ np.array([math.cos(angle_rad), math.sin(angle_rad)])
+    return 1.0 + gradient * d / np.max(np.abs(d))
 
 
 def _pairs(obj: ObjectConfig, keep: np.ndarray | None = None):
@@ -290,6 +312,7 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
         keep = kr if keep is None else keep[kr]
         xy0 = xy0[kr]
     n = len(xy0)
+    ms = np.ones(n) if cf is None or cf.mass_gradient[0] == 0.0 else mass_scale(xy0, *cf.mass_gradient)
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
     if cf is not None and cf.placement_m != (0.0, 0.0):
@@ -298,7 +321,9 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     c, s = math.cos(dyaw), math.sin(dyaw)
     xy = xy0 @ np.array([[c, s], [-s, c]]) + dxy
     m = prm[K.R_M]
-    a0 = (m * num.gravity_m_s2 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
+    a0 = np.full(n, (m * num.gravity_m_s2 / obj.k_contact_si) ** (1.0 / obj.contact_exponent))
+    if np.any(ms != 1.0):   # each tile settled at its own static overlap
+        a0 = (m * ms * num.gravity_m_s2 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
     pp, Rp, vp, wp = np.empty(3), np.empty((3, 3)), np.empty(3), np.empty(3)
     K.plate_frame(np.ascontiguousarray(traj[0]), pp, Rp, vp, wp)
     loc = np.column_stack([xy, np.full(n, obj.thickness_m / 2 - a0)])
@@ -311,7 +336,7 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
         for i in range(n):
             nrm = np.array([-kc * xy[i, 0], -kc * xy[i, 1], 1.0])
             nrm /= np.linalg.norm(nrm)
-            loc[i] = [xy[i, 0], xy[i, 1], 0.5 * kc * (xy[i] @ xy[i])] + (obj.thickness_m / 2 - a0) * nrm
+            loc[i] = [xy[i, 0], xy[i, 1], 0.5 * kc * (xy[i] @ xy[i])] + (obj.thickness_m / 2 - a0[i]) * nrm
             ax = np.array([-nrm[1], nrm[0], 0.0])       # z x n
             sa, ca = np.linalg.norm(ax), nrm[2]
             Kx = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]]) / max(sa, 1e-300)
@@ -330,7 +355,7 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     pi, pj, eloc = _pairs(obj, keep)
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
     got = K.run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every,
-                rec, F, T, Rw)
+                rec, F, T, Rw, ms)
     if got < 0:
         raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
     t = (np.arange(1, got + 1) * every) * num.dt_s
