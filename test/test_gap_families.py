@@ -108,6 +108,12 @@ def _family(H, sig, om, c_cmd=None):
     return _actuation_family(runs, om, H, sig, boots, CFG, act_z), runs, act_z
 
 
+def _off(runs, cfg):
+    """Each run's plate_off_model, as the diagnosis passes it to the stage verdicts."""
+    from peel_ros.core.gap.fit import plate_off_model
+    return [plate_off_model(r, cfg) for r in runs]
+
+
 def test_family_choice_and_unidentifiable_at_one_frequency():
     from peel_ros.core.gap.fit import _servo_parameters
 
@@ -973,7 +979,7 @@ def _actuation_verdict(H, sig, om):
                       f["full"]["model"], list(f["loo"]), f["boot"])
         c.form = form
         cands[name] = c
-    return _stage_verdicts(cands, {}, CFG, fam, runs, om)["actuation"]
+    return _stage_verdicts(cands, {}, CFG, fam, runs, om, _off(runs, CFG))["actuation"]
 
 
 def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
@@ -996,10 +1002,12 @@ def test_a_servo_outside_the_linear_family_is_named_with_its_form_residual():
 _FAMILIES: dict = {}
 
 
-def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_before=5.0, plate=None):
-    """Stage verdicts with an object-stage gap of RMS z ``obj_before`` in every run (or per run, a sequence) and
-    one object candidate ("adhesion") that leaves RMS z ``obj_after``; the runs' measured plate harmonics ratio
-    is ``harmonics``, ``plate`` sets other measured-plate fields per run ({field: values})."""
+def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_before=5.0, plate=None, camera=None):
+    """Stage verdicts with an object-stage gap of RMS z ``obj_before`` in every run (or per run, a sequence; or
+    each run's six object z, (runs, 6)) and one object candidate ("adhesion") that leaves RMS z ``obj_after``; the
+    runs' measured plate harmonics ratio is ``harmonics``, ``plate`` sets other measured-plate fields per run
+    ({field: values}); ``camera``: each run's object z (runs, 6) under a camera_latency candidate (no ground
+    truth: no sensing statistics)."""
     from peel_ros.core.gap.fit import Candidate, _stage_verdicts
     R = len(om)
     key = (H.tobytes(), sig.tobytes(), om.tobytes())
@@ -1012,7 +1020,8 @@ def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_bef
     for k, vals in (plate or {}).items():
         for r, v in zip(runs, vals):
             setattr(r, k, v)
-    before = np.broadcast_to(np.asarray(obj_before, float), (R,))
+    before = np.asarray(obj_before, float)
+    before = np.broadcast_to(before, (R,) if before.ndim < 2 else before.shape)
     z = lambda i, Hp, o: {"actuation": act_z(i, Hp), "object_dynamics": np.full(6, o), "sensing": np.zeros(0)}
     cands = {"none": Candidate("none", "-", [z(i, np.ones(4), before[i]) for i in range(R)], None, None, [None] * R,
                                [])}
@@ -1024,9 +1033,13 @@ def _verdicts_with_object_gap(H, sig, om, harmonics, obj_after, cfg=CFG, obj_bef
                       f["full"]["model"], list(f["loo"]), f["boot"])
         c.form = form
         cands[name] = c
-    cands["adhesion"] = Candidate("adhesion", "object_dynamics", [z(i, np.ones(4), obj_after) for i in range(R)],
+    after = np.broadcast_to(np.asarray(obj_after, float), before.shape)
+    cands["adhesion"] = Candidate("adhesion", "object_dynamics", [z(i, np.ones(4), after[i]) for i in range(R)],
                                   None, None, [None] * R, [])
-    return _stage_verdicts(cands, {}, cfg, fam, runs, om)
+    if camera is not None:
+        cands["camera_latency"] = Candidate("camera_latency", "sensing", [z(i, np.ones(4), camera[i]) for i in range(R)],
+                                            None, 0.005, [0.005] * R, [], form="delay")
+    return _stage_verdicts(cands, {}, cfg, fam, runs, om, _off(runs, cfg))
 
 
 def test_an_object_gap_no_effect_explains_is_put_on_a_servo_that_shakes_the_plate():
@@ -1089,6 +1102,28 @@ def test_an_object_gap_is_put_on_joints_that_tilt_or_yaw_the_plate_where_the_oth
     assert plate_off_model(r, CFG) == ["theta_offset", "yaw", "lateral"]
 
 
+def test_the_runs_on_the_model_are_judged_with_the_camera_the_sensing_stage_names():
+    """Without ground truth a camera's stamp offset shows in the object's cycle statistics of every run. Where the
+    sensing stage names it, the runs on the model are judged with it taken out: their gap is the camera's, and the
+    off-model runs' rest is put on the actuation; a camera that removes nothing leaves the stage unexplained."""
+    om = np.array([1.6, 1.9, 2.2, 2.5, 2.8]) * WN
+    H, sig = _noisy_H(SV.ServoModel("first_order", 0.0, ((0.004,),) * 4), om, seed=4)
+    c, rest, left = 3.5, 10.0, 0.3
+    on = [0.0, 0.0, rest, rest, rest]      # runs 0, 1 on the model: only the camera's cycle part
+    before = np.array([[r, -r, c, -c, c, -c] for r in on])
+    cam = np.array([[r, -r, left, -left, left, -left] for r in on])
+    plate = {"plate_yaw_deg": [0.0, 0.0, 0.3, 0.3, 0.3]}
+    v = _verdicts_with_object_gap(H, sig, om, [0.1] * 5, obj_after=before, obj_before=before, plate=plate, camera=cam)
+    assert v["actuation"]["effect"] == "actuator_lag" and v["sensing"]["effect"] == "camera_latency"
+    od = v["object_dynamics"]
+    assert od["effect"] == "none" and od["attributed_to"] == "actuation"
+    assert od["attributed_runs"] == ["b#2", "b#3", "b#4"]
+    # the same gaps, a camera candidate that removes nothing: not named, and the on-model runs' own gap stands
+    v = _verdicts_with_object_gap(H, sig, om, [0.1] * 5, obj_after=before, obj_before=before, plate=plate,
+                                  camera=before)
+    assert v["sensing"]["effect"] == "none" and v["object_dynamics"]["effect"] == "unexplained"
+
+
 def test_both_actuation_ends_are_named_best_fitting_first():
     """A lead-lag whose lead cancels part of its delay's lag: the phase shares put it between the ends (both are
     named), and the first name is the end that fits held out (the servo), not the one the shares lean to."""
@@ -1139,7 +1174,7 @@ def _camera_beside_an_unexplained_rest(cyc_before, cyc_after, rest=5.0, cfg=CFG)
              "camera_latency": Candidate("camera_latency", "sensing", z(cyc_after), None, 0.005, [0.005] * R, [],
                                          form="delay"),
              "adhesion": Candidate("adhesion", "object_dynamics", z(cyc_before), None, None, [None] * R, [])}
-    return _stage_verdicts(cands, {}, cfg, None, runs, om)
+    return _stage_verdicts(cands, {}, cfg, None, runs, om, _off(runs, cfg))
 
 
 def test_a_camera_latency_is_named_on_the_cycle_statistics_beside_an_unexplained_object_rest():

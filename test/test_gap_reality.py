@@ -2823,14 +2823,30 @@ def test_fresh14_keyed_hub_play_is_free_in_its_clearance_and_linear_without_it()
     assert 30 <= d["f_0_hz"] <= 50 and 0.0015 <= d["gap_rad"] <= 0.005
 
 
-def test_fresh14_stale_transform_pose_adds_the_plates_own_motion():
+def _plate_frame_scene():
+    """Tiles sliding at 0.05 m/s, 2 mm above the plate, for 1 s, a plate moving at 10 Hz along the bar (B 3 mm) and
+    about it (A 0.17 rad), and what the base camera sees of the tiles: (rec_t, tiles, layout, T, (B, A, w), plate
+    (t, X, Theta), the base camera's (stamps, x, y, yaw))."""
     v, Tr = 0.05, 1.0
     rec_t, tiles, layout = _moving_tiles(v, Tr)
     tiles[:, :, 2] = 2e-3
     B, A, w = 3e-3, 0.17, 2 * math.pi * 10
     plate = (rec_t, B * np.sin(w * rec_t), A * np.sin(w * rec_t))
-    st0, x0, y0, yaw0 = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
-                                   pose_from_tiles)
+    base = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0), pose_from_tiles)
+    return rec_t, tiles, layout, Tr, (B, A, w), plate, base
+
+
+def _assert_plate_motion_added(seen, base, dX, dth, B, where=slice(None)):
+    """The pose put into the plate frame with the wrong plate transform: the base camera's pose with the plate's
+    motion between the two times, dX along the bar and dth about it (the tile 2 mm above the bar), its yaw kept."""
+    (x, y, yaw), (x0, y0, yaw0) = seen, base
+    assert np.max(np.abs((x - (x0 + dX))[where])) < 1e-3 * B
+    assert np.max(np.abs((y - (y0 * np.cos(dth) - 2e-3 * np.sin(dth)))[where])) < 1e-3 * B
+    assert np.allclose(yaw, yaw0, atol=1e-3)
+
+
+def test_fresh14_stale_transform_pose_adds_the_plates_own_motion():
+    rec_t, tiles, layout, Tr, (B, A, w), plate, (st0, x0, y0, yaw0) = _plate_frame_scene()
     p = dict(fps=60.0, lead_s=0.0)
     st, x, y, yaw = RE.observe("stale_transform_pose", p, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
                                pose_from_tiles, plate=plate)
@@ -2842,9 +2858,7 @@ def test_fresh14_stale_transform_pose_adds_the_plates_own_motion():
     dX = np.interp(st, *plate[:2]) - np.interp(st + d, *plate[:2])
     dth = np.interp(st, plate[0], plate[2]) - np.interp(st + d, plate[0], plate[2])
     assert np.max(np.abs(dX)) > 0.5 * B * w * d
-    assert np.max(np.abs(x - (x0 + dX))) < 1e-3 * B
-    assert np.max(np.abs(y - (y0 * np.cos(dth) - 2e-3 * np.sin(dth)))) < 1e-3 * B
-    assert np.allclose(yaw, yaw0, atol=1e-3)
+    _assert_plate_motion_added((x, y, yaw), (x0, y0, yaw0), dX, dth, B)
     d = RE.draw_params("stale_transform_pose", np.random.default_rng(9))
     assert d["fps"] in (60.0, 90.0, 120.0) and 5e-3 <= d["lead_s"] <= 25e-3
 
@@ -3066,13 +3080,7 @@ def test_fresh15_zener_bushing_against_its_transfer_function():
 
 
 def test_fresh15_interpolated_tf_pose_misses_the_plates_motion_between_its_samples():
-    v, Tr = 0.05, 1.0
-    rec_t, tiles, layout = _moving_tiles(v, Tr)
-    tiles[:, :, 2] = 2e-3
-    B, A, w = 3e-3, 0.17, 2 * math.pi * 10
-    plate = (rec_t, B * np.sin(w * rec_t), A * np.sin(w * rec_t))
-    st0, x0, y0, yaw0 = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
-                                   pose_from_tiles)
+    rec_t, tiles, layout, Tr, (B, A, w), plate, (st0, x0, y0, yaw0) = _plate_frame_scene()
     p = dict(fps=60.0, tf_hz=1e5, tf_phase=0.0)
     st, x, y, yaw = RE.observe("interpolated_tf_pose", p, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
                                pose_from_tiles, plate=plate)
@@ -3093,9 +3101,7 @@ def test_fresh15_interpolated_tf_pose_misses_the_plates_motion_between_its_sampl
     dX, dth = B * np.sin(w * st) - Xi, A * np.sin(w * st) - Thi
     inside = (st > tk[0]) & (st < tk[-1])
     assert np.max(np.abs(dX[inside])) > 0.1 * B
-    assert np.max(np.abs((x - (x0 + dX))[inside])) < 1e-3 * B
-    assert np.max(np.abs((y - (y0 * np.cos(dth) - 2e-3 * np.sin(dth)))[inside])) < 1e-3 * B
-    assert np.allclose(yaw, yaw0, atol=1e-3)
+    _assert_plate_motion_added((x, y, yaw), (x0, y0, yaw0), dX, dth, B, inside)
     d = RE.draw_params("interpolated_tf_pose", np.random.default_rng(9))
     assert d["fps"] in (60.0, 90.0, 120.0) and 30.0 <= d["tf_hz"] <= 60.0
 

@@ -359,6 +359,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
                 "object_dynamics": object_z(real[i], model, cfg, S_),
                 "sensing": sensing_z(sens[i], omegas[i], d_cam, cfg, plate_x[i])}
 
+    cd = CameraData(real, sens, omegas, frame_s, plate_x, boots, base_z, cfg)
+
     cands: dict[str, Candidate] = {}
     # paper's model: object stage driven by the measured plate motion
     cands["none"] = Candidate("none", "-", [base_z(i) for i in range(R)], nom, None, [None] * R, [])
@@ -396,7 +398,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
 
     # camera latency (closed form against the simulation, or against the truth when there is one)
     if "camera_latency" in effects:
-        cam = _camera_family(nom, real, sens, omegas, cfg, base_z, frame_s, boots, plate_x)
+        cam = _camera_family(nom, cd)
         c = Candidate("camera_latency", "sensing", cam["z"], cam["pred"], cam["full"], cam["loo"], cam["boot"])
         c.form = cam["form"]
         c.forms_tried = cam["forms"]
@@ -432,16 +434,16 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     combos = {}
     if "camera_latency" in effects:
         for name in [n for n in cands if cands[n].stage == "object_dynamics"]:
-            combos[name + "+camera_latency"] = _with_camera(cands[name], real, sens, omegas, cfg, base_z, frame_s,
-                                                            boots, plate_x)
+            combos[name + "+camera_latency"] = _with_camera(cands[name], cd)
     # the parameter check: the scan of the bending stiffness with the smaller held-out object error (the node
     # coordinate is the scale itself, so that the fitted value reads as the factor on k_b)
     par = [scan("object_parameters", side, np.array([1.0] + list(vals)), par_keys[side])
            for side, vals in _parameter_scans(cfg).items()]
     par_c = min(par, key=_side_ms) if par else None
     if par_c is not None and "camera_latency" in effects:
-        par_c.with_camera = _with_camera(par_c, real, sens, omegas, cfg, base_z, frame_s, boots, plate_x)
-    stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas, par_c)
+        par_c.with_camera = _with_camera(par_c, cd)
+    off = [plate_off_model(r, cfg) for r in runs]
+    stage_v = _stage_verdicts(cands, combos, cfg, act_fam, runs, omegas, off, par_c)
     # end to end: the commanded motion through the fitted actuation, with the object effect (new simulations)
     e2e_keys = {}
     obj_name = stage_v["object_dynamics"]["effect"]
@@ -454,39 +456,61 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
                                               E.sheet_effects(gform, u, cfg)) for u in nodes] for i in range(R)]
     bank.run("gap: end-to-end predictions")
     e2e_models = {an: [[bank.summary(k) for k in ks[i]] for i in range(R)] for an, ks in e2e_keys.items()}
-    overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R, plate_x)
-    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg, alt=alt)
+    overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, R, cd)
+    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg, alt=alt, off=off)
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
-def _camera_family(models, real, sens, omegas, cfg, base_z, frame_s: float, boots, plate_x) -> dict:
+@dataclass(frozen=True)
+class CameraData:
+    """What the sensing family is fitted on, the same for every model it is fitted on top of: each run's measured
+    object and sensing statistics, omega_p, the frames' period, the measured plate's X amplitude (mm, which the
+    transform form adds a share of), the bootstrap draws of the runs and the runs' z function."""
+    real: list
+    sens: list
+    omegas: np.ndarray
+    frame_s: float
+    plate_x_mm: np.ndarray
+    boots: list
+    base_z: object
+    cfg: object
+
+    def fit(self, form: str, idx, C_obs, C_ref, Wc) -> SN.CameraFit:
+        return SN.fit_camera(form, self.omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], self.frame_s,
+                             plate_x_mm=self.plate_x_mm[idx])
+
+    def shifted(self, i: int, model: dict, fit) -> dict:
+        """Run i's model as the camera fit would show it (shifted)."""
+        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i])
+
+
+def _camera_family(models, cd: CameraData) -> dict:
     """The sensing family (peel_ros.core.gap.sensing) fitted on top of the models' predictions: every form
     leave-one-run-out, the form kept by sensing.choose_form; its fit on all runs and on bootstrap draws, and each
     form's held-out gap (on the sensing statistics with ground truth, else on the object's)."""
     R = len(models)
-    C_obs, C_ref, Wc = _camera_arrays(real, sens, models, cfg)
+    C_obs, C_ref, Wc = _camera_arrays(cd.real, cd.sens, models, cd.cfg)
     fits = {}
     for form in SN.FORMS:
-        loo = [SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s, plate_x_mm=plate_x[idx])
+        loo = [cd.fit(form, idx, C_obs, C_ref, Wc)
                for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
-        preds = [shifted(models[i], omegas[i], loo[i], plate_x[i]) for i in range(R)]
-        zs = [base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
+        preds = [cd.shifted(i, models[i], loo[i]) for i in range(R)]
+        zs = [cd.base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
         per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
         fits[form] = dict(loo=loo, pred=preds, z=zs, per=per)
-    form = SN.choose_form({f: v["per"] for f, v in fits.items()}, cfg)
-    fit = lambda idx: SN.fit_camera(form, omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], frame_s,
-                                    plate_x_mm=plate_x[idx])
-    st = "sensing" if all(x is not None for x in sens) else "object_dynamics"
+    form = SN.choose_form({f: v["per"] for f, v in fits.items()}, cd.cfg)
+    fit = lambda idx: cd.fit(form, idx, C_obs, C_ref, Wc)
+    boots = cd.boots
+    st = "sensing" if all(x is not None for x in cd.sens) else "object_dynamics"
     return dict(fits[form], form=form, full=fit(np.arange(R)), boot=[fit(b) for b in boots[:50]],
                 forms=[dict(form=f, heldout_gap=math.sqrt(_stage_ms(v["z"]).get(st, 0.0)), value=None)
                        for f, v in fits.items()])
 
 
-def _with_camera(c: "Candidate", real, sens, omegas, cfg, base_z, frame_s: float, boots,
-                 plate_x) -> "Candidate":
+def _with_camera(c: "Candidate", cd: CameraData) -> "Candidate":
     """Candidate c with the camera family fitted on top of its held-out predictions (the camera form chosen on
     them, as on the paper's model)."""
-    cam = _camera_family(c.pred, real, sens, omegas, cfg, base_z, frame_s, boots, plate_x)
+    cam = _camera_family(c.pred, cd)
     out = Candidate(c.name + "+camera_latency", "object_dynamics+sensing", cam["z"], cam["pred"],
                     (c.params_all, cam["full"]), list(zip(c.params_loo, cam["loo"])), [])
     out.form = c.form
@@ -536,12 +560,13 @@ def _parameter_scans(cfg) -> dict:
     return {k: x for k, x in out.items() if x}
 
 
-def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=None) -> dict:
+def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, off, par=None) -> dict:
     """One verdict per stage. Actuation: the family's chosen form (named by which end dominates). Object side:
     object effects, camera latency and their pairs compete on the object (+ sensing) statistics; a pair must
     beat the best single by min_heldout_improvement. par: the parameter check's candidate (the paper's model with
     another bending stiffness, fitted like an effect): a named object effect that does not beat it (and it with
-    a camera fitted on top) on the held-out object statistics by ambiguity_se paired SE is not named."""
+    a camera fitted on top) on the held-out object statistics by ambiguity_se paired SE is not named. off: each
+    run's plate_off_model."""
     none_z = cands["none"].z
     out = {}
     # actuation
@@ -654,7 +679,6 @@ def _stage_verdicts(cands: dict, combos: dict, cfg, act_fam, runs, omegas, par=N
     # beyond them up to a cutoff: where the measured plate moves otherwise (a sampled command's staircase, a
     # tilt or a yaw of joints that do not follow alike) and the runs whose plate it does simulate carry no
     # object gap, a gap no object effect explains is the actuation's
-    off = [plate_off_model(r, cfg) for r in runs]
     on = [i for i, o in enumerate(off) if not o]
     # the runs on the model, with a camera the sensing stage names taken out (without ground truth its stamp
     # offset or transform shows in the object statistics too)
@@ -693,7 +717,7 @@ def _units(real, models) -> dict:
                 cycle_phase_deg=float(np.mean([_phase_err_deg(r, m) for r, m in zip(real, models)])))
 
 
-def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R, plate_x) -> dict:
+def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, R, cd: CameraData) -> dict:
     """End to end: every combination of an actuation option (none / each end of the family) and the object-side
     choice, its held-out predictions of the measured object from the COMMANDED motion; the best by object excess."""
     side = stage_v["_object_side"]
@@ -708,7 +732,7 @@ def _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, omegas, R, plat
             return models
         c = side["cand"]
         loo = [p[1] if isinstance(p, tuple) else p for p in c.params_loo]
-        return [shifted(m, omegas[i], loo[i], plate_x[i]) for i, m in enumerate(models)], names + ["camera_latency"]
+        return [cd.shifted(i, m, loo[i]) for i, m in enumerate(models)], names + ["camera_latency"]
 
     opts = []
     act_opts = [None] + [n for n in ("command_latency", "actuator_lag") if n in cands and cands[n].pred is not None]
@@ -1052,7 +1076,7 @@ def _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, ex
                                 harmonic_accel_ratio=float(r.plate_harmonic_accel),
                                 driven_by_residual=residual_driven(r, cfg),
                                 theta_offset_deg=float(r.plate_theta_offset_deg), yaw_deg=float(r.plate_yaw_deg),
-                                lateral_mm=float(r.plate_lateral_mm), off_model=plate_off_model(r, cfg)),
+                                lateral_mm=float(r.plate_lateral_mm), off_model=extra["off"][i]),
             actuation=dict(amplitude_err_pct=amp.tolist(), phase_err_deg=ph.tolist(),
                            gap=_rms(zr["actuation"]),
                            significant=bool(_rms(zr["actuation"]) > cfg.run_significant_z)),

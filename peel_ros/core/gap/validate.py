@@ -457,18 +457,11 @@ def reality_key(arm) -> dict:
     return dict(code=_source_digest(reality), arm=json.loads(json.dumps(asdict(arm), default=str)))
 
 
-def runs_digest(bag: Path, arm, cfg) -> str | None:
-    """SHA-256 of everything the diagnosis reads from a bag's runs (every field of each RunData), or None for a
-    bag that does not load."""
+def runs_digest(runs) -> str:
+    """SHA-256 of everything the diagnosis reads from a bag's runs (every field of each RunData)."""
     import dataclasses
     import hashlib
 
-    from peel_ros.core.gap.bags import BagError, load_runs
-
-    try:
-        runs = load_runs([bag], arm, cfg)
-    except (BagError, OSError, ValueError):
-        return None
     h = hashlib.sha256()
     for r in runs:
         for f in dataclasses.fields(r):
@@ -480,6 +473,16 @@ def runs_digest(bag: Path, arm, cfg) -> str | None:
             else:
                 h.update(repr(v).encode())
     return h.hexdigest()
+
+
+def _bag_runs_digest(bag: Path, arm, cfg) -> str | None:
+    """runs_digest of a bag on disk, or None for a bag that does not load."""
+    from peel_ros.core.gap.bags import BagError, load_runs
+
+    try:
+        return runs_digest(load_runs([bag], arm, cfg))
+    except (BagError, OSError, ValueError):
+        return None
 
 
 def case_cache_dir(cache_dir: Path, split: str, seed: int, n_runs: int, index: int) -> Path:
@@ -544,6 +547,7 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                 json.loads((cdir / "case.json").read_text()) == json.loads(json.dumps(stamp, default=float))
             sim_cache: dict = {}
             stored = None
+            runs = None
             if cache_dir is not None and (cdir / "sims.pkl").exists():
                 with open(cdir / "sims.pkl", "rb") as fh:
                     stored = pickle.load(fh)
@@ -554,7 +558,7 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
             if not cached:
                 # a changed reality source may still draw this case's bag bit for bit (another form's code
                 # changed): its simulations stand if the new bag's runs are the old one's
-                old_runs = runs_digest(bag, arm, cfg) if stored is not None and bag.exists() else None
+                old_runs = _bag_runs_digest(bag, arm, cfg) if stored is not None and bag.exists() else None
                 if bag.exists():
                     shutil.rmtree(bag)
                 obj = RC.real_object(nominal, case)
@@ -565,11 +569,13 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                 RC.write_bag(bag, case, runs_sim, arm, ground_truth=ground_truth, writer_cls=BagWriter)
                 if cache_dir is not None:
                     (cdir / "case.json").write_text(json.dumps(stamp, default=float))
-                if old_runs is not None and old_runs == runs_digest(bag, arm, cfg):
+                runs = load_runs([bag], arm, cfg)
+                if old_runs is not None and old_runs == runs_digest(runs):
                     sim_cache = stored["done"]
             t_sim = time.perf_counter() - t0
             # the diagnosis sees only the bag and the object YAML; the truth is written after it
-            runs = load_runs([bag], arm, cfg)
+            if runs is None:
+                runs = load_runs([bag], arm, cfg)
             kw = {} if diagnose_effects is None else dict(effects=tuple(diagnose_effects))
             n_cached = len(sim_cache)
             rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress,
