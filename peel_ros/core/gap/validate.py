@@ -547,7 +547,6 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                 json.loads((cdir / "case.json").read_text()) == json.loads(json.dumps(stamp, default=float))
             sim_cache: dict = {}
             stored = None
-            runs = None
             if cache_dir is not None and (cdir / "sims.pkl").exists():
                 with open(cdir / "sims.pkl", "rb") as fh:
                     stored = pickle.load(fh)
@@ -569,13 +568,11 @@ def run_validation(n_cases: int, seed: int, nominal: ObjectConfig, arm, cfg, wor
                 RC.write_bag(bag, case, runs_sim, arm, ground_truth=ground_truth, writer_cls=BagWriter)
                 if cache_dir is not None:
                     (cdir / "case.json").write_text(json.dumps(stamp, default=float))
-                runs = load_runs([bag], arm, cfg)
-                if old_runs is not None and old_runs == runs_digest(runs):
-                    sim_cache = stored["done"]
             t_sim = time.perf_counter() - t0
             # the diagnosis sees only the bag and the object YAML; the truth is written after it
-            if runs is None:
-                runs = load_runs([bag], arm, cfg)
+            runs = load_runs([bag], arm, cfg)
+            if not cached and old_runs is not None and old_runs == runs_digest(runs):
+                sim_cache = stored["done"]
             kw = {} if diagnose_effects is None else dict(effects=tuple(diagnose_effects))
             n_cached = len(sim_cache)
             rep = diagnose(runs, obj_for_diag, cfg, arm, workers=workers, scheduler=scheduler, progress=progress,
