@@ -174,6 +174,8 @@ def main() -> int:
     ap.add_argument("--stride", type=int, default=1, help="run only the cases i with i %% stride == offset "
                                                          "(several processes on one split)")
     ap.add_argument("--offset", type=int, default=0)
+    ap.add_argument("--only", default=None,
+                    help="comma list of case indices: run only these (with --stride/--offset, their intersection)")
     ap.add_argument("--gap-config", default=None, help="GapConfig YAML (default config/gap.yaml)")
     ap.add_argument("--kinds", default=None,
                     help="comma list of case kinds to draw from (repeats weight a kind): single,two,none,outside")
@@ -189,6 +191,10 @@ def main() -> int:
                          "lead_lag,lead_lag+delay); the records say which")
     a = ap.parse_args()
     without = tuple(a.without_servo_forms.split(",")) if a.without_servo_forms else ()
+    try:
+        only = {int(i) for i in a.only.split(",")} if a.only else None
+    except ValueError:
+        ap.error(f"--only: a comma list of case indices, not {a.only!r}")
     if without:
         from peel_ros.core.gap import servo as SV
 
@@ -222,7 +228,7 @@ def main() -> int:
         done = {r["index"] for r in load_records(out, a.seed, a.split)}
         t0 = time.perf_counter()
         for ci in range(a.cases):
-            if ci in done or ci % a.stride != a.offset:
+            if ci in done or ci % a.stride != a.offset or (only is not None and ci not in only):
                 continue
             if a.cached_only and not (case_cache_dir(a.cache, a.split, a.seed, a.runs, ci) / "sims.pkl").exists():
                 continue
