@@ -739,6 +739,45 @@ def test_transform_form_fits_a_plate_transform_of_another_time_in_the_time_domai
         SN.fit_camera("transform", om, C_obs, C_ref, w, 1 / fps)
 
 
+def test_interpolated_form_fits_a_plate_transform_interpolated_between_its_samples_in_the_time_domain():
+    """A world-fixed camera's pose put into the plate frame at the exposure's time, with the plate's transform
+    interpolated linearly between samples at f_tf (their phase against the frames arbitrary): the estimate along
+    the bar is x(t) + X(t) - X_interp(t), built here frame by frame. The held-out choice keeps the interpolated form
+    over every other (the transform form's leak is mostly in quadrature, the multiplying forms scale the object's
+    own motion), and the fit recovers f_tf."""
+    from peel_ros.core.gap import sensing as SN
+
+    rng = np.random.default_rng(12)
+    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
+    fps, noise = 60.0, 0.15
+    Bx = np.array([2.9, 3.0, 3.1, 2.8, 3.0])
+    for f_tf in (37.0, 52.0):
+        C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
+        t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+        ts = np.arange(-1.0, 5.0, 1 / f_tf) + rng.uniform(0, 1 / f_tf)   # the transform's samples
+        C_obs = np.zeros_like(C_ref)
+        for i, wk in enumerate(om):
+            X = lambda tt: Bx[i] * np.sin(wk * tt)
+            x = np.imag(C_ref[i, 0] * np.exp(1j * wk * t)) + X(t) - np.interp(t, ts, X(ts)) \
+                + rng.normal(0, noise, len(t))
+            y = np.imag(C_ref[i, 1] * np.exp(1j * wk * t)) + rng.normal(0, noise, len(t))
+            C_obs[i] = [_fund(t, x, wk), _fund(t, y, wk)]
+        sd = noise * math.sqrt(2 / (4.0 * fps))
+        w = np.full(C_ref.shape, 1 / sd ** 2)
+        per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps, Bx) for f in SN.FORMS}
+        assert SN.choose_form(per, CFG) == "interpolated", {f: v.mean() for f, v in per.items()}
+        others = min(v.mean() for f, v in per.items() if f != "interpolated")
+        assert others > 20 * per["interpolated"].mean(), {f: v.mean() for f, v in per.items()}
+        f = SN.fit_camera("interpolated", om, C_obs, C_ref, w, 1 / fps, plate_x_mm=Bx)
+        assert f.tf_rate_hz == pytest.approx(f_tf, rel=0.08) and float(f) == 0.0
+        # what it adds is real and in phase with the plate's X, a share 1 - sinc^2 of it
+        a = SN.camera_added(om[-1], f, Bx[-1])
+        assert a.imag == 0.0 and a.real == pytest.approx(Bx[-1] * (1 - np.sinc(om[-1] / (2 * np.pi) / f_tf) ** 2),
+                                                         rel=0.15)
+    with pytest.raises(ValueError, match="interpolated form needs .*plate_x_mm"):
+        SN.fit_camera("interpolated", om, C_obs, C_ref, w, 1 / fps)
+
+
 def _fund(t, v, w):
     """The fundamental at w of v(t) (phase reference t = 0), as the object statistics fit it."""
     return B.fit_sinusoid(t, v, w, 0.0)[2]
@@ -869,22 +908,24 @@ def test_effects_file_carries_the_predictor_and_sim_robot_applies_it():
         parse_effects(d)
 
 
-def test_effects_file_carries_the_transform_form_and_sim_robot_refuses_it(tmp_path):
+@pytest.mark.parametrize("form,key,value,bad", [("transform", "transform_lead_ms", 23.0, 200.0),
+                                                ("interpolated", "transform_rate_hz", 42.0, 5.0)])
+def test_effects_file_carries_the_plate_frame_forms_and_sim_robot_refuses_them(tmp_path, form, key, value, bad):
     import yaml
 
     from peel_ros.nodes.sim_robot import SimRobot
 
     d = json.loads(json.dumps(GOOD))
-    d["sensing"] = {"effect": "camera_latency", "form": "transform", "parameters": {"transform_lead_ms": 23.0}}
+    d["sensing"] = {"effect": "camera_latency", "form": form, "parameters": {key: value}}
     ef = parse_effects(d)
-    assert ef.sensing.transform_lead_ms == 23.0 and ef.sensing.delay_ms == 0.0
+    assert getattr(ef.sensing, key) == value and ef.sensing.delay_ms == 0.0 and ef.sensing.plate_frame()
     assert parse_effects(effects_to_dict(ef)) == ef
     f = tmp_path / "effects.yaml"
     f.write_text(yaml.safe_dump(d))
-    with pytest.raises(ConfigError, match="transform.*look the plate's transform up at the image's stamp"):
+    with pytest.raises(ConfigError, match=f"\\({form}\\).*look the plate's transform up at the image's stamp"):
         SimRobot._check_params(None, {"effects": str(f)})
-    d["sensing"]["parameters"]["transform_lead_ms"] = 200.0
-    with pytest.raises(ConfigError, match=r"sensing\.parameters\.transform_lead_ms: 200.0 is outside"):
+    d["sensing"]["parameters"][key] = bad
+    with pytest.raises(ConfigError, match=rf"sensing\.parameters\.{key}: {bad} is outside"):
         parse_effects(d)
     d["sensing"]["parameters"] = {"delay_ms": 5.0}
     with pytest.raises(ConfigError, match=r"sensing\.parameters\.delay_ms"):

@@ -3106,6 +3106,34 @@ def test_fresh15_interpolated_tf_pose_misses_the_plates_motion_between_its_sampl
     assert d["fps"] in (60.0, 90.0, 120.0) and 30.0 <= d["tf_hz"] <= 60.0
 
 
+def test_the_librarys_interpolated_form_predicts_what_the_realitys_interpolated_transform_adds():
+    """The diagnosis' interpolated camera form (peel_ros.core.gap.sensing: B (1 - sinc^2(f_p / f_tf)) added, in
+    phase with the plate's X) against the reality's interpolated transform, written apart from it: the fundamental
+    at f_p of what the reality's camera adds along the bar, over 2 s of frames, at plate frequencies 8-14 Hz,
+    60-120 fps and transform rates 34-57 Hz with their own sample phases."""
+    from peel_ros.core.gap import sensing as SN
+
+    Tr, B, A = 2.0, 3e-3, 0.17
+    rec_t, tiles, layout = _moving_tiles(0.05, Tr)
+    tiles[:, :, 2] = 2e-3
+    st0, x0, _, _ = RE.observe(None, None, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0), pose_from_tiles)
+    worst = 0.0
+    for f_p, fps, f_tf, ph in ((8.0, 60.0, 34.0, 0.3), (11.0, 90.0, 43.0, 0.8), (14.0, 120.0, 57.0, 0.1),
+                               (14.0, 60.0, 34.0, 0.6), (11.0, 120.0, 57.0, 0.9)):
+        w = 2 * math.pi * f_p
+        plate = (rec_t, B * np.sin(w * rec_t), A * np.sin(w * rec_t))
+        st, x, _, _ = RE.observe("interpolated_tf_pose", dict(fps=fps, tf_hz=f_tf, tf_phase=ph), rec_t, tiles,
+                                 layout, 0.0, Tr, np.random.default_rng(0), pose_from_tiles, plate=plate)
+        inside = (st > 0.1) & (st < Tr - 0.1)
+        M = np.c_[np.sin(w * st[inside]), np.cos(w * st[inside])]
+        (c_in, c_quad), *_ = np.linalg.lstsq(M, (x - np.interp(st, st0, x0))[inside], rcond=None)
+        pred = SN.camera_added(w, SN.CameraFit("interpolated", 0.0, tf_rate_hz=f_tf), B)
+        assert pred.imag == 0.0 and 0.05 * B < pred.real < 0.5 * B
+        assert abs(c_quad) < 0.01 * B                      # in phase with the plate's X
+        worst = max(worst, abs(c_in - pred.real) / B)
+    assert worst < 0.02, worst
+
+
 def test_fresh15_lopsided_sheet_is_heavier_on_one_side():
     from dataclasses import replace
 

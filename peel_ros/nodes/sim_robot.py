@@ -244,11 +244,12 @@ class SimRobot(Node):
             from peel_ros.core.gap.effects_file import load_effects
 
             ef = load_effects(p["effects"])  # raises ConfigError naming the key
-            if ef.sensing is not None and ef.sensing.transform_lead_ms is not None:
-                raise ConfigError(f"effects: {p['effects']}: sensing camera_latency (transform) is a vision "
-                                  "pipeline's transform looked up at another time than the image's stamp, and "
-                                  "sim_robot's camera has no such transform: look the plate's transform up at "
-                                  "the image's stamp in the pipeline")
+            if ef.sensing is not None and ef.sensing.plate_frame():
+                why = "looked up at another time than the image's stamp" if ef.sensing.form == "transform" \
+                    else "interpolated between samples too sparse for the plate's motion"
+                raise ConfigError(f"effects: {p['effects']}: sensing camera_latency ({ef.sensing.form}) is a "
+                                  f"vision pipeline's plate transform {why}, and sim_robot's camera has no such "
+                                  "transform: look the plate's transform up at the image's stamp in the pipeline")
             if ef.object_dynamics is not None and ef.object_dynamics.effect == "plate_compliance":
                 raise ConfigError(f"effects: {p['effects']}: object_dynamics plate_compliance is not available in "
                                   "sim_robot (its arm has no bar mode); use it with peel simulate / peel sweep")

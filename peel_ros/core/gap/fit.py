@@ -1164,7 +1164,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
         out = {}
-        if form not in ("tracker", "predictor", "transform"):   # stamped at exposure: no offset is fitted
+        if form not in ("tracker", "predictor", "transform", "interpolated"):   # stamped at exposure: no offset
             b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
             unc = float(b.std()) if len(b) > 1 else None
             ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
@@ -1202,6 +1202,16 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             out["transform_lead"] = dict(value=tr * 1e3, uncertainty=ut, unit="ms", identifiable=bool(okt),
                                          fitted_value=tr * 1e3,
                                          note="" if okt else "bootstrap SD exceeds half the value")
+        fr = getattr(val, "tf_rate_hz", None)
+        if fr is not None:
+            # a rate spanning two decades: its spread is judged on a log scale, as the tracking index's
+            lf = np.log10([x.tf_rate_hz for x in boot if getattr(x, "tf_rate_hz", None)]) if boot else []
+            uf = float(np.std(lf)) if len(lf) > 1 else None
+            okf = uf is not None and uf < math.log10(1.5)
+            uf_hz = float(np.std(10 ** np.asarray(lf))) if okf else None
+            out["transform_rate"] = dict(value=fr if okf else None, uncertainty=uf_hz, unit="Hz",
+                                         identifiable=bool(okf), fitted_value=fr,
+                                         note="" if okf else "bootstrap spread exceeds a factor 1.5")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")

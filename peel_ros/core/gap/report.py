@@ -222,7 +222,8 @@ def _pct(r: float) -> str:
 PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "viscous": "viscous friction",
                "f_n": "f_n", "damping_ratio": "damping ratio", "tracking_index": "tracking index",
                "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate",
-               "horizon": "prediction horizon", "transform_lead": "plate transform's lead over the image"}
+               "horizon": "prediction horizon", "transform_lead": "plate transform's lead over the image",
+               "transform_rate": "plate transform's sample rate"}
 
 
 def fmt_params(params: dict) -> str:

@@ -22,6 +22,14 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   fundamental along the bar is the true one plus B (1 - exp(i w delta)), B the measured plate's X amplitude in
   the cycle statistics' phase reference (the plate X's own phase). Across the bar the leak is of second order
   in Theta and left out. It adds to the fundamental where the other forms multiply it.
+- ``interpolated``: the same world-fixed camera, its pose put into the plate frame at the exposure's own time, but
+  with a plate transform interpolated linearly between samples at a rate f_tf (a transform buffer fed by the joint
+  states, looked up between two of them). The leak is X(t) - X_interp(t); linear interpolation is a triangle
+  kernel one sample wide, whose gain at f is sinc^2(f / f_tf), so over the samples' phase against the frames the
+  observed fundamental along the bar is the true one plus B (1 - sinc^2(f_p / f_tf)): a real gain on the plate's
+  X, in phase with it, growing with omega_p (the transform form's leak is mostly in quadrature). Rates that are
+  commensurate with the frames (60 fps against 30 Hz) do not average over the phase: there the share is off by up
+  to 0.05 B.
 
 The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
 the same fundamentals as the delay, so the family needs no new simulations.
@@ -34,8 +42,8 @@ import numpy as np
 
 from peel_ros.core.gap import effects as E
 
-FORMS = ("delay", "transform", "tracker", "predictor", "delay+jitter", "tracker+delay",
-         "predictor+delay")   # one parameter, then two: simplest first
+FORMS = ("delay", "transform", "tracker", "predictor", "interpolated", "delay+jitter", "tracker+delay",
+         "predictor+delay")   # one parameter, then two: simplest first (a later form must beat the earlier ones)
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
 TRACKING_INDEX_RANGE = (0.01, 100.0)
@@ -47,6 +55,16 @@ HORIZON_RANGE_S = (0.0, 0.2)
 # arrives that late, put into the plate frame with the newest transform), older by up to 50 ms (a transform
 # buffer fed at 20 Hz or more)
 TRANSFORM_RANGE_S = (-0.05, 0.15)
+# the interpolated transform's sample rate: 10 Hz (joint_state_publisher's default rate) to 1 kHz (a ros2_control
+# loop's joint_state_broadcaster; there the leak at 14 Hz is below 0.1 % of B); log-spaced, refined around the best
+TF_RATE_RANGE_HZ = (10.0, 1000.0)
+_TF_RATE_NODES = np.geomspace(*TF_RATE_RANGE_HZ, 321)
+
+
+def interpolation_leak(omega, tf_rate_hz) -> np.ndarray:
+    """The share of the plate's X fundamental that a transform interpolated linearly between samples at tf_rate_hz
+    leaks into the pose: 1 - sinc^2(f / f_tf), f = omega / 2 pi (broadcasts)."""
+    return 1.0 - np.sinc(np.asarray(omega, float) / (2.0 * np.pi) / np.asarray(tf_rate_hz, float)) ** 2
 
 
 def _kalata(lam):
@@ -81,21 +99,24 @@ def predictor_H(omega, frame_s: float, horizon_s) -> np.ndarray:
 class CameraFit(E.CamFit):
     """A fitted camera of the sensing family: the stamp offset d (s, the float value, so it reads as the latency),
     the jitter SD sigma (s), for the tracker forms the tracking index, for the predictor forms the horizon (s),
-    and for both the frame period (s)."""
+    and for both the frame period (s); the transform form's delta (s) and the interpolated form's sample rate
+    (Hz)."""
 
     def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
-                frame_s: float | None = None, horizon_s: float | None = None, transform_s: float | None = None):
+                frame_s: float | None = None, horizon_s: float | None = None, transform_s: float | None = None,
+                tf_rate_hz: float | None = None):
         o = E.CamFit.__new__(cls, d, sigma)
         o.form = form
         o.tracking_index = None if tracking_index is None else float(tracking_index)
         o.frame_s = None if frame_s is None else float(frame_s)
         o.horizon_s = None if horizon_s is None else float(horizon_s)
         o.transform_s = None if transform_s is None else float(transform_s)
+        o.tf_rate_hz = None if tf_rate_hz is None else float(tf_rate_hz)
         return o
 
     def __reduce__(self):
         return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s,
-                            self.transform_s))
+                            self.transform_s, self.tf_rate_hz))
 
     def gains(self) -> tuple[float, float] | None:
         return None if self.tracking_index is None else tracker_gains(self.tracking_index)
@@ -115,7 +136,11 @@ def camera_H(omega: float, fit) -> complex:
 
 def camera_added(omega: float, fit, plate_x_mm: float) -> complex:
     """What a fitted camera adds to the cycle motion's fundamental along the bar (mm, the cycle statistics' phase
-    reference): B (1 - exp(i w delta)) for the transform form (plate_x_mm = B), else 0."""
+    reference): B (1 - exp(i w delta)) for the transform form, B (1 - sinc^2(f / f_tf)) for the interpolated one
+    (plate_x_mm = B), else 0."""
+    fr = getattr(fit, "tf_rate_hz", None)
+    if fr is not None:
+        return complex(plate_x_mm * float(interpolation_leak(omega, fr)))
     dt = getattr(fit, "transform_s", None)
     if dt is None:
         return 0j
@@ -137,7 +162,8 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
     along the bar), on grids: d from E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over
     TRACKING_INDEX_RANGE (log), the horizon over HORIZON_RANGE_S in 2 ms steps (with d in 2 ms steps), the
     transform's time over TRANSFORM_RANGE_S in 0.25 ms steps, then refined to 0.1 ms (0.0125 ms for the
-    transform). plate_x_mm (runs,): the measured plate's X amplitudes, which the transform form needs."""
+    transform), the interpolated transform's rate over TF_RATE_RANGE_HZ (log, 321 nodes, then 41 between the best
+    node's neighbours). plate_x_mm (runs,): the measured plate's X amplitudes, which the plate-frame forms need."""
     if form in ("delay", "delay+jitter"):
         f = E.fit_camera(omegas, C_obs, C_ref, w, form == "delay+jitter", d_max)
         return CameraFit(form, float(f), f.sigma)
@@ -145,16 +171,23 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
     om = np.asarray(omegas, float)
     d_min = E.CAMERA_OFFSET_MIN_S
-    if form == "transform":
+    if form in ("transform", "interpolated"):
         if plate_x_mm is None or len(plate_x_mm) != len(om):
-            raise ValueError("the transform form needs each run's measured plate X amplitude (plate_x_mm)")
+            raise ValueError(f"the {form} form needs each run's measured plate X amplitude (plate_x_mm)")
         B = np.asarray(plate_x_mm, float)
+        leak = (lambda ts: 1.0 - np.exp(1j * ts[:, None] * om[None, :])) if form == "transform" \
+            else (lambda fs: interpolation_leak(om[None, :], fs[:, None]))
 
         def best_t(ts):
-            add = B[None, :] * (1.0 - np.exp(1j * ts[:, None] * om[None, :]))            # (T, R)
+            add = B[None, :] * leak(ts)                                                    # (T, R)
             res = C_obs[None] - C_ref[None]
             res = res - np.stack([add, np.zeros_like(add)], axis=-1)[..., :C_obs.shape[1]]
             return float(ts[int(np.argmin(np.sum(w * np.abs(res) ** 2, axis=(1, 2))))])
+        if form == "interpolated":
+            f0 = best_t(_TF_RATE_NODES)
+            step = _TF_RATE_NODES[1] / _TF_RATE_NODES[0]
+            lo, hi = max(f0 / step, TF_RATE_RANGE_HZ[0]), min(f0 * step, TF_RATE_RANGE_HZ[1])
+            return CameraFit(form, 0.0, 0.0, tf_rate_hz=best_t(np.geomspace(lo, hi, 41)))
         lo, hi = TRANSFORM_RANGE_S
         t0 = best_t(np.linspace(lo, hi, int(round((hi - lo) / 2.5e-4)) + 1))
         t1 = best_t(np.linspace(max(lo, t0 - 2.5e-4), min(hi, t0 + 2.5e-4), 41))
