@@ -2121,7 +2121,7 @@ def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14",
-                                                                                 "fresh15")
+                                                                                 "fresh15", "fresh16")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2393,7 +2393,8 @@ def test_fresh12_outside_forms_curve_the_plate_and_skin_the_sheet():
 def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15")
+    assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15",
+                                                                                 "fresh16")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2640,7 +2641,7 @@ def test_fresh13_outside_forms_slot_the_plate_and_cut_an_oval_sheet():
 def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15")
+    assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15", "fresh16")
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
@@ -2886,7 +2887,7 @@ def test_fresh14_ring_sheet_misses_its_centre():
 def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15",)
+    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16")
     _check_split("fresh14", 14, {
         "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
         "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
@@ -3150,10 +3151,240 @@ def test_fresh15_lopsided_sheet_is_heavier_on_one_side():
 def test_fresh15_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh15"
+    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16",)
     _check_split("fresh15", 15, {
         "backlash_link_servo": ("actuation", "actuation"), "dragging_brake_servo": ("actuation", "actuation"),
         "host_stall_servo": ("actuation", "actuation"), "wetting_adhesion": ("adhesion", "object_dynamics"),
         "nap_friction": ("friction", "object_dynamics"), "zener_bushing": ("plate_compliance", "object_dynamics"),
         "interpolated_tf_pose": ("sensing", "sensing"), "lopsided_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1515))
+
+
+# ---- fresh16 --------------------------------------------------------------------------------------------------------
+
+def test_fresh16_cubic_interpolated_servo_passes_its_set_points_with_a_continuous_slope():
+    dt, t, w, amp, cmd, ramp, x, late = _servo_bench()
+    f_u, ph = 150.0, 0.3
+    T = 1.0 / f_u
+    # a constant speed is reproduced exactly, one period late
+    ref = RE.hermite_reference(t, ramp(0.5), f_u, ph)
+    inside = (t > 3 * T) & (t < 1.0)
+    assert np.allclose(ref[inside, 3], 0.5 * (t[inside] - T), atol=1e-12)
+    # on the sinusoid: at the update instants the set-point of one period before, the slope continuous (no jump at
+    # the knots, where a linear interpolation's slope jumps), the value off the linear interpolation between them
+    ref = RE.hermite_reference(t, cmd, f_u, ph)
+    tk = (ph + np.arange(10, 150)) * T
+    k = np.clip(np.searchsorted(t, tk), 0, len(t) - 1)
+    assert np.allclose(ref[k, 3], cmd(t[k] - T)[:, 3], atol=1e-3 * amp[3])
+    d1 = np.diff(ref[:, 3]) / dt
+    assert np.max(np.abs(np.diff(d1))) < 0.01 * np.max(np.abs(d1))
+    lin = np.interp(t, tk, cmd(tk - T)[:, 3])
+    mid = (t > tk[0]) & (t < tk[-1])
+    assert np.max(np.abs(ref[mid, 3] - lin[mid])) > 1e-3 * amp[3]
+    # the fundamental through the drive's loop against the cubic's averaged response
+    p = dict(update_hz=f_u, hold_phase=ph, tau_s=[2e-3, 1.5e-3])
+    q = RE.actuate("cubic_interpolated_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        want = RE.hermite_H(w, f_u) / (1 + 1j * w * p["tau_s"][g])
+        assert abs(_ratio(t, q[:, j], cmd(t)[:, j], w) - want) < 0.005 * abs(want), j
+    assert abs(np.angle(RE.hermite_H(w, 100.0))) > abs(np.angle(RE.hermite_H(w, 250.0))) > 0.1
+    for i in range(20):
+        d = RE.draw_params("cubic_interpolated_servo", np.random.default_rng(i))
+        assert 100 <= d["update_hz"] <= 250 and all(1e-3 <= v <= 3e-3 for v in d["tau_s"])
+
+
+def test_fresh16_dead_time_servo_has_no_torque_in_its_dead_band():
+    from scipy import signal
+
+    t, amps, cmd, x = _smooth_joint_command(0.25)
+    dt = t[1] - t[0]
+    p = dict(dead_share=0.0, a_dead_rad_s2=[0.0, 0.0], f_v_hz=[80.0, 120.0], n_p=[4.0, 4.0], n_n=[5.0, 5.0])
+    q0 = RE.actuate("dead_time_servo", p, t, cmd)
+    for j in range(4):                          # no dead time: the P-PI cascade's transfer function
+        kv = 2 * math.pi * p["f_v_hz"][1 if j == 3 else 0]
+        kp, tn = kv / 4.0, 5.0 / kv
+        num = np.polymul([kv * tn, kv], [1.0, kp])
+        want = signal.lsim((num, np.polyadd([tn, 0.0, 0.0, 0.0], num)), x[:, j], t - t[0])[1]
+        assert np.max(np.abs(q0[:, j] - want)) < 3e-3 * amps[j], j
+    q = RE.actuate("dead_time_servo", dict(p, a_dead_rad_s2=[20.0, 200.0]), t, cmd)
+    assert np.max(np.abs(q[:, 3] - q0[:, 3])) > 0.004 * amps[3] and np.max(np.abs(q[:, 1] - q0[:, 1])) > 0.004 * amps[1]
+    # a ramp from rest: the joint does not move until the drive's u = k_v v0 (1 + k_p t) + (k_v / T_n) v0 (t + k_p t^2
+    # / 2) leaves the dead band a_d
+    kv, kp, tn, a_d, v0 = 2 * math.pi * 80, 2 * math.pi * 20, 5.0 / (2 * math.pi * 80), 60.0, 0.05
+    tt = np.arange(0, 0.3, dt)
+    y = RE._dead_time_cascade(v0 * tt, np.full_like(tt, v0), dt, kp, kv, tn, a_d)
+    a2, a1, a0 = kv * kp * v0 / (2 * tn), kv * v0 * (kp + 1 / tn), kv * v0 - a_d
+    t_b = (-a1 + math.sqrt(a1 * a1 - 4 * a2 * a0)) / (2 * a2)
+    moving = np.flatnonzero(y != 0.0)[0]
+    assert abs(tt[moving] - t_b) < 3 * dt and np.all(y[:moving] == 0.0)
+    # at a low speed the loop cannot hold a drive within the band: it hunts about the ramp, following it on average
+    late = tt > 0.15
+    assert (y[-1] - y[late][0]) / (tt[-1] - tt[late][0]) == pytest.approx(v0, rel=0.05)
+    assert np.max(np.abs(v0 * tt - y)[late]) < 0.05 * v0 * tt[-1]
+    assert np.ptp(np.gradient(y, dt)[late]) > 0.5 * v0
+    for i in range(20):
+        d = RE.draw_params("dead_time_servo", np.random.default_rng(i))
+        assert 0.03 <= d["dead_share"] <= 0.06
+        assert d["a_dead_rad_s2"] == pytest.approx([d["dead_share"] * 600.0, d["dead_share"] * 6000.0])
+
+
+def test_fresh16_inertia_mismatch_servo_against_its_transfer_function():
+    dt, t, w, amp, cmd, ramp, x, late = _servo_bench()
+    q = RE.actuate("inertia_mismatch_servo", dict(ratio=[1.0, 1.0], f_c_hz=[12.0, 18.0]), t, cmd)
+    assert np.max(np.abs(q - cmd(t)) / amp) < 1e-3          # the right inertia: exact tracking
+    p = dict(ratio=[0.7, 1.3], f_c_hz=[12.0, 18.0])
+    q = RE.actuate("inertia_mismatch_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        want = RE.inertia_mismatch_H(w, p["ratio"][g], p["f_c_hz"][g])
+        assert abs(_ratio(t, q[:, j], cmd(t)[:, j], w) - want) < 0.003 * abs(want), j
+        assert abs(want - 1.0) > 0.05
+    # too little inertia lags, too much leads
+    assert np.angle(RE.inertia_mismatch_H(w, 0.7, 12.0)) < 0 < np.angle(RE.inertia_mismatch_H(w, 1.3, 12.0))
+    for i in range(30):
+        d = RE.draw_params("inertia_mismatch_servo", np.random.default_rng(i))
+        e = np.array(d["ratio"]) - 1.0
+        assert np.all((0.2 <= np.abs(e)) & (np.abs(e) <= 0.4)) and e[0] * e[1] > 0
+
+
+def test_fresh16_pendular_bridge_falls_with_the_gap_and_ruptures():
+    from peel_ros.core.reality import kernel as K
+
+    F0, s_v, h_r = 2e-3, 4e-5, 3e-4
+    cf = ContactForms(adhesion="pendular", adhesion_n=F0, adhesion_volume_m=s_v, adhesion_len_m=h_r)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+
+    def pull(z):
+        args = ([[0.0, 0.0, z]], [[0.0, 0.0, 0.0]])
+        return f(*args)[0][0, 2] - f0(*args)[0][0, 2]
+    assert pull(1e-4) == 0.0                    # never touched: no bridge
+    assert pull(-2e-5) == pytest.approx(-F0, rel=1e-9)     # touching: the full pull
+    for h in (1e-5, 4e-5, 1e-4, 2e-4, 2.9e-4):  # lifted: the fixed volume's law, not linear
+        assert pull(h) == pytest.approx(-F0 * (1 - h / math.sqrt(h * h + s_v * s_v)), rel=1e-9), h
+    assert pull(4e-5) / pull(1e-5) < 0.5 * (1 + (1 - 4e-5 / h_r) / (1 - 1e-5 / h_r))
+    assert pull(3.1e-4) == 0.0 and pull(1e-4) == 0.0       # ruptured: not remade until it touches again
+    assert pull(-2e-5) == pytest.approx(-F0, rel=1e-9) and pull(1e-4) < 0.0
+    assert prm[K.R_ADH_MODE] == 15 and prm[K.R_ADH_VOL] == s_v
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="pendular", adhesion_n=F0, adhesion_len_m=h_r))
+    for i in range(20):
+        d = RE.draw_params("pendular_bridge_adhesion", np.random.default_rng(i))
+        vol = math.pi * d["asperity_m"] * d["volume_m"] ** 2
+        assert d["length_m"] == pytest.approx((1 + d["contact_angle_rad"] / 2) * vol ** (1 / 3), rel=1e-12)
+        assert 1e-4 < d["length_m"] < 4.5e-4 and 0.3 <= d["force_n"] / RE.TILE_WEIGHT_N <= 1.0
+
+
+def test_fresh16_ploughing_friction_grows_with_the_root_of_the_overlap():
+    from peel_ros.core.reality import kernel as K
+
+    obj = ObjectConfig()
+    a = 0.2
+    _, prm = _tile_forces(ContactForms(friction="plough", friction_a=a))
+    d0 = prm[K.R_FRIC_B]
+    m = obj.mass_kg / 52
+    assert obj.k_contact_si * d0 ** obj.contact_exponent == pytest.approx(m * 9.81, rel=1e-9)
+    for ov in (0.5 * d0, d0, 3 * d0):
+        f, _ = _tile_forces(ContactForms(friction="plough", friction_a=a))
+        f0, _ = _tile_forces(ContactForms())
+        args = ([[0.0, 0.0, -ov]], [[0.1, 0.0, 0.0]])    # sliding along +x at an overlap ov
+        F, F0 = f(*args)[0][0], f0(*args)[0][0]
+        N = F0[2]
+        assert F0[0] / N == pytest.approx(-obj.mu_k, rel=1e-6)
+        assert F[0] / N == pytest.approx(-(obj.mu_k + a * math.sqrt(ov / d0)), rel=1e-6), ov
+    assert prm[K.R_FRIC_MODE] == 15
+    for i in range(20):
+        assert 0.1 <= RE.draw_params("ploughing_friction", np.random.default_rng(i))["a"] <= 0.3
+
+
+def test_fresh16_grommet_mount_decays_by_a_fixed_ratio_each_half_cycle():
+    dt = 2.5e-5
+    f0, eta = 30.0, 0.3
+    wn = 2 * math.pi * f0
+    n = int(0.2 / dt)
+    for phi0 in (0.01, 0.04):                   # free decay from a twist: rate- and amplitude-independent
+        phi, dphi, _ = RE._grommet_mode(np.zeros(n), dt, wn, eta, phi0)
+        s = np.flatnonzero(np.sign(dphi[1:]) != np.sign(dphi[:-1]))   # the turning points
+        s = s[np.abs(phi[s]) > 1e-6 * phi0]
+        peaks = np.abs(phi[s])
+        assert len(peaks) >= 6
+        r = peaks[1:6] / peaks[:5]
+        assert np.allclose(r, math.sqrt((1 - eta) / (1 + eta)), rtol=2e-3), phi0
+        half = math.pi / (2 * wn) * (1 / math.sqrt(1 - eta) + 1 / math.sqrt(1 + eta))
+        assert np.allclose(np.diff(s[:6]) * dt, half, rtol=5e-3)
+    # on the plate: the twist added to the joint's roll, its derivatives consistent
+    t = np.arange(0, 0.6, dt)
+    th = 0.17 * np.sin(2 * math.pi * 10 * t) * np.minimum(t / 0.2, 1.0)
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, "grommet_mount", dict(f_0_hz=f0, eta=eta))
+    phi, _, _ = RE._grommet_mode(np.ascontiguousarray(-np.gradient(np.gradient(th, dt), dt)), dt, wn, eta, 0.0)
+    assert np.allclose(tr[:, 3] - base[:, 3], phi) and np.max(np.abs(phi)) > 0.01
+    assert np.max(np.abs(tr[:, 8] - np.gradient(tr[:, 3], dt))) < 1e-3 * np.max(np.abs(tr[:, 8]))
+    d = RE.draw_params("grommet_mount", np.random.default_rng(2))
+    assert 25 <= d["f_0_hz"] <= 40 and 0.1 <= d["eta"] <= 0.4
+
+
+def test_fresh16_lens_distortion_pulls_points_towards_the_principal_point():
+    p = dict(fps=60.0, k1=-0.3, height_m=0.12, centre_m=0.015, centre_angle_rad=0.8)
+    c = 0.015 * np.array([math.cos(0.8), math.sin(0.8)])
+    P = np.array([[c[0], c[1]], [c[0] + 0.03, c[1]], [c[0], c[1] - 0.06], [0.0, 0.0]])
+    D = RE.lens_distortion(P, p)
+    assert np.allclose(D[0], c, atol=1e-15)
+    for k in range(1, 4):                       # along its ray from c, shortened by k1 (r / H)^2
+        r, rd = np.linalg.norm(P[k] - c), np.linalg.norm(D[k] - c)
+        assert rd == pytest.approx(r * (1 - 0.3 * (r / 0.12) ** 2), rel=1e-12)
+        u, v = P[k] - c, D[k] - c
+        assert u[0] * v[1] - u[1] * v[0] == pytest.approx(0.0, abs=1e-15)
+    rec_t, tiles, layout, Tr, _, _, (st0, x0, y0, yaw0) = _plate_frame_scene()
+    st, x, y, yaw = RE.observe("lens_distortion_pose", dict(p, k1=0.0), rec_t, tiles, layout, 0.0, Tr,
+                               np.random.default_rng(0), pose_from_tiles)
+    assert np.array_equal(st, st0) and np.allclose(x, x0, atol=1e-12) and np.allclose(yaw, yaw0, atol=1e-12)
+    st, x, y, yaw = RE.observe("lens_distortion_pose", p, rec_t, tiles, layout, 0.0, Tr, np.random.default_rng(0),
+                               pose_from_tiles)
+    xw, yw, yaww = pose_from_tiles(layout, RE.lens_distortion(tiles[:, :, :2], p))
+    k = np.clip(np.searchsorted(rec_t, st), 0, len(rec_t) - 1)
+    assert np.array_equal(st, st0)
+    assert np.max(np.abs(x - np.interp(st, rec_t, xw))) < 1e-5 and np.max(np.abs(y - np.interp(st, rec_t, yw))) < 1e-5
+    assert np.max(np.abs(np.hypot(x - c[0], y - c[1]) - np.hypot(x0 - c[0], y0 - c[1]))) > 1e-3
+    assert k.size > 20
+    for i in range(20):
+        d = RE.draw_params("lens_distortion_pose", np.random.default_rng(i))
+        assert -0.4 <= d["k1"] <= -0.2 and 0.1 <= d["height_m"] <= 0.15 and 0.01 <= d["centre_m"] <= 0.025
+
+
+def test_fresh16_floured_plate_lowers_friction_inside_its_disc_only():
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+
+    obj = ObjectConfig()
+    fac = 0.5
+    cf = ContactForms(flour_disc_m=(0.005, 0.0, 0.02), flour_factor=fac)
+    for xc, inside in ((0.0, True), (0.04, False)):
+        f, prm = _tile_forces(cf)
+        f0, _ = _tile_forces(ContactForms())
+        args = ([[xc, 0.0, -2e-5]], [[0.1, 0.0, 0.0]])
+        F, F0 = f(*args)[0][0], f0(*args)[0][0]
+        assert F0[0] / F0[2] == pytest.approx(-obj.mu_k, rel=1e-6)
+        assert F[0] == pytest.approx((fac if inside else 1.0) * F0[0], rel=1e-9), xc
+    assert prm[K.R_FLOUR_R] == 0.02 and prm[K.R_FLOUR_K] == fac
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(flour_disc_m=(0.0, 0.0, 0.02), flour_factor=1.5))
+    d = RE.draw_params("floured_plate", np.random.default_rng(4))
+    cf = contact_forms(dict(effects=[dict(form="floured_plate", params=d)]))
+    c = d["centre_m"] * np.array([math.cos(d["centre_angle_rad"]), math.sin(d["centre_angle_rad"])])
+    assert np.allclose(cf.flour_disc_m, (*c, d["radius_m"])) and cf.flour_factor == d["factor"]
+    for i in range(20):
+        d = RE.draw_params("floured_plate", np.random.default_rng(i))
+        assert 0.4 <= d["factor"] <= 0.7 and 0.02 <= d["radius_m"] <= 0.035 and d["centre_m"] <= 0.02
+
+
+def test_fresh16_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh16"
+    _check_split("fresh16", 16, {
+        "cubic_interpolated_servo": ("actuation", "actuation"), "dead_time_servo": ("actuation", "actuation"),
+        "inertia_mismatch_servo": ("actuation", "actuation"),
+        "pendular_bridge_adhesion": ("adhesion", "object_dynamics"),
+        "ploughing_friction": ("friction", "object_dynamics"), "grommet_mount": ("plate_compliance", "object_dynamics"),
+        "lens_distortion_pose": ("sensing", "sensing"), "floured_plate": ("outside", "object_dynamics")},
+        np.random.default_rng(1616))

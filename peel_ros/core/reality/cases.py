@@ -9,6 +9,7 @@ exactly right), plus an out-of-library change where the case has one.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -183,6 +184,15 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="nap", friction_a=p["a"], friction_b=p["angle_rad"])
         elif f == "lopsided_sheet":    # a sheet property ObjectConfig has no field for: the tiles' masses
             cf = replace(cf, mass_gradient=(p["gradient"], p["angle_rad"]))
+        elif f == "pendular_bridge_adhesion":
+            cf = replace(cf, adhesion="pendular", adhesion_n=p["force_n"], adhesion_volume_m=p["volume_m"],
+                         adhesion_len_m=p["length_m"])
+        elif f == "ploughing_friction":
+            cf = replace(cf, friction="plough", friction_a=p["a"])
+        elif f == "floured_plate":     # the plate's surface dusted in a disc (the kernel's friction caps)
+            c = p["centre_m"]
+            cf = replace(cf, flour_disc_m=(c * math.cos(p["centre_angle_rad"]), c * math.sin(p["centre_angle_rad"]),
+                                           p["radius_m"]), flour_factor=p["factor"])
     return cf
 
 

@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of seventeen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of eighteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -10,8 +10,8 @@ form-residual rule (itself written after looking at held-out and fresh failures)
 them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after the fourth, ``fresh5`` forms
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
-``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13 and ``fresh15``
-forms after fresh14, blind to the diagnosis' code.
+``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13, ``fresh15``
+forms after fresh14 and ``fresh16`` forms after fresh15, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -836,6 +836,87 @@ or 2: the joints that move the plate along the bar; joint 3 moves no X); the thi
                     weak end (0.15): omega_B 125.5 -> 123 deg/s (along the plate's y: 126), amplitude 3.23 mm, the
                     sheet's centre at most 13 mm off; strong end (0.35): omega_B 119 (A_p 12: 136) deg/s, amplitude
                     3.48 mm, at most 20 mm off (A_p 12: 25); 0.6 walked it 30 mm off
+fresh16 (written after fresh15, blind to the diagnosis' code and results; fresh15's protocol with another run seed:
+ratio 2.0, the reality with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on,
+A_p 10 deg: nominal omega_B 125.6 deg/s, cycle amplitude 2.87 mm, the sheet's centre at most 3.8 mm off the plate's;
+for the servos the fundamental gain and phase of joints 2 and 4 against the ideal arm's)
+  cubic_interpolated_servo
+                    a drive in interpolated position mode (CiA 402's cubic sub-mode, a vendor's streaming interface)
+                    that re-samples the streamed set-points x_k at its own cycle: over each update period T the Hermite
+                    cubic from x_k-1 to x_k, its end slopes the backward differences (x_k-1 - x_k-2) / T and (x_k -
+                    x_k-1) / T (continuous in value and slope, unlike foh_lag's ramps, and a period late), then a
+                    first-order loop tau; update rate 100-250 Hz (the host's streaming rate), phase drawn, tau 1-3 ms;
+                    weak end (250 Hz, 1 ms): joints 2 and 4 x0.999, -18 deg, omega_B 125.6 -> 127.0 deg/s, amplitude
+                    2.87 -> 2.88 mm; strong end (100 Hz, 3 ms): x0.989, -48 deg, omega_B 128.0 deg/s, amplitude 2.83 mm
+  dead_time_servo   a voltage-mode drive (no current loop: small servos, PWM-mode smart actuators) whose inverter's dead
+                    time (t_d 1.5-3 us at 20 kHz PWM: t_d f_pwm 3-6 % of the bus voltage) is lost towards zero at every
+                    current reversal: the P-PI cascade with the velocity fed forward, v_ref = x' + k_p (x - q), u = k_v
+                    e + I, I' = k_v e / T_n, the joint q'' = sgn(u) max(|u| - a_d, 0) (crossover distortion: no torque
+                    while the command is within the dead band; a dead zone on the torque, where deadband_servo's is on
+                    the position error and friction's on the speed's sign); a_d the same share of the joint's peak
+                    acceleration (config/arm.yaml: 600 and 6000 rad/s^2): 18-36 rad/s^2 (joints 1-3), 180-360 rad/s^2
+                    (joint 4), f_v 60-120 Hz (joints 1-3), 80-150 Hz (joint 4), k_p = k_v / (3-5), T_n = (4-6) / k_v
+                    (dragging_brake_servo's cascade); weak end (3 %, 120 / 150 Hz, 3, 6): joint 2 x1.008, +0.6 deg,
+                    joint 4 x1.003, +0.3 deg, omega_B 125.6 -> 126.9 deg/s, amplitude 2.90 mm; strong end (6 %, 60 /
+                    80 Hz, 5, 4): joint 2 x1.127, +2.0 deg, joint 4 x1.046, +1.6 deg, omega_B 144.3 deg/s, amplitude
+                    3.18 mm
+  inertia_mismatch_servo
+                    the cascade with the trajectory's acceleration fed forward through the drive's load inertia, set
+                    at commissioning 20-40 % too low or too high (the same sign on every joint: the plate, bar or
+                    payload left out of, or counted twice in, the inertia ratio), u = r x'' + 2 w_c (x' - q') + w_c^2 (x
+                    - q), H = (r s^2 + 2 w_c s + w_c^2) / (s^2 + 2 w_c s + w_c^2) (exact with r = 1; feedforward_servo's
+                    mis-set gain is the velocity's, in a cascade without acceleration feed-forward); r = 1 +- (0.2-
+                    0.4), w_c / 2 pi 10-20 Hz (current_limited_servo's cascade); weak end (r 1.2 / 0.8, 20 Hz): x0.976,
+                    +1.9 deg / x1.025, -1.8 deg on every joint, omega_B 125.6 -> 121.3 / 130.3 deg/s, amplitude 2.80 /
+                    2.95 mm; strong end (1.4, 10 Hz): x1.021, +11.6 deg, omega_B 128.8 deg/s (0.6, 10 Hz: x1.021,
+                    -11.6 deg, 129.1 deg/s)
+  pendular_bridge_adhesion
+                    a pendular capillary bridge of fixed volume (brine or melted fat held between a tile's asperities
+                    and the plate): at each contact point a pull F0 (1 - h / sqrt(h^2 + s_v^2)) (the sphere-plane bridge
+                    of volume V at constant volume, s_v = sqrt(V / (pi R)), Pitois et al. 2000; F0 = 2 pi R gamma cos
+                    theta), formed when the point touches, ruptured from h_r = (1 + theta / 2) V^(1/3) (Lian et al.'s
+                    rupture distance) until it touches again: a pull that falls steeply at first (slope -F0 / s_v) and
+                    then with a long 1 / h^2 tail (adhesion_meniscus' falls linearly, adhesion_power's from a length
+                    that is not the volume's, neither breaks at a volume's distance); F0 0.3-1 x the tile's weight
+                    (gamma 0.03-0.07 N/m on 1-3 mm asperities, four to eight bridges per tile), s_v 20-50 um, R 1-3 mm
+                    (V 1.3e-12-2.4e-11 m^3), theta 0-1 rad: h_r 0.11-0.43 mm; weak end (0.3, 20 um, 1 mm, 0): omega_B
+                    125.6 -> 123.0 deg/s, amplitude 2.77 mm; strong end (1.0, 50 um, 3 mm, 1 rad): omega_B 78.5 deg/s,
+                    amplitude 1.99 mm (F0 2 x weight with s_v 80 um stopped the sheet's spin)
+  ploughing_friction
+                    the plate's hard asperities (a knurled, sand-blasted or perforated-embossed blade) ploughing
+                    furrows in the soft underside: Bowden and Tabor's ploughing term added to the adhesive friction,
+                    mu_s, mu_k + a sqrt(delta / delta_0) at each contact point, delta its overlap, delta_0 a point's
+                    static overlap under a tile's resting load (the ploughing coefficient of a spherical asperity grows
+                    as the square root of its indentation): a friction that grows with the local load (N^(1 / (2 e)) x
+                    N) and with a landing's press, where load_dependent_mu's falls with it; a 0.1-0.3 (the ploughing
+                    share of a soft solid's friction on rough steel); weak end (0.1): omega_B 125.6 -> 125.0 deg/s,
+                    amplitude 2.84 mm, the sheet's centre at most 4.6 mm off (nominal 3.8); strong end (0.3): omega_B
+                    122.8 deg/s, amplitude 2.78 mm
+  grommet_mount     the plate's hub on filled-elastomer grommets whose loss is rate-independent (structural
+                    damping, a loss factor eta nearly constant over frequency: Reid's hysteretic spring), phi'' + w_0^2
+                    (phi + eta |phi| sgn(phi')) = -Theta_joint'', Theta_plate = Theta_joint + phi: the spring stiffer
+                    by eta while twisting away from rest and softer by eta returning, a free decay by sqrt((1 - eta) /
+                    (1 + eta)) every half cycle at any amplitude and frequency (torsion_kv's damping is viscous,
+                    zener_bushing's peaks at one rate, jenkins_mount's slips beyond a twist); f_0 25-40 Hz, eta 0.1-0.4
+                    (filled natural rubber to butyl); weak end (40 Hz, 0.4): omega_B 125.6 -> 139.8 deg/s, amplitude
+                    2.94 mm; strong end (25 Hz, 0.1): omega_B 146.2 deg/s, amplitude 3.00 mm, the sheet's centre at
+                    most 6.6 mm off (22 Hz, 0.1: 10.6 mm)
+  lens_distortion_pose
+                    the camera's lens distortion not calibrated out (a wide-angle board camera close above the plate,
+                    its intrinsics taken from the datasheet): the tiles seen radially displaced about the principal
+                    point c, c + (p - c)(1 + k1 rho^2), rho = |p - c| / H the normalised image radius, the pose fitted
+                    to those points; k1 -0.2..-0.4 (the barrel distortion of 90-120 deg lenses), H 0.10-0.15 m (the
+                    camera's height over the plate), c 10-25 mm off the plate's centre at a drawn angle (the camera
+                    beside the bar, looking down; the principal point off the sensor's centre); 60, 90 or 120 fps,
+                    stamped at the exposure: the sheet shrinks towards c the farther it is (a non-linear map of the
+                    positions, camera_scale_error's is linear); weak end (-0.2, 0.15 m, 10 mm): omega_B unchanged
+                    (125.6 deg/s), amplitude 2.87 -> 2.82 mm; strong end (-0.4, 0.10 m, 25 mm): amplitude 2.51 mm
+  floured_plate     (outside) a peel dusted with flour or semolina in a patch, the grains rolling between sheet and
+                    plate: mu_s, mu_k x f at the contact points over a disc of radius 20-35 mm centred within 20 mm of
+                    the plate's centre, the rest of the plate bare; f 0.4-0.7 (dusted dough slides at 30-60 % less
+                    friction); ObjectConfig has one mu for the whole plate; weak end (0.7, 20 mm, 20 mm off): omega_B
+                    125.6 -> 123.8 deg/s, amplitude 2.94 mm, the sheet's centre at most 12 mm off (nominal 3.8); strong
+                    end (0.4, 35 mm, centred): omega_B 110.1 deg/s, amplitude 3.03 mm, at most 8.4 mm off
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -967,6 +1048,14 @@ FORMS = {
     "zener_bushing": ("plate_compliance", "object_dynamics", "fresh15"),
     "interpolated_tf_pose": ("sensing", "sensing", "fresh15"),
     "lopsided_sheet": ("outside", "object_dynamics", "fresh15"),
+    "cubic_interpolated_servo": ("actuation", "actuation", "fresh16"),
+    "dead_time_servo": ("actuation", "actuation", "fresh16"),
+    "inertia_mismatch_servo": ("actuation", "actuation", "fresh16"),
+    "pendular_bridge_adhesion": ("adhesion", "object_dynamics", "fresh16"),
+    "ploughing_friction": ("friction", "object_dynamics", "fresh16"),
+    "grommet_mount": ("plate_compliance", "object_dynamics", "fresh16"),
+    "lens_distortion_pose": ("sensing", "sensing", "fresh16"),
+    "floured_plate": ("outside", "object_dynamics", "fresh16"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1257,6 +1346,32 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tf_hz=u(30.0, 60.0), tf_phase=u(0.0, 1.0))
     if form == "lopsided_sheet":
         return dict(gradient=u(0.15, 0.35), angle_rad=u(0.0, 2 * math.pi))
+    if form == "cubic_interpolated_servo":
+        return dict(update_hz=u(100.0, 250.0), hold_phase=u(0.0, 1.0), tau_s=[u(1e-3, 3e-3), u(1e-3, 3e-3)])
+    if form == "dead_time_servo":
+        share = u(0.03, 0.06)      # the dead time over the PWM period, t_d f_pwm
+        return dict(dead_share=share, a_dead_rad_s2=[share * 600.0, share * 6000.0],
+                    f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)], n_p=[u(3.0, 5.0), u(3.0, 5.0)],
+                    n_n=[u(4.0, 6.0), u(4.0, 6.0)])
+    if form == "inertia_mismatch_servo":
+        sign = float(rng.choice([-1.0, 1.0]))    # the inertia set too low or too high, alike on every joint
+        return dict(ratio=[1.0 + sign * u(0.2, 0.4), 1.0 + sign * u(0.2, 0.4)], f_c_hz=[u(10.0, 20.0), u(10.0, 20.0)])
+    if form == "pendular_bridge_adhesion":
+        # the bridge's volume V on an asperity of radius R: s_v = sqrt(V / (pi R)), rupture at (1 + theta / 2) V^(1/3)
+        r_a, s_v, theta = u(1e-3, 3e-3), u(2e-5, 5e-5), u(0.0, 1.0)
+        vol = math.pi * r_a * s_v * s_v
+        return dict(force_n=u(0.3, 1.0) * TILE_WEIGHT_N, volume_m=s_v, asperity_m=r_a, contact_angle_rad=theta,
+                    length_m=(1.0 + theta / 2.0) * vol ** (1.0 / 3.0))
+    if form == "ploughing_friction":
+        return dict(a=u(0.1, 0.3))
+    if form == "grommet_mount":
+        return dict(f_0_hz=u(25.0, 40.0), eta=u(0.1, 0.4))
+    if form == "lens_distortion_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), k1=-u(0.2, 0.4), height_m=u(0.1, 0.15),
+                    centre_m=u(0.01, 0.025), centre_angle_rad=u(0.0, 2 * math.pi))
+    if form == "floured_plate":
+        return dict(factor=u(0.4, 0.7), radius_m=u(0.02, 0.035), centre_m=u(0.0, 0.02),
+                    centre_angle_rad=u(0.0, 2 * math.pi))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1936,6 +2051,60 @@ def _held_velocity(x, xd, dt, nh, i0, lost, kp, wv):
     return y
 
 
+def hermite_reference(t: np.ndarray, cmd, update_hz: float, phase: float) -> np.ndarray:
+    """A drive's cubic interpolation of streamed set-points x_k = cmd(t_k), t_k = (k + phase) / update_hz: over
+    [t_k, t_k + T] the Hermite cubic from x_k-1 to x_k, its end slopes the received points' backward differences (x_k-1
+    - x_k-2) / T and (x_k - x_k-1) / T (continuous in value and slope; a period late)."""
+    T = 1.0 / update_hz
+    t_k = (np.floor((t - phase * T) / T) + phase) * T
+    a = ((t - t_k) / T)[:, None]
+    xm, x0, x1 = cmd(t_k - 2 * T), cmd(t_k - T), cmd(t_k)
+    a2, a3 = a * a, a * a * a
+    return (2 * a3 - 3 * a2 + 1) * x0 + (a3 - 2 * a2 + a) * (x0 - xm) + (3 * a2 - 2 * a3) * x1 + (a3 - a2) * (x1 - x0)
+
+
+def hermite_H(omega: float, update_hz: float) -> complex:
+    """The fundamental of hermite_reference's output over its input at omega (rad/s), averaged over the phase:
+    int_0^1 c(a) e^(-i w T a) da, c(a) the segment's cubic for x = e^(i w t) (z = e^(-i w T) one period back)."""
+    T = 1.0 / update_hz
+    z = complex(math.cos(omega * T), -math.sin(omega * T))
+    a, wts = np.polynomial.legendre.leggauss(16)
+    a = 0.5 * (a + 1.0)
+    c = ((2 * a ** 3 - 3 * a ** 2 + 1) * z + (a ** 3 - 2 * a ** 2 + a) * (z - z * z) + (3 * a ** 2 - 2 * a ** 3)
+         + (a ** 3 - a ** 2) * (1.0 - z))
+    return complex(0.5 * np.sum(wts * c * np.exp(-1j * omega * T * a)))
+
+
+@nb.njit(cache=True)
+def _dead_time_cascade(x, xd, dt, kp, kv, tn, a_dead):
+    """The P-PI cascade with the trajectory's velocity fed forward (v_ref = x' + k_p (x - q), u = k_v e + I, I' =
+    k_v e / T_n, e = v_ref - q') on a voltage-mode inverter whose dead time loses +-a_dead of the drive's command
+    towards zero: q'' = sgn(u) max(|u| - a_dead, 0) (crossover distortion); semi-implicit Euler steps."""
+    y = np.zeros_like(x)
+    q, v, integ = 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        e = xd[i - 1] + kp * (x[i - 1] - q) - v
+        u = kv * e + integ
+        integ += kv * e * dt / tn
+        if u > a_dead:
+            acc = u - a_dead
+        elif u < -a_dead:
+            acc = u + a_dead
+        else:
+            acc = 0.0
+        v += dt * acc
+        q += dt * v
+        y[i] = q
+    return y
+
+
+def inertia_mismatch_H(omega: float, ratio: float, f_c_hz: float) -> complex:
+    """The cascade with the trajectory's acceleration fed forward through a mis-set inertia (J_hat / J = ratio):
+    H = (ratio s^2 + 2 w_c s + w_c^2) / (s^2 + 2 w_c s + w_c^2) at omega (rad/s)."""
+    wc, s = 2 * math.pi * f_c_hz, 1j * omega
+    return (ratio * s * s + 2 * wc * s + wc * wc) / (s * s + 2 * wc * s + wc * wc)
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -1957,6 +2126,26 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             dq = cmd(t_k - T) + a * (cmd(t_k) - cmd(t_k - T))
         for j in range(4):
             out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], dq[:, j], dt)
+        return out
+    if form == "cubic_interpolated_servo":
+        # the drive's own cubic interpolation of the streamed set-points, then its first-order loop
+        ref = hermite_reference(t, cmd, p["update_hz"], p["hold_phase"])
+        for j in range(4):
+            out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], ref[:, j], dt)
+        return out
+    if form == "dead_time_servo":
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            kv = 2 * math.pi * p["f_v_hz"][g]
+            out[:, j] = _dead_time_cascade(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt,
+                                           kv / p["n_p"][g], kv, p["n_n"][g] / kv, p["a_dead_rad_s2"][g])
+        return out
+    if form == "inertia_mismatch_servo":
+        for j in range(4):
+            g = grp[j]
+            wc = 2 * math.pi * p["f_c_hz"][g]
+            out[:, j] = _lfilter_ct([p["ratio"][g], 2 * wc, wc * wc], [1.0, 2 * wc, wc * wc], dq[:, j], dt)
         return out
     if form == "delay_jitter":
         d = np.full_like(t, p["delay_s"])
@@ -2332,6 +2521,29 @@ def _zener_mode(force, dt, w0, w1, tau):
     return u, du, ddu
 
 
+@nb.njit(cache=True)
+def _grommet_mode(force, dt, wn, eta, phi0):
+    """phi'' + wn^2 (phi + eta |phi| sgn(phi')) = force from phi0 at rest (Reid's rate-independent hysteretic
+    damping: the spring stiffer by eta twisting away from 0, softer by eta returning); midpoint steps. Returns phi,
+    phi', phi''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    k = wn * wn
+    u[0] = phi0
+    for i in range(1, n):
+        a0 = force[i - 1] - k * (u[i - 1] + eta * abs(u[i - 1]) * np.sign(du[i - 1]))
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        am = 0.5 * (force[i - 1] + force[i]) - k * (um + eta * abs(um) * np.sign(vm))
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        ddu[i] = force[i] - k * (u[i] + eta * abs(u[i]) * np.sign(du[i]))
+    ddu[0] = force[0] - k * phi0
+    return u, du, ddu
+
+
 def zener_H(omega: float, p: dict) -> complex:
     """The zener bushing's twist over the joint's roll, phi / Theta_joint, at omega (rad/s)."""
     w0 = 2 * math.pi * p["f_0_hz"]
@@ -2465,6 +2677,11 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         w0 = 2 * math.pi * p["f_0_hz"]
         phi, dphi, ddphi = _zener_mode(np.ascontiguousarray(-ddth), dt, w0, w0 * math.sqrt(p["stiffening"] ** 2 - 1.0),
                                        p["tau_s"])
+        _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "grommet_mount":
+        # the plate's hub on elastomer grommets: the torsional mode with a rate-independent (structural) loss
+        wn = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi = _grommet_mode(np.ascontiguousarray(-ddth), dt, wn, p["eta"], 0.0)
         _add_derivs(out, 3, phi, dphi, ddphi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
@@ -2634,6 +2851,16 @@ def interpolated_transform(t: np.ndarray, P: np.ndarray, z: np.ndarray, plate, t
     return out
 
 
+def lens_distortion(P: np.ndarray, p: dict) -> np.ndarray:
+    """Plate-plane points P (..., 2) as an uncalibrated lens shows them: radially about the principal point c (off
+    the plate's centre by centre_m at centre_angle_rad), c + (P - c)(1 + k1 rho^2), rho = |P - c| / height_m the
+    normalised image radius of a camera height_m above the plate."""
+    c = p["centre_m"] * np.array([math.cos(p["centre_angle_rad"]), math.sin(p["centre_angle_rad"])])
+    d = P - c
+    rho2 = (d[..., 0] ** 2 + d[..., 1] ** 2) / p["height_m"] ** 2
+    return c + d * (1.0 + p["k1"] * rho2)[..., None]
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn, plate=None) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -2644,7 +2871,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     fps = p["fps"] if form in ("frame_latency", "motion_blur", "kalman_tracker", "ema_smoother",
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
                                "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
-                               "interpolated_tf_pose") else 60.0
+                               "interpolated_tf_pose", "lens_distortion_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -2687,6 +2914,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         P3 = interpolated_transform(t_exp, tiles_at(t_exp), np.interp(t_exp, rec_t, tiles[:, :, 2].mean(axis=1)),
                                     plate, p["tf_hz"], p["tf_phase"])
         x, y, yaw = pose_fn(layout, P3)
+        stamps = t_exp.copy()
+    elif form == "lens_distortion_pose":
+        # the tiles through the lens' radial (barrel) distortion, fitted as if it were calibrated out
+        x, y, yaw = pose_fn(layout, lens_distortion(tiles_at(t_exp), p))
         stamps = t_exp.copy()
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))

@@ -94,7 +94,14 @@ import numpy as np
                                             # touching, x exp(-dt / R_ADH_DRY) while lifted (kept, never broken);
                                             # friction 14 (a nap on the sheet): mu_s, mu_k x (1 + a cos psi), psi the
                                             # slip's angle to the nap, turned b (rad) from the TILE's own x axis
- R_NPARAM) = range(59)
+ R_ADH_VOL,                                 # adhesion mode 15 (a pendular capillary bridge of fixed volume): F (1 - h /
+                                            # sqrt(h^2 + s_v^2)), s_v = sqrt(V / (pi R)) this, made at touch-down (in
+                                            # bond), broken at its rupture gap len until the point touches again;
+                                            # friction 15 (ploughing): mu_s, mu_k + a sqrt(overlap / b), b the static
+                                            # overlap of a point at a tile's resting load
+ R_FLOUR_X, R_FLOUR_Y, R_FLOUR_R, R_FLOUR_K,  # a floured disc of the plate (centre, radius; plate frame, m): mu_s, mu_k
+                                            # x K at the points over it (the regularised Coulomb law's caps)
+ R_NPARAM) = range(64)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -276,6 +283,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, 4.0 * adh_len)
     elif adh_mode == 11 or adh_mode == 12 or adh_mode == 13 or adh_mode == 14:
         reach = max(reach, adh_len)
+    elif adh_mode == 15:
+        reach = max(reach, adh_len)
     leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 or adh_mode == 14 else 1.0
     dry_keep = math.exp(-dtk / prm[R_ADH_DRY]) if adh_mode == 14 else 1.0
     area_keep = math.exp(-dtk / fa_) if fr_mode == 13 else 0.0
@@ -288,6 +297,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     adh_make = 0.25 * prm[R_ADH_MAKE]
     slot_w, slot_p, slot_o = prm[R_SLOT_W], prm[R_SLOT_P], prm[R_SLOT_O]
     el_c, el_s = (math.cos(fb_), math.sin(fb_)) if fr_mode == 12 else (1.0, 0.0)
+    adh_vol2 = prm[R_ADH_VOL] ** 2
+    flour_x, flour_y, flour_r2, flour_k = prm[R_FLOUR_X], prm[R_FLOUR_Y], prm[R_FLOUR_R] ** 2, prm[R_FLOUR_K]
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -408,6 +419,14 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     bond[ic] *= dry_keep
                 if gap < adh_len:
                     fz -= adh_f * bond[ic]
+            elif adh_mode == 15:
+                if gap >= adh_len:
+                    bond[ic] = 0.0     # the bridge ruptured: none until the point touches the plate again
+                else:
+                    if ov > 0.0:
+                        bond[ic] = 1.0     # touching: the liquid wets the plate, a bridge forms
+                    if bond[ic] > 0.0:     # its volume fixed: the pull falls as the neck thins with the gap
+                        fz -= adh_f * (1.0 - gap / math.sqrt(gap * gap + adh_vol2))
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -474,6 +493,13 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     fac = 1.0 - fa_ * (1.0 - math.exp(-bond[ic] / fb_))
                     mus_e *= fac
                     muk_e *= fac
+                elif fr_mode == 15 and ov > 0.0:   # ploughing: the plate's asperities furrow the soft underside
+                    fac = fa_ * math.sqrt(ov / fb_)
+                    mus_e += fac
+                    muk_e += fac
+                if flour_r2 > 0.0 and (lx - flour_x) ** 2 + (ly - flour_y) ** 2 < flour_r2:
+                    mus_e *= flour_k   # over the floured disc: the grains roll between sheet and plate
+                    muk_e *= flour_k
                 dx = lx - anc[ic, 0]
                 dy = ly - anc[ic, 1]
                 ftx = -kt * dx - ct * vtx

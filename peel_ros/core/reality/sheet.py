@@ -82,18 +82,22 @@ class ContactForms:
     adhesion_dry_s: float = 0.0           # wetting: the wet underside's drying time while lifted
     mass_gradient: tuple = (0.0, 0.0)     # a lopsided sheet: each tile's mass x (1 + g d / d_max), d its centre's
                                           # distance from the layout's centre along the angle (sheet frame, rad)
+    adhesion_volume_m: float = 0.0        # pendular: the bridge's volume length sqrt(V / (pi R)) (its rupture gap
+                                          # in adhesion_len_m)
+    flour_disc_m: tuple = (0.0, 0.0, 0.0)  # a floured disc of the plate: centre x, y, radius (plate frame, m)
+    flour_factor: float = 1.0             # mu_s, mu_k x this over the floured disc
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
-                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14}
+                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
-                  "elliptic": 12, "area_lag": 13, "nap": 14}
+                  "elliptic": 12, "area_lag": 13, "nap": 14, "plough": 15}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
 MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge", "wiped_film",
-                    "wetting")
+                    "wetting", "pendular")
 # the frictions that keep a state per contact point there
 MEMORY_FRICTIONS = ("slip_weakening", "rate_state", "area_lag")
 
@@ -224,6 +228,22 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if not w_ < pit:
             raise ValueError(f"the slots ({w_} m) must be narrower than their pitch ({pit} m)")
         p[K.R_SLOT_W], p[K.R_SLOT_P], p[K.R_SLOT_O] = w_, pit, off * pit
+    if cf.adhesion == "pendular":
+        if not (cf.adhesion_n > 0 and cf.adhesion_volume_m > 0 and cf.adhesion_len_m > 0):
+            raise ValueError(f"a pendular bridge needs a pull, a volume length and a rupture gap > 0, got "
+                             f"{cf.adhesion_n}, {cf.adhesion_volume_m}, {cf.adhesion_len_m}")
+        p[K.R_ADH_VOL] = cf.adhesion_volume_m
+    if cf.friction == "plough":
+        # the ploughing term a at a point's static overlap under a tile's resting load (a quarter of its weight on
+        # a quarter of the contact law: the tile's own static overlap)
+        if not cf.friction_a >= 0:
+            raise ValueError(f"ploughing friction needs a >= 0, got {cf.friction_a}")
+        p[K.R_FRIC_B] = (m * num.gravity_m_s2 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
+    if cf.flour_disc_m[2] > 0.0:
+        if not 0.0 < cf.flour_factor <= 1.0:
+            raise ValueError(f"the flour's friction factor {cf.flour_factor} must be within (0, 1]")
+        p[K.R_FLOUR_X], p[K.R_FLOUR_Y], p[K.R_FLOUR_R] = cf.flour_disc_m
+        p[K.R_FLOUR_K] = cf.flour_factor
     return p
 
 
