@@ -716,6 +716,8 @@ def _split_head(split: str, s: dict) -> list[str]:
                         "seen the diagnosis' code; never seen by any threshold)",
              "fresh15": "fresh15 forms (written after the plate-off-the-model rule and the transform camera form, "
                         "by an author who had not seen the diagnosis' code; never seen by any threshold)",
+             "fresh16": "fresh16 forms (written after the interpolated camera form, by an author who had not seen "
+                        "the diagnosis' code; never seen by any threshold)",
              "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
                        "decision of the diagnosis)"}.get(
         split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
