@@ -1380,3 +1380,20 @@ def test_sim_robot_tracker_needs_its_frame_rate_and_the_fast_renderer():
     seen = (sens.tracker_gains()[0] * 0.001, 0.0, 0.0)   # the first update moves alpha of the residual
     assert got[2] == pytest.approx(displace_snapshot(snap, (0.001, 0.0, 0.0), seen)[2])
     assert not np.allclose(got[2], x)
+
+
+def test_sensing_shrinkage_tells_a_late_camera_from_one_that_changes_the_cycle_amplitude():
+    """The sensing stage's figures: a stamp offset d shows as timing d and no amplitude error, a gain on the cycle
+    motion (a filter, jitter, a plate transform's leak) as an amplitude error and no timing."""
+    from peel_ros.core.gap.fit import _amplitude_pct, _timing_ms
+
+    om = np.array([1.7, 2.1, 2.6]) * WN
+    ref = [dict(cx_re=1.2 * math.cos(p), cx_im=1.2 * math.sin(p)) for p in (0.3, 1.1, -0.7)]
+    look = lambda h: [dict(cx_re=(complex(m["cx_re"], m["cx_im"]) * h(w)).real,
+                           cx_im=(complex(m["cx_re"], m["cx_im"]) * h(w)).imag) for m, w in zip(ref, om)]
+    late = look(lambda w: np.exp(-1j * w * 0.012))
+    assert _timing_ms(late, ref, om) == pytest.approx(12.0, rel=1e-6)
+    assert _amplitude_pct(late, ref) == pytest.approx(0.0, abs=1e-9)
+    louder = look(lambda w: 1.15)
+    assert _amplitude_pct(louder, ref) == pytest.approx(15.0, rel=1e-6)
+    assert _timing_ms(louder, ref, om) == pytest.approx(0.0, abs=1e-9)

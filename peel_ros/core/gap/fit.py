@@ -1279,6 +1279,17 @@ def _timing_ms(real_or_vis: list, models: list, omegas) -> float:
     return _rms(v)
 
 
+def _amplitude_pct(real_or_vis: list, models: list) -> float:
+    """RMS over runs of the centre's x cycle amplitude error (%, observed against models): what a camera that
+    filters the motion or adds the plate's own to it changes, where a stamp offset changes the timing."""
+    v = []
+    for r, m in zip(real_or_vis, models):
+        a, b = complex(r["cx_re"], r["cx_im"]), complex(m["cx_re"], m["cx_im"])
+        if abs(b) > 1e-9:
+            v.append(100.0 * (abs(a) / abs(b) - 1.0))
+    return _rms(v)
+
+
 def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
     """verdict.stages: per stage effect, form, parameters, shrinkage in the stage's units (docs/gap.md)."""
     omegas = np.array([r.omega_p_rad_s for r in runs])
@@ -1349,14 +1360,15 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                 ref = [x["truth"] for x in sens]
                 d = (c.params_loo if c is not None else [0.0] * R)
                 d = [p[1] if isinstance(p, tuple) else p for p in d]
-                st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(vis, ref, omegas),
-                                                      after=_timing_ms(vis, [shifted(ref[i], omegas[i], d[i],
-                                                                                     runs[i].plate_meas[1])
-                                                                             for i in range(R)], omegas)))
+                aft = [shifted(ref[i], omegas[i], d[i], runs[i].plate_meas[1]) for i in range(R)]
+                obs, bef = vis, ref
             else:
                 aft = pred if pred is not None else (c.pred if c is not None else None)
-                st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(real, nom, omegas),
-                                                      after=_timing_ms(real, aft, omegas) if aft else None))
+                obs, bef = real, nom
+            st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(obs, bef, omegas),
+                                                  after=_timing_ms(obs, aft, omegas) if aft else None),
+                                   amplitude_pct=dict(before=_amplitude_pct(obs, bef),
+                                                      after=_amplitude_pct(obs, aft) if aft else None))
             st["has_ground_truth"] = truth
             st["tested_on"] = v.get("tested_on") or ("sensing statistics" if truth else "object statistics")
         out[stage] = st

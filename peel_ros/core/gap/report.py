@@ -289,8 +289,9 @@ def _shrink_html(stage: str, sh: dict) -> str:
         f = lambda k, u: f"{sig(sh[k]['before'], 2)} → {sig(sh[k]['after'], 2)} {u}"   # sig: None -> n/a
         return e(f"omega_B {f('omega_B_deg_s', 'deg/s')}; drift {f('drift_mm', 'mm')}; cycle phase "
                  f"{f('cycle_phase_deg', 'deg')}")
-    t = sh.get("timing_ms") or {}
-    return e(f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2)} ms")
+    t, a = sh.get("timing_ms") or {}, sh.get("amplitude_pct") or {}
+    return e(f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2)} ms; cycle amplitude "
+             f"{sig(a.get('before'), 2)} → {sig(a.get('after'), 2)} %")
 
 
 STAGE_LABEL = {"actuation": "actuation (joint encoders vs command)",
