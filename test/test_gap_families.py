@@ -706,76 +706,74 @@ def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s, plate_x_mm=None):
     return np.array(out)
 
 
+PLATE_OM = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
+PLATE_BX = np.array([2.9, 3.0, 3.1, 2.8, 3.0])                  # the measured plate's X amplitude (mm)
+
+
+def _plate_frame_camera(rng, fps: float, noise: float, leak_of):
+    """Five runs of a camera whose pose along the bar carries a leak of the plate's own motion, built frame by frame
+    and fitted like the vision's statistics: (C_obs, C_ref, w, every form's held-out per-run error). leak_of(rng)
+    draws the leak's own randomness and returns leak(X, t), the leak of the plate's motion X(t) at the frames t."""
+    from peel_ros.core.gap import sensing as SN
+
+    C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
+    t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+    leak = leak_of(rng)
+    C_obs = np.zeros_like(C_ref)
+    for i, wk in enumerate(PLATE_OM):
+        X = lambda tt: PLATE_BX[i] * np.sin(wk * tt)              # the plate along the bar, its phase the reference
+        x = np.imag(C_ref[i, 0] * np.exp(1j * wk * t)) + leak(X, t) + rng.normal(0, noise, len(t))
+        y = np.imag(C_ref[i, 1] * np.exp(1j * wk * t)) + rng.normal(0, noise, len(t))
+        C_obs[i] = [_fund(t, x, wk), _fund(t, y, wk)]
+    w = np.full(C_ref.shape, 1 / (noise * math.sqrt(2 / (4.0 * fps))) ** 2)
+    per = {f: _heldout_per_run(f, PLATE_OM, C_obs, C_ref, w, 1 / fps, PLATE_BX) for f in SN.FORMS}
+    return C_obs, C_ref, w, per
+
+
 def test_transform_form_fits_a_plate_transform_of_another_time_in_the_time_domain():
     """A world-fixed camera's pose put into the plate frame with the plate's transform of another time than the
     exposure (newer: the latest transform for an image that arrives late; older: a transform buffer behind): the
-    estimate along the bar is x(t) + X(t) - X(t + delta), built here frame by frame and fitted like the vision's
-    statistics. The held-out choice keeps the transform form over every other, the fit recovers delta, and the
-    multiplying forms cannot stand for it (it adds the plate's motion)."""
+    estimate along the bar is x(t) + X(t) - X(t + delta). The held-out choice keeps the transform form over every
+    other, the fit recovers delta, and the multiplying forms cannot stand for it (it adds the plate's motion)."""
     from peel_ros.core.gap import sensing as SN
 
-    rng = np.random.default_rng(11)
-    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
-    fps, noise = 60.0, 0.3
-    Bx = np.array([2.9, 3.0, 3.1, 2.8, 3.0])                      # the measured plate's X amplitude (mm)
+    rng, fps = np.random.default_rng(11), 60.0
     for delta in (0.023, -0.012):
-        C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
-        t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
-        C_obs = np.zeros_like(C_ref)
-        for i, wk in enumerate(om):
-            X = lambda tt: Bx[i] * np.sin(wk * tt)                  # the plate along the bar, its phase the reference
-            x = np.imag(C_ref[i, 0] * np.exp(1j * wk * t)) + X(t) - X(t + delta) + rng.normal(0, noise, len(t))
-            y = np.imag(C_ref[i, 1] * np.exp(1j * wk * t)) + rng.normal(0, noise, len(t))
-            C_obs[i] = [_fund(t, x, wk), _fund(t, y, wk)]
-        sd = noise * math.sqrt(2 / (4.0 * fps))
-        w = np.full(C_ref.shape, 1 / sd ** 2)
-        per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps, Bx) for f in SN.FORMS}
+        C_obs, C_ref, w, per = _plate_frame_camera(rng, fps, 0.3, lambda _: lambda X, t: X(t) - X(t + delta))
         assert SN.choose_form(per, CFG) == "transform", {f: v.mean() for f, v in per.items()}
         others = min(v.mean() for f, v in per.items() if f != "transform")
         assert others > 5 * per["transform"].mean()
-        f = SN.fit_camera("transform", om, C_obs, C_ref, w, 1 / fps, plate_x_mm=Bx)
+        f = SN.fit_camera("transform", PLATE_OM, C_obs, C_ref, w, 1 / fps, plate_x_mm=PLATE_BX)
         assert f.transform_s == pytest.approx(delta, abs=5e-4) and float(f) == 0.0
     with pytest.raises(ValueError, match="plate_x_mm"):
-        SN.fit_camera("transform", om, C_obs, C_ref, w, 1 / fps)
+        SN.fit_camera("transform", PLATE_OM, C_obs, C_ref, w, 1 / fps)
 
 
 def test_interpolated_form_fits_a_plate_transform_interpolated_between_its_samples_in_the_time_domain():
     """A world-fixed camera's pose put into the plate frame at the exposure's time, with the plate's transform
     interpolated linearly between samples at f_tf (their phase against the frames arbitrary): the estimate along
-    the bar is x(t) + X(t) - X_interp(t), built here frame by frame. The held-out choice keeps the interpolated form
-    over every other (the transform form's leak is mostly in quadrature, the multiplying forms scale the object's
-    own motion), and the fit recovers f_tf."""
+    the bar is x(t) + X(t) - X_interp(t). The held-out choice keeps the interpolated form over every other (the
+    transform form's leak is mostly in quadrature, the multiplying forms scale the object's own motion), and the
+    fit recovers f_tf."""
     from peel_ros.core.gap import sensing as SN
 
-    rng = np.random.default_rng(12)
-    om = np.array([1.65, 1.9, 2.15, 2.45, 2.75]) * WN
-    fps, noise = 60.0, 0.15
-    Bx = np.array([2.9, 3.0, 3.1, 2.8, 3.0])
+    rng, fps = np.random.default_rng(12), 60.0
     for f_tf in (37.0, 52.0):
-        C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
-        t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
-        ts = np.arange(-1.0, 5.0, 1 / f_tf) + rng.uniform(0, 1 / f_tf)   # the transform's samples
-        C_obs = np.zeros_like(C_ref)
-        for i, wk in enumerate(om):
-            X = lambda tt: Bx[i] * np.sin(wk * tt)
-            x = np.imag(C_ref[i, 0] * np.exp(1j * wk * t)) + X(t) - np.interp(t, ts, X(ts)) \
-                + rng.normal(0, noise, len(t))
-            y = np.imag(C_ref[i, 1] * np.exp(1j * wk * t)) + rng.normal(0, noise, len(t))
-            C_obs[i] = [_fund(t, x, wk), _fund(t, y, wk)]
-        sd = noise * math.sqrt(2 / (4.0 * fps))
-        w = np.full(C_ref.shape, 1 / sd ** 2)
-        per = {f: _heldout_per_run(f, om, C_obs, C_ref, w, 1 / fps, Bx) for f in SN.FORMS}
+        def interpolated(r):
+            ts = np.arange(-1.0, 5.0, 1 / f_tf) + r.uniform(0, 1 / f_tf)   # the transform's samples
+            return lambda X, t: X(t) - np.interp(t, ts, X(ts))
+        C_obs, C_ref, w, per = _plate_frame_camera(rng, fps, 0.15, interpolated)
         assert SN.choose_form(per, CFG) == "interpolated", {f: v.mean() for f, v in per.items()}
         others = min(v.mean() for f, v in per.items() if f != "interpolated")
         assert others > 20 * per["interpolated"].mean(), {f: v.mean() for f, v in per.items()}
-        f = SN.fit_camera("interpolated", om, C_obs, C_ref, w, 1 / fps, plate_x_mm=Bx)
+        f = SN.fit_camera("interpolated", PLATE_OM, C_obs, C_ref, w, 1 / fps, plate_x_mm=PLATE_BX)
         assert f.tf_rate_hz == pytest.approx(f_tf, rel=0.08) and float(f) == 0.0
         # what it adds is real and in phase with the plate's X, a share 1 - sinc^2 of it
-        a = SN.camera_added(om[-1], f, Bx[-1])
-        assert a.imag == 0.0 and a.real == pytest.approx(Bx[-1] * (1 - np.sinc(om[-1] / (2 * np.pi) / f_tf) ** 2),
-                                                         rel=0.15)
+        a = SN.camera_added(PLATE_OM[-1], f, PLATE_BX[-1])
+        share = 1 - np.sinc(PLATE_OM[-1] / (2 * np.pi) / f_tf) ** 2
+        assert a.imag == 0.0 and a.real == pytest.approx(PLATE_BX[-1] * share, rel=0.15)
     with pytest.raises(ValueError, match="interpolated form needs .*plate_x_mm"):
-        SN.fit_camera("interpolated", om, C_obs, C_ref, w, 1 / fps)
+        SN.fit_camera("interpolated", PLATE_OM, C_obs, C_ref, w, 1 / fps)
 
 
 def _fund(t, v, w):
