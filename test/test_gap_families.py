@@ -1395,3 +1395,26 @@ def test_sensing_shrinkage_tells_a_late_camera_from_one_that_changes_the_cycle_a
     louder = look(lambda w: 1.15)
     assert _amplitude_pct(louder, ref) == pytest.approx(15.0, rel=1e-6)
     assert _timing_ms(louder, ref, om) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_log_scaled_camera_parameters_are_given_only_when_their_bootstrap_agrees_within_the_factor():
+    """The tracking index and the plate transform's rate span decades: their spread is judged on a log scale
+    (a factor 2 and 1.5), and where the draws disagree by more no value is reported, only the raw fit."""
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.gap.fit import _grid_parameters
+
+    rate = lambda r: SN.CameraFit("interpolated", 0.0, tf_rate_hz=r)
+    tight = _grid_parameters("camera_latency", rate(50.0), [rate(r) for r in (48.0, 50.0, 52.0)], "interpolated")
+    tr = tight["transform_rate"]
+    assert tr["identifiable"] and tr["value"] == 50.0 and tr["unit"] == "Hz" and "delay" not in tight
+    assert tr["uncertainty"] == pytest.approx(np.std([48.0, 50.0, 52.0]))
+    loose = _grid_parameters("camera_latency", rate(50.0), [rate(r) for r in (20.0, 50.0, 120.0)], "interpolated")
+    lr = loose["transform_rate"]
+    assert not lr["identifiable"] and lr["value"] is None and lr["uncertainty"] is None and lr["fitted_value"] == 50.0
+    assert lr["note"] == "bootstrap spread exceeds a factor 1.5"
+    trk = lambda lam: SN.CameraFit("tracker", 0.0, 0.0, lam, 1 / 60)
+    lam = _grid_parameters("camera_latency", trk(1.3), [trk(x) for x in (0.9, 1.3, 1.8)], "tracker")
+    assert lam["tracking_index"]["identifiable"] and lam["alpha"]["identifiable"]      # within a factor 2
+    wide = _grid_parameters("camera_latency", trk(1.3), [trk(x) for x in (0.1, 1.3, 20.0)], "tracker")
+    assert wide["tracking_index"]["value"] is None and wide["beta"]["value"] is None
+    assert wide["tracking_index"]["note"] == "bootstrap spread exceeds a factor 2"

@@ -1160,6 +1160,17 @@ GRID_UNITS = {"adhesion": ("adhesion", 1e3, "mN per tile"), "air_drag": ("drag",
               "viscous_friction": ("viscous", 1.0, "N s/m per tile")}
 
 
+def _log_scale_parameter(value: float, draws: list, factor: float, unit: str) -> dict:
+    """A parameter whose bootstrap spread is judged on a log scale: identifiable when the SD of log10 of its
+    draws (None and 0 left out) is below log10(factor); its value and SD (of the draws) are given only then."""
+    lg = np.log10([x for x in draws if x]) if draws else []
+    sd_log = float(np.std(lg)) if len(lg) > 1 else None
+    ok = sd_log is not None and sd_log < math.log10(factor)
+    return dict(value=value if ok else None, uncertainty=float(np.std(10 ** np.asarray(lg))) if ok else None,
+                unit=unit, identifiable=bool(ok), fitted_value=value,
+                note="" if ok else f"bootstrap spread exceeds a factor {factor:g}")
+
+
 def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) -> dict:
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
@@ -1173,13 +1184,9 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         lam = getattr(val, "tracking_index", None)
         if lam is not None:
             # the tracking index spans four decades: its spread is judged on a log scale (a factor 2 is "known")
-            lb = np.log10([x.tracking_index for x in boot if getattr(x, "tracking_index", None)]) if boot else []
-            ul = float(np.std(lb)) if len(lb) > 1 else None
-            okl = ul is not None and ul < math.log10(2.0)
-            unc_l = float(np.std(10 ** np.asarray(lb))) if ul is not None else None
-            out["tracking_index"] = dict(value=lam if okl else None, uncertainty=unc_l if okl else None, unit="",
-                                         identifiable=bool(okl), fitted_value=lam,
-                                         note="" if okl else "bootstrap spread exceeds a factor 2")
+            out["tracking_index"] = _log_scale_parameter(lam, [getattr(x, "tracking_index", None) for x in boot],
+                                                         2.0, "")
+            okl = out["tracking_index"]["identifiable"]
             a, bb = val.gains()
             for k, g in (("alpha", a), ("beta", bb)):
                 out[k] = dict(value=g if okl else None, uncertainty=None, unit="", identifiable=bool(okl),
@@ -1205,13 +1212,8 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         fr = getattr(val, "tf_rate_hz", None)
         if fr is not None:
             # a rate spanning two decades: its spread is judged on a log scale, as the tracking index's
-            lf = np.log10([x.tf_rate_hz for x in boot if getattr(x, "tf_rate_hz", None)]) if boot else []
-            uf = float(np.std(lf)) if len(lf) > 1 else None
-            okf = uf is not None and uf < math.log10(1.5)
-            uf_hz = float(np.std(10 ** np.asarray(lf))) if okf else None
-            out["transform_rate"] = dict(value=fr if okf else None, uncertainty=uf_hz, unit="Hz",
-                                         identifiable=bool(okf), fitted_value=fr,
-                                         note="" if okf else "bootstrap spread exceeds a factor 1.5")
+            out["transform_rate"] = _log_scale_parameter(fr, [getattr(x, "tf_rate_hz", None) for x in boot],
+                                                         1.5, "Hz")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")
