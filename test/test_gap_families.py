@@ -690,18 +690,21 @@ def _tracked_fundamentals(om, C_ref, lam, d, fps, noise_mm, rng):
     return C_obs
 
 
-def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s, plate_x_mm=None):
+def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s, plate_x_mm=None, plate_theta_rad=None):
     """Per-run squared error of each run's fundamentals (along, across the bar) under the form fitted on the other
-    runs; the measured plate's X amplitude 3 mm in every run unless given."""
+    runs; the measured plate's X amplitude 3 mm and its Theta fundamental -10 deg (in phase with X) in every run
+    unless given."""
     from peel_ros.core.gap import sensing as SN
 
     R = len(om)
     Bx = np.full(R, 3.0) if plate_x_mm is None else np.asarray(plate_x_mm, float)
+    Th = np.full(R, -math.radians(10.0) + 0j) if plate_theta_rad is None else np.asarray(plate_theta_rad, complex)
     out = []
     for i in range(R):
         idx = np.array([j for j in range(R) if j != i])
-        f = SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s, plate_x_mm=Bx[idx])
-        pred = C_ref[i] * SN.camera_H(om[i], f) + np.array([SN.camera_added(om[i], f, Bx[i]), 0.0])
+        f = SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s, plate_x_mm=Bx[idx],
+                          plate_theta_rad=Th[idx])
+        pred = C_ref[i] * SN.camera_H(om[i], f) + SN.camera_added(om[i], f, Bx[i], Th[i])
         out.append(float(np.sum(w[i] * np.abs(C_obs[i] - pred) ** 2)))
     return np.array(out)
 
@@ -769,8 +772,9 @@ def test_interpolated_form_fits_a_plate_transform_interpolated_between_its_sampl
         f = SN.fit_camera("interpolated", PLATE_OM, C_obs, C_ref, w, 1 / fps, plate_x_mm=PLATE_BX)
         assert f.tf_rate_hz == pytest.approx(f_tf, rel=0.08) and float(f) == 0.0
         # what it adds is real and in phase with the plate's X, a share 1 - sinc^2 of it
-        a = SN.camera_added(PLATE_OM[-1], f, PLATE_BX[-1])
+        a, across = SN.camera_added(PLATE_OM[-1], f, PLATE_BX[-1], 0.2j)
         share = 1 - np.sinc(PLATE_OM[-1] / (2 * np.pi) / f_tf) ** 2
+        assert across == 0
         assert a.imag == 0.0 and a.real == pytest.approx(PLATE_BX[-1] * share, rel=0.15)
     with pytest.raises(ValueError, match="interpolated form needs .*plate_x_mm"):
         SN.fit_camera("interpolated", PLATE_OM, C_obs, C_ref, w, 1 / fps)
@@ -1457,4 +1461,71 @@ def test_scale_form_fits_a_camera_whose_geometry_is_off_in_the_time_domain():
         SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=60.0), WorldConfig(renderer="tiny"))
     d["sensing"]["parameters"]["image_scale"] = 1.4
     with pytest.raises(ConfigError, match=r"sensing\.parameters\.image_scale: 1.4 is outside"):
+        parse_effects(d)
+
+
+def test_roll_form_fits_a_camera_whose_view_moves_with_the_plates_roll_in_the_time_domain():
+    """A world-fixed camera whose measure of the position moves with the plate's roll (a raised face through the
+    plate plane's homography, a highlight about the camera's foot) shifts the pose across the bar by l Theta(t): the
+    held-out choice keeps the roll form over every other (none adds the roll), the fit recovers l with the plate's
+    Theta of any phase against X, and the statistics' phase reference of the measured plate (bags.plate_measured)
+    is the one the form adds Theta in. The effects file carries l in mm/deg, and sim_robot's camera shifts the
+    pose by l times the plate's roll at the frame."""
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.gap.fit import shifted
+    from peel_ros.core.vision.camera import CameraConfig
+    from peel_ros.nodes.sim_robot import SimRobot
+    from peel_ros.sim.world import WorldConfig
+
+    rng, fps, noise = np.random.default_rng(14), 60.0, 0.15
+    t = np.arange(0.0, 4.0, 1 / fps) + rng.uniform(0, 1 / fps)
+    for l_m in (-0.012, 0.006):
+        C_ref = np.exp(1j * rng.uniform(0, 2 * np.pi, (5, 2))) * 1.5
+        C_obs, th_hat = np.zeros_like(C_ref), np.zeros(5, complex)
+        for i, wk in enumerate(PLATE_OM):
+            # the plate as the joint states give it: X and Theta with phases of their own (X against -Theta by
+            # 0-40 deg), the cycle statistics referred to the phase bags.plate_measured gives
+            p_x, xph = rng.uniform(0, 2 * np.pi), rng.uniform(0.0, 0.7)
+            A = math.radians(rng.uniform(8.0, 12.0))
+            X = PLATE_BX[i] * 1e-3 * np.sin(wk * t + p_x)
+            Th = -A * np.sin(wk * t + p_x - xph)
+            meas, x_ref = B.plate_measured(B.fit_sinusoid(t, Th, wk, 0.0)[2], B.fit_sinusoid(t, X, wk, 0.0)[2])
+            assert meas == pytest.approx((math.degrees(A), PLATE_BX[i], math.degrees(xph)), rel=1e-6)
+            th_hat[i] = SN.plate_theta_hat(meas)
+            t_ref = -x_ref / wk
+            ph = wk * (t - t_ref)
+            x = np.imag(C_ref[i, 0] * np.exp(1j * ph)) + rng.normal(0, noise, len(t))
+            y = np.imag(C_ref[i, 1] * np.exp(1j * ph)) + 1e3 * l_m * Th + rng.normal(0, noise, len(t))
+            C_obs[i] = [B.fit_sinusoid(t, x, wk, t_ref)[2], B.fit_sinusoid(t, y, wk, t_ref)[2]]
+            # the plate's Theta fundamental in the statistics' reference is plate_theta_hat
+            assert B.fit_sinusoid(t, Th, wk, t_ref)[2] == pytest.approx(th_hat[i], abs=1e-9)
+        w = np.full(C_ref.shape, 1 / (noise * math.sqrt(2 / (4.0 * fps))) ** 2)
+        per = {f: _heldout_per_run(f, PLATE_OM, C_obs, C_ref, w, 1 / fps, PLATE_BX, th_hat) for f in SN.FORMS}
+        assert SN.choose_form(per, CFG) == "roll", {k: v.mean() for k, v in per.items()}
+        assert min(v.mean() for k, v in per.items() if k != "roll") > 5 * per["roll"].mean()
+        f = SN.fit_camera("roll", PLATE_OM, C_obs, C_ref, w, 1 / fps, plate_theta_rad=th_hat)
+        assert f.roll_m == pytest.approx(l_m, rel=0.05) and float(f) == 0.0 and SN.camera_H(1.0, f) == 1.0
+        along, across = SN.camera_added(PLATE_OM[0], f, PLATE_BX[0], th_hat[0])
+        assert along == 0 and across == pytest.approx(1e3 * f.roll_m * th_hat[0])
+    with pytest.raises(ValueError, match="roll form needs .*plate_theta_rad"):
+        SN.fit_camera("roll", PLATE_OM, C_obs, C_ref, w, 1 / fps)
+    assert SN.fit_camera("roll", PLATE_OM, C_ref + 50.0 * th_hat[:, None], C_ref, w, 1 / fps,
+                         plate_theta_rad=th_hat).roll_m == SN.ROLL_LEAK_RANGE_M[1]          # clipped: 50 mm/rad
+    # the model through the camera: the roll added across the bar, the drift and the motion along it as they were
+    model = {"drift_mm": 4.0, "drift_mm_var": 0.25, "cx_re": 1.0, "cx_im": 0.5, "cy_re": 0.0, "cy_im": 0.2}
+    m = shifted(model, PLATE_OM[0], SN.CameraFit("roll", 0.0, roll_m=-0.01), 3.0, -0.17 + 0.05j)
+    assert (m["drift_mm"], m["cx_re"], m["cx_im"], m["cy_re"], m["cy_im"]) == pytest.approx((4.0, 1.0, 0.5, 1.7, -0.3))
+    d = json.loads(json.dumps(GOOD))
+    d["sensing"] = {"effect": "camera_latency", "form": "roll", "parameters": {"roll_leak_mm_per_deg": -0.21}}
+    ef = parse_effects(d)
+    assert ef.sensing.roll_leak_mm_per_deg == -0.21 and parse_effects(effects_to_dict(ef)) == ef
+    roll = iter([0.1, -0.2])
+    rl = SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=30.0), WorldConfig(), plate_roll=lambda: next(roll))
+    l_rad = -0.21e-3 * 180 / math.pi
+    assert np.allclose(rl.step(0.1, (0.01, -0.02, 1.3)), (0.01, -0.02 + 0.1 * l_rad, 1.3))
+    assert np.allclose(rl.step(0.2, (0.01, -0.02, 1.3)), (0.01, -0.02 - 0.2 * l_rad, 1.3))
+    with pytest.raises(ConfigError, match="needs the fast renderer"):
+        SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=60.0), WorldConfig(renderer="tiny"))
+    d["sensing"]["parameters"]["roll_leak_mm_per_deg"] = 0.9
+    with pytest.raises(ConfigError, match=r"sensing\.parameters\.roll_leak_mm_per_deg: 0.9 is outside"):
         parse_effects(d)

@@ -3131,7 +3131,7 @@ def test_the_librarys_interpolated_form_predicts_what_the_realitys_interpolated_
         inside = (st > 0.1) & (st < Tr - 0.1)
         M = np.c_[np.sin(w * st[inside]), np.cos(w * st[inside])]
         (c_in, c_quad), *_ = np.linalg.lstsq(M, (x - np.interp(st, st0, x0))[inside], rcond=None)
-        pred = SN.camera_added(w, SN.CameraFit("interpolated", 0.0, tf_rate_hz=f_tf), B)
+        pred = SN.camera_added(w, SN.CameraFit("interpolated", 0.0, tf_rate_hz=f_tf), B)[0]
         assert pred.imag == 0.0 and 0.05 * B < pred.real < 0.5 * B
         assert abs(c_quad) < 0.01 * B                      # in phase with the plate's X
         worst = max(worst, abs(c_in - pred.real) / B)
@@ -3774,3 +3774,66 @@ def test_fresh17_split_its_cases_and_a_short_run_of_every_form():
         "seal_drag_torsion": ("plate_compliance", "object_dynamics"), "specular_glare_pose": ("sensing", "sensing"),
         "plane_parallax_pose": ("sensing", "sensing"), "cracked_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1717))
+
+
+def test_the_librarys_roll_form_takes_up_what_the_realitys_glare_and_parallax_do_to_the_cycle_motion():
+    """The diagnosis' roll camera form (peel_ros.core.gap.sensing: l Theta_hat added across the bar, real, the same
+    at every omega_p) against the reality's specular highlight and plane parallax, written apart from it: a sheet
+    spinning at 250 deg/s whose centre moves in a cycle at f_p 8-14 Hz on a plate moving along the bar (B 3 mm) and
+    rolling about it (A 8-12 deg, Theta = -A sin psi), seen through each drawn camera. Both put the plate's roll
+    into the pose across the bar, in phase with it: the library's fit takes up most of the effect on the centre's
+    fundamental where no other form of the family takes up much, and an overhead camera's parallax is the raised
+    face's height over the assumed one, l = -(z - z_a)."""
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.physics.layout import tile_layout
+
+    obj = ObjectConfig()
+    xy, _ = tile_layout(obj)
+    xy = xy - xy.mean(axis=0)
+    Tr, w_b = 2.0, 250.0 * DEG
+    rt = np.arange(0.0, Tr, 1e-3)
+    R_ = np.stack([np.cos(w_b * rt), -np.sin(w_b * rt), np.sin(w_b * rt), np.cos(w_b * rt)], -1).reshape(-1, 2, 2)
+    rng = np.random.default_rng(18)
+
+    def seen(form, p, f_p, A, C):
+        w = 2 * math.pi * f_p
+        cen = np.stack([np.imag(C[0] * np.exp(1j * w * rt)), np.imag(C[1] * np.exp(1j * w * rt))], -1) * 1e-3
+        tiles = np.zeros((len(rt), len(xy), 3))
+        tiles[:, :, :2] = np.einsum("tij,nj->tni", R_, xy) + cen[:, None, :]
+        tiles[:, :, 2] = obj.thickness_m / 2
+        plate = (rt, 3e-3 * np.sin(w * rt), -A * np.sin(w * rt))
+        st, x, y, yaw = RE.observe(form, p, rt, tiles, xy, 0.0, Tr, np.random.default_rng(0), pose_from_tiles,
+                                   plate=plate)
+        assert np.polyfit(st, np.unwrap(yaw), 1)[0] == pytest.approx(w_b, rel=1e-3)     # the yaw rate kept
+        M = np.c_[np.sin(w * st), np.cos(w * st), np.ones_like(st)]
+        fund = lambda v: complex(*np.linalg.lstsq(M, v * 1e3, rcond=None)[0][:2])
+        return np.array([fund(x), fund(y)])
+
+    for form in ("specular_glare_pose", "plane_parallax_pose"):
+        for _ in range(3):
+            p = RE.draw_params(form, rng)
+            om = 2 * math.pi * np.array([8.0, 9.5, 11.0, 12.5, 14.0])
+            A = np.radians(rng.uniform(8.0, 12.0, 5))
+            C_ref = np.stack([2.0 * np.exp(1j * rng.uniform(0, 2 * np.pi, 5)),
+                              1.0 * np.exp(1j * rng.uniform(0, 2 * np.pi, 5))], -1)
+            C_obs = np.array([seen(form, p, w / (2 * math.pi), a, c) for w, a, c in zip(om, A, C_ref)])
+            th = -A + 0j                                 # Theta's fundamental in X's phase reference
+            W, Bx = np.ones(C_ref.shape), np.full(5, 3.0)
+            before = np.sum(np.abs(C_obs - C_ref) ** 2)
+            left = {}
+            for f in SN.FORMS:
+                ft = SN.fit_camera(f, om, C_obs, C_ref, W, 1 / p["fps"], plate_x_mm=Bx, plate_theta_rad=th)
+                pred = np.array([C_ref[i] * SN.camera_H(om[i], ft) + SN.camera_added(om[i], ft, Bx[i], th[i])
+                                 for i in range(5)])
+                left[f] = np.sum(np.abs(C_obs - pred) ** 2) / before
+            assert np.abs(C_obs - C_ref)[:, 1].max() > 0.1                # the effect: at least 0.1 mm across
+            assert left["roll"] < 0.3, (left, p)
+            assert min(v for f, v in left.items() if f != "roll") > 0.8, (left, p)
+    # an overhead camera's parallax: the tiles' top 2.5 mm up (their centre at half the thickness, raised by it)
+    for z_a in (0.0, 0.0015):
+        p = dict(fps=120.0, height_m=0.25, offset_m=0.0, offset_angle_rad=0.0, assumed_m=z_a)
+        C = np.array([2.0 + 0j, 1.0j])
+        d = seen("plane_parallax_pose", p, 10.0, math.radians(10.0), C) - C
+        ft = SN.fit_camera("roll", np.array([20 * math.pi]), d[None] + C[None], C[None], np.ones((1, 2)), 1 / 120,
+                           plate_theta_rad=np.array([-math.radians(10.0) + 0j]))
+        assert ft.roll_m == pytest.approx(-(obj.thickness_m - z_a), rel=0.05)

@@ -138,7 +138,9 @@ class SimRobot(Node):
             if effects.sensing is not None:
                 self._cam_delay_s = effects.sensing.delay_ms * 1e-3
                 self._cam_jitter_s = effects.sensing.jitter_ms * 1e-3
-                self._tracker = self._make_tracker(effects.sensing, camera, wcfg)
+                # the plate's roll Theta is joint 4 (peel_ros.core.arm.kinematics.plate_xtheta), read at the frame
+                self._tracker = self._make_tracker(effects.sensing, camera, wcfg,
+                                                   plate_roll=lambda: float(self.world.joint_state()[0][3]))
         self._cam_rng = np.random.default_rng(int(p["seed"]))
         self._last_cam_stamp = -math.inf
         self.world = BulletWorld(arm=arm, obj=obj, simcfg=simcfg, cfg=wcfg, camera=camera, seed=int(p["seed"]),
@@ -187,20 +189,25 @@ class SimRobot(Node):
                                f"{'from a child process (pid %d)' % self._io.proc.pid if self._io else 'in-process'}")
 
     @staticmethod
-    def _make_tracker(sens, camera, wcfg):
-        """The effects file's tracker, predictor (camera_latency forms tracker, predictor and their +delay) or
-        image scale (form scale), or None: a filter's response holds at the frame rate it was fitted at, so the
-        camera must run at that rate, and the frames are drawn by the fast renderer (which draws the object where
-        the filter reports it)."""
-        from peel_ros.core.gap.sensing import PosePredictor, PoseScale, PoseTracker
+    def _make_tracker(sens, camera, wcfg, plate_roll=None):
+        """The effects file's tracker, predictor (camera_latency forms tracker, predictor and their +delay), image
+        scale (form scale) or roll leak (form roll: plate_roll() the plate's roll, rad, at the frame), or None: a
+        filter's response holds at the frame rate it was fitted at, so the camera must run at that rate, and the
+        frames are drawn by the fast renderer (which draws the object where the filter reports it)."""
+        from peel_ros.core.gap.sensing import PosePredictor, PoseRollLeak, PoseScale, PoseTracker
 
-        if (sens.tracking_index is None and sens.horizon_ms is None and sens.image_scale is None) or camera is None:
+        if (sens.tracking_index is None and sens.horizon_ms is None and sens.image_scale is None
+                and sens.roll_leak_mm_per_deg is None) or camera is None:
             return None
         if wcfg.renderer != "fast":
             raise ConfigError(f"effects: the camera_latency form {sens.form} needs the fast renderer (world "
                               f"renderer is {wcfg.renderer!r})")
         if sens.image_scale is not None:
             return PoseScale(sens.image_scale)
+        if sens.roll_leak_mm_per_deg is not None:
+            if plate_roll is None:
+                raise ValueError("the roll form's camera needs the plate's roll (plate_roll)")
+            return PoseRollLeak(sens.roll_leak_mm_per_deg * 1e-3 * 180.0 / math.pi, plate_roll)
         if abs(camera.rate_hz - sens.frame_rate_hz) > 0.02 * sens.frame_rate_hz:
             raise ConfigError(f"effects: sensing.parameters.frame_rate_hz is {sens.frame_rate_hz:g} Hz but "
                               f"camera_rate_hz is {camera.rate_hz:g}: the {sens.form} form holds at its own frame rate")

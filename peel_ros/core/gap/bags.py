@@ -187,6 +187,15 @@ def fit_sinusoid(t: np.ndarray, v: np.ndarray, w: float, t_ref: float, trend: bo
     return float(coef[0]), float(b), complex(coef[-2], coef[-1]), float(np.sqrt(np.mean(res ** 2)))
 
 
+def plate_measured(c_theta: complex, c_x: complex) -> tuple[tuple, float]:
+    """The measured plate's fundamentals (fit_sinusoid's c of Theta in rad and of X in m) as (A_deg, B_mm,
+    x_phase_deg), x_phase the phase of X against -Theta, and the cycle statistics' phase reference x_ref (rad): the
+    phase of X (of -Theta for a plate that does not move along the bar)."""
+    moves = abs(c_x) > 1e-6
+    meas = (math.degrees(abs(c_theta)), abs(c_x) * 1e3, math.degrees(np.angle(c_x / (-c_theta))) if moves else 0.0)
+    return meas, float(np.angle(c_x)) if moves else float(np.angle(-c_theta))
+
+
 def plate_harmonic_accel(t: np.ndarray, theta: np.ndarray, w: float, t_ref: float, a: float, c: complex) -> float:
     """RMS acceleration of theta beyond its fitted fundamental a + Im(c e^{i w (t - t_ref)}), over the
     fundamental's RMS acceleration |c| w^2 / sqrt(2). Second differences on the samples (uniform enough at a
@@ -448,10 +457,8 @@ def _analyse_segment(bd: BagData, arm: ArmConfig, cfg, k: int, ts, qs) -> RunDat
     Xr, Thr = plate_xtheta(arm, bd.js_q[mr])
     resid = plate_residual(bd.js_t[mr], Thr, Xr, w, t0, (a_th, cthm), (a_x, cxm), ramp_s, cfg.settle_s,
                            cfg.sim_duration_s, cfg.plate_residual_cutoff_hz)
-    plate_meas = (math.degrees(abs(cthm)), abs(cxm) * 1e3,
-                  math.degrees(np.angle(cxm / (-cthm))) if abs(cxm) > 1e-6 else 0.0)
+    plate_meas, x_ref = plate_measured(cthm, cxm)
     plate_cmd = (math.degrees(A), abs(cx) * 1e3, xph)
-    x_ref = float(np.angle(cxm)) if abs(cxm) > 1e-6 else float(np.angle(-cthm))
     mv = (bd.pose[:, 0] >= t0 - 0.3) & (bd.pose[:, 0] <= t0 + cfg.sim_duration_s + 1e-9)
     pose = bd.pose[mv].copy()
     pose[:, 0] -= t0

@@ -181,29 +181,33 @@ def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
     return out
 
 
-def shifted(model: dict, omega: float, d: float, plate_x_mm: float) -> dict:
+def shifted(model: dict, omega: float, d: float, plate_x_mm: float, plate_theta_rad: complex = 0j) -> dict:
     """Model summary with the centre fundamental seen through the fitted camera d (a delay in s or a
-    sensing.CameraFit; plate_x_mm: the run's measured plate X amplitude, which a transform form adds a share of).
-    A scale form scales the drift as well."""
+    sensing.CameraFit; plate_x_mm: the run's measured plate X amplitude, which a transform form adds a share of;
+    plate_theta_rad: its measured Theta fundamental, which the roll form adds a length times). A scale form scales
+    the drift as well."""
     m = dict(model)
     sc = SN.camera_scale(d)
     if sc != 1.0:
         m["drift_mm"], m["drift_mm_var"] = m["drift_mm"] * sc, m.get("drift_mm_var", 0.0) * sc * sc
     rot = SN.camera_H(omega, d)
-    for c in ("cx", "cy"):
-        v = complex(m[c + "_re"], m[c + "_im"]) * rot + (SN.camera_added(omega, d, plate_x_mm) if c == "cx" else 0)
+    add = SN.camera_added(omega, d, plate_x_mm, plate_theta_rad)
+    for k, c in enumerate(("cx", "cy")):
+        v = complex(m[c + "_re"], m[c + "_im"]) * rot + add[k]
         m[c + "_re"], m[c + "_im"] = v.real, v.imag
     return m
 
 
-def sensing_z(sens: dict | None, omega: float, d: float, cfg, plate_x_mm: float) -> np.ndarray:
+def sensing_z(sens: dict | None, omega: float, d: float, cfg, plate_x_mm: float,
+              plate_theta_rad: complex = 0j) -> np.ndarray:
     if sens is None:
         return np.zeros(0)
     g = sens["truth"]
     rot = SN.camera_H(omega, d) - 1.0
+    add = SN.camera_added(omega, d, plate_x_mm, plate_theta_rad)
     pred = {"d_omega_deg_s": 0.0}
-    for c in ("cx", "cy"):
-        v = complex(g[c + "_re"], g[c + "_im"]) * rot + (SN.camera_added(omega, d, plate_x_mm) if c == "cx" else 0)
+    for k, c in enumerate(("cx", "cy")):
+        v = complex(g[c + "_re"], g[c + "_im"]) * rot + add[k]
         pred["d" + c + "_re"], pred["d" + c + "_im"] = v.real, v.imag
     z = [(sens["d_omega_deg_s"] - 0.0) / cfg.floor_sensing_omega_deg_s]
     for s in S.SENS_STATS[1:]:
@@ -311,6 +315,7 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     sens = [S.sensing_stats(r, cfg) for r in runs]
     frame_s = SN.frame_period([r.pose[:, 0] for r in runs])
     plate_x = np.array([r.plate_meas[1] for r in runs])   # the measured plate's X amplitude (mm)
+    plate_th = np.array([SN.plate_theta_hat(r.plate_meas) for r in runs])   # its Theta fundamental (rad)
     H = np.array([S.actuation_ratios(r) for r in runs])
     Hsig = np.array([S.actuation_sigma(r, cfg) for r in runs])
     gx = E.x_gradient(arm)
@@ -364,9 +369,9 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         model = nom[i] if model is None else model
         return {"actuation": act_z(i, np.ones(4) if Hp is None else Hp),
                 "object_dynamics": object_z(real[i], model, cfg, S_),
-                "sensing": sensing_z(sens[i], omegas[i], d_cam, cfg, plate_x[i])}
+                "sensing": sensing_z(sens[i], omegas[i], d_cam, cfg, plate_x[i], plate_th[i])}
 
-    cd = CameraData(real, sens, omegas, frame_s, plate_x, boots, base_z, cfg)
+    cd = CameraData(real, sens, omegas, frame_s, plate_x, plate_th, boots, base_z, cfg)
 
     cands: dict[str, Candidate] = {}
     # paper's model: object stage driven by the measured plate motion
@@ -472,23 +477,25 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
 class CameraData:
     """What the sensing family is fitted on, the same for every model it is fitted on top of: each run's measured
     object and sensing statistics, omega_p, the frames' period, the measured plate's X amplitude (mm, which the
-    transform form adds a share of), the bootstrap draws of the runs and the runs' z function."""
+    transform forms add a share of) and Theta fundamental (rad, which the roll form adds a length times), the
+    bootstrap draws of the runs and the runs' z function."""
     real: list
     sens: list
     omegas: np.ndarray
     frame_s: float
     plate_x_mm: np.ndarray
+    plate_theta_rad: np.ndarray
     boots: list
     base_z: object
     cfg: object
 
     def fit(self, form: str, idx, C_obs, C_ref, Wc) -> SN.CameraFit:
         return SN.fit_camera(form, self.omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], self.frame_s,
-                             plate_x_mm=self.plate_x_mm[idx])
+                             plate_x_mm=self.plate_x_mm[idx], plate_theta_rad=self.plate_theta_rad[idx])
 
     def shifted(self, i: int, model: dict, fit) -> dict:
         """Run i's model as the camera fit would show it (shifted)."""
-        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i])
+        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i], self.plate_theta_rad[i])
 
 
 def _camera_family(models, cd: CameraData) -> dict:
@@ -1182,7 +1189,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
         out = {}
-        if form not in ("tracker", "predictor", "transform", "interpolated", "scale"):   # stamped at exposure
+        if form not in ("tracker", "predictor", "transform", "interpolated", "scale", "roll"):   # stamped at exposure
             b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
             unc = float(b.std()) if len(b) > 1 else None
             ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
@@ -1232,6 +1239,16 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             out["image_scale_error"] = dict(value=e if oke else None, uncertainty=ue if oke else None, unit="%",
                                             identifiable=bool(oke), fitted_value=e,
                                             note="" if oke else "bootstrap SD exceeds half the value")
+        lr = getattr(val, "roll_m", None)
+        if lr is not None:
+            # the pose's shift across the bar per degree of the plate's roll, known when its spread is below half of it
+            k = 1e3 * math.pi / 180.0
+            bl = np.array([k * x.roll_m for x in boot if getattr(x, "roll_m", None) is not None]) if boot else np.zeros(0)
+            ul = float(bl.std()) if len(bl) > 1 else None
+            okl = ul is not None and ul < 0.5 * abs(k * lr)
+            out["roll_leak"] = dict(value=k * lr if okl else None, uncertainty=ul if okl else None, unit="mm/deg",
+                                    identifiable=bool(okl), fitted_value=k * lr,
+                                    note="" if okl else "bootstrap SD exceeds half the value")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")
@@ -1380,7 +1397,8 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                 ref = [x["truth"] for x in sens]
                 d = (c.params_loo if c is not None else [0.0] * R)
                 d = [p[1] if isinstance(p, tuple) else p for p in d]
-                aft = [shifted(ref[i], omegas[i], d[i], runs[i].plate_meas[1]) for i in range(R)]
+                aft = [shifted(ref[i], omegas[i], d[i], runs[i].plate_meas[1], SN.plate_theta_hat(runs[i].plate_meas))
+                       for i in range(R)]
                 obs, bef = vis, ref
             else:
                 aft = pred if pred is not None else (c.pred if c is not None else None)

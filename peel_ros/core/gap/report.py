@@ -223,7 +223,8 @@ PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "vi
                "f_n": "f_n", "damping_ratio": "damping ratio", "tracking_index": "tracking index",
                "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate",
                "horizon": "prediction horizon", "transform_lead": "plate transform's lead over the image",
-               "transform_rate": "plate transform's sample rate", "image_scale_error": "image scale error"}
+               "transform_rate": "plate transform's sample rate", "image_scale_error": "image scale error",
+               "roll_leak": "pose's shift with the plate's roll"}
 
 
 def fmt_params(params: dict) -> str:

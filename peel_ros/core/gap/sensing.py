@@ -36,6 +36,16 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   about its centre is close to a multiple s of the identity. So H = s, real and the same at every omega_p: the
   cycle motion and the drift shrink (s < 1, barrel) or grow (s > 1, pincushion, a camera set lower than
   assumed) with no lag, and omega_B is unchanged (a rigid fit to an evenly scaled sheet finds its true yaw).
+- ``roll``: a world-fixed camera whose measure of the object's position moves with the plate's roll: the pose's
+  position across the bar is shifted by l Theta, l a length (m per rad of roll). The camera's foot on the plate's
+  plane (the point under it) moves across the bar by H Theta as the plate rolls under a camera H above it, so
+  whatever in the pipeline is tied to the line of sight moves with it: the object's top seen through the plate
+  plane's homography at a height z above the plane it was calibrated for (l = -(z - z_a), the parallax of a
+  raised face), or a part of the object's mask lost or gained where the image is tied to the camera (a specular
+  highlight about the foot taking a share kappa of the mask's area: l = -kappa H). The observed fundamental
+  across the bar is the true one plus l Theta_hat, Theta_hat the measured plate's Theta fundamental in the cycle
+  statistics' phase reference (real l: in phase with the roll, the same at every omega_p); along the bar, omega_B
+  and the drift are unchanged (a constant roll shifts the pose by a constant).
 
 The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
 the same fundamentals as the delay, so the family needs no new simulations.
@@ -48,8 +58,8 @@ import numpy as np
 
 from peel_ros.core.gap import effects as E
 
-FORMS = ("delay", "transform", "tracker", "predictor", "interpolated", "scale", "delay+jitter", "tracker+delay",
-         "predictor+delay")   # one parameter, then two: simplest first (a later form must beat the earlier ones)
+FORMS = ("delay", "transform", "tracker", "predictor", "interpolated", "scale", "roll", "delay+jitter",
+         "tracker+delay", "predictor+delay")   # one parameter, then two: simplest first (a later form must beat the earlier ones)
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
 TRACKING_INDEX_RANGE = (0.01, 100.0)
@@ -70,6 +80,11 @@ _TF_RATE_NODES = np.geomspace(*TF_RATE_RANGE_HZ, 321)
 # (k1 -0.2..-0.4) over a sheet 0.4-0.5 of the normalised image radius across (up to 15 %): together at most a
 # fifth, either way
 SCALE_RANGE = (0.8, 1.25)
+# the roll form's length l: -40..40 mm per rad of roll (0.7 mm/deg). A parallax is the object's height above the plane
+# the homography was corrected to: its thickness (1-5 mm) and a lifted rim, under 10 mm; a highlight or a shadow
+# tied to the line of sight takes at most a tenth of the mask (its share kappa, a disc of a quarter of the sheet's
+# radius is 6 %) from a camera up to 0.4 m above the plate: kappa H up to 40 mm
+ROLL_LEAK_RANGE_M = (-0.04, 0.04)
 
 
 def interpolation_leak(omega, tf_rate_hz) -> np.ndarray:
@@ -111,11 +126,11 @@ class CameraFit(E.CamFit):
     """A fitted camera of the sensing family: the stamp offset d (s, the float value, so it reads as the latency),
     the jitter SD sigma (s), for the tracker forms the tracking index, for the predictor forms the horizon (s),
     and for both the frame period (s); the transform form's delta (s), the interpolated form's sample rate
-    (Hz) and the scale form's image scale s."""
+    (Hz), the scale form's image scale s and the roll form's length l (m per rad of the plate's roll)."""
 
     def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
                 frame_s: float | None = None, horizon_s: float | None = None, transform_s: float | None = None,
-                tf_rate_hz: float | None = None, scale: float | None = None):
+                tf_rate_hz: float | None = None, scale: float | None = None, roll_m: float | None = None):
         o = E.CamFit.__new__(cls, d, sigma)
         o.form = form
         o.tracking_index = None if tracking_index is None else float(tracking_index)
@@ -124,11 +139,12 @@ class CameraFit(E.CamFit):
         o.transform_s = None if transform_s is None else float(transform_s)
         o.tf_rate_hz = None if tf_rate_hz is None else float(tf_rate_hz)
         o.scale = None if scale is None else float(scale)
+        o.roll_m = None if roll_m is None else float(roll_m)
         return o
 
     def __reduce__(self):
         return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s,
-                            self.transform_s, self.tf_rate_hz, self.scale))
+                            self.transform_s, self.tf_rate_hz, self.scale, self.roll_m))
 
     def gains(self) -> tuple[float, float] | None:
         return None if self.tracking_index is None else tracker_gains(self.tracking_index)
@@ -152,17 +168,29 @@ def camera_scale(fit) -> float:
     return 1.0 if sc is None else float(sc)
 
 
-def camera_added(omega: float, fit, plate_x_mm: float) -> complex:
-    """What a fitted camera adds to the cycle motion's fundamental along the bar (mm, the cycle statistics' phase
-    reference): B (1 - exp(i w delta)) for the transform form, B (1 - sinc^2(f / f_tf)) for the interpolated one
-    (plate_x_mm = B), else 0."""
+def camera_added(omega: float, fit, plate_x_mm: float, plate_theta_rad: complex = 0j) -> np.ndarray:
+    """What a fitted camera adds to the cycle motion's fundamental (mm, the cycle statistics' phase reference), along
+    and across the bar: B (1 - exp(i w delta)) along it for the transform form, B (1 - sinc^2(f / f_tf)) for the
+    interpolated one (plate_x_mm = B), l Theta_hat across it for the roll form (plate_theta_rad = Theta_hat, the
+    measured plate's Theta fundamental), else 0."""
+    out = np.zeros(2, complex)
     fr = getattr(fit, "tf_rate_hz", None)
-    if fr is not None:
-        return complex(plate_x_mm * float(interpolation_leak(omega, fr)))
     dt = getattr(fit, "transform_s", None)
-    if dt is None:
-        return 0j
-    return complex(plate_x_mm * (1.0 - np.exp(1j * omega * dt)))
+    if fr is not None:
+        out[0] = plate_x_mm * float(interpolation_leak(omega, fr))
+    elif dt is not None:
+        out[0] = plate_x_mm * (1.0 - np.exp(1j * omega * dt))
+    lr = getattr(fit, "roll_m", None)
+    if lr is not None:
+        out[1] = 1e3 * lr * complex(plate_theta_rad)
+    return out
+
+
+def plate_theta_hat(plate_meas) -> complex:
+    """The measured plate's Theta fundamental (rad) in the cycle statistics' phase reference (the plate X's own
+    phase) from (A_deg, B_mm, x_phase_deg), x_phase the phase of X against -Theta."""
+    a_deg, _, xph_deg = plate_meas
+    return complex(-math.radians(a_deg) * np.exp(-1j * math.radians(xph_deg)))
 
 
 def frame_period(stamp_series) -> float:
@@ -175,14 +203,16 @@ def frame_period(stamp_series) -> float:
 
 
 def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarray, w: np.ndarray,
-               frame_s: float, d_max: float = 0.15, plate_x_mm: np.ndarray | None = None) -> CameraFit:
+               frame_s: float, d_max: float = 0.15, plate_x_mm: np.ndarray | None = None,
+               plate_theta_rad: np.ndarray | None = None) -> CameraFit:
     """The form's parameters minimising sum w |C_obs - (C_ref H + added)|^2 (C: (runs, k) complex, column 0
     along the bar), on grids: d from E.CAMERA_OFFSET_MIN_S to d_max in 0.25 ms steps, Lambda over
     TRACKING_INDEX_RANGE (log), the horizon over HORIZON_RANGE_S in 2 ms steps (with d in 2 ms steps), the
     transform's time over TRANSFORM_RANGE_S in 0.25 ms steps, then refined to 0.1 ms (0.0125 ms for the
     transform), the interpolated transform's rate over TF_RATE_RANGE_HZ (log, 321 nodes, then 41 between the best
-    node's neighbours), the scale in closed form (clipped to SCALE_RANGE). plate_x_mm (runs,): the measured
-    plate's X amplitudes, which the plate-frame forms need."""
+    node's neighbours), the scale and the roll's length in closed form (clipped to SCALE_RANGE, ROLL_LEAK_RANGE_M).
+    plate_x_mm (runs,): the measured plate's X amplitudes, which the plate-frame forms need; plate_theta_rad (runs,
+    complex): the measured plate's Theta fundamentals (plate_theta_hat), which the roll form needs."""
     if form in ("delay", "delay+jitter"):
         f = E.fit_camera(omegas, C_obs, C_ref, w, form == "delay+jitter", d_max)
         return CameraFit(form, float(f), f.sigma)
@@ -195,6 +225,15 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         den = float(np.sum(w * np.abs(C_ref) ** 2))
         s = float(np.sum(w * (C_obs * np.conj(C_ref)).real)) / den if den > 0 else 1.0
         return CameraFit(form, 0.0, 0.0, scale=float(np.clip(s, *SCALE_RANGE)))
+    if form == "roll":
+        if plate_theta_rad is None or len(plate_theta_rad) != len(om):
+            raise ValueError("the roll form needs each run's measured plate Theta fundamental (plate_theta_rad)")
+        # a real length l on Theta_hat across the bar: l = Re sum w conj(Theta_hat) (C_obs - C_ref) / sum w |Theta_hat|^2
+        th = np.asarray(plate_theta_rad, complex)
+        wy = np.asarray(w, float)[:, 1]
+        den = float(np.sum(wy * np.abs(th) ** 2))
+        lm = float(np.sum(wy * (np.conj(th) * (C_obs[:, 1] - C_ref[:, 1])).real)) / den * 1e-3 if den > 0 else 0.0
+        return CameraFit(form, 0.0, 0.0, roll_m=float(np.clip(lm, *ROLL_LEAK_RANGE_M)))
     if form in ("transform", "interpolated"):
         if plate_x_mm is None or len(plate_x_mm) != len(om):
             raise ValueError(f"the {form} form needs each run's measured plate X amplitude (plate_x_mm)")
@@ -259,6 +298,25 @@ def choose_form(per_run: dict, cfg) -> str:
         if not (d.mean() < -max(cfg.ambiguity_se * se, 1e-9) and -d.mean() >= cfg.min_heldout_improvement):
             return f
     return best
+
+
+class PoseRollLeak:
+    """The roll form's camera on a pose (x, y, yaw in the plate frame): y shifted by l Theta, Theta the plate's roll
+    at the frame (rad) from roll_rad(), a callable read at each step."""
+
+    def __init__(self, roll_m: float, roll_rad):
+        if not (ROLL_LEAK_RANGE_M[0] <= roll_m <= ROLL_LEAK_RANGE_M[1]):
+            raise ValueError(f"roll leak {roll_m * 1e3:g} mm/rad is outside {ROLL_LEAK_RANGE_M[0] * 1e3:g}-"
+                             f"{ROLL_LEAK_RANGE_M[1] * 1e3:g} mm/rad")
+        self.roll_m, self._roll = float(roll_m), roll_rad
+
+    def step(self, t: float, z) -> np.ndarray:
+        out = np.array(z, float)
+        out[1] += self.roll_m * float(self._roll())
+        return out
+
+    def reset(self) -> None:
+        pass
 
 
 class PoseScale:
