@@ -2123,7 +2123,8 @@ def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14",
-                                                                                 "fresh15", "fresh16", "fresh17")
+                                                                                 "fresh15", "fresh16", "fresh17",
+                                                                                 "fresh18")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2396,7 +2397,7 @@ def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15",
-                                                                                 "fresh16", "fresh17")
+                                                                                 "fresh16", "fresh17", "fresh18")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2644,7 +2645,7 @@ def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15", "fresh16",
-                                                                                 "fresh17")
+                                                                                 "fresh17", "fresh18")
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
@@ -2890,7 +2891,8 @@ def test_fresh14_ring_sheet_misses_its_centre():
 def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16", "fresh17")
+    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16", "fresh17",
+                                                                                 "fresh18")
     _check_split("fresh14", 14, {
         "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
         "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
@@ -3182,7 +3184,7 @@ def test_fresh15_lopsided_sheet_is_heavier_on_one_side():
 def test_fresh15_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17")
+    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17", "fresh18")
     _check_split("fresh15", 15, {
         "backlash_link_servo": ("actuation", "actuation"), "dragging_brake_servo": ("actuation", "actuation"),
         "host_stall_servo": ("actuation", "actuation"), "wetting_adhesion": ("adhesion", "object_dynamics"),
@@ -3411,7 +3413,7 @@ def test_fresh16_floured_plate_lowers_friction_inside_its_disc_only():
 def test_fresh16_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17",)
+    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17", "fresh18")
     _check_split("fresh16", 16, {
         "cubic_interpolated_servo": ("actuation", "actuation"), "dead_time_servo": ("actuation", "actuation"),
         "inertia_mismatch_servo": ("actuation", "actuation"),
@@ -3767,10 +3769,104 @@ def test_fresh17_cracked_sheet_carries_no_force_across_its_crack(monkeypatch):
 def test_fresh17_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh17"
+    assert "fresh17" in SPLITS and SPLITS[SPLITS.index("fresh17") + 1:] == ("fresh18",)
     _check_split("fresh17", 17, {
         "regen_bus_servo": ("actuation", "actuation"), "gear_ratio_servo": ("actuation", "actuation"),
         "bell_bond_adhesion": ("adhesion", "object_dynamics"), "derjaguin_friction": ("friction", "object_dynamics"),
         "seal_drag_torsion": ("plate_compliance", "object_dynamics"), "specular_glare_pose": ("sensing", "sensing"),
         "plane_parallax_pose": ("sensing", "sensing"), "cracked_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1717))
+
+
+# ---- fresh18 --------------------------------------------------------------------------------------------------------
+
+def _pure_x_command(duration_s: float, f_hz: float = 11.0, dt: float = 2.5e-5):
+    """A joint command of the plate's X along the bar and its roll at f_hz, ramped up over 50 ms from rest at t = 0
+    (joint 1 turning half as far as joint 2 the other way, joint 3 passive: -(q1 + q2)): grid, angular frequency,
+    amplitudes, the command function and its samples."""
+    t = -0.01 + np.arange(int(duration_s / dt) + 1) * dt
+    w = 2 * math.pi * f_hz
+    amps = np.array([-0.004, 0.008, -0.004, 0.17])
+    env = lambda tq: 0.5 * (1 - np.cos(math.pi * np.clip(tq, 0, 0.05) / 0.05))
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * env(tq), amps)
+    return t, w, amps, cmd, cmd(t)
+
+
+def _phasor(t, y, w, late):
+    """The fundamental of y at w over the samples late, as a complex amplitude (y = Im(C e^(i w t)))."""
+    M = np.c_[np.sin(w * t[late]), np.cos(w * t[late]), np.ones(late.sum())]
+    a = np.linalg.lstsq(M, y[late], rcond=None)[0]
+    return complex(a[0], a[1])
+
+
+def test_fresh18_independent_joint_servo_couples_joints_1_and_2_through_the_arms_inertia():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    late = t > 0.3
+    p = dict(l1_m=0.3, l2_m=0.3, q2_0_rad=-math.acos(0.125), m_link_kg=[0.6, 0.7], m_elbow_kg=0.5, m_wrist_kg=1.5,
+             rotor_kg_m2=[0.05, 0.04], f_c_hz=20.0)
+    # the mass matrix of a planar 2-link arm (rods, the elbow's drive and the wrist as point masses), from the bodies'
+    # kinetic energy: sum m |J_c|^2 + I w^2 at the nominal pose, J_c the bodies' centres' Jacobians
+    q1, q2 = math.acos(0.45 / 0.6), -math.acos(0.125)      # the wrist at 0.45 m on the x axis
+
+    def centre_jac(l_a, l_b):   # the point l_a along link 1 (l_b = 0) or the point l_b along link 2 (l_a = 0.3)
+        return np.array([[-l_a * math.sin(q1) - l_b * math.sin(q1 + q2), -l_b * math.sin(q1 + q2)],
+                         [l_a * math.cos(q1) + l_b * math.cos(q1 + q2), l_b * math.cos(q1 + q2)]])
+    J1c, Je, J2c, Jw = centre_jac(0.15, 0.0), centre_jac(0.3, 0.0), centre_jac(0.3, 0.15), centre_jac(0.3, 0.3)
+    assert abs(Jw[1] @ amps[:2]) < 1e-15          # the command moves the wrist along the x axis only
+    M = (0.6 * J1c.T @ J1c + 0.6 * 0.09 / 12 * np.array([[1.0, 0.0], [0.0, 0.0]]) + 0.5 * Je.T @ Je
+         + 0.7 * J2c.T @ J2c + 0.7 * 0.09 / 12 * np.ones((2, 2)) + 1.5 * Jw.T @ Jw + np.diag([0.05, 0.04]))
+    assert np.allclose(RE.arm_mass_matrix(p, q2), M, rtol=1e-12)
+    assert M[0, 1] > 0.25 * M[1, 1]                       # the joints strongly coupled
+    q = RE.actuate("independent_joint_servo", p, t, cmd)
+    # joint 3 passive on the guide, joint 4 exact
+    assert np.max(np.abs(q[:, 2] + q[:, 0] + q[:, 1])) < 1e-15 and np.array_equal(q[:, 3], x[:, 3])
+    # the joints' fundamentals as the linearised loop says: (M s^2 + J^ K(s))^-1 J^ (s^2 + K(s)) x, J^ = diag(M)
+    H = RE.independent_joint_H(w, p)
+    got = np.array([_phasor(t, q[:, j], w, late) for j in range(2)])
+    assert np.abs(got - H @ amps[:2]).max() < 2e-3 * np.abs(amps[:2]).max()
+    assert abs(got[1] / amps[1] - 1.0) > 0.02                       # joint 2 (the plate's X) off by more than 2 %
+    # joint 2 held still, joint 1 moved: joint 2 is still thrown by the coupling, as H[1, 0] says
+    one = lambda tq: cmd(tq) * np.array([1.0, 0.0, 0.0, 0.0])
+    q = RE.actuate("independent_joint_servo", p, t, one)
+    e2 = _phasor(t, q[:, 1], w, late)
+    assert abs(e2) > 0.1 * amps[0] and abs(e2 - H[1, 0] * amps[0]) < 2e-3 * abs(amps[0])
+    # no coupling (the arm's off-diagonal inertia taken up by the loops: rotors dominating), no error
+    big = dict(p, rotor_kg_m2=[1e3, 1e3])
+    q = RE.actuate("independent_joint_servo", big, t, cmd)
+    assert np.max(np.abs(q[:, :2] - x[:, :2])[late]) < 1e-3 * np.abs(amps[:2]).max()
+    for i in range(20):
+        d = RE.draw_params("independent_joint_servo", np.random.default_rng(i))
+        assert d["q2_0_rad"] == pytest.approx(-math.acos(0.125), rel=1e-12) and 15.0 <= d["f_c_hz"] <= 30.0
+        assert 0.8 <= d["m_wrist_kg"] <= 2.0 and all(0.02 <= j <= 0.12 for j in d["rotor_kg_m2"])
+
+
+def test_fresh18_gain_switching_servo_switches_its_gain_by_the_commanded_speed():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    dt = t[1] - t[0]
+    late = t > 0.3
+    p = dict(f_v_hz=[80.0, 120.0], n_p=[4.0, 4.0], low_ratio=[0.4, 0.4], v_th_rad_s=[0.0, 0.0], switch_s=5e-3)
+    k_hi = [2 * math.pi * f / 4.0 for f in p["f_v_hz"]]
+    for v_th, gain in ((0.0, 1.0), (1e9, 0.4)):      # always the high gain (after the switching time), always the low
+        q = RE.actuate("gain_switching_servo", dict(p, v_th_rad_s=[v_th, v_th]), t, cmd)
+        for j, g in ((1, 0), (3, 1)):
+            H = RE.gain_switching_H(w, p["f_v_hz"][g], gain * k_hi[g])
+            assert abs(_phasor(t, q[:, j], w, late) / amps[j] - H) < 1e-4, (v_th, j)
+    # in between: the gain relaxes to k_hi while |x'| >= v_th, to k_lo below, over the switching time
+    xd = np.gradient(x[:, 3], dt)
+    v_th = 0.5 * np.abs(xd).max()
+    wv = 2 * math.pi * 120.0
+    q, k = RE._gain_switching(x[:, 3].copy(), xd, dt, wv, k_hi[1], 0.4 * k_hi[1], v_th, 5e-3)
+    target = np.where(np.abs(xd[:-1]) >= v_th, k_hi[1], 0.4 * k_hi[1])
+    assert np.allclose(k[1:], target + (k[:-1] - target) * math.exp(-dt / 5e-3), rtol=1e-12)
+    assert k.max() > 0.95 * k_hi[1] and k[late].min() < 0.45 * k_hi[1]
+    H_hi, H_lo = (RE.gain_switching_H(w, 120.0, g * k_hi[1]) for g in (1.0, 0.4))
+    got = _phasor(t, q, w, late) / amps[3]
+    assert abs(got - H_hi) > 0.1 * abs(H_lo - H_hi) and abs(got - H_lo) > 0.1 * abs(H_lo - H_hi)
+    # a nonlinear loop: the error has a third harmonic, which neither fixed gain has
+    e = q - x[:, 3]
+    M3 = np.c_[np.sin(3 * w * t[late]), np.cos(3 * w * t[late])]
+    assert np.hypot(*np.linalg.lstsq(M3, e[late], rcond=None)[0]) > 0.05 * np.abs(e[late]).max()
+    for i in range(20):
+        d = RE.draw_params("gain_switching_servo", np.random.default_rng(i))
+        assert 0.3 <= min(d["low_ratio"]) and max(d["low_ratio"]) <= 0.6 and 2e-3 <= d["switch_s"] <= 10e-3
+        assert 0.05 <= d["v_th_rad_s"][0] <= 0.2 and 1.0 <= d["v_th_rad_s"][1] <= 3.0

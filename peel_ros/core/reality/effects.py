@@ -1045,6 +1045,7 @@ import numba as nb
 import numpy as np
 from scipy import signal
 
+from peel_ros.core.arm.kinematics import ArmConfig
 from peel_ros.core.reality import SPLITS  # noqa: F401  (the splits FORMS draws on)
 
 # form -> (family, stage, split)
@@ -1180,6 +1181,8 @@ FORMS = {
     "specular_glare_pose": ("sensing", "sensing", "fresh17"),
     "plane_parallax_pose": ("sensing", "sensing", "fresh17"),
     "cracked_sheet": ("outside", "object_dynamics", "fresh17"),
+    "independent_joint_servo": ("actuation", "actuation", "fresh18"),
+    "gain_switching_servo": ("actuation", "actuation", "fresh18"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1522,6 +1525,17 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
                     offset_angle_rad=u(0.0, 2 * math.pi), assumed_m=u(0.0, 2e-3))
     if form == "cracked_sheet":
         return dict(length=u(0.3, 0.8), angle_rad=u(0.0, 2 * math.pi), offset_m=u(-0.005, 0.005))
+    if form == "independent_joint_servo":
+        # the arm's geometry (config/arm.yaml's defaults) and its masses; joint 3 passive, joint 4 exact
+        arm = ArmConfig()
+        l1, l2, x0 = arm.link1_m, arm.link2_m, arm.wrist_x0_m
+        q20 = -math.acos((x0 * x0 - l1 * l1 - l2 * l2) / (2 * l1 * l2))   # elbow-up: q2 < 0
+        return dict(l1_m=l1, l2_m=l2, q2_0_rad=q20, m_link_kg=[u(0.3, 0.8), u(0.3, 0.8)], m_elbow_kg=u(0.3, 0.8),
+                    m_wrist_kg=u(0.8, 2.0), rotor_kg_m2=[u(0.02, 0.12), u(0.02, 0.12)], f_c_hz=u(15.0, 30.0))
+    if form == "gain_switching_servo":
+        return dict(f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)], n_p=[u(3.0, 5.0), u(3.0, 5.0)],
+                    low_ratio=[u(0.3, 0.6), u(0.3, 0.6)], v_th_rad_s=[u(0.05, 0.2), u(1.0, 3.0)],
+                    switch_s=u(2e-3, 10e-3))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -2279,6 +2293,116 @@ def _regen_bus(x, xd, xdd, dt, kp, kd, e_max, b):
     return y, ee
 
 
+def arm_inertia(p: dict) -> tuple[float, float, float, float, float]:
+    """independent_joint_servo's arm as a planar 2-link arm (rods of mass m_link, joint 2's drive a point mass at the
+    elbow, the wrist assembly a point mass at the wrist: joint 3's guide keeps it from turning, so its own inertia
+    does not count): M11 = a + 2 b cos q2 + J_r1, M12 = d + b cos q2, M22 = d + J_r2 (kg m^2), J_r the rotors' inertia
+    through the gears (on the diagonal only). Returns a, b, d, J_r1, J_r2."""
+    l1, l2 = p["l1_m"], p["l2_m"]
+    m1, m2 = p["m_link_kg"]
+    me, mw = p["m_elbow_kg"], p["m_wrist_kg"]
+    a = m1 * l1 * l1 / 3 + me * l1 * l1 + m2 * (l1 * l1 + l2 * l2 / 3) + mw * (l1 * l1 + l2 * l2)
+    b = l1 * l2 * (m2 / 2 + mw)
+    d = m2 * l2 * l2 / 3 + mw * l2 * l2
+    return a, b, d, p["rotor_kg_m2"][0], p["rotor_kg_m2"][1]
+
+
+def arm_mass_matrix(p: dict, q2: float) -> np.ndarray:
+    """M(q2) (2, 2) of independent_joint_servo's joints 1-2 at the elbow angle q2 (absolute, rad)."""
+    a, b, d, j1, j2 = arm_inertia(p)
+    c = math.cos(q2)
+    return np.array([[a + 2 * b * c + j1, d + b * c], [d + b * c, d + j2]])
+
+
+@nb.njit(cache=True)
+def _coupled_rates(q1, q2, v1, v2, X1, X2, V1, V2, A1, A2, q20, a, b, d, j1, j2, jh1, jh2, wc):
+    """Joints 1-2's accelerations: M(q) q'' + c(q, q') = u, u_j = J^_j (x_j'' + 2 w_c (x_j' - q_j') + w_c^2 (x_j -
+    q_j)) (each drive's own loop on its own inertia), c the Coriolis and centrifugal terms."""
+    u1 = jh1 * (A1 + 2.0 * wc * (V1 - v1) + wc * wc * (X1 - q1))
+    u2 = jh2 * (A2 + 2.0 * wc * (V2 - v2) + wc * wc * (X2 - q2))
+    cs, sn = math.cos(q20 + q2), math.sin(q20 + q2)
+    m11, m12, m22 = a + 2.0 * b * cs + j1, d + b * cs, d + j2
+    h = b * sn
+    r1 = u1 + h * (2.0 * v1 * v2 + v2 * v2)
+    r2 = u2 - h * v1 * v1
+    det = m11 * m22 - m12 * m12
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+
+
+@nb.njit(cache=True)
+def _coupled_arm(x, xd, xdd, dt, q20, a, b, d, j1, j2, wc):
+    """Joints 1-2 (displacements x (T, 2), their rates xd and accelerations xdd from the nominal pose, the elbow at
+    q20) of the coupled arm under independent joint loops tuned on the nominal pose's diagonal inertias; RK4 steps
+    (inputs linear between samples) from rest. Returns q (T, 2)."""
+    n = x.shape[0]
+    out = np.zeros((n, 2))
+    jh1 = a + 2.0 * b * math.cos(q20) + j1
+    jh2 = d + j2
+    st = np.zeros(4)
+    k = np.zeros((4, 4))
+    inp = np.empty(6)
+    for i in range(1, n):
+        for c in range(4):
+            f = 0.0 if c == 0 else (0.5 if c < 3 else 1.0)
+            h = 0.0 if c == 0 else (0.5 * dt if c < 3 else dt)
+            q1 = st[0] + h * k[c - 1, 0] if c else st[0]
+            q2 = st[1] + h * k[c - 1, 1] if c else st[1]
+            v1 = st[2] + h * k[c - 1, 2] if c else st[2]
+            v2 = st[3] + h * k[c - 1, 3] if c else st[3]
+            for r in range(2):
+                inp[r] = x[i - 1, r] + f * (x[i, r] - x[i - 1, r])
+                inp[2 + r] = xd[i - 1, r] + f * (xd[i, r] - xd[i - 1, r])
+                inp[4 + r] = xdd[i - 1, r] + f * (xdd[i, r] - xdd[i - 1, r])
+            a1, a2 = _coupled_rates(q1, q2, v1, v2, inp[0], inp[1], inp[2], inp[3], inp[4], inp[5], q20, a, b, d,
+                                    j1, j2, jh1, jh2, wc)
+            k[c, 0], k[c, 1], k[c, 2], k[c, 3] = v1, v2, a1, a2
+        for r in range(4):
+            st[r] += dt / 6.0 * (k[0, r] + 2.0 * k[1, r] + 2.0 * k[2, r] + k[3, r])
+        out[i, 0], out[i, 1] = st[0], st[1]
+    return out
+
+
+def independent_joint_H(omega: float, p: dict) -> np.ndarray:
+    """The linearised closed loop of independent_joint_servo's joints 1-2 at the nominal pose: q = H x, H = (M s^2 +
+    J^ (2 w_c s + w_c^2))^-1 (J^ (s^2 + 2 w_c s + w_c^2)), J^ = diag(M) (2, 2 complex)."""
+    M = arm_mass_matrix(p, p["q2_0_rad"])
+    Jh = np.diag(np.diag(M))
+    wc, s = 2 * math.pi * p["f_c_hz"], 1j * omega
+    return np.linalg.solve(M * s * s + Jh * (2 * wc * s + wc * wc), Jh * (s * s + 2 * wc * s + wc * wc))
+
+
+@nb.njit(cache=True)
+def _gain_switching(x, xd, dt, wv, k_hi, k_lo, v_th, t_sw):
+    """A P position loop with the velocity fed forward on a first-order velocity loop, q'' = w_v (x' + k (x - q) -
+    q'), its gain k switched by the commanded speed: towards k_hi while |x'| >= v_th, towards k_lo below, over the
+    switching time t_sw (k' = (k_target - k) / t_sw, exact over a step); midpoint steps from rest at k_lo. Returns q
+    and k."""
+    n = len(x)
+    y = np.zeros(n)
+    kk = np.zeros(n)
+    q, v, k = 0.0, 0.0, k_lo
+    keep = math.exp(-dt / t_sw) if t_sw > 0.0 else 0.0
+    kk[0] = k
+    for i in range(1, n):
+        kt = k_hi if abs(xd[i - 1]) >= v_th else k_lo
+        k0 = k
+        k = kt + (k - kt) * keep
+        km = 0.5 * (k0 + k)
+        a0 = wv * (xd[i - 1] + k0 * (x[i - 1] - q) - v)
+        qm, vm = q + 0.5 * dt * v, v + 0.5 * dt * a0
+        am = wv * (0.5 * (xd[i - 1] + xd[i]) + km * (0.5 * (x[i - 1] + x[i]) - qm) - vm)
+        q, v = q + dt * vm, v + dt * am
+        y[i] = q
+        kk[i] = k
+    return y, kk
+
+
+def gain_switching_H(omega: float, f_v_hz: float, k_p: float) -> complex:
+    """gain_switching_servo at a fixed gain k: w_v (s + k) / (s^2 + w_v s + w_v k) at omega (rad/s)."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    return complex(wv * (s + k_p) / (s * s + wv * s + wv * k_p))
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -2331,6 +2455,27 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         # differs from the nominal one the drive was given: its output turns scale x the command (output encoder)
         out[:] = dq
         out[:, 3] *= p["scale"]
+        return out
+    if form == "independent_joint_servo":
+        # joints 1-2 each on its own loop, tuned on its own inertia at the nominal pose, on the dynamically coupled
+        # arm; joint 3 passive (the guide: -(q1 + q2)); joint 4 exact (the arm's planar motion puts no torque on it)
+        dq1 = np.gradient(dq, dt, axis=0)
+        dq2 = np.gradient(dq1, dt, axis=0)
+        a, b, d, j1, j2 = arm_inertia(p)
+        q12 = _coupled_arm(*(np.ascontiguousarray(c[:, :2]) for c in (dq, dq1, dq2)), dt, p["q2_0_rad"], a, b, d, j1,
+                           j2, 2 * math.pi * p["f_c_hz"])
+        out[:, :2] = q12
+        out[:, 2] = -(q12[:, 0] + q12[:, 1])
+        out[:, 3] = dq[:, 3]
+        return out
+    if form == "gain_switching_servo":
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            wv = 2 * math.pi * p["f_v_hz"][g]
+            k_hi = wv / p["n_p"][g]
+            out[:, j], _ = _gain_switching(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, wv,
+                                           k_hi, p["low_ratio"][g] * k_hi, p["v_th_rad_s"][g], p["switch_s"])
         return out
     if form == "inertia_mismatch_servo":
         for j in range(4):
