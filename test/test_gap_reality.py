@@ -3870,3 +3870,244 @@ def test_fresh18_gain_switching_servo_switches_its_gain_by_the_commanded_speed()
         d = RE.draw_params("gain_switching_servo", np.random.default_rng(i))
         assert 0.3 <= min(d["low_ratio"]) and max(d["low_ratio"]) <= 0.6 and 2e-3 <= d["switch_s"] <= 10e-3
         assert 0.05 <= d["v_th_rad_s"][0] <= 0.2 and 1.0 <= d["v_th_rad_s"][1] <= 3.0
+
+
+def test_fresh18_kendall_peel_holds_a_flat_tile_and_lets_a_tilted_one_peel():
+    from peel_ros.core.reality import kernel as K
+
+    F0, h_b, th_c = 2e-3, 5e-3, math.radians(15.0)
+    cf = ContactForms(adhesion="kendall", adhesion_n=F0, adhesion_len_m=h_b, adhesion_peel_rad=th_c)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    fb, _ = _tile_forces(ContactForms(adhesion="break_off", adhesion_n=F0, adhesion_len_m=h_b))
+    assert prm[K.R_ADH_MODE] == 17 and prm[K.R_ADH_PEEL] == pytest.approx(1 - math.cos(th_c), rel=1e-12)
+    # a tile 2.5 mm above the plate (every contact point lifted, within h_b), tilted by theta about its x axis
+    pulls = []
+    for deg in (0.0, 5.0, 14.0, 20.0, 30.0, 40.0):
+        th = math.radians(deg)
+        q = [[math.cos(th / 2), math.sin(th / 2), 0.0, 0.0]]
+        args = ([[0.0, 0.0, 2.5e-3]], [[0.0, 0.0, 0.0]], q)
+        pull = f(*args)[0][0, 2] - f0(*args)[0][0, 2]
+        assert fb(*args)[0][0, 2] - f0(*args)[0][0, 2] == pytest.approx(-F0, rel=1e-9)   # break-off: any tilt
+        # Kendall: F = Gamma b / (1 - cos theta) once below the film's tensile limit F0 (a flat lift)
+        assert pull == pytest.approx(-F0 * min(1.0, (1 - math.cos(th_c)) / (1 - math.cos(th))) if deg else -F0,
+                                     rel=1e-9), deg
+        pulls.append(-pull)
+    th = np.radians([20.0, 30.0, 40.0])
+    assert np.allclose(np.array(pulls[3:]) * (1 - np.cos(th)), F0 * (1 - math.cos(th_c)), rtol=1e-9)   # Gamma b
+    # touching and flat: the tensile limit, as the break-off film's; beyond h_b: nothing
+    args = ([[0.0, 0.0, 6e-3]], [[0.0, 0.0, 0.0]])
+    assert f(*args)[0][0, 2] == f0(*args)[0][0, 2]
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="kendall", adhesion_n=F0, adhesion_len_m=h_b))
+    for i in range(20):
+        d = RE.draw_params("kendall_peel_adhesion", np.random.default_rng(i))
+        assert 0.3 <= d["force_n"] / RE.TILE_WEIGHT_N <= 1.0 and 5e-5 <= d["length_m"] <= 3e-4
+        assert math.radians(10.0) <= d["peel_rad"] <= math.radians(25.0)
+
+
+def test_fresh18_hysteresis_friction_peaks_at_its_slip_speed():
+    from peel_ros.core.reality import kernel as K
+
+    obj = ObjectConfig()
+    m = obj.mass_kg / 52
+    rise, v_p, wd = 0.25, 0.03, 0.8
+    cf = ContactForms(friction="hysteresis", friction_a=rise, friction_b=v_p, friction_width_dec=wd)
+    assert _tile_forces(cf)[1][K.R_FRIC_MODE] == 17
+    d0 = (m * 9.81 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)   # a tile's static overlap
+    mus = []
+    for v in (1e-4, 3e-3, v_p, v_p * 10 ** wd, 0.3, 3.0):
+        f, _ = _tile_forces(cf)
+        f([[0.0, 0.0, -d0]], [[0.0, 0.0, 0.0]])              # touch down: the bristles anchored
+        F, _ = f([[1e-3, 0.0, -d0]], [[v, 0.0, 0.0]])         # 1 mm on, sliding along +x at v
+        mus.append(-F[0, 0] / F[0, 2])
+        want = obj.mu_k + rise * math.exp(-math.log10(v / v_p) ** 2 / (2 * wd * wd))
+        assert -F[0, 0] / F[0, 2] == pytest.approx(want, rel=1e-6), v
+    assert mus[2] == pytest.approx(obj.mu_k + rise, rel=1e-6) and mus[3] == pytest.approx(
+        obj.mu_k + rise * math.exp(-0.5), rel=1e-6)
+    assert mus[0] < mus[1] < mus[2] > mus[4] > mus[5] and mus[5] - obj.mu_k < 0.02   # a bell in log speed
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(friction="hysteresis", friction_a=rise, friction_b=v_p))
+    for i in range(20):
+        d = RE.draw_params("hysteresis_friction", np.random.default_rng(i))
+        assert 0.1 <= d["rise"] <= 0.3 and 0.01 <= d["v_peak_m_s"] <= 0.1 and 0.6 <= d["width_dec"] <= 1.0
+
+
+def test_fresh18_slack_belt_torsion_halves_its_stiffness_beyond_the_slack():
+    dt = 2.5e-5
+    wn, zeta, phi_s = 2 * math.pi * 30.0, 0.05, 0.01
+    # within the slack twist: the linear torsional mode
+    t = np.arange(0, 0.5, dt)
+    th = 0.02 * np.sin(2 * math.pi * 10 * t) * np.minimum(t / 0.2, 1.0)
+    ddth = np.gradient(np.gradient(th, dt), dt)
+    phi, _, _ = RE._belt_mode(np.ascontiguousarray(-ddth), dt, wn, zeta, phi_s, 0.0)
+    lin, _, _ = RE._mode(np.ascontiguousarray(-ddth), dt, wn, zeta)
+    assert np.max(np.abs(phi)) < phi_s and np.max(np.abs(phi - lin)) < 1e-6 * np.max(np.abs(lin))
+    # free vibration, undamped, beyond the slack: the bilinear oscillator's period (inner quarter (1 / w) asin(phi_s w /
+    # sqrt(2 E)), outer quarter on half the stiffness about -phi_s), its energy kept
+    for A in (0.005, 0.02, 0.05):
+        phi, dphi, _ = RE._belt_mode(np.zeros(int(0.4 / dt)), dt, wn, 0.0, phi_s, A)
+        tt = np.arange(len(phi)) * dt
+        if A <= phi_s:
+            T = 2 * math.pi / wn
+        else:
+            Psi = A + phi_s
+            E = wn ** 2 * Psi ** 2 / 4 - wn ** 2 * phi_s ** 2 / 2
+            T = 4 * (math.asin(phi_s * wn / math.sqrt(2 * E)) / wn
+                     + math.sqrt(2) / wn * (math.pi / 2 - math.asin(2 * phi_s / Psi)))
+        assert 1.0 / _crossing_hz(tt, phi) == pytest.approx(T, rel=2e-3), A
+        V = np.where(np.abs(phi) <= phi_s, wn ** 2 * phi ** 2 / 2,
+                     wn ** 2 * (np.abs(phi) + phi_s) ** 2 / 4 - wn ** 2 * phi_s ** 2 / 2)
+        assert np.ptp(dphi ** 2 / 2 + V) < 1e-4 * V[0]
+    assert 1.0 / _crossing_hz(tt, phi) > 1.2 * 2 * math.pi / wn          # softer, the larger the twist
+    # on the plate: the twist added to the joint's roll
+    t = np.arange(0, 0.6, dt)
+    th = 0.17 * np.sin(2 * math.pi * 10 * t) * np.minimum(t / 0.2, 1.0)
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    p = dict(f_0_hz=30.0, zeta=zeta, phi_s_rad=phi_s)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, "slack_belt_torsion", p)
+    phi, _, _ = RE._belt_mode(np.ascontiguousarray(-base[:, 13]), dt, wn, zeta, phi_s, 0.0)
+    assert np.allclose(tr[:, 3] - base[:, 3], phi) and np.max(np.abs(phi)) > 1.5 * phi_s
+    assert np.max(np.abs(tr[:, 8] - np.gradient(tr[:, 3], dt))) < 2e-3 * np.max(np.abs(tr[:, 8]))
+    for i in range(20):
+        d = RE.draw_params("slack_belt_torsion", np.random.default_rng(i))
+        assert 25 <= d["f_0_hz"] <= 45 and 0.03 <= d["zeta"] <= 0.08 and 0.002 <= d["phi_s_rad"] <= 0.015
+
+
+def test_fresh18_offset_tag_reports_the_tags_pose_carried_by_the_tiles_under_it():
+    from peel_ros.core.physics.layout import tile_layout
+
+    xy, _ = tile_layout(ObjectConfig())
+    # the tag's share on each tile: its area there (a 15 mm tag centred at (3, -2) mm)
+    w = RE.tag_weights(xy, 0.01, (0.003, -0.002), 0.015)
+    cover = lambda lo, hi: max(0.0, min(hi[0], 0.0105) - max(lo[0], -0.0045)) * max(0.0, min(hi[1], 0.0055)
+                                                                                      - max(lo[1], -0.0095))
+    want = np.array([cover(c - 0.005, c + 0.005) for c in xy])
+    assert np.allclose(w, want / want.sum(), atol=1e-15) and (w > 0).sum() == 6
+    # a rigid sheet turning and moving: the tag's centre and its axes turned, exactly
+    rt = np.arange(0, 1.0, 1e-3)
+    yaw = 2.2 * rt + 0.1 * np.sin(2 * math.pi * 10 * rt)
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    ctr = np.column_stack([0.003 * np.sin(2 * math.pi * 10 * rt), 0.001 * np.cos(2 * math.pi * 10 * rt) + 0.002])
+    tiles = np.zeros((len(rt), len(xy), 3))
+    tiles[..., 0] = c[:, None] * xy[:, 0] - s_[:, None] * xy[:, 1] + ctr[:, :1]
+    tiles[..., 1] = s_[:, None] * xy[:, 0] + c[:, None] * xy[:, 1] + ctr[:, 1:]
+    p = dict(fps=60.0, offset_m=0.006, offset_angle_rad=2.0, tag_m=0.018, turn_deg=-3.0)   # the base's frames
+    st, x, y, ya = RE.observe("offset_tag_pose", p, rt, tiles, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    st0, x0, y0, ya0 = RE.observe(None, None, rt, tiles, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    assert np.array_equal(st, st0) and np.diff(st).mean() == pytest.approx(1 / 60, rel=1e-6)
+    d = 0.006 * np.array([math.cos(2.0), math.sin(2.0)])
+    # (to the records' linear interpolation of the turning tiles: 0.1 um)
+    assert np.allclose(x, x0 + np.cos(ya0) * d[0] - np.sin(ya0) * d[1], atol=1e-7)
+    assert np.allclose(y, y0 + np.sin(ya0) * d[0] + np.cos(ya0) * d[1], atol=1e-7)
+    assert np.allclose(ya, ya0 - math.radians(3.0), atol=1e-6)
+    # the tag follows the tiles under it: a lifted, slid rim far from it moves the sheet's fit, not the tag
+    far = np.linalg.norm(xy - d, axis=1) > 0.02
+    bent = tiles.copy()
+    bent[:, far, 0] += 1e-3
+    _, x1, _, _ = RE.observe("offset_tag_pose", p, rt, bent, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    _, xb, _, _ = RE.observe(None, None, rt, bent, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    assert np.allclose(x1, x, atol=1e-12) and np.min(xb - x0) > 0.5e-3
+    for i in range(20):
+        d_ = RE.draw_params("offset_tag_pose", np.random.default_rng(i))
+        assert 0.002 <= d_["offset_m"] <= 0.008 and 0.015 <= d_["tag_m"] <= 0.02 and 1.0 <= abs(d_["turn_deg"]) <= 5.0
+
+
+def test_fresh18_coarse_clock_stamps_each_frame_at_its_clocks_last_tick():
+    v = 0.05
+    rt, tiles, xy = _moving_tiles(v)
+    st0, x0, y0, yaw0 = RE.observe(None, None, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(3), pose_from_tiles)
+    for tick in RE.CLOCK_TICKS_S:
+        p = dict(fps=60.0, tick_s=tick, tick_phase=0.37, latency_s=0.006)
+        st, x, y, yaw = RE.observe("coarse_clock_pose", p, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(3),
+                                   pose_from_tiles)
+        assert np.array_equal(x, x0) and np.array_equal(yaw, yaw0)     # the poses of the same exposures
+        k = st / tick - 0.37
+        assert np.allclose(k, np.round(k), atol=1e-6)                   # on the clock's ticks
+        lag = x / v + 0.006 - st                                        # arrival (exposure + latency) - stamp
+        assert lag.min() >= -1e-9 and lag.max() < tick and np.all(np.diff(st) > 0)
+        if tick > 0.01:
+            assert lag.max() > 0.8 * tick and lag.min() < 0.2 * tick   # the stamp error sweeps the whole tick
+    for i in range(20):
+        d = RE.draw_params("coarse_clock_pose", np.random.default_rng(i))
+        assert d["tick_s"] in RE.CLOCK_TICKS_S and d["tick_s"] < 1 / d["fps"] and 0 <= d["latency_s"] <= 0.01
+
+
+def test_fresh18_crusted_sheet_is_heavier_and_stiffer_at_its_rim(monkeypatch):
+    from peel_ros.core.physics.layout import tile_grid_indices, tile_layout
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import DivergedError, _pairs, crust_scales, reality_params, rim_tiles
+
+    obj = ObjectConfig()
+    xy, _ = tile_layout(obj)
+    rim = rim_tiles(tile_grid_indices(obj))
+    r = np.linalg.norm(xy, axis=1)
+    assert rim.sum() == 20 and r[rim].min() > 0.035 and r[~rim].max() < 0.03      # the outer ring, 10 mm wide
+    pi, pj, e = _pairs(obj)
+    c = 1.0
+    ms, js = crust_scales(rim, pi, pj, c)
+    assert ms.sum() == pytest.approx(len(xy), rel=1e-12) and np.allclose(ms[rim] / ms[~rim][0], 1 + c)
+    both, one = rim[pi] & rim[pj], rim[pi] ^ rim[pj]
+    assert np.allclose(js[both], [2.0, 8.0]) and np.allclose(js[~rim[pi] & ~rim[pj]], 1.0)
+    assert np.allclose(js[one], [2 * 2 / 3, 2 * 8 / 9])             # half-length springs in series
+    # the kernel: the same stretch between two rim tiles pulls back 2 x, the same bend 8 x (crust 1: t, t^3)
+    prm = reality_params(obj, RealityNumerics())
+    n = len(xy)
+    k = int(np.flatnonzero(both & (e[:, 0] == 1.0))[0])      # two rim tiles side by side along x
+    i, j = pi[k], pj[k]
+    sel = np.array([k])
+    h = obj.tile_m / 2
+
+    def joint_ft(pos, qa, scales):
+        F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+        st = [np.zeros((4 * n, 2)), np.zeros(4 * n, np.int64), np.zeros(4 * n, np.int64), np.zeros(4 * n)]
+        K.forces(pos, np.zeros((n, 3)), qa, np.zeros((n, 3)), *st, prm, pi[sel], pj[sel], np.ascontiguousarray(e[sel]),
+                 np.zeros(15), F, T, Rt, None, np.ascontiguousarray(scales))
+        return F[j] + np.array([0.0, 0.0, prm[K.R_M] * 9.81]), T[j]
+    pos = np.column_stack([xy, np.full(n, 0.01)])
+    flat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    pos[j, 0] += 3e-5                                          # stretched along the joint
+    F1, _ = joint_ft(pos, flat, np.ones((1, 2)))
+    F2, _ = joint_ft(pos, flat, js[sel])
+    assert F1[0] == pytest.approx(-prm[K.R_KC] * 3e-5, rel=1e-6) and np.allclose(F2, 2.0 * F1, rtol=1e-9)
+    # bent about y at the joint's point (both tiles turned by -+ th / 2 about it: no stretch, no shear)
+    th = 0.05
+    J = np.array([*(0.5 * (xy[i] + xy[j])), 0.01])
+    pos = np.column_stack([xy, np.full(n, 0.01)])
+    qa = flat.copy()
+    for tile, ang, sg in ((i, -th / 2, -1.0), (j, th / 2, 1.0)):
+        pos[tile] = J + sg * h * np.array([math.cos(ang), 0.0, -math.sin(ang)])
+        qa[tile] = [math.cos(ang / 2), 0.0, math.sin(ang / 2), 0.0]
+    (F1, T1), (F2, T2) = joint_ft(pos, qa, np.ones((1, 2))), joint_ft(pos, qa, js[sel])
+    assert abs(T1[1]) == pytest.approx(prm[K.R_KB] * th, rel=1e-6) and np.abs(F1).max() < 1e-9
+    assert np.allclose(T2, 8.0 * T1, rtol=1e-9, atol=1e-15)
+    # the case's forms: the crust reaches the kernel's run; without it the base reality, exactly
+    d_ = RE.draw_params("crusted_sheet", np.random.default_rng(3))
+    assert contact_forms(dict(effects=[dict(form="crusted_sheet", params=d_)])).crust == d_["crust"]
+    traj = _sinusoid_traj(2.0, dur=0.02)[1]
+    a = simulate_reality(obj, traj, cf=ContactForms(crust=0.0), seed=5)
+    b = simulate_reality(obj, traj, seed=5)
+    assert np.array_equal(a["tiles"], b["tiles"])
+    seen = []
+    monkeypatch.setattr(K, "run", lambda *a: seen.append(a) or -1)
+    with pytest.raises(DivergedError):
+        simulate_reality(obj, traj, cf=ContactForms(crust=c))
+    assert np.allclose(seen[0][19], ms) and np.allclose(seen[0][20], js)
+    with pytest.raises(ValueError):
+        simulate_reality(obj, traj, cf=ContactForms(crust=-0.1))
+    for i in range(20):
+        assert 0.5 <= RE.draw_params("crusted_sheet", np.random.default_rng(i))["crust"] <= 1.5
+
+
+def test_fresh18_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh18"
+    _check_split("fresh18", 18, {
+        "independent_joint_servo": ("actuation", "actuation"), "gain_switching_servo": ("actuation", "actuation"),
+        "kendall_peel_adhesion": ("adhesion", "object_dynamics"),
+        "hysteresis_friction": ("friction", "object_dynamics"),
+        "slack_belt_torsion": ("plate_compliance", "object_dynamics"), "offset_tag_pose": ("sensing", "sensing"),
+        "coarse_clock_pose": ("sensing", "sensing"), "crusted_sheet": ("outside", "object_dynamics")},
+        np.random.default_rng(1818))

@@ -1183,11 +1183,20 @@ FORMS = {
     "cracked_sheet": ("outside", "object_dynamics", "fresh17"),
     "independent_joint_servo": ("actuation", "actuation", "fresh18"),
     "gain_switching_servo": ("actuation", "actuation", "fresh18"),
+    "kendall_peel_adhesion": ("adhesion", "object_dynamics", "fresh18"),
+    "hysteresis_friction": ("friction", "object_dynamics", "fresh18"),
+    "slack_belt_torsion": ("plate_compliance", "object_dynamics", "fresh18"),
+    "offset_tag_pose": ("sensing", "sensing", "fresh18"),
+    "coarse_clock_pose": ("sensing", "sensing", "fresh18"),
+    "crusted_sheet": ("outside", "object_dynamics", "fresh18"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
 REGEN_BUS_V = 24.0              # regen_bus_servo: joint 4's drive's supply voltage
 REGEN_INERTIA_KG_M2 = 1.2e-3    # the inertia it brakes: bar, hub and plate (6e-4), as much again of rotor via the gear
+# coarse_clock_pose: the ticks of the clocks a frame may be stamped by (s): a microcontroller's millisecond, a Linux
+# kernel's jiffy at HZ = 250 and 100, Windows' default 64 Hz timer
+CLOCK_TICKS_S = (1e-3, 4e-3, 10e-3, 15.625e-3)
 
 
 def forms(split: str | None = None, family: str | None = None, stage: str | None = None) -> list[str]:
@@ -1536,6 +1545,20 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)], n_p=[u(3.0, 5.0), u(3.0, 5.0)],
                     low_ratio=[u(0.3, 0.6), u(0.3, 0.6)], v_th_rad_s=[u(0.05, 0.2), u(1.0, 3.0)],
                     switch_s=u(2e-3, 10e-3))
+    if form == "kendall_peel_adhesion":
+        return dict(force_n=u(0.3, 1.0) * TILE_WEIGHT_N, peel_rad=math.radians(u(10.0, 25.0)), length_m=u(5e-5, 3e-4))
+    if form == "slack_belt_torsion":
+        return dict(f_0_hz=u(25.0, 45.0), zeta=u(0.03, 0.08), phi_s_rad=u(0.002, 0.015))
+    if form == "offset_tag_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), offset_m=u(0.002, 0.008),
+                    offset_angle_rad=u(0.0, 2 * math.pi), tag_m=u(0.015, 0.02), turn_deg=sgn() * u(1.0, 5.0))
+    if form == "coarse_clock_pose":
+        return dict(fps=float(rng.choice([50.0, 60.0])), tick_s=float(rng.choice(CLOCK_TICKS_S)),
+                    tick_phase=u(0.0, 1.0), latency_s=u(0.0, 0.010))
+    if form == "hysteresis_friction":
+        return dict(rise=u(0.1, 0.3), v_peak_m_s=u(0.01, 0.1), width_dec=u(0.6, 1.0))
+    if form == "crusted_sheet":
+        return dict(crust=u(0.5, 1.5))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -2919,6 +2942,38 @@ def _seal_mode(th, dth, ddth, dt, wn, zeta, a_f):
     return phi, dphi, ddphi
 
 
+@nb.njit(cache=True)
+def _belt_force(phi, dphi, wn, zeta, phi_s):
+    """The belt's restoring force per inertia: both spans taut (w_n^2 phi, 2 zeta w_n phi') within +-phi_s, the slack
+    span carrying nothing beyond (half the stiffness and damping from there, the force continuous)."""
+    if phi > phi_s:
+        return wn * wn * (phi_s + 0.5 * (phi - phi_s)) + zeta * wn * dphi
+    if phi < -phi_s:
+        return wn * wn * (-phi_s + 0.5 * (phi + phi_s)) + zeta * wn * dphi
+    return wn * wn * phi + 2.0 * zeta * wn * dphi
+
+
+@nb.njit(cache=True)
+def _belt_mode(force, dt, wn, zeta, phi_s, phi0):
+    """phi'' + r(phi, phi') = force from phi0 at rest, r the slack belt's bilinear law (_belt_force); midpoint
+    steps. Returns phi, phi', phi''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    u[0] = phi0
+    for i in range(1, n):
+        a0 = force[i - 1] - _belt_force(u[i - 1], du[i - 1], wn, zeta, phi_s)
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        am = 0.5 * (force[i - 1] + force[i]) - _belt_force(um, vm, wn, zeta, phi_s)
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        ddu[i] = force[i] - _belt_force(u[i], du[i], wn, zeta, phi_s)
+    ddu[0] = force[0] - _belt_force(phi0, 0.0, wn, zeta, phi_s)
+    return u, du, ddu
+
+
 def zener_H(omega: float, p: dict) -> complex:
     """The zener bushing's twist over the joint's roll, phi / Theta_joint, at omega (rad/s)."""
     w0 = 2 * math.pi * p["f_0_hz"]
@@ -3063,6 +3118,11 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         wn = 2 * math.pi * p["f_c_hz"]
         c = [np.ascontiguousarray(a) for a in (theta, dth, ddth)]
         phi, dphi, ddphi = _seal_mode(*c, dt, wn, p["zeta"], p["a_f_rad_s2"])
+        _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "slack_belt_torsion":
+        # the bar rolled through a timing belt whose slack span goes slack beyond phi_s: the stiffness halves
+        wn = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi = _belt_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["phi_s_rad"], 0.0)
         _add_derivs(out, 3, phi, dphi, ddphi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
@@ -3279,6 +3339,49 @@ def plane_parallax(P3: np.ndarray, cam: np.ndarray, z_a: float = 0.0) -> np.ndar
     return cam[:, None, :2] + (P3[..., :2] - cam[:, None, :2]) * k[..., None]
 
 
+def tag_weights(layout: np.ndarray, tile_m: float, centre, side_m: float) -> np.ndarray:
+    """The share of a square tag of side side_m centred at centre (layout frame, its sides along the layout's axes)
+    lying on each tile (tile_m squares at layout): the overlap areas, normalised."""
+    lo = np.maximum(layout - 0.5 * tile_m, np.asarray(centre) - 0.5 * side_m)
+    hi = np.minimum(layout + 0.5 * tile_m, np.asarray(centre) + 0.5 * side_m)
+    a = np.prod(np.clip(hi - lo, 0.0, None), axis=1)
+    return a / a.sum()
+
+
+def weighted_fit(ref: np.ndarray, P: np.ndarray, wts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Weighted least-squares 2-D rigid fit of ref (n, 2) onto P (frames, n, 2): P ~ R(yaw) ref + (tx, ty), weights
+    wts (n,) summing to 1; yaw unwrapped."""
+    cs = wts @ ref
+    cd = np.einsum("n,fnk->fk", wts, P)
+    a = ref - cs
+    b = P - cd[:, None, :]
+    sn = np.einsum("n,fn->f", wts, a[:, 0] * b[..., 1] - a[:, 1] * b[..., 0])
+    cn = np.einsum("n,fn->f", wts, a[:, 0] * b[..., 0] + a[:, 1] * b[..., 1])
+    yaw = np.unwrap(np.arctan2(sn, cn))
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    return cd[:, 0] - (c * cs[0] - s_ * cs[1]), cd[:, 1] - (s_ * cs[0] + c * cs[1]), yaw
+
+
+def tag_pose(P: np.ndarray, layout: np.ndarray, p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """offset_tag_pose: the pose a tag stuck on the sheet reports for tile centres P (frames, n, 2): the tag's
+    centre (offset_m from the layout's centre at offset_angle_rad) where the tiles under it carry it (their rigid
+    fit weighted by the tag's area on each), its yaw turned by turn_deg."""
+    tile_m = float(np.min(np.linalg.norm(layout[1:] - layout[0], axis=1)))
+    c0 = layout.mean(axis=0)
+    tag = c0 + p["offset_m"] * np.array([math.cos(p["offset_angle_rad"]), math.sin(p["offset_angle_rad"])])
+    tx, ty, yaw = weighted_fit(layout, P, tag_weights(layout, tile_m, tag, p["tag_m"]))
+    # the pose the pipeline reports: the tag's centre and axes, taken for the sheet's centre and axes
+    d = tag - c0
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    x0, y0 = tx + c * c0[0] - s_ * c0[1], ty + s_ * c0[0] + c * c0[1]
+    return x0 + c * d[0] - s_ * d[1], y0 + s_ * d[0] + c * d[1], yaw + math.radians(p["turn_deg"])
+
+
+def coarse_stamps(t: np.ndarray, tick_s: float, phase: float) -> np.ndarray:
+    """The times t as a clock of resolution tick_s reads them (its ticks at (k + phase) tick_s): the last tick."""
+    return (np.floor(t / tick_s - phase) + phase) * tick_s
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn, plate=None) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -3290,7 +3393,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
                                "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
                                "interpolated_tf_pose", "lens_distortion_pose", "specular_glare_pose",
-                               "plane_parallax_pose") else 60.0
+                               "plane_parallax_pose", "offset_tag_pose", "coarse_clock_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -3361,10 +3464,17 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         cam = camera_in_plate(t_exp, plate, off, p["height_m"])
         x, y, yaw = pose_fn(layout, plane_parallax(np.concatenate([P, z[..., None]], axis=-1), cam, p["assumed_m"]))
         stamps = t_exp.copy()
+    elif form == "offset_tag_pose":
+        # a fiducial tag stuck on the sheet by hand, off its centre and turned: the tag's pose reported as the sheet's
+        x, y, yaw = tag_pose(tiles_at(t_exp), layout, p)
+        stamps = t_exp.copy()
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))
         stamps = t_exp.copy()
-        if form == "frame_latency":
+        if form == "coarse_clock_pose":
+            # stamped on arrival (latency_s after the exposure) by a clock that reads in ticks of tick_s
+            stamps = coarse_stamps(t_exp + p["latency_s"], p["tick_s"], p["tick_phase"])
+        elif form == "frame_latency":
             stamps = t_exp + p["latency_s"] + np.maximum(rng.normal(0, p["jitter_sd_s"], len(t_exp)),
                                                          -0.5 * p["latency_s"])
             o = np.argsort(stamps)

@@ -106,7 +106,11 @@ import numpy as np
                                             # lifted by h; pull F n h / len (the bonds stretched by the gap);
                                             # friction 16 (Derjaguin's two-term law): the caps mu (N + b), b the
                                             # adhesive load per point (N)
- R_NPARAM) = range(67)
+ R_ADH_PEEL,                                # adhesion mode 17 (Kendall's peel): F min(1, this / (1 - cos theta)) up
+                                            # to h < len, theta the tile's tilt to the plate, this = 1 - cos theta_c
+ R_FRIC_W,                                  # friction 17 (viscoelastic hysteresis, Grosch): mu_k + a exp(-(log10(v /
+                                            # b))^2 / (2 w^2)), w this (decades), b the peak's slip speed
+ R_NPARAM) = range(69)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -143,10 +147,11 @@ def plate_frame(row, pp, Rp, vp, wp):
 
 
 @nb.njit(cache=True)
-def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None):
+def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None, js=None):
     """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
     the bristle anchors anc (plate frame), slide and contact flags and the dwell bonds (adhesion mode 5, one step
-    of growth a call) of the 4 contact points per tile. ms: each tile's mass over prm's (None: all alike)."""
+    of growth a call) of the 4 contact points per tile. ms: each tile's mass over prm's (None: all alike); js (joints,
+    2): each joint's in-plane (compression, shear, yaw) and bending stiffness and damping over prm's (None: alike)."""
     n = x.shape[0]
     m = prm[R_M]
     for i in range(n):
@@ -177,6 +182,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         j = pj[k]
         fac = 1.0 + aniso if eloc[k, 0] != 0.0 else 1.0 - aniso
         kb, cb = kb0 * fac, cb0 * fac
+        if js is not None:   # a sheet whose thickness varies (a crust): this joint's own stiffness
+            kb, cb = kb * js[k, 1], cb * js[k, 1]
+            kc, cc = prm[R_KC] * js[k, 0], prm[R_CC] * js[k, 0]
+            ksh, csh = prm[R_KSH] * js[k, 0], prm[R_CSH] * js[k, 0]
+            kyaw, cyaw = prm[R_KYAW] * js[k, 0], prm[R_CYAW] * js[k, 0]
         Ri = Rt[i]
         Rj = Rt[j]
         for a in range(3):
@@ -292,6 +302,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 16:
         reach = max(reach, 20.0 * prm[R_ADH_BETA])   # beyond: Bell's rate breaks every bond within the step
+    elif adh_mode == 17:
+        reach = max(reach, adh_len)
     leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 or adh_mode == 14 else 1.0
     dry_keep = math.exp(-dtk / prm[R_ADH_DRY]) if adh_mode == 14 else 1.0
     area_keep = math.exp(-dtk / fa_) if fr_mode == 13 else 0.0
@@ -308,6 +320,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     flour_x, flour_y, flour_r2, flour_k = prm[R_FLOUR_X], prm[R_FLOUR_Y], prm[R_FLOUR_R] ** 2, prm[R_FLOUR_K]
     bell_beta, bell_k0 = prm[R_ADH_BETA], prm[R_ADH_K0]
     kon_keep = math.exp(-dtk * prm[R_ADH_KON]) if adh_mode == 16 else 1.0
+    peel = prm[R_ADH_PEEL]
+    hy_w2 = 2.0 * prm[R_FRIC_W] ** 2
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -442,6 +456,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 else:          # lifted: the bonds stretched by the gap rupture at Bell's rate k0 exp(h / h_beta)
                     bond[ic] *= math.exp(-bell_k0 * math.exp(gap / bell_beta) * dtk)
                     fz -= adh_f * bond[ic] * gap / adh_len
+            elif adh_mode == 17 and gap < adh_len:
+                # Kendall's peel: a film peeled at the angle theta lets go at Gamma b / (1 - cos theta), the tile's tilt
+                # to the plate its peel angle; a flat lift held at the film's tensile limit F
+                omc = 1.0 - (Ri[0, 2] * Rp[0, 2] + Ri[1, 2] * Rp[1, 2] + Ri[2, 2] * Rp[2, 2])
+                fz -= adh_f * (peel / omc if omc > peel else 1.0)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -508,6 +527,11 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                     fac = 1.0 - fa_ * (1.0 - math.exp(-bond[ic] / fb_))
                     mus_e *= fac
                     muk_e *= fac
+                elif fr_mode == 17:   # viscoelastic hysteresis (Grosch): a bell in log speed about the peak's
+                    if vm > 0.0:
+                        muk_e = muk + fa_ * math.exp(-math.log10(vm / fb_) ** 2 / hy_w2)
+                    if muk_e > mus_e:
+                        mus_e = muk_e
                 elif fr_mode == 15 and ov > 0.0:   # ploughing: the plate's asperities furrow the soft underside
                     fac = fa_ * math.sqrt(ov / fb_)
                     mus_e += fac
@@ -694,15 +718,15 @@ def _drift(x, v, q, w, dt):
 
 
 @nb.njit(cache=True)
-def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms):
+def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms, js=None):
     """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time); ms each tile's
-    mass (and inertia) over prm's.
+    mass (and inertia) over prm's, js each joint's stiffness (in-plane, bending) over prm's (None: alike).
 
     Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
     number of records written, or -1 if the state became non-finite (the caller raises)."""
     nsteps = traj.shape[0] - 1
     n = x.shape[0]
-    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms)
+    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js)
     pp = np.empty(3)
     Rp = np.empty((3, 3))
     vp = np.empty(3)
@@ -711,7 +735,7 @@ def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_e
     for k in range(nsteps):
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         _drift(x, v, q, w, dt)
-        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms)
+        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js)
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
             plate_frame(traj[k + 1], pp, Rp, vp, wp)

@@ -35,7 +35,8 @@ class ContactForms:
                                           # patch | pressure | cohesive | triboelectric | stefan | yield_bridge |
                                           # wiped_film | wetting (the uptake time in adhesion_tau_s, the
                                           # drying time in adhesion_dry_s) | pendular | bell (kinetic bonds:
-                                          # adhesion_len_m the stretch at which full bonds pull adhesion_n)
+                                          # adhesion_len_m the stretch at which full bonds pull adhesion_n) |
+                                          # kendall (a peel: the critical tilt in adhesion_peel_rad)
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -53,7 +54,9 @@ class ContactForms:
                                           # a, b: its axis' angle to the plate's x, rad) | area_lag
                                           # (a: the contact area's creep time, s, b: its creeping share) |
                                           # nap (a: the asymmetry, b: the nap's angle to the tile's x, rad) |
-                                          # plough | derjaguin (a: the adhesive load over a point's resting load)
+                                          # plough | derjaguin (a: the adhesive load over a point's resting load) |
+                                          # hysteresis (a: the peak's rise of mu_k, b: its slip speed (m/s), the
+                                          # width in friction_width_dec)
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -93,15 +96,18 @@ class ContactForms:
     adhesion_kon_per_s: float = 0.0       # bell: the bonding rate of a touching point
     crack: tuple = (0.0, 0.0, 0.0)        # a cracked sheet: the crack's length over the layout's diameter, the angle
                                           # of its rim end and its offset across (sheet frame, rad, m)
+    adhesion_peel_rad: float = 0.0        # kendall: the tilt above which a tile peels off at less than adhesion_n
+    friction_width_dec: float = 0.0       # hysteresis: the bell's width in decades of the slip speed
+    crust: float = 0.0                    # a crusted sheet: its rim tiles (1 + this) x as thick as the others
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
-                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16}
+                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16, "kendall": 17}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
-                  "elliptic": 12, "area_lag": 13, "nap": 14, "plough": 15, "derjaguin": 16}
+                  "elliptic": 12, "area_lag": 13, "nap": 14, "plough": 15, "derjaguin": 16, "hysteresis": 17}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
 MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge", "wiped_film",
                     "wetting", "pendular", "bell")
@@ -266,7 +272,43 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if not cf.friction_a >= 0:
             raise ValueError(f"Derjaguin friction needs an adhesive load >= 0, got {cf.friction_a}")
         p[K.R_FRIC_B] = cf.friction_a * m * num.gravity_m_s2 / 4.0
+    if cf.adhesion == "kendall":
+        if not (cf.adhesion_n > 0 and cf.adhesion_len_m > 0 and 0.0 < cf.adhesion_peel_rad < 0.5 * math.pi):
+            raise ValueError(f"a Kendall peel needs a pull and a break gap > 0 and a critical tilt within (0, pi / 2), "
+                             f"got {cf.adhesion_n}, {cf.adhesion_len_m}, {cf.adhesion_peel_rad}")
+        p[K.R_ADH_PEEL] = 1.0 - math.cos(cf.adhesion_peel_rad)
+    if cf.friction == "hysteresis":
+        if not (cf.friction_a >= 0 and cf.friction_b > 0 and cf.friction_width_dec > 0):
+            raise ValueError(f"hysteresis friction needs a rise >= 0, a peak speed > 0 and a width > 0, got "
+                             f"{cf.friction_a}, {cf.friction_b}, {cf.friction_width_dec}")
+        p[K.R_FRIC_W] = cf.friction_width_dec
+    if not 0.0 <= cf.crust < 4.0:
+        raise ValueError(f"the crust's thickness excess {cf.crust} must be within [0, 4)")
     return p
+
+
+def rim_tiles(idx: np.ndarray) -> np.ndarray:
+    """Which tiles of the grid indices idx (n, 2) lie on the sheet's rim: those missing one of their four grid
+    neighbours."""
+    have = {tuple(c) for c in idx.tolist()}
+    return np.array([not all((ix + dx, iy + dy) in have for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)))
+                     for ix, iy in idx.tolist()], bool)
+
+
+def crust_scales(rim: np.ndarray, pi: np.ndarray, pj: np.ndarray, crust: float) -> tuple[np.ndarray, np.ndarray]:
+    """A crusted sheet: its rim tiles (rim (n,) bool) 1 + crust x as thick as the others, the sheet's mass kept.
+    Returns each tile's mass over the mean tile's (n,) and each joint's (pi, pj) stiffness over the nominal (joints,
+    2): in-plane (compression, shear) as the thickness, bending as its cube; a joint between a rim tile and an inner
+    one two half-length springs in series, 2 k_a k_b / (k_a + k_b)."""
+    t = 1.0 + crust
+    ms = np.where(rim, t, 1.0)
+    ms = ms / ms.mean()
+
+    def joint(k):   # the stiffness ratio k of a rim tile's half of the joint
+        ka = np.where(rim[pi], k, 1.0)
+        kb = np.where(rim[pj], k, 1.0)
+        return 2.0 * ka * kb / (ka + kb)
+    return ms, np.ascontiguousarray(np.column_stack([joint(t), joint(t ** 3)]))
 
 
 def torn_keep(xy0: np.ndarray, n_torn: int, angle_rad: float) -> np.ndarray:
@@ -374,6 +416,12 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
         xy0 = xy0[kr]
     n = len(xy0)
     ms = np.ones(n) if cf is None or cf.mass_gradient[0] == 0.0 else mass_scale(xy0, *cf.mass_gradient)
+    pi, pj, eloc = _pairs(obj, keep)
+    js = None
+    if cf is not None and cf.crust > 0.0:
+        idx = tile_grid_indices(obj) if keep is None else tile_grid_indices(obj)[keep]
+        mc, js = crust_scales(rim_tiles(idx), pi, pj, cf.crust)
+        ms = ms * mc
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
     if cf is not None and cf.placement_m != (0.0, 0.0):
@@ -413,13 +461,14 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     every = int(round(num.record_dt_s / num.dt_s))
     nrec = (len(traj) - 1) // every
     rec = np.zeros((nrec, n, 3))
-    pi, pj, eloc = _pairs(obj, keep)
     if cf is not None and cf.crack[0] > 0.0:
         whole = ~crack_cut(xy0, pi, pj, *cf.crack)
         pi, pj, eloc = pi[whole], pj[whole], np.ascontiguousarray(eloc[whole])
+        js = None if js is None else np.ascontiguousarray(js[whole])
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
-    got = K.run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every,
-                rec, F, T, Rw, ms)
+    args = (x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every, rec,
+            F, T, Rw, ms)
+    got = K.run(*args) if js is None else K.run(*args, js)
     if got < 0:
         raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
     t = (np.arange(1, got + 1) * every) * num.dt_s
