@@ -3872,38 +3872,57 @@ def test_fresh18_gain_switching_servo_switches_its_gain_by_the_commanded_speed()
         assert 0.05 <= d["v_th_rad_s"][0] <= 0.2 and 1.0 <= d["v_th_rad_s"][1] <= 3.0
 
 
-def test_fresh18_kendall_peel_holds_a_flat_tile_and_lets_a_tilted_one_peel():
+def test_fresh18_edge_meniscus_pulls_the_sheets_edge_down_as_it_rises_out_of_it(monkeypatch):
+    from peel_ros.core.physics.layout import tile_grid_indices
     from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.sheet import DivergedError, _pairs, edge_pulls, reality_params
 
-    F0, h_b, th_c = 2e-3, 5e-3, math.radians(15.0)
-    cf = ContactForms(adhesion="kendall", adhesion_n=F0, adhesion_len_m=h_b, adhesion_peel_rad=th_c)
-    f, prm = _tile_forces(cf)
-    f0, _ = _tile_forces(ContactForms())
-    fb, _ = _tile_forces(ContactForms(adhesion="break_off", adhesion_n=F0, adhesion_len_m=h_b))
-    assert prm[K.R_ADH_MODE] == 17 and prm[K.R_ADH_PEEL] == pytest.approx(1 - math.cos(th_c), rel=1e-12)
-    # a tile 2.5 mm above the plate (every contact point lifted, within h_b), tilted by theta about its x axis
-    pulls = []
-    for deg in (0.0, 5.0, 14.0, 20.0, 30.0, 40.0):
-        th = math.radians(deg)
-        q = [[math.cos(th / 2), math.sin(th / 2), 0.0, 0.0]]
-        args = ([[0.0, 0.0, 2.5e-3]], [[0.0, 0.0, 0.0]], q)
-        pull = f(*args)[0][0, 2] - f0(*args)[0][0, 2]
-        assert fb(*args)[0][0, 2] - f0(*args)[0][0, 2] == pytest.approx(-F0, rel=1e-9)   # break-off: any tilt
-        # Kendall: F = Gamma b / (1 - cos theta) once below the film's tensile limit F0 (a flat lift)
-        assert pull == pytest.approx(-F0 * min(1.0, (1 - math.cos(th_c)) / (1 - math.cos(th))) if deg else -F0,
-                                     rel=1e-9), deg
-        pulls.append(-pull)
-    th = np.radians([20.0, 30.0, 40.0])
-    assert np.allclose(np.array(pulls[3:]) * (1 - np.cos(th)), F0 * (1 - math.cos(th_c)), rtol=1e-9)   # Gamma b
-    # touching and flat: the tensile limit, as the break-off film's; beyond h_b: nothing
-    args = ([[0.0, 0.0, 6e-3]], [[0.0, 0.0, 0.0]])
-    assert f(*args)[0][0, 2] == f0(*args)[0][0, 2]
+    obj = ObjectConfig()
+    idx = tile_grid_indices(obj)
+    pull = 1e-3
+    pf = edge_pulls(idx, pull)
+    pi, _, _ = _pairs(obj)
+    # the line force on every exposed tile side (4 n sides less two per joint), nothing inside the sheet
+    assert pf.sum() == pytest.approx(pull * (4 * len(idx) - 2 * len(pi)), rel=1e-12)
+    inner = np.array([all((ix + dx, iy + dy) in {tuple(c) for c in idx.tolist()}
+                          for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))) for ix, iy in idx.tolist()])
+    assert np.all(pf.reshape(-1, 4)[inner] == 0.0) and np.all(pf.reshape(-1, 4)[~inner].sum(axis=1) > 0)
+    # a tile on its own (four exposed sides, each point on two of them): its edge pulled by 4 x pull at contact,
+    # shrinking linearly as it rises out of the meniscus, nothing beyond its reach
+    h_m = 2e-3
+    cf = ContactForms(adhesion="edge", adhesion_n=pull, adhesion_len_m=h_m)
+    prm = reality_params(obj, RealityNumerics(), cf)
+    prm0 = reality_params(obj, RealityNumerics())
+    one = edge_pulls(np.array([[0, 0]]), pull)
+    assert np.allclose(one, pull)
+    e = np.zeros((0, 3))
+    ii = np.zeros(0, np.int64)
+
+    def fz(gap, pr, pfs):
+        F, T, Rt = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3, 3))
+        st = [np.zeros((4, 2)), np.zeros(4, np.int64), np.zeros(4, np.int64), np.zeros(4)]
+        K.forces(np.array([[0.0, 0.0, obj.thickness_m / 2 + gap]]), np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]),
+                 np.zeros((1, 3)), *st, pr, ii, ii, e, np.zeros(15), F, T, Rt, None, None, pfs)
+        return F[0, 2]
+    for gap in (-1e-5, 0.0, 5e-4, 1.5e-3, 2.5e-3):
+        want = -4 * pull * max(0.0, 1 - max(gap, 0.0) / h_m)
+        assert fz(gap, prm, one) - fz(gap, prm0, None) == pytest.approx(want, rel=1e-9, abs=1e-15), gap
+    assert fz(5e-4, prm, None) == fz(5e-4, prm0, None)           # no per-point pulls given: none
     with pytest.raises(ValueError):
-        _tile_forces(ContactForms(adhesion="kendall", adhesion_n=F0, adhesion_len_m=h_b))
+        reality_params(obj, RealityNumerics(), ContactForms(adhesion="edge", adhesion_n=pull))
+    # the reality's run gets the sheet's edge pulls
+    seen = []
+    monkeypatch.setattr(K, "run", lambda *a: seen.append(a) or -1)
+    with pytest.raises(DivergedError):
+        simulate_reality(obj, _sinusoid_traj(2.0, dur=0.01)[1], cf=cf)
+    assert seen[0][20] is None and np.array_equal(seen[0][21], pf)
     for i in range(20):
-        d = RE.draw_params("kendall_peel_adhesion", np.random.default_rng(i))
-        assert 0.3 <= d["force_n"] / RE.TILE_WEIGHT_N <= 1.0 and 5e-5 <= d["length_m"] <= 3e-4
-        assert math.radians(10.0) <= d["peel_rad"] <= math.radians(25.0)
+        d = RE.draw_params("edge_meniscus_adhesion", np.random.default_rng(i))
+        g, th = d["gamma_n_m"], d["contact_angle_rad"]
+        assert 0.04 <= g <= 0.07 and math.radians(30) <= th <= math.radians(70)
+        assert d["force_n"] == pytest.approx(g * (1 + math.cos(th)) * 0.01, rel=1e-12)
+        assert d["length_m"] == pytest.approx(math.sqrt(2 * g / 9810 * (1 - math.sin(th))), rel=1e-12)
+        assert 0.2 <= d["force_n"] / RE.TILE_WEIGHT_N <= 0.52 and 0.7e-3 <= d["length_m"] <= 2.7e-3
 
 
 def test_fresh18_hysteresis_friction_peaks_at_its_slip_speed():
@@ -3971,7 +3990,7 @@ def test_fresh18_slack_belt_torsion_halves_its_stiffness_beyond_the_slack():
     assert np.max(np.abs(tr[:, 8] - np.gradient(tr[:, 3], dt))) < 2e-3 * np.max(np.abs(tr[:, 8]))
     for i in range(20):
         d = RE.draw_params("slack_belt_torsion", np.random.default_rng(i))
-        assert 25 <= d["f_0_hz"] <= 45 and 0.03 <= d["zeta"] <= 0.08 and 0.002 <= d["phi_s_rad"] <= 0.015
+        assert 30 <= d["f_0_hz"] <= 50 and 0.04 <= d["zeta"] <= 0.1 and 0.002 <= d["phi_s_rad"] <= 0.015
 
 
 def test_fresh18_offset_tag_reports_the_tags_pose_carried_by_the_tiles_under_it():
@@ -4106,7 +4125,7 @@ def test_fresh18_split_its_cases_and_a_short_run_of_every_form():
     assert SPLITS[-1] == "fresh18"
     _check_split("fresh18", 18, {
         "independent_joint_servo": ("actuation", "actuation"), "gain_switching_servo": ("actuation", "actuation"),
-        "kendall_peel_adhesion": ("adhesion", "object_dynamics"),
+        "edge_meniscus_adhesion": ("adhesion", "object_dynamics"),
         "hysteresis_friction": ("friction", "object_dynamics"),
         "slack_belt_torsion": ("plate_compliance", "object_dynamics"), "offset_tag_pose": ("sensing", "sensing"),
         "coarse_clock_pose": ("sensing", "sensing"), "crusted_sheet": ("outside", "object_dynamics")},

@@ -201,9 +201,8 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="derjaguin", friction_a=p["share"])
         elif f == "cracked_sheet":     # the sheet's joints across its crack missing
             cf = replace(cf, crack=(p["length"], p["angle_rad"], p["offset_m"]))
-        elif f == "kendall_peel_adhesion":
-            cf = replace(cf, adhesion="kendall", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
-                         adhesion_peel_rad=p["peel_rad"])
+        elif f == "edge_meniscus_adhesion":   # the pull on the sheet's edge (the kernel's per-point pulls)
+            cf = replace(cf, adhesion="edge", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"])
         elif f == "hysteresis_friction":
             cf = replace(cf, friction="hysteresis", friction_a=p["rise"], friction_b=p["v_peak_m_s"],
                          friction_width_dec=p["width_dec"])

@@ -1183,7 +1183,7 @@ FORMS = {
     "cracked_sheet": ("outside", "object_dynamics", "fresh17"),
     "independent_joint_servo": ("actuation", "actuation", "fresh18"),
     "gain_switching_servo": ("actuation", "actuation", "fresh18"),
-    "kendall_peel_adhesion": ("adhesion", "object_dynamics", "fresh18"),
+    "edge_meniscus_adhesion": ("adhesion", "object_dynamics", "fresh18"),
     "hysteresis_friction": ("friction", "object_dynamics", "fresh18"),
     "slack_belt_torsion": ("plate_compliance", "object_dynamics", "fresh18"),
     "offset_tag_pose": ("sensing", "sensing", "fresh18"),
@@ -1545,10 +1545,14 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)], n_p=[u(3.0, 5.0), u(3.0, 5.0)],
                     low_ratio=[u(0.3, 0.6), u(0.3, 0.6)], v_th_rad_s=[u(0.05, 0.2), u(1.0, 3.0)],
                     switch_s=u(2e-3, 10e-3))
-    if form == "kendall_peel_adhesion":
-        return dict(force_n=u(0.3, 1.0) * TILE_WEIGHT_N, peel_rad=math.radians(u(10.0, 25.0)), length_m=u(5e-5, 3e-4))
+    if form == "edge_meniscus_adhesion":
+        # the capillary line force gamma (1 + cos theta) along a 10 mm tile edge, the meniscus' height on the edge
+        gamma, theta = u(0.04, 0.07), math.radians(u(30.0, 70.0))
+        cap = math.sqrt(gamma / (1000.0 * 9.81))
+        return dict(gamma_n_m=gamma, contact_angle_rad=theta, force_n=gamma * (1.0 + math.cos(theta)) * 0.01,
+                    length_m=cap * math.sqrt(2.0 * (1.0 - math.sin(theta))))
     if form == "slack_belt_torsion":
-        return dict(f_0_hz=u(25.0, 45.0), zeta=u(0.03, 0.08), phi_s_rad=u(0.002, 0.015))
+        return dict(f_0_hz=u(30.0, 50.0), zeta=u(0.04, 0.1), phi_s_rad=u(0.002, 0.015))
     if form == "offset_tag_pose":
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), offset_m=u(0.002, 0.008),
                     offset_angle_rad=u(0.0, 2 * math.pi), tag_m=u(0.015, 0.02), turn_deg=sgn() * u(1.0, 5.0))

@@ -106,11 +106,11 @@ import numpy as np
                                             # lifted by h; pull F n h / len (the bonds stretched by the gap);
                                             # friction 16 (Derjaguin's two-term law): the caps mu (N + b), b the
                                             # adhesive load per point (N)
- R_ADH_PEEL,                                # adhesion mode 17 (Kendall's peel): F min(1, this / (1 - cos theta)) up
-                                            # to h < len, theta the tile's tilt to the plate, this = 1 - cos theta_c
  R_FRIC_W,                                  # friction 17 (viscoelastic hysteresis, Grosch): mu_k + a exp(-(log10(v /
-                                            # b))^2 / (2 w^2)), w this (decades), b the peak's slip speed
- R_NPARAM) = range(69)
+                                            # b))^2 / (2 w^2)), w this (decades), b the peak's slip speed;
+                                            # adhesion mode 17 (an edge meniscus): each contact point's own pull
+                                            # (forces' pf) x (1 - h / len) up to h < len
+ R_NPARAM) = range(68)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -147,11 +147,12 @@ def plate_frame(row, pp, Rp, vp, wp):
 
 
 @nb.njit(cache=True)
-def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None, js=None):
+def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None, js=None, pf=None):
     """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
     the bristle anchors anc (plate frame), slide and contact flags and the dwell bonds (adhesion mode 5, one step
     of growth a call) of the 4 contact points per tile. ms: each tile's mass over prm's (None: all alike); js (joints,
-    2): each joint's in-plane (compression, shear, yaw) and bending stiffness and damping over prm's (None: alike)."""
+    2): each joint's in-plane (compression, shear, yaw) and bending stiffness and damping over prm's (None: alike); pf
+    (4 n): each contact point's own pull at contact (N; adhesion mode 17, an edge meniscus; None: none)."""
     n = x.shape[0]
     m = prm[R_M]
     for i in range(n):
@@ -320,7 +321,6 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     flour_x, flour_y, flour_r2, flour_k = prm[R_FLOUR_X], prm[R_FLOUR_Y], prm[R_FLOUR_R] ** 2, prm[R_FLOUR_K]
     bell_beta, bell_k0 = prm[R_ADH_BETA], prm[R_ADH_K0]
     kon_keep = math.exp(-dtk * prm[R_ADH_KON]) if adh_mode == 16 else 1.0
-    peel = prm[R_ADH_PEEL]
     hy_w2 = 2.0 * prm[R_FRIC_W] ** 2
     P = np.empty(3)
     rp = np.empty(3)
@@ -456,11 +456,10 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 else:          # lifted: the bonds stretched by the gap rupture at Bell's rate k0 exp(h / h_beta)
                     bond[ic] *= math.exp(-bell_k0 * math.exp(gap / bell_beta) * dtk)
                     fz -= adh_f * bond[ic] * gap / adh_len
-            elif adh_mode == 17 and gap < adh_len:
-                # Kendall's peel: a film peeled at the angle theta lets go at Gamma b / (1 - cos theta), the tile's tilt
-                # to the plate its peel angle; a flat lift held at the film's tensile limit F
-                omc = 1.0 - (Ri[0, 2] * Rp[0, 2] + Ri[1, 2] * Rp[1, 2] + Ri[2, 2] * Rp[2, 2])
-                fz -= adh_f * (peel / omc if omc > peel else 1.0)
+            elif adh_mode == 17 and gap < adh_len and pf is not None:
+                # the meniscus along the sheet's wetted edge: its line force at the edge's points, shrinking as the
+                # edge rises out of it
+                fz -= pf[ic] * (1.0 - gap / adh_len)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -718,15 +717,17 @@ def _drift(x, v, q, w, dt):
 
 
 @nb.njit(cache=True)
-def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms, js=None):
+def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms, js=None,
+        pf=None):
     """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time); ms each tile's
-    mass (and inertia) over prm's, js each joint's stiffness (in-plane, bending) over prm's (None: alike).
+    mass (and inertia) over prm's, js each joint's stiffness (in-plane, bending) over prm's (None: alike), pf each
+    contact point's own pull (adhesion mode 17; None: none).
 
     Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
     number of records written, or -1 if the state became non-finite (the caller raises)."""
     nsteps = traj.shape[0] - 1
     n = x.shape[0]
-    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js)
+    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js, pf)
     pp = np.empty(3)
     Rp = np.empty((3, 3))
     vp = np.empty(3)
@@ -735,7 +736,7 @@ def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_e
     for k in range(nsteps):
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         _drift(x, v, q, w, dt)
-        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js)
+        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js, pf)
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
             plate_frame(traj[k + 1], pp, Rp, vp, wp)

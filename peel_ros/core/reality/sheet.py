@@ -36,7 +36,8 @@ class ContactForms:
                                           # wiped_film | wetting (the uptake time in adhesion_tau_s, the
                                           # drying time in adhesion_dry_s) | pendular | bell (kinetic bonds:
                                           # adhesion_len_m the stretch at which full bonds pull adhesion_n) |
-                                          # kendall (a peel: the critical tilt in adhesion_peel_rad)
+                                          # edge (a meniscus along the sheet's edge: adhesion_n per exposed tile
+                                          # edge, adhesion_len_m its reach)
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -96,14 +97,13 @@ class ContactForms:
     adhesion_kon_per_s: float = 0.0       # bell: the bonding rate of a touching point
     crack: tuple = (0.0, 0.0, 0.0)        # a cracked sheet: the crack's length over the layout's diameter, the angle
                                           # of its rim end and its offset across (sheet frame, rad, m)
-    adhesion_peel_rad: float = 0.0        # kendall: the tilt above which a tile peels off at less than adhesion_n
     friction_width_dec: float = 0.0       # hysteresis: the bell's width in decades of the slip speed
     crust: float = 0.0                    # a crusted sheet: its rim tiles (1 + this) x as thick as the others
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
-                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16, "kendall": 17}
+                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16, "edge": 17}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
@@ -272,11 +272,8 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         if not cf.friction_a >= 0:
             raise ValueError(f"Derjaguin friction needs an adhesive load >= 0, got {cf.friction_a}")
         p[K.R_FRIC_B] = cf.friction_a * m * num.gravity_m_s2 / 4.0
-    if cf.adhesion == "kendall":
-        if not (cf.adhesion_n > 0 and cf.adhesion_len_m > 0 and 0.0 < cf.adhesion_peel_rad < 0.5 * math.pi):
-            raise ValueError(f"a Kendall peel needs a pull and a break gap > 0 and a critical tilt within (0, pi / 2), "
-                             f"got {cf.adhesion_n}, {cf.adhesion_len_m}, {cf.adhesion_peel_rad}")
-        p[K.R_ADH_PEEL] = 1.0 - math.cos(cf.adhesion_peel_rad)
+    if cf.adhesion == "edge" and not (cf.adhesion_n > 0 and cf.adhesion_len_m > 0):
+        raise ValueError(f"an edge meniscus needs a pull and a reach > 0, got {cf.adhesion_n}, {cf.adhesion_len_m}")
     if cf.friction == "hysteresis":
         if not (cf.friction_a >= 0 and cf.friction_b > 0 and cf.friction_width_dec > 0):
             raise ValueError(f"hysteresis friction needs a rise >= 0, a peak speed > 0 and a width > 0, got "
@@ -293,6 +290,19 @@ def rim_tiles(idx: np.ndarray) -> np.ndarray:
     have = {tuple(c) for c in idx.tolist()}
     return np.array([not all((ix + dx, iy + dy) in have for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)))
                      for ix, iy in idx.tolist()], bool)
+
+
+def edge_pulls(idx: np.ndarray, pull_n: float) -> np.ndarray:
+    """An edge meniscus' pull at each contact point (4 n, the kernel's order: point c of tile i at 4 i + c, its x side
+    + where c & 1, its y side + where c & 2) of the tiles at grid indices idx (n, 2): a tile's exposed side (no
+    neighbour there: the sheet's edge) pulled by pull_n, half at each of its two points on that side."""
+    have = {tuple(c) for c in idx.tolist()}
+    pf = np.zeros(4 * len(idx))
+    for i, (ix, iy) in enumerate(idx.tolist()):
+        for c in range(4):
+            sx, sy = (1 if c & 1 else -1), (1 if c & 2 else -1)
+            pf[4 * i + c] = 0.5 * pull_n * (((ix + sx, iy) not in have) + ((ix, iy + sy) not in have))
+    return pf
 
 
 def crust_scales(rim: np.ndarray, pi: np.ndarray, pj: np.ndarray, crust: float) -> tuple[np.ndarray, np.ndarray]:
@@ -417,11 +427,13 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     n = len(xy0)
     ms = np.ones(n) if cf is None or cf.mass_gradient[0] == 0.0 else mass_scale(xy0, *cf.mass_gradient)
     pi, pj, eloc = _pairs(obj, keep)
-    js = None
+    idx = tile_grid_indices(obj) if keep is None else tile_grid_indices(obj)[keep]
+    js = pf = None
     if cf is not None and cf.crust > 0.0:
-        idx = tile_grid_indices(obj) if keep is None else tile_grid_indices(obj)[keep]
         mc, js = crust_scales(rim_tiles(idx), pi, pj, cf.crust)
         ms = ms * mc
+    if cf is not None and cf.adhesion == "edge":
+        pf = edge_pulls(idx, cf.adhesion_n)
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
     if cf is not None and cf.placement_m != (0.0, 0.0):
@@ -468,7 +480,7 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
     args = (x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every, rec,
             F, T, Rw, ms)
-    got = K.run(*args) if js is None else K.run(*args, js)
+    got = K.run(*args) if js is None and pf is None else K.run(*args, js, pf)
     if got < 0:
         raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
     t = (np.arange(1, got + 1) * every) * num.dt_s
