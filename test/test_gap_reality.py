@@ -3868,8 +3868,8 @@ def test_fresh18_gain_switching_servo_switches_its_gain_by_the_commanded_speed()
     assert np.hypot(*np.linalg.lstsq(M3, e[late], rcond=None)[0]) > 0.05 * np.abs(e[late]).max()
     for i in range(20):
         d = RE.draw_params("gain_switching_servo", np.random.default_rng(i))
-        assert 0.3 <= min(d["low_ratio"]) and max(d["low_ratio"]) <= 0.6 and 2e-3 <= d["switch_s"] <= 10e-3
-        assert 0.05 <= d["v_th_rad_s"][0] <= 0.2 and 1.0 <= d["v_th_rad_s"][1] <= 3.0
+        assert 0.2 <= min(d["low_ratio"]) and max(d["low_ratio"]) <= 0.5 and 2e-3 <= d["switch_s"] <= 10e-3
+        assert 0.05 <= d["v_th_rad_s"][0] <= 0.3 and 1.0 <= d["v_th_rad_s"][1] <= 4.0
 
 
 def test_fresh18_edge_meniscus_pulls_the_sheets_edge_down_as_it_rises_out_of_it(monkeypatch):

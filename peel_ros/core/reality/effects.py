@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of nineteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of twenty splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -11,7 +11,8 @@ them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after th
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
 ``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13, ``fresh15``
-forms after fresh14, ``fresh16`` forms after fresh15 and ``fresh17`` forms after fresh16, blind to the diagnosis' code.
+forms after fresh14, ``fresh16`` forms after fresh15, ``fresh17`` forms after fresh16 and ``fresh18`` forms after
+fresh17, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -1033,6 +1034,112 @@ pose's error, rms against the exposure's truth)
                     weak end (0.3, at 0.3 / 2.0 rad): omega_B 125.8 -> 123.3 / 121.6 deg/s, amplitude 2.86 / 2.88 mm,
                     the sheet's centre at most 3.4 / 5.9 mm off; strong end (0.8): omega_B 112.5 / 120.7 deg/s (A_p 12,
                     at 0.3 rad: 133.2), amplitude 2.85 / 2.88 mm, at most 4.8 / 6.7 mm off
+fresh18 (written after fresh17, blind to the diagnosis' code and results; fresh17's protocol with another run seed:
+ratio 2.0, the reality with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on,
+A_p 10 deg: nominal omega_B 125.4 deg/s, cycle amplitude 2.87 mm (its y part 0.97 mm), the sheet's centre at most 3.9 mm
+off the plate's; the strong ends also at A_p 12 deg (nominal 137.8 deg/s, 3.01 mm, at most 4.1 mm off); for the servos
+the fundamental gain and phase of joints 2 and 4 against the ideal arm's (at the nominal pose the plate's X moves with
+joint 2 alone, joint 1 moves the wrist across the bar); for the sensing forms the pose's error at its stamp, rms)
+  independent_joint_servo
+                    joints 1-2 each on its own drive's loop, tuned on its own axis' inertia at the nominal pose, on an
+                    arm whose inertia couples them (decentralised control, no model-based feed-forward): u_j = J^_j
+                    (x_j'' + 2 w_c (x_j' - q_j') + w_c^2 (x_j - q_j)), J^ = diag M(q_0), M(q) q'' + c(q, q') = u for the
+                    planar 2-link arm (rods, joint 2's drive and the wrist point masses: M11 = a + 2 b cos q2 + J_r1,
+                    M12 = d + b cos q2, M22 = d + J_r2, c the Coriolis and centrifugal terms of b sin q2), joint 3
+                    passive on its guide (-(q1 + q2)), joint 4 exact: each joint tracks its own command, the other
+                    joint's acceleration throws it through M12 (inertia_mismatch_servo's and the cascades' errors are
+                    each joint's own); links 0.3-0.8 kg (0.3 m aluminium tubes with their covers), joint 2's drive at
+                    the elbow 0.3-0.8 kg, the wrist (joint 3's bearing and guide carriage, joint 4's motor, bar, hub and
+                    plate) 0.8-2 kg, each joint's rotor through its gear (G^2 J_m: 50-120:1 on 5-10e-6 kg m^2) 0.02-0.12
+                    kg m^2, w_c / 2 pi 15-30 Hz (a stiff tuning for 8-14 Hz motions): M12 / M11 0.26-0.37, M12 / M22
+                    0.46-1.03 at the ends; weak end (0.3, 0.3, 0.8 kg, 0.12 kg m^2, 30 Hz): joint 2 x0.982, +0.7 deg
+                    (joint 1 x0.959, +1.7 deg), omega_B 125.4 -> 124.9 deg/s, amplitude 2.82 mm; strong end (0.8, 0.8,
+                    2 kg, 0.02 kg m^2, 15 Hz): joint 2 x0.925, +7.4 deg (joint 1 x0.910, +11.6 deg), omega_B 127.8 deg/s
+                    (A_p 12: 136.8), amplitude 2.65 mm
+  gain_switching_servo
+                    a drive's gain switching by speed (a lower 'stop' gain near standstill, set to quiet the motor and
+                    its settling at the reversals): the position loop with the velocity fed forward on a first-order
+                    velocity loop, q'' = w_v (x' + k (x - q) - q'), k relaxing over the switching time t_sw towards k_hi
+                    = w_v / n_p while |x'| >= v_th, towards r k_hi below: the loop softens twice a cycle, at the turning
+                    points, where the error from the motion's acceleration peaks (the fixed-gain cascades' errors have
+                    no third harmonic; this one's has); f_v 60-120 Hz (joints 1-3), 80-150 Hz (joint 4), n_p 3-5, r
+                    0.2-0.5, v_th 0.05-0.3 rad/s (joints 1-3; joint 2 moves at up to 0.95 rad/s) and 1-4 rad/s (joint 4:
+                    9-36 % of its 11 rad/s), t_sw 2-10 ms (drives' gain-switching times); weak end (120 / 150 Hz, 3,
+                    0.5, 0.05 / 1 rad/s, 10 ms): joint 2 x1.021, -0.3 deg, joint 4 x1.014, -0.1 deg (the high gain alone
+                    x1.020, -0.2 deg and x1.013, -0.1 deg), omega_B 125.4 -> 127.8 deg/s, amplitude 2.94 mm; strong end
+                    (60 / 80 Hz, 5, 0.2, 0.3 / 4 rad/s, 2 ms): joint 2 x1.107, -5.5 deg, joint 4 x1.081, -3.2 deg (the
+                    high gain alone x1.088, -4.2 deg and x1.060, -2.0 deg), omega_B 133.1 deg/s (A_p 12: 146.0),
+                    amplitude 3.22 mm
+  edge_meniscus_adhesion
+                    a slice on a wet plate (rinsed, or the brine a slice sweats): the water wicks up its cut edge and a
+                    meniscus all round the sheet's perimeter pulls the edge down by its capillary line force gamma (1 +
+                    cos theta) per unit length, shrinking linearly as the edge rises out of it and gone at the
+                    meniscus' height on a wall, h_m = l_c sqrt(2 (1 - sin theta)), l_c = sqrt(gamma / (rho g)) the
+                    capillary length: on each exposed side of a rim tile (no neighbour there: 10 mm of the edge, half
+                    at each of its two contact points there), nothing inside the sheet (the films of the other forms
+                    pull over the contact's area, patchy_adhesion's over a patch of the plate; this one along the
+                    sheet's own edge only, with a millimetre's reach); gamma 0.04-0.07 N/m (water with the fat and
+                    proteins a cheese sweats), theta 30-70 deg: 0.2-0.5 x the tile's weight per exposed side, h_m
+                    0.7-2.7 mm; weak end (0.04 N/m, 70 deg): omega_B 125.4 -> 117.4 deg/s, amplitude 2.80 mm; strong end
+                    (0.07 N/m, 30 deg): omega_B 97.7 deg/s (A_p 12: 118.7), amplitude 2.62 mm (its y part 0.60 mm), on
+                    the plate
+  hysteresis_friction
+                    a soft sheet's hysteresis friction on a textured plate (Grosch: the underside, deformed by the
+                    plate's asperities at the frequency v / lambda, dissipates most where that frequency meets its loss
+                    peak): mu_k(v) = mu_k + a exp(-(log10(v / v_p))^2 / (2 w^2)), a bell in the log of the slip speed
+                    (the Stribeck forms fall with the speed, log_strengthening rises without bound; this one rises to a
+                    peak and falls back), the stick cap at least mu_k(v); a 0.1-0.3 (the hysteresis share of a soft
+                    solid's friction on a bead-blasted or brushed blade), v_p 10-100 mm/s (asperity wavelengths 0.1-0.5
+                    mm against a loss peak at 100-200 Hz), w 0.6-1 decade (1.4-2.4 decades at half height, as broad as
+                    viscoelastic loss peaks); weak end (0.1, 10 mm/s, 0.6): omega_B 125.4 -> 126.2 deg/s, amplitude
+                    2.84 mm; strong end (0.3, 100 mm/s, 1): omega_B 122.5 deg/s (A_p 12: 125.8), amplitude 2.55 mm
+  slack_belt_torsion
+                    the bar rolled by joint 4's motor through a timing belt (the motor beside the bar, its encoder on
+                    the motor's pulley): the belt's two spans, each stretched by the torque it carries, until the slack
+                    span's installation tension T0 is used up and it goes slack (beyond the twist phi_s = T0 / (k_s r)),
+                    the taut span alone carrying the load from there: phi'' + r(phi, phi') = -Theta_joint'', r = w_0^2
+                    phi + 2 zeta w_0 phi' within +-phi_s, half the stiffness and damping beyond (the force continuous),
+                    Theta_plate = Theta_joint + phi: a softening spring without hysteresis (hardening_mount hardens,
+                    keyed_hub_play is free inside its clearance, jenkins_mount slips with a friction loop); w_0 =
+                    sqrt(2 k_s r^2 / I), f_0 30-50 Hz (spans of 100-200 mm of a 6 mm glass-corded belt, EA ~30 kN, on
+                    a 10-12 mm pulley, I the bar's, hub's and plate's 7e-4 kg m^2), zeta 0.04-0.1 (rubber belts), phi_s
+                    2-15 mrad (T0 3-50 N: a slack to a properly tensioned belt; the motion's peak torque, 0.5 N m,
+                    against 2 T0 r = 0.06-1.2 N m); weak end (50 Hz, 0.1, 15 mrad): omega_B 125.4 -> 128.9 deg/s,
+                    amplitude 2.89 mm; strong end (30 Hz, 0.04, 2 mrad): omega_B 140.9 deg/s (the belt kept taut:
+                    134.9), amplitude 3.03 mm, the sheet's centre at most 10.5 mm off (A_p 12: omega_B 195.6 (taut:
+                    141.5), at most 22.9 mm off, on the plate); 25 Hz walked the sheet off the plate at A_p 12
+  offset_tag_pose   the sheet's pose from a fiducial tag (a small printed AprilTag or ArUco label, the usual way to
+                    track a slice that carries no mark) stuck on it by hand: the tag's centre 2-8 mm off the sheet's at
+                    a drawn angle, its axes turned by +-(1-5) deg, its pose reported as the sheet's; the tag carried by
+                    the tiles under it (their rigid fit weighted by the tag's area on each: a 15-20 mm label on 4-9
+                    tiles): the position off by a body-fixed offset turning with the spin, R(yaw) d, the yaw by a
+                    constant, and the tiles under the tag followed, not the sheet's fit (camera_scale_error scales and
+                    turns the positions about the plate's centre, lens_distortion_pose maps them in the plate's plane:
+                    neither turns with the sheet); 60, 90 or 120 fps, stamped at the exposure; weak end (120 fps, 2 mm,
+                    20 mm, 1 deg): omega_B unchanged (125.4 deg/s), amplitude 2.87 -> 2.86 mm (its y part 0.97 -> 0.87
+                    mm), the pose's error 2.0 mm rms; strong end (60 fps, 8 mm, 15 mm, 5 deg): amplitude 2.88 mm (its y
+                    part 0.88 mm), the error 8.0 mm rms, the sheet's centre seen at most 10.4 mm off
+  coarse_clock_pose each frame stamped on arrival (L 0-10 ms after the exposure: readout and transfer) by a clock that
+                    reads in coarse ticks, the stamp the last tick before it: a microcontroller's millisecond (a
+                    trigger box), a Linux kernel's jiffy at HZ = 250 or 100 (4, 10 ms: a driver stamping from jiffies),
+                    Windows' default 64 Hz timer (15.6 ms: a camera PC's time.time()); the ticks' phase drawn: a stamp
+                    error in (L - q, L], sweeping the whole tick as the frame rate beats with the clock (frame_latency's
+                    jitter is random, resampled_pose republishes held frames at its own ticks; this one moves the
+                    stamps only); 50 or 60 fps (frames longer than the coarsest tick: the stamps still increase); weak
+                    end (60 fps, 1 ms, L 0): omega_B unchanged (125.4 deg/s), amplitude 2.87 -> 2.89 mm, the pose's
+                    error at its stamp 0.07 mm rms; strong end (50 fps, 15.6 ms, 10 ms): omega_B 125.6 deg/s, amplitude
+                    2.70 mm, the error 0.51 mm rms (A_p 12: 3.01 -> 2.82 mm)
+  crusted_sheet     (outside) a sheet with a crust (a pizza base's rim, a slice's rind): its rim tiles (the 20 on the
+                    sheet's edge, a 10 mm band) 1 + c x as thick as the rest, so 1 + c x as heavy (the sheet's mass
+                    kept: the inner tiles lighter) and, in the joints between two rim tiles, 1 + c x as stiff in the
+                    plane and (1 + c)^3 x in bending (a plate's stiffness ~ d and d^3), a joint between a rim tile and
+                    an inner one its two half-length springs in series; geometry and contact kept (ObjectConfig has one
+                    thickness, one tile mass and one k_b; lopsided_sheet's mass varies across the sheet, ring_sheet has
+                    no centre, skinned_sheet's stiffness goes by the bend's sign); c 0.5-1.5 (a rim 1.5-2.5 x the
+                    base's thickness: 48-61 % of the mass, its bending 3.4-16 x); weak end (0.5): omega_B 125.4 -> 125.9
+                    deg/s, amplitude 2.86 mm; strong end (1.5): omega_B 126.0 deg/s (A_p 12: 137.8 -> 135.8), amplitude
+                    2.85 mm; the crust matters more away from ratio 2.0: at 1.6 (nominal 68.7 deg/s) 69.7 / 71.4, at
+                    2.4 (nominal 205-209 over three seeds) 176-185 at 1.5
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -1543,7 +1650,7 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
                     m_wrist_kg=u(0.8, 2.0), rotor_kg_m2=[u(0.02, 0.12), u(0.02, 0.12)], f_c_hz=u(15.0, 30.0))
     if form == "gain_switching_servo":
         return dict(f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)], n_p=[u(3.0, 5.0), u(3.0, 5.0)],
-                    low_ratio=[u(0.3, 0.6), u(0.3, 0.6)], v_th_rad_s=[u(0.05, 0.2), u(1.0, 3.0)],
+                    low_ratio=[u(0.2, 0.5), u(0.2, 0.5)], v_th_rad_s=[u(0.05, 0.3), u(1.0, 4.0)],
                     switch_s=u(2e-3, 10e-3))
     if form == "edge_meniscus_adhesion":
         # the capillary line force gamma (1 + cos theta) along a 10 mm tile edge, the meniscus' height on the edge
