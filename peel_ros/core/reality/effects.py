@@ -1046,9 +1046,9 @@ joint 2 alone, joint 1 moves the wrist across the bar); for the sensing forms th
                     (x_j'' + 2 w_c (x_j' - q_j') + w_c^2 (x_j - q_j)), J^ = diag M(q_0), M(q) q'' + c(q, q') = u for the
                     planar 2-link arm (rods, joint 2's drive and the wrist point masses: M11 = a + 2 b cos q2 + J_r1,
                     M12 = d + b cos q2, M22 = d + J_r2, c the Coriolis and centrifugal terms of b sin q2), joint 3
-                    passive on its guide (-(q1 + q2)), joint 4 exact: each joint tracks its own command, the other
-                    joint's acceleration throws it through M12 (inertia_mismatch_servo's and the cascades' errors are
-                    each joint's own); links 0.3-0.8 kg (0.3 m aluminium tubes with their covers), joint 2's drive at
+                    passive on its guide (-(q1 + q2)), joint 4 exact: each loop alone would track its axis exactly,
+                    the other joint's acceleration throws it through M12 (inertia_mismatch_servo's and the cascades'
+                    errors are each joint's own); links 0.3-0.8 kg (0.3 m aluminium tubes with their covers), joint 2's drive at
                     the elbow 0.3-0.8 kg, the wrist (joint 3's bearing and guide carriage, joint 4's motor, bar, hub and
                     plate) 0.8-2 kg, each joint's rotor through its gear (G^2 J_m: 50-120:1 on 5-10e-6 kg m^2) 0.02-0.12
                     kg m^2, w_c / 2 pi 15-30 Hz (a stiff tuning for 8-14 Hz motions): M12 / M11 0.26-0.37, M12 / M22
