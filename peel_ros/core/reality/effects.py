@@ -1046,16 +1046,16 @@ joint 2 alone, joint 1 moves the wrist across the bar); for the sensing forms th
                     (x_j'' + 2 w_c (x_j' - q_j') + w_c^2 (x_j - q_j)), J^ = diag M(q_0), M(q) q'' + c(q, q') = u for the
                     planar 2-link arm (rods, joint 2's drive and the wrist point masses: M11 = a + 2 b cos q2 + J_r1,
                     M12 = d + b cos q2, M22 = d + J_r2, c the Coriolis and centrifugal terms of b sin q2), joint 3
-                    passive on its guide (-(q1 + q2)), joint 4 exact: each loop alone would track its axis exactly,
-                    the other joint's acceleration throws it through M12 (inertia_mismatch_servo's and the cascades'
-                    errors are each joint's own); links 0.3-0.8 kg (0.3 m aluminium tubes with their covers), joint 2's drive at
-                    the elbow 0.3-0.8 kg, the wrist (joint 3's bearing and guide carriage, joint 4's motor, bar, hub and
-                    plate) 0.8-2 kg, each joint's rotor through its gear (G^2 J_m: 50-120:1 on 5-10e-6 kg m^2) 0.02-0.12
-                    kg m^2, w_c / 2 pi 15-30 Hz (a stiff tuning for 8-14 Hz motions): M12 / M11 0.26-0.37, M12 / M22
-                    0.46-1.03 at the ends; weak end (0.3, 0.3, 0.8 kg, 0.12 kg m^2, 30 Hz): joint 2 x0.982, +0.7 deg
-                    (joint 1 x0.959, +1.7 deg), omega_B 125.4 -> 124.9 deg/s, amplitude 2.82 mm; strong end (0.8, 0.8,
-                    2 kg, 0.02 kg m^2, 15 Hz): joint 2 x0.925, +7.4 deg (joint 1 x0.910, +11.6 deg), omega_B 127.8 deg/s
-                    (A_p 12: 136.8), amplitude 2.65 mm
+                    passive on its guide (-(q1 + q2)), joint 4 exact: each loop alone would track its axis exactly, the
+                    other joint's acceleration throws it through M12 (inertia_mismatch_servo's and the cascades' errors
+                    are each joint's own); links 0.3-0.8 kg (0.3 m aluminium tubes with their covers), joint 2's drive
+                    at the elbow 0.3-0.8 kg, the wrist (joint 3's bearing and guide carriage, joint 4's motor, bar, hub
+                    and plate) 0.8-2 kg, each joint's rotor through its gear (G^2 J_m: 50-120:1 on 5-10e-6 kg m^2)
+                    0.02-0.12 kg m^2, w_c / 2 pi 15-30 Hz (a stiff tuning for 8-14 Hz motions): M12 / M11 0.26-0.37, M12
+                    / M22 0.46-1.03 at the ends; weak end (0.3, 0.3, 0.8 kg, 0.12 kg m^2, 30 Hz): joint 2 x0.982, +0.7
+                    deg (joint 1 x0.959, +1.7 deg), omega_B 125.4 -> 124.9 deg/s, amplitude 2.82 mm; strong end (0.8,
+                    0.8, 2 kg, 0.02 kg m^2, 15 Hz): joint 2 x0.925, +7.4 deg (joint 1 x0.910, +11.6 deg), omega_B 127.8
+                    deg/s (A_p 12: 136.8), amplitude 2.65 mm
   gain_switching_servo
                     a drive's gain switching by speed (a lower 'stop' gain near standstill, set to quiet the motor and
                     its settling at the reversals): the position loop with the velocity fed forward on a first-order
