@@ -2123,7 +2123,8 @@ def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14",
-                                                                                 "fresh15", "fresh16", "fresh17")
+                                                                                 "fresh15", "fresh16", "fresh17",
+                                                                                 "fresh18")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2396,7 +2397,7 @@ def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15",
-                                                                                 "fresh16", "fresh17")
+                                                                                 "fresh16", "fresh17", "fresh18")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2644,7 +2645,7 @@ def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15", "fresh16",
-                                                                                 "fresh17")
+                                                                                 "fresh17", "fresh18")
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
@@ -2890,7 +2891,8 @@ def test_fresh14_ring_sheet_misses_its_centre():
 def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16", "fresh17")
+    assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16", "fresh17",
+                                                                                 "fresh18")
     _check_split("fresh14", 14, {
         "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
         "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
@@ -3182,7 +3184,7 @@ def test_fresh15_lopsided_sheet_is_heavier_on_one_side():
 def test_fresh15_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17")
+    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17", "fresh18")
     _check_split("fresh15", 15, {
         "backlash_link_servo": ("actuation", "actuation"), "dragging_brake_servo": ("actuation", "actuation"),
         "host_stall_servo": ("actuation", "actuation"), "wetting_adhesion": ("adhesion", "object_dynamics"),
@@ -3411,7 +3413,7 @@ def test_fresh16_floured_plate_lowers_friction_inside_its_disc_only():
 def test_fresh16_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17",)
+    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17", "fresh18")
     _check_split("fresh16", 16, {
         "cubic_interpolated_servo": ("actuation", "actuation"), "dead_time_servo": ("actuation", "actuation"),
         "inertia_mismatch_servo": ("actuation", "actuation"),
@@ -3767,7 +3769,7 @@ def test_fresh17_cracked_sheet_carries_no_force_across_its_crack(monkeypatch):
 def test_fresh17_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh17"
+    assert "fresh17" in SPLITS and SPLITS[SPLITS.index("fresh17") + 1:] == ("fresh18",)
     _check_split("fresh17", 17, {
         "regen_bus_servo": ("actuation", "actuation"), "gear_ratio_servo": ("actuation", "actuation"),
         "bell_bond_adhesion": ("adhesion", "object_dynamics"), "derjaguin_friction": ("friction", "object_dynamics"),
@@ -3837,3 +3839,357 @@ def test_the_librarys_roll_form_takes_up_what_the_realitys_glare_and_parallax_do
         ft = SN.fit_camera("roll", np.array([20 * math.pi]), d[None] + C[None], C[None], np.ones((1, 2)), 1 / 120,
                            plate_theta_rad=np.array([-math.radians(10.0) + 0j]))
         assert ft.roll_m == pytest.approx(-(obj.thickness_m - z_a), rel=0.05)
+
+
+# ---- fresh18 --------------------------------------------------------------------------------------------------------
+
+def _pure_x_command(duration_s: float, f_hz: float = 11.0, dt: float = 2.5e-5):
+    """A joint command of the plate's X along the bar and its roll at f_hz, ramped up over 50 ms from rest at t = 0
+    (joint 1 turning half as far as joint 2 the other way, joint 3 passive: -(q1 + q2)): grid, angular frequency,
+    amplitudes, the command function and its samples."""
+    t = -0.01 + np.arange(int(duration_s / dt) + 1) * dt
+    w = 2 * math.pi * f_hz
+    amps = np.array([-0.004, 0.008, -0.004, 0.17])
+    env = lambda tq: 0.5 * (1 - np.cos(math.pi * np.clip(tq, 0, 0.05) / 0.05))
+    cmd = lambda tq: np.outer(np.sin(w * np.clip(tq, 0, None)) * env(tq), amps)
+    return t, w, amps, cmd, cmd(t)
+
+
+def _phasor(t, y, w, late):
+    """The fundamental of y at w over the samples late, as a complex amplitude (y = Im(C e^(i w t)))."""
+    M = np.c_[np.sin(w * t[late]), np.cos(w * t[late]), np.ones(late.sum())]
+    a = np.linalg.lstsq(M, y[late], rcond=None)[0]
+    return complex(a[0], a[1])
+
+
+def test_fresh18_independent_joint_servo_couples_joints_1_and_2_through_the_arms_inertia():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    late = t > 0.3
+    p = dict(l1_m=0.3, l2_m=0.3, q2_0_rad=-math.acos(0.125), m_link_kg=[0.6, 0.7], m_elbow_kg=0.5, m_wrist_kg=1.5,
+             rotor_kg_m2=[0.05, 0.04], f_c_hz=20.0)
+    # the mass matrix of a planar 2-link arm (rods, the elbow's drive and the wrist as point masses), from the bodies'
+    # kinetic energy: sum m |J_c|^2 + I w^2 at the nominal pose, J_c the bodies' centres' Jacobians
+    q1, q2 = math.acos(0.45 / 0.6), -math.acos(0.125)      # the wrist at 0.45 m on the x axis
+
+    def centre_jac(l_a, l_b):   # the point l_a along link 1 (l_b = 0) or the point l_b along link 2 (l_a = 0.3)
+        return np.array([[-l_a * math.sin(q1) - l_b * math.sin(q1 + q2), -l_b * math.sin(q1 + q2)],
+                         [l_a * math.cos(q1) + l_b * math.cos(q1 + q2), l_b * math.cos(q1 + q2)]])
+    J1c, Je, J2c, Jw = centre_jac(0.15, 0.0), centre_jac(0.3, 0.0), centre_jac(0.3, 0.15), centre_jac(0.3, 0.3)
+    assert abs(Jw[1] @ amps[:2]) < 1e-15          # the command moves the wrist along the x axis only
+    M = (0.6 * J1c.T @ J1c + 0.6 * 0.09 / 12 * np.array([[1.0, 0.0], [0.0, 0.0]]) + 0.5 * Je.T @ Je
+         + 0.7 * J2c.T @ J2c + 0.7 * 0.09 / 12 * np.ones((2, 2)) + 1.5 * Jw.T @ Jw + np.diag([0.05, 0.04]))
+    assert np.allclose(RE.arm_mass_matrix(p, q2), M, rtol=1e-12)
+    assert M[0, 1] > 0.25 * M[1, 1]                       # the joints strongly coupled
+    q = RE.actuate("independent_joint_servo", p, t, cmd)
+    # joint 3 passive on the guide, joint 4 exact
+    assert np.max(np.abs(q[:, 2] + q[:, 0] + q[:, 1])) < 1e-15 and np.array_equal(q[:, 3], x[:, 3])
+    # the joints' fundamentals as the linearised loop says: (M s^2 + J^ K(s))^-1 J^ (s^2 + K(s)) x, J^ = diag(M)
+    H = RE.independent_joint_H(w, p)
+    got = np.array([_phasor(t, q[:, j], w, late) for j in range(2)])
+    assert np.abs(got - H @ amps[:2]).max() < 2e-3 * np.abs(amps[:2]).max()
+    assert abs(got[1] / amps[1] - 1.0) > 0.02                       # joint 2 (the plate's X) off by more than 2 %
+    # joint 2 held still, joint 1 moved: joint 2 is still thrown by the coupling, as H[1, 0] says
+    one = lambda tq: cmd(tq) * np.array([1.0, 0.0, 0.0, 0.0])
+    q = RE.actuate("independent_joint_servo", p, t, one)
+    e2 = _phasor(t, q[:, 1], w, late)
+    assert abs(e2) > 0.1 * amps[0] and abs(e2 - H[1, 0] * amps[0]) < 2e-3 * abs(amps[0])
+    # no coupling (the arm's off-diagonal inertia taken up by the loops: rotors dominating), no error
+    big = dict(p, rotor_kg_m2=[1e3, 1e3])
+    q = RE.actuate("independent_joint_servo", big, t, cmd)
+    assert np.max(np.abs(q[:, :2] - x[:, :2])[late]) < 1e-3 * np.abs(amps[:2]).max()
+    for i in range(20):
+        d = RE.draw_params("independent_joint_servo", np.random.default_rng(i))
+        assert d["q2_0_rad"] == pytest.approx(-math.acos(0.125), rel=1e-12) and 15.0 <= d["f_c_hz"] <= 30.0
+        assert 0.8 <= d["m_wrist_kg"] <= 2.0 and all(0.02 <= j <= 0.12 for j in d["rotor_kg_m2"])
+
+
+def test_fresh18_gain_switching_servo_switches_its_gain_by_the_commanded_speed():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    dt = t[1] - t[0]
+    late = t > 0.3
+    p = dict(f_v_hz=[80.0, 120.0], n_p=[4.0, 4.0], low_ratio=[0.4, 0.4], v_th_rad_s=[0.0, 0.0], switch_s=5e-3)
+    k_hi = [2 * math.pi * f / 4.0 for f in p["f_v_hz"]]
+    for v_th, gain in ((0.0, 1.0), (1e9, 0.4)):      # always the high gain (after the switching time), always the low
+        q = RE.actuate("gain_switching_servo", dict(p, v_th_rad_s=[v_th, v_th]), t, cmd)
+        for j, g in ((1, 0), (3, 1)):
+            H = RE.gain_switching_H(w, p["f_v_hz"][g], gain * k_hi[g])
+            assert abs(_phasor(t, q[:, j], w, late) / amps[j] - H) < 1e-4, (v_th, j)
+    # in between: the gain relaxes to k_hi while |x'| >= v_th, to k_lo below, over the switching time
+    xd = np.gradient(x[:, 3], dt)
+    v_th = 0.5 * np.abs(xd).max()
+    wv = 2 * math.pi * 120.0
+    q, k = RE._gain_switching(x[:, 3].copy(), xd, dt, wv, k_hi[1], 0.4 * k_hi[1], v_th, 5e-3)
+    target = np.where(np.abs(xd[:-1]) >= v_th, k_hi[1], 0.4 * k_hi[1])
+    assert np.allclose(k[1:], target + (k[:-1] - target) * math.exp(-dt / 5e-3), rtol=1e-12)
+    assert k.max() > 0.95 * k_hi[1] and k[late].min() < 0.45 * k_hi[1]
+    H_hi, H_lo = (RE.gain_switching_H(w, 120.0, g * k_hi[1]) for g in (1.0, 0.4))
+    got = _phasor(t, q, w, late) / amps[3]
+    assert abs(got - H_hi) > 0.1 * abs(H_lo - H_hi) and abs(got - H_lo) > 0.1 * abs(H_lo - H_hi)
+    # a nonlinear loop: the error has a third harmonic, which neither fixed gain has
+    e = q - x[:, 3]
+    M3 = np.c_[np.sin(3 * w * t[late]), np.cos(3 * w * t[late])]
+    assert np.hypot(*np.linalg.lstsq(M3, e[late], rcond=None)[0]) > 0.05 * np.abs(e[late]).max()
+    for i in range(20):
+        d = RE.draw_params("gain_switching_servo", np.random.default_rng(i))
+        assert 0.2 <= min(d["low_ratio"]) and max(d["low_ratio"]) <= 0.5 and 2e-3 <= d["switch_s"] <= 10e-3
+        assert 0.05 <= d["v_th_rad_s"][0] <= 0.3 and 1.0 <= d["v_th_rad_s"][1] <= 4.0
+
+
+def test_fresh18_edge_meniscus_pulls_the_sheets_edge_down_as_it_rises_out_of_it(monkeypatch):
+    from peel_ros.core.physics.layout import tile_grid_indices
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.sheet import DivergedError, _pairs, edge_pulls, reality_params
+
+    obj = ObjectConfig()
+    idx = tile_grid_indices(obj)
+    pull = 1e-3
+    pf = edge_pulls(idx, pull)
+    pi, _, _ = _pairs(obj)
+    # the line force on every exposed tile side (4 n sides less two per joint), nothing inside the sheet
+    assert pf.sum() == pytest.approx(pull * (4 * len(idx) - 2 * len(pi)), rel=1e-12)
+    inner = np.array([all((ix + dx, iy + dy) in {tuple(c) for c in idx.tolist()}
+                          for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))) for ix, iy in idx.tolist()])
+    assert np.all(pf.reshape(-1, 4)[inner] == 0.0) and np.all(pf.reshape(-1, 4)[~inner].sum(axis=1) > 0)
+    # a tile on its own (four exposed sides, each point on two of them): its edge pulled by 4 x pull at contact,
+    # shrinking linearly as it rises out of the meniscus, nothing beyond its reach
+    h_m = 2e-3
+    cf = ContactForms(adhesion="edge", adhesion_n=pull, adhesion_len_m=h_m)
+    prm = reality_params(obj, RealityNumerics(), cf)
+    prm0 = reality_params(obj, RealityNumerics())
+    one = edge_pulls(np.array([[0, 0]]), pull)
+    assert np.allclose(one, pull)
+    e = np.zeros((0, 3))
+    ii = np.zeros(0, np.int64)
+
+    def fz(gap, pr, pfs):
+        F, T, Rt = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3, 3))
+        st = [np.zeros((4, 2)), np.zeros(4, np.int64), np.zeros(4, np.int64), np.zeros(4)]
+        K.forces(np.array([[0.0, 0.0, obj.thickness_m / 2 + gap]]), np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]),
+                 np.zeros((1, 3)), *st, pr, ii, ii, e, np.zeros(15), F, T, Rt, None, None, pfs)
+        return F[0, 2]
+    for gap in (-1e-5, 0.0, 5e-4, 1.5e-3, 2.5e-3):
+        want = -4 * pull * max(0.0, 1 - max(gap, 0.0) / h_m)
+        assert fz(gap, prm, one) - fz(gap, prm0, None) == pytest.approx(want, rel=1e-9, abs=1e-15), gap
+    assert fz(5e-4, prm, None) == fz(5e-4, prm0, None)           # no per-point pulls given: none
+    with pytest.raises(ValueError):
+        reality_params(obj, RealityNumerics(), ContactForms(adhesion="edge", adhesion_n=pull))
+    # the reality's run gets the sheet's edge pulls
+    seen = []
+    monkeypatch.setattr(K, "run", lambda *a: seen.append(a) or -1)
+    with pytest.raises(DivergedError):
+        simulate_reality(obj, _sinusoid_traj(2.0, dur=0.01)[1], cf=cf)
+    assert seen[0][20] is None and np.array_equal(seen[0][21], pf)
+    for i in range(20):
+        d = RE.draw_params("edge_meniscus_adhesion", np.random.default_rng(i))
+        g, th = d["gamma_n_m"], d["contact_angle_rad"]
+        assert 0.04 <= g <= 0.07 and math.radians(30) <= th <= math.radians(70)
+        assert d["force_n"] == pytest.approx(g * (1 + math.cos(th)) * 0.01, rel=1e-12)
+        assert d["length_m"] == pytest.approx(math.sqrt(2 * g / 9810 * (1 - math.sin(th))), rel=1e-12)
+        assert 0.2 <= d["force_n"] / RE.TILE_WEIGHT_N <= 0.52 and 0.7e-3 <= d["length_m"] <= 2.7e-3
+
+
+def test_fresh18_hysteresis_friction_peaks_at_its_slip_speed():
+    from peel_ros.core.reality import kernel as K
+
+    obj = ObjectConfig()
+    m = obj.mass_kg / 52
+    rise, v_p, wd = 0.25, 0.03, 0.8
+    cf = ContactForms(friction="hysteresis", friction_a=rise, friction_b=v_p, friction_width_dec=wd)
+    assert _tile_forces(cf)[1][K.R_FRIC_MODE] == 17
+    d0 = (m * 9.81 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)   # a tile's static overlap
+    mus = []
+    for v in (1e-4, 3e-3, v_p, v_p * 10 ** wd, 0.3, 3.0):
+        f, _ = _tile_forces(cf)
+        f([[0.0, 0.0, -d0]], [[0.0, 0.0, 0.0]])              # touch down: the bristles anchored
+        F, _ = f([[1e-3, 0.0, -d0]], [[v, 0.0, 0.0]])         # 1 mm on, sliding along +x at v
+        mus.append(-F[0, 0] / F[0, 2])
+        want = obj.mu_k + rise * math.exp(-math.log10(v / v_p) ** 2 / (2 * wd * wd))
+        assert -F[0, 0] / F[0, 2] == pytest.approx(want, rel=1e-6), v
+    assert mus[2] == pytest.approx(obj.mu_k + rise, rel=1e-6) and mus[3] == pytest.approx(
+        obj.mu_k + rise * math.exp(-0.5), rel=1e-6)
+    assert mus[0] < mus[1] < mus[2] > mus[4] > mus[5] and mus[5] - obj.mu_k < 0.02   # a bell in log speed
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(friction="hysteresis", friction_a=rise, friction_b=v_p))
+    for i in range(20):
+        d = RE.draw_params("hysteresis_friction", np.random.default_rng(i))
+        assert 0.1 <= d["rise"] <= 0.3 and 0.01 <= d["v_peak_m_s"] <= 0.1 and 0.6 <= d["width_dec"] <= 1.0
+
+
+def test_fresh18_slack_belt_torsion_halves_its_stiffness_beyond_the_slack():
+    dt = 2.5e-5
+    wn, zeta, phi_s = 2 * math.pi * 30.0, 0.05, 0.01
+    # within the slack twist: the linear torsional mode
+    t = np.arange(0, 0.5, dt)
+    th = 0.02 * np.sin(2 * math.pi * 10 * t) * np.minimum(t / 0.2, 1.0)
+    ddth = np.gradient(np.gradient(th, dt), dt)
+    phi, _, _ = RE._belt_mode(np.ascontiguousarray(-ddth), dt, wn, zeta, phi_s, 0.0)
+    lin, _, _ = RE._mode(np.ascontiguousarray(-ddth), dt, wn, zeta)
+    assert np.max(np.abs(phi)) < phi_s and np.max(np.abs(phi - lin)) < 1e-6 * np.max(np.abs(lin))
+    # free vibration, undamped, beyond the slack: the bilinear oscillator's period (inner quarter (1 / w) asin(phi_s w /
+    # sqrt(2 E)), outer quarter on half the stiffness about -phi_s), its energy kept
+    for A in (0.005, 0.02, 0.05):
+        phi, dphi, _ = RE._belt_mode(np.zeros(int(0.4 / dt)), dt, wn, 0.0, phi_s, A)
+        tt = np.arange(len(phi)) * dt
+        if A <= phi_s:
+            T = 2 * math.pi / wn
+        else:
+            Psi = A + phi_s
+            E = wn ** 2 * Psi ** 2 / 4 - wn ** 2 * phi_s ** 2 / 2
+            T = 4 * (math.asin(phi_s * wn / math.sqrt(2 * E)) / wn
+                     + math.sqrt(2) / wn * (math.pi / 2 - math.asin(2 * phi_s / Psi)))
+        assert 1.0 / _crossing_hz(tt, phi) == pytest.approx(T, rel=2e-3), A
+        V = np.where(np.abs(phi) <= phi_s, wn ** 2 * phi ** 2 / 2,
+                     wn ** 2 * (np.abs(phi) + phi_s) ** 2 / 4 - wn ** 2 * phi_s ** 2 / 2)
+        assert np.ptp(dphi ** 2 / 2 + V) < 1e-4 * V[0]
+    assert 1.0 / _crossing_hz(tt, phi) > 1.2 * 2 * math.pi / wn          # softer, the larger the twist
+    # on the plate: the twist added to the joint's roll
+    t = np.arange(0, 0.6, dt)
+    th = 0.17 * np.sin(2 * math.pi * 10 * t) * np.minimum(t / 0.2, 1.0)
+    base = RE.plate_trajectory(t, np.zeros_like(t), th)
+    p = dict(f_0_hz=30.0, zeta=zeta, phi_s_rad=phi_s)
+    tr = RE.plate_trajectory(t, np.zeros_like(t), th, "slack_belt_torsion", p)
+    phi, _, _ = RE._belt_mode(np.ascontiguousarray(-base[:, 13]), dt, wn, zeta, phi_s, 0.0)
+    assert np.allclose(tr[:, 3] - base[:, 3], phi) and np.max(np.abs(phi)) > 1.5 * phi_s
+    assert np.max(np.abs(tr[:, 8] - np.gradient(tr[:, 3], dt))) < 2e-3 * np.max(np.abs(tr[:, 8]))
+    for i in range(20):
+        d = RE.draw_params("slack_belt_torsion", np.random.default_rng(i))
+        assert 30 <= d["f_0_hz"] <= 50 and 0.04 <= d["zeta"] <= 0.1 and 0.002 <= d["phi_s_rad"] <= 0.015
+
+
+def test_fresh18_offset_tag_reports_the_tags_pose_carried_by_the_tiles_under_it():
+    from peel_ros.core.physics.layout import tile_layout
+
+    xy, _ = tile_layout(ObjectConfig())
+    # the tag's share on each tile: its area there (a 15 mm tag centred at (3, -2) mm)
+    w = RE.tag_weights(xy, 0.01, (0.003, -0.002), 0.015)
+    cover = lambda lo, hi: max(0.0, min(hi[0], 0.0105) - max(lo[0], -0.0045)) * max(0.0, min(hi[1], 0.0055)
+                                                                                      - max(lo[1], -0.0095))
+    want = np.array([cover(c - 0.005, c + 0.005) for c in xy])
+    assert np.allclose(w, want / want.sum(), atol=1e-15) and (w > 0).sum() == 6
+    # a rigid sheet turning and moving: the tag's centre and its axes turned, exactly
+    rt = np.arange(0, 1.0, 1e-3)
+    yaw = 2.2 * rt + 0.1 * np.sin(2 * math.pi * 10 * rt)
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    ctr = np.column_stack([0.003 * np.sin(2 * math.pi * 10 * rt), 0.001 * np.cos(2 * math.pi * 10 * rt) + 0.002])
+    tiles = np.zeros((len(rt), len(xy), 3))
+    tiles[..., 0] = c[:, None] * xy[:, 0] - s_[:, None] * xy[:, 1] + ctr[:, :1]
+    tiles[..., 1] = s_[:, None] * xy[:, 0] + c[:, None] * xy[:, 1] + ctr[:, 1:]
+    p = dict(fps=60.0, offset_m=0.006, offset_angle_rad=2.0, tag_m=0.018, turn_deg=-3.0)   # the base's frames
+    st, x, y, ya = RE.observe("offset_tag_pose", p, rt, tiles, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    st0, x0, y0, ya0 = RE.observe(None, None, rt, tiles, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    assert np.array_equal(st, st0) and np.diff(st).mean() == pytest.approx(1 / 60, rel=1e-6)
+    d = 0.006 * np.array([math.cos(2.0), math.sin(2.0)])
+    # (to the records' linear interpolation of the turning tiles: 0.1 um)
+    assert np.allclose(x, x0 + np.cos(ya0) * d[0] - np.sin(ya0) * d[1], atol=1e-7)
+    assert np.allclose(y, y0 + np.sin(ya0) * d[0] + np.cos(ya0) * d[1], atol=1e-7)
+    assert np.allclose(ya, ya0 - math.radians(3.0), atol=1e-6)
+    # the tag follows the tiles under it: a lifted, slid rim far from it moves the sheet's fit, not the tag
+    far = np.linalg.norm(xy - d, axis=1) > 0.02
+    bent = tiles.copy()
+    bent[:, far, 0] += 1e-3
+    _, x1, _, _ = RE.observe("offset_tag_pose", p, rt, bent, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    _, xb, _, _ = RE.observe(None, None, rt, bent, xy, 0.0, 1.0, np.random.default_rng(0), pose_from_tiles)
+    assert np.allclose(x1, x, atol=1e-12) and np.min(xb - x0) > 0.5e-3
+    for i in range(20):
+        d_ = RE.draw_params("offset_tag_pose", np.random.default_rng(i))
+        assert 0.002 <= d_["offset_m"] <= 0.008 and 0.015 <= d_["tag_m"] <= 0.02 and 1.0 <= abs(d_["turn_deg"]) <= 5.0
+
+
+def test_fresh18_coarse_clock_stamps_each_frame_at_its_clocks_last_tick():
+    v = 0.05
+    rt, tiles, xy = _moving_tiles(v)
+    st0, x0, y0, yaw0 = RE.observe(None, None, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(3), pose_from_tiles)
+    for tick in RE.CLOCK_TICKS_S:
+        p = dict(fps=60.0, tick_s=tick, tick_phase=0.37, latency_s=0.006)
+        st, x, y, yaw = RE.observe("coarse_clock_pose", p, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(3),
+                                   pose_from_tiles)
+        assert np.array_equal(x, x0) and np.array_equal(yaw, yaw0)     # the poses of the same exposures
+        k = st / tick - 0.37
+        assert np.allclose(k, np.round(k), atol=1e-6)                   # on the clock's ticks
+        lag = x / v + 0.006 - st                                        # arrival (exposure + latency) - stamp
+        assert lag.min() >= -1e-9 and lag.max() < tick and np.all(np.diff(st) > 0)
+        if tick > 0.01:
+            assert lag.max() > 0.8 * tick and lag.min() < 0.2 * tick   # the stamp error sweeps the whole tick
+    for i in range(20):
+        d = RE.draw_params("coarse_clock_pose", np.random.default_rng(i))
+        assert d["tick_s"] in RE.CLOCK_TICKS_S and d["tick_s"] < 1 / d["fps"] and 0 <= d["latency_s"] <= 0.01
+
+
+def test_fresh18_crusted_sheet_is_heavier_and_stiffer_at_its_rim(monkeypatch):
+    from peel_ros.core.physics.layout import tile_grid_indices, tile_layout
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import DivergedError, _pairs, crust_scales, reality_params, rim_tiles
+
+    obj = ObjectConfig()
+    xy, _ = tile_layout(obj)
+    rim = rim_tiles(tile_grid_indices(obj))
+    r = np.linalg.norm(xy, axis=1)
+    assert rim.sum() == 20 and r[rim].min() > 0.035 and r[~rim].max() < 0.03      # the outer ring, 10 mm wide
+    pi, pj, e = _pairs(obj)
+    c = 1.0
+    ms, js = crust_scales(rim, pi, pj, c)
+    assert ms.sum() == pytest.approx(len(xy), rel=1e-12) and np.allclose(ms[rim] / ms[~rim][0], 1 + c)
+    both, one = rim[pi] & rim[pj], rim[pi] ^ rim[pj]
+    assert np.allclose(js[both], [2.0, 8.0]) and np.allclose(js[~rim[pi] & ~rim[pj]], 1.0)
+    assert np.allclose(js[one], [2 * 2 / 3, 2 * 8 / 9])             # half-length springs in series
+    # the kernel: the same stretch between two rim tiles pulls back 2 x, the same bend 8 x (crust 1: t, t^3)
+    prm = reality_params(obj, RealityNumerics())
+    n = len(xy)
+    k = int(np.flatnonzero(both & (e[:, 0] == 1.0))[0])      # two rim tiles side by side along x
+    i, j = pi[k], pj[k]
+    sel = np.array([k])
+    h = obj.tile_m / 2
+
+    def joint_ft(pos, qa, scales):
+        F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+        st = [np.zeros((4 * n, 2)), np.zeros(4 * n, np.int64), np.zeros(4 * n, np.int64), np.zeros(4 * n)]
+        K.forces(pos, np.zeros((n, 3)), qa, np.zeros((n, 3)), *st, prm, pi[sel], pj[sel], np.ascontiguousarray(e[sel]),
+                 np.zeros(15), F, T, Rt, None, np.ascontiguousarray(scales))
+        return F[j] + np.array([0.0, 0.0, prm[K.R_M] * 9.81]), T[j]
+    pos = np.column_stack([xy, np.full(n, 0.01)])
+    flat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    pos[j, 0] += 3e-5                                          # stretched along the joint
+    F1, _ = joint_ft(pos, flat, np.ones((1, 2)))
+    F2, _ = joint_ft(pos, flat, js[sel])
+    assert F1[0] == pytest.approx(-prm[K.R_KC] * 3e-5, rel=1e-6) and np.allclose(F2, 2.0 * F1, rtol=1e-9)
+    # bent about y at the joint's point (both tiles turned by -+ th / 2 about it: no stretch, no shear)
+    th = 0.05
+    J = np.array([*(0.5 * (xy[i] + xy[j])), 0.01])
+    pos = np.column_stack([xy, np.full(n, 0.01)])
+    qa = flat.copy()
+    for tile, ang, sg in ((i, -th / 2, -1.0), (j, th / 2, 1.0)):
+        pos[tile] = J + sg * h * np.array([math.cos(ang), 0.0, -math.sin(ang)])
+        qa[tile] = [math.cos(ang / 2), 0.0, math.sin(ang / 2), 0.0]
+    (F1, T1), (F2, T2) = joint_ft(pos, qa, np.ones((1, 2))), joint_ft(pos, qa, js[sel])
+    assert abs(T1[1]) == pytest.approx(prm[K.R_KB] * th, rel=1e-6) and np.abs(F1).max() < 1e-9
+    assert np.allclose(T2, 8.0 * T1, rtol=1e-9, atol=1e-15)
+    # the case's forms: the crust reaches the kernel's run; without it the base reality, exactly
+    d_ = RE.draw_params("crusted_sheet", np.random.default_rng(3))
+    assert contact_forms(dict(effects=[dict(form="crusted_sheet", params=d_)])).crust == d_["crust"]
+    traj = _sinusoid_traj(2.0, dur=0.02)[1]
+    a = simulate_reality(obj, traj, cf=ContactForms(crust=0.0), seed=5)
+    b = simulate_reality(obj, traj, seed=5)
+    assert np.array_equal(a["tiles"], b["tiles"])
+    seen = []
+    monkeypatch.setattr(K, "run", lambda *a: seen.append(a) or -1)
+    with pytest.raises(DivergedError):
+        simulate_reality(obj, traj, cf=ContactForms(crust=c))
+    assert np.allclose(seen[0][19], ms) and np.allclose(seen[0][20], js)
+    with pytest.raises(ValueError):
+        simulate_reality(obj, traj, cf=ContactForms(crust=-0.1))
+    for i in range(20):
+        assert 0.5 <= RE.draw_params("crusted_sheet", np.random.default_rng(i))["crust"] <= 1.5
+
+
+def test_fresh18_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh18"
+    _check_split("fresh18", 18, {
+        "independent_joint_servo": ("actuation", "actuation"), "gain_switching_servo": ("actuation", "actuation"),
+        "edge_meniscus_adhesion": ("adhesion", "object_dynamics"),
+        "hysteresis_friction": ("friction", "object_dynamics"),
+        "slack_belt_torsion": ("plate_compliance", "object_dynamics"), "offset_tag_pose": ("sensing", "sensing"),
+        "coarse_clock_pose": ("sensing", "sensing"), "crusted_sheet": ("outside", "object_dynamics")},
+        np.random.default_rng(1818))

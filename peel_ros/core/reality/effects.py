@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of nineteen splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of twenty splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -11,7 +11,8 @@ them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after th
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
 ``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13, ``fresh15``
-forms after fresh14, ``fresh16`` forms after fresh15 and ``fresh17`` forms after fresh16, blind to the diagnosis' code.
+forms after fresh14, ``fresh16`` forms after fresh15, ``fresh17`` forms after fresh16 and ``fresh18`` forms after
+fresh17, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -1033,6 +1034,112 @@ pose's error, rms against the exposure's truth)
                     weak end (0.3, at 0.3 / 2.0 rad): omega_B 125.8 -> 123.3 / 121.6 deg/s, amplitude 2.86 / 2.88 mm,
                     the sheet's centre at most 3.4 / 5.9 mm off; strong end (0.8): omega_B 112.5 / 120.7 deg/s (A_p 12,
                     at 0.3 rad: 133.2), amplitude 2.85 / 2.88 mm, at most 4.8 / 6.7 mm off
+fresh18 (written after fresh17, blind to the diagnosis' code and results; fresh17's protocol with another run seed:
+ratio 2.0, the reality with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on,
+A_p 10 deg: nominal omega_B 125.4 deg/s, cycle amplitude 2.87 mm (its y part 0.97 mm), the sheet's centre at most 3.9 mm
+off the plate's; the strong ends also at A_p 12 deg (nominal 137.8 deg/s, 3.01 mm, at most 4.1 mm off); for the servos
+the fundamental gain and phase of joints 2 and 4 against the ideal arm's (at the nominal pose the plate's X moves with
+joint 2 alone, joint 1 moves the wrist across the bar); for the sensing forms the pose's error at its stamp, rms)
+  independent_joint_servo
+                    joints 1-2 each on its own drive's loop, tuned on its own axis' inertia at the nominal pose, on an
+                    arm whose inertia couples them (decentralised control, no model-based feed-forward): u_j = J^_j
+                    (x_j'' + 2 w_c (x_j' - q_j') + w_c^2 (x_j - q_j)), J^ = diag M(q_0), M(q) q'' + c(q, q') = u for the
+                    planar 2-link arm (rods, joint 2's drive and the wrist point masses: M11 = a + 2 b cos q2 + J_r1,
+                    M12 = d + b cos q2, M22 = d + J_r2, c the Coriolis and centrifugal terms of b sin q2), joint 3
+                    passive on its guide (-(q1 + q2)), joint 4 exact: each loop alone would track its axis exactly, the
+                    other joint's acceleration throws it through M12 (inertia_mismatch_servo's and the cascades' errors
+                    are each joint's own); links 0.3-0.8 kg (0.3 m aluminium tubes with their covers), joint 2's drive
+                    at the elbow 0.3-0.8 kg, the wrist (joint 3's bearing and guide carriage, joint 4's motor, bar, hub
+                    and plate) 0.8-2 kg, each joint's rotor through its gear (G^2 J_m: 50-120:1 on 5-10e-6 kg m^2)
+                    0.02-0.12 kg m^2, w_c / 2 pi 15-30 Hz (a stiff tuning for 8-14 Hz motions): M12 / M11 0.26-0.37, M12
+                    / M22 0.46-1.03 at the ends; weak end (0.3, 0.3, 0.8 kg, 0.12 kg m^2, 30 Hz): joint 2 x0.982, +0.7
+                    deg (joint 1 x0.959, +1.7 deg), omega_B 125.4 -> 124.9 deg/s, amplitude 2.82 mm; strong end (0.8,
+                    0.8, 2 kg, 0.02 kg m^2, 15 Hz): joint 2 x0.925, +7.4 deg (joint 1 x0.910, +11.6 deg), omega_B 127.8
+                    deg/s (A_p 12: 136.8), amplitude 2.65 mm
+  gain_switching_servo
+                    a drive's gain switching by speed (a lower 'stop' gain near standstill, set to quiet the motor and
+                    its settling at the reversals): the position loop with the velocity fed forward on a first-order
+                    velocity loop, q'' = w_v (x' + k (x - q) - q'), k relaxing over the switching time t_sw towards k_hi
+                    = w_v / n_p while |x'| >= v_th, towards r k_hi below: the loop softens twice a cycle, at the turning
+                    points, where the error from the motion's acceleration peaks (the fixed-gain cascades' errors have
+                    no third harmonic; this one's has); f_v 60-120 Hz (joints 1-3), 80-150 Hz (joint 4), n_p 3-5, r
+                    0.2-0.5, v_th 0.05-0.3 rad/s (joints 1-3; joint 2 moves at up to 0.95 rad/s) and 1-4 rad/s (joint 4:
+                    9-36 % of its 11 rad/s), t_sw 2-10 ms (drives' gain-switching times); weak end (120 / 150 Hz, 3,
+                    0.5, 0.05 / 1 rad/s, 10 ms): joint 2 x1.021, -0.3 deg, joint 4 x1.014, -0.1 deg (the high gain alone
+                    x1.020, -0.2 deg and x1.013, -0.1 deg), omega_B 125.4 -> 127.8 deg/s, amplitude 2.94 mm; strong end
+                    (60 / 80 Hz, 5, 0.2, 0.3 / 4 rad/s, 2 ms): joint 2 x1.107, -5.5 deg, joint 4 x1.081, -3.2 deg (the
+                    high gain alone x1.088, -4.2 deg and x1.060, -2.0 deg), omega_B 133.1 deg/s (A_p 12: 146.0),
+                    amplitude 3.22 mm
+  edge_meniscus_adhesion
+                    a slice on a wet plate (rinsed, or the brine a slice sweats): the water wicks up its cut edge and a
+                    meniscus all round the sheet's perimeter pulls the edge down by its capillary line force gamma (1 +
+                    cos theta) per unit length, shrinking linearly as the edge rises out of it and gone at the
+                    meniscus' height on a wall, h_m = l_c sqrt(2 (1 - sin theta)), l_c = sqrt(gamma / (rho g)) the
+                    capillary length: on each exposed side of a rim tile (no neighbour there: 10 mm of the edge, half
+                    at each of its two contact points there), nothing inside the sheet (the films of the other forms
+                    pull over the contact's area, patchy_adhesion's over a patch of the plate; this one along the
+                    sheet's own edge only, with a millimetre's reach); gamma 0.04-0.07 N/m (water with the fat and
+                    proteins a cheese sweats), theta 30-70 deg: 0.2-0.5 x the tile's weight per exposed side, h_m
+                    0.7-2.7 mm; weak end (0.04 N/m, 70 deg): omega_B 125.4 -> 117.4 deg/s, amplitude 2.80 mm; strong end
+                    (0.07 N/m, 30 deg): omega_B 97.7 deg/s (A_p 12: 118.7), amplitude 2.62 mm (its y part 0.60 mm), on
+                    the plate
+  hysteresis_friction
+                    a soft sheet's hysteresis friction on a textured plate (Grosch: the underside, deformed by the
+                    plate's asperities at the frequency v / lambda, dissipates most where that frequency meets its loss
+                    peak): mu_k(v) = mu_k + a exp(-(log10(v / v_p))^2 / (2 w^2)), a bell in the log of the slip speed
+                    (the Stribeck forms fall with the speed, log_strengthening rises without bound; this one rises to a
+                    peak and falls back), the stick cap at least mu_k(v); a 0.1-0.3 (the hysteresis share of a soft
+                    solid's friction on a bead-blasted or brushed blade), v_p 10-100 mm/s (asperity wavelengths 0.1-0.5
+                    mm against a loss peak at 100-200 Hz), w 0.6-1 decade (1.4-2.4 decades at half height, as broad as
+                    viscoelastic loss peaks); weak end (0.1, 10 mm/s, 0.6): omega_B 125.4 -> 126.2 deg/s, amplitude
+                    2.84 mm; strong end (0.3, 100 mm/s, 1): omega_B 122.5 deg/s (A_p 12: 125.8), amplitude 2.55 mm
+  slack_belt_torsion
+                    the bar rolled by joint 4's motor through a timing belt (the motor beside the bar, its encoder on
+                    the motor's pulley): the belt's two spans, each stretched by the torque it carries, until the slack
+                    span's installation tension T0 is used up and it goes slack (beyond the twist phi_s = T0 / (k_s r)),
+                    the taut span alone carrying the load from there: phi'' + r(phi, phi') = -Theta_joint'', r = w_0^2
+                    phi + 2 zeta w_0 phi' within +-phi_s, half the stiffness and damping beyond (the force continuous),
+                    Theta_plate = Theta_joint + phi: a softening spring without hysteresis (hardening_mount hardens,
+                    keyed_hub_play is free inside its clearance, jenkins_mount slips with a friction loop); w_0 =
+                    sqrt(2 k_s r^2 / I), f_0 30-50 Hz (spans of 100-200 mm of a 6 mm glass-corded belt, EA ~30 kN, on
+                    a 10-12 mm pulley, I the bar's, hub's and plate's 7e-4 kg m^2), zeta 0.04-0.1 (rubber belts), phi_s
+                    2-15 mrad (T0 3-50 N: a slack to a properly tensioned belt; the motion's peak torque, 0.5 N m,
+                    against 2 T0 r = 0.06-1.2 N m); weak end (50 Hz, 0.1, 15 mrad): omega_B 125.4 -> 128.9 deg/s,
+                    amplitude 2.89 mm; strong end (30 Hz, 0.04, 2 mrad): omega_B 140.9 deg/s (the belt kept taut:
+                    134.9), amplitude 3.03 mm, the sheet's centre at most 10.5 mm off (A_p 12: omega_B 195.6 (taut:
+                    141.5), at most 22.9 mm off, on the plate); 25 Hz walked the sheet off the plate at A_p 12
+  offset_tag_pose   the sheet's pose from a fiducial tag (a small printed AprilTag or ArUco label, the usual way to
+                    track a slice that carries no mark) stuck on it by hand: the tag's centre 2-8 mm off the sheet's at
+                    a drawn angle, its axes turned by +-(1-5) deg, its pose reported as the sheet's; the tag carried by
+                    the tiles under it (their rigid fit weighted by the tag's area on each: a 15-20 mm label on 4-9
+                    tiles): the position off by a body-fixed offset turning with the spin, R(yaw) d, the yaw by a
+                    constant, and the tiles under the tag followed, not the sheet's fit (camera_scale_error scales and
+                    turns the positions about the plate's centre, lens_distortion_pose maps them in the plate's plane:
+                    neither turns with the sheet); 60, 90 or 120 fps, stamped at the exposure; weak end (120 fps, 2 mm,
+                    20 mm, 1 deg): omega_B unchanged (125.4 deg/s), amplitude 2.87 -> 2.86 mm (its y part 0.97 -> 0.87
+                    mm), the pose's error 2.0 mm rms; strong end (60 fps, 8 mm, 15 mm, 5 deg): amplitude 2.88 mm (its y
+                    part 0.88 mm), the error 8.0 mm rms, the sheet's centre seen at most 10.4 mm off
+  coarse_clock_pose each frame stamped on arrival (L 0-10 ms after the exposure: readout and transfer) by a clock that
+                    reads in coarse ticks, the stamp the last tick before it: a microcontroller's millisecond (a
+                    trigger box), a Linux kernel's jiffy at HZ = 250 or 100 (4, 10 ms: a driver stamping from jiffies),
+                    Windows' default 64 Hz timer (15.6 ms: a camera PC's time.time()); the ticks' phase drawn: a stamp
+                    error in (L - q, L], sweeping the whole tick as the frame rate beats with the clock (frame_latency's
+                    jitter is random, resampled_pose republishes held frames at its own ticks; this one moves the
+                    stamps only); 50 or 60 fps (frames longer than the coarsest tick: the stamps still increase); weak
+                    end (60 fps, 1 ms, L 0): omega_B unchanged (125.4 deg/s), amplitude 2.87 -> 2.89 mm, the pose's
+                    error at its stamp 0.07 mm rms; strong end (50 fps, 15.6 ms, 10 ms): omega_B 125.6 deg/s, amplitude
+                    2.70 mm, the error 0.51 mm rms (A_p 12: 3.01 -> 2.82 mm)
+  crusted_sheet     (outside) a sheet with a crust (a pizza base's rim, a slice's rind): its rim tiles (the 20 on the
+                    sheet's edge, a 10 mm band) 1 + c x as thick as the rest, so 1 + c x as heavy (the sheet's mass
+                    kept: the inner tiles lighter) and, in the joints between two rim tiles, 1 + c x as stiff in the
+                    plane and (1 + c)^3 x in bending (a plate's stiffness ~ d and d^3), a joint between a rim tile and
+                    an inner one its two half-length springs in series; geometry and contact kept (ObjectConfig has one
+                    thickness, one tile mass and one k_b; lopsided_sheet's mass varies across the sheet, ring_sheet has
+                    no centre, skinned_sheet's stiffness goes by the bend's sign); c 0.5-1.5 (a rim 1.5-2.5 x the
+                    base's thickness: 48-61 % of the mass, its bending 3.4-16 x); weak end (0.5): omega_B 125.4 -> 125.9
+                    deg/s, amplitude 2.86 mm; strong end (1.5): omega_B 126.0 deg/s (A_p 12: 137.8 -> 135.8), amplitude
+                    2.85 mm; the crust matters more away from ratio 2.0: at 1.6 (nominal 68.7 deg/s) 69.7 / 71.4, at
+                    2.4 (nominal 205-209 over three seeds) 176-185 at 1.5
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -1045,6 +1152,7 @@ import numba as nb
 import numpy as np
 from scipy import signal
 
+from peel_ros.core.arm.kinematics import ArmConfig
 from peel_ros.core.reality import SPLITS  # noqa: F401  (the splits FORMS draws on)
 
 # form -> (family, stage, split)
@@ -1180,11 +1288,22 @@ FORMS = {
     "specular_glare_pose": ("sensing", "sensing", "fresh17"),
     "plane_parallax_pose": ("sensing", "sensing", "fresh17"),
     "cracked_sheet": ("outside", "object_dynamics", "fresh17"),
+    "independent_joint_servo": ("actuation", "actuation", "fresh18"),
+    "gain_switching_servo": ("actuation", "actuation", "fresh18"),
+    "edge_meniscus_adhesion": ("adhesion", "object_dynamics", "fresh18"),
+    "hysteresis_friction": ("friction", "object_dynamics", "fresh18"),
+    "slack_belt_torsion": ("plate_compliance", "object_dynamics", "fresh18"),
+    "offset_tag_pose": ("sensing", "sensing", "fresh18"),
+    "coarse_clock_pose": ("sensing", "sensing", "fresh18"),
+    "crusted_sheet": ("outside", "object_dynamics", "fresh18"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
 REGEN_BUS_V = 24.0              # regen_bus_servo: joint 4's drive's supply voltage
 REGEN_INERTIA_KG_M2 = 1.2e-3    # the inertia it brakes: bar, hub and plate (6e-4), as much again of rotor via the gear
+# coarse_clock_pose: the ticks of the clocks a frame may be stamped by (s): a microcontroller's millisecond, a Linux
+# kernel's jiffy at HZ = 250 and 100, Windows' default 64 Hz timer
+CLOCK_TICKS_S = (1e-3, 4e-3, 10e-3, 15.625e-3)
 
 
 def forms(split: str | None = None, family: str | None = None, stage: str | None = None) -> list[str]:
@@ -1522,6 +1641,35 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
                     offset_angle_rad=u(0.0, 2 * math.pi), assumed_m=u(0.0, 2e-3))
     if form == "cracked_sheet":
         return dict(length=u(0.3, 0.8), angle_rad=u(0.0, 2 * math.pi), offset_m=u(-0.005, 0.005))
+    if form == "independent_joint_servo":
+        # the arm's geometry (config/arm.yaml's defaults) and its masses; joint 3 passive, joint 4 exact
+        arm = ArmConfig()
+        l1, l2, x0 = arm.link1_m, arm.link2_m, arm.wrist_x0_m
+        q20 = -math.acos((x0 * x0 - l1 * l1 - l2 * l2) / (2 * l1 * l2))   # elbow-up: q2 < 0
+        return dict(l1_m=l1, l2_m=l2, q2_0_rad=q20, m_link_kg=[u(0.3, 0.8), u(0.3, 0.8)], m_elbow_kg=u(0.3, 0.8),
+                    m_wrist_kg=u(0.8, 2.0), rotor_kg_m2=[u(0.02, 0.12), u(0.02, 0.12)], f_c_hz=u(15.0, 30.0))
+    if form == "gain_switching_servo":
+        return dict(f_v_hz=[u(60.0, 120.0), u(80.0, 150.0)], n_p=[u(3.0, 5.0), u(3.0, 5.0)],
+                    low_ratio=[u(0.2, 0.5), u(0.2, 0.5)], v_th_rad_s=[u(0.05, 0.3), u(1.0, 4.0)],
+                    switch_s=u(2e-3, 10e-3))
+    if form == "edge_meniscus_adhesion":
+        # the capillary line force gamma (1 + cos theta) along a 10 mm tile edge, the meniscus' height on the edge
+        gamma, theta = u(0.04, 0.07), math.radians(u(30.0, 70.0))
+        cap = math.sqrt(gamma / (1000.0 * 9.81))
+        return dict(gamma_n_m=gamma, contact_angle_rad=theta, force_n=gamma * (1.0 + math.cos(theta)) * 0.01,
+                    length_m=cap * math.sqrt(2.0 * (1.0 - math.sin(theta))))
+    if form == "slack_belt_torsion":
+        return dict(f_0_hz=u(30.0, 50.0), zeta=u(0.04, 0.1), phi_s_rad=u(0.002, 0.015))
+    if form == "offset_tag_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), offset_m=u(0.002, 0.008),
+                    offset_angle_rad=u(0.0, 2 * math.pi), tag_m=u(0.015, 0.02), turn_deg=sgn() * u(1.0, 5.0))
+    if form == "coarse_clock_pose":
+        return dict(fps=float(rng.choice([50.0, 60.0])), tick_s=float(rng.choice(CLOCK_TICKS_S)),
+                    tick_phase=u(0.0, 1.0), latency_s=u(0.0, 0.010))
+    if form == "hysteresis_friction":
+        return dict(rise=u(0.1, 0.3), v_peak_m_s=u(0.01, 0.1), width_dec=u(0.6, 1.0))
+    if form == "crusted_sheet":
+        return dict(crust=u(0.5, 1.5))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -2279,6 +2427,116 @@ def _regen_bus(x, xd, xdd, dt, kp, kd, e_max, b):
     return y, ee
 
 
+def arm_inertia(p: dict) -> tuple[float, float, float, float, float]:
+    """independent_joint_servo's arm as a planar 2-link arm (rods of mass m_link, joint 2's drive a point mass at the
+    elbow, the wrist assembly a point mass at the wrist: joint 3's guide keeps it from turning, so its own inertia
+    does not count): M11 = a + 2 b cos q2 + J_r1, M12 = d + b cos q2, M22 = d + J_r2 (kg m^2), J_r the rotors' inertia
+    through the gears (on the diagonal only). Returns a, b, d, J_r1, J_r2."""
+    l1, l2 = p["l1_m"], p["l2_m"]
+    m1, m2 = p["m_link_kg"]
+    me, mw = p["m_elbow_kg"], p["m_wrist_kg"]
+    a = m1 * l1 * l1 / 3 + me * l1 * l1 + m2 * (l1 * l1 + l2 * l2 / 3) + mw * (l1 * l1 + l2 * l2)
+    b = l1 * l2 * (m2 / 2 + mw)
+    d = m2 * l2 * l2 / 3 + mw * l2 * l2
+    return a, b, d, p["rotor_kg_m2"][0], p["rotor_kg_m2"][1]
+
+
+def arm_mass_matrix(p: dict, q2: float) -> np.ndarray:
+    """M(q2) (2, 2) of independent_joint_servo's joints 1-2 at the elbow angle q2 (absolute, rad)."""
+    a, b, d, j1, j2 = arm_inertia(p)
+    c = math.cos(q2)
+    return np.array([[a + 2 * b * c + j1, d + b * c], [d + b * c, d + j2]])
+
+
+@nb.njit(cache=True)
+def _coupled_rates(q1, q2, v1, v2, X1, X2, V1, V2, A1, A2, q20, a, b, d, j1, j2, jh1, jh2, wc):
+    """Joints 1-2's accelerations: M(q) q'' + c(q, q') = u, u_j = J^_j (x_j'' + 2 w_c (x_j' - q_j') + w_c^2 (x_j -
+    q_j)) (each drive's own loop on its own inertia), c the Coriolis and centrifugal terms."""
+    u1 = jh1 * (A1 + 2.0 * wc * (V1 - v1) + wc * wc * (X1 - q1))
+    u2 = jh2 * (A2 + 2.0 * wc * (V2 - v2) + wc * wc * (X2 - q2))
+    cs, sn = math.cos(q20 + q2), math.sin(q20 + q2)
+    m11, m12, m22 = a + 2.0 * b * cs + j1, d + b * cs, d + j2
+    h = b * sn
+    r1 = u1 + h * (2.0 * v1 * v2 + v2 * v2)
+    r2 = u2 - h * v1 * v1
+    det = m11 * m22 - m12 * m12
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+
+
+@nb.njit(cache=True)
+def _coupled_arm(x, xd, xdd, dt, q20, a, b, d, j1, j2, wc):
+    """Joints 1-2 (displacements x (T, 2), their rates xd and accelerations xdd from the nominal pose, the elbow at
+    q20) of the coupled arm under independent joint loops tuned on the nominal pose's diagonal inertias; RK4 steps
+    (inputs linear between samples) from rest. Returns q (T, 2)."""
+    n = x.shape[0]
+    out = np.zeros((n, 2))
+    jh1 = a + 2.0 * b * math.cos(q20) + j1
+    jh2 = d + j2
+    st = np.zeros(4)
+    k = np.zeros((4, 4))
+    inp = np.empty(6)
+    for i in range(1, n):
+        for c in range(4):
+            f = 0.0 if c == 0 else (0.5 if c < 3 else 1.0)
+            h = 0.0 if c == 0 else (0.5 * dt if c < 3 else dt)
+            q1 = st[0] + h * k[c - 1, 0] if c else st[0]
+            q2 = st[1] + h * k[c - 1, 1] if c else st[1]
+            v1 = st[2] + h * k[c - 1, 2] if c else st[2]
+            v2 = st[3] + h * k[c - 1, 3] if c else st[3]
+            for r in range(2):
+                inp[r] = x[i - 1, r] + f * (x[i, r] - x[i - 1, r])
+                inp[2 + r] = xd[i - 1, r] + f * (xd[i, r] - xd[i - 1, r])
+                inp[4 + r] = xdd[i - 1, r] + f * (xdd[i, r] - xdd[i - 1, r])
+            a1, a2 = _coupled_rates(q1, q2, v1, v2, inp[0], inp[1], inp[2], inp[3], inp[4], inp[5], q20, a, b, d,
+                                    j1, j2, jh1, jh2, wc)
+            k[c, 0], k[c, 1], k[c, 2], k[c, 3] = v1, v2, a1, a2
+        for r in range(4):
+            st[r] += dt / 6.0 * (k[0, r] + 2.0 * k[1, r] + 2.0 * k[2, r] + k[3, r])
+        out[i, 0], out[i, 1] = st[0], st[1]
+    return out
+
+
+def independent_joint_H(omega: float, p: dict) -> np.ndarray:
+    """The linearised closed loop of independent_joint_servo's joints 1-2 at the nominal pose: q = H x, H = (M s^2 +
+    J^ (2 w_c s + w_c^2))^-1 (J^ (s^2 + 2 w_c s + w_c^2)), J^ = diag(M) (2, 2 complex)."""
+    M = arm_mass_matrix(p, p["q2_0_rad"])
+    Jh = np.diag(np.diag(M))
+    wc, s = 2 * math.pi * p["f_c_hz"], 1j * omega
+    return np.linalg.solve(M * s * s + Jh * (2 * wc * s + wc * wc), Jh * (s * s + 2 * wc * s + wc * wc))
+
+
+@nb.njit(cache=True)
+def _gain_switching(x, xd, dt, wv, k_hi, k_lo, v_th, t_sw):
+    """A P position loop with the velocity fed forward on a first-order velocity loop, q'' = w_v (x' + k (x - q) -
+    q'), its gain k switched by the commanded speed: towards k_hi while |x'| >= v_th, towards k_lo below, over the
+    switching time t_sw (k' = (k_target - k) / t_sw, exact over a step); midpoint steps from rest at k_lo. Returns q
+    and k."""
+    n = len(x)
+    y = np.zeros(n)
+    kk = np.zeros(n)
+    q, v, k = 0.0, 0.0, k_lo
+    keep = math.exp(-dt / t_sw) if t_sw > 0.0 else 0.0
+    kk[0] = k
+    for i in range(1, n):
+        kt = k_hi if abs(xd[i - 1]) >= v_th else k_lo
+        k0 = k
+        k = kt + (k - kt) * keep
+        km = 0.5 * (k0 + k)
+        a0 = wv * (xd[i - 1] + k0 * (x[i - 1] - q) - v)
+        qm, vm = q + 0.5 * dt * v, v + 0.5 * dt * a0
+        am = wv * (0.5 * (xd[i - 1] + xd[i]) + km * (0.5 * (x[i - 1] + x[i]) - qm) - vm)
+        q, v = q + dt * vm, v + dt * am
+        y[i] = q
+        kk[i] = k
+    return y, kk
+
+
+def gain_switching_H(omega: float, f_v_hz: float, k_p: float) -> complex:
+    """gain_switching_servo at a fixed gain k: w_v (s + k) / (s^2 + w_v s + w_v k) at omega (rad/s)."""
+    wv, s = 2 * math.pi * f_v_hz, 1j * omega
+    return complex(wv * (s + k_p) / (s * s + wv * s + wv * k_p))
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -2331,6 +2589,27 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
         # differs from the nominal one the drive was given: its output turns scale x the command (output encoder)
         out[:] = dq
         out[:, 3] *= p["scale"]
+        return out
+    if form == "independent_joint_servo":
+        # joints 1-2 each on its own loop, tuned on its own inertia at the nominal pose, on the dynamically coupled
+        # arm; joint 3 passive (the guide: -(q1 + q2)); joint 4 exact (the arm's planar motion puts no torque on it)
+        dq1 = np.gradient(dq, dt, axis=0)
+        dq2 = np.gradient(dq1, dt, axis=0)
+        a, b, d, j1, j2 = arm_inertia(p)
+        q12 = _coupled_arm(*(np.ascontiguousarray(c[:, :2]) for c in (dq, dq1, dq2)), dt, p["q2_0_rad"], a, b, d, j1,
+                           j2, 2 * math.pi * p["f_c_hz"])
+        out[:, :2] = q12
+        out[:, 2] = -(q12[:, 0] + q12[:, 1])
+        out[:, 3] = dq[:, 3]
+        return out
+    if form == "gain_switching_servo":
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            wv = 2 * math.pi * p["f_v_hz"][g]
+            k_hi = wv / p["n_p"][g]
+            out[:, j], _ = _gain_switching(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, wv,
+                                           k_hi, p["low_ratio"][g] * k_hi, p["v_th_rad_s"][g], p["switch_s"])
         return out
     if form == "inertia_mismatch_servo":
         for j in range(4):
@@ -2774,6 +3053,38 @@ def _seal_mode(th, dth, ddth, dt, wn, zeta, a_f):
     return phi, dphi, ddphi
 
 
+@nb.njit(cache=True)
+def _belt_force(phi, dphi, wn, zeta, phi_s):
+    """The belt's restoring force per inertia: both spans taut (w_n^2 phi, 2 zeta w_n phi') within +-phi_s, the slack
+    span carrying nothing beyond (half the stiffness and damping from there, the force continuous)."""
+    if phi > phi_s:
+        return wn * wn * (phi_s + 0.5 * (phi - phi_s)) + zeta * wn * dphi
+    if phi < -phi_s:
+        return wn * wn * (-phi_s + 0.5 * (phi + phi_s)) + zeta * wn * dphi
+    return wn * wn * phi + 2.0 * zeta * wn * dphi
+
+
+@nb.njit(cache=True)
+def _belt_mode(force, dt, wn, zeta, phi_s, phi0):
+    """phi'' + r(phi, phi') = force from phi0 at rest, r the slack belt's bilinear law (_belt_force); midpoint
+    steps. Returns phi, phi', phi''."""
+    n = len(force)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    u[0] = phi0
+    for i in range(1, n):
+        a0 = force[i - 1] - _belt_force(u[i - 1], du[i - 1], wn, zeta, phi_s)
+        um = u[i - 1] + 0.5 * dt * du[i - 1]
+        vm = du[i - 1] + 0.5 * dt * a0
+        am = 0.5 * (force[i - 1] + force[i]) - _belt_force(um, vm, wn, zeta, phi_s)
+        u[i] = u[i - 1] + dt * vm
+        du[i] = du[i - 1] + dt * am
+        ddu[i] = force[i] - _belt_force(u[i], du[i], wn, zeta, phi_s)
+    ddu[0] = force[0] - _belt_force(phi0, 0.0, wn, zeta, phi_s)
+    return u, du, ddu
+
+
 def zener_H(omega: float, p: dict) -> complex:
     """The zener bushing's twist over the joint's roll, phi / Theta_joint, at omega (rad/s)."""
     w0 = 2 * math.pi * p["f_0_hz"]
@@ -2918,6 +3229,11 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         wn = 2 * math.pi * p["f_c_hz"]
         c = [np.ascontiguousarray(a) for a in (theta, dth, ddth)]
         phi, dphi, ddphi = _seal_mode(*c, dt, wn, p["zeta"], p["a_f_rad_s2"])
+        _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "slack_belt_torsion":
+        # the bar rolled through a timing belt whose slack span goes slack beyond phi_s: the stiffness halves
+        wn = 2 * math.pi * p["f_0_hz"]
+        phi, dphi, ddphi = _belt_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["phi_s_rad"], 0.0)
         _add_derivs(out, 3, phi, dphi, ddphi)
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
@@ -3134,6 +3450,49 @@ def plane_parallax(P3: np.ndarray, cam: np.ndarray, z_a: float = 0.0) -> np.ndar
     return cam[:, None, :2] + (P3[..., :2] - cam[:, None, :2]) * k[..., None]
 
 
+def tag_weights(layout: np.ndarray, tile_m: float, centre, side_m: float) -> np.ndarray:
+    """The share of a square tag of side side_m centred at centre (layout frame, its sides along the layout's axes)
+    lying on each tile (tile_m squares at layout): the overlap areas, normalised."""
+    lo = np.maximum(layout - 0.5 * tile_m, np.asarray(centre) - 0.5 * side_m)
+    hi = np.minimum(layout + 0.5 * tile_m, np.asarray(centre) + 0.5 * side_m)
+    a = np.prod(np.clip(hi - lo, 0.0, None), axis=1)
+    return a / a.sum()
+
+
+def weighted_fit(ref: np.ndarray, P: np.ndarray, wts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Weighted least-squares 2-D rigid fit of ref (n, 2) onto P (frames, n, 2): P ~ R(yaw) ref + (tx, ty), weights
+    wts (n,) summing to 1; yaw unwrapped."""
+    cs = wts @ ref
+    cd = np.einsum("n,fnk->fk", wts, P)
+    a = ref - cs
+    b = P - cd[:, None, :]
+    sn = np.einsum("n,fn->f", wts, a[:, 0] * b[..., 1] - a[:, 1] * b[..., 0])
+    cn = np.einsum("n,fn->f", wts, a[:, 0] * b[..., 0] + a[:, 1] * b[..., 1])
+    yaw = np.unwrap(np.arctan2(sn, cn))
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    return cd[:, 0] - (c * cs[0] - s_ * cs[1]), cd[:, 1] - (s_ * cs[0] + c * cs[1]), yaw
+
+
+def tag_pose(P: np.ndarray, layout: np.ndarray, p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """offset_tag_pose: the pose a tag stuck on the sheet reports for tile centres P (frames, n, 2): the tag's
+    centre (offset_m from the layout's centre at offset_angle_rad) where the tiles under it carry it (their rigid
+    fit weighted by the tag's area on each), its yaw turned by turn_deg."""
+    tile_m = float(np.min(np.linalg.norm(layout[1:] - layout[0], axis=1)))
+    c0 = layout.mean(axis=0)
+    tag = c0 + p["offset_m"] * np.array([math.cos(p["offset_angle_rad"]), math.sin(p["offset_angle_rad"])])
+    tx, ty, yaw = weighted_fit(layout, P, tag_weights(layout, tile_m, tag, p["tag_m"]))
+    # the pose the pipeline reports: the tag's centre and axes, taken for the sheet's centre and axes
+    d = tag - c0
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    x0, y0 = tx + c * c0[0] - s_ * c0[1], ty + s_ * c0[0] + c * c0[1]
+    return x0 + c * d[0] - s_ * d[1], y0 + s_ * d[0] + c * d[1], yaw + math.radians(p["turn_deg"])
+
+
+def coarse_stamps(t: np.ndarray, tick_s: float, phase: float) -> np.ndarray:
+    """The times t as a clock of resolution tick_s reads them (its ticks at (k + phase) tick_s): the last tick."""
+    return (np.floor(t / tick_s - phase) + phase) * tick_s
+
+
 def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarray, layout: np.ndarray,
             t_from: float, t_to: float, rng: np.random.Generator, pose_fn, plate=None) -> tuple[np.ndarray, ...]:
     """Vision observations of the object between t_from and t_to: (stamps, x, y, yaw), noise-free.
@@ -3145,7 +3504,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
                                "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
                                "interpolated_tf_pose", "lens_distortion_pose", "specular_glare_pose",
-                               "plane_parallax_pose") else 60.0
+                               "plane_parallax_pose", "offset_tag_pose", "coarse_clock_pose") else 60.0
     t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
@@ -3216,10 +3575,17 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         cam = camera_in_plate(t_exp, plate, off, p["height_m"])
         x, y, yaw = pose_fn(layout, plane_parallax(np.concatenate([P, z[..., None]], axis=-1), cam, p["assumed_m"]))
         stamps = t_exp.copy()
+    elif form == "offset_tag_pose":
+        # a fiducial tag stuck on the sheet by hand, off its centre and turned: the tag's pose reported as the sheet's
+        x, y, yaw = tag_pose(tiles_at(t_exp), layout, p)
+        stamps = t_exp.copy()
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))
         stamps = t_exp.copy()
-        if form == "frame_latency":
+        if form == "coarse_clock_pose":
+            # stamped on arrival (latency_s after the exposure) by a clock that reads in ticks of tick_s
+            stamps = coarse_stamps(t_exp + p["latency_s"], p["tick_s"], p["tick_phase"])
+        elif form == "frame_latency":
             stamps = t_exp + p["latency_s"] + np.maximum(rng.normal(0, p["jitter_sd_s"], len(t_exp)),
                                                          -0.5 * p["latency_s"])
             o = np.argsort(stamps)
