@@ -42,7 +42,7 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   whatever in the pipeline is tied to the line of sight moves with it: the object's top seen through the plate
   plane's homography at a height z above the plane it was calibrated for (l = -(z - z_a), the parallax of a
   raised face), or a part of the object's mask lost or gained where the image is tied to the camera (a specular
-  highlight about the foot taking a share kappa of the mask's area: l = -kappa H). The observed fundamental
+  highlight about the foot taking a share kappa of the mask's area: l = -kappa H for a small roll). The observed fundamental
   across the bar is the true one plus l Theta_hat, Theta_hat the measured plate's Theta fundamental in the cycle
   statistics' phase reference (real l: in phase with the roll, the same at every omega_p); along the bar, omega_B
   and the drift are unchanged (a constant roll shifts the pose by a constant).
