@@ -1185,16 +1185,26 @@ def _log_scale_parameter(value: float, draws: list, factor: float, unit: str) ->
                 note="" if ok else f"bootstrap spread exceeds a factor {factor:g}")
 
 
+def _linear_parameter(value: float, draws, unit: str, floor: float = 0.0, keep_value: bool = False) -> dict:
+    """A parameter whose bootstrap SD (of the draws, None left out) is judged against half its value (or floor,
+    whichever is larger): identifiable below it. Its value and SD are given only then, or always with keep_value
+    (a stamp offset's or a jitter's, which read as the fit's best figure either way)."""
+    b = np.asarray([x for x in draws if x is not None], float)
+    sd = float(b.std()) if len(b) > 1 else None
+    ok = sd is not None and sd < max(0.5 * abs(value), floor)
+    shown = ok or keep_value
+    return dict(value=value if shown else None, uncertainty=sd if shown else None, unit=unit, identifiable=bool(ok),
+                fitted_value=value, note="" if ok else "bootstrap SD exceeds half the value")
+
+
 def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) -> dict:
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
         out = {}
+        boot = boot or []
+        ms = lambda attr: [None if getattr(x, attr, None) is None else getattr(x, attr) * 1e3 for x in boot]
         if form not in ("tracker", "predictor", "transform", "interpolated", "scale", "roll"):   # stamped at exposure
-            b = np.array(boot, float) * 1e3 if boot else np.zeros(0)
-            unc = float(b.std()) if len(b) > 1 else None
-            ok = unc is not None and unc < max(0.5 * abs(val) * 1e3, 2.0)
-            out["delay"] = dict(value=val * 1e3, uncertainty=unc, unit="ms", identifiable=bool(ok),
-                                note="" if ok else "bootstrap SD exceeds half the value", fitted_value=val * 1e3)
+            out["delay"] = _linear_parameter(val * 1e3, [float(x) * 1e3 for x in boot], "ms", 2.0, keep_value=True)
         lam = getattr(val, "tracking_index", None)
         if lam is not None:
             # the tracking index spans four decades: its spread is judged on a log scale (a factor 2 is "known")
@@ -1207,22 +1217,10 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
                               fitted_value=g, note="" if okl else "follows the tracking index")
         hz = getattr(val, "horizon_s", None)
         if hz is not None:
-            bh = np.array([x.horizon_s for x in boot if getattr(x, "horizon_s", None) is not None]) * 1e3 \
-                if boot else np.zeros(0)
-            uh = float(bh.std()) if len(bh) > 1 else None
-            okh = uh is not None and uh < max(0.5 * hz * 1e3, 2.0)
-            out["horizon"] = dict(value=hz * 1e3 if okh else None, uncertainty=uh if okh else None, unit="ms",
-                                  identifiable=bool(okh), fitted_value=hz * 1e3,
-                                  note="" if okh else "bootstrap SD exceeds half the value")
+            out["horizon"] = _linear_parameter(hz * 1e3, ms("horizon_s"), "ms", 2.0)
         tr = getattr(val, "transform_s", None)
         if tr is not None:
-            bt = np.array([x.transform_s for x in boot if getattr(x, "transform_s", None) is not None]) * 1e3 \
-                if boot else np.zeros(0)
-            ut = float(bt.std()) if len(bt) > 1 else None
-            okt = ut is not None and ut < max(0.5 * abs(tr) * 1e3, 2.0)
-            out["transform_lead"] = dict(value=tr * 1e3, uncertainty=ut, unit="ms", identifiable=bool(okt),
-                                         fitted_value=tr * 1e3,
-                                         note="" if okt else "bootstrap SD exceeds half the value")
+            out["transform_lead"] = _linear_parameter(tr * 1e3, ms("transform_s"), "ms", 2.0, keep_value=True)
         fr = getattr(val, "tf_rate_hz", None)
         if fr is not None:
             # a rate spanning two decades: its spread is judged on a log scale, as the tracking index's
@@ -1230,35 +1228,23 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
                                                          1.5, "Hz")
         sc = getattr(val, "scale", None)
         if sc is not None:
-            # as the error in %, known when its spread is below half of it
-            e = 100.0 * (sc - 1.0)
-            be = np.array([100.0 * (x.scale - 1.0) for x in boot if getattr(x, "scale", None) is not None]) \
-                if boot else np.zeros(0)
-            ue = float(be.std()) if len(be) > 1 else None
-            oke = ue is not None and ue < 0.5 * abs(e)
-            out["image_scale_error"] = dict(value=e if oke else None, uncertainty=ue if oke else None, unit="%",
-                                            identifiable=bool(oke), fitted_value=e,
-                                            note="" if oke else "bootstrap SD exceeds half the value")
+            # as the error in %
+            out["image_scale_error"] = _linear_parameter(
+                100.0 * (sc - 1.0), [None if getattr(x, "scale", None) is None else 100.0 * (x.scale - 1.0)
+                                     for x in boot], "%")
         lr = getattr(val, "roll_m", None)
         if lr is not None:
-            # the pose's shift across the bar per degree of the plate's roll, known when its spread is below half of it
+            # the pose's shift across the bar per degree of the plate's roll
             k = 1e3 * math.pi / 180.0
-            bl = np.array([k * x.roll_m for x in boot if getattr(x, "roll_m", None) is not None]) if boot else np.zeros(0)
-            ul = float(bl.std()) if len(bl) > 1 else None
-            okl = ul is not None and ul < 0.5 * abs(k * lr)
-            out["roll_leak"] = dict(value=k * lr if okl else None, uncertainty=ul if okl else None, unit="mm/deg",
-                                    identifiable=bool(okl), fitted_value=k * lr,
-                                    note="" if okl else "bootstrap SD exceeds half the value")
+            out["roll_leak"] = _linear_parameter(k * lr, [None if getattr(x, "roll_m", None) is None else k * x.roll_m
+                                                          for x in boot], "mm/deg")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")
         sg = getattr(val, "sigma", None)
         if sg is not None and sg > 0:
-            bs = np.array([getattr(x, "sigma", 0.0) for x in boot]) * 1e3 if boot else np.zeros(0)
-            us = float(bs.std()) if len(bs) > 1 else None
-            oks = us is not None and us < 0.5 * sg * 1e3
-            out["jitter"] = dict(value=sg * 1e3, uncertainty=us, unit="ms (SD)", identifiable=bool(oks),
-                                 fitted_value=sg * 1e3, note="" if oks else "bootstrap SD exceeds half the value")
+            out["jitter"] = _linear_parameter(sg * 1e3, [getattr(x, "sigma", 0.0) * 1e3 for x in boot], "ms (SD)",
+                                              keep_value=True)
         return out
     if name == "plate_compliance":
         f = E.COMPLIANCE_REF_HZ / math.sqrt(val) if val > 0 else None
