@@ -1386,7 +1386,8 @@ def test_sim_robot_tracker_needs_its_frame_rate_and_the_fast_renderer():
 
 def test_sensing_shrinkage_tells_a_late_camera_from_one_that_changes_the_cycle_amplitude():
     """The sensing stage's figures: a stamp offset d shows as timing d and no amplitude error, a gain on the cycle
-    motion (a filter, jitter, a plate transform's leak) as an amplitude error and no timing."""
+    motion (a filter, jitter, a plate transform's leak) as an amplitude error and no timing, a roll leak only in the
+    error across the bar."""
     from peel_ros.core.gap.fit import _amplitude_pct, _timing_ms
 
     om = np.array([1.7, 2.1, 2.6]) * WN
@@ -1399,6 +1400,13 @@ def test_sensing_shrinkage_tells_a_late_camera_from_one_that_changes_the_cycle_a
     louder = look(lambda w: 1.15)
     assert _amplitude_pct(louder, ref) == pytest.approx(15.0, rel=1e-6)
     assert _timing_ms(louder, ref, om) == pytest.approx(0.0, abs=1e-9)
+    # a roll leak moves the motion across the bar only: the figures along it stay, the one across shows it
+    from peel_ros.core.gap.fit import _across_mm
+
+    ref2 = [dict(m, cy_re=0.4, cy_im=-0.2) for m in ref]
+    rolled = [dict(m, cy_re=m["cy_re"] + 0.3, cy_im=m["cy_im"] - 0.4) for m in ref2]
+    assert _across_mm(rolled, ref2) == pytest.approx(0.5, rel=1e-9) and _across_mm(ref2, ref2) == 0.0
+    assert _amplitude_pct(rolled, ref2) == 0.0 and _timing_ms(rolled, ref2, om) == 0.0
 
 
 def test_log_scaled_camera_parameters_are_given_only_when_their_bootstrap_agrees_within_the_factor():

@@ -1313,6 +1313,13 @@ def _amplitude_pct(real_or_vis: list, models: list) -> float:
     return _rms(v)
 
 
+def _across_mm(real_or_vis: list, models: list) -> float:
+    """RMS over runs of the error (mm) of the centre's cycle motion across the bar (the fundamental's modulus of the
+    difference, observed against models): what a camera that moves the pose with the plate's roll changes."""
+    return _rms([abs(complex(r["cy_re"], r["cy_im"]) - complex(m["cy_re"], m["cy_im"]))
+                 for r, m in zip(real_or_vis, models)])
+
+
 def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
     """verdict.stages: per stage effect, form, parameters, shrinkage in the stage's units (docs/gap.md)."""
     omegas = np.array([r.omega_p_rad_s for r in runs])
@@ -1392,7 +1399,9 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
             st["shrinkage"] = dict(timing_ms=dict(before=_timing_ms(obs, bef, omegas),
                                                   after=_timing_ms(obs, aft, omegas) if aft else None),
                                    amplitude_pct=dict(before=_amplitude_pct(obs, bef),
-                                                      after=_amplitude_pct(obs, aft) if aft else None))
+                                                      after=_amplitude_pct(obs, aft) if aft else None),
+                                   across_mm=dict(before=_across_mm(obs, bef),
+                                                  after=_across_mm(obs, aft) if aft else None))
             st["has_ground_truth"] = truth
             st["tested_on"] = v.get("tested_on") or ("sensing statistics" if truth else "object statistics")
         out[stage] = st

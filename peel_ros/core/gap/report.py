@@ -290,9 +290,12 @@ def _shrink_html(stage: str, sh: dict) -> str:
         f = lambda k, u: f"{sig(sh[k]['before'], 2)} → {sig(sh[k]['after'], 2)} {u}"   # sig: None -> n/a
         return e(f"omega_B {f('omega_B_deg_s', 'deg/s')}; drift {f('drift_mm', 'mm')}; cycle phase "
                  f"{f('cycle_phase_deg', 'deg')}")
-    t, a = sh.get("timing_ms") or {}, sh.get("amplitude_pct") or {}
-    return e(f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2)} ms; cycle amplitude "
-             f"{sig(a.get('before'), 2)} → {sig(a.get('after'), 2)} %")
+    t, a, c = sh.get("timing_ms") or {}, sh.get("amplitude_pct") or {}, sh.get("across_mm") or {}
+    txt = (f"timing {sig(t.get('before'), 2)} → {sig(t.get('after'), 2)} ms; cycle amplitude "
+           f"{sig(a.get('before'), 2)} → {sig(a.get('after'), 2)} %")
+    if c:   # reports written before the figure existed have none
+        txt += f"; across the bar {sig(c.get('before'), 2)} → {sig(c.get('after'), 2)} mm"
+    return e(txt)
 
 
 STAGE_LABEL = {"actuation": "actuation (joint encoders vs command)",
