@@ -1292,6 +1292,15 @@ def test_report_values_are_rounded_to_their_uncertainty_and_never_print_long_zer
     ps["f_n_joint4"] = dict(value=9.1, uncertainty=0.2, unit="Hz", identifiable=True, note="")
     assert fmt_params(ps) == (f"delay 1.41 ± 0.08 ms; joint4: f_n 9.1 ± 0.2 Hz; f_n of joints 1-3: not identifiable, "
                               f"{why}; damping ratio of joints 1-4: not identifiable, {why}")
+    # a lead-lag's parameters whose SE exceeds half their value, each its own SE: the reason said once
+    from peel_ros.core.gap import servo as SV
+
+    ll = {}
+    for j in range(1, 5):
+        for k, v, se in (("tau", 3.0, 4259.8 * j), ("t_z", 2.0, 4264.7 * j), ("net_lead", -1.0, 4.9 * j)):
+            ok, note = SV.identifiable(f"{k}_s", v * 1e-3, se * 1e-3)
+            ll[f"{k}_joint{j}"] = dict(value=None, uncertainty=None, unit="ms", identifiable=ok, note=note, se=se)
+    assert fmt_params(ll) == "tau, T_z and net lead of joints 1-4: not identifiable, the SE exceeds half the value"
     mode = dict(value=None, uncertainty=None, unit="", identifiable=True, note="torsional, driven by Theta''")
     assert fmt_params({"mode": mode}) == "mode: torsional, driven by Theta''"
     txt = fmt_params({"delay": dict(value=3.3e-19, uncertainty=3.7e-13, unit="ms", identifiable=True, note="")})

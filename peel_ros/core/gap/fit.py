@@ -879,7 +879,8 @@ def _servo_parameters(fam: dict, form: str) -> dict:
             ok, note = False, f"one frequency point: {a} and {b} are not separable"
         unc = boot_sd * scale if boot_sd is not None else None
         out[key] = dict(value=val * scale if ok else None, uncertainty=unc if ok else None, unit=unit,
-                        identifiable=bool(ok), note=note, fitted_value=val * scale)
+                        identifiable=bool(ok), note=note, fitted_value=val * scale,
+                        se=se * scale if math.isfinite(se) else None)
 
     if SV.has_delay(form):
         put("delay", "delay_s", None, m.delay_s, [b.delay_s for b in boot], 1e3, "ms")
@@ -903,8 +904,8 @@ def _servo_parameters(fam: dict, form: str) -> dict:
             bv = [lead(b) for b in boot]
             unc = float(np.std(bv)) * 1e3 if len(bv) > 1 else None
             out[f"net_lead_joint{j + 1}"] = dict(value=lead(m) * 1e3 if ok else None, uncertainty=unc if ok else None,
-                                                 unit="ms", identifiable=bool(ok), note=note,
-                                                 fitted_value=lead(m) * 1e3)
+                                                 unit="ms", identifiable=bool(ok), note=note, fitted_value=lead(m) * 1e3,
+                                                 se=se * 1e3 if math.isfinite(se) else None)
     return out
 
 

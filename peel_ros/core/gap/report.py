@@ -261,7 +261,8 @@ def fmt_params(params: dict) -> str:
         for label, js in labels.items():
             groups.setdefault(tuple(sorted(js)), []).append(label)
         for js, ls in groups.items():
-            who = " and ".join(ls) + (f" of {_joint_list(js)}" if js else "")
+            who = (", ".join(ls[:-1]) + " and " + ls[-1] if len(ls) > 1 else ls[0]) + (
+                f" of {_joint_list(js)}" if js else "")
             parts.append(f"{who}: not identifiable" + (f", {note}" if note else ""))
     return "; ".join(parts)
 

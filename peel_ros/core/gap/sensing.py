@@ -42,10 +42,10 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   whatever in the pipeline is tied to the line of sight moves with it: the object's top seen through the plate
   plane's homography at a height z above the plane it was calibrated for (l = -(z - z_a), the parallax of a
   raised face), or a part of the object's mask lost or gained where the image is tied to the camera (a specular
-  highlight about the foot taking a share kappa of the mask's area: l = -kappa H for a small roll). The observed fundamental
-  across the bar is the true one plus l Theta_hat, Theta_hat the measured plate's Theta fundamental in the cycle
-  statistics' phase reference (real l: in phase with the roll, the same at every omega_p); along the bar, omega_B
-  and the drift are unchanged (a constant roll shifts the pose by a constant).
+  highlight about the foot taking a share kappa of the mask's area: l = -kappa H for a small roll). The observed
+  fundamental across the bar is the true one plus l Theta_hat, Theta_hat the measured plate's Theta fundamental in
+  the cycle statistics' phase reference (real l: in phase with the roll, the same at every omega_p); along the bar,
+  omega_B and the drift are unchanged (a constant roll shifts the pose by a constant).
 
 The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
 the same fundamentals as the delay, so the family needs no new simulations.
@@ -58,8 +58,9 @@ import numpy as np
 
 from peel_ros.core.gap import effects as E
 
+# one parameter, then two: simplest first (a later form must beat the earlier ones)
 FORMS = ("delay", "transform", "tracker", "predictor", "interpolated", "scale", "roll", "delay+jitter",
-         "tracker+delay", "predictor+delay")   # one parameter, then two: simplest first (a later form must beat the earlier ones)
+         "tracker+delay", "predictor+delay")
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
 TRACKING_INDEX_RANGE = (0.01, 100.0)
@@ -228,7 +229,8 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
     if form == "roll":
         if plate_theta_rad is None or len(plate_theta_rad) != len(om):
             raise ValueError("the roll form needs each run's measured plate Theta fundamental (plate_theta_rad)")
-        # a real length l on Theta_hat across the bar: l = Re sum w conj(Theta_hat) (C_obs - C_ref) / sum w |Theta_hat|^2
+        # a real length l on Theta_hat across the bar:
+        # l = Re sum w conj(Theta_hat) (C_obs - C_ref) / sum w |Theta_hat|^2
         th = np.asarray(plate_theta_rad, complex)
         wy = np.asarray(w, float)[:, 1]
         den = float(np.sum(wy * np.abs(th) ** 2))

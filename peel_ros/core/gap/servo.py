@@ -355,7 +355,8 @@ def combination_se(fit: dict, coeffs: dict) -> float:
 def identifiable(name: str, value: float, se: float, peak_speed: float | None = None,
                  boot_sd: float | None = None) -> tuple[bool, str]:
     """Whether a fitted parameter (or "net_lead_s", a lead-lag's T_z - tau - delay) is determined by the data
-    (SE from the Jacobian), and why not. peak_speed (rad/s): for a speed limit, the fastest the runs ask of the
+    (SE from the Jacobian), and why not (the reason without the figure, so that a report says it once for every
+    parameter it holds for; the SE itself goes with the parameter). peak_speed (rad/s): for a speed limit, the fastest the runs ask of the
     joint; a limit at or above it is never reached, so the data bound it from below only. boot_sd (SI): the
     spread of the resampled fits; a speed limit they spread by half its value or more (one fitted just below the
     demand, which resampled runs put past it, where nothing bounds it) is a lower bound too."""
@@ -365,10 +366,10 @@ def identifiable(name: str, value: float, se: float, peak_speed: float | None = 
         return False, "the data do not constrain it (too few frequency points for the form)"
     if name in ("delay_s", "tau_s", "t_z_s", "net_lead_s"):
         ok = se < max(0.5 * abs(value), 0.002)
-        return ok, "" if ok else f"SE {se * 1e3:.1f} ms exceeds half the value"
+        return ok, "" if ok else "the SE exceeds half the value"
     ok = se < 0.5 * abs(value)
     if not ok:
-        return False, f"SE {se:.3g} exceeds half the value"
+        return False, "the SE exceeds half the value"
     if name == "v_max_rad_s" and boot_sd is not None and boot_sd >= 0.5 * abs(value):
         return False, (f"only a lower bound (resampled fits spread it by {boot_sd:.3g} rad/s"
                        + (f", past the runs' fastest demand of {peak_speed:.3g} rad/s)" if peak_speed else ")"))
