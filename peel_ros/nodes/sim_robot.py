@@ -194,7 +194,7 @@ class SimRobot(Node):
         scale (form scale) or roll leak (form roll: plate_roll() the plate's roll, rad, at the frame), or None: a
         filter's response holds at the frame rate it was fitted at, so the camera must run at that rate, and the
         frames are drawn by the fast renderer (which draws the object where the filter reports it)."""
-        from peel_ros.core.gap.sensing import PosePredictor, PoseRollLeak, PoseScale, PoseTracker
+        from peel_ros.core.gap.sensing import ROLL_MM_PER_DEG, PosePredictor, PoseRollLeak, PoseScale, PoseTracker
 
         if (sens.tracking_index is None and sens.horizon_ms is None and sens.image_scale is None
                 and sens.roll_leak_mm_per_deg is None) or camera is None:
@@ -207,7 +207,7 @@ class SimRobot(Node):
         if sens.roll_leak_mm_per_deg is not None:
             if plate_roll is None:
                 raise ValueError("the roll form's camera needs the plate's roll (plate_roll)")
-            return PoseRollLeak(sens.roll_leak_mm_per_deg * 1e-3 * 180.0 / math.pi, plate_roll)
+            return PoseRollLeak(sens.roll_leak_mm_per_deg / ROLL_MM_PER_DEG, plate_roll)
         if abs(camera.rate_hz - sens.frame_rate_hz) > 0.02 * sens.frame_rate_hz:
             raise ConfigError(f"effects: sensing.parameters.frame_rate_hz is {sens.frame_rate_hz:g} Hz but "
                               f"camera_rate_hz is {camera.rate_hz:g}: the {sens.form} form holds at its own frame rate")

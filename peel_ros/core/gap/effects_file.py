@@ -279,7 +279,7 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
                              num("horizon_ms", *(1e3 * v for v in SN.HORIZON_RANGE_S)),
                              num("transform_lead_ms", *(1e3 * v for v in SN.TRANSFORM_RANGE_S)),
                              num("transform_rate_hz", *SN.TF_RATE_RANGE_HZ), num("image_scale", *SN.SCALE_RANGE),
-                             num("roll_leak_mm_per_deg", *(v * 1e3 * math.pi / 180.0 for v in SN.ROLL_LEAK_RANGE_M)))
+                             num("roll_leak_mm_per_deg", *(v * SN.ROLL_MM_PER_DEG for v in SN.ROLL_LEAK_RANGE_M)))
     return EffectsFile(act, obj, sens)
 
 
@@ -381,6 +381,6 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
                              None if lam is None and hz is None else 1.0 / f.frame_s,
                              None if hz is None else hz * 1e3, None if tr is None else tr * 1e3,
                              getattr(f, "tf_rate_hz", None), getattr(f, "scale", None),
-                             None if getattr(f, "roll_m", None) is None else f.roll_m * 1e3 * math.pi / 180.0)
+                             None if getattr(f, "roll_m", None) is None else f.roll_m * SN.ROLL_MM_PER_DEG)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file

@@ -469,7 +469,8 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
     bank.run("gap: end-to-end predictions")
     e2e_models = {an: [[bank.summary(k) for k in ks[i]] for i in range(R)] for an, ks in e2e_keys.items()}
     overall = _overall(cands, combos, stage_v, e2e_models, cfg, real, cmd, R, cd)
-    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg, alt=alt, off=off)
+    extra = dict(act_fam=act_fam, stage_v=stage_v, overall=overall, combos=combos, cfg=cfg, alt=alt, off=off,
+                 cd=cd)
     return _assemble(runs, cfg, cands, real, sens, nom, cmd, H, ratios, boots, bank, extra)
 
 
@@ -1236,7 +1237,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         lr = getattr(val, "roll_m", None)
         if lr is not None:
             # the pose's shift across the bar per degree of the plate's roll
-            k = 1e3 * math.pi / 180.0
+            k = SN.ROLL_MM_PER_DEG
             out["roll_leak"] = _linear_parameter(k * lr, [None if getattr(x, "roll_m", None) is None else k * x.roll_m
                                                           for x in boot], "mm/deg")
         if lam is not None or hz is not None:
@@ -1391,8 +1392,7 @@ def _stage_out(stage_v, extra, cands, runs, H, real, sens, nom, R) -> dict:
                 ref = [x["truth"] for x in sens]
                 d = (c.params_loo if c is not None else [0.0] * R)
                 d = [p[1] if isinstance(p, tuple) else p for p in d]
-                aft = [shifted(ref[i], omegas[i], d[i], runs[i].plate_meas[1], SN.plate_theta_hat(runs[i].plate_meas))
-                       for i in range(R)]
+                aft = [extra["cd"].shifted(i, ref[i], d[i]) for i in range(R)]
                 obs, bef = vis, ref
             else:
                 aft = pred if pred is not None else (c.pred if c is not None else None)

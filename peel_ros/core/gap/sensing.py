@@ -86,6 +86,7 @@ SCALE_RANGE = (0.8, 1.25)
 # tied to the line of sight takes at most a tenth of the mask (its share kappa, a disc of a quarter of the sheet's
 # radius is 6 %) from a camera up to 0.4 m above the plate: kappa H up to 40 mm
 ROLL_LEAK_RANGE_M = (-0.04, 0.04)
+ROLL_MM_PER_DEG = 1e3 * math.pi / 180.0   # l in mm per deg of roll for l = 1 m per rad (the effects file's unit)
 
 
 def interpolation_leak(omega, tf_rate_hz) -> np.ndarray:

@@ -356,8 +356,9 @@ def identifiable(name: str, value: float, se: float, peak_speed: float | None = 
                  boot_sd: float | None = None) -> tuple[bool, str]:
     """Whether a fitted parameter (or "net_lead_s", a lead-lag's T_z - tau - delay) is determined by the data
     (SE from the Jacobian), and why not (the reason without the figure, so that a report says it once for every
-    parameter it holds for; the SE itself goes with the parameter). peak_speed (rad/s): for a speed limit, the fastest the runs ask of the
-    joint; a limit at or above it is never reached, so the data bound it from below only. boot_sd (SI): the
+    parameter it holds for; the SE itself goes with the parameter). peak_speed (rad/s): for a speed limit, the
+    fastest the runs ask of the joint; a limit at or above it is never reached, so the data bound it from below
+    only. boot_sd (SI): the
     spread of the resampled fits; a speed limit they spread by half its value or more (one fitted just below the
     demand, which resampled runs put past it, where nothing bounds it) is a lower bound too."""
     if name == "v_max_rad_s" and peak_speed is not None and value >= peak_speed:
