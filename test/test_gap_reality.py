@@ -3423,6 +3423,28 @@ def test_fresh16_split_its_cases_and_a_short_run_of_every_form():
         np.random.default_rng(1616))
 
 
+SPIN_T, SPIN_W_B = 2.0, 250.0 * DEG   # the spinning-sheet scene of the camera-form tests: 2 s at 250 deg/s
+
+
+def _spinning_sheet(xy, w, C, z=0.0):
+    """(rec_t, tiles) of a sheet (layout xy about its centre) spinning at SPIN_W_B for SPIN_T, sampled at 1 kHz, its
+    centre moving in a cycle at w with fundamentals C (mm, complex: along and across the bar), its tiles at z."""
+    rt = np.arange(0.0, SPIN_T, 1e-3)
+    c, s_ = np.cos(SPIN_W_B * rt), np.sin(SPIN_W_B * rt)
+    R_ = np.stack([c, -s_, s_, c], -1).reshape(-1, 2, 2)
+    cen = np.stack([np.imag(C[0] * np.exp(1j * w * rt)), np.imag(C[1] * np.exp(1j * w * rt))], -1) * 1e-3
+    tiles = np.zeros((len(rt), len(xy), 3))
+    tiles[:, :, :2] = np.einsum("tij,nj->tni", R_, xy) + cen[:, None, :]
+    tiles[:, :, 2] = z
+    return rt, tiles
+
+
+def _fundamentals_mm(st, w, *series):
+    """The fundamentals at w (mm, complex, phase reference t = 0, a constant beside them) of position series (m)."""
+    M = np.c_[np.sin(w * st), np.cos(w * st), np.ones_like(st)]
+    return np.array([complex(*np.linalg.lstsq(M, v * 1e3, rcond=None)[0][:2]) for v in series])
+
+
 def test_the_librarys_scale_form_takes_up_what_the_realitys_lens_distortion_does_to_the_cycle_motion():
     """The diagnosis' scale camera form (peel_ros.core.gap.sensing: H = s, real, the same at every omega_p) against
     the reality's uncalibrated lens, written apart from it: a sheet spinning at 250 deg/s whose centre moves in a
@@ -3436,9 +3458,6 @@ def test_the_librarys_scale_form_takes_up_what_the_realitys_lens_distortion_does
     xy, _ = tile_layout(ObjectConfig())
     xy = xy - xy.mean(axis=0)
     r2 = float(np.mean(np.sum(xy ** 2, axis=1)))
-    Tr, w_b = 2.0, 250.0 * DEG
-    rt = np.arange(0.0, Tr, 1e-3)
-    R_ = np.stack([np.cos(w_b * rt), -np.sin(w_b * rt), np.sin(w_b * rt), np.cos(w_b * rt)], -1).reshape(-1, 2, 2)
     rng = np.random.default_rng(17)
     for _ in range(4):
         p = RE.draw_params("lens_distortion_pose", rng)
@@ -3446,15 +3465,11 @@ def test_the_librarys_scale_form_takes_up_what_the_realitys_lens_distortion_does
         for f_p in (8.0, 9.5, 11.0, 12.5, 14.0):
             w = 2 * math.pi * f_p
             C = np.array([3.0 * np.exp(1j * rng.uniform(0, 2 * np.pi)), 1.0 * np.exp(1j * rng.uniform(0, 2 * np.pi))])
-            cen = np.stack([np.imag(C[0] * np.exp(1j * w * rt)), np.imag(C[1] * np.exp(1j * w * rt))], -1) * 1e-3
-            tiles = np.zeros((len(rt), len(xy), 3))
-            tiles[:, :, :2] = np.einsum("tij,nj->tni", R_, xy) + cen[:, None, :]
-            st, x, y, yaw = RE.observe("lens_distortion_pose", p, rt, tiles, xy, 0.0, Tr, np.random.default_rng(0),
-                                       pose_from_tiles)
-            M = np.c_[np.sin(w * st), np.cos(w * st), np.ones_like(st)]
-            fund = lambda v: complex(*np.linalg.lstsq(M, v * 1e3, rcond=None)[0][:2])
-            C_ref.append(C), C_obs.append([fund(x), fund(y)]), om.append(w)
-            assert np.polyfit(st, np.unwrap(yaw), 1)[0] == pytest.approx(w_b, rel=1e-3)
+            rt, tiles = _spinning_sheet(xy, w, C)
+            st, x, y, yaw = RE.observe("lens_distortion_pose", p, rt, tiles, xy, 0.0, SPIN_T,
+                                       np.random.default_rng(0), pose_from_tiles)
+            C_ref.append(C), C_obs.append(_fundamentals_mm(st, w, x, y)), om.append(w)
+            assert np.polyfit(st, np.unwrap(yaw), 1)[0] == pytest.approx(SPIN_W_B, rel=1e-3)
         C_ref, C_obs, om = np.array(C_ref), np.array(C_obs), np.array(om)
         k, H, c = p["k1"], p["height_m"], p["centre_m"]
         u = np.array([math.cos(p["centre_angle_rad"]), math.sin(p["centre_angle_rad"])])
@@ -3792,24 +3807,16 @@ def test_the_librarys_roll_form_takes_up_what_the_realitys_glare_and_parallax_do
     obj = ObjectConfig()
     xy, _ = tile_layout(obj)
     xy = xy - xy.mean(axis=0)
-    Tr, w_b = 2.0, 250.0 * DEG
-    rt = np.arange(0.0, Tr, 1e-3)
-    R_ = np.stack([np.cos(w_b * rt), -np.sin(w_b * rt), np.sin(w_b * rt), np.cos(w_b * rt)], -1).reshape(-1, 2, 2)
     rng = np.random.default_rng(18)
 
     def seen(form, p, f_p, A, C):
         w = 2 * math.pi * f_p
-        cen = np.stack([np.imag(C[0] * np.exp(1j * w * rt)), np.imag(C[1] * np.exp(1j * w * rt))], -1) * 1e-3
-        tiles = np.zeros((len(rt), len(xy), 3))
-        tiles[:, :, :2] = np.einsum("tij,nj->tni", R_, xy) + cen[:, None, :]
-        tiles[:, :, 2] = obj.thickness_m / 2
+        rt, tiles = _spinning_sheet(xy, w, C, obj.thickness_m / 2)
         plate = (rt, 3e-3 * np.sin(w * rt), -A * np.sin(w * rt))
-        st, x, y, yaw = RE.observe(form, p, rt, tiles, xy, 0.0, Tr, np.random.default_rng(0), pose_from_tiles,
+        st, x, y, yaw = RE.observe(form, p, rt, tiles, xy, 0.0, SPIN_T, np.random.default_rng(0), pose_from_tiles,
                                    plate=plate)
-        assert np.polyfit(st, np.unwrap(yaw), 1)[0] == pytest.approx(w_b, rel=1e-3)     # the yaw rate kept
-        M = np.c_[np.sin(w * st), np.cos(w * st), np.ones_like(st)]
-        fund = lambda v: complex(*np.linalg.lstsq(M, v * 1e3, rcond=None)[0][:2])
-        return np.array([fund(x), fund(y)])
+        assert np.polyfit(st, np.unwrap(yaw), 1)[0] == pytest.approx(SPIN_W_B, rel=1e-3)     # the yaw rate kept
+        return _fundamentals_mm(st, w, x, y)
 
     for form in ("specular_glare_pose", "plane_parallax_pose"):
         for _ in range(3):
