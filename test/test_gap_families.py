@@ -693,7 +693,7 @@ def _tracked_fundamentals(om, C_ref, lam, d, fps, noise_mm, rng):
 def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s, plate_x_mm=None, plate_theta_rad=None):
     """Per-run squared error of each run's fundamentals (along, across the bar) under the form fitted on the other
     runs; the measured plate's X amplitude 3 mm and its Theta fundamental -10 deg (in phase with X) in every run
-    unless given."""
+    unless given. The marker form moves the drift alone: on the fundamentals it is the identity."""
     from peel_ros.core.gap import sensing as SN
 
     R = len(om)
@@ -702,7 +702,8 @@ def _heldout_per_run(form, om, C_obs, C_ref, w, frame_s, plate_x_mm=None, plate_
     out = []
     for i in range(R):
         idx = np.array([j for j in range(R) if j != i])
-        f = SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s, plate_x_mm=Bx[idx],
+        f = SN.CameraFit("marker", 0.0, marker_m=0.0) if form == "marker" else \
+            SN.fit_camera(form, om[idx], C_obs[idx], C_ref[idx], w[idx], frame_s, plate_x_mm=Bx[idx],
                           plate_theta_rad=Th[idx])
         pred = C_ref[i] * SN.camera_H(om[i], f) + SN.camera_added(om[i], f, Bx[i], Th[i])
         out.append(float(np.sum(w[i] * np.abs(C_obs[i] - pred) ** 2)))
@@ -1478,6 +1479,89 @@ def test_scale_form_fits_a_camera_whose_geometry_is_off_in_the_time_domain():
         SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=60.0), WorldConfig(renderer="tiny"))
     d["sensing"]["parameters"]["image_scale"] = 1.4
     with pytest.raises(ConfigError, match=r"sensing\.parameters\.image_scale: 1.4 is outside"):
+        parse_effects(d)
+
+
+def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_the_time_domain():
+    """A pose that follows a point r off the sheet's centre and fixed on it (a tag stuck on by hand), p + R(yaw) o,
+    leaves omega_B and the cycle motion as they were (its slow turn leaks under 0.1 mm into the cycle's fit), but
+    the drift between the statistics' two windows gains o (<e^(i yaw)>_end - <e^(i yaw)>_start), of length r times
+    the run's spin chord (sensing.spin_chord). The camera family keeps the marker form over every other (none moves
+    the drift of a sheet that stays put) and its fit on the drift z's recovers r whatever the offset's angle on the
+    sheet; with no offset it is not kept. The effects file carries r in mm, and sim_robot's camera reports the
+    point."""
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.gap import stages as S
+    from peel_ros.core.gap.fit import CameraData, _camera_family, drift_z, object_z, shifted
+    from peel_ros.core.vision.camera import CameraConfig
+    from peel_ros.nodes.sim_robot import SimRobot
+    from peel_ros.sim.world import WorldConfig
+
+    rng, fps, noise = np.random.default_rng(15), 60.0, 0.15
+    om = PLATE_OM
+    omega_b = np.radians([70.0, 95.0, 120.0, 150.0, 185.0])     # sliding sheets: they turn 60-170 deg in the window
+    t = np.arange(-0.3, CFG.sim_duration_s + 1e-9, 1 / fps)
+    for r_m in (0.006, 0.0):
+        o = r_m * np.exp(1j * rng.uniform(0, 2 * np.pi))
+        real, models = [], []
+        for i, wk in enumerate(om):
+            yaw = rng.uniform(0, 2 * np.pi) + omega_b[i] * np.clip(t, 0.0, None) + rng.normal(0, 0.002, len(t))
+            c = np.exp(1j * rng.uniform(0, 2 * np.pi, 2)) * 1.5e-3
+            walk = 1e-3 * rng.uniform(0.3, 1.0) * np.exp(1j * rng.uniform(0, 2 * np.pi)) * np.clip(t, 0.0, None)
+            ph = np.clip(t, 0.0, None) * wk
+            p = walk + np.imag(c[0] * np.exp(1j * ph)) + 1j * np.imag(c[1] * np.exp(1j * ph))
+            p_obs = p + o * np.exp(1j * yaw) + 1e-3 * (rng.normal(0, noise, len(t)) + 1j * rng.normal(0, noise, len(t)))
+            st = lambda q: S.object_stats(t, q.real, q.imag, yaw, wk, 0.0, CFG.settle_s, CFG.sim_duration_s,
+                                          CFG.drift_tail_s)
+            chord = SN.spin_chord(t, yaw, CFG.sim_duration_s, CFG.drift_tail_s)
+            rr, mm = dict(st(p_obs), spin_chord=chord), st(p)
+            # the drift's vector moved by o times the change of the mean e^(i yaw): its length is r times the chord
+            tail = (t >= CFG.sim_duration_s - CFG.drift_tail_s) & (t <= CFG.sim_duration_s + 1e-9)   # object_stats'
+            pre = t < 0
+            u = np.exp(1j * yaw)
+            d_vec = 1e3 * (p[tail].mean() - p[pre].mean() + o * (u[tail].mean() - u[pre].mean()))
+            assert rr["drift_mm"] == pytest.approx(abs(d_vec), abs=0.2)       # the noise: 0.05 mm SD
+            assert chord == pytest.approx(abs(u[tail].mean() - u[pre].mean())) and chord > 0.8
+            assert rr["omega_deg_s"] == pytest.approx(mm["omega_deg_s"], abs=0.5)
+            for k in ("cx_re", "cx_im", "cy_re", "cy_im"):   # the slow turn's leak into the fit: under 0.1 mm
+                assert rr[k] == pytest.approx(mm[k], abs=0.2)
+            model = {k: mm[k] for k in S.OBJ_STATS}
+            model.update({k + "_var": 0.01 for k in S.OBJ_STATS}, phase="sliding", n=CFG.seeds)
+            # the marker fit's drift z is object_z's
+            assert drift_z(rr, model, CFG, CFG.seeds, np.array([model["drift_mm"]]), np.array([0.01]))[0] == \
+                pytest.approx(object_z(rr, model, CFG, CFG.seeds)[S.OBJ_STATS.index("drift_mm")], rel=1e-12)
+            real.append(rr)
+            models.append(model)
+        base_z = lambda i, model=None, Hp=None, d_cam=0.0: {"object_dynamics": object_z(real[i], model, CFG,
+                                                                                        CFG.seeds)}
+        boots = [rng.integers(0, len(om), len(om)) for _ in range(20)]
+        cd = CameraData(real, [None] * len(om), om, 1 / fps, PLATE_BX, np.full(len(om), -0.17 + 0j), boots, base_z,
+                        CFG)
+        fam = _camera_family(models, cd)
+        if r_m == 0.0:
+            assert fam["form"] != "marker"
+            continue
+        assert fam["form"] == "marker", [(f["form"], round(f["heldout_gap"], 2)) for f in fam["forms"]]
+        gaps = {f["form"]: f["heldout_gap"] for f in fam["forms"]}
+        assert min(g for f, g in gaps.items() if f != "marker") > 3 * gaps["marker"]
+        assert fam["full"].marker_m == pytest.approx(r_m, rel=0.1)
+        assert float(fam["full"]) == 0.0 and SN.camera_H(1.0, fam["full"]) == 1.0
+    with pytest.raises(ValueError, match="marker form is fitted on the runs' drifts"):
+        SN.fit_camera("marker", om, np.ones((5, 2)), np.ones((5, 2)), np.ones((5, 2)), 1 / fps)
+    # the model through the camera: the offset's turn added to the drift in quadrature, its angle's spread to the
+    # variance, the cycle motion as it was
+    model = {"drift_mm": 4.0, "drift_mm_var": 0.25, "cx_re": 1.0, "cx_im": 0.5, "cy_re": 0.0, "cy_im": 0.2}
+    m = shifted(model, om[0], SN.CameraFit("marker", 0.0, marker_m=0.003), 3.0, -0.17 + 0.05j, 1.0)
+    assert (m["drift_mm"], m["drift_mm_var"], m["cx_re"], m["cy_im"]) == pytest.approx((5.0, 0.25 + 2.88, 1.0, 0.2))
+    d = json.loads(json.dumps(GOOD))
+    d["sensing"] = {"effect": "camera_latency", "form": "marker", "parameters": {"marker_offset_mm": 6.5}}
+    ef = parse_effects(d)
+    assert ef.sensing.marker_offset_mm == 6.5 and parse_effects(effects_to_dict(ef)) == ef
+    mk = SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=30.0), WorldConfig())
+    assert np.allclose(mk.step(0.1, (0.01, -0.02, 1.3)), (0.01 + 0.0065 * math.cos(1.3), -0.02 + 0.0065 * math.sin(1.3),
+                                                         1.3))
+    d["sensing"]["parameters"]["marker_offset_mm"] = 25.0
+    with pytest.raises(ConfigError, match=r"sensing\.parameters\.marker_offset_mm: 25.0 is outside"):
         parse_effects(d)
 
 

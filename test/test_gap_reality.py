@@ -1277,12 +1277,12 @@ def test_the_validation_cache_is_reused_until_what_it_depends_on_changes(tmp_pat
     from peel_ros.core.gap import validate as V
     from peel_ros.core.gap.config import load_gap_config
 
-    cfg = replace(load_gap_config(None), seeds=2)
+    cfg = replace(load_gap_config(None), seeds=2, floor_structural_factor=0.0)   # no structural check: its sims cost
     cache = tmp_path / "cache"
 
     def run(c):
         res = V.run_validation(1, 3, ObjectConfig(), load_arm(None), c, workdir=tmp_path / "w", n_runs=3, workers=2,
-                               progress=False, split="heldout", kinds=("single",), sim_duration_s=1.0,
+                               progress=False, split="heldout", kinds=("single",), sim_duration_s=0.9,
                                diagnose_effects=("command_latency",), cache_dir=cache)
         d = V.case_cache_dir(cache, "heldout", 3, 3, 0)
         return res["per_case"][0]["verdict"], (d / "sims.pkl").stat().st_mtime_ns, (d / "case.json").stat().st_mtime_ns
@@ -3443,6 +3443,68 @@ def _fundamentals_mm(st, w, *series):
     """The fundamentals at w (mm, complex, phase reference t = 0, a constant beside them) of position series (m)."""
     M = np.c_[np.sin(w * st), np.cos(w * st), np.ones_like(st)]
     return np.array([complex(*np.linalg.lstsq(M, v * 1e3, rcond=None)[0][:2]) for v in series])
+
+
+def test_the_librarys_marker_form_takes_up_what_the_realitys_offset_tag_does_to_the_drift():
+    """The diagnosis' marker camera form (peel_ros.core.gap.sensing: the drift seen as sqrt(d^2 + (r c)^2), c the
+    spin chord of the measured yaw) against the reality's tag stuck on the sheet (offset_tag_pose: the tag's centre
+    carried by the tiles under it, its axes turned), written apart from it: sheets at rest, then spinning at 60-200
+    deg/s for 1.2 s while their centres cycle at 8-14 Hz and walk 1 mm. The library's fit on the tag's poses against
+    the sheets' own finds the tag's offset within 15 % and takes up most of the drift's squared error; the yaw rate
+    and the cycle motion are as they were."""
+    from dataclasses import replace
+
+    from peel_ros.core.gap import sensing as SN
+    from peel_ros.core.gap import stages as S
+    from peel_ros.core.gap.config import load_gap_config
+    from peel_ros.core.gap.fit import drift_z
+    from peel_ros.core.physics.layout import tile_layout
+
+    cfg = replace(load_gap_config(None), sim_duration_s=1.2, settle_s=0.5)
+    xy, _ = tile_layout(ObjectConfig())
+    xy = xy - xy.mean(axis=0)
+    rng = np.random.default_rng(18)
+    t0 = 0.4                                         # at rest before it: the drift's first window
+    rt = np.arange(0.0, t0 + cfg.sim_duration_s + 0.05, 1e-3)
+    tm = np.clip(rt - t0, 0.0, None)
+    for _ in range(3):
+        p = RE.draw_params("offset_tag_pose", rng)
+        real, model = [], []
+        for w_b_deg, f_p in zip((60.0, 95.0, 130.0, 165.0, 200.0), (8.0, 9.5, 11.0, 12.5, 14.0)):
+            w = 2 * math.pi * f_p
+            yaw_t = rng.uniform(0, 2 * math.pi) + w_b_deg * DEG * tm
+            C = np.array([3.0 * np.exp(1j * rng.uniform(0, 2 * np.pi)), 1.0 * np.exp(1j * rng.uniform(0, 2 * np.pi))])
+            walk = 1e-3 * np.exp(1j * rng.uniform(0, 2 * np.pi)) * tm / cfg.sim_duration_s
+            cen = np.stack([np.imag(C[0] * np.exp(1j * w * tm)) * 1e-3 + walk.real,
+                            np.imag(C[1] * np.exp(1j * w * tm)) * 1e-3 + walk.imag], -1)
+            c, s_ = np.cos(yaw_t), np.sin(yaw_t)
+            R_ = np.stack([c, -s_, s_, c], -1).reshape(-1, 2, 2)
+            tiles = np.zeros((len(rt), len(xy), 3))
+            tiles[:, :, :2] = np.einsum("tij,nj->tni", R_, xy) + cen[:, None, :]
+            st, x, y, yaw = RE.observe("offset_tag_pose", p, rt, tiles, xy, 0.0, rt[-1] - 0.01,
+                                       np.random.default_rng(0), pose_from_tiles)
+            ts = st - t0
+            stats = lambda xs, ys, yws: S.object_stats(ts, xs, ys, yws, w, 0.0, cfg.settle_s, cfg.sim_duration_s,
+                                                       cfg.drift_tail_s)
+            at = lambda v: np.interp(st, rt, v)
+            truth = stats(at(cen[:, 0]), at(cen[:, 1]), at(yaw_t))
+            seen = dict(stats(x, y, yaw), spin_chord=SN.spin_chord(ts, yaw, cfg.sim_duration_s, cfg.drift_tail_s))
+            assert seen["omega_deg_s"] == pytest.approx(truth["omega_deg_s"], abs=0.5)
+            for k in ("cx_re", "cx_im", "cy_re", "cy_im"):
+                assert seen[k] == pytest.approx(truth[k], abs=0.25)
+            m = {k: truth[k] for k in S.OBJ_STATS}
+            m.update({k + "_var": 0.01 for k in S.OBJ_STATS}, phase="sliding")
+            real.append(seen)
+            model.append(m)
+
+        def dz(g, i):
+            d, v = SN.camera_drift(g, model[i]["drift_mm"], 0.01, real[i]["spin_chord"])
+            return drift_z(real[i], model[i], cfg, cfg.seeds, d, v)
+        f = SN.fit_marker(dz, len(real))
+        assert f.marker_m == pytest.approx(p["offset_m"], rel=0.15), p
+        before = sum(float(dz(SN.CameraFit("marker", 0.0, marker_m=0.0), i)) ** 2 for i in range(len(real)))
+        after = sum(float(dz(f, i)) ** 2 for i in range(len(real)))
+        assert after < 0.05 * before, (after, before, p)
 
 
 def test_the_librarys_scale_form_takes_up_what_the_realitys_lens_distortion_does_to_the_cycle_motion():

@@ -191,19 +191,23 @@ class SimRobot(Node):
     @staticmethod
     def _make_tracker(sens, camera, wcfg, plate_roll=None):
         """The effects file's tracker, predictor (camera_latency forms tracker, predictor and their +delay), image
-        scale (form scale) or roll leak (form roll: plate_roll() the plate's roll, rad, at the frame), or None: a
-        filter's response holds at the frame rate it was fitted at, so the camera must run at that rate, and the
-        frames are drawn by the fast renderer (which draws the object where the filter reports it)."""
-        from peel_ros.core.gap.sensing import ROLL_MM_PER_DEG, PosePredictor, PoseRollLeak, PoseScale, PoseTracker
+        scale (form scale), roll leak (form roll: plate_roll() the plate's roll, rad, at the frame) or marker offset
+        (form marker), or None: a filter's response holds at the frame rate it was fitted at, so the camera must run
+        at that rate, and the frames are drawn by the fast renderer (which draws the object where the filter reports
+        it)."""
+        from peel_ros.core.gap.sensing import (ROLL_MM_PER_DEG, PoseMarker, PosePredictor, PoseRollLeak, PoseScale,
+                                               PoseTracker)
 
         if (sens.tracking_index is None and sens.horizon_ms is None and sens.image_scale is None
-                and sens.roll_leak_mm_per_deg is None) or camera is None:
+                and sens.roll_leak_mm_per_deg is None and sens.marker_offset_mm is None) or camera is None:
             return None
         if wcfg.renderer != "fast":
             raise ConfigError(f"effects: the camera_latency form {sens.form} needs the fast renderer (world "
                               f"renderer is {wcfg.renderer!r})")
         if sens.image_scale is not None:
             return PoseScale(sens.image_scale)
+        if sens.marker_offset_mm is not None:
+            return PoseMarker(sens.marker_offset_mm * 1e-3)
         if sens.roll_leak_mm_per_deg is not None:
             if plate_roll is None:
                 raise ValueError("the roll form's camera needs the plate's roll (plate_roll)")

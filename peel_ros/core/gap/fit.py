@@ -152,22 +152,41 @@ def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
     the stage's mean). Where the model's sheet runs (its seeds' commonest phase), the drift is no prediction: its
     z is 0 (cfg.running_drift "agree"; a failing sheet's seeds spread as widely as its parameters do)."""
     k = 1.0 + 1.0 / max(nseeds, 1)
-    if real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0):
+    if _thrown_agrees(real, model, cfg):
         return np.zeros(0 if cfg.thrown_runs == "omit" else len(S.OBJ_STATS))
     st = real.get("struct") or {}
     z = []
     for s in S.OBJ_STATS:
-        if s == "omega_deg_s":
-            fl = max(cfg.floor_omega_deg_s, cfg.floor_omega_frac * abs(model[s]))
-        elif s == "drift_mm":
+        if s == "drift_mm":
+            if cfg.running_drift == "agree" and model.get("phase") == "running":
+                z.append(0.0)
+                continue
             fl = max(cfg.floor_drift_mm, cfg.floor_drift_frac * abs(model[s]))
+        elif s == "omega_deg_s":
+            fl = max(cfg.floor_omega_deg_s, cfg.floor_omega_frac * abs(model[s]))
         else:
             c = "cx" if s.startswith("cx") else "cy"
             fl = max(cfg.floor_cyc_mm, cfg.floor_cyc_frac * abs(complex(model[c + "_re"], model[c + "_im"])))
         z.append((real[s] - model[s]) / math.sqrt(model[s + "_var"] * k + fl * fl + st.get(s, 0.0) ** 2))
-    if cfg.running_drift == "agree" and model.get("phase") == "running":
-        z[S.OBJ_STATS.index("drift_mm")] = 0.0
     return np.array(z)
+
+
+def _thrown_agrees(real: dict, model: dict, cfg) -> bool:
+    """The run's object left the plate in reality and the model throws it off or fails in some of its seeds."""
+    return real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0)
+
+
+def drift_z(real: dict, model: dict, cfg, nseeds: int, seen_mm, var_mm2) -> np.ndarray:
+    """The drift's z of one run (object_z's) against the drifts seen_mm (variances var_mm2, arrays) a model is seen
+    with through cameras (the marker form's grid); 0 where the model's sheet runs (cfg.running_drift "agree") or the
+    thrown-off rule holds."""
+    d = np.asarray(seen_mm, float)
+    v = np.asarray(var_mm2, float)
+    if (cfg.running_drift == "agree" and model.get("phase") == "running") or _thrown_agrees(real, model, cfg):
+        return np.zeros_like(d)
+    fl = np.maximum(cfg.floor_drift_mm, cfg.floor_drift_frac * np.abs(d))
+    st = (real.get("struct") or {}).get("drift_mm", 0.0)
+    return (real["drift_mm"] - d) / np.sqrt(v * (1.0 + 1.0 / max(nseeds, 1)) + fl * fl + st * st)
 
 
 def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
@@ -181,15 +200,16 @@ def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
     return out
 
 
-def shifted(model: dict, omega: float, d: float, plate_x_mm: float, plate_theta_rad: complex = 0j) -> dict:
+def shifted(model: dict, omega: float, d: float, plate_x_mm: float, plate_theta_rad: complex = 0j,
+            spin_chord: float = 0.0) -> dict:
     """Model summary with the centre fundamental seen through the fitted camera d (a delay in s or a
     sensing.CameraFit; plate_x_mm: the run's measured plate X amplitude, which a transform form adds a share of;
     plate_theta_rad: its measured Theta fundamental, which the roll form adds a length times). A scale form scales
-    the drift as well."""
+    the drift as well, a marker form adds its offset turned by the run's spin (spin_chord, sensing.camera_drift)."""
     m = dict(model)
-    sc = SN.camera_scale(d)
-    if sc != 1.0:
-        m["drift_mm"], m["drift_mm_var"] = m["drift_mm"] * sc, m.get("drift_mm_var", 0.0) * sc * sc
+    if SN.camera_scale(d) != 1.0 or getattr(d, "marker_m", None) is not None:
+        dr, var = SN.camera_drift(d, m["drift_mm"], m.get("drift_mm_var", 0.0), spin_chord)
+        m["drift_mm"], m["drift_mm_var"] = float(dr), float(var)
     rot = SN.camera_H(omega, d)
     add = SN.camera_added(omega, d, plate_x_mm, plate_theta_rad)
     for k, c in enumerate(("cx", "cy")):
@@ -311,7 +331,10 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         raise ValueError(f"need >= 3 runs to fit on some and hold out others, got {R}")
     omegas = np.array([r.omega_p_rad_s for r in runs])
     ratios = omegas / cfg.omega_n_rad_s
-    real = [S.real_object_stats(r, cfg) for r in runs]
+    # the object statistics of the vision, and how far the spin turns a marker's offset between the drift's windows
+    real = [dict(S.real_object_stats(r, cfg), spin_chord=SN.spin_chord(r.pose[:, 0], r.pose[:, 3],
+                                                                      cfg.sim_duration_s, cfg.drift_tail_s))
+            for r in runs]
     sens = [S.sensing_stats(r, cfg) for r in runs]
     frame_s = SN.frame_period([r.pose[:, 0] for r in runs])
     plate_x = np.array([r.plate_meas[1] for r in runs])   # the measured plate's X amplitude (mm)
@@ -490,13 +513,23 @@ class CameraData:
     base_z: object
     cfg: object
 
-    def fit(self, form: str, idx, C_obs, C_ref, Wc) -> SN.CameraFit:
+    def fit(self, form: str, idx, C_obs, C_ref, Wc, models) -> SN.CameraFit:
+        """The form fitted on runs idx on top of the models' predictions (the marker form on their drifts)."""
+        if form == "marker":
+            idx = np.asarray(idx)
+
+            def dz(g, j):
+                i, m = int(idx[j]), models[int(idx[j])]
+                seen, var = SN.camera_drift(g, m["drift_mm"], m.get("drift_mm_var", 0.0), self.real[i].get("spin_chord", 0.0))
+                return drift_z(self.real[i], m, self.cfg, self.cfg.seeds, seen, var)
+            return SN.fit_marker(dz, len(idx))
         return SN.fit_camera(form, self.omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], self.frame_s,
                              plate_x_mm=self.plate_x_mm[idx], plate_theta_rad=self.plate_theta_rad[idx])
 
     def shifted(self, i: int, model: dict, fit) -> dict:
         """Run i's model as the camera fit would show it (shifted)."""
-        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i], self.plate_theta_rad[i])
+        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i], self.plate_theta_rad[i],
+                       self.real[i].get("spin_chord", 0.0))
 
 
 def _camera_family(models, cd: CameraData) -> dict:
@@ -507,14 +540,14 @@ def _camera_family(models, cd: CameraData) -> dict:
     C_obs, C_ref, Wc = _camera_arrays(cd.real, cd.sens, models, cd.cfg)
     fits = {}
     for form in SN.FORMS:
-        loo = [cd.fit(form, idx, C_obs, C_ref, Wc)
+        loo = [cd.fit(form, idx, C_obs, C_ref, Wc, models)
                for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
         preds = [cd.shifted(i, models[i], loo[i]) for i in range(R)]
         zs = [cd.base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
         per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
         fits[form] = dict(loo=loo, pred=preds, z=zs, per=per)
     form = SN.choose_form({f: v["per"] for f, v in fits.items()}, cd.cfg)
-    fit = lambda idx: cd.fit(form, idx, C_obs, C_ref, Wc)
+    fit = lambda idx: cd.fit(form, idx, C_obs, C_ref, Wc, models)
     boots = cd.boots
     st = "sensing" if all(x is not None for x in cd.sens) else "object_dynamics"
     return dict(fits[form], form=form, full=fit(np.arange(R)), boot=[fit(b) for b in boots[:50]],
@@ -1205,7 +1238,7 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
         out = {}
         boot = boot or []
         ms = lambda attr: [None if getattr(x, attr, None) is None else getattr(x, attr) * 1e3 for x in boot]
-        if form not in ("tracker", "predictor", "transform", "interpolated", "scale", "roll"):   # stamped at exposure
+        if form not in ("tracker", "predictor", "transform", "interpolated", "scale", "roll", "marker"):  # at exposure
             out["delay"] = _linear_parameter(val * 1e3, [float(x) * 1e3 for x in boot], "ms", 2.0, keep_value=True)
         lam = getattr(val, "tracking_index", None)
         if lam is not None:
@@ -1240,6 +1273,11 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
             k = SN.ROLL_MM_PER_DEG
             out["roll_leak"] = _linear_parameter(k * lr, [None if getattr(x, "roll_m", None) is None else k * x.roll_m
                                                           for x in boot], "mm/deg")
+        mk = getattr(val, "marker_m", None)
+        if mk is not None:
+            # the marker's distance from the object's centre
+            out["marker_offset"] = _linear_parameter(1e3 * mk, [None if getattr(x, "marker_m", None) is None
+                                                                else 1e3 * x.marker_m for x in boot], "mm")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")

@@ -46,9 +46,18 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   fundamental across the bar is the true one plus l Theta_hat, Theta_hat the measured plate's Theta fundamental in
   the cycle statistics' phase reference (real l: in phase with the roll, the same at every omega_p); along the bar,
   omega_B and the drift are unchanged (a constant roll shifts the pose by a constant).
+- ``marker``: the pose is a point's on the object a distance r off its centre, fixed on it and turning with it: a
+  fiducial tag stuck on the sheet by hand, a feature the tracker locks on, a mask's centroid that is not the sheet's
+  centre, p_obs = p + R(yaw) o. The cycle motion and omega_B are unchanged (a rigid offset does not move the yaw), but
+  between the drift's two windows the sheet turns, and the drift gains o (<e^(i yaw)>_end - <e^(i yaw)>_start): a
+  length r c, c the run's spin chord from its measured yaw (the tag's yaw is the sheet's plus a constant, which the
+  chord does not see). Its direction against the sheet's own drift is the offset's angle on the sheet, which the
+  statistics do not hold, so the drift seen is taken as their root-sum-square over that angle, sqrt(d^2 + (r c)^2),
+  with the angle's variance d^2 (r c)^2 / (2 (d^2 + (r c)^2)) added to the model's. r is fitted on a grid against the
+  runs' drift z (the only statistic it moves).
 
 The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
-the same fundamentals as the delay, so the family needs no new simulations.
+the same fundamentals as the delay and the marker on the drifts, so the family needs no new simulations.
 """
 from __future__ import annotations
 
@@ -59,7 +68,7 @@ import numpy as np
 from peel_ros.core.gap import effects as E
 
 # one parameter, then two: simplest first (a later form must beat the earlier ones)
-FORMS = ("delay", "transform", "tracker", "predictor", "interpolated", "scale", "roll", "delay+jitter",
+FORMS = ("delay", "transform", "tracker", "predictor", "interpolated", "scale", "roll", "marker", "delay+jitter",
          "tracker+delay", "predictor+delay")
 # Lambda from 0.01 (a tracker so sluggish it halves a 1 Hz wobble at 30 fps: its lag would be seen by eye) to
 # 100 (alpha > 0.999: no filtering at all); log-spaced, refined around the best node
@@ -87,6 +96,11 @@ SCALE_RANGE = (0.8, 1.25)
 # radius is 6 %) from a camera up to 0.4 m above the plate: kappa H up to 40 mm
 ROLL_LEAK_RANGE_M = (-0.04, 0.04)
 ROLL_MM_PER_DEG = 1e3 * math.pi / 180.0   # l in mm per deg of roll for l = 1 m per rad (the effects file's unit)
+# the marker's offset r from the object's centre: 0-20 mm. A tag stuck by hand on an 80 mm sheet lands within half its
+# radius of the centre; a mask's centroid moves off the centre of mass by a few mm where a fold or a highlight takes a
+# part of it. Fitted on a grid of 0.1 mm steps
+MARKER_OFFSET_RANGE_M = (0.0, 0.02)
+_MARKER_NODES = np.linspace(*MARKER_OFFSET_RANGE_M, 201)
 
 
 def interpolation_leak(omega, tf_rate_hz) -> np.ndarray:
@@ -128,11 +142,13 @@ class CameraFit(E.CamFit):
     """A fitted camera of the sensing family: the stamp offset d (s, the float value, so it reads as the latency),
     the jitter SD sigma (s), for the tracker forms the tracking index, for the predictor forms the horizon (s),
     and for both the frame period (s); the transform form's delta (s), the interpolated form's sample rate
-    (Hz), the scale form's image scale s and the roll form's length l (m per rad of the plate's roll)."""
+    (Hz), the scale form's image scale s, the roll form's length l (m per rad of the plate's roll) and the marker
+    form's offset r (m)."""
 
     def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
                 frame_s: float | None = None, horizon_s: float | None = None, transform_s: float | None = None,
-                tf_rate_hz: float | None = None, scale: float | None = None, roll_m: float | None = None):
+                tf_rate_hz: float | None = None, scale: float | None = None, roll_m: float | None = None,
+                marker_m: float | None = None):
         o = E.CamFit.__new__(cls, d, sigma)
         o.form = form
         o.tracking_index = None if tracking_index is None else float(tracking_index)
@@ -142,11 +158,12 @@ class CameraFit(E.CamFit):
         o.tf_rate_hz = None if tf_rate_hz is None else float(tf_rate_hz)
         o.scale = None if scale is None else float(scale)
         o.roll_m = None if roll_m is None else float(roll_m)
+        o.marker_m = None if marker_m is None else float(marker_m)
         return o
 
     def __reduce__(self):
         return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s,
-                            self.transform_s, self.tf_rate_hz, self.scale, self.roll_m))
+                            self.transform_s, self.tf_rate_hz, self.scale, self.roll_m, self.marker_m))
 
     def gains(self) -> tuple[float, float] | None:
         return None if self.tracking_index is None else tracker_gains(self.tracking_index)
@@ -188,6 +205,52 @@ def camera_added(omega: float, fit, plate_x_mm: float, plate_theta_rad: complex 
     return out
 
 
+def spin_chord(t: np.ndarray, yaw: np.ndarray, window_end_s: float, tail_s: float) -> float:
+    """|<e^(i yaw)>_end - <e^(i yaw)>_start| over the drift's two windows (stages.object_stats': the last tail_s of
+    the window, and before the motion's start): the share of a body-fixed offset that the spin turns into drift."""
+    u = np.exp(1j * np.asarray(yaw, float))
+    t = np.asarray(t, float)
+    pre = t < 0
+    tail = (t >= window_end_s - tail_s) & (t <= window_end_s + 1e-9)
+    return float(abs(u[tail].mean() - (u[pre].mean() if pre.sum() >= 2 else u[0])))
+
+
+def camera_drift(fit, drift_mm: float, drift_var_mm2: float, spin_chord) -> tuple:
+    """The drift (mm) and its variance (mm^2) a model's drift d (variance v) is seen with through a fitted camera: the
+    scale form's s d (s^2 v); the marker form's sqrt(d^2 + (r c)^2) with d^2 (r c)^2 / (2 (d^2 + (r c)^2)) added to v
+    (c the run's spin chord; broadcasts over r); else as it is."""
+    sc = camera_scale(fit)
+    r = getattr(fit, "marker_m", None)
+    if r is None:
+        return drift_mm * sc, drift_var_mm2 * sc * sc
+    e2 = (1e3 * np.asarray(r, float) * spin_chord) ** 2
+    d2 = drift_mm * drift_mm
+    seen2 = d2 + e2
+    return np.sqrt(seen2), drift_var_mm2 + np.divide(d2 * e2, 2.0 * seen2, out=np.zeros_like(seen2),
+                                                       where=seen2 > 0)
+
+
+class _MarkerNodes:
+    """Offsets r (m) on a grid, read by camera_drift as a fit's marker_m (so that it broadcasts over them)."""
+
+    def __init__(self, nodes: np.ndarray):
+        self.marker_m = nodes
+
+
+def fit_marker(drift_z, n_runs: int) -> CameraFit:
+    """The marker form's offset r: the node of MARKER_OFFSET_RANGE_M (0.1 mm steps) least in sum_runs z(r)^2, then
+    refined to 0.01 mm between its neighbours; drift_z(fit, i) is run i's drift z through a fit whose marker_m is an
+    array of offsets (a vector of z)."""
+    def best(nodes):
+        g = _MarkerNodes(nodes)
+        cost = sum(np.asarray(drift_z(g, i), float) ** 2 for i in range(n_runs))
+        return float(nodes[int(np.argmin(cost))])
+    r0 = best(_MARKER_NODES)
+    step = _MARKER_NODES[1] - _MARKER_NODES[0]
+    lo, hi = max(r0 - step, MARKER_OFFSET_RANGE_M[0]), min(r0 + step, MARKER_OFFSET_RANGE_M[1])
+    return CameraFit("marker", 0.0, 0.0, marker_m=best(np.linspace(lo, hi, 21)))
+
+
 def plate_theta_hat(plate_meas) -> complex:
     """The measured plate's Theta fundamental (rad) in the cycle statistics' phase reference (the plate X's own
     phase) from (A_deg, B_mm, x_phase_deg), x_phase the phase of X against -Theta."""
@@ -220,6 +283,8 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
         return CameraFit(form, float(f), f.sigma)
     if form not in FORMS:
         raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
+    if form == "marker":
+        raise ValueError("the marker form is fitted on the runs' drifts (fit_marker), not on their fundamentals")
     om = np.asarray(omegas, float)
     d_min = E.CAMERA_OFFSET_MIN_S
     if form == "scale":
@@ -316,6 +381,26 @@ class PoseRollLeak:
     def step(self, t: float, z) -> np.ndarray:
         out = np.array(z, float)
         out[1] += self.roll_m * float(self._roll())
+        return out
+
+    def reset(self) -> None:
+        pass
+
+
+class PoseMarker:
+    """The marker form's camera on a pose (x, y, yaw in the plate frame): the position of a point r off the object's
+    centre on its own x axis, p + r (cos yaw, sin yaw) (the effects file holds r; the angle on the object is not
+    seen by the diagnosis and is taken as 0)."""
+
+    def __init__(self, marker_m: float):
+        if not (MARKER_OFFSET_RANGE_M[0] <= marker_m <= MARKER_OFFSET_RANGE_M[1]):
+            raise ValueError(f"marker offset {marker_m * 1e3:g} mm is outside {MARKER_OFFSET_RANGE_M[0] * 1e3:g}-"
+                             f"{MARKER_OFFSET_RANGE_M[1] * 1e3:g} mm")
+        self.marker_m = float(marker_m)
+
+    def step(self, t: float, z) -> np.ndarray:
+        out = np.array(z, float)
+        out[:2] += self.marker_m * np.array([math.cos(out[2]), math.sin(out[2])])
         return out
 
     def reset(self) -> None:
