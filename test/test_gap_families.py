@@ -1483,13 +1483,14 @@ def test_scale_form_fits_a_camera_whose_geometry_is_off_in_the_time_domain():
 
 
 def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_the_time_domain():
-    """A pose that follows a point r off the sheet's centre and fixed on it (a tag stuck on by hand), p + R(yaw) o,
+    """A pose that follows a point off the sheet's centre and fixed on it (a tag stuck on by hand), p + R(yaw) o,
     leaves omega_B and the cycle motion as they were (its slow turn leaks under 0.1 mm into the cycle's fit), but
-    the drift between the statistics' two windows gains o (<e^(i yaw)>_end - <e^(i yaw)>_start), of length r times
-    the run's spin chord (sensing.spin_chord). The camera family keeps the marker form over every other (none moves
-    the drift of a sheet that stays put) and its fit on the drift z's recovers r whatever the offset's angle on the
-    sheet; with no offset it is not kept. The effects file carries r in mm, and sim_robot's camera reports the
-    point."""
+    the drift's vector between the statistics' two windows gains o du, du = <e^(i yaw)>_end - <e^(i yaw)>_start
+    (sensing.drift_turn, whose vector is the statistics' drift). The camera family keeps the marker form over every
+    other (none moves the drift of a sheet that stays put) and its fit on the drift z's recovers o; with no offset it
+    is not kept, nor where the sheet only walks further than the model's in each run (its extra drift points
+    anywhere, not along one offset's turn). The effects file carries r in mm and its angle, and sim_robot's camera
+    reports the point."""
     from peel_ros.core.gap import sensing as SN
     from peel_ros.core.gap import stages as S
     from peel_ros.core.gap.fit import CameraData, _camera_family, drift_z, object_z, shifted
@@ -1501,27 +1502,31 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
     om = PLATE_OM
     omega_b = np.radians([70.0, 95.0, 120.0, 150.0, 185.0])     # sliding sheets: they turn 60-170 deg in the window
     t = np.arange(-0.3, CFG.sim_duration_s + 1e-9, 1 / fps)
-    for r_m in (0.006, 0.0):
+    tm = np.clip(t, 0.0, None)
+    for case, r_m, extra_walk_mm in (("marker", 0.006, 0.0), ("none", 0.0, 0.0), ("walks further", 0.0, 4.0)):
         o = r_m * np.exp(1j * rng.uniform(0, 2 * np.pi))
         real, models = [], []
         for i, wk in enumerate(om):
-            yaw = rng.uniform(0, 2 * np.pi) + omega_b[i] * np.clip(t, 0.0, None) + rng.normal(0, 0.002, len(t))
+            yaw = rng.uniform(0, 2 * np.pi) + omega_b[i] * tm + rng.normal(0, 0.002, len(t))
             c = np.exp(1j * rng.uniform(0, 2 * np.pi, 2)) * 1.5e-3
-            walk = 1e-3 * rng.uniform(0.3, 1.0) * np.exp(1j * rng.uniform(0, 2 * np.pi)) * np.clip(t, 0.0, None)
-            ph = np.clip(t, 0.0, None) * wk
-            p = walk + np.imag(c[0] * np.exp(1j * ph)) + 1j * np.imag(c[1] * np.exp(1j * ph))
-            p_obs = p + o * np.exp(1j * yaw) + 1e-3 * (rng.normal(0, noise, len(t)) + 1j * rng.normal(0, noise, len(t)))
+            head = np.exp(1j * rng.uniform(0, 2 * np.pi))
+            walk = 1e-3 * rng.uniform(0.3, 1.0) * head * tm
+            ph = tm * wk
+            cyc = np.imag(c[0] * np.exp(1j * ph)) + 1j * np.imag(c[1] * np.exp(1j * ph))
+            p, p_real = walk + cyc, walk * (1 + extra_walk_mm * rng.uniform(0.8, 1.5) / abs(walk[-1] * 1e3)) + cyc
+            p_obs = p_real + o * np.exp(1j * yaw) + 1e-3 * (rng.normal(0, noise, len(t)) + 1j * rng.normal(0, noise,
+                                                                                                          len(t)))
             st = lambda q: S.object_stats(t, q.real, q.imag, yaw, wk, 0.0, CFG.settle_s, CFG.sim_duration_s,
                                           CFG.drift_tail_s)
-            chord = SN.spin_chord(t, yaw, CFG.sim_duration_s, CFG.drift_tail_s)
-            rr, mm = dict(st(p_obs), spin_chord=chord), st(p)
-            # the drift's vector moved by o times the change of the mean e^(i yaw): its length is r times the chord
+            turn = SN.drift_turn(t, p_obs.real, p_obs.imag, yaw, CFG.sim_duration_s, CFG.drift_tail_s)
+            rr, mm = dict(st(p_obs), drift_turn=turn), st(p)
+            # the drift's vector is the statistics' drift, moved by o du
+            assert abs(turn[0]) == pytest.approx(rr["drift_mm"], rel=1e-12)
             tail = (t >= CFG.sim_duration_s - CFG.drift_tail_s) & (t <= CFG.sim_duration_s + 1e-9)   # object_stats'
-            pre = t < 0
             u = np.exp(1j * yaw)
-            d_vec = 1e3 * (p[tail].mean() - p[pre].mean() + o * (u[tail].mean() - u[pre].mean()))
-            assert rr["drift_mm"] == pytest.approx(abs(d_vec), abs=0.2)       # the noise: 0.05 mm SD
-            assert chord == pytest.approx(abs(u[tail].mean() - u[pre].mean())) and chord > 0.8
+            assert turn[1] == pytest.approx(u[tail].mean() - u[t < 0].mean())
+            d_vec = 1e3 * (p_real[tail].mean() - p_real[t < 0].mean() + o * turn[1])
+            assert turn[0] == pytest.approx(d_vec, abs=0.2)       # the noise: 0.05 mm SD
             assert rr["omega_deg_s"] == pytest.approx(mm["omega_deg_s"], abs=0.5)
             for k in ("cx_re", "cx_im", "cy_re", "cy_im"):   # the slow turn's leak into the fit: under 0.1 mm
                 assert rr[k] == pytest.approx(mm[k], abs=0.2)
@@ -1538,27 +1543,31 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
         cd = CameraData(real, [None] * len(om), om, 1 / fps, PLATE_BX, np.full(len(om), -0.17 + 0j), boots, base_z,
                         CFG)
         fam = _camera_family(models, cd)
-        if r_m == 0.0:
-            assert fam["form"] != "marker"
-            continue
-        assert fam["form"] == "marker", [(f["form"], round(f["heldout_gap"], 2)) for f in fam["forms"]]
         gaps = {f["form"]: f["heldout_gap"] for f in fam["forms"]}
+        if case != "marker":
+            assert fam["form"] != "marker", (case, gaps)
+            continue
+        assert fam["form"] == "marker", gaps
         assert min(g for f, g in gaps.items() if f != "marker") > 3 * gaps["marker"]
-        assert fam["full"].marker_m == pytest.approx(r_m, rel=0.1)
-        assert float(fam["full"]) == 0.0 and SN.camera_H(1.0, fam["full"]) == 1.0
+        f = fam["full"]
+        assert f.marker_m == pytest.approx(r_m, rel=0.1)
+        assert abs(np.angle(SN.marker_offset(f) / o, deg=True)) < 10.0
+        assert float(f) == 0.0 and SN.camera_H(1.0, f) == 1.0
     with pytest.raises(ValueError, match="marker form is fitted on the runs' drifts"):
         SN.fit_camera("marker", om, np.ones((5, 2)), np.ones((5, 2)), np.ones((5, 2)), 1 / fps)
-    # the model through the camera: the offset's turn added to the drift in quadrature, its angle's spread to the
-    # variance, the cycle motion as it was
+    # the model through the camera: the run's own drift is the measured one less the offset's turn (6 - 3 mm here),
+    # which the model's is held against; the cycle motion as it was
     model = {"drift_mm": 4.0, "drift_mm_var": 0.25, "cx_re": 1.0, "cx_im": 0.5, "cy_re": 0.0, "cy_im": 0.2}
-    m = shifted(model, om[0], SN.CameraFit("marker", 0.0, marker_m=0.003), 3.0, -0.17 + 0.05j, 1.0)
-    assert (m["drift_mm"], m["drift_mm_var"], m["cx_re"], m["cy_im"]) == pytest.approx((5.0, 0.25 + 2.88, 1.0, 0.2))
+    m = shifted(model, om[0], SN.CameraFit("marker", 0.0, marker_m=0.003), 3.0, -0.17 + 0.05j, (6.0 + 0j, 1.0 + 0j))
+    assert (m["drift_mm"], m["drift_mm_var"], m["cx_re"], m["cy_im"]) == pytest.approx((7.0, 0.25, 1.0, 0.2))
     d = json.loads(json.dumps(GOOD))
-    d["sensing"] = {"effect": "camera_latency", "form": "marker", "parameters": {"marker_offset_mm": 6.5}}
+    d["sensing"] = {"effect": "camera_latency", "form": "marker",
+                    "parameters": {"marker_offset_mm": 6.5, "marker_angle_deg": 30.0}}
     ef = parse_effects(d)
     assert ef.sensing.marker_offset_mm == 6.5 and parse_effects(effects_to_dict(ef)) == ef
     mk = SimRobot._make_tracker(ef.sensing, CameraConfig(rate_hz=30.0), WorldConfig())
-    assert np.allclose(mk.step(0.1, (0.01, -0.02, 1.3)), (0.01 + 0.0065 * math.cos(1.3), -0.02 + 0.0065 * math.sin(1.3),
+    a = 1.3 + math.radians(30.0)
+    assert np.allclose(mk.step(0.1, (0.01, -0.02, 1.3)), (0.01 + 0.0065 * math.cos(a), -0.02 + 0.0065 * math.sin(a),
                                                          1.3))
     d["sensing"]["parameters"]["marker_offset_mm"] = 25.0
     with pytest.raises(ConfigError, match=r"sensing\.parameters\.marker_offset_mm: 25.0 is outside"):

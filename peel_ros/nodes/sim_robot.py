@@ -207,7 +207,7 @@ class SimRobot(Node):
         if sens.image_scale is not None:
             return PoseScale(sens.image_scale)
         if sens.marker_offset_mm is not None:
-            return PoseMarker(sens.marker_offset_mm * 1e-3)
+            return PoseMarker(sens.marker_offset_mm * 1e-3, math.radians(sens.marker_angle_deg))
         if sens.roll_leak_mm_per_deg is not None:
             if plate_roll is None:
                 raise ValueError("the roll form's camera needs the plate's roll (plate_roll)")

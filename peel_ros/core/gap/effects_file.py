@@ -46,7 +46,7 @@ SENS_FORM_KEYS = {"delay": ("delay_ms",), "delay+jitter": ("delay_ms", "jitter_m
                   "predictor": ("horizon_ms", "frame_rate_hz"),
                   "predictor+delay": ("delay_ms", "horizon_ms", "frame_rate_hz"),
                   "transform": ("transform_lead_ms",), "interpolated": ("transform_rate_hz",),
-                  "scale": ("image_scale",), "roll": ("roll_leak_mm_per_deg",), "marker": ("marker_offset_mm",)}
+                  "scale": ("image_scale",), "roll": ("roll_leak_mm_per_deg",), "marker": ("marker_offset_mm", "marker_angle_deg")}
 FRAME_RATE_HZ_RANGE = (1.0, 1000.0)
 
 
@@ -122,6 +122,7 @@ class SensingEffect:
     image_scale: float | None = None   # the scale form: the pose's positions against the truth's (about the plate)
     roll_leak_mm_per_deg: float | None = None   # the roll form: the pose's shift across the bar with the plate's roll
     marker_offset_mm: float | None = None   # the marker form: the tracked point's distance from the object's centre
+    marker_angle_deg: float | None = None   # ... and its direction on the object (from the measured yaw's x axis)
 
     def plate_frame(self) -> bool:
         """A form that leaks the plate's own motion into the pose (a vision pipeline's plate transform)."""
@@ -281,7 +282,8 @@ def parse_effects(data, where: str = "effects") -> EffectsFile:
                              num("transform_lead_ms", *(1e3 * v for v in SN.TRANSFORM_RANGE_S)),
                              num("transform_rate_hz", *SN.TF_RATE_RANGE_HZ), num("image_scale", *SN.SCALE_RANGE),
                              num("roll_leak_mm_per_deg", *(v * SN.ROLL_MM_PER_DEG for v in SN.ROLL_LEAK_RANGE_M)),
-                             num("marker_offset_mm", *(1e3 * v for v in SN.MARKER_OFFSET_RANGE_M)))
+                             num("marker_offset_mm", *(1e3 * v for v in SN.MARKER_OFFSET_RANGE_M)),
+                             num("marker_angle_deg", -180.0, 180.0))
     return EffectsFile(act, obj, sens)
 
 
@@ -384,6 +386,8 @@ def effects_from_report(rep: dict, fits: dict) -> EffectsFile:
                              None if hz is None else hz * 1e3, None if tr is None else tr * 1e3,
                              getattr(f, "tf_rate_hz", None), getattr(f, "scale", None),
                              None if getattr(f, "roll_m", None) is None else f.roll_m * SN.ROLL_MM_PER_DEG,
-                             None if getattr(f, "marker_m", None) is None else f.marker_m * 1e3)
+                             None if getattr(f, "marker_m", None) is None else f.marker_m * 1e3,
+                             None if getattr(f, "marker_m", None) is None
+                             else (math.degrees(f.marker_angle_rad) + 180.0) % 360.0 - 180.0)
     ef = EffectsFile(act, obj, sens)
     return parse_effects(effects_to_dict(ef), where="effects (from the diagnosis)")  # the same checks as a file

@@ -201,14 +201,15 @@ def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
 
 
 def shifted(model: dict, omega: float, d: float, plate_x_mm: float, plate_theta_rad: complex = 0j,
-            spin_chord: float = 0.0) -> dict:
+            drift_turn: tuple = (0j, 0j)) -> dict:
     """Model summary with the centre fundamental seen through the fitted camera d (a delay in s or a
     sensing.CameraFit; plate_x_mm: the run's measured plate X amplitude, which a transform form adds a share of;
     plate_theta_rad: its measured Theta fundamental, which the roll form adds a length times). A scale form scales
-    the drift as well, a marker form adds its offset turned by the run's spin (spin_chord, sensing.camera_drift)."""
+    the drift as well, a marker form adds its offset's turn (drift_turn: the run's measured drift vector and turn,
+    sensing.drift_turn; sensing.camera_drift)."""
     m = dict(model)
-    if SN.camera_scale(d) != 1.0 or getattr(d, "marker_m", None) is not None:
-        dr, var = SN.camera_drift(d, m["drift_mm"], m.get("drift_mm_var", 0.0), spin_chord)
+    if SN.camera_scale(d) != 1.0 or SN.marker_offset(d) is not None:
+        dr, var = SN.camera_drift(d, m["drift_mm"], m.get("drift_mm_var", 0.0), *drift_turn)
         m["drift_mm"], m["drift_mm_var"] = float(dr), float(var)
     rot = SN.camera_H(omega, d)
     add = SN.camera_added(omega, d, plate_x_mm, plate_theta_rad)
@@ -331,9 +332,9 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         raise ValueError(f"need >= 3 runs to fit on some and hold out others, got {R}")
     omegas = np.array([r.omega_p_rad_s for r in runs])
     ratios = omegas / cfg.omega_n_rad_s
-    # the object statistics of the vision, and how far the spin turns a marker's offset between the drift's windows
-    real = [dict(S.real_object_stats(r, cfg), spin_chord=SN.spin_chord(r.pose[:, 0], r.pose[:, 3],
-                                                                      cfg.sim_duration_s, cfg.drift_tail_s))
+    # the object statistics of the vision, with its drift's vector and the turn that adds a marker's offset to it
+    real = [dict(S.real_object_stats(r, cfg), drift_turn=SN.drift_turn(*r.pose[:, :4].T, cfg.sim_duration_s,
+                                                                      cfg.drift_tail_s))
             for r in runs]
     sens = [S.sensing_stats(r, cfg) for r in runs]
     frame_s = SN.frame_period([r.pose[:, 0] for r in runs])
@@ -520,7 +521,7 @@ class CameraData:
 
             def dz(g, j):
                 i, m = int(idx[j]), models[int(idx[j])]
-                seen, var = SN.camera_drift(g, m["drift_mm"], m.get("drift_mm_var", 0.0), self.real[i].get("spin_chord", 0.0))
+                seen, var = SN.camera_drift(g, m["drift_mm"], m.get("drift_mm_var", 0.0), *self.turn(i))
                 return drift_z(self.real[i], m, self.cfg, self.cfg.seeds, seen, var)
             return SN.fit_marker(dz, len(idx))
         return SN.fit_camera(form, self.omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], self.frame_s,
@@ -528,8 +529,11 @@ class CameraData:
 
     def shifted(self, i: int, model: dict, fit) -> dict:
         """Run i's model as the camera fit would show it (shifted)."""
-        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i], self.plate_theta_rad[i],
-                       self.real[i].get("spin_chord", 0.0))
+        return shifted(model, self.omegas[i], fit, self.plate_x_mm[i], self.plate_theta_rad[i], self.turn(i))
+
+    def turn(self, i: int) -> tuple:
+        """Run i's measured drift vector and the turn of its yaw between the drift's windows (sensing.drift_turn)."""
+        return self.real[i].get("drift_turn", (0j, 0j))
 
 
 def _camera_family(models, cd: CameraData) -> dict:
@@ -1232,6 +1236,9 @@ def _linear_parameter(value: float, draws, unit: str, floor: float = 0.0, keep_v
                 fitted_value=value, note="" if ok else "bootstrap SD exceeds half the value")
 
 
+MARKER_ANGLE_SD_DEG = 30.0   # a marker's direction is known when its bootstrap SD is below a twelfth of a turn
+
+
 def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) -> dict:
     """{param: {value, uncertainty, unit, identifiable, note}} of an object/sensing candidate."""
     if name == "camera_latency":
@@ -1275,9 +1282,18 @@ def _grid_parameters(name: str, val, boot, form: str | None = None, cfg=None) ->
                                                           for x in boot], "mm/deg")
         mk = getattr(val, "marker_m", None)
         if mk is not None:
-            # the marker's distance from the object's centre
-            out["marker_offset"] = _linear_parameter(1e3 * mk, [None if getattr(x, "marker_m", None) is None
-                                                                else 1e3 * x.marker_m for x in boot], "mm")
+            # the marker's distance from the object's centre and its direction in the frame of the measured yaw (the
+            # draws' angles taken within half a turn of the fit's)
+            bm = [x for x in boot if getattr(x, "marker_m", None) is not None]
+            out["marker_offset"] = _linear_parameter(1e3 * mk, [1e3 * x.marker_m for x in bm], "mm")
+            a = math.degrees(val.marker_angle_rad)
+            a = a - 360.0 if a > 180.0 else a
+            da = [(math.degrees(x.marker_angle_rad) - a + 180.0) % 360.0 - 180.0 for x in bm]
+            sd = float(np.std(da)) if len(da) > 1 else None
+            ok = sd is not None and sd < MARKER_ANGLE_SD_DEG
+            out["marker_angle"] = dict(value=a if ok else None, uncertainty=sd if ok else None, unit="deg",
+                                       identifiable=bool(ok), fitted_value=a,
+                                       note="" if ok else f"bootstrap SD exceeds {MARKER_ANGLE_SD_DEG:g} deg")
         if lam is not None or hz is not None:
             out["frame_rate"] = dict(value=1.0 / val.frame_s, uncertainty=None, unit="Hz", identifiable=True,
                                      fitted_value=1.0 / val.frame_s, note="")

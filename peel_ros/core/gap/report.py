@@ -224,7 +224,8 @@ PARAM_LABEL = {"delay": "delay", "adhesion": "adhesion", "drag": "air drag", "vi
                "alpha": "tracker alpha", "beta": "tracker beta", "frame_rate": "frame rate",
                "horizon": "prediction horizon", "transform_lead": "plate transform's lead over the image",
                "transform_rate": "plate transform's sample rate", "image_scale_error": "image scale error",
-               "roll_leak": "pose's shift with the plate's roll", "marker_offset": "marker's offset from the centre"}
+               "roll_leak": "pose's shift with the plate's roll", "marker_offset": "marker's offset from the centre",
+               "marker_angle": "marker's direction on the object"}
 
 
 def fmt_params(params: dict) -> str:

@@ -48,16 +48,14 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   omega_B and the drift are unchanged (a constant roll shifts the pose by a constant).
 - ``marker``: the pose is a point's on the object a distance r off its centre, fixed on it and turning with it: a
   fiducial tag stuck on the sheet by hand, a feature the tracker locks on, a mask's centroid that is not the sheet's
-  centre, p_obs = p + R(yaw) o. The cycle motion and omega_B are unchanged (a rigid offset does not move the yaw), but
-  between the drift's two windows the sheet turns, and the drift gains o (<e^(i yaw)>_end - <e^(i yaw)>_start): a
-  length r c, c the run's spin chord from its measured yaw (the tag's yaw is the sheet's plus a constant, which the
-  chord does not see). Its direction against the sheet's own drift is the offset's angle on the sheet, which the
-  statistics do not hold, so the drift seen is taken as their root-sum-square over that angle, sqrt(d^2 + (r c)^2),
-  with the angle's variance d^2 (r c)^2 / (2 (d^2 + (r c)^2)) added to the model's. r is fitted on a grid against the
-  runs' drift z (the only statistic it moves).
-
-The frame period is the vision's own (the median interval of its stamps); the tracker is fitted in closed form on
-the same fundamentals as the delay and the marker on the drifts, so the family needs no new simulations.
+  centre, p_obs = p + R(yaw) o. The cycle motion and omega_B are unchanged (a rigid offset does not move the yaw, and
+  its slow turn leaks under 0.1 mm into the cycle's fit), but between the drift's two windows the sheet turns, and the
+  drift's vector gains o du, du = <e^(i yaw)>_end - <e^(i yaw)>_start from the run's measured yaw (o is the offset in
+  the frame of the measured yaw, which is the sheet's plus a constant: the same o in every run of one object). The
+  run's own drift is then |D_obs - o du| (D_obs the measured drift's vector), which the model's drift is held
+  against: the drift seen through the form is d + |D_obs| - |D_obs - o du|. o (r and its angle) is fitted on a grid
+  against the runs' drift z (the only statistic it moves); one o for every run is what tells a marker from a sheet
+  that merely walks further than the model's, whose extra drift points anywhere.
 """
 from __future__ import annotations
 
@@ -98,9 +96,10 @@ ROLL_LEAK_RANGE_M = (-0.04, 0.04)
 ROLL_MM_PER_DEG = 1e3 * math.pi / 180.0   # l in mm per deg of roll for l = 1 m per rad (the effects file's unit)
 # the marker's offset r from the object's centre: 0-20 mm. A tag stuck by hand on an 80 mm sheet lands within half its
 # radius of the centre; a mask's centroid moves off the centre of mass by a few mm where a fold or a highlight takes a
-# part of it. Fitted on a grid of 0.1 mm steps
+# part of it. Fitted on a grid of 0.25 mm and 5 deg steps, then refined to 0.025 mm and 0.5 deg
 MARKER_OFFSET_RANGE_M = (0.0, 0.02)
-_MARKER_NODES = np.linspace(*MARKER_OFFSET_RANGE_M, 201)
+_MARKER_R = np.linspace(*MARKER_OFFSET_RANGE_M, 81)
+_MARKER_A = np.radians(np.arange(0.0, 360.0, 5.0))
 
 
 def interpolation_leak(omega, tf_rate_hz) -> np.ndarray:
@@ -143,12 +142,12 @@ class CameraFit(E.CamFit):
     the jitter SD sigma (s), for the tracker forms the tracking index, for the predictor forms the horizon (s),
     and for both the frame period (s); the transform form's delta (s), the interpolated form's sample rate
     (Hz), the scale form's image scale s, the roll form's length l (m per rad of the plate's roll) and the marker
-    form's offset r (m)."""
+    form's offset r (m) at its angle (rad) in the frame of the measured yaw."""
 
     def __new__(cls, form: str, d: float, sigma: float = 0.0, tracking_index: float | None = None,
                 frame_s: float | None = None, horizon_s: float | None = None, transform_s: float | None = None,
                 tf_rate_hz: float | None = None, scale: float | None = None, roll_m: float | None = None,
-                marker_m: float | None = None):
+                marker_m: float | None = None, marker_angle_rad: float | None = None):
         o = E.CamFit.__new__(cls, d, sigma)
         o.form = form
         o.tracking_index = None if tracking_index is None else float(tracking_index)
@@ -159,11 +158,13 @@ class CameraFit(E.CamFit):
         o.scale = None if scale is None else float(scale)
         o.roll_m = None if roll_m is None else float(roll_m)
         o.marker_m = None if marker_m is None else float(marker_m)
+        o.marker_angle_rad = None if marker_m is None else float(marker_angle_rad or 0.0)
         return o
 
     def __reduce__(self):
         return (CameraFit, (self.form, float(self), self.sigma, self.tracking_index, self.frame_s, self.horizon_s,
-                            self.transform_s, self.tf_rate_hz, self.scale, self.roll_m, self.marker_m))
+                            self.transform_s, self.tf_rate_hz, self.scale, self.roll_m, self.marker_m,
+                            self.marker_angle_rad))
 
     def gains(self) -> tuple[float, float] | None:
         return None if self.tracking_index is None else tracker_gains(self.tracking_index)
@@ -205,50 +206,60 @@ def camera_added(omega: float, fit, plate_x_mm: float, plate_theta_rad: complex 
     return out
 
 
-def spin_chord(t: np.ndarray, yaw: np.ndarray, window_end_s: float, tail_s: float) -> float:
-    """|<e^(i yaw)>_end - <e^(i yaw)>_start| over the drift's two windows (stages.object_stats': the last tail_s of
-    the window, and before the motion's start): the share of a body-fixed offset that the spin turns into drift."""
-    u = np.exp(1j * np.asarray(yaw, float))
+def drift_turn(t: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, window_end_s: float,
+               tail_s: float) -> tuple[complex, complex]:
+    """(D, du) of a pose series: the drift's vector (mm, complex: along + i across the bar) between the windows of
+    stages.object_stats (the mean before the motion's start, or the first sample, and the mean over the last tail_s
+    of the window; written out here because that module's source keys the simulation cache) and the change du of
+    the mean e^(i yaw) between the same windows, which a body-fixed offset o adds o du to the drift."""
     t = np.asarray(t, float)
+    p = np.asarray(x, float) + 1j * np.asarray(y, float)
+    u = np.exp(1j * np.asarray(yaw, float))
     pre = t < 0
     tail = (t >= window_end_s - tail_s) & (t <= window_end_s + 1e-9)
-    return float(abs(u[tail].mean() - (u[pre].mean() if pre.sum() >= 2 else u[0])))
+    start = (lambda v: v[pre].mean()) if pre.sum() >= 2 else (lambda v: v[0])
+    return complex(1e3 * (p[tail].mean() - start(p))), complex(u[tail].mean() - start(u))
 
 
-def camera_drift(fit, drift_mm: float, drift_var_mm2: float, spin_chord) -> tuple:
-    """The drift (mm) and its variance (mm^2) a model's drift d (variance v) is seen with through a fitted camera: the
-    scale form's s d (s^2 v); the marker form's sqrt(d^2 + (r c)^2) with d^2 (r c)^2 / (2 (d^2 + (r c)^2)) added to v
-    (c the run's spin chord; broadcasts over r); else as it is."""
-    sc = camera_scale(fit)
+def marker_offset(fit):
+    """The marker form's offset o = r e^(i angle) (m, complex; arrays broadcast), or None for another form."""
     r = getattr(fit, "marker_m", None)
-    if r is None:
+    return None if r is None else np.asarray(r, float) * np.exp(1j * np.asarray(fit.marker_angle_rad, float))
+
+
+def camera_drift(fit, drift_mm: float, drift_var_mm2: float, drift_obs: complex = 0j, turn: complex = 0j) -> tuple:
+    """The drift (mm) and its variance (mm^2) a model's drift d (variance v) is seen with through a fitted camera: the
+    scale form's s d (s^2 v); the marker form's d + |D_obs| - |D_obs - o du| (D_obs, du the run's drift_turn: the
+    measured drift less the offset's turn is the sheet's own; broadcasts over o); else as it is."""
+    o = marker_offset(fit)
+    if o is None:
+        sc = camera_scale(fit)
         return drift_mm * sc, drift_var_mm2 * sc * sc
-    e2 = (1e3 * np.asarray(r, float) * spin_chord) ** 2
-    d2 = drift_mm * drift_mm
-    seen2 = d2 + e2
-    return np.sqrt(seen2), drift_var_mm2 + np.divide(d2 * e2, 2.0 * seen2, out=np.zeros_like(seen2),
-                                                       where=seen2 > 0)
+    own = np.abs(drift_obs - 1e3 * o * turn)
+    return drift_mm + abs(drift_obs) - own, np.full(np.shape(own), float(drift_var_mm2))
 
 
 class _MarkerNodes:
-    """Offsets r (m) on a grid, read by camera_drift as a fit's marker_m (so that it broadcasts over them)."""
+    """Offsets on a grid (r in m, angle in rad; arrays of one shape), read by camera_drift as a fit's."""
 
-    def __init__(self, nodes: np.ndarray):
-        self.marker_m = nodes
+    def __init__(self, r: np.ndarray, angle: np.ndarray):
+        self.marker_m, self.marker_angle_rad = r, angle
 
 
 def fit_marker(drift_z, n_runs: int) -> CameraFit:
-    """The marker form's offset r: the node of MARKER_OFFSET_RANGE_M (0.1 mm steps) least in sum_runs z(r)^2, then
-    refined to 0.01 mm between its neighbours; drift_z(fit, i) is run i's drift z through a fit whose marker_m is an
-    array of offsets (a vector of z)."""
-    def best(nodes):
-        g = _MarkerNodes(nodes)
-        cost = sum(np.asarray(drift_z(g, i), float) ** 2 for i in range(n_runs))
-        return float(nodes[int(np.argmin(cost))])
-    r0 = best(_MARKER_NODES)
-    step = _MARKER_NODES[1] - _MARKER_NODES[0]
-    lo, hi = max(r0 - step, MARKER_OFFSET_RANGE_M[0]), min(r0 + step, MARKER_OFFSET_RANGE_M[1])
-    return CameraFit("marker", 0.0, 0.0, marker_m=best(np.linspace(lo, hi, 21)))
+    """The marker form's offset o: the node of MARKER_OFFSET_RANGE_M x 0-360 deg (0.25 mm, 5 deg) least in
+    sum_runs z(o)^2, then refined to 0.025 mm and 0.5 deg about it; drift_z(fit, i) is run i's drift z through a fit
+    whose marker_m and marker_angle_rad are arrays (a vector of z)."""
+    def best(r, a):
+        R_, A_ = np.meshgrid(r, a, indexing="ij")
+        cost = sum(np.asarray(drift_z(_MarkerNodes(R_.ravel(), A_.ravel()), i), float) ** 2 for i in range(n_runs))
+        k = int(np.argmin(cost))
+        return float(R_.ravel()[k]), float(A_.ravel()[k])
+    r0, a0 = best(_MARKER_R, _MARKER_A)
+    dr, da = _MARKER_R[1] - _MARKER_R[0], _MARKER_A[1] - _MARKER_A[0]
+    r1, a1 = best(np.linspace(max(r0 - dr, MARKER_OFFSET_RANGE_M[0]), min(r0 + dr, MARKER_OFFSET_RANGE_M[1]), 21),
+                  np.linspace(a0 - da, a0 + da, 21))
+    return CameraFit("marker", 0.0, 0.0, marker_m=r1, marker_angle_rad=float(np.mod(a1, 2 * np.pi)))
 
 
 def plate_theta_hat(plate_meas) -> complex:
@@ -389,18 +400,17 @@ class PoseRollLeak:
 
 class PoseMarker:
     """The marker form's camera on a pose (x, y, yaw in the plate frame): the position of a point r off the object's
-    centre on its own x axis, p + r (cos yaw, sin yaw) (the effects file holds r; the angle on the object is not
-    seen by the diagnosis and is taken as 0)."""
+    centre at an angle on it, p + r (cos(yaw + angle), sin(yaw + angle))."""
 
-    def __init__(self, marker_m: float):
+    def __init__(self, marker_m: float, angle_rad: float = 0.0):
         if not (MARKER_OFFSET_RANGE_M[0] <= marker_m <= MARKER_OFFSET_RANGE_M[1]):
             raise ValueError(f"marker offset {marker_m * 1e3:g} mm is outside {MARKER_OFFSET_RANGE_M[0] * 1e3:g}-"
                              f"{MARKER_OFFSET_RANGE_M[1] * 1e3:g} mm")
-        self.marker_m = float(marker_m)
+        self.marker_m, self.angle_rad = float(marker_m), float(angle_rad)
 
     def step(self, t: float, z) -> np.ndarray:
         out = np.array(z, float)
-        out[:2] += self.marker_m * np.array([math.cos(out[2]), math.sin(out[2])])
+        out[:2] += self.marker_m * np.array([math.cos(out[2] + self.angle_rad), math.sin(out[2] + self.angle_rad)])
         return out
 
     def reset(self) -> None:
