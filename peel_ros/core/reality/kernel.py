@@ -109,8 +109,16 @@ import numpy as np
  R_FRIC_W,                                  # friction 17 (viscoelastic hysteresis, Grosch): mu_k + a exp(-(log10(v /
                                             # b))^2 / (2 w^2)), w this (decades), b the peak's slip speed;
                                             # adhesion mode 17 (an edge meniscus): each contact point's own pull
-                                            # (forces' pf) x (1 - h / len) up to h < len
- R_NPARAM) = range(68)
+                                            # (forces' pf) x (1 - h / len) up to h < len;
+                                            # friction 18 (mixed lubrication, in the Hersey number): mu_k (1 - a (1 -
+                                            # exp(-v / (b N)))), b the film's transition speed per unit load
+ R_ADH_PIN, R_ADH_CA,                       # adhesion mode 18 (a capillary bridge with a pinned contact line): F (c_a +
+                                            # (1 - c_a) s) (1 - h / len), s in [0, 1] (in bond as 1 + s, 0 = no
+                                            # bridge) moved by the point's separation over PIN (receding: s -> 1,
+                                            # advancing: s -> 0), made at touch-down at s = 0, ruptured at h = len
+ R_KB_YIELD,                                # a plastic sheet: each bending joint's elastic angle held within +-this
+                                            # (rad), its set (forces' jp) taking the rest (0: elastic)
+ R_NPARAM) = range(71)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
 P_COLS = 15  # value(5), first derivative(5), second derivative(5)
@@ -147,12 +155,14 @@ def plate_frame(row, pp, Rp, vp, wp):
 
 
 @nb.njit(cache=True)
-def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None, js=None, pf=None):
+def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None, js=None, pf=None,
+           jp=None):
     """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
     the bristle anchors anc (plate frame), slide and contact flags and the dwell bonds (adhesion mode 5, one step
     of growth a call) of the 4 contact points per tile. ms: each tile's mass over prm's (None: all alike); js (joints,
     2): each joint's in-plane (compression, shear, yaw) and bending stiffness and damping over prm's (None: alike); pf
-    (4 n): each contact point's own pull at contact (N; adhesion mode 17, an edge meniscus; None: none)."""
+    (4 n): each contact point's own pull at contact (N; adhesion mode 17, an edge meniscus; None: none); jp (joints):
+    each bending joint's plastic set (rad; a plastic sheet, updated where the joint yields; None: elastic)."""
     n = x.shape[0]
     m = prm[R_M]
     for i in range(n):
@@ -169,6 +179,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     aniso = prm[R_KB_ANISO]
     kb_rest = prm[R_KB_REST]
     kb_skin = prm[R_KB_SKIN]
+    kb_yield = prm[R_KB_YIELD]
     ri = np.empty(3)
     rj = np.empty(3)
     e = np.empty(3)
@@ -244,7 +255,14 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         wr0 = w[j, 0] - w[i, 0]
         wr1 = w[j, 1] - w[i, 1]
         wr2 = w[j, 2] - w[i, 2]
-        if kb_skin != 0.0:   # a skinned sheet: the spring stiffer bent one way than the other
+        if jp is not None:   # a plastic sheet: the elastic part held within the yield angle, the set takes the rest
+            ang = px * b[0] + py * b[1] + pz * b[2] - kb_rest
+            if ang - jp[k] > kb_yield:
+                jp[k] = ang - kb_yield
+            elif ang - jp[k] < -kb_yield:
+                jp[k] = ang + kb_yield
+            tb = -(kb * (ang - jp[k]) + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
+        elif kb_skin != 0.0:   # a skinned sheet: the spring stiffer bent one way than the other
             ang = px * b[0] + py * b[1] + pz * b[2] - kb_rest
             kbs = kb * (1.0 + kb_skin) if ang > 0.0 else kb * (1.0 - kb_skin)
             tb = -(kbs * ang + cb * (wr0 * b[0] + wr1 * b[1] + wr2 * b[2]))
@@ -303,7 +321,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 16:
         reach = max(reach, 20.0 * prm[R_ADH_BETA])   # beyond: Bell's rate breaks every bond within the step
-    elif adh_mode == 17:
+    elif adh_mode == 17 or adh_mode == 18:
         reach = max(reach, adh_len)
     leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 or adh_mode == 14 else 1.0
     dry_keep = math.exp(-dtk / prm[R_ADH_DRY]) if adh_mode == 14 else 1.0
@@ -322,6 +340,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
     bell_beta, bell_k0 = prm[R_ADH_BETA], prm[R_ADH_K0]
     kon_keep = math.exp(-dtk * prm[R_ADH_KON]) if adh_mode == 16 else 1.0
     hy_w2 = 2.0 * prm[R_FRIC_W] ** 2
+    pin_h, pin_ca = prm[R_ADH_PIN], prm[R_ADH_CA]
     P = np.empty(3)
     rp = np.empty(3)
     for i in range(n):
@@ -460,6 +479,17 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 # the meniscus along the sheet's wetted edge: its line force at the edge's points, shrinking as the
                 # edge rises out of it
                 fz -= pf[ic] * (1.0 - gap / adh_len)
+            elif adh_mode == 18:
+                if gap >= adh_len:
+                    bond[ic] = 0.0     # the bridge ruptured: none until the point touches the plate again
+                else:
+                    if ov > 0.0 and bond[ic] == 0.0:
+                        bond[ic] = 1.0     # touching: a bridge forms, its contact line advancing (s = 0)
+                    if bond[ic] > 0.0:     # the pinned line: separating turns it to receding, closing to advancing
+                        sp = bond[ic] - 1.0 + un * dtk / pin_h
+                        sp = min(max(sp, 0.0), 1.0)
+                        bond[ic] = 1.0 + sp
+                        fz -= adh_f * (pin_ca + (1.0 - pin_ca) * sp) * (1.0 - gap / adh_len)
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -531,6 +561,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         muk_e = muk + fa_ * math.exp(-math.log10(vm / fb_) ** 2 / hy_w2)
                     if muk_e > mus_e:
                         mus_e = muk_e
+                elif fr_mode == 18:   # mixed lubrication: the film carries more of the load as v / N rises
+                    muk_e = muk * (1.0 - fa_ * (1.0 - math.exp(-vm / (fb_ * fnc))))
                 elif fr_mode == 15 and ov > 0.0:   # ploughing: the plate's asperities furrow the soft underside
                     fac = fa_ * math.sqrt(ov / fb_)
                     mus_e += fac
@@ -718,16 +750,17 @@ def _drift(x, v, q, w, dt):
 
 @nb.njit(cache=True)
 def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms, js=None,
-        pf=None):
+        pf=None, jp=None):
     """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time); ms each tile's
     mass (and inertia) over prm's, js each joint's stiffness (in-plane, bending) over prm's (None: alike), pf each
-    contact point's own pull (adhesion mode 17; None: none).
+    contact point's own pull (adhesion mode 17; None: none), jp each bending joint's plastic set (a plastic sheet,
+    updated as it yields; None: elastic).
 
     Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
     number of records written, or -1 if the state became non-finite (the caller raises)."""
     nsteps = traj.shape[0] - 1
     n = x.shape[0]
-    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js, pf)
+    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js, pf, jp)
     pp = np.empty(3)
     Rp = np.empty((3, 3))
     vp = np.empty(3)
@@ -736,7 +769,7 @@ def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_e
     for k in range(nsteps):
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         _drift(x, v, q, w, dt)
-        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js, pf)
+        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js, pf, jp)
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
             plate_frame(traj[k + 1], pp, Rp, vp, wp)

@@ -37,7 +37,9 @@ class ContactForms:
                                           # drying time in adhesion_dry_s) | pendular | bell (kinetic bonds:
                                           # adhesion_len_m the stretch at which full bonds pull adhesion_n) |
                                           # edge (a meniscus along the sheet's edge: adhesion_n per exposed tile
-                                          # edge, adhesion_len_m its reach)
+                                          # edge, adhesion_len_m its reach) | pinned (a capillary bridge with a
+                                          # pinned contact line: adhesion_n its receding pull, adhesion_len_m its
+                                          # rupture gap)
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -57,7 +59,9 @@ class ContactForms:
                                           # nap (a: the asymmetry, b: the nap's angle to the tile's x, rad) |
                                           # plough | derjaguin (a: the adhesive load over a point's resting load) |
                                           # hysteresis (a: the peak's rise of mu_k, b: its slip speed (m/s), the
-                                          # width in friction_width_dec)
+                                          # width in friction_width_dec) | hersey (mixed lubrication: a the share
+                                          # of mu_k the film takes, b its transition slip speed (m/s) at a point's
+                                          # resting load)
     friction_a: float = 0.0               # v_s (m/s) | beta | gamma | v_s (m/s) | a (cos 2 phi amplitude; grain: of
                                           # cos 2 psi, psi to the tile's own x) |
                                           # dahl: the pre-sliding length F_c / sigma0 at a tile's resting load (m)
@@ -99,18 +103,25 @@ class ContactForms:
                                           # of its rim end and its offset across (sheet frame, rad, m)
     friction_width_dec: float = 0.0       # hysteresis: the bell's width in decades of the slip speed
     crust: float = 0.0                    # a crusted sheet: its rim tiles (1 + this) x as thick as the others
+    adhesion_pin_m: float = 0.0           # pinned: the separation over which the contact line turns from advancing
+                                          # to receding
+    adhesion_advancing: float = 1.0       # pinned: the advancing pull over the receding, cos theta_a / cos theta_r
+    bending_yield_rad: float = 0.0        # a plastic sheet: each bending joint yields beyond this elastic angle
+                                          # (its yield moment over k_b), taking a set (0: elastic)
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
-                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16, "edge": 17}
+                  "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16, "edge": 17,
+                  "pinned": 18}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
-                  "elliptic": 12, "area_lag": 13, "nap": 14, "plough": 15, "derjaguin": 16, "hysteresis": 17}
+                  "elliptic": 12, "area_lag": 13, "nap": 14, "plough": 15, "derjaguin": 16, "hysteresis": 17,
+                  "hersey": 18}
 # the adhesion forms that keep a state per contact point in the memory slip weakening uses too
 MEMORY_ADHESIONS = ("dwell", "pressure", "cohesive", "triboelectric", "stefan", "yield_bridge", "wiped_film",
-                    "wetting", "pendular", "bell")
+                    "wetting", "pendular", "bell", "pinned")
 # the frictions that keep a state per contact point there
 MEMORY_FRICTIONS = ("slip_weakening", "rate_state", "area_lag")
 
@@ -281,6 +292,24 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
         p[K.R_FRIC_W] = cf.friction_width_dec
     if not 0.0 <= cf.crust < 4.0:
         raise ValueError(f"the crust's thickness excess {cf.crust} must be within [0, 4)")
+    if cf.adhesion == "pinned":
+        if not (cf.adhesion_n > 0 and cf.adhesion_len_m > 0 and cf.adhesion_pin_m > 0
+                and 0.0 <= cf.adhesion_advancing <= 1.0):
+            raise ValueError(f"a pinned bridge needs a pull, a rupture gap and a pinning length > 0 and an advancing "
+                             f"share within [0, 1], got {cf.adhesion_n}, {cf.adhesion_len_m}, {cf.adhesion_pin_m}, "
+                             f"{cf.adhesion_advancing}")
+        p[K.R_ADH_PIN], p[K.R_ADH_CA] = cf.adhesion_pin_m, cf.adhesion_advancing
+    if cf.friction == "hersey":
+        # the transition speed per unit load: v_t at a point's resting load (a quarter of the tile's weight)
+        if not (0.0 <= cf.friction_a < 1.0 and cf.friction_b > 0):
+            raise ValueError(f"mixed lubrication needs a share within [0, 1) and a transition speed > 0, got "
+                             f"{cf.friction_a}, {cf.friction_b}")
+        p[K.R_FRIC_B] = cf.friction_b / (m * num.gravity_m_s2 / 4.0)
+    if not cf.bending_yield_rad >= 0.0:
+        raise ValueError(f"the sheet's yield angle {cf.bending_yield_rad} must be >= 0")
+    if cf.bending_yield_rad > 0.0 and cf.bending_skin != 0.0:
+        raise ValueError("a plastic sheet's joints have one elastic stiffness: no skin")
+    p[K.R_KB_YIELD] = cf.bending_yield_rad
     return p
 
 
@@ -480,7 +509,10 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
     args = (x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every, rec,
             F, T, Rw, ms)
-    got = K.run(*args) if js is None and pf is None else K.run(*args, js, pf)
+    if cf is not None and cf.bending_yield_rad > 0.0:   # a plastic sheet: every bending joint's set, from flat
+        got = K.run(*args, js, pf, np.zeros(len(pi)))
+    else:
+        got = K.run(*args) if js is None and pf is None else K.run(*args, js, pf)
     if got < 0:
         raise DivergedError(f"reality sheet diverged (dt {num.dt_s:g} s, object {obj.name})")
     t = (np.arange(1, got + 1) * every) * num.dt_s
