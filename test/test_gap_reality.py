@@ -2124,7 +2124,7 @@ def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
 
     assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14",
                                                                                  "fresh15", "fresh16", "fresh17",
-                                                                                 "fresh18")
+                                                                                 "fresh18", "fresh19")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2397,7 +2397,8 @@ def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15",
-                                                                                 "fresh16", "fresh17", "fresh18")
+                                                                                 "fresh16", "fresh17", "fresh18",
+                                                                                 "fresh19")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2645,7 +2646,7 @@ def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15", "fresh16",
-                                                                                 "fresh17", "fresh18")
+                                                                                 "fresh17", "fresh18", "fresh19")
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
@@ -2892,7 +2893,7 @@ def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16", "fresh17",
-                                                                                 "fresh18")
+                                                                                 "fresh18", "fresh19")
     _check_split("fresh14", 14, {
         "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
         "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
@@ -3184,7 +3185,8 @@ def test_fresh15_lopsided_sheet_is_heavier_on_one_side():
 def test_fresh15_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17", "fresh18")
+    assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17", "fresh18",
+                                                                                 "fresh19")
     _check_split("fresh15", 15, {
         "backlash_link_servo": ("actuation", "actuation"), "dragging_brake_servo": ("actuation", "actuation"),
         "host_stall_servo": ("actuation", "actuation"), "wetting_adhesion": ("adhesion", "object_dynamics"),
@@ -3413,7 +3415,7 @@ def test_fresh16_floured_plate_lowers_friction_inside_its_disc_only():
 def test_fresh16_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17", "fresh18")
+    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17", "fresh18", "fresh19")
     _check_split("fresh16", 16, {
         "cubic_interpolated_servo": ("actuation", "actuation"), "dead_time_servo": ("actuation", "actuation"),
         "inertia_mismatch_servo": ("actuation", "actuation"),
@@ -3784,7 +3786,7 @@ def test_fresh17_cracked_sheet_carries_no_force_across_its_crack(monkeypatch):
 def test_fresh17_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh17" in SPLITS and SPLITS[SPLITS.index("fresh17") + 1:] == ("fresh18",)
+    assert "fresh17" in SPLITS and SPLITS[SPLITS.index("fresh17") + 1:] == ("fresh18", "fresh19")
     _check_split("fresh17", 17, {
         "regen_bus_servo": ("actuation", "actuation"), "gear_ratio_servo": ("actuation", "actuation"),
         "bell_bond_adhesion": ("adhesion", "object_dynamics"), "derjaguin_friction": ("friction", "object_dynamics"),
@@ -4192,7 +4194,7 @@ def test_fresh18_crusted_sheet_is_heavier_and_stiffer_at_its_rim(monkeypatch):
 def test_fresh18_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh18"
+    assert SPLITS[SPLITS.index("fresh18") + 1:] == ("fresh19",)
     _check_split("fresh18", 18, {
         "independent_joint_servo": ("actuation", "actuation"), "gain_switching_servo": ("actuation", "actuation"),
         "edge_meniscus_adhesion": ("adhesion", "object_dynamics"),
@@ -4200,3 +4202,329 @@ def test_fresh18_split_its_cases_and_a_short_run_of_every_form():
         "slack_belt_torsion": ("plate_compliance", "object_dynamics"), "offset_tag_pose": ("sensing", "sensing"),
         "coarse_clock_pose": ("sensing", "sensing"), "crusted_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1818))
+
+
+# ---- fresh19 --------------------------------------------------------------------------------------------------------
+
+def _ramp_command(duration_s: float, a: float, dt: float = 2.5e-5):
+    """Every joint on a parabola a t^2 / 2 from rest at t = 0 (rad): the grid from -10 ms, the command function and
+    its samples."""
+    t = -0.01 + np.arange(int(duration_s / dt) + 1) * dt
+    cmd = lambda tq: np.outer(0.5 * a * np.clip(tq, 0, None) ** 2, np.ones(4))
+    return t, cmd, cmd(t)
+
+
+def test_fresh19_feedforward_filter_servo_lags_its_feed_forwards_through_their_filters():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    late = t > 0.3
+    p = dict(f_c_hz=[12.0, 18.0], t_v_s=[1e-3, 1.5e-3], t_a_s=[3e-3, 2e-3])
+    # unfiltered, the fed-forward cascade tracks exactly
+    q = RE.actuate("feedforward_filter_servo", dict(p, t_v_s=[0.0, 0.0], t_a_s=[0.0, 0.0]), t, cmd)
+    assert np.max(np.abs(q - x)) < 1e-9 * np.abs(amps).max()
+    # filtered: the fundamentals as the cascade with its feed-forwards through 1 / (1 + s T) says (q'' = a_f + 2 w_c
+    # (v_f - q') + w_c^2 (x - q)); a late acceleration feed-forward overshoots
+    q = RE.actuate("feedforward_filter_servo", p, t, cmd)
+    s = 1j * w
+    for j, g in ((1, 0), (3, 1)):
+        wc, tv, ta = 2 * math.pi * p["f_c_hz"][g], p["t_v_s"][g], p["t_a_s"][g]
+        H = (s * s / (1 + s * ta) + 2 * wc * s / (1 + s * tv) + wc * wc) / (s * s + 2 * wc * s + wc * wc)
+        got = _phasor(t, q[:, j], w, late) / amps[j]
+        assert abs(got - H) < 2e-3 and abs(got) > 1.04 and np.angle(got) < -0.02, j
+    # a parabola a t^2 / 2: the filtered acceleration settles on a, the velocity's lags by T_v: a steady lag of
+    # 2 a T_v / w_c whatever T_a
+    a = 40.0
+    t2, cmd2, x2 = _ramp_command(0.3, a)
+    for ta in (1e-3, 4e-3):
+        q = RE.actuate("feedforward_filter_servo", dict(p, t_a_s=[ta, ta]), t2, cmd2)
+        for j, g in ((1, 0), (3, 1)):
+            want = 2 * a * p["t_v_s"][g] / (2 * math.pi * p["f_c_hz"][g])
+            assert (x2 - q)[-1, j] == pytest.approx(want, rel=1e-3), (ta, j)
+    for i in range(20):
+        d = RE.draw_params("feedforward_filter_servo", np.random.default_rng(i))
+        assert all(10 <= f <= 20 for f in d["f_c_hz"]) and all(0.5e-3 <= v <= 2e-3 for v in d["t_v_s"])
+        assert all(1e-3 <= v <= 4e-3 for v in d["t_a_s"])
+
+
+def test_fresh19_viscous_gear_servo_leaves_the_cascade_a_velocity_proportional_error():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    late = t > 0.3
+    p = dict(f_c_hz=[12.0, 18.0], b_per_s=[20.0, 9.0])
+    q = RE.actuate("viscous_gear_servo", dict(p, b_per_s=[0.0, 0.0]), t, cmd)
+    assert np.max(np.abs(q - x)) < 1e-9 * np.abs(amps).max()
+    # q'' = x'' + 2 w_c (x' - q') + w_c^2 (x - q) - b q': the fundamentals fall short
+    q = RE.actuate("viscous_gear_servo", p, t, cmd)
+    s = 1j * w
+    for j, g in ((1, 0), (3, 1)):
+        wc, b = 2 * math.pi * p["f_c_hz"][g], p["b_per_s"][g]
+        H = (s * s + 2 * wc * s + wc * wc) / (s * s + (2 * wc + b) * s + wc * wc)
+        got = _phasor(t, q[:, j], w, late) / amps[j]
+        assert abs(got - H) < 2e-3 and abs(got) < 0.98, j
+    # at a constant speed v the friction b v is held by the position error alone: e = b v / w_c^2
+    v = 2.0
+    tr = -0.01 + np.arange(int(0.5 / 2.5e-5) + 1) * 2.5e-5
+    ramp = lambda tq: np.outer(v * np.clip(tq, 0, None), np.ones(4))
+    q = RE.actuate("viscous_gear_servo", p, tr, ramp)
+    for j, g in ((1, 0), (3, 1)):
+        wc = 2 * math.pi * p["f_c_hz"][g]
+        assert (ramp(tr) - q)[-1, j] == pytest.approx(p["b_per_s"][g] * v / wc ** 2, rel=1e-3), j
+    for i in range(20):
+        d = RE.draw_params("viscous_gear_servo", np.random.default_rng(i))
+        assert 8 <= d["b_per_s"][0] <= 25 and 4 <= d["b_per_s"][1] <= 12 and all(10 <= f <= 20 for f in d["f_c_hz"])
+
+
+def test_fresh19_pinned_bridge_pulls_harder_receding_than_advancing():
+    from peel_ros.core.reality import kernel as K
+
+    W = ObjectConfig().mass_kg / 52 * 9.81
+    F0, c_a, pin, h_r = 1.0 * W, 0.3, 2e-5, 3e-4
+    cf = ContactForms(adhesion="pinned", adhesion_n=F0, adhesion_len_m=h_r, adhesion_pin_m=pin, adhesion_advancing=c_a)
+    f, prm = _tile_forces(cf)
+    f0, _ = _tile_forces(ContactForms())
+    assert prm[K.R_ADH_MODE] == 18
+    dt = RealityNumerics().dt_s
+
+    def pull(gap, u):   # the bridge's pull on the tile at a gap of its lower face, moving up at u
+        return f0([[0.0, 0.0, gap]], [[0.0, 0.0, u]])[0][0, 2] - f([[0.0, 0.0, gap]], [[0.0, 0.0, u]])[0][0, 2]
+    assert pull(1e-3, 0.0) == 0.0                                   # no bridge before the tile touches
+    assert pull(-1e-6, 0.0) == pytest.approx(F0 * c_a, rel=1e-9)     # touching: a bridge, its line advancing
+    assert pull(-1e-6, 0.0) == pytest.approx(F0 * c_a, rel=1e-9)     # at rest it keeps its angle
+    # lifted at u: the pinned line recedes over a separation of pin, the pull rising to the receding one's
+    u, h, s_, up = 0.01, -1e-6, 0.0, []
+    for _ in range(200):
+        h += u * dt
+        s_ = min(s_ + u * dt / pin, 1.0)
+        got = pull(h, u)
+        assert got == pytest.approx(F0 * (c_a + (1 - c_a) * s_) * (1 - max(h, 0.0) / h_r), rel=1e-9)
+        up.append((h, got))
+    assert s_ == 1.0
+    # back down: the line advances again, the pull at the same gap lower on the way down (a hysteresis loop)
+    down = []
+    for _ in range(200):
+        h -= u * dt
+        s_ = max(s_ - u * dt / pin, 0.0)
+        got = pull(h, -u)
+        assert got == pytest.approx(F0 * (c_a + (1 - c_a) * s_) * (1 - max(h, 0.0) / h_r), rel=1e-9)
+        down.append((h, got))
+    # at a gap passed both ways with the line turned (pin above the touch, pin below the top): the pull opening
+    # exceeds the one closing by the receding and advancing pulls' difference
+    (gu, pu), (gd, pd) = np.array(up).T, np.array(down[::-1]).T
+    sel = (gu > pin) & (gu < gu.max() - pin)
+    assert sel.sum() > 20
+    assert np.allclose(pu[sel] - np.interp(gu[sel], gd, pd), F0 * (1 - c_a) * (1 - gu[sel] / h_r), rtol=1e-6)
+    # ruptured at h_r: no pull back below it until the tile touches again, then a fresh (advancing) bridge
+    assert pull(1.01 * h_r, u) == 0.0 and pull(0.5 * h_r, -u) == 0.0
+    assert pull(-1e-6, 0.0) == pytest.approx(F0 * c_a, rel=1e-9)
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(adhesion="pinned", adhesion_n=F0, adhesion_len_m=h_r))
+    for i in range(20):
+        d = RE.draw_params("pinned_bridge_adhesion", np.random.default_rng(i))
+        assert d["advancing"] == pytest.approx(math.cos(math.radians(d["advancing_deg"]))
+                                               / math.cos(math.radians(d["receding_deg"])), rel=1e-12)
+        assert 0.08 < d["advancing"] < 0.66 and 0.4 <= d["force_n"] / RE.TILE_WEIGHT_N <= 1.2
+        assert 1e-5 <= d["pin_m"] <= 4e-5 and 1e-4 <= d["length_m"] <= 4e-4
+
+
+def test_fresh19_hersey_friction_falls_with_the_speed_over_the_load():
+    from peel_ros.core.reality import kernel as K
+
+    obj = ObjectConfig()
+    m = obj.mass_kg / 52
+    r, v_t = 0.45, 0.03
+    cf = ContactForms(friction="hersey", friction_a=r, friction_b=v_t)
+    assert _tile_forces(cf)[1][K.R_FRIC_MODE] == 18
+    d0 = (m * 9.81 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)   # a tile's static overlap
+    N0 = m * 9.81 / 4                                                   # a contact point's resting load
+
+    def mu(v, press):       # slid along +x at v, pressed to press x the static overlap: mu and a point's load
+        f, _ = _tile_forces(cf)
+        f([[0.0, 0.0, -press * d0]], [[0.0, 0.0, 0.0]])
+        F, _ = f([[1e-3, 0.0, -press * d0]], [[v, 0.0, 0.0]])
+        return -F[0, 0] / F[0, 2], F[0, 2] / 4
+    for v in (1e-3, 0.01, 0.03, 0.1, 0.3):
+        for press in (1.0, 2.0):
+            got, N = mu(v, press)
+            assert got == pytest.approx(obj.mu_k * (1 - r * (1 - math.exp(-v * N0 / (v_t * N)))), rel=1e-6), (v, press)
+    # the same mu at the same Hersey number (slip speed over load), lower at a larger one
+    (m1, N1), (m2, N2) = mu(0.02, 1.0), mu(0.02, 2.0)
+    assert N2 > 2 * N1 and m2 > m1
+    assert mu(0.02 * N2 / N1, 2.0)[0] == pytest.approx(m1, rel=1e-6)
+    assert mu(3.0, 1.0)[0] == pytest.approx((1 - r) * obj.mu_k, rel=1e-3)      # the full film
+    with pytest.raises(ValueError):
+        _tile_forces(ContactForms(friction="hersey", friction_a=r))
+    for i in range(20):
+        d = RE.draw_params("hersey_friction", np.random.default_rng(i))
+        assert 0.3 <= d["share"] <= 0.6 and 0.01 <= d["v_t_m_s"] <= 0.06
+
+
+def test_fresh19_hub_end_float_slides_in_its_float_and_rebounds_off_its_stops():
+    dt = 2.5e-5
+    wn, gap = 2 * math.pi * 300.0, 2e-4
+    for e in (0.3, 0.7):
+        zeta = -math.log(e) / math.sqrt(math.pi ** 2 + math.log(e) ** 2)
+        # thrown at a stop (a short push, then free): the linear contact's rebound e = exp(-zeta pi / sqrt(1 -
+        # zeta^2)), free flight at a constant speed inside the float
+        acc = np.zeros(int(0.03 / dt))
+        acc[:40] = 50.0
+        u, du, ddu = RE._end_float(acc, dt, gap, wn, zeta, 0.0)
+        v_in = du[41]
+        hit = np.flatnonzero(u > gap)
+        assert len(hit) and np.allclose(du[41:hit[0]], v_in) and np.all(ddu[41:hit[0]] == 0.0)
+        out = hit[-1] + 1
+        back = out + 5 + np.append(np.flatnonzero(u[out + 5:] < -gap), len(u))[0]    # at the other stop
+        assert -du[out + 5] / v_in == pytest.approx(e, rel=0.02) and np.allclose(du[out + 5:back], du[out + 5])
+    # the bore's friction a_f: a drive within it never moves the hub; beyond it, the hub slides against it, rests on
+    # its stops at the motion's turning points and stays within its float (but the stops' give)
+    t = np.arange(0.0, 0.5, dt)
+    w = 2 * math.pi * 10
+    a_f = 0.2 * 9.81
+    ddX = lambda B: -B * w * w * np.sin(w * t) * np.minimum(t / 0.1, 1.0)
+    u, _, _ = RE._end_float(-ddX(0.9 * a_f / w ** 2), dt, gap, wn, 0.2, a_f)
+    assert np.all(u == 0.0)
+    u, du, ddu = RE._end_float(-ddX(3e-3), dt, gap, wn, 0.2, a_f)
+    assert np.abs(u).max() < gap + np.abs(du).max() / wn + 3e-3 * w * w / wn ** 2     # an impact's and a push's give
+    late = t > 0.2
+    sn, cs = np.sin(w * t), np.cos(w * t)
+    # past X's maximum its acceleration towards -x has thrown the hub onto the +x stop, where it rests (the stop's give
+    # under the push within 3 %) until the acceleration turns; past the minimum onto the other
+    assert np.allclose(u[late & (cs < 0) & (sn > 0.2) & (sn < 0.9)], gap, rtol=0.03)
+    assert np.allclose(u[late & (cs > 0) & (sn < -0.2) & (sn > -0.9)], -gap, rtol=0.03)
+    free = (np.abs(u) < gap) & (du != 0.0)
+    free[1:] &= free[:-1]
+    free[:-1] &= free[1:]
+    assert free.sum() > 500
+    assert np.allclose(ddu[free], (-ddX(3e-3) - a_f * np.sign(du))[free], atol=0.05 * a_f)
+    # on the plate: the hub's slide added to X along the bar, the rest the bar's
+    Xb = 3e-3 * np.sin(w * t) * np.minimum(t / 0.1, 1.0)
+    th = 0.17 * np.sin(w * t) * np.minimum(t / 0.1, 1.0)
+    base = RE.plate_trajectory(t, Xb, th)
+    p = dict(gap_m=gap, mu_bore=0.2, f_s_hz=300.0, zeta=0.2)
+    tr = RE.plate_trajectory(t, Xb, th, "hub_end_float", p)
+    u, du, _ = RE._end_float(np.ascontiguousarray(-base[:, 10]), dt, gap, wn, 0.2, p["mu_bore"] * 9.81)
+    assert np.array_equal(tr[:, 0], base[:, 0] + u) and np.array_equal(tr[:, 5], base[:, 5] + du)
+    assert np.array_equal(tr[:, 1:5], base[:, 1:5]) and np.abs(u).max() > 0.9 * gap
+    for i in range(20):
+        d = RE.draw_params("hub_end_float", np.random.default_rng(i))
+        e = math.exp(-d["zeta"] * math.pi / math.sqrt(1 - d["zeta"] ** 2))
+        assert e == pytest.approx(d["restitution"], rel=1e-9) and 0.3 <= e <= 0.7
+        assert 1e-4 <= d["gap_m"] <= 3e-4 and 0.1 <= d["mu_bore"] <= 0.3 and 300 <= d["f_s_hz"] <= 800
+
+
+def test_fresh19_frame_counter_stamps_the_frames_at_their_nominal_rate():
+    v = 0.05
+    rt, tiles, xy = _moving_tiles(v, T=1.6)
+    st0, x0, _, yaw0 = RE.observe(None, None, rt, tiles, xy, 0.1, 1.5, np.random.default_rng(4), pose_from_tiles)
+    for fps, eps in ((60.0, 0.015), (120.0, -0.004)):
+        p = dict(fps=fps, rate_error=eps, latency_s=0.012)
+        st, x, _, yaw = RE.observe("frame_counter_pose", p, rt, tiles, xy, 0.1, 1.5, np.random.default_rng(4),
+                                   pose_from_tiles)
+        t_exp = x / v                                   # each frame's true exposure (the tiles move at v)
+        assert np.allclose(np.diff(t_exp), 1 / (fps * (1 + eps)), rtol=1e-6)      # the camera's true rate
+        assert np.allclose(st - st[0], np.arange(len(st)) / fps, atol=1e-12)      # stamped at the nominal one
+        assert st[0] - t_exp[0] == pytest.approx(0.012, abs=1e-6)                 # from the first arrival
+        lag = st - t_exp
+        assert np.polyfit(t_exp, lag, 1)[0] == pytest.approx(eps, rel=1e-4)     # a stamp error growing as eps t
+        assert np.allclose(yaw, 0.0, atol=1e-12) and len(st) == pytest.approx(1.4 * fps * (1 + eps), abs=1.5)
+    assert np.allclose(x0 / v, st0, atol=1e-9)
+    for i in range(20):
+        d = RE.draw_params("frame_counter_pose", np.random.default_rng(i))
+        assert 0.003 <= abs(d["rate_error"]) <= 0.015 and 0.005 <= d["latency_s"] <= 0.02 and d["fps"] >= 60
+
+
+def test_fresh19_detect_track_tracks_scaled_increments_between_its_detections():
+    from peel_ros.core.physics.layout import tile_layout
+
+    xy, _ = tile_layout(ObjectConfig())
+    rt = np.arange(0, 1.0, 1e-3)
+    yaw = 2.0 * rt + 0.1 * np.sin(2 * math.pi * 10 * rt)
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    ctr = np.column_stack([0.003 * np.sin(2 * math.pi * 10 * rt), 0.02 * rt])
+    tiles = np.zeros((len(rt), len(xy), 3))
+    tiles[..., 0] = c[:, None] * xy[:, 0] - s_[:, None] * xy[:, 1] + ctr[:, :1]
+    tiles[..., 1] = s_[:, None] * xy[:, 0] + c[:, None] * xy[:, 1] + ctr[:, 1:]
+    st0, x0, y0, ya0 = RE.observe(None, None, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(2), pose_from_tiles)
+    p = dict(fps=60.0, detect_hz=10.0, detect_phase=0.5, flow_gain=0.9)
+    st, x, y, ya = RE.observe("detect_track_pose", p, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(2),
+                              pose_from_tiles)
+    assert np.array_equal(st, st0)
+    k = np.arange(len(st))
+    det = ((k + 3) % 6 == 0) | (k == 0)             # every 6th frame (60 fps / 10 Hz), from its phase
+    for got, true in ((x, x0), (y, y0), (ya, ya0)):
+        assert np.allclose(got[det], true[det], atol=1e-12)                       # a detection: the pose itself
+        inc, tinc = np.diff(got), np.diff(true)
+        assert np.allclose(inc[~det[1:]], 0.9 * tinc[~det[1:]], atol=1e-12)     # tracked: 0.9 x each increment
+    assert np.abs(ya - ya0).max() > 0.1 * 2.0 * 5 / 60                            # the yaw's drift between detections
+    same = RE.observe("detect_track_pose", dict(p, flow_gain=1.0), rt, tiles, xy, 0.1, 0.9, np.random.default_rng(2),
+                      pose_from_tiles)
+    assert all(np.allclose(a, b, atol=1e-12) for a, b in zip(same, (st0, x0, y0, ya0)))
+    for i in range(20):
+        d = RE.draw_params("detect_track_pose", np.random.default_rng(i))
+        assert 5 <= d["detect_hz"] <= 15 and 0.9 <= d["flow_gain"] <= 0.98 and d["fps"] in (60.0, 90.0, 120.0)
+
+
+def test_fresh19_plastic_sheet_yields_beyond_its_elastic_angle_and_keeps_a_set(monkeypatch):
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import DivergedError, _pairs, reality_params
+
+    obj = ObjectConfig()
+    xy, _ = tile_layout(obj)
+    n = len(xy)
+    pi, pj, e = _pairs(obj)
+    k = int(np.flatnonzero(e[:, 0] == 1.0)[0])       # two tiles side by side along x
+    i, j = pi[k], pj[k]
+    sel = np.array([k])
+    h = obj.tile_m / 2
+    phi_y = 0.1
+    prm = reality_params(obj, RealityNumerics(), ContactForms(bending_yield_rad=phi_y))
+    assert prm[K.R_KB_YIELD] == phi_y
+
+    def torque(th, jp):     # the joint bent about y by th (both tiles turned by -+ th / 2 about it): tile j's torque
+        J = np.array([*(0.5 * (xy[i] + xy[j])), 0.01])
+        pos = np.column_stack([xy, np.full(n, 0.01)])
+        qa = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+        for tile, ang, sg in ((i, -th / 2, -1.0), (j, th / 2, 1.0)):
+            pos[tile] = J + sg * h * np.array([math.cos(ang), 0.0, -math.sin(ang)])
+            qa[tile] = [math.cos(ang / 2), 0.0, math.sin(ang / 2), 0.0]
+        F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+        st = [np.zeros((4 * n, 2)), np.zeros(4 * n, np.int64), np.zeros(4 * n, np.int64), np.zeros(4 * n)]
+        K.forces(pos, np.zeros((n, 3)), qa, np.zeros((n, 3)), *st, prm, pi[sel], pj[sel], np.ascontiguousarray(e[sel]),
+                 np.zeros(15), F, T, Rt, None, None, None, jp)
+        return T[j, 1]
+    sign = torque(0.05, None) / (prm[K.R_KB] * 0.05)             # elastic (no set given): k_b th
+    assert abs(sign) == pytest.approx(1.0, rel=1e-6)
+    # an elastic-perfectly plastic spring: the set follows the bend where the elastic part would pass phi_y
+    jp, setp = np.zeros(1), 0.0
+    for th in (0.05, 0.15, 0.25, 0.1, 0.0, -0.1, -0.2, 0.0):
+        setp = min(max(setp, th - phi_y), th + phi_y)
+        got = torque(th, jp)
+        assert got == pytest.approx(sign * prm[K.R_KB] * (th - setp), rel=1e-6, abs=1e-12), th
+        assert abs(jp[0]) == pytest.approx(abs(setp), rel=1e-6, abs=1e-12)
+    assert abs(torque(0.25, np.zeros(1))) == pytest.approx(prm[K.R_KB] * phi_y, rel=1e-6)   # the yield moment
+    # the case's form reaches the kernel's run with a flat set for every joint; without it the elastic reality
+    d = RE.draw_params("plastic_sheet", np.random.default_rng(5))
+    assert contact_forms(dict(effects=[dict(form="plastic_sheet", params=d)])).bending_yield_rad == d["yield_rad"]
+    seen = []
+    monkeypatch.setattr(K, "run", lambda *a: seen.append(a) or -1)
+    traj = _sinusoid_traj(2.0, dur=0.01)[1]
+    for cf in (ContactForms(bending_yield_rad=phi_y), ContactForms()):
+        with pytest.raises(DivergedError):
+            simulate_reality(obj, traj, cf=cf)
+    assert len(seen[0]) == 23 and np.array_equal(seen[0][22], np.zeros(len(pi))) and len(seen[1]) == 20
+    for bad in (ContactForms(bending_yield_rad=-0.1), ContactForms(bending_yield_rad=0.1, bending_skin=0.3)):
+        with pytest.raises(ValueError):
+            reality_params(obj, RealityNumerics(), bad)
+    for i in range(20):
+        assert 0.08 <= RE.draw_params("plastic_sheet", np.random.default_rng(i))["yield_rad"] <= 0.2
+
+
+def test_fresh19_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh19"
+    _check_split("fresh19", 19, {
+        "feedforward_filter_servo": ("actuation", "actuation"), "viscous_gear_servo": ("actuation", "actuation"),
+        "pinned_bridge_adhesion": ("adhesion", "object_dynamics"), "hersey_friction": ("friction", "object_dynamics"),
+        "hub_end_float": ("plate_compliance", "object_dynamics"), "frame_counter_pose": ("sensing", "sensing"),
+        "detect_track_pose": ("sensing", "sensing"), "plastic_sheet": ("outside", "object_dynamics")},
+        np.random.default_rng(1919))

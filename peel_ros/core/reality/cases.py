@@ -208,6 +208,13 @@ def contact_forms(case: dict) -> ContactForms:
                          friction_width_dec=p["width_dec"])
         elif f == "crusted_sheet":     # the sheet's rim thicker: its tiles' masses and its joints' stiffness
             cf = replace(cf, crust=p["crust"])
+        elif f == "pinned_bridge_adhesion":
+            cf = replace(cf, adhesion="pinned", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         adhesion_pin_m=p["pin_m"], adhesion_advancing=p["advancing"])
+        elif f == "hersey_friction":
+            cf = replace(cf, friction="hersey", friction_a=p["share"], friction_b=p["v_t_m_s"])
+        elif f == "plastic_sheet":     # the sheet's bending joints yield (the kernel keeps their sets)
+            cf = replace(cf, bending_yield_rad=p["yield_rad"])
     return cf
 
 

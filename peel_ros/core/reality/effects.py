@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of twenty splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of twenty-one splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -11,8 +11,8 @@ them; ``fresh3`` forms likewise after the third round, ``fresh4`` forms after th
 after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6, ``fresh8`` forms after
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
 ``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13, ``fresh15``
-forms after fresh14, ``fresh16`` forms after fresh15, ``fresh17`` forms after fresh16 and ``fresh18`` forms after
-fresh17, blind to the diagnosis' code.
+forms after fresh14, ``fresh16`` forms after fresh15, ``fresh17`` forms after fresh16, ``fresh18`` forms after
+fresh17 and ``fresh19`` forms after fresh18, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -1140,6 +1140,112 @@ joint 2 alone, joint 1 moves the wrist across the bar); for the sensing forms th
                     deg/s, amplitude 2.86 mm; strong end (1.5): omega_B 126.0 deg/s (A_p 12: 137.8 -> 135.8), amplitude
                     2.85 mm; the crust matters more away from ratio 2.0: at 1.6 (nominal 68.7 deg/s) 69.7 / 71.4, at
                     2.4 (nominal 205-209 over three seeds) 176-185 at 1.5
+fresh19 (written after fresh18, blind to the diagnosis' code and results; fresh18's protocol with another run seed:
+ratio 2.0, the reality with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on,
+A_p 10 deg: nominal omega_B 125.6 deg/s, cycle amplitude 2.87 mm (its y part 0.97 mm), the sheet's centre at most 4.2 mm
+off the plate's; the strong ends also at A_p 12 deg (nominal 137.1 deg/s, 3.02 mm, at most 3.8 mm off); for the servos
+the fundamental gain and phase of joints 2 and 4 against the ideal arm's; for the sensing forms the pose's error at its
+stamp, rms)
+  feedforward_filter_servo
+                    the fed-forward cascade (current_limited_servo's) whose velocity and acceleration feed-forwards pass
+                    the drive's first-order feed-forward filters (set to smooth the noise of set-points differentiated
+                    in the drive: drives' velocity and torque pre-control filter times): q'' = a_f + 2 w_c (v_f - q') +
+                    w_c^2 (x - q), v_f = x' / (1 + s T_v), a_f = x'' / (1 + s T_a): H = (s^2 / (1 + s T_a) + 2 w_c s /
+                    (1 + s T_v) + w_c^2) / (s^2 + 2 w_c s + w_c^2), the late torque feed-forward overshooting while it
+                    lags (|H| > 1, a negative phase), a parabola a t^2 / 2 followed 2 a T_v / w_c behind whatever T_a
+                    (inertia_mismatch_servo's feed-forward is mis-scaled, not late; velocity_filter_servo filters the
+                    feedback, reference_smoothing_servo the position); T_v 0.5-2 ms, T_a 1-4 ms, w_c / 2 pi 10-20 Hz;
+                    weak end (20 Hz, 0.5 ms, 1 ms): joints 2 and 4 x1.025, -0.7 deg, omega_B 125.6 -> 130.0 deg/s,
+                    amplitude 2.96 mm; strong end (10 Hz, 2 ms, 4 ms): x1.116, -7.9 deg, omega_B 145.2 deg/s (A_p 12:
+                    152.3), amplitude 3.26 mm, the sheet's centre at most 4.7 mm off (A_p 12: 6.4)
+  viscous_gear_servo
+                    the fed-forward cascade on joints whose gears' viscous friction it does not compensate (a drive's
+                    friction feed-forward identified warm, run cold: a gear's no-load running torque, largely viscous,
+                    rises 2-4 x from its running temperature to a cold start): q'' = u - b q', u the cascade's, b = B /
+                    J the viscous coefficient over the joint's inertia: H = (s^2 + 2 w_c s + w_c^2) / (s^2 + (2 w_c + b)
+                    s + w_c^2), a constant speed v followed b v / w_c^2 behind (friction_comp_servo's, dob_servo's and
+                    mesh_friction_servo's joint frictions are Coulomb, dragging_brake_servo's a stiction); b 8-25 1/s on
+                    joints 1-3 (3-10 N m s/rad over the distal arm's 0.4 kg m^2: a size-20 harmonic drive's running
+                    torque at its output), 4-12 1/s on joint 4 (5-14 mN m s/rad over its 1.2e-3 kg m^2 with the rotor: a
+                    small planetary gearhead's), w_c / 2 pi 10-20 Hz; weak end (20 Hz, 8 / 4 1/s): joint 2 x0.979, -0.9
+                    deg, joint 4 x0.990, -0.4 deg, omega_B 125.6 -> 122.3 deg/s, amplitude 2.82 mm; strong end (10 Hz,
+                    25 / 12 1/s): joint 2 x0.831, joint 4 x0.911, 0.0 deg (at w = w_c the phase is nil), omega_B 102.1
+                    deg/s (A_p 12: 116.3), amplitude 2.33 mm
+  pinned_bridge_adhesion
+                    capillary bridges (brine or melted fat between the underside's asperities and the plate, as
+                    pendular_bridge_adhesion's) whose contact lines pin on the plate's roughness (contact-angle
+                    hysteresis): at each contact point a bridge made at touch-down, its line advancing, pulling F0 (c_a
+                    + (1 - c_a) s) (1 - h / h_r) per tile up to its rupture at h_r, s in [0, 1] the line's state moved
+                    by the point's separation over h_pin (separating, the pinned line's angle falls to the receding one,
+                    s -> 1; closing, it rises to the advancing one, s -> 0; at rest it holds), c_a = cos theta_a / cos
+                    theta_r: at the same gap the pull is larger opening than closing, a rate-independent hysteresis loop
+                    in the normal direction (adhesion_meniscus' pull is a function of the gap, rate_dependent_adhesion's
+                    of the speed, cohesive_adhesion's damage is irreversible); F0 0.4-1.2 x the tile's weight
+                    (receding), theta_a 60-85 deg, theta_r 10-40 deg (water and brine on steel or aluminium), c_a
+                    0.09-0.65, h_pin 10-40 um (the bridges' height between asperities), h_r 0.1-0.4 mm; weak end (0.4,
+                    85 / 10 deg, 40 um, 0.1 mm): omega_B 125.6 -> 120.6 deg/s (the receding pull throughout, unpinned:
+                    118.4), amplitude 2.81 mm; strong end (1.2, 60 / 40 deg, 10 um, 0.4 mm): omega_B 60.7 deg/s
+                    (unpinned: 40.1; A_p 12: 96.8), amplitude 1.72 mm (its y part 0.33 mm), on the plate
+  hersey_friction   a lubricated contact in the mixed regime (an oiled peel, the fat a warm slice sweats): the Stribeck
+                    curve in its own variable, the Hersey number eta v / p, the film's pressure carrying a share of a
+                    contact point's load that grows with its slip speed over its load: mu_k (1 - r (1 - exp(-v N0 / (v_t
+                    N)))), N the point's load, N0 its resting one (a quarter of the tile's weight), v_t the transition
+                    speed at N0, the static cap mu_s kept (boundary friction at rest): a lightly loaded point (a lifting
+                    rim) slides on its film at a lower speed than a pressed one (the Stribeck forms fall with the speed
+                    alone, from mu_s to mu_k; wet_film_friction adds a viscous shear; load_dependent_mu's and
+                    derjaguin_friction's ratios go with the load, not the speed); r 0.3-0.6 (a film's friction 40-70 %
+                    of the boundary's), v_t 10-60 mm/s (the slip speeds of these runs 1-300 mm/s); weak end (0.3, 60
+                    mm/s): omega_B 125.6 -> 120.7 deg/s, amplitude 2.92 mm, the sheet's centre at most 5.7 mm off;
+                    strong end (0.6, 10 mm/s): omega_B 104.5 deg/s (A_p 12: 142.3), amplitude 3.00 mm, at most 12.1 mm
+                    off (A_p 12: 9.7)
+  hub_end_float     the plate's hub on the bar with an end float (a circlip's or a cross pin's axial play, a hub sliding
+                    along its key): the hub free to slide along the bar within +-delta, held by the bore's friction mu_b
+                    g (the plate's weight on its bore) until the bar's acceleration along it passes that, stopped at its
+                    shoulder or circlip by a linear contact of frequency f_s and coefficient of restitution e (zeta from
+                    e = exp(-zeta pi / sqrt(1 - zeta^2))): u'' = -X_joint'' - mu_b g sgn u' - stop(u, u'), X_plate =
+                    X_joint + u, invisible to the encoders; each half cycle the hub is thrown across its float as the
+                    acceleration rises past mu_b g, knocks on the stop near X's extreme and rests there, the plate's X
+                    swing larger by about delta (keyed_hub_play's clearance is in roll and frictionless,
+                    arm_axial_mode's X mode linear); delta 0.1-0.3 mm (a float of 0.2-0.6 mm), mu_b 0.1-0.3 (steel on
+                    steel, greased to dry), f_s 300-800 Hz (0.9-6e6 N/m on the plate and hub's 0.25 kg), e 0.3-0.7; weak
+                    end (0.1 mm, 0.1, 300 Hz, 0.3): omega_B 125.6 -> 125.9 deg/s, amplitude 2.94 mm, the sheet's centre
+                    at most 5.7 mm off; strong end (0.3 mm, 0.3, 300 Hz, 0.3): omega_B 134.1 deg/s (A_p 12: 144.3),
+                    amplitude 3.10 mm, at most 5.6 mm off (A_p 12: 7.7)
+  frame_counter_pose
+                    a recorder or driver that stamps each frame from its index at the camera's nominal frame rate,
+                    counted from the first frame's arrival (a video container's fixed frame rate, a driver's frame count
+                    times the nominal period), the camera running at its own rate, off the nominal by eps (a sensor's
+                    line and frame timing giving 59.1 or 60.6 fps in its "60 fps" mode; NTSC's 1000 / 1001): the k-th
+                    frame exposed at t_0 + k / (f (1 + eps)), stamped t_0 + L + k / f: a stamp error L + eps (t - t_0)
+                    growing through the run, the time axis stretched by 1 + eps (the motion seen at w / (1 + eps),
+                    omega_B / (1 + eps); coarse_clock_pose's stamp error is bounded by a tick, frame_latency's is a
+                    constant with a jitter); 60, 90 or 120 fps, |eps| 0.3-1.5 % (either sign), L 5-20 ms (a USB camera's
+                    arrival latency); weak end (120 fps, +-0.3 %, 5 ms): omega_B 125.6 -> 125.4 / 126.0 deg/s, amplitude
+                    2.88 / 2.87 mm, the pose's error at its stamp 0.84 / 0.21 mm rms; strong end (60 fps, +-1.5 %, 20
+                    ms): omega_B 124.3 / 127.3 deg/s, amplitude 2.81 / 2.80 mm, the error 2.94 / 0.63 mm rms (A_p 12,
+                    +1.5 %: 3.10 mm rms)
+  detect_track_pose a detect-and-track pipeline: the marker detector (slow: the board's fit and corner refinement) runs
+                    on every n-th frame (f_det, n = fps / f_det, its phase drawn), in between a frame-to-frame tracker
+                    (pyramidal Lucas-Kanade on the marker's corners) moves the pose by each frame's increment as it sees
+                    it, kappa x the true one (optical flow's underestimate of fast, blurred displacements): the pose z_d
+                    + kappa (z - z_d) from the last detection z_d, reset at each detection, stamped at the exposure: the
+                    wobble seen kappa x between the resets, the spin's yaw falling behind in a saw-tooth
+                    (held_pose_dropouts repeats a pose, kalman_tracker and ema_smoother filter it; no other form's error
+                    resets periodically); 60, 90 or 120 fps, f_det 5-15 Hz, kappa 0.9-0.98; weak end (120 fps, 15 Hz,
+                    0.98): omega_B unchanged (125.6 deg/s), amplitude 2.87 -> 2.81 mm (its y part 0.97 -> 0.94 mm), the
+                    pose's error 0.05 mm rms; strong end (60 fps, 5 Hz, 0.9): omega_B 125.4 deg/s, amplitude 2.59 mm
+                    (its y part 0.87 mm), the error 0.22 mm rms (A_p 12: 3.02 -> 2.71 mm, 0.24 mm rms)
+  plastic_sheet     (outside) an elastoplastic slice (a cold cheese, a ham, a dense dough: bent, it stays bent): every
+                    bending joint's spring k_b (phi - phi_p) held within +-k_b phi_y, its set phi_p following the bend
+                    beyond (perfectly plastic, rate-independent; the damper c_b as before), from flat: the sheet takes a
+                    set, and changes it, as it is bent and pressed back through the run (warped_sheet's set is fixed,
+                    viscous_sheet's joints are elastic and damped, skinned_sheet's stiffer bent one way; ObjectConfig's
+                    joints are elastic); phi_y 0.08-0.2 rad (a yield stress of 0.8-2 kPa over the joint's 10 x 2.5 mm
+                    section, M_y = sigma_y w d^2 / 4, against the 0.1-0.3 rad the nominal sheet's joints bend: from 0.3
+                    rad on nothing yields); weak end (0.2 rad): omega_B 125.6 -> 131.0 deg/s, amplitude 2.88 mm (its y
+                    part 1.02 mm); strong end (0.08 rad): omega_B 133.5 deg/s (A_p 12: 151.4), amplitude 2.91 mm (its y
+                    part 1.14 mm), the sheet's centre at most 5.4 mm off; the change is largest in between (0.15 rad:
+                    149.8 deg/s) and small again below (0.05 rad: 125.5 deg/s, its y part 1.08 mm)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -1296,6 +1402,14 @@ FORMS = {
     "offset_tag_pose": ("sensing", "sensing", "fresh18"),
     "coarse_clock_pose": ("sensing", "sensing", "fresh18"),
     "crusted_sheet": ("outside", "object_dynamics", "fresh18"),
+    "feedforward_filter_servo": ("actuation", "actuation", "fresh19"),
+    "viscous_gear_servo": ("actuation", "actuation", "fresh19"),
+    "pinned_bridge_adhesion": ("adhesion", "object_dynamics", "fresh19"),
+    "hersey_friction": ("friction", "object_dynamics", "fresh19"),
+    "hub_end_float": ("plate_compliance", "object_dynamics", "fresh19"),
+    "frame_counter_pose": ("sensing", "sensing", "fresh19"),
+    "detect_track_pose": ("sensing", "sensing", "fresh19"),
+    "plastic_sheet": ("outside", "object_dynamics", "fresh19"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1670,6 +1784,31 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
         return dict(rise=u(0.1, 0.3), v_peak_m_s=u(0.01, 0.1), width_dec=u(0.6, 1.0))
     if form == "crusted_sheet":
         return dict(crust=u(0.5, 1.5))
+    if form == "feedforward_filter_servo":
+        return dict(f_c_hz=[u(10.0, 20.0), u(10.0, 20.0)], t_v_s=[u(0.5e-3, 2e-3), u(0.5e-3, 2e-3)],
+                    t_a_s=[u(1e-3, 4e-3), u(1e-3, 4e-3)])
+    if form == "viscous_gear_servo":
+        return dict(f_c_hz=[u(10.0, 20.0), u(10.0, 20.0)], b_per_s=[u(8.0, 25.0), u(4.0, 12.0)])
+    if form == "pinned_bridge_adhesion":
+        # the bridge's pull with its contact line receding (the strongest), the advancing one's share of it
+        th_a, th_r = u(60.0, 85.0), u(10.0, 40.0)
+        return dict(force_n=u(0.4, 1.2) * TILE_WEIGHT_N, advancing_deg=th_a, receding_deg=th_r,
+                    advancing=math.cos(math.radians(th_a)) / math.cos(math.radians(th_r)), pin_m=u(1e-5, 4e-5),
+                    length_m=u(1e-4, 4e-4))
+    if form == "hersey_friction":
+        return dict(share=u(0.3, 0.6), v_t_m_s=u(0.01, 0.06))
+    if form == "hub_end_float":
+        e = u(0.3, 0.7)      # the stop's coefficient of restitution, a linear contact's damping from it
+        return dict(gap_m=u(1e-4, 3e-4), mu_bore=u(0.1, 0.3), f_s_hz=u(300.0, 800.0), restitution=e,
+                    zeta=-math.log(e) / math.sqrt(math.pi ** 2 + math.log(e) ** 2))
+    if form == "frame_counter_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), rate_error=sgn() * u(0.003, 0.015),
+                    latency_s=u(0.005, 0.020))
+    if form == "detect_track_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), detect_hz=u(5.0, 15.0), detect_phase=u(0.0, 1.0),
+                    flow_gain=u(0.9, 0.98))
+    if form == "plastic_sheet":
+        return dict(yield_rad=u(0.08, 0.2))
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -1711,6 +1850,13 @@ def _lfilter_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
     """Continuous transfer function num/den applied to x (sampled at dt, at rest before x[0]), bilinear."""
     b, a = signal.bilinear(num, den, fs=1.0 / dt)
     return signal.lfilter(b, a, x)
+
+
+def _sos_ct(num, den, x: np.ndarray, dt: float) -> np.ndarray:
+    """As _lfilter_ct, in second-order sections (a higher-order filter with its poles near z = 1 keeps its
+    precision)."""
+    z, p, k = signal.bilinear_zpk(*signal.tf2zpk(num, den), fs=1.0 / dt)
+    return signal.sosfilt(signal.zpk2sos(z, p, k), x)
 
 
 def _mode2(x: np.ndarray, f_n_hz: float, zeta: float, dt: float) -> np.ndarray:
@@ -2537,6 +2683,24 @@ def gain_switching_H(omega: float, f_v_hz: float, k_p: float) -> complex:
     return complex(wv * (s + k_p) / (s * s + wv * s + wv * k_p))
 
 
+def feedforward_filter_tf(p: dict, g: int) -> tuple[np.ndarray, np.ndarray]:
+    """feedforward_filter_servo's joint group g: the fed-forward cascade whose velocity and acceleration feed-forwards
+    pass first-order filters T_v, T_a: H = (s^2 / (1 + s T_a) + 2 w_c s / (1 + s T_v) + w_c^2) / (s^2 + 2 w_c s +
+    w_c^2), as num, den in s."""
+    wc, tv, ta = 2 * math.pi * p["f_c_hz"][g], p["t_v_s"][g], p["t_a_s"][g]
+    fv, fa = np.array([tv, 1.0]), np.array([ta, 1.0])
+    num = np.polyadd(np.polyadd(np.polymul([1.0, 0.0, 0.0], fv), np.polymul([2 * wc, 0.0], fa)),
+                     wc * wc * np.polymul(fa, fv))
+    return np.trim_zeros(num, "f"), np.trim_zeros(np.polymul([1.0, 2 * wc, wc * wc], np.polymul(fa, fv)), "f")
+
+
+def viscous_gear_tf(p: dict, g: int) -> tuple[list, list]:
+    """viscous_gear_servo's joint group g: the fed-forward cascade on a joint with a viscous friction b q' (per
+    inertia) it does not compensate: H = (s^2 + 2 w_c s + w_c^2) / (s^2 + (2 w_c + b) s + w_c^2)."""
+    wc, b = 2 * math.pi * p["f_c_hz"][g], p["b_per_s"][g]
+    return [1.0, 2 * wc, wc * wc], [1.0, 2 * wc + b, wc * wc]
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -2610,6 +2774,11 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             k_hi = wv / p["n_p"][g]
             out[:, j], _ = _gain_switching(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, wv,
                                            k_hi, p["low_ratio"][g] * k_hi, p["v_th_rad_s"][g], p["switch_s"])
+        return out
+    if form in ("feedforward_filter_servo", "viscous_gear_servo"):
+        tf = feedforward_filter_tf if form == "feedforward_filter_servo" else viscous_gear_tf
+        for j in range(4):
+            out[:, j] = _sos_ct(*tf(p, grp[j]), dq[:, j], dt)
         return out
     if form == "inertia_mismatch_servo":
         for j in range(4):
@@ -3085,6 +3254,48 @@ def _belt_mode(force, dt, wn, zeta, phi_s, phi0):
     return u, du, ddu
 
 
+@nb.njit(cache=True)
+def _float_acc(u, du, acc, gap, wn, zeta):
+    """The hub's acceleration on the bar without the bore's friction: the drive acc, and beyond the end float +-gap
+    the stop's linear (Kelvin-Voigt) contact."""
+    if u > gap:
+        return acc - (wn * wn * (u - gap) + 2.0 * zeta * wn * du)
+    if u < -gap:
+        return acc - (wn * wn * (u + gap) + 2.0 * zeta * wn * du)
+    return acc
+
+
+@nb.njit(cache=True)
+def _end_float(acc, dt, gap, wn, zeta, a_f):
+    """The plate's hub sliding along the bar within its end float +-gap: u'' = acc - a_f sgn(u') - the stops'
+    contact (_float_acc), held by the bore's friction a_f (u' = 0) while the rest of its acceleration stays within
+    a_f; midpoint steps from rest at u = 0, a slide that the friction stops within a step stuck there. Returns u,
+    u', u''."""
+    n = len(acc)
+    u = np.zeros(n)
+    du = np.zeros(n)
+    ddu = np.zeros(n)
+    x, v = 0.0, 0.0
+    for i in range(1, n):
+        a0 = _float_acc(x, v, acc[i - 1], gap, wn, zeta)
+        if v == 0.0 and abs(a0) <= a_f:
+            ddu[i] = 0.0      # stuck in the bore
+        else:
+            sg = (1.0 if v > 0.0 else -1.0) if v != 0.0 else (1.0 if a0 > 0.0 else -1.0)
+            xm = x + 0.5 * dt * v
+            vm = v + 0.5 * dt * (a0 - a_f * sg)
+            am = _float_acc(xm, vm, 0.5 * (acc[i - 1] + acc[i]), gap, wn, zeta) - a_f * sg
+            x += dt * vm
+            vn = v + dt * am
+            if a_f > 0.0 and sg * vn < 0.0:
+                vn = 0.0      # the friction stopped the slide within the step
+            ddu[i] = (vn - v) / dt
+            v = vn
+        u[i] = x
+        du[i] = v
+    return u, du, ddu
+
+
 def zener_H(omega: float, p: dict) -> complex:
     """The zener bushing's twist over the joint's roll, phi / Theta_joint, at omega (rad/s)."""
     w0 = 2 * math.pi * p["f_0_hz"]
@@ -3230,6 +3441,12 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         c = [np.ascontiguousarray(a) for a in (theta, dth, ddth)]
         phi, dphi, ddphi = _seal_mode(*c, dt, wn, p["zeta"], p["a_f_rad_s2"])
         _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "hub_end_float":
+        # the plate's hub sliding on the bar within its end float, the bore's friction against the plate's weight
+        # holding it, the stops (a shoulder, a circlip) taking it back
+        u, du, ddu = _end_float(np.ascontiguousarray(-ddX), dt, p["gap_m"], 2 * math.pi * p["f_s_hz"], p["zeta"],
+                                p["mu_bore"] * 9.81)
+        _add_derivs(out, 0, u, du, ddu)
     elif form == "slack_belt_torsion":
         # the bar rolled through a timing belt whose slack span goes slack beyond phi_s: the stiffness halves
         wn = 2 * math.pi * p["f_0_hz"]
@@ -3488,6 +3705,15 @@ def tag_pose(P: np.ndarray, layout: np.ndarray, p: dict) -> tuple[np.ndarray, np
     return x0 + c * d[0] - s_ * d[1], y0 + s_ * d[0] + c * d[1], yaw + math.radians(p["turn_deg"])
 
 
+def tracked_between(z: np.ndarray, detected: np.ndarray, gain: float) -> np.ndarray:
+    """detect_track_pose: the detections z at the frames detected (the first frame one too), in between the last
+    detection plus the tracker's frame increments, each gain x the true one: z_d + gain (z - z_d)."""
+    idx = np.where(detected, np.arange(len(z)), 0)
+    last = np.maximum.accumulate(idx)
+    z = np.asarray(z, dtype=float)
+    return z[last] + gain * (z - z[last])
+
+
 def coarse_stamps(t: np.ndarray, tick_s: float, phase: float) -> np.ndarray:
     """The times t as a clock of resolution tick_s reads them (its ticks at (k + phase) tick_s): the last tick."""
     return (np.floor(t / tick_s - phase) + phase) * tick_s
@@ -3504,8 +3730,11 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
                                "butterworth_pose", "resampled_pose", "median_pose", "extrapolated_pose",
                                "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
                                "interpolated_tf_pose", "lens_distortion_pose", "specular_glare_pose",
-                               "plane_parallax_pose", "offset_tag_pose", "coarse_clock_pose") else 60.0
-    t_exp = np.arange(t_from, t_to, 1.0 / fps) + rng.uniform(0, 1.0 / fps)
+                               "plane_parallax_pose", "offset_tag_pose", "coarse_clock_pose", "frame_counter_pose",
+                               "detect_track_pose") else 60.0
+    # the camera's true frame rate (frame_counter_pose's is off its nominal one)
+    rate = fps * (1.0 + p["rate_error"]) if form == "frame_counter_pose" else fps
+    t_exp = np.arange(t_from, t_to, 1.0 / rate) + rng.uniform(0, 1.0 / rate)
     t_exp = t_exp[t_exp <= rec_t[-1]]
     if form == "frame_drops":
         t_exp = t_exp[rng.random(len(t_exp)) >= p["drop_p"]]
@@ -3582,7 +3811,16 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))
         stamps = t_exp.copy()
-        if form == "coarse_clock_pose":
+        if form == "frame_counter_pose":
+            # stamped from the frame's index at the nominal rate, counted from the first frame's arrival
+            stamps = t_exp[0] + p["latency_s"] + np.arange(len(t_exp)) / fps
+        elif form == "detect_track_pose":
+            # the detector every n-th frame, in between a frame-to-frame tracker that sees each increment gain x
+            nd = max(1, int(round(fps / p["detect_hz"])))
+            k = np.arange(len(t_exp))
+            det = ((k + int(p["detect_phase"] * nd)) % nd == 0) | (k == 0)
+            x, y, yaw = (tracked_between(c, det, p["flow_gain"]) for c in (x, y, np.unwrap(yaw)))
+        elif form == "coarse_clock_pose":
             # stamped on arrival (latency_s after the exposure) by a clock that reads in ticks of tick_s
             stamps = coarse_stamps(t_exp + p["latency_s"], p["tick_s"], p["tick_phase"])
         elif form == "frame_latency":
