@@ -4489,7 +4489,7 @@ def test_fresh19_plastic_sheet_yields_beyond_its_elastic_angle_and_keeps_a_set(m
         F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
         st = [np.zeros((4 * n, 2)), np.zeros(4 * n, np.int64), np.zeros(4 * n, np.int64), np.zeros(4 * n)]
         K.forces(pos, np.zeros((n, 3)), qa, np.zeros((n, 3)), *st, prm, pi[sel], pj[sel], np.ascontiguousarray(e[sel]),
-                 np.zeros(15), F, T, Rt, None, None, None, jp)
+                 np.zeros(15), F, T, Rt, np.ones(n), None, None, jp)    # (the signature the run uses)
         return T[j, 1]
     sign = torque(0.05, None) / (prm[K.R_KB] * 0.05)             # elastic (no set given): k_b th
     assert abs(sign) == pytest.approx(1.0, rel=1e-6)
