@@ -1487,13 +1487,13 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
     leaves omega_B and the cycle motion as they were (its slow turn leaks under 0.1 mm into the cycle's fit), but
     the drift's vector between the statistics' two windows gains o du, du = <e^(i yaw)>_end - <e^(i yaw)>_start
     (sensing.drift_turn, whose vector is the statistics' drift). The camera family keeps the marker form over every
-    other (none moves the drift of a sheet that stays put) and its fit on the drift z's recovers o; with no offset it
-    is not kept, nor where the sheet only walks further than the model's in each run (its extra drift points
-    anywhere, not along one offset's turn). The effects file carries r in mm and its angle, and sim_robot's camera
+    other (none moves the drift of a sheet that stays put) and its measure, the part of the pose's path that turns
+    with the yaw (sensing.path_terms), recovers o; with no offset it is not kept, nor where the sheet only walks
+    further than the model's in each run (along a line: no part of its path turns with the yaw). The effects file carries r in mm and its angle, and sim_robot's camera
     reports the point."""
     from peel_ros.core.gap import sensing as SN
     from peel_ros.core.gap import stages as S
-    from peel_ros.core.gap.fit import CameraData, _camera_family, drift_z, object_z, shifted
+    from peel_ros.core.gap.fit import CameraData, _camera_family, object_z, shifted
     from peel_ros.core.vision.camera import CameraConfig
     from peel_ros.nodes.sim_robot import SimRobot
     from peel_ros.sim.world import WorldConfig
@@ -1519,7 +1519,11 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
             st = lambda q: S.object_stats(t, q.real, q.imag, yaw, wk, 0.0, CFG.settle_s, CFG.sim_duration_s,
                                           CFG.drift_tail_s)
             turn = SN.drift_turn(t, p_obs.real, p_obs.imag, yaw, CFG.sim_duration_s, CFG.drift_tail_s)
-            rr, mm = dict(st(p_obs), drift_turn=turn), st(p)
+            terms = SN.path_terms(t, p_obs.real, p_obs.imag, yaw, wk, CFG.settle_s, CFG.sim_duration_s)
+            rr, mm = dict(st(p_obs), drift_turn=turn, path_terms=terms), st(p)
+            # the part of the path that turns with the yaw is the offset (mm), a line's none, to the noise's 3 SD: the
+            # noise weighs on runs that turn little (terms[1], what of the turn a line and the cycle leave, small)
+            assert abs(terms[0] / terms[1] - 1e3 * o) < 3 * noise * math.sqrt(2 / terms[1])
             # the drift's vector is the statistics' drift, moved by o du
             assert abs(turn[0]) == pytest.approx(rr["drift_mm"], rel=1e-12)
             tail = (t >= CFG.sim_duration_s - CFG.drift_tail_s) & (t <= CFG.sim_duration_s + 1e-9)   # object_stats'
@@ -1532,9 +1536,6 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
                 assert rr[k] == pytest.approx(mm[k], abs=0.2)
             model = {k: mm[k] for k in S.OBJ_STATS}
             model.update({k + "_var": 0.01 for k in S.OBJ_STATS}, phase="sliding", n=CFG.seeds)
-            # the marker fit's drift z is object_z's
-            assert drift_z(rr, model, CFG, CFG.seeds, np.array([model["drift_mm"]]), np.array([0.01]))[0] == \
-                pytest.approx(object_z(rr, model, CFG, CFG.seeds)[S.OBJ_STATS.index("drift_mm")], rel=1e-12)
             real.append(rr)
             models.append(model)
         base_z = lambda i, model=None, Hp=None, d_cam=0.0: {"object_dynamics": object_z(real[i], model, CFG,
@@ -1550,6 +1551,7 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
         assert fam["form"] == "marker", gaps
         assert min(g for f, g in gaps.items() if f != "marker") > 3 * gaps["marker"]
         f = fam["full"]
+        assert f == SN.fit_marker([r["path_terms"] for r in real], range(len(om)))   # the same on any model
         assert f.marker_m == pytest.approx(r_m, rel=0.1)
         assert abs(np.angle(SN.marker_offset(f) / o, deg=True)) < 10.0
         assert float(f) == 0.0 and SN.camera_H(1.0, f) == 1.0

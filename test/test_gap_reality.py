@@ -3449,18 +3449,18 @@ def _fundamentals_mm(st, w, *series):
 
 def test_the_librarys_marker_form_takes_up_what_the_realitys_offset_tag_does_to_the_drift():
     """The diagnosis' marker camera form (peel_ros.core.gap.sensing: the sheet's own drift the measured one less o du,
-    du the turn of the measured yaw between the drift's windows) against the reality's tag stuck on the sheet
-    (offset_tag_pose: the tag's centre carried by the tiles under it, its axes turned), written apart from it: sheets
-    at rest, then spinning at 60-200 deg/s for 1.2 s while their centres cycle at 8-14 Hz and walk 1 mm. The
-    library's fit on the tag's poses against the sheets' own finds the tag's offset within 15 % (its direction in the
-    tag's turned frame within 10 deg) and takes up most of the drift's squared error; the yaw rate and the cycle
-    motion are as they were."""
+    du the turn of the measured yaw between the drift's windows, o the part of the pose's path that turns with the
+    yaw) against the reality's tag stuck on the sheet (offset_tag_pose: the tag's centre carried by the tiles under
+    it, its axes turned), written apart from it: sheets at rest, then spinning at 60-200 deg/s for 1.2 s while their
+    centres cycle at 8-14 Hz and walk 1 mm. The library's measure on the tag's poses finds the tag's offset within
+    15 % (its direction in the tag's turned frame within 10 deg) and takes up most of the drift's squared z against
+    the sheets' own; the yaw rate and the cycle motion are as they were."""
     from dataclasses import replace
 
     from peel_ros.core.gap import sensing as SN
     from peel_ros.core.gap import stages as S
     from peel_ros.core.gap.config import load_gap_config
-    from peel_ros.core.gap.fit import drift_z
+    from peel_ros.core.gap.fit import object_z, shifted
     from peel_ros.core.physics.layout import tile_layout
 
     cfg = replace(load_gap_config(None), sim_duration_s=1.2, settle_s=0.5)
@@ -3491,7 +3491,8 @@ def test_the_librarys_marker_form_takes_up_what_the_realitys_offset_tag_does_to_
                                                        cfg.drift_tail_s)
             at = lambda v: np.interp(st, rt, v)
             truth = stats(at(cen[:, 0]), at(cen[:, 1]), at(yaw_t))
-            seen = dict(stats(x, y, yaw), drift_turn=SN.drift_turn(ts, x, y, yaw, cfg.sim_duration_s, cfg.drift_tail_s))
+            seen = dict(stats(x, y, yaw), path_terms=SN.path_terms(ts, x, y, yaw, w, cfg.settle_s, cfg.sim_duration_s),
+                        drift_turn=SN.drift_turn(ts, x, y, yaw, cfg.sim_duration_s, cfg.drift_tail_s))
             assert seen["omega_deg_s"] == pytest.approx(truth["omega_deg_s"], abs=0.5)
             for k in ("cx_re", "cx_im", "cy_re", "cy_im"):
                 assert seen[k] == pytest.approx(truth[k], abs=0.25)
@@ -3501,9 +3502,9 @@ def test_the_librarys_marker_form_takes_up_what_the_realitys_offset_tag_does_to_
             model.append(m)
 
         def dz(g, i):
-            d, v = SN.camera_drift(g, model[i]["drift_mm"], 0.01, *real[i]["drift_turn"])
-            return drift_z(real[i], model[i], cfg, cfg.seeds, d, v)
-        f = SN.fit_marker(dz, len(real))
+            m = shifted(model[i], 1.0, g, 3.0, 0j, real[i]["drift_turn"])
+            return object_z(real[i], m, cfg, cfg.seeds)[S.OBJ_STATS.index("drift_mm")]
+        f = SN.fit_marker([r["path_terms"] for r in real], range(len(real)))
         assert f.marker_m == pytest.approx(p["offset_m"], rel=0.15), p
         # the tag's offset in the frame of its own yaw, which is the sheet's turned by turn_deg
         o_tag = p["offset_m"] * np.exp(1j * (p["offset_angle_rad"] - math.radians(p["turn_deg"])))

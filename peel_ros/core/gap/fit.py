@@ -176,19 +176,6 @@ def _thrown_agrees(real: dict, model: dict, cfg) -> bool:
     return real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0)
 
 
-def drift_z(real: dict, model: dict, cfg, nseeds: int, seen_mm, var_mm2) -> np.ndarray:
-    """The drift's z of one run (object_z's) against the drifts seen_mm (variances var_mm2, arrays) a model is seen
-    with through cameras (the marker form's grid); 0 where the model's sheet runs (cfg.running_drift "agree") or the
-    thrown-off rule holds."""
-    d = np.asarray(seen_mm, float)
-    v = np.asarray(var_mm2, float)
-    if (cfg.running_drift == "agree" and model.get("phase") == "running") or _thrown_agrees(real, model, cfg):
-        return np.zeros_like(d)
-    fl = np.maximum(cfg.floor_drift_mm, cfg.floor_drift_frac * np.abs(d))
-    st = (real.get("struct") or {}).get("drift_mm", 0.0)
-    return (real["drift_mm"] - d) / np.sqrt(v * (1.0 + 1.0 / max(nseeds, 1)) + fl * fl + st * st)
-
-
 def structural_sd(nom: dict, alt: dict, factor: float) -> dict:
     """Per-statistic SD of the model's structural uncertainty at one run: factor x |nominal - alternative| (seed
     means; the centre's fundamental as |dc| / sqrt 2 on each component). The paper does not pin the contact
@@ -332,9 +319,11 @@ def diagnose(runs: list[RunData], obj: ObjectConfig, cfg, arm, workers=None, sch
         raise ValueError(f"need >= 3 runs to fit on some and hold out others, got {R}")
     omegas = np.array([r.omega_p_rad_s for r in runs])
     ratios = omegas / cfg.omega_n_rad_s
-    # the object statistics of the vision, with its drift's vector and the turn that adds a marker's offset to it
+    # the object statistics of the vision, with its drift's vector, the turn that adds a marker's offset to it and the
+    # part of its path that turns with the yaw (the marker's measure)
     real = [dict(S.real_object_stats(r, cfg), drift_turn=SN.drift_turn(*r.pose[:, :4].T, cfg.sim_duration_s,
-                                                                      cfg.drift_tail_s))
+                                                                      cfg.drift_tail_s),
+                 path_terms=SN.path_terms(*r.pose[:, :4].T, r.omega_p_rad_s, cfg.settle_s, cfg.sim_duration_s))
             for r in runs]
     sens = [S.sensing_stats(r, cfg) for r in runs]
     frame_s = SN.frame_period([r.pose[:, 0] for r in runs])
@@ -514,16 +503,10 @@ class CameraData:
     base_z: object
     cfg: object
 
-    def fit(self, form: str, idx, C_obs, C_ref, Wc, models) -> SN.CameraFit:
-        """The form fitted on runs idx on top of the models' predictions (the marker form on their drifts)."""
+    def fit(self, form: str, idx, C_obs, C_ref, Wc) -> SN.CameraFit:
+        """The form fitted on runs idx (the marker form measured on their paths, the same on top of any model)."""
         if form == "marker":
-            idx = np.asarray(idx)
-
-            def dz(g, j):
-                i, m = int(idx[j]), models[int(idx[j])]
-                seen, var = SN.camera_drift(g, m["drift_mm"], m.get("drift_mm_var", 0.0), *self.turn(i))
-                return drift_z(self.real[i], m, self.cfg, self.cfg.seeds, seen, var)
-            return SN.fit_marker(dz, len(idx))
+            return SN.fit_marker([r.get("path_terms", (0j, 0.0)) for r in self.real], idx)
         return SN.fit_camera(form, self.omegas[idx], C_obs[idx], C_ref[idx], Wc[idx], self.frame_s,
                              plate_x_mm=self.plate_x_mm[idx], plate_theta_rad=self.plate_theta_rad[idx])
 
@@ -544,14 +527,14 @@ def _camera_family(models, cd: CameraData) -> dict:
     C_obs, C_ref, Wc = _camera_arrays(cd.real, cd.sens, models, cd.cfg)
     fits = {}
     for form in SN.FORMS:
-        loo = [cd.fit(form, idx, C_obs, C_ref, Wc, models)
+        loo = [cd.fit(form, idx, C_obs, C_ref, Wc)
                for idx in (np.array([j for j in range(R) if j != i]) for i in range(R))]
         preds = [cd.shifted(i, models[i], loo[i]) for i in range(R)]
         zs = [cd.base_z(i, model=preds[i], d_cam=loo[i]) for i in range(R)]
         per = np.array([sum(float(np.sum(z ** 2)) for k, z in zs[i].items() if k != "actuation") for i in range(R)])
         fits[form] = dict(loo=loo, pred=preds, z=zs, per=per)
     form = SN.choose_form({f: v["per"] for f, v in fits.items()}, cd.cfg)
-    fit = lambda idx: cd.fit(form, idx, C_obs, C_ref, Wc, models)
+    fit = lambda idx: cd.fit(form, idx, C_obs, C_ref, Wc)
     boots = cd.boots
     st = "sensing" if all(x is not None for x in cd.sens) else "object_dynamics"
     return dict(fits[form], form=form, full=fit(np.arange(R)), boot=[fit(b) for b in boots[:50]],

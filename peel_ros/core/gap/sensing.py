@@ -53,9 +53,10 @@ statistics' cx, cy): the observed one is the true one times a complex factor H(o
   drift's vector gains o du, du = <e^(i yaw)>_end - <e^(i yaw)>_start from the run's measured yaw (o is the offset in
   the frame of the measured yaw, which is the sheet's plus a constant: the same o in every run of one object). The
   run's own drift is then |D_obs - o du| (D_obs the measured drift's vector), which the model's drift is held
-  against: the drift seen through the form is d + |D_obs| - |D_obs - o du|. o (r and its angle) is fitted on a grid
-  against the runs' drift z (the only statistic it moves); one o for every run is what tells a marker from a sheet
-  that merely walks further than the model's, whose extra drift points anywhere.
+  against: the drift seen through the form is d + |D_obs| - |D_obs - o du|. o is measured, not fitted to the drifts:
+  it is the part of the pose's path through the window that turns with the measured yaw (a line in t and the cycle
+  motion taken out, path_terms), pooled over the runs. A sheet that walks further than the model's, along a line,
+  leaves no such part: the form then moves nothing.
 """
 from __future__ import annotations
 
@@ -96,10 +97,8 @@ ROLL_LEAK_RANGE_M = (-0.04, 0.04)
 ROLL_MM_PER_DEG = 1e3 * math.pi / 180.0   # l in mm per deg of roll for l = 1 m per rad (the effects file's unit)
 # the marker's offset r from the object's centre: 0-20 mm. A tag stuck by hand on an 80 mm sheet lands within half its
 # radius of the centre; a mask's centroid moves off the centre of mass by a few mm where a fold or a highlight takes a
-# part of it. Fitted on a grid of 0.25 mm and 5 deg steps, then refined to 0.025 mm and 0.5 deg
+# part of it
 MARKER_OFFSET_RANGE_M = (0.0, 0.02)
-_MARKER_R = np.linspace(*MARKER_OFFSET_RANGE_M, 81)
-_MARKER_A = np.radians(np.arange(0.0, 360.0, 5.0))
 
 
 def interpolation_leak(omega, tf_rate_hz) -> np.ndarray:
@@ -239,27 +238,32 @@ def camera_drift(fit, drift_mm: float, drift_var_mm2: float, drift_obs: complex 
     return drift_mm + abs(drift_obs) - own, np.full(np.shape(own), float(drift_var_mm2))
 
 
-class _MarkerNodes:
-    """Offsets on a grid (r in m, angle in rad; arrays of one shape), read by camera_drift as a fit's."""
+def path_terms(t: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, omega_p: float, settle_s: float,
+               window_end_s: float) -> tuple[complex, float]:
+    """(num, den) of a run's pose path over the measurement window regressed on e^(i yaw(t)) (mm): the part of the
+    path p = x + i y that turns with the measured yaw, once a line in t and the cycle motion (omega_p and its second
+    harmonic, either sense) are taken out; a body-fixed offset o gives num = o den. Runs pool as o = sum num / sum
+    den."""
+    t = np.asarray(t, float)
+    m = (t >= settle_s) & (t <= window_end_s + 1e-9)
+    tm = t[m] - t[m].mean()
+    p = 1e3 * (np.asarray(x, float) + 1j * np.asarray(y, float))[m]
+    u = np.exp(1j * np.asarray(yaw, float))[m]
+    N = np.stack([np.ones_like(tm), tm] + [np.exp(s_ * 1j * k * omega_p * tm) for k in (1, 2) for s_ in (1, -1)], 1)
+    Q, _ = np.linalg.qr(N.astype(complex))
+    u_, p_ = u - Q @ (Q.conj().T @ u), p - Q @ (Q.conj().T @ p)
+    return complex(np.vdot(u_, p_)), float(np.vdot(u_, u_).real)
 
-    def __init__(self, r: np.ndarray, angle: np.ndarray):
-        self.marker_m, self.marker_angle_rad = r, angle
 
-
-def fit_marker(drift_z, n_runs: int) -> CameraFit:
-    """The marker form's offset o: the node of MARKER_OFFSET_RANGE_M x 0-360 deg (0.25 mm, 5 deg) least in
-    sum_runs z(o)^2, then refined to 0.025 mm and 0.5 deg about it; drift_z(fit, i) is run i's drift z through a fit
-    whose marker_m and marker_angle_rad are arrays (a vector of z)."""
-    def best(r, a):
-        R_, A_ = np.meshgrid(r, a, indexing="ij")
-        cost = sum(np.asarray(drift_z(_MarkerNodes(R_.ravel(), A_.ravel()), i), float) ** 2 for i in range(n_runs))
-        k = int(np.argmin(cost))
-        return float(R_.ravel()[k]), float(A_.ravel()[k])
-    r0, a0 = best(_MARKER_R, _MARKER_A)
-    dr, da = _MARKER_R[1] - _MARKER_R[0], _MARKER_A[1] - _MARKER_A[0]
-    r1, a1 = best(np.linspace(max(r0 - dr, MARKER_OFFSET_RANGE_M[0]), min(r0 + dr, MARKER_OFFSET_RANGE_M[1]), 21),
-                  np.linspace(a0 - da, a0 + da, 21))
-    return CameraFit("marker", 0.0, 0.0, marker_m=r1, marker_angle_rad=float(np.mod(a1, 2 * np.pi)))
+def fit_marker(terms, idx) -> CameraFit:
+    """The marker form's offset o (one for every run, in the frame of the measured yaw) in closed form from the runs'
+    path terms (path_terms, one (num, den) per run) over runs idx (repeats counted): o = sum num / sum den, its length
+    clipped to MARKER_OFFSET_RANGE_M."""
+    num = sum(terms[int(i)][0] for i in idx)
+    den = sum(terms[int(i)][1] for i in idx)
+    o = 1e-3 * num / den if den > 0 else 0j
+    r = float(np.clip(abs(o), *MARKER_OFFSET_RANGE_M))
+    return CameraFit("marker", 0.0, 0.0, marker_m=r, marker_angle_rad=float(np.mod(np.angle(o), 2 * np.pi)))
 
 
 def plate_theta_hat(plate_meas) -> complex:
