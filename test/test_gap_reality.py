@@ -688,7 +688,7 @@ def test_slip_weakening_refuses_an_adhesion_that_keeps_its_own_contact_memory():
     valid = dict(adhesion_nsat_n=1e-3, adhesion_peak_m=1e-4, adhesion_len_m=5e-4, adhesion_slip_m=0.01,
                  adhesion_tau_s=2.0, adhesion_c_n_s_per_m=0.02, adhesion_film_m=3e-5, adhesion_n=1e-3,
                  adhesion_make_n=1e-3, adhesion_dry_s=5.0, adhesion_volume_m=3e-5, adhesion_beta_m=2e-5,
-                 adhesion_k0_per_s=5.0, adhesion_kon_per_s=100.0)
+                 adhesion_k0_per_s=5.0, adhesion_kon_per_s=100.0, adhesion_pin_m=2e-5, adhesion_advancing=0.4)
     for adh in MEMORY_ADHESIONS:
         with pytest.raises(ValueError, match=f"the {adh} adhesion share"):
             reality_params(obj, num, ContactForms(adhesion=adh, **weak, **valid))
