@@ -1555,7 +1555,7 @@ def test_marker_form_fits_a_pose_that_follows_a_point_off_the_sheets_centre_in_t
         assert f.marker_m == pytest.approx(r_m, rel=0.1)
         assert abs(np.angle(SN.marker_offset(f) / o, deg=True)) < 10.0
         assert float(f) == 0.0 and SN.camera_H(1.0, f) == 1.0
-    with pytest.raises(ValueError, match="marker form is fitted on the runs' drifts"):
+    with pytest.raises(ValueError, match="marker form is measured on the runs' paths"):
         SN.fit_camera("marker", om, np.ones((5, 2)), np.ones((5, 2)), np.ones((5, 2)), 1 / fps)
     # the model through the camera: the run's own drift is the measured one less the offset's turn (6 - 3 mm here),
     # which the model's is held against; the cycle motion as it was

@@ -3899,7 +3899,7 @@ def test_the_librarys_roll_form_takes_up_what_the_realitys_glare_and_parallax_do
             W, Bx = np.ones(C_ref.shape), np.full(5, 3.0)
             before = np.sum(np.abs(C_obs - C_ref) ** 2)
             left = {}
-            for f in SN.FORMS:
+            for f in (f for f in SN.FORMS if f != "marker"):   # the marker moves the drift alone
                 ft = SN.fit_camera(f, om, C_obs, C_ref, W, 1 / p["fps"], plate_x_mm=Bx, plate_theta_rad=th)
                 pred = np.array([C_ref[i] * SN.camera_H(om[i], ft) + SN.camera_added(om[i], ft, Bx[i], th[i])
                                  for i in range(5)])

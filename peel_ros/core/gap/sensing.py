@@ -299,7 +299,7 @@ def fit_camera(form: str, omegas: np.ndarray, C_obs: np.ndarray, C_ref: np.ndarr
     if form not in FORMS:
         raise ValueError(f"{form!r} is not a camera form ({', '.join(FORMS)})")
     if form == "marker":
-        raise ValueError("the marker form is fitted on the runs' drifts (fit_marker), not on their fundamentals")
+        raise ValueError("the marker form is measured on the runs' paths (fit_marker), not fitted on their fundamentals")
     om = np.asarray(omegas, float)
     d_min = E.CAMERA_OFFSET_MIN_S
     if form == "scale":
