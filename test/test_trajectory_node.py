@@ -139,7 +139,12 @@ def test_parameters_validated_and_changed_smoothly(ros):
     n = len(msgs)
     res = ros.set_parameters(NODE, {"amplitude_deg": 5.0})
     assert res[0].successful, res[0].reason
+
+    def settled():   # the latest chunk is the new motion's once the ramps are through (a loaded machine
+        _, tfs, pos, _, _ = arrays(msgs[-1][1])   # stretches the wall time they take)
+        return np.abs(plate_xtheta(ARM, pos[tfs <= 0.3])[1]).max() <= 5 * DEG + 1e-9
     ros.spin_for(0.9)
+    ros.spin_until(settled, 10.0, "the 5 deg motion after the ramps")
     assert proc.alive()
     # transition: each message is valid; the old motion ramps out, the new one (5 deg) ramps in
     for _, m in msgs[n:]:
