@@ -46,7 +46,8 @@ SENS_FORM_KEYS = {"delay": ("delay_ms",), "delay+jitter": ("delay_ms", "jitter_m
                   "predictor": ("horizon_ms", "frame_rate_hz"),
                   "predictor+delay": ("delay_ms", "horizon_ms", "frame_rate_hz"),
                   "transform": ("transform_lead_ms",), "interpolated": ("transform_rate_hz",),
-                  "scale": ("image_scale",), "roll": ("roll_leak_mm_per_deg",), "marker": ("marker_offset_mm", "marker_angle_deg")}
+                  "scale": ("image_scale",), "roll": ("roll_leak_mm_per_deg",),
+                  "marker": ("marker_offset_mm", "marker_angle_deg")}
 FRAME_RATE_HZ_RANGE = (1.0, 1000.0)
 
 

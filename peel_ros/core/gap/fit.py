@@ -152,28 +152,22 @@ def object_z(real: dict, model: dict, cfg, nseeds: int) -> np.ndarray:
     the stage's mean). Where the model's sheet runs (its seeds' commonest phase), the drift is no prediction: its
     z is 0 (cfg.running_drift "agree"; a failing sheet's seeds spread as widely as its parameters do)."""
     k = 1.0 + 1.0 / max(nseeds, 1)
-    if _thrown_agrees(real, model, cfg):
+    if real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0):
         return np.zeros(0 if cfg.thrown_runs == "omit" else len(S.OBJ_STATS))
     st = real.get("struct") or {}
     z = []
     for s in S.OBJ_STATS:
-        if s == "drift_mm":
-            if cfg.running_drift == "agree" and model.get("phase") == "running":
-                z.append(0.0)
-                continue
-            fl = max(cfg.floor_drift_mm, cfg.floor_drift_frac * abs(model[s]))
-        elif s == "omega_deg_s":
+        if s == "omega_deg_s":
             fl = max(cfg.floor_omega_deg_s, cfg.floor_omega_frac * abs(model[s]))
+        elif s == "drift_mm":
+            fl = max(cfg.floor_drift_mm, cfg.floor_drift_frac * abs(model[s]))
         else:
             c = "cx" if s.startswith("cx") else "cy"
             fl = max(cfg.floor_cyc_mm, cfg.floor_cyc_frac * abs(complex(model[c + "_re"], model[c + "_im"])))
         z.append((real[s] - model[s]) / math.sqrt(model[s + "_var"] * k + fl * fl + st.get(s, 0.0) ** 2))
+    if cfg.running_drift == "agree" and model.get("phase") == "running":
+        z[S.OBJ_STATS.index("drift_mm")] = 0.0
     return np.array(z)
-
-
-def _thrown_agrees(real: dict, model: dict, cfg) -> bool:
-    """The run's object left the plate in reality and the model throws it off or fails in some of its seeds."""
-    return real["drift_mm"] > cfg.thrown_off_mm and (model.get("thrown", 0.0) > 0.0 or model.get("failed", 0.0) > 0.0)
 
 
 def structural_sd(nom: dict, alt: dict, factor: float) -> dict:

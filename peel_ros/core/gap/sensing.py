@@ -220,22 +220,21 @@ def drift_turn(t: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, win
     return complex(1e3 * (p[tail].mean() - start(p))), complex(u[tail].mean() - start(u))
 
 
-def marker_offset(fit):
-    """The marker form's offset o = r e^(i angle) (m, complex; arrays broadcast), or None for another form."""
+def marker_offset(fit) -> complex | None:
+    """The marker form's offset o = r e^(i angle) (m, complex), or None for another form."""
     r = getattr(fit, "marker_m", None)
-    return None if r is None else np.asarray(r, float) * np.exp(1j * np.asarray(fit.marker_angle_rad, float))
+    return None if r is None else r * complex(math.cos(fit.marker_angle_rad), math.sin(fit.marker_angle_rad))
 
 
 def camera_drift(fit, drift_mm: float, drift_var_mm2: float, drift_obs: complex = 0j, turn: complex = 0j) -> tuple:
     """The drift (mm) and its variance (mm^2) a model's drift d (variance v) is seen with through a fitted camera: the
     scale form's s d (s^2 v); the marker form's d + |D_obs| - |D_obs - o du| (D_obs, du the run's drift_turn: the
-    measured drift less the offset's turn is the sheet's own; broadcasts over o); else as it is."""
+    measured drift less the offset's turn is the sheet's own, the variance as it is); else as it is."""
     o = marker_offset(fit)
     if o is None:
         sc = camera_scale(fit)
         return drift_mm * sc, drift_var_mm2 * sc * sc
-    own = np.abs(drift_obs - 1e3 * o * turn)
-    return drift_mm + abs(drift_obs) - own, np.full(np.shape(own), float(drift_var_mm2))
+    return drift_mm + abs(drift_obs) - abs(drift_obs - 1e3 * o * turn), drift_var_mm2
 
 
 def path_terms(t: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, omega_p: float, settle_s: float,
