@@ -20,7 +20,7 @@ demo: $(STAMP)
 	ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-42} $(PY) -m peel_ros.demo
 
 test: $(STAMP)
-	$(PY) -m pytest -q test
+	$(PY) -m pytest -q --durations=15 test
 
 bench: $(STAMP)
 	for f in bench/bench_*.py; do echo "== $$f"; $(PY) $$f || exit 1; done

@@ -55,7 +55,7 @@ def test_servo_fit_residual_is_the_models_transfer_function(form):
     moving = np.array([False, True, True, True])
     # the rate limit below the joints' commanded peak speeds (amps x omega: 1.4-3.3 and 7-16 rad/s)
     per = {"delay": (), "first_order": (0.011,), "lead_lag": (0.012, 0.02), "second_order": (14.0, 0.5),
-           "rate_limit": (0.004, 1.5)}
+           "rate_limit": (0.004, 1.5), "feedforward": (14.0, 0.9, -0.6)}
     amps = np.array([[0.0, 0.02, 0.01, 0.17 - 0.01 * i] for i in range(len(om))])
     kind = SV.servo_kind(form)
     joints = tuple(None if not mv else tuple(v * (1 + 0.1 * j) * (5 if j == 3 and k == 1 and kind == "rate_limit"
@@ -140,7 +140,10 @@ def test_actuation_filter_matches_its_frequency_response():
                   SV.ServoModel("delay", 0.0237, (None,) * 4),
                   SV.ServoModel("lead_lag+delay", 0.004, ((0.004, 0.006), (0.02, 0.01), (0.01, 0.01), (0.003, 0.0))),
                   # the limits bite at 2 omega_n (amplitude 1 rad): the describing function, not a linear H
-                  SV.ServoModel("rate_limit+delay", 0.003, ((0.004, 0.5 * WN), (0.01, 5 * WN), None, (0.002, WN)))):
+                  SV.ServoModel("rate_limit+delay", 0.003, ((0.004, 0.5 * WN), (0.01, 5 * WN), None, (0.002, WN))),
+                  # a feed-forward short of the load (gain down, phase ahead) and one past it (kappa > 1: a zero in
+                  # the right half-plane)
+                  SV.ServoModel("feedforward+delay", 0.002, ((9.0, 1.0, -0.8), (20.0, 0.6, 1.6), None, (6.0, 0.3, 0.4)))):
         for w in (0.5 * WN, 2.0 * WN):
             f = SV.ActuationFilter(model, dt, np.full(4, 0.3))
             t = np.arange(0, 3.0, dt)
@@ -950,6 +953,34 @@ def test_effects_file_carries_the_rate_limit_and_refuses_its_bad_keys():
         parse_effects(d)
     d["actuation"]["joints"][0] = {"tau_ms": 4.0}
     with pytest.raises(ConfigError, match=r"joints\[0\]\.v_max_rad_s: required"):
+        parse_effects(d)
+
+
+def test_effects_file_carries_the_feedforward_form_and_refuses_its_bad_keys():
+    from peel_ros.core.arm.kinematics import ArmConfig
+
+    d = json.loads(json.dumps(GOOD))
+    d["actuation"] = {"effect": "actuator_lag", "form": "feedforward", "joints": [
+        {"f_n_hz": 25.0, "damping_ratio": 1.2, "ff_miss": -0.9}, {"f_n_hz": 30.0, "damping_ratio": 1.4, "ff_miss": -1.0},
+        None, {"f_n_hz": 40.0, "damping_ratio": 1.0, "ff_miss": 0.0}]}
+    ef = parse_effects(d)
+    assert parse_effects(effects_to_dict(ef)) == ef
+    m = ef.actuation.servo_model()
+    assert m.joints[1] == pytest.approx((30.0, 1.4, -1.0)) and m.joints[2] is None and m.delay_s == 0.0
+    w = 2 * math.pi * 11.0
+    H = m.H(w)
+    assert abs(H[1]) < 1 and np.angle(H[1]) > 0 and H[3] == pytest.approx(1.0)   # short of the load: down and ahead
+    # through the arm: the plate's X loses amplitude and leads its roll (joint 4 exact)
+    A, B, ph = SV.plate_through_servo(ArmConfig(), m, 10.0, 3.0, w)
+    assert A == pytest.approx(10.0) and B < 3.0 * 0.97 and ph > 1.0
+    d["actuation"]["joints"][0] = {"f_n_hz": 25.0, "damping_ratio": 1.2, "ff_miss": 5.0}
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.ff_miss: 5.0 is outside"):
+        parse_effects(d)
+    d["actuation"]["joints"][0] = {"f_n_hz": 25.0, "damping_ratio": 1.2}
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.ff_miss: required"):
+        parse_effects(d)
+    d["actuation"]["joints"][0] = {"f_n_hz": 25.0, "damping_ratio": 1.2, "ff_miss": 0.1, "tau_ms": 3.0}
+    with pytest.raises(ConfigError, match=r"joints\[0\]\.tau_ms: unknown key"):
         parse_effects(d)
 
 

@@ -3979,6 +3979,64 @@ def test_fresh18_independent_joint_servo_couples_joints_1_and_2_through_the_arms
         assert 0.8 <= d["m_wrist_kg"] <= 2.0 and all(0.02 <= j <= 0.12 for j in d["rotor_kg_m2"])
 
 
+def _joint_ratios(form: str, p: dict, fs, duration_s: float = 0.5):
+    """The reality's joint ratios (measured over commanded fundamental) of _pure_x_command at each f_hz: (omegas,
+    H (runs, 4), the commanded amplitudes)."""
+    om, H = [], []
+    for f in fs:
+        t, w, amps, cmd, x = _pure_x_command(duration_s, f_hz=f)
+        late = t > duration_s / 2
+        q = RE.actuate(form, p, t, cmd)
+        om.append(w)
+        H.append([_phasor(t, q[:, j], w, late) / amps[j] for j in range(4)])
+    return np.array(om), np.array(H), amps
+
+
+def test_the_librarys_feedforward_form_takes_up_what_the_realitys_coupled_joints_do():
+    """Decentralised joint loops on an arm whose inertia couples joints 1 and 2 (the reality's time-domain arm,
+    written apart from the library): at f_p 8-14 Hz joint 2 loses gain and leads. The family's choice, held out run
+    by run, is the feed-forward form, at the scatter; the lag, lead-lag, second-order and rate-limit forms stay far
+    off; at a frequency between the runs' the fit predicts the arm's ratios, and its discrete filter
+    (ActuationFilter) moves the joints as the arm does."""
+    from types import SimpleNamespace
+
+    from peel_ros.core.gap import servo as SV
+    from peel_ros.core.gap.config import GapConfig
+    from peel_ros.core.gap.fit import _actuation_family
+
+    sd = 0.002
+    for seed in (0, 1, 2):
+        p = RE.draw_params("independent_joint_servo", np.random.default_rng(300 + seed))
+        om, H, amps = _joint_ratios("independent_joint_servo", p, (8.0, 9.5, 11.0, 12.5, 14.0))
+        assert np.all(np.abs(H[:, 1]) < 0.99) and np.all(np.angle(H[:, 1]) > 0)     # gain down, phase ahead
+        rng = np.random.default_rng(seed)
+        Hn = H + sd * (rng.normal(size=H.shape) + 1j * rng.normal(size=H.shape))
+        sig = np.full(H.shape, sd)
+        R = len(om)
+        runs = [SimpleNamespace(c_cmd=amps.astype(complex)) for _ in range(R)]
+        boots = [np.random.default_rng(k).integers(0, R, R) for k in range(20)]
+        act_z = lambda i, Hp: np.concatenate([((Hn[i] - Hp) / sig[i]).real, ((Hn[i] - Hp) / sig[i]).imag])
+        fam = _actuation_family(runs, om, Hn, sig, boots, GapConfig(), act_z)
+        assert SV.servo_kind(fam["servo_form"]) == "feedforward", (seed, fam["servo_form"])
+        ms = {f: fam["forms"][f]["ms"] for f in SV.FORMS}
+        assert ms[fam["servo_form"]] < 3.0, (seed, ms)
+        others = [f for f in SV.FORMS if SV.servo_kind(f) != "feedforward"]
+        assert min(ms[f] for f in others) > 10 * ms[fam["servo_form"]], (seed, ms)
+        m = fam["forms"][fam["servo_form"]]["full"]["model"]
+        # between the runs' frequencies: the fit's ratio against the arm's
+        om2, H2, _ = _joint_ratios("independent_joint_servo", p, (10.3,))
+        assert np.abs(m.H(om2[0], np.abs(amps)) - H2[0]).max() < 4 * sd, seed
+        # the fitted filter at 1 kHz in the time domain against the arm's own joints
+        dt = 1e-3
+        t, w, a, cmd, x = _pure_x_command(0.5, f_hz=10.3, dt=dt)
+        q = RE.actuate("independent_joint_servo", p, t, cmd)
+        filt = SV.ActuationFilter(m, dt, np.zeros(4))
+        y = np.array([filt.step(xi) for xi in x])
+        late = t > 0.25
+        err = np.abs(y[late, :2] - q[late, :2]).max()
+        assert err < 0.01 * np.abs(a[:2]).max() + 4 * sd * np.abs(a[:2]).max(), (seed, err)
+
+
 def test_fresh18_gain_switching_servo_switches_its_gain_by_the_commanded_speed():
     t, w, amps, cmd, x = _pure_x_command(0.6)
     dt = t[1] - t[0]

@@ -71,13 +71,14 @@ def _keys(where: str, d, allowed) -> dict:
 @dataclass(frozen=True)
 class JointServo:
     """One joint's servo: first order (tau_ms), lead-lag (tau_ms, t_z_ms), second order (f_n_hz,
-    damping_ratio) or rate limit (tau_ms, v_max_rad_s)."""
+    damping_ratio), rate limit (tau_ms, v_max_rad_s) or feed-forward (f_n_hz, damping_ratio, ff_miss)."""
 
     tau_ms: float | None = None
     f_n_hz: float | None = None
     damping_ratio: float | None = None
     t_z_ms: float | None = None
     v_max_rad_s: float | None = None
+    ff_miss: float | None = None
 
 
 

@@ -846,7 +846,7 @@ def _actuation_family(runs, omegas, H, Hsig, boots, cfg, act_z, servo_forms=None
         forms[form] = dict(full=full, loo=loo, z=zs, per_run=per_run, ms=float(per_run.mean()),
                            aic=full["chi2"] + 2 * full["n_par"], boot=None,
                            fitted=full["n_par"] <= full["n_res"]
-                           and not (len(SV.joint_params(form)) == 2 and nf < 2))
+                           and not (len(SV.joint_params(form)) >= 2 and nf < 2))
 
     def choose(names):
         names = [n for n in names if forms[n]["fitted"]] or list(names)
@@ -889,9 +889,10 @@ def _servo_parameters(fam: dict, form: str) -> dict:
         peak = fam.get("peak_speed")
         boot_sd = float(np.std(bvals)) if len(bvals) > 1 else None
         ok, note = SV.identifiable(name, val, se, None if j is None or peak is None else float(peak[j]), boot_sd)
-        if len(SV.joint_params(form)) == 2 and fam["n_freq"] < 2 and name != "delay_s":
-            a, b = (SV.DISPLAY[n][0].replace("damping_ratio", "damping ratio") for n in SV.joint_params(form))
-            ok, note = False, f"one frequency point: {a} and {b} are not separable"
+        if len(SV.joint_params(form)) >= 2 and fam["n_freq"] < 2 and name != "delay_s":
+            ns = [SV.DISPLAY[n][0].replace("damping_ratio", "damping ratio").replace("ff_miss", "feed-forward miss")
+                  for n in SV.joint_params(form)]
+            ok, note = False, f"one frequency point: {', '.join(ns[:-1])} and {ns[-1]} are not separable"
         unc = boot_sd * scale if boot_sd is not None else None
         out[key] = dict(value=val * scale if ok else None, uncertainty=unc if ok else None, unit=unit,
                         identifiable=bool(ok), note=note, fitted_value=val * scale,
@@ -909,6 +910,16 @@ def _servo_parameters(fam: dict, form: str) -> dict:
         for k, name in enumerate(SV.joint_params(form)):
             key, unit, scale = SV.DISPLAY[name]
             put(f"{key}_joint{j + 1}", name, j, m.joints[j][k], [b.joints[j][k] for b in boot], scale, unit)
+        if SV.servo_kind(form) == "feedforward":
+            # a loop fed its whole load forward tracks exactly whatever its f_n and damping: where the miss is not
+            # told from 0, the loop is not seen
+            miss = out[f"ff_miss_joint{j + 1}"]
+            se = miss.get("se")
+            if se is None or abs(miss["fitted_value"]) < 2 * se:
+                for name in ("f_n", "damping_ratio"):
+                    out[f"{name}_joint{j + 1}"].update(value=None, uncertainty=None, identifiable=False,
+                                                       note="the feed-forward misses nothing measurable: the loop "
+                                                            "behind it is not seen")
         if SV.servo_kind(form) == "lead_lag":
             # the phase a lead-lag (+ delay) gives at low frequency is w (T_z - tau - delay): that net lead may be
             # determined where its three terms are not

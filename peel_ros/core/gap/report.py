@@ -247,7 +247,7 @@ def fmt_params(params: dict) -> str:
         if "_joint" in k or k.startswith("joint"):
             base, _, j = k.rpartition("_joint") if "_joint" in k else ("", "", k[5:])
             label = {"tau": "tau", "t_z": "T_z", "net_lead": "net lead", "f_n": "f_n", "v_max": "v_max",
-                     "damping_ratio": "damping ratio", "": ""}.get(base, base)
+                     "damping_ratio": "damping ratio", "ff_miss": "feed-forward miss", "": ""}.get(base, base)
             if p.get("value") is None:
                 unknown.setdefault(p.get("note") or "", {}).setdefault(label, []).append(j)
             else:

@@ -6,17 +6,26 @@ whole command.
                                       S_j = (1 + i w T_z_j) / (1 + i w tau_j)  (lead-lag)
                                       S_j = 1 / (1 - (w/w_j)^2 + 2 i zeta_j w/w_j),  w_j = 2 pi f_n_j  (second order)
                                       S_j = N(A_j w / v_max_j, w tau_j)        (rate limit)
+                                      S_j = 1 + kappa_j (w/w_j)^2 / (1 - (w/w_j)^2 + 2 i zeta_j w/w_j)
+                                                                               (feed-forward)
 
 identified from the measured/commanded joint ratios H_j of every run together (one run = one frequency point).
 ``command_latency`` and ``actuator_lag`` are the delay- and bandwidth-dominated ends of the family. The lead-lag
 form is a first-order loop with a zero: a position loop of time constant tau with velocity feed-forward of gain
 k_ff has T_z = k_ff tau below its velocity loop's bandwidth; T_z > tau leads the command (a feed-forward set above
-100 %), T_z < tau lags less than the plain loop. It is the only form whose phase may lead. The rate-limited form is
+100 %), T_z < tau lags less than the plain loop; its phase leads with a gain above 1. The rate-limited form is
 the first-order loop whose speed saturates, q' = clip((x - q) / tau, -v_max, v_max) (a drive at its motor's top
 speed or its profile velocity): not linear, its ratio N is the describing function of the commanded sinusoid
 (amplitude A_j), which falls and lags more the faster the joint is asked to move; below the limit it is the
 first-order loop. Runs at different omega_p and A_p ask for different speeds, which tells a slower loop from a
-lower limit.
+lower limit. The feed-forward form is a second-order loop that is fed the command's velocity and acceleration,
+q'' + 2 zeta w_j (q' - x') + w_j^2 (q - x) = (1 - kappa_j) x'': with the whole inertial load fed forward (kappa 0) the
+joint tracks exactly; kappa_j is the share of the load's acceleration the feed-forward misses, the joint's own
+inertia mis-modelled (a payload, a rotor's reflected inertia) or the other joints' accelerations thrown onto it
+through the arm's inertia (decentralised loops each tuned on its own axis: kappa_j = sum_k (M_jk / M_jj) c_k / c_j,
+the runs' commanded joint motion c having one shape along the bar). It loses gain with a lead where the feed-forward
+falls short (kappa < 0 for a coupling that pushes back), which no other form does; kappa 1 is the loop with
+velocity feed-forward alone.
 ``ActuationFilter`` is the same model in discrete time, for a joint command stream (sim_robot), and
 ``plate_through_servo`` the steady plate motion a commanded sinusoid becomes through it (peel simulate).
 
@@ -25,7 +34,10 @@ any controller that still tracks the motion); tau 0-200 ms; T_z 0-200 ms (k_ff 0
 no feed-forward); f_n 0.5-200 Hz (joint servos of light arms sit at 2-30 Hz; above 200 Hz a servo is
 indistinguishable from ideal at omega_p <= 15 Hz); damping ratio 0.05-3 (a lightly damped gear resonance to an
 overdamped loop that is nearly first order); v_max 0.05-100 rad/s (the motion asks joint 4 for 8-16 rad/s and
-joints 1-3 for 0.5-2 rad/s at their peaks; 100 rad/s is beyond any geared joint, i.e. no limit).
+joints 1-3 for 0.5-2 rad/s at their peaks; 100 rad/s is beyond any geared joint, i.e. no limit); kappa -3..3 (1:
+no acceleration feed-forward at all, -1: twice the load fed forward; the inertia matrix is positive definite, so a
+coupling M_jk / M_jj is at most sqrt(M_kk / M_jj), about 1.5 for the elbow's on the shoulder of a light arm, times
+the commanded motion's |c_k / c_j|, which is 0.5-2 along the bar at the nominal pose).
 """
 from __future__ import annotations
 
@@ -35,16 +47,18 @@ from dataclasses import dataclass
 import numpy as np
 
 FORMS = ("delay", "first_order", "first_order+delay", "lead_lag", "lead_lag+delay", "second_order",
-         "second_order+delay", "rate_limit", "rate_limit+delay")
+         "second_order+delay", "rate_limit", "rate_limit+delay", "feedforward", "feedforward+delay")
 JOINT_PARAMS = {"delay": (), "first_order": ("tau_s",), "lead_lag": ("tau_s", "t_z_s"),
-                "second_order": ("f_n_hz", "damping_ratio"), "rate_limit": ("tau_s", "v_max_rad_s")}
+                "second_order": ("f_n_hz", "damping_ratio"), "rate_limit": ("tau_s", "v_max_rad_s"),
+                "feedforward": ("f_n_hz", "damping_ratio", "ff_miss")}
 RANGES = {"delay_s": (0.0, 0.2), "tau_s": (0.0, 0.2), "t_z_s": (0.0, 0.2), "f_n_hz": (0.5, 200.0),
-          "damping_ratio": (0.05, 3.0), "v_max_rad_s": (0.05, 100.0)}
+          "damping_ratio": (0.05, 3.0), "v_max_rad_s": (0.05, 100.0), "ff_miss": (-3.0, 3.0)}
 AMPLITUDE_FORMS = ("rate_limit",)   # servo kinds whose ratio depends on the commanded amplitude
 # a joint servo parameter in people's units: (name, unit, display units per SI unit); its report key is
 # "<name>_joint<j>", its effects.yaml key param_key(...)
 DISPLAY = {"tau_s": ("tau", "ms", 1e3), "t_z_s": ("t_z", "ms", 1e3), "f_n_hz": ("f_n", "Hz", 1.0),
-           "damping_ratio": ("damping_ratio", "1", 1.0), "v_max_rad_s": ("v_max", "rad/s", 1.0)}
+           "damping_ratio": ("damping_ratio", "1", 1.0), "v_max_rad_s": ("v_max", "rad/s", 1.0),
+           "ff_miss": ("ff_miss", "1", 1.0)}
 MOVING_FRAC = 0.02   # a joint whose commanded amplitude is below 2 % of the largest one is "not moving"
 
 
@@ -53,7 +67,8 @@ def has_delay(form: str) -> bool:
 
 
 def servo_kind(form: str) -> str:
-    """The joint servo of a form without its delay: delay, first_order, lead_lag or second_order."""
+    """The joint servo of a form without its delay: delay, first_order, lead_lag, second_order, rate_limit or
+    feedforward."""
     return form[:-len("+delay")] if form.endswith("+delay") else form
 
 
@@ -81,7 +96,8 @@ def reduced_forms(without) -> tuple:
 
 def order(form: str) -> int:
     """The order of the joint servo's denominator (0 for a pure delay)."""
-    return {"delay": 0, "first_order": 1, "lead_lag": 1, "second_order": 2, "rate_limit": 1}[servo_kind(form)]
+    return {"delay": 0, "first_order": 1, "lead_lag": 1, "second_order": 2, "rate_limit": 1,
+            "feedforward": 2}[servo_kind(form)]
 
 
 def needs_amplitude(form: str) -> bool:
@@ -158,10 +174,11 @@ def rate_limit_H(omega, amplitude, tau_s, v_max):
     return out if out.ndim else complex(out)
 
 
-def kind_H(kind: str, omega, p0, p1=None, amplitude=None):
+def kind_H(kind: str, omega, p0, p1=None, p2=None, amplitude=None):
     """A joint servo's transfer function at omega (rad/s) from its parameters (``joint_params``): first order
-    (tau_s), lead-lag (tau_s, t_z_s), second order (f_n_hz, damping_ratio) or rate limit (tau_s, v_max_rad_s, at
-    the commanded amplitude in rad); numbers or broadcasting arrays."""
+    (tau_s), lead-lag (tau_s, t_z_s), second order (f_n_hz, damping_ratio), rate limit (tau_s, v_max_rad_s, at
+    the commanded amplitude in rad) or feed-forward (f_n_hz, damping_ratio, ff_miss); numbers or broadcasting
+    arrays."""
     if kind == "rate_limit":
         if amplitude is None:
             raise ValueError("the rate-limited servo's ratio depends on the commanded amplitude: give it")
@@ -171,13 +188,16 @@ def kind_H(kind: str, omega, p0, p1=None, amplitude=None):
     if kind == "lead_lag":
         return (1.0 + 1j * omega * p1) / (1.0 + 1j * omega * p0)
     r = omega / (2 * math.pi * p0)
+    if kind == "feedforward":
+        return 1.0 + p2 * r * r / ((1.0 - r * r) + 2j * p1 * r)
     return 1.0 / ((1.0 - r * r) + 2j * p1 * r)
 
 
 @dataclass(frozen=True)
 class ServoModel:
     """Fitted actuation: form, shared delay (s), per joint None (ideal / not identified) or the joint's
-    parameters in the order of ``joint_params(form)``: (tau_s,), (tau_s, t_z_s) or (f_n_hz, damping_ratio)."""
+    parameters in the order of ``joint_params(form)``: (tau_s,), (tau_s, t_z_s), (f_n_hz, damping_ratio),
+    (tau_s, v_max_rad_s) or (f_n_hz, damping_ratio, ff_miss)."""
 
     form: str
     delay_s: float
@@ -259,7 +279,8 @@ def _starts(form: str, moving, omegas, amps=None):
         return
     per = {"delay": [()], "first_order": [(0.003,), (0.02,), (0.08,)],
            "lead_lag": [(t, k * t) for t in (0.003, 0.02, 0.08) for k in (0.5, 1.5)],
-           "second_order": [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)]}[kind]
+           "second_order": [(f, z) for f in (3.0, 8.0, 20.0, 60.0) for z in (0.3, 0.8, 1.6)],
+           "feedforward": [(f, z, k) for f in (5.0, 15.0, 40.0) for z in (0.5, 1.2) for k in (-0.5, 0.5)]}[kind]
     for d in dl:
         for p in per:
             yield np.array(([d] if d is not None else []) + list(p) * nm, float)
@@ -398,7 +419,8 @@ def delay_share(model: ServoModel, omegas, c_cmd) -> float:
 class ActuationFilter:
     """The fitted actuation in discrete time at the control period dt_s: per joint, the command is delayed by
     delay_s (linear interpolation between samples) and passed through the joint's servo, discretised with the
-    bilinear transform pre-warped at the servo's natural frequency (first order and lead-lag: at 1/tau; a lead-lag
+    bilinear transform pre-warped at the servo's natural frequency (first order and lead-lag: at 1/tau; the
+    feed-forward form's zeros go through the same transform as its poles; a lead-lag
     with tau below half the period is given tau = dt/2, so that its gain at the Nyquist frequency stays bounded);
     the rate-limited loop steps exactly on the mean of the step's commands, each step clipped at v_max dt.
     Unit DC gain.
@@ -450,6 +472,10 @@ class ActuationFilter:
         a1 = 2 * (wn * wn - k * k)
         a2 = k * k - 2 * z * wn * k + wn * wn
         g = wn * wn
+        if kind == "feedforward":
+            # numerator (1 - kappa) s^2 + 2 z wn s + wn^2 through the same transform
+            n2, n1 = (1.0 - p[2]) * k * k, 2 * z * wn * k
+            return ("2", ((n2 + n1 + g) / a0, 2 * (g - n2) / a0, (n2 - n1 + g) / a0), (a1 / a0, a2 / a0))
         return ("2", (g / a0, 2 * g / a0, g / a0), (a1 / a0, a2 / a0))
 
     def step(self, q_cmd) -> np.ndarray:
