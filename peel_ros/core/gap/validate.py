@@ -724,6 +724,8 @@ def _split_head(split: str, s: dict) -> list[str]:
                         "the diagnosis' code; never seen by any threshold)",
              "fresh19": "fresh19 forms (written after the marker camera form, by an author who had not seen "
                         "the diagnosis' code; never seen by any threshold)",
+             "fresh20": "fresh20 forms (written after the feed-forward servo form, by an author who had not seen "
+                        "the diagnosis' code; never seen by any threshold)",
              "fresh5": "fresh5 forms (servos and object effects written after the fifth round; never seen by any "
                        "decision of the diagnosis)"}.get(
         split, f"{split} forms (written by an author who had not seen the diagnosis' code; never seen by any "
