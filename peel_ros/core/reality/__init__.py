@@ -13,9 +13,9 @@ writing their rosbag2 recordings).
 
 # the splits of the effect forms (reality.effects.FORMS): calibration forms may set the diagnosis' thresholds,
 # the others never do; fresh, fresh2, fresh3, fresh4, fresh5, fresh6, fresh7, fresh8, fresh9, fresh10, fresh11,
-# fresh12, fresh13, fresh14, fresh15, fresh16, fresh17, fresh18 and fresh19 were written after diagnosis changes that
-# had seen earlier splits (fresh10, fresh11, fresh12, fresh13, fresh14, fresh15, fresh16, fresh17, fresh18 and fresh19
-# blind to the diagnosis' code and results)
+# fresh12, fresh13, fresh14, fresh15, fresh16, fresh17, fresh18, fresh19 and fresh20 were written after diagnosis
+# changes that had seen earlier splits (fresh10, fresh11, fresh12, fresh13, fresh14, fresh15, fresh16, fresh17, fresh18,
+# fresh19 and fresh20 blind to the diagnosis' code and results)
 SPLITS = ("calibration", "heldout", "fresh", "fresh2", "fresh3", "fresh4", "fresh5", "fresh6", "fresh7", "fresh8",
           "fresh9", "fresh10", "fresh11", "fresh12", "fresh13", "fresh14", "fresh15", "fresh16", "fresh17", "fresh18",
-          "fresh19")
+          "fresh19", "fresh20")

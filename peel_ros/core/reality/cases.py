@@ -215,6 +215,13 @@ def contact_forms(case: dict) -> ContactForms:
             cf = replace(cf, friction="hersey", friction_a=p["share"], friction_b=p["v_t_m_s"])
         elif f == "plastic_sheet":     # the sheet's bending joints yield (the kernel keeps their sets)
             cf = replace(cf, bending_yield_rad=p["yield_rad"])
+        elif f == "smear_patch_adhesion":   # a sticky smear on the sheet's underside (its tiles' own pulls)
+            cf = replace(cf, adhesion="sheet_patch", adhesion_n=p["force_n"], adhesion_len_m=p["length_m"],
+                         sheet_patch_m=(*p["centre_m"], p["radius_m"]))
+        elif f == "oily_patch_friction":    # an oily patch of the sheet's underside (its tiles' friction factor)
+            cf = replace(cf, oil_patch_m=(*p["centre_m"], p["radius_m"]), oil_factor=p["factor"])
+        elif f == "topped_sheet":      # a topping's mass on the sheet's tiles under it
+            cf = replace(cf, topping=(p["mass_kg"], *p["centre_m"], p["radius_m"]))
     return cf
 
 

@@ -1410,6 +1410,14 @@ FORMS = {
     "frame_counter_pose": ("sensing", "sensing", "fresh19"),
     "detect_track_pose": ("sensing", "sensing", "fresh19"),
     "plastic_sheet": ("outside", "object_dynamics", "fresh19"),
+    "chord_waypoint_servo": ("actuation", "actuation", "fresh20"),
+    "dual_loop_servo": ("actuation", "actuation", "fresh20"),
+    "smear_patch_adhesion": ("adhesion", "object_dynamics", "fresh20"),
+    "oily_patch_friction": ("friction", "object_dynamics", "fresh20"),
+    "coupling_torsion_chain": ("plate_compliance", "object_dynamics", "fresh20"),
+    "camera_mount_sway": ("sensing", "sensing", "fresh20"),
+    "oblique_view_pose": ("sensing", "sensing", "fresh20"),
+    "topped_sheet": ("outside", "object_dynamics", "fresh20"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1809,6 +1817,30 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
                     flow_gain=u(0.9, 0.98))
     if form == "plastic_sheet":
         return dict(yield_rad=u(0.08, 0.2))
+    if form == "chord_waypoint_servo":
+        return dict(waypoint_hz=u(40.0, 100.0), waypoint_phase=u(0.0, 1.0), tau_s=[u(1e-3, 3e-3), u(1e-3, 3e-3)])
+    if form == "dual_loop_servo":
+        return dict(f_a_hz=[u(25.0, 50.0), u(50.0, 150.0)], f_v_ratio=[u(0.5, 1.0), u(0.5, 1.0)],
+                    n_p=[u(4.0, 8.0), u(4.0, 8.0)], inertia_ratio=[u(0.5, 3.0), u(0.5, 3.0)],
+                    zeta_g=[u(0.02, 0.1), u(0.02, 0.1)])
+    if form in ("smear_patch_adhesion", "oily_patch_friction"):
+        r_c, a_c = u(0.0, 0.015), u(0.0, 2 * math.pi)     # the patch's centre on the sheet (sheet frame)
+        d = dict(radius_m=u(0.012, 0.022), centre_m=[r_c * math.cos(a_c), r_c * math.sin(a_c)])
+        if form == "smear_patch_adhesion":
+            return dict(d, force_n=u(0.5, 2.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4))
+        return dict(d, factor=u(0.4, 0.7))
+    if form == "coupling_torsion_chain":
+        return dict(f_c_hz=u(20.0, 35.0), f_b_hz=u(40.0, 80.0), inertia_ratio=u(0.3, 1.0), zeta_c=u(0.05, 0.15),
+                    zeta_b=u(0.01, 0.04))
+    if form == "camera_mount_sway":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), f_m_hz=u(18.0, 30.0), zeta=u(0.01, 0.05),
+                    kappa=u(0.1, 0.25))
+    if form == "oblique_view_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tilt_deg=u(10.0, 25.0), azimuth_rad=u(0.0, 2 * math.pi))
+    if form == "topped_sheet":
+        r_c, a_c = u(0.0, 0.025), u(0.0, 2 * math.pi)
+        return dict(mass_kg=u(1.5e-3, 4e-3), radius_m=u(0.012, 0.018),
+                    centre_m=[r_c * math.cos(a_c), r_c * math.sin(a_c)])
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -2701,6 +2733,58 @@ def viscous_gear_tf(p: dict, g: int) -> tuple[list, list]:
     return [1.0, 2 * wc, wc * wc], [1.0, 2 * wc + b, wc * wc]
 
 
+def chord_reference(t: np.ndarray, cmd, waypoint_hz: float, phase: float) -> np.ndarray:
+    """chord_waypoint_servo's reference: the command sampled at waypoints every 1 / waypoint_hz (from phase x a period),
+    the points known in advance, joined by straight lines in time (a trajectory controller's linear interpolation of
+    positions-only points): no delay, chords instead of the curve."""
+    T = 1.0 / waypoint_hz
+    tk = (np.arange(math.floor((t[0] - T) / T), math.ceil((t[-1] + T) / T) + 1) + phase) * T
+    xk = cmd(tk)
+    return np.column_stack([np.interp(t, tk, xk[:, j]) for j in range(xk.shape[1])])
+
+
+def chord_H(omega: float, waypoint_hz: float, tau_s: float) -> complex:
+    """chord_waypoint_servo's fundamental: the linear interpolation's sinc^2(w T / 2) (real: no delay) through the
+    first-order loop."""
+    x = omega / (2.0 * waypoint_hz)
+    return (math.sin(x) / x) ** 2 / (1.0 + 1j * omega * tau_s)
+
+
+def dual_loop_matrices(p: dict, g: int) -> tuple[np.ndarray, np.ndarray]:
+    """dual_loop_servo's joint group g as x' = A x + B (x_cmd, x_cmd') for x = (q_m, q_m', q_l, q_l'): the motor's
+    velocity loop on v_ref = x' + (x - q_l) / tau (the load's encoder), the gear a spring and a damper to the load."""
+    wa = 2 * math.pi * p["f_a_hz"][g]
+    wv = p["f_v_ratio"][g] * wa
+    tau, r, zg = p["n_p"][g] / wv, p["inertia_ratio"][g], p["zeta_g"][g]
+    gr = np.array([wa * wa, 2 * zg * wa, -wa * wa, -2 * zg * wa])
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = (1 + r) * wv * np.array([0.0, -1.0, -1.0 / tau, 0.0]) - r * gr
+    A[3] = gr
+    B = np.zeros((4, 2))
+    B[1] = (1 + r) * wv * np.array([1.0 / tau, 1.0])
+    return A, B
+
+
+@nb.njit(cache=True)
+def _dual_loop(x, xd, dt, tau, wv, r, wa, zg):
+    """Motor (q_m) and load (q_l) joined by the gear's spring and damper, the velocity loop on the motor, the position
+    loop on the load's encoder with the velocity fed forward: q_m'' = (1 + r) w_v (x' + (x - q_l) / tau - q_m') - r g,
+    q_l'' = g, g = w_a^2 (q_m - q_l) + 2 zeta_g w_a (q_m' - q_l'); midpoint steps (inputs linear between samples) from
+    rest. Returns the load."""
+    y = np.zeros_like(x)
+    qm, vm, ql, vl = 0.0, 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        g = wa * wa * (qm - ql) + 2.0 * zg * wa * (vm - vl)
+        am = (1.0 + r) * wv * (xd[i - 1] + (x[i - 1] - ql) / tau - vm) - r * g
+        qm2, vm2, ql2, vl2 = qm + 0.5 * dt * vm, vm + 0.5 * dt * am, ql + 0.5 * dt * vl, vl + 0.5 * dt * g
+        g2 = wa * wa * (qm2 - ql2) + 2.0 * zg * wa * (vm2 - vl2)
+        am2 = (1.0 + r) * wv * (0.5 * (xd[i - 1] + xd[i]) + (0.5 * (x[i - 1] + x[i]) - ql2) / tau - vm2) - r * g2
+        qm, vm, ql, vl = qm + dt * vm2, vm + dt * am2, ql + dt * vl2, vl + dt * g2
+        y[i] = ql
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -2774,6 +2858,22 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             k_hi = wv / p["n_p"][g]
             out[:, j], _ = _gain_switching(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, wv,
                                            k_hi, p["low_ratio"][g] * k_hi, p["v_th_rad_s"][g], p["switch_s"])
+        return out
+    if form == "chord_waypoint_servo":
+        # positions-only waypoints joined by straight lines (the controller has them in advance), then the drive
+        ref = chord_reference(t, cmd, p["waypoint_hz"], p["waypoint_phase"])
+        for j in range(4):
+            out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], ref[:, j], dt)
+        return out
+    if form == "dual_loop_servo":
+        # the position loop on the load's encoder, the velocity loop on the motor's, a compliant gear between them
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            wa = 2 * math.pi * p["f_a_hz"][g]
+            wv = p["f_v_ratio"][g] * wa
+            out[:, j] = _dual_loop(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt,
+                                   p["n_p"][g] / wv, wv, p["inertia_ratio"][g], wa, p["zeta_g"][g])
         return out
     if form in ("feedforward_filter_servo", "viscous_gear_servo"):
         tf = feedforward_filter_tf if form == "feedforward_filter_servo" else viscous_gear_tf
@@ -3324,6 +3424,18 @@ def wrist_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return M, C, K
 
 
+def coupling_chain_matrices(p: dict) -> tuple[np.ndarray, np.ndarray]:
+    """coupling_torsion_chain's A0 = M^-1 K, A1 = M^-1 C for y = (hub, plate) twists from the joint: the motor's
+    elastomer coupling (k1, c1) to the bar's hub (inertia I1), the bar's torsion (k2, c2) from the hub to the plate (I2);
+    w_c^2 = k1 / (I1 + I2) (the coupling with the bar rigid), w_b^2 = k2 / I2 (the bar with the hub held), r = I1 /
+    I2, c1 = 2 zeta_c w_c (I1 + I2), c2 = 2 zeta_b w_b I2."""
+    wc, wb, r = 2 * math.pi * p["f_c_hz"], 2 * math.pi * p["f_b_hz"], p["inertia_ratio"]
+
+    def mat(a, b):   # a = k1 / (I1 + I2) (or c1's), b = k2 / I2 (or c2's)
+        return np.array([[a * (1 + r) / r + b / r, -b / r], [-b, b]])
+    return mat(wc * wc, wb * wb), mat(2 * p["zeta_c"] * wc, 2 * p["zeta_b"] * wb)
+
+
 def _add_derivs(out: np.ndarray, col: int, val, d1, d2) -> None:
     """Add a motion and its two derivatives to the trajectory's column col (value, col + 5, col + 10)."""
     out[:, col] += val
@@ -3452,6 +3564,12 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         wn = 2 * math.pi * p["f_0_hz"]
         phi, dphi, ddphi = _belt_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["phi_s_rad"], 0.0)
         _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "coupling_torsion_chain":
+        # the motor's elastomer coupling, the bar's hub, the bar's torsion, the plate: two torsional modes in series
+        A0, A1 = coupling_chain_matrices(p)
+        f = np.ascontiguousarray(-ddth)
+        y, dy, ddy = _modes2(f, f, dt, A0, A1)
+        _add_derivs(out, 3, y[:, 1], dy[:, 1], ddy[:, 1])
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     if raised_m:
@@ -3714,6 +3832,25 @@ def tracked_between(z: np.ndarray, detected: np.ndarray, gain: float) -> np.ndar
     return z[last] + gain * (z - z[last])
 
 
+def mount_sway(t: np.ndarray, plate, p: dict) -> np.ndarray:
+    """camera_mount_sway: the camera's sway along the bar (m) at times t, its mount's mode base-excited by the
+    table's recoil from the plate's motion: u'' + 2 zeta w_m u' + w_m^2 u = kappa X'' (on the plate's grid)."""
+    tp, Xp, _ = plate
+    dtp = float(tp[1] - tp[0])
+    ddX = np.gradient(np.gradient(Xp, dtp), dtp)
+    u, _, _ = _mode(np.ascontiguousarray(p["kappa"] * ddX), dtp, 2 * math.pi * p["f_m_hz"], p["zeta"])
+    return np.interp(t, tp, u)
+
+
+def oblique_map(p: dict) -> np.ndarray:
+    """oblique_view_pose: the 2 x 2 map of the plate's plane (about its centre) a camera tilted tilt_deg towards
+    azimuth_rad shows, under weak perspective, to a pipeline that takes it for a view straight down: foreshortened by
+    cos(tilt) along the azimuth, unchanged across it."""
+    a, c = p["azimuth_rad"], math.cos(math.radians(p["tilt_deg"]))
+    R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    return R @ np.diag([c, 1.0]) @ R.T
+
+
 def coarse_stamps(t: np.ndarray, tick_s: float, phase: float) -> np.ndarray:
     """The times t as a clock of resolution tick_s reads them (its ticks at (k + phase) tick_s): the last tick."""
     return (np.floor(t / tick_s - phase) + phase) * tick_s
@@ -3731,7 +3868,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
                                "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
                                "interpolated_tf_pose", "lens_distortion_pose", "specular_glare_pose",
                                "plane_parallax_pose", "offset_tag_pose", "coarse_clock_pose", "frame_counter_pose",
-                               "detect_track_pose") else 60.0
+                               "detect_track_pose", "camera_mount_sway", "oblique_view_pose") else 60.0
     # the camera's true frame rate (frame_counter_pose's is off its nominal one)
     rate = fps * (1.0 + p["rate_error"]) if form == "frame_counter_pose" else fps
     t_exp = np.arange(t_from, t_to, 1.0 / rate) + rng.uniform(0, 1.0 / rate)
@@ -3804,6 +3941,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         cam = camera_in_plate(t_exp, plate, off, p["height_m"])
         x, y, yaw = pose_fn(layout, plane_parallax(np.concatenate([P, z[..., None]], axis=-1), cam, p["assumed_m"]))
         stamps = t_exp.copy()
+    elif form == "oblique_view_pose":
+        # the plate's plane through the tilted camera's foreshortening, fitted as if seen straight down
+        x, y, yaw = pose_fn(layout, tiles_at(t_exp) @ oblique_map(p).T)
+        stamps = t_exp.copy()
     elif form == "offset_tag_pose":
         # a fiducial tag stuck on the sheet by hand, off its centre and turned: the tag's pose reported as the sheet's
         x, y, yaw = tag_pose(tiles_at(t_exp), layout, p)
@@ -3811,7 +3952,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))
         stamps = t_exp.copy()
-        if form == "frame_counter_pose":
+        if form == "camera_mount_sway":
+            # the camera swaying along the bar on its mount: the scene seen shifted against it
+            x = x - mount_sway(t_exp, plate, p)
+        elif form == "frame_counter_pose":
             # stamped from the frame's index at the nominal rate, counted from the first frame's arrival
             stamps = t_exp[0] + p["latency_s"] + np.arange(len(t_exp)) / fps
         elif form == "detect_track_pose":

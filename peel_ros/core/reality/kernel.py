@@ -117,7 +117,10 @@ import numpy as np
                                             # bridge) moved by the point's separation over PIN (receding: s -> 1,
                                             # advancing: s -> 0), made at touch-down at s = 0, ruptured at h = len
  R_KB_YIELD,                                # a plastic sheet: each bending joint's elastic angle held within +-this
-                                            # (rad), its set (forces' jp) taking the rest (0: elastic)
+                                            # (rad), its set (forces' jp) taking the rest (0: elastic);
+                                            # adhesion mode 19 (a sticky smear on the sheet's underside): each contact
+                                            # point's own pull (forces' pf, the smear's points only) up to h < len;
+                                            # forces' mf: each tile's friction factor (an oily patch of the underside)
  R_NPARAM) = range(71)
 
 # plate trajectory columns: coordinates X, Y, Z (m), Theta (about x), beta (about y, applied after Theta)
@@ -156,13 +159,14 @@ def plate_frame(row, pp, Rp, vp, wp):
 
 @nb.njit(cache=True)
 def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, Rt, ms=None, js=None, pf=None,
-           jp=None):
+           jp=None, mf=None):
     """Forces F and torques T (world) on every tile for the state (x, v, q, w) and the plate row; updates
     the bristle anchors anc (plate frame), slide and contact flags and the dwell bonds (adhesion mode 5, one step
     of growth a call) of the 4 contact points per tile. ms: each tile's mass over prm's (None: all alike); js (joints,
     2): each joint's in-plane (compression, shear, yaw) and bending stiffness and damping over prm's (None: alike); pf
     (4 n): each contact point's own pull at contact (N; adhesion mode 17, an edge meniscus; None: none); jp (joints):
-    each bending joint's plastic set (rad; a plastic sheet, updated where the joint yields; None: elastic)."""
+    each bending joint's plastic set (rad; a plastic sheet, updated where the joint yields; None: elastic); mf (n):
+    each tile's mu_s, mu_k factor (an oily patch of the sheet's underside; None: alike)."""
     n = x.shape[0]
     m = prm[R_M]
     for i in range(n):
@@ -321,7 +325,7 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
         reach = max(reach, adh_len)
     elif adh_mode == 16:
         reach = max(reach, 20.0 * prm[R_ADH_BETA])   # beyond: Bell's rate breaks every bond within the step
-    elif adh_mode == 17 or adh_mode == 18:
+    elif adh_mode == 17 or adh_mode == 18 or adh_mode == 19:
         reach = max(reach, adh_len)
     leak_keep = math.exp(-dtk / prm[R_ADH_TAU]) if adh_mode == 10 or adh_mode == 13 or adh_mode == 14 else 1.0
     dry_keep = math.exp(-dtk / prm[R_ADH_DRY]) if adh_mode == 14 else 1.0
@@ -490,6 +494,8 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                         sp = min(max(sp, 0.0), 1.0)
                         bond[ic] = 1.0 + sp
                         fz -= adh_f * (pin_ca + (1.0 - pin_ca) * sp) * (1.0 - gap / adh_len)
+            elif adh_mode == 19 and gap < adh_len and pf is not None:
+                fz -= pf[ic]           # a sticky smear on the sheet's underside: its own points pull, up to len
             if sq_c > 0.0:
                 hh = gap if gap > sq_hmin else sq_hmin
                 fz -= sq_c * (sq_href / hh) ** 3 * un
@@ -570,6 +576,9 @@ def forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, row, F, T, R
                 if flour_r2 > 0.0 and (lx - flour_x) ** 2 + (ly - flour_y) ** 2 < flour_r2:
                     mus_e *= flour_k   # over the floured disc: the grains roll between sheet and plate
                     muk_e *= flour_k
+                if mf is not None:     # the tile's own underside (an oily patch of the sheet)
+                    mus_e *= mf[i]
+                    muk_e *= mf[i]
                 dx = lx - anc[ic, 0]
                 dy = ly - anc[ic, 1]
                 ftx = -kt * dx - ct * vtx
@@ -750,17 +759,17 @@ def _drift(x, v, q, w, dt):
 
 @nb.njit(cache=True)
 def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_every, rec, F, T, Rt, ms, js=None,
-        pf=None, jp=None):
+        pf=None, jp=None, mf=None):
     """Velocity Verlet over the plate trajectory traj (one row per step, row 0 = the current time); ms each tile's
     mass (and inertia) over prm's, js each joint's stiffness (in-plane, bending) over prm's (None: alike), pf each
     contact point's own pull (adhesion mode 17; None: none), jp each bending joint's plastic set (a plastic sheet,
-    updated as it yields; None: elastic).
+    updated as it yields; None: elastic), mf each tile's friction factor (None: alike).
 
     Records every rec_every steps the tiles' centres in the plate frame (rec[k] = (n, 3)). Returns the
     number of records written, or -1 if the state became non-finite (the caller raises)."""
     nsteps = traj.shape[0] - 1
     n = x.shape[0]
-    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js, pf, jp)
+    forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[0], F, T, Rt, ms, js, pf, jp, mf)
     pp = np.empty(3)
     Rp = np.empty((3, 3))
     vp = np.empty(3)
@@ -769,7 +778,7 @@ def run(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj, dt, rec_e
     for k in range(nsteps):
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         _drift(x, v, q, w, dt)
-        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js, pf, jp)
+        forces(x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, traj[k + 1], F, T, Rt, ms, js, pf, jp, mf)
         _kick(v, w, F, T, Rt, prm, 0.5 * dt, ms)
         if (k + 1) % rec_every == 0 and nrec < rec.shape[0]:
             plate_frame(traj[k + 1], pp, Rp, vp, wp)

@@ -39,7 +39,8 @@ class ContactForms:
                                           # edge (a meniscus along the sheet's edge: adhesion_n per exposed tile
                                           # edge, adhesion_len_m its reach) | pinned (a capillary bridge with a
                                           # pinned contact line: adhesion_n its receding pull, adhesion_len_m its
-                                          # rupture gap)
+                                          # rupture gap) | sheet_patch (a sticky smear on the sheet's underside:
+                                          # adhesion_n per tile of the smear, adhesion_len_m its reach)
     adhesion_n: float = 0.0               # pull per tile at contact (N; dwell: of a fully aged bond; rate: at rest)
     adhesion_len_m: float = 0.0           # decay length (exp_decay) or break-off distance (break_off, dwell, rate)
     adhesion_tau_s: float = 0.0           # dwell: the bond's aging time constant
@@ -108,12 +109,19 @@ class ContactForms:
     adhesion_advancing: float = 1.0       # pinned: the advancing pull over the receding, cos theta_a / cos theta_r
     bending_yield_rad: float = 0.0        # a plastic sheet: each bending joint yields beyond this elastic angle
                                           # (its yield moment over k_b), taking a set (0: elastic)
+    sheet_patch_m: tuple = (0.0, 0.0, 0.0)  # sheet_patch adhesion: the smear's disc on the sheet (centre x, y about
+                                          # the layout's centre, radius; sheet frame, m)
+    oil_patch_m: tuple = (0.0, 0.0, 0.0)  # an oily patch of the sheet's underside (centre x, y about the layout's
+                                          # centre, radius; sheet frame, m): its tiles' mu_s, mu_k x oil_factor
+    oil_factor: float = 1.0
+    topping: tuple = (0.0, 0.0, 0.0, 0.0)  # a topping on the sheet: its mass (kg) spread evenly over the tiles within
+                                          # a disc (centre x, y about the layout's centre, radius; sheet frame, m)
 
 
 ADHESION_MODES = {"none": 0, "exp_decay": 1, "break_off": 2, "meniscus": 3, "power_law": 4, "dwell": 5, "rate": 6,
                   "patch": 7, "pressure": 8, "cohesive": 9, "triboelectric": 10, "stefan": 11,
                   "yield_bridge": 12, "wiped_film": 13, "wetting": 14, "pendular": 15, "bell": 16, "edge": 17,
-                  "pinned": 18}
+                  "pinned": 18, "sheet_patch": 19}
 FRICTION_MODES = {"coulomb": 0, "stribeck_lorentz": 1, "log_strengthening": 2, "load_dependent": 3,
                   "stribeck_exp": 4, "anisotropic": 5, "dahl": 6, "slip_weakening": 7,
                   "grain": 8, "wet_film": 9, "ratchet": 10, "rate_state": 11,
@@ -310,7 +318,31 @@ def reality_params(obj: ObjectConfig, num: RealityNumerics, cf: ContactForms | N
     if cf.bending_yield_rad > 0.0 and cf.bending_skin != 0.0:
         raise ValueError("a plastic sheet's joints have one elastic stiffness: no skin")
     p[K.R_KB_YIELD] = cf.bending_yield_rad
+    if cf.adhesion == "sheet_patch" and not (cf.adhesion_n > 0 and cf.adhesion_len_m > 0 and cf.sheet_patch_m[2] > 0):
+        raise ValueError(f"a sticky smear needs a pull, a reach and a radius > 0, got {cf.adhesion_n}, "
+                         f"{cf.adhesion_len_m}, {cf.sheet_patch_m}")
+    if not (cf.oil_factor > 0 and cf.oil_patch_m[2] >= 0):
+        raise ValueError(f"an oily patch needs a factor > 0 and a radius >= 0, got {cf.oil_factor}, {cf.oil_patch_m}")
+    if not (cf.topping[0] >= 0 and (cf.topping[0] == 0 or cf.topping[3] > 0)):
+        raise ValueError(f"a topping needs a mass >= 0 and a radius > 0, got {cf.topping}")
     return p
+
+
+def in_disc(xy0: np.ndarray, disc) -> np.ndarray:
+    """Which tiles of the layout xy0 (n, 2) have their centres within the disc (centre x, y about the layout's
+    centre, radius; sheet frame, m)."""
+    d = xy0 - xy0.mean(axis=0) - np.asarray(disc[:2], dtype=float)
+    return np.hypot(d[:, 0], d[:, 1]) <= disc[2] + 1e-12
+
+
+def topping_scale(xy0: np.ndarray, topping, tile_kg: float) -> np.ndarray:
+    """Each tile's mass over the mean tile's tile_kg with a topping of topping[0] kg spread evenly over the tiles
+    within its disc (topping[1:]; none within it: the nearest tile carries it)."""
+    under = in_disc(xy0, topping[1:])
+    if not under.any():
+        d = xy0 - xy0.mean(axis=0) - np.asarray(topping[1:3], dtype=float)
+        under = np.arange(len(xy0)) == int(np.argmin(np.hypot(d[:, 0], d[:, 1])))
+    return 1.0 + under * topping[0] / (under.sum() * tile_kg)
 
 
 def rim_tiles(idx: np.ndarray) -> np.ndarray:
@@ -463,6 +495,13 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
         ms = ms * mc
     if cf is not None and cf.adhesion == "edge":
         pf = edge_pulls(idx, cf.adhesion_n)
+    if cf is not None and cf.adhesion == "sheet_patch":   # a quarter of the smear's pull per tile at each point
+        pf = np.repeat(np.where(in_disc(xy0, cf.sheet_patch_m), 0.25 * cf.adhesion_n, 0.0), 4)
+    mf = None
+    if cf is not None and cf.oil_patch_m[2] > 0.0 and cf.oil_factor != 1.0:
+        mf = np.where(in_disc(xy0, cf.oil_patch_m), cf.oil_factor, 1.0)
+    if cf is not None and cf.topping[0] > 0.0:
+        ms = ms * topping_scale(xy0, cf.topping, prm[K.R_M])
     rng = np.random.default_rng(seed)
     dxy = rng.uniform(-1, 1, 2) * num.perturb_position_mm * 1e-3
     if cf is not None and cf.placement_m != (0.0, 0.0):
@@ -509,8 +548,11 @@ def simulate_reality(obj: ObjectConfig, traj: np.ndarray, num: RealityNumerics |
     F, T, Rw = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
     args = (x, v, q, w, anc, slide, incont, bond, prm, pi, pj, eloc, np.ascontiguousarray(traj), num.dt_s, every, rec,
             F, T, Rw, ms)
-    if cf is not None and cf.bending_yield_rad > 0.0:   # a plastic sheet: every bending joint's set, from flat
-        got = K.run(*args, js, pf, np.zeros(len(pi)))
+    jp = np.zeros(len(pi)) if cf is not None and cf.bending_yield_rad > 0.0 else None   # a plastic sheet's sets
+    if mf is not None:   # an oily patch: each tile's friction factor
+        got = K.run(*args, js, pf, jp, mf)
+    elif jp is not None:   # a plastic sheet: every bending joint's set, from flat
+        got = K.run(*args, js, pf, jp)
     else:
         got = K.run(*args) if js is None and pf is None else K.run(*args, js, pf)
     if got < 0:
