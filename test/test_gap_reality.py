@@ -2124,7 +2124,7 @@ def test_fresh11_split_its_cases_and_a_short_run_of_every_form():
 
     assert "fresh11" in SPLITS and SPLITS[SPLITS.index("fresh11") + 1:] == ("fresh12", "fresh13", "fresh14",
                                                                                  "fresh15", "fresh16", "fresh17",
-                                                                                 "fresh18", "fresh19")
+                                                                                 "fresh18", "fresh19", "fresh20")
     _check_split("fresh11", 11, {
         "current_limited_servo": ("actuation", "actuation"), "back_emf_servo": ("actuation", "actuation"),
         "triboelectric_adhesion": ("adhesion", "object_dynamics"), "ratchet_friction": ("friction", "object_dynamics"),
@@ -2398,7 +2398,7 @@ def test_fresh12_split_its_cases_and_a_short_run_of_every_form():
 
     assert "fresh12" in SPLITS and SPLITS[SPLITS.index("fresh12") + 1:] == ("fresh13", "fresh14", "fresh15",
                                                                                  "fresh16", "fresh17", "fresh18",
-                                                                                 "fresh19")
+                                                                                 "fresh19", "fresh20")
     _check_split("fresh12", 12, {
         "windup_servo": ("actuation", "actuation"), "window_velocity_servo": ("actuation", "actuation"),
         "stefan_adhesion": ("adhesion", "object_dynamics"), "rate_state_friction": ("friction", "object_dynamics"),
@@ -2646,7 +2646,8 @@ def test_fresh13_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh13" in SPLITS and SPLITS[SPLITS.index("fresh13") + 1:] == ("fresh14", "fresh15", "fresh16",
-                                                                                 "fresh17", "fresh18", "fresh19")
+                                                                                 "fresh17", "fresh18", "fresh19",
+                                                                                 "fresh20")
     _check_split("fresh13", 13, {
         "profiled_setpoint_servo": ("actuation", "actuation"), "valve_flow_servo": ("actuation", "actuation"),
         "clamped_cascade_servo": ("actuation", "actuation"), "yield_bridge_adhesion": ("adhesion", "object_dynamics"),
@@ -2893,7 +2894,7 @@ def test_fresh14_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh14" in SPLITS and SPLITS[SPLITS.index("fresh14") + 1:] == ("fresh15", "fresh16", "fresh17",
-                                                                                 "fresh18", "fresh19")
+                                                                                 "fresh18", "fresh19", "fresh20")
     _check_split("fresh14", 14, {
         "mesh_friction_servo": ("actuation", "actuation"), "speed_scaled_servo": ("actuation", "actuation"),
         "slip_clutch_servo": ("actuation", "actuation"), "wiped_film_adhesion": ("adhesion", "object_dynamics"),
@@ -3186,7 +3187,7 @@ def test_fresh15_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
     assert "fresh15" in SPLITS and SPLITS[SPLITS.index("fresh15") + 1:] == ("fresh16", "fresh17", "fresh18",
-                                                                                 "fresh19")
+                                                                                 "fresh19", "fresh20")
     _check_split("fresh15", 15, {
         "backlash_link_servo": ("actuation", "actuation"), "dragging_brake_servo": ("actuation", "actuation"),
         "host_stall_servo": ("actuation", "actuation"), "wetting_adhesion": ("adhesion", "object_dynamics"),
@@ -3415,7 +3416,8 @@ def test_fresh16_floured_plate_lowers_friction_inside_its_disc_only():
 def test_fresh16_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17", "fresh18", "fresh19")
+    assert "fresh16" in SPLITS and SPLITS[SPLITS.index("fresh16") + 1:] == ("fresh17", "fresh18", "fresh19",
+                                                                                 "fresh20")
     _check_split("fresh16", 16, {
         "cubic_interpolated_servo": ("actuation", "actuation"), "dead_time_servo": ("actuation", "actuation"),
         "inertia_mismatch_servo": ("actuation", "actuation"),
@@ -3853,7 +3855,7 @@ def test_fresh17_cracked_sheet_carries_no_force_across_its_crack(monkeypatch):
 def test_fresh17_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert "fresh17" in SPLITS and SPLITS[SPLITS.index("fresh17") + 1:] == ("fresh18", "fresh19")
+    assert "fresh17" in SPLITS and SPLITS[SPLITS.index("fresh17") + 1:] == ("fresh18", "fresh19", "fresh20")
     _check_split("fresh17", 17, {
         "regen_bus_servo": ("actuation", "actuation"), "gear_ratio_servo": ("actuation", "actuation"),
         "bell_bond_adhesion": ("adhesion", "object_dynamics"), "derjaguin_friction": ("friction", "object_dynamics"),
@@ -4319,7 +4321,7 @@ def test_fresh18_crusted_sheet_is_heavier_and_stiffer_at_its_rim(monkeypatch):
 def test_fresh18_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[SPLITS.index("fresh18") + 1:] == ("fresh19",)
+    assert SPLITS[SPLITS.index("fresh18") + 1:] == ("fresh19", "fresh20")
     _check_split("fresh18", 18, {
         "independent_joint_servo": ("actuation", "actuation"), "gain_switching_servo": ("actuation", "actuation"),
         "edge_meniscus_adhesion": ("adhesion", "object_dynamics"),
@@ -4646,10 +4648,381 @@ def test_fresh19_plastic_sheet_yields_beyond_its_elastic_angle_and_keeps_a_set(m
 def test_fresh19_split_its_cases_and_a_short_run_of_every_form():
     from peel_ros.core.reality import SPLITS
 
-    assert SPLITS[-1] == "fresh19"
+    assert SPLITS[SPLITS.index("fresh19") + 1:] == ("fresh20",)
     _check_split("fresh19", 19, {
         "feedforward_filter_servo": ("actuation", "actuation"), "viscous_gear_servo": ("actuation", "actuation"),
         "pinned_bridge_adhesion": ("adhesion", "object_dynamics"), "hersey_friction": ("friction", "object_dynamics"),
         "hub_end_float": ("plate_compliance", "object_dynamics"), "frame_counter_pose": ("sensing", "sensing"),
         "detect_track_pose": ("sensing", "sensing"), "plastic_sheet": ("outside", "object_dynamics")},
         np.random.default_rng(1919))
+
+
+# ---- fresh20 --------------------------------------------------------------------------------------------------------
+
+def test_fresh20_chord_waypoint_servo_joins_its_waypoints_by_straight_lines_without_delay():
+    t, w, amps, cmd, x = _pure_x_command(1.0)
+    late = t > 0.3
+    hz, ph = 50.0, 0.3
+    ref = RE.chord_reference(t, cmd, hz, ph)
+    tk = (np.arange(-2, 60) + ph) / hz
+    on = tk[(tk > t[0]) & (tk < t[-1])]
+    # through every waypoint, straight between two
+    assert np.allclose(np.column_stack([np.interp(on, t, ref[:, j]) for j in range(4)]), cmd(on), atol=1e-9)
+    mid = 0.5 * (on[:-1] + on[1:])
+    assert np.allclose(np.column_stack([np.interp(mid, t, ref[:, j]) for j in range(4)]),
+                       0.5 * (cmd(on[:-1]) + cmd(on[1:])), atol=1e-9)
+    # the chords' fundamental: sinc^2(w T / 2), no phase (the points known ahead); then the first-order loop
+    for j in (1, 3):
+        got = _phasor(t, ref[:, j], w, late) / amps[j]
+        assert abs(got - (math.sin(w / (2 * hz)) / (w / (2 * hz))) ** 2) < 2e-3 and abs(np.angle(got)) < 2e-3, j
+    p = dict(waypoint_hz=hz, waypoint_phase=ph, tau_s=[2e-3, 1e-3])
+    q = RE.actuate("chord_waypoint_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        x_ = w / (2 * hz)
+        want = (math.sin(x_) / x_) ** 2 / (1 + 1j * w * p["tau_s"][g])
+        got = _phasor(t, q[:, j], w, late) / amps[j]
+        assert abs(got - want) < 3e-3 and abs(got - RE.chord_H(w, hz, p["tau_s"][g])) < 3e-3, j
+    # a ramp's chords are the ramp itself: only the loop's lag v tau remains
+    v = 1.5
+    ramp = lambda tq: np.outer(v * (tq + 0.02), np.ones(4))
+    q = RE.actuate("chord_waypoint_servo", p, t, ramp)
+    assert (ramp(t) - q)[-1, 1] == pytest.approx(v * 2e-3, rel=1e-3)
+    assert (ramp(t) - q)[-1, 3] == pytest.approx(v * 1e-3, rel=1e-3)
+    for i in range(20):
+        d = RE.draw_params("chord_waypoint_servo", np.random.default_rng(i))
+        assert 40 <= d["waypoint_hz"] <= 100 and all(1e-3 <= v_ <= 3e-3 for v_ in d["tau_s"])
+
+
+def test_fresh20_dual_loop_servo_closes_its_position_loop_on_the_load_behind_the_gear():
+    t, w, amps, cmd, x = _pure_x_command(0.6)
+    late = t > 0.3
+    p = dict(f_a_hz=[35.0, 90.0], f_v_ratio=[0.7, 0.9], n_p=[5.0, 6.0], inertia_ratio=[1.5, 0.8], zeta_g=[0.05, 0.03])
+
+    def ss(p, g):   # the equations as a state space (q_m, q_m', q_l, q_l'), driven by (x, x')
+        wa = 2 * math.pi * p["f_a_hz"][g]
+        wv, r, z = p["f_v_ratio"][g] * wa, p["inertia_ratio"][g], p["zeta_g"][g]
+        tau = p["n_p"][g] / wv
+        A = np.array([[0, 1, 0, 0],
+                      [-r * wa ** 2, -(1 + r) * wv - 2 * r * z * wa, r * wa ** 2 - (1 + r) * wv / tau, 2 * r * z * wa],
+                      [0, 0, 0, 1],
+                      [wa ** 2, 2 * z * wa, -wa ** 2, -2 * z * wa]], float)
+        return A, (1 + r) * wv / tau, (1 + r) * wv
+    q = RE.actuate("dual_loop_servo", p, t, cmd)
+    for j, g in ((1, 0), (3, 1)):
+        A, bx, bv = ss(p, g)
+        H = complex(np.linalg.solve(1j * w * np.eye(4) - A, np.array([0, bx + 1j * w * bv, 0, 0]))[2])
+        got = _phasor(t, q[:, j], w, late) / amps[j]
+        assert abs(got - H) < 2e-3, (j, got, H)
+        assert np.allclose(RE.dual_loop_matrices(p, g)[0], A)
+    # the load's own encoder in the loop (two_mass_servo's is on the motor) and the velocity fed forward: no error at a
+    # constant speed
+    v = 0.8
+    tr = -0.01 + np.arange(int(0.6 / 2.5e-5) + 1) * 2.5e-5
+    ramp = lambda tq: np.outer(v * np.clip(tq, 0, None), np.ones(4))
+    q = RE.actuate("dual_loop_servo", p, tr, ramp)
+    assert np.abs(ramp(tr) - q)[-1].max() < 1e-6 * v
+    # a rigid gear: the cascade with the velocity fed forward on the joint's whole inertia (the drive's J_m + J_l), w_v
+    # (s + 1 / tau) / (s^2 + w_v (s + 1 / tau))
+    stiff = dict(p, f_a_hz=[1500.0, 1500.0], f_v_ratio=[0.02, 0.02], zeta_g=[0.7, 0.7])
+    q = RE.actuate("dual_loop_servo", stiff, t, cmd)
+    wv = 2 * math.pi * 30.0
+    tau = 5.0 / wv
+    H = wv * (1j * w + 1 / tau) / (-w * w + wv * (1j * w + 1 / tau))
+    assert abs(_phasor(t, q[:, 1], w, late) / amps[1] - H) < 3e-3
+    # every draw stable (the load's loop is non-collocated: its gains are set against the anti-resonance)
+    for i in range(200):
+        d = RE.draw_params("dual_loop_servo", np.random.default_rng(i))
+        assert 25 <= d["f_a_hz"][0] <= 50 and 50 <= d["f_a_hz"][1] <= 150
+        assert all(0.5 <= k <= 1.0 for k in d["f_v_ratio"]) and all(4 <= n <= 8 for n in d["n_p"])
+        assert all(0.5 <= r_ <= 3 for r_ in d["inertia_ratio"]) and all(0.02 <= z <= 0.1 for z in d["zeta_g"])
+        for g in (0, 1):
+            ev = np.linalg.eigvals(ss(d, g)[0])
+            assert np.max(ev.real / np.abs(ev)) < -0.05
+
+
+def _kernel_tiles(prm, n, ms=None, pf=None, mf=None):
+    """n tiles (no joints) over a plate at rest through the kernel's forces with per-tile or per-point arrays: f(x, v)
+    -> F (n, 3) with the weight taken out (the contact's memory carried from call to call); x[:, 2] the lower face's
+    gap."""
+    from peel_ros.core.reality import kernel as K
+
+    obj = ObjectConfig()
+    st = [np.zeros((4 * n, 2)), np.zeros(4 * n, np.int64), np.zeros(4 * n, np.int64), np.zeros(4 * n)]
+    ms = np.ones(n) if ms is None else ms
+
+    def f(x, v):
+        x = np.array(x, float) + np.array([0.0, 0.0, obj.thickness_m / 2])
+        F, T, Rt = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3))
+        K.forces(x, np.array(v, float), np.tile([1.0, 0, 0, 0], (n, 1)), np.zeros((n, 3)), *st, prm,
+                 np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(15), F, T, Rt, ms, None, pf,
+                 None, mf)
+        F[:, 2] += prm[K.R_M] * ms * 9.81
+        return F
+    return f
+
+
+def _captured_run(monkeypatch, cf):
+    """simulate_reality's call of the kernel's run for the contact forms cf (the run itself replaced)."""
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.sheet import DivergedError
+
+    seen = []
+    monkeypatch.setattr(K, "run", lambda *a: seen.append(a) or -1)
+    with pytest.raises(DivergedError):
+        simulate_reality(ObjectConfig(), _sinusoid_traj(2.0, dur=0.01)[1], cf=cf)
+    return seen[0]
+
+
+def test_fresh20_smear_patch_pulls_only_the_smeared_tiles_down(monkeypatch):
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality import kernel as K
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import reality_params
+
+    W = ObjectConfig().mass_kg / 52 * 9.81
+    F0, h_b = 1.2 * W, 1e-4
+    cf = ContactForms(adhesion="sheet_patch", adhesion_n=F0, adhesion_len_m=h_b, sheet_patch_m=(0.01, 0.0, 0.015))
+    prm = reality_params(ObjectConfig(), RealityNumerics(), cf)
+    assert prm[K.R_ADH_MODE] == 19
+    # two tiles, the first smeared (a quarter of F0 at each of its points), the second not
+    f = _kernel_tiles(prm, 2, pf=np.repeat([0.25 * F0, 0.0], 4))
+    for gap in (5e-6, 0.5 * h_b, 0.99 * h_b):
+        Fz = f([[0.0, 0.0, gap], [0.02, 0.0, gap]], np.zeros((2, 3)))[:, 2]
+        assert Fz[0] == pytest.approx(-F0, rel=1e-9) and Fz[1] == 0.0, gap
+    assert np.all(f([[0.0, 0.0, 1.01 * h_b], [0.02, 0.0, 1.01 * h_b]], np.zeros((2, 3)))[:, 2] == 0.0)
+    # touching: the pull adds to the load the contact carries
+    f0 = _kernel_tiles(reality_params(ObjectConfig(), RealityNumerics(), ContactForms()), 2)
+    on = [[0.0, 0.0, -1e-5], [0.02, 0.0, -1e-5]]
+    d = f(on, np.zeros((2, 3)))[:, 2] - f0(on, np.zeros((2, 3)))[:, 2]
+    assert d[0] == pytest.approx(-F0, rel=1e-9) and d[1] == 0.0
+    # the whole sheet: the tiles whose centres lie in the smear's disc (the sheet's frame) pull, none elsewhere
+    xy, _ = tile_layout(ObjectConfig())
+    c = xy - xy.mean(axis=0)
+    a = _captured_run(monkeypatch, cf)
+    inside = np.hypot(c[:, 0] - 0.01, c[:, 1]) <= 0.015
+    assert 3 <= inside.sum() <= 12 and len(a) == 22 and a[20] is None
+    assert np.array_equal(a[21], np.repeat(np.where(inside, 0.25 * F0, 0.0), 4))
+    dr = RE.draw_params("smear_patch_adhesion", np.random.default_rng(3))
+    got = contact_forms(dict(effects=[dict(form="smear_patch_adhesion", params=dr)]))
+    assert got.adhesion == "sheet_patch" and got.sheet_patch_m == (*dr["centre_m"], dr["radius_m"])
+    with pytest.raises(ValueError):
+        reality_params(ObjectConfig(), RealityNumerics(), ContactForms(adhesion="sheet_patch", adhesion_n=F0,
+                                                                       adhesion_len_m=h_b))
+    for i in range(20):
+        dr = RE.draw_params("smear_patch_adhesion", np.random.default_rng(i))
+        assert 0.5 <= dr["force_n"] / RE.TILE_WEIGHT_N <= 2 and 5e-5 <= dr["length_m"] <= 3e-4
+        assert 0.012 <= dr["radius_m"] <= 0.022 and math.hypot(*dr["centre_m"]) <= 0.015
+
+
+def test_fresh20_oily_patch_lowers_the_friction_of_its_own_tiles(monkeypatch):
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import reality_params
+
+    obj = ObjectConfig()
+    prm = reality_params(obj, RealityNumerics(), ContactForms())
+    fac = 0.55
+    f = _kernel_tiles(prm, 2, mf=np.array([fac, 1.0]))
+    f0 = _kernel_tiles(prm, 2)
+    press = [[0.0, 0.0, -1.5e-5], [0.02, 0.0, -1.5e-5]]
+    for fn in (f, f0):
+        fn(press, np.zeros((2, 3)))
+    # sliding: mu_k f on the oily tile, mu_k on the other
+    for fn, want in ((f, (fac, 1.0)), (f0, (1.0, 1.0))):
+        F = fn([[1e-3, 0.0, -1.5e-5], [0.021, 0.0, -1.5e-5]], [[0.05, 0.0, 0.0], [0.05, 0.0, 0.0]])
+        assert np.allclose(-F[:, 0] / F[:, 2], obj.mu_k * np.array(want), rtol=1e-6)
+    # sticking: the stick spring's force held until mu_s f of the load (the cap), then sliding
+    g = _kernel_tiles(prm, 1, mf=np.array([fac]))
+    g([[0.0, 0.0, -1.5e-5]], np.zeros((1, 3)))
+    N = g([[0.0, 0.0, -1.5e-5]], np.zeros((1, 3)))[0, 2]
+    kt = prm[RE_K().R_KT]
+    dx_cap = fac * obj.mu_s * N / (4 * kt)   # the displacement at which each point's stick spring reaches its cap
+    F = g([[0.9 * dx_cap, 0.0, -1.5e-5]], np.zeros((1, 3)))
+    assert -F[0, 0] == pytest.approx(4 * kt * 0.9 * dx_cap, rel=1e-6)
+    F = g([[1.2 * dx_cap, 0.0, -1.5e-5]], np.zeros((1, 3)))
+    assert -F[0, 0] / F[0, 2] == pytest.approx(fac * obj.mu_k, rel=1e-6)
+    # the whole sheet: its tiles in the patch's disc (the sheet's frame) at the factor, the run given them
+    xy, _ = tile_layout(obj)
+    c = xy - xy.mean(axis=0)
+    cf = ContactForms(oil_patch_m=(0.0, -0.01, 0.018), oil_factor=fac)
+    a = _captured_run(monkeypatch, cf)
+    inside = np.hypot(c[:, 0], c[:, 1] + 0.01) <= 0.018
+    assert len(a) == 24 and a[20] is None and a[21] is None and a[22] is None and 5 <= inside.sum() <= 20
+    assert np.array_equal(a[23], np.where(inside, fac, 1.0))
+    assert len(_captured_run(monkeypatch, ContactForms())) == 20
+    dr = RE.draw_params("oily_patch_friction", np.random.default_rng(4))
+    got = contact_forms(dict(effects=[dict(form="oily_patch_friction", params=dr)]))
+    assert got.oil_factor == dr["factor"] and got.oil_patch_m == (*dr["centre_m"], dr["radius_m"])
+    for i in range(20):
+        dr = RE.draw_params("oily_patch_friction", np.random.default_rng(i))
+        assert 0.4 <= dr["factor"] <= 0.7 and 0.012 <= dr["radius_m"] <= 0.022 and math.hypot(*dr["centre_m"]) <= 0.015
+
+
+def RE_K():
+    from peel_ros.core.reality import kernel as K
+    return K
+
+
+def test_fresh20_coupling_torsion_chain_twists_the_plate_through_two_modes_in_series():
+    dt = 2.5e-5
+    t = -0.05 + np.arange(int(1.2 / dt)) * dt
+    w = 2 * math.pi * 11.0
+    th = -0.17 * envelope(t, 0.2, 100.0) * np.sin(w * t)
+    X = 3e-3 * envelope(t, 0.2, 100.0) * np.sin(w * t)
+    base = RE.plate_trajectory(t, X, th)
+    p = dict(f_c_hz=28.0, f_b_hz=60.0, inertia_ratio=0.6, zeta_c=0.1, zeta_b=0.02)
+    tr = RE.plate_trajectory(t, X, th, "coupling_torsion_chain", p)
+    # the chain from its inertias and springs: I1 = r, I2 = 1, k1 = w_c^2 (1 + r), k2 = w_b^2, c1 = 2 zeta_c w_c (1 +
+    # r), c2 = 2 zeta_b w_b; absolute angles, the motor (joint) side driven: the plate's twist over the joint's roll
+    r, wc, wb = 0.6, 2 * math.pi * 28.0, 2 * math.pi * 60.0
+    k1, k2, c1, c2 = wc * wc * (1 + r), wb * wb, 2 * 0.1 * wc * (1 + r), 2 * 0.02 * wb
+    s = 1j * w
+    Z = np.array([[r * s * s + k1 + k2 + (c1 + c2) * s, -(k2 + c2 * s)], [-(k2 + c2 * s), s * s + k2 + c2 * s]])
+    hub, plate = np.linalg.solve(Z, np.array([k1 + c1 * s, 0.0]))     # absolute angles per unit joint angle
+    late = t > 0.8
+    assert abs(_ratio(t, tr[:, 3], th, w, t_from=0.8) - plate) < 2e-3 * abs(plate)
+    assert abs(plate) > 1.05
+    assert np.array_equal(tr[:, :3], base[:, :3]) and np.array_equal(tr[:, 4], base[:, 4])
+    mid = late & (t < t[-1] - 0.01)
+    assert np.allclose(tr[mid, 13], np.gradient(np.gradient(tr[:, 3], dt), dt)[mid], atol=0.02 * np.abs(tr[mid, 13]).max())
+    # a bar much stiffer than the coupling: one mode, torsion_kv's, at w_c with zeta_c
+    one = RE.plate_trajectory(t, X, th, "coupling_torsion_chain", dict(p, f_b_hz=3000.0, zeta_b=0.3))
+    kv = RE.plate_trajectory(t, X, th, "torsion_kv", dict(f_c_hz=28.0, zeta=0.1))
+    assert np.abs(one[late, 3] - kv[late, 3]).max() < 0.01 * np.abs(kv[late, 3] - th[late]).max()
+    # the chain's two modes: below the coupling's own frequency and above the bar's
+    lam = np.linalg.eigvals(RE.coupling_chain_matrices(dict(p, zeta_c=0.0, zeta_b=0.0))[0])
+    f_modes = np.sort(np.sqrt(lam.real)) / (2 * math.pi)
+    assert f_modes[0] < 28.0 and f_modes[1] > 60.0
+    for i in range(20):
+        d = RE.draw_params("coupling_torsion_chain", np.random.default_rng(i))
+        assert 28 <= d["f_c_hz"] <= 45 and 60 <= d["f_b_hz"] <= 100 and 0.3 <= d["inertia_ratio"] <= 1
+        assert 0.05 <= d["zeta_c"] <= 0.15 and 0.01 <= d["zeta_b"] <= 0.04
+
+
+def test_fresh20_camera_mount_sway_shifts_the_pose_by_its_mounts_response_to_the_recoil():
+    rt, tiles, xy = _moving_tiles(0.0, T=1.6)
+    dt = 2.5e-5
+    tp = -0.05 + np.arange(int(1.7 / dt)) * dt
+    w = 2 * math.pi * 12.0
+    Xp = 3e-3 * envelope(tp, 0.2, 100.0) * np.sin(w * tp)
+    plate = (tp, Xp, np.zeros_like(tp))
+    st0, x0, y0, ya0 = RE.observe(None, None, rt, tiles, xy, 0.1, 1.5, np.random.default_rng(6), pose_from_tiles)
+    p = dict(fps=60.0, f_m_hz=22.0, zeta=0.03, kappa=0.2)
+    st, x, y, ya = RE.observe("camera_mount_sway", p, rt, tiles, xy, 0.1, 1.5, np.random.default_rng(6),
+                              pose_from_tiles, plate=plate)
+    assert np.array_equal(st, st0) and np.array_equal(y, y0) and np.array_equal(ya, ya0)
+    # the mount's steady response to kappa X'': U / X = -kappa w^2 / (w_m^2 - w^2 + 2 i zeta w_m w); the scene is seen
+    # shifted against it
+    wm = 2 * math.pi * 22.0
+    H = -0.2 * w * w / (wm * wm - w * w + 2j * 0.03 * wm * w)
+    late = st > 0.9
+    got = _phasor(st, x - x0, w, late) / 3e-3
+    assert abs(got + H) < 0.01 * abs(H)
+    # an independent integration (scipy's lsim of kappa s^2 / (s^2 + 2 zeta w_m s + w_m^2) on X)
+    from scipy import signal
+
+    _, u, _ = signal.lsim(([0.2, 0.0, 0.0], [1.0, 2 * 0.03 * wm, wm * wm]), Xp, tp - tp[0])
+    assert np.allclose(x0 - x, np.interp(st, tp, u), atol=2e-3 * np.abs(u).max())
+    same = RE.observe("camera_mount_sway", dict(p, kappa=0.0), rt, tiles, xy, 0.1, 1.5, np.random.default_rng(6),
+                      pose_from_tiles, plate=plate)
+    assert all(np.array_equal(a, b) for a, b in zip(same, (st0, x0, y0, ya0)))
+    for i in range(20):
+        d = RE.draw_params("camera_mount_sway", np.random.default_rng(i))
+        assert 18 <= d["f_m_hz"] <= 30 and 0.01 <= d["zeta"] <= 0.05 and 0.1 <= d["kappa"] <= 0.25
+        assert d["fps"] in (60.0, 90.0, 120.0)
+
+
+def test_fresh20_oblique_view_foreshortens_the_plate_along_its_tilt():
+    from peel_ros.core.physics.layout import tile_layout
+
+    xy, _ = tile_layout(ObjectConfig())
+    xy = xy - xy.mean(axis=0)
+    rt = np.arange(0, 1.0, 1e-3)
+    psi = 3.0 * rt + 0.2
+    c, s_ = np.cos(psi), np.sin(psi)
+    ctr = np.column_stack([0.004 * np.sin(2 * math.pi * 10 * rt), 0.002 + 0.001 * rt])
+    tiles = np.zeros((len(rt), len(xy), 3))
+    tiles[..., 0] = c[:, None] * xy[:, 0] - s_[:, None] * xy[:, 1] + ctr[:, :1]
+    tiles[..., 1] = s_[:, None] * xy[:, 0] + c[:, None] * xy[:, 1] + ctr[:, 1:]
+    st0, x0, y0, ya0 = RE.observe(None, None, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(8), pose_from_tiles)
+    for tilt, az in ((20.0, 0.0), (15.0, 1.1)):
+        p = dict(fps=60.0, tilt_deg=tilt, azimuth_rad=az)
+        st, x, y, ya = RE.observe("oblique_view_pose", p, rt, tiles, xy, 0.1, 0.9, np.random.default_rng(8),
+                                  pose_from_tiles)
+        assert np.array_equal(st, st0)
+        # the map: cos(tilt) along the azimuth, 1 across
+        k, ca, sa = math.cos(math.radians(tilt)), math.cos(az), math.sin(az)
+        M = np.array([[ca * ca * k + sa * sa, ca * sa * (k - 1)], [ca * sa * (k - 1), sa * sa * k + ca * ca]])
+        assert np.allclose(RE.oblique_map(p), M, atol=1e-12)
+        # the layout's second moments are isotropic (a square grid in a disc): the centre seen at M c, the yaw the
+        # rotation part of M R(psi), atan2(N21 - N12, N11 + N22): for a symmetric M the sheet's own angle
+        pos = M @ np.vstack([x0, y0])
+        assert np.allclose(x, pos[0], atol=1e-9) and np.allclose(y, pos[1], atol=1e-9)
+        cs, sn = np.cos(ya0), np.sin(ya0)
+        N = np.einsum("ij,jkf->ikf", M, np.array([[cs, -sn], [sn, cs]]))
+        want = np.unwrap(np.arctan2(N[1, 0] - N[0, 1], N[0, 0] + N[1, 1]))
+        assert np.allclose(ya, want, atol=1e-9)
+        assert np.allclose(ya, ya0, atol=1e-9)
+        # the sheet's offset seen short along the azimuth only
+        d = np.vstack([x - x0, y - y0])
+        along = np.array([ca, sa]) @ np.vstack([x0, y0])
+        assert np.allclose(np.array([ca, sa]) @ d, (k - 1) * along, atol=1e-12)
+        assert np.allclose(np.array([-sa, ca]) @ d, 0.0, atol=1e-12) and np.abs(along).max() > 3e-3
+    same = RE.observe("oblique_view_pose", dict(fps=60.0, tilt_deg=0.0, azimuth_rad=0.4), rt, tiles, xy, 0.1, 0.9,
+                      np.random.default_rng(8), pose_from_tiles)
+    assert all(np.allclose(a, b, atol=1e-12) for a, b in zip(same, (st0, x0, y0, ya0)))
+    for i in range(20):
+        d = RE.draw_params("oblique_view_pose", np.random.default_rng(i))
+        assert 10 <= d["tilt_deg"] <= 25 and 0 <= d["azimuth_rad"] <= 2 * math.pi and d["fps"] in (60.0, 90.0, 120.0)
+
+
+def test_fresh20_topped_sheet_carries_the_toppings_mass_on_the_tiles_under_it(monkeypatch):
+    from peel_ros.core.physics.layout import tile_layout
+    from peel_ros.core.reality.cases import contact_forms
+    from peel_ros.core.reality.sheet import reality_params
+
+    obj = ObjectConfig()
+    xy, _ = tile_layout(obj)
+    c = xy - xy.mean(axis=0)
+    m_t, ctr, rad = 3e-3, (0.012, -0.006), 0.014
+    cf = ContactForms(topping=(m_t, *ctr, rad))
+    a = _captured_run(monkeypatch, cf)
+    ms, prm = a[19], a[8]
+    under = np.hypot(c[:, 0] - ctr[0], c[:, 1] - ctr[1]) <= rad
+    assert 4 <= under.sum() <= 12 and len(a) == 20
+    # the mass: the sheet's plus the topping's, the topping's evenly on the tiles under it, its centre of mass there
+    tile_kg = obj.mass_kg / 52
+    assert np.allclose(ms[~under], 1.0) and np.allclose(ms[under], 1.0 + m_t / (under.sum() * tile_kg))
+    assert ms.sum() * tile_kg == pytest.approx(obj.mass_kg + m_t, rel=1e-12)
+    com = (ms[:, None] * c).sum(axis=0) / ms.sum()
+    assert np.allclose(com, m_t * c[under].mean(axis=0) / (obj.mass_kg + m_t), atol=1e-12)
+    # each tile laid at its own static overlap (the run's initial heights)
+    z = a[0][:, 2] - a[0][:, 2].max()
+    a0 = (tile_kg * ms * 9.81 / obj.k_contact_si) ** (1.0 / obj.contact_exponent)
+    assert np.allclose(z, -(a0 - a0.min()), atol=1e-12)
+    # the kernel's gravity on them: the whole weight (tiles held off the plate)
+    f = _kernel_tiles(reality_params(obj, RealityNumerics(), cf), 52, ms=ms)
+    from peel_ros.core.reality import kernel as K
+
+    F = f(np.column_stack([c, np.full(52, 1e-3)]), np.zeros((52, 3)))   # (the weight taken out again)
+    assert np.allclose(F, 0.0)
+    assert np.sum(-prm[K.R_M] * ms * 9.81) == pytest.approx(-(obj.mass_kg + m_t) * 9.81, rel=1e-12)
+    dr = RE.draw_params("topped_sheet", np.random.default_rng(2))
+    got = contact_forms(dict(effects=[dict(form="topped_sheet", params=dr)]))
+    assert got.topping == (dr["mass_kg"], *dr["centre_m"], dr["radius_m"])
+    for i in range(20):
+        dr = RE.draw_params("topped_sheet", np.random.default_rng(i))
+        assert 1e-3 <= dr["mass_kg"] <= 3e-3 and 0.012 <= dr["radius_m"] <= 0.018
+        assert math.hypot(*dr["centre_m"]) <= 0.01
+
+
+def test_fresh20_split_its_cases_and_a_short_run_of_every_form():
+    from peel_ros.core.reality import SPLITS
+
+    assert SPLITS[-1] == "fresh20"
+    _check_split("fresh20", 20, {
+        "chord_waypoint_servo": ("actuation", "actuation"), "dual_loop_servo": ("actuation", "actuation"),
+        "smear_patch_adhesion": ("adhesion", "object_dynamics"), "oily_patch_friction": ("friction", "object_dynamics"),
+        "coupling_torsion_chain": ("plate_compliance", "object_dynamics"),
+        "camera_mount_sway": ("sensing", "sensing"), "oblique_view_pose": ("sensing", "sensing"),
+        "topped_sheet": ("outside", "object_dynamics")}, np.random.default_rng(2020))

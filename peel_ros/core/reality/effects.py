@@ -1830,7 +1830,7 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
             return dict(d, force_n=u(0.5, 2.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4))
         return dict(d, factor=u(0.4, 0.7))
     if form == "coupling_torsion_chain":
-        return dict(f_c_hz=u(20.0, 35.0), f_b_hz=u(40.0, 80.0), inertia_ratio=u(0.3, 1.0), zeta_c=u(0.05, 0.15),
+        return dict(f_c_hz=u(28.0, 45.0), f_b_hz=u(60.0, 100.0), inertia_ratio=u(0.3, 1.0), zeta_c=u(0.05, 0.15),
                     zeta_b=u(0.01, 0.04))
     if form == "camera_mount_sway":
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), f_m_hz=u(18.0, 30.0), zeta=u(0.01, 0.05),
@@ -1838,8 +1838,8 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
     if form == "oblique_view_pose":
         return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tilt_deg=u(10.0, 25.0), azimuth_rad=u(0.0, 2 * math.pi))
     if form == "topped_sheet":
-        r_c, a_c = u(0.0, 0.025), u(0.0, 2 * math.pi)
-        return dict(mass_kg=u(1.5e-3, 4e-3), radius_m=u(0.012, 0.018),
+        r_c, a_c = u(0.0, 0.01), u(0.0, 2 * math.pi)
+        return dict(mass_kg=u(1e-3, 3e-3), radius_m=u(0.012, 0.018),
                     centre_m=[r_c * math.cos(a_c), r_c * math.sin(a_c)])
     raise ValueError(f"unknown reality form {form!r}")
 
