@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of twenty-one splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of twenty-two splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -12,7 +12,7 @@ after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
 ``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13, ``fresh15``
 forms after fresh14, ``fresh16`` forms after fresh15, ``fresh17`` forms after fresh16, ``fresh18`` forms after
-fresh17 and ``fresh19`` forms after fresh18, blind to the diagnosis' code.
+fresh17, ``fresh19`` forms after fresh18 and ``fresh20`` forms after fresh19, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -1246,6 +1246,101 @@ stamp, rms)
                     part 1.02 mm); strong end (0.08 rad): omega_B 133.5 deg/s (A_p 12: 151.4), amplitude 2.91 mm (its y
                     part 1.14 mm), the sheet's centre at most 5.4 mm off; the change is largest in between (0.15 rad:
                     149.8 deg/s) and small again below (0.05 rad: 125.5 deg/s, its y part 1.08 mm)
+fresh20 (written after fresh19, blind to the diagnosis' code and results; fresh19's protocol with another run seed:
+ratio 2.0, the reality with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on,
+A_p 10 deg: nominal omega_B 125.3 deg/s, cycle amplitude 2.87 mm (its y part 0.96 mm), the sheet's centre at most 4.5 mm
+off the plate's; the strong ends also at A_p 12 deg (nominal 136.9 deg/s, 3.00 mm, at most 6.9 mm off); for the servos
+the fundamental gain and phase of joints 2 and 4 against the ideal arm's; for the sensing forms the pose's error at its
+stamp, rms)
+  chord_waypoint_servo
+                    the motion sent to the trajectory controller as one trajectory of positions-only points every 1 /
+                    f_w (a script or planner sampling the motion at its own step), the controller joining them by
+                    straight lines in time (ros2_controllers' joint_trajectory_controller interpolates linearly when
+                    the points carry no velocities), then the drive's first-order loop tau: the points are known in
+                    advance, so the chords carry no delay (foh_lag's ramps and cubic_interpolated_servo's cubics follow
+                    streamed set-points a period late; reference_smoothing_servo's window delays by half its length):
+                    the fundamental x sinc^2(w / (2 f_w)), real, plus the chords' harmonics at k f_w +- f, the joint
+                    velocity a staircase; f_w 40-100 Hz (points every 10-25 ms: 4-12 a cycle at 8-14 Hz), its phase
+                    drawn, tau 1-3 ms; weak end (100 Hz, 1 ms): joints 2 and 4 x0.966, -3.6 deg, omega_B 125.3 -> 134.3
+                    deg/s, amplitude 2.82 mm; strong end (40 Hz, 3 ms): x0.797, -10.7 deg, omega_B 75.7 deg/s (A_p 12:
+                    136.9 -> 92.7), amplitude 2.19 mm (its y part 0.58 mm)
+  dual_loop_servo   a dual-loop drive on a compliant gear: the position loop closed on the load-side encoder (the joint
+                    state reported), the velocity loop on the motor's, the trajectory's velocity fed forward: q_m'' =
+                    (1 + r) w_v (x' + (x - q_l) / tau - q_m') - r g, q_l'' = g, g = w_a^2 (q_m - q_l) + 2 zeta_g w_a
+                    (q_m' - q_l') (two_mass_servo's loop is closed on the motor and its load lags or rings behind the
+                    gear uncorrected; here the gear's resonance is inside the position loop, non-collocated: no error at
+                    a constant speed, a resonant overshoot or lag at 8-14 Hz); f_a 25-50 Hz (joints 1-3) and 50-150 Hz
+                    (joint 4) (two_mass_servo's gears), r 0.5-3, zeta_g 0.02-0.1, the velocity loop at f_v = (0.5-1) f_a
+                    and tau = (4-8) / w_v (a non-collocated loop must be tuned below the anti-resonance: with f_v up to
+                    1.5 f_a or tau down to 3 / w_v some draws were unstable; over the range the closed loop's relative
+                    damping >= 0.05); weak end (50 / 150 Hz, f_v = f_a, 4, r 3, 0.1): joint 2 x1.125, -3.8 deg, joint 4
+                    x1.017, -0.2 deg, omega_B 125.3 -> 131.5 deg/s, amplitude 3.26 mm; strong end (25 / 50 Hz, f_v = 0.5
+                    f_a, 8, r 0.5, 0.02): joint 2 x1.003, -42.7 deg, joint 4 x1.088, -21.9 deg, omega_B 96.5 deg/s (A_p
+                    12: 117.7), amplitude 2.98 mm, the sheet's centre at most 15 mm off at A_p 12
+  smear_patch_adhesion
+                    a sticky smear on part of the slice's underside (melted cheese or sauce that ran under it, a fat
+                    glob): the tiles whose centres lie within a disc of the SHEET (radius 12-22 mm, 3-15 of the 52
+                    tiles, centred within 15 mm of the sheet's centre) pull F0 per tile (a quarter at each point) while
+                    their gap is below h_b, the rest none: the sticky spot moves and turns with the sheet
+                    (patchy_adhesion's film is a disc of the plate, edge_meniscus_adhesion's along the sheet's rim, the
+                    other films over every tile); F0 0.5-2 x the tile's weight, h_b 0.05-0.3 mm (as the other films);
+                    weak end (0.5, 12 mm at 15 mm off centre, 0.05 mm): omega_B 125.3 -> 126.5 deg/s, amplitude 2.82
+                    mm, the sheet's centre at most 9.6 mm off; strong end (2, 22 mm, centred, 0.3 mm): omega_B 110.8
+                    deg/s (A_p 12: 127.5), amplitude 2.45 mm (its y part 0.83 mm)
+  oily_patch_friction
+                    an oily patch on part of the slice's underside (fat sweated out on one side, a brushed-on oil): the
+                    tiles whose centres lie within a disc of the SHEET (radius 12-22 mm, centred within 15 mm of its
+                    centre) slide at mu_s, mu_k x f, the rest at the nominal friction (floured_plate's patch is the
+                    plate's, grain_friction's and nap_friction's friction turns with the sheet but covers all of it); f
+                    0.4-0.7 (an oil film lowers a food's friction on steel by 30-60 %); weak end (0.7, 12 mm, 15 mm
+                    off): omega_B 125.3 -> 122.8 deg/s, amplitude 2.88 mm; strong end (0.4, 22 mm, centred): omega_B
+                    120.0 deg/s (A_p 12: 132.3), amplitude 2.94 mm
+  coupling_torsion_chain
+                    joint 4's motor joined to the bar by an elastomer jaw coupling, the bar twisting between its hub and
+                    the plate: two torsional springs in series with the hub's inertia between them, I1 (Theta'' + y1'')
+                    = -k1 y1 - c1 y1' + k2 (y2 - y1) + c2 (y2' - y1'), I2 (Theta'' + y2'') = -k2 (y2 - y1) - c2 (y2' -
+                    y1'), Theta_plate = Theta_joint + y2 (invisible to the motor's encoder): two modes and an anti-
+                    resonance between them (torsion_kv and the other mounts have one torsional mode; bar_coupled_modes
+                    couples bending and torsion); w_c^2 = k1 / (I1 + I2) with f_c 28-45 Hz (a size 14-19 coupling's
+                    spider, 20-60 N m/rad on the bar, hub and plate's ~7e-4 kg m^2), w_b^2 = k2 / I2 with f_b 60-100 Hz
+                    (the bar and its clamp, the hub held), r = I1 / I2 0.3-1 (the coupling's hub and the bar's root
+                    against the plate), zeta_c 0.05-0.15 (elastomer), zeta_b 0.01-0.04 (steel): the lower mode just
+                    below f_c (26-43 Hz), the upper above f_b; f_c 20 Hz (a mode at 19 Hz) threw the sheet off the plate
+                    at A_p 12; weak end (45 / 100 Hz, 0.3, 0.15, 0.04): omega_B 125.3 -> 131.0 deg/s, amplitude 2.91 mm
+                    (its y part 1.10 mm); strong end (28 / 60 Hz, 1, 0.05, 0.01): omega_B 135.6 deg/s (A_p 12: 158.6),
+                    amplitude 2.98 mm (its y part 1.35 mm), the sheet's centre at most 8.1 mm off (A_p 12: 17.8)
+  camera_mount_sway a camera on a mast or boom on the arm's own table or trolley: the table recoils against the distal
+                    arm's motion along the bar (its momentum, at 8-14 Hz above the table's sway on its feet or castors:
+                    a free mass, b = -mu X), and the mast's first mode, base-excited by it, sways the camera, u'' + 2
+                    zeta w_m u' + w_m^2 u = kappa X'' (kappa = gamma mu: mu the moving 1.5-3 kg over the 15-30 kg of
+                    table, arm and mount, gamma 1.5-2 the tip's motion with its tilt seen at the plate); the scene seen
+                    shifted by -u along the bar, stamped at the exposure (the pose's error follows the motion's
+                    acceleration through a mode: no other sensing form is dynamic); 60, 90 or 120 fps, f_m 18-30 Hz (a
+                    stiff aluminium-profile mast above the motion's band), zeta 0.01-0.05 (bolted aluminium), kappa
+                    0.1-0.25; weak end (120 fps, 30 Hz, 0.05, 0.1): omega_B unchanged (125.3 deg/s), amplitude 2.87 ->
+                    2.84 mm, the pose's error 0.02 mm rms; strong end (60 fps, 18 Hz, 0.01, 0.25): amplitude 2.57 mm,
+                    the error 0.20 mm rms (A_p 12: 3.00 -> 2.72 mm)
+  oblique_view_pose a camera looking at the plate obliquely (beside the arm, 10-25 deg off the plate's normal towards an
+                    azimuth) whose pipeline maps the image to the plate by a scale only, as if it looked straight down:
+                    under weak perspective (the 100 mm plate against the camera's distance) the plate's plane
+                    foreshortened by cos(tilt) along the azimuth (1.5-9.4 %) and not across it, about the plate's
+                    centre, stamped at the exposure (camera_scale_error's scale is the same in every direction,
+                    lens_distortion_pose's map radial and non-linear, plane_parallax_pose's homography right for the
+                    plate's plane); the layout's second moments being isotropic, the fitted yaw is the sheet's own;
+                    60, 90 or 120 fps; weak end (120 fps, 10 deg along the bar): omega_B unchanged (125.3 deg/s),
+                    amplitude 2.87 -> 2.83 mm, the pose's error 0.03 mm rms; strong end (60 fps, 25 deg): across the bar
+                    amplitude 2.84 mm (its y part 0.87 mm), the error 0.06 mm rms; along it 2.63 mm, 0.16 mm rms (A_p
+                    12: 3.00 -> 2.78 mm, 0.22 mm rms)
+  topped_sheet      (outside) a topping on the slice (a pepperoni or salami slice, a mushroom, a dab of sauce): its mass
+                    1-3 g (7-22 % of the 13.6 g sheet) spread evenly over the tiles within its disc, radius 12-18 mm (a
+                    24-36 mm topping), centred within 10 mm of the sheet's centre: the sheet heavier, its centre of mass
+                    off its middle, the tiles under the topping pressed harder (their own static overlap); geometry,
+                    joints and contact law kept (heavier_sheet's mass is uniform, lopsided_sheet's a gradient with the
+                    mass kept, crusted_sheet's at the rim; ObjectConfig has one tile mass); centred 25 mm off, 4 g walked
+                    the sheet off the plate at A_p 12; weak end (1 g, 18 mm, centred): omega_B 125.3 -> 124.9 deg/s,
+                    amplitude 2.86 mm; strong end (3 g, 12 mm, 10 mm off along the bar / across it): omega_B 125.7 /
+                    118.9 deg/s (A_p 12: 137.0 / 130.1), amplitude 2.83 / 2.88 mm, the sheet's centre at most 10.5 /
+                    16.0 mm off (A_p 12: 7.7 / 31.0)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
