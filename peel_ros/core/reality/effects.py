@@ -2,7 +2,7 @@
 motivated ranges. Written from their physics, not from the library (which this module never imports).
 
 Every form belongs to a family (what the diagnosis should name) and a stage (where the gap should show), and
-to one of twenty-one splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
+to one of twenty-two splits: ``calibration`` forms may be used to set the diagnosis' thresholds, ``heldout`` forms
 never are (the validation reports them in a separate table), ``fresh`` forms were written after the
 library's latest forms (some of which were added after looking at held-out failures), so that no decision of
 the diagnosis' design has seen them, and ``fresh2`` forms were written after the actuation stage's
@@ -12,7 +12,7 @@ after the fifth, ``fresh6`` forms after the sixth, ``fresh7`` forms after fresh6
 fresh7, ``fresh9`` forms after fresh8, ``fresh10`` forms after fresh9, ``fresh11`` forms after fresh10,
 ``fresh12`` forms after fresh11, ``fresh13`` forms after fresh12, ``fresh14`` forms after fresh13, ``fresh15``
 forms after fresh14, ``fresh16`` forms after fresh15, ``fresh17`` forms after fresh16, ``fresh18`` forms after
-fresh17 and ``fresh19`` forms after fresh18, blind to the diagnosis' code.
+fresh17, ``fresh19`` forms after fresh18 and ``fresh20`` forms after fresh19, blind to the diagnosis' code.
 
 Ranges (drawn uniformly) and why:
 
@@ -1246,6 +1246,101 @@ stamp, rms)
                     part 1.02 mm); strong end (0.08 rad): omega_B 133.5 deg/s (A_p 12: 151.4), amplitude 2.91 mm (its y
                     part 1.14 mm), the sheet's centre at most 5.4 mm off; the change is largest in between (0.15 rad:
                     149.8 deg/s) and small again below (0.05 rad: 125.5 deg/s, its y part 1.08 mm)
+fresh20 (written after fresh19, blind to the diagnosis' code and results; fresh19's protocol with another run seed:
+ratio 2.0, the reality with and without the form, same seeds, no +-3 % perturbation, 1.2 s runs fitted from 0.5 s on,
+A_p 10 deg: nominal omega_B 125.3 deg/s, cycle amplitude 2.87 mm (its y part 0.96 mm), the sheet's centre at most 4.5 mm
+off the plate's; the strong ends also at A_p 12 deg (nominal 136.9 deg/s, 3.00 mm, at most 6.9 mm off); for the servos
+the fundamental gain and phase of joints 2 and 4 against the ideal arm's; for the sensing forms the pose's error at its
+stamp, rms)
+  chord_waypoint_servo
+                    the motion sent to the trajectory controller as one trajectory of positions-only points every 1 /
+                    f_w (a script or planner sampling the motion at its own step), the controller joining them by
+                    straight lines in time (ros2_controllers' joint_trajectory_controller interpolates linearly when
+                    the points carry no velocities), then the drive's first-order loop tau: the points are known in
+                    advance, so the chords carry no delay (foh_lag's ramps and cubic_interpolated_servo's cubics follow
+                    streamed set-points a period late; reference_smoothing_servo's window delays by half its length):
+                    the fundamental x sinc^2(w / (2 f_w)), real, plus the chords' harmonics at k f_w +- f, the joint
+                    velocity a staircase; f_w 40-100 Hz (points every 10-25 ms: 4-12 a cycle at 8-14 Hz), its phase
+                    drawn, tau 1-3 ms; weak end (100 Hz, 1 ms): joints 2 and 4 x0.966, -3.6 deg, omega_B 125.3 -> 134.3
+                    deg/s, amplitude 2.82 mm; strong end (40 Hz, 3 ms): x0.797, -10.7 deg, omega_B 75.7 deg/s (A_p 12:
+                    136.9 -> 92.7), amplitude 2.19 mm (its y part 0.58 mm)
+  dual_loop_servo   a dual-loop drive on a compliant gear: the position loop closed on the load-side encoder (the joint
+                    state reported), the velocity loop on the motor's, the trajectory's velocity fed forward: q_m'' =
+                    (1 + r) w_v (x' + (x - q_l) / tau - q_m') - r g, q_l'' = g, g = w_a^2 (q_m - q_l) + 2 zeta_g w_a
+                    (q_m' - q_l') (two_mass_servo's loop is closed on the motor and its load lags or rings behind the
+                    gear uncorrected; here the gear's resonance is inside the position loop, non-collocated: no error at
+                    a constant speed, a resonant overshoot or lag at 8-14 Hz); f_a 25-50 Hz (joints 1-3) and 50-150 Hz
+                    (joint 4) (two_mass_servo's gears), r 0.5-3, zeta_g 0.02-0.1, the velocity loop at f_v = (0.5-1) f_a
+                    and tau = (4-8) / w_v (a non-collocated loop must be tuned below the anti-resonance: with f_v up to
+                    1.5 f_a or tau down to 3 / w_v some draws were unstable; over the range the closed loop's relative
+                    damping >= 0.05); weak end (50 / 150 Hz, f_v = f_a, 4, r 3, 0.1): joint 2 x1.125, -3.8 deg, joint 4
+                    x1.017, -0.2 deg, omega_B 125.3 -> 131.5 deg/s, amplitude 3.26 mm; strong end (25 / 50 Hz, f_v = 0.5
+                    f_a, 8, r 0.5, 0.02): joint 2 x1.003, -42.7 deg, joint 4 x1.088, -21.9 deg, omega_B 96.5 deg/s (A_p
+                    12: 117.7), amplitude 2.98 mm, the sheet's centre at most 15 mm off at A_p 12
+  smear_patch_adhesion
+                    a sticky smear on part of the slice's underside (melted cheese or sauce that ran under it, a fat
+                    glob): the tiles whose centres lie within a disc of the SHEET (radius 12-22 mm, 3-15 of the 52
+                    tiles, centred within 15 mm of the sheet's centre) pull F0 per tile (a quarter at each point) while
+                    their gap is below h_b, the rest none: the sticky spot moves and turns with the sheet
+                    (patchy_adhesion's film is a disc of the plate, edge_meniscus_adhesion's along the sheet's rim, the
+                    other films over every tile); F0 0.5-2 x the tile's weight, h_b 0.05-0.3 mm (as the other films);
+                    weak end (0.5, 12 mm at 15 mm off centre, 0.05 mm): omega_B 125.3 -> 126.5 deg/s, amplitude 2.82
+                    mm, the sheet's centre at most 9.6 mm off; strong end (2, 22 mm, centred, 0.3 mm): omega_B 110.8
+                    deg/s (A_p 12: 127.5), amplitude 2.45 mm (its y part 0.83 mm)
+  oily_patch_friction
+                    an oily patch on part of the slice's underside (fat sweated out on one side, a brushed-on oil): the
+                    tiles whose centres lie within a disc of the SHEET (radius 12-22 mm, centred within 15 mm of its
+                    centre) slide at mu_s, mu_k x f, the rest at the nominal friction (floured_plate's patch is the
+                    plate's, grain_friction's and nap_friction's friction turns with the sheet but covers all of it); f
+                    0.4-0.7 (an oil film lowers a food's friction on steel by 30-60 %); weak end (0.7, 12 mm, 15 mm
+                    off): omega_B 125.3 -> 122.8 deg/s, amplitude 2.88 mm; strong end (0.4, 22 mm, centred): omega_B
+                    120.0 deg/s (A_p 12: 132.3), amplitude 2.94 mm
+  coupling_torsion_chain
+                    joint 4's motor joined to the bar by an elastomer jaw coupling, the bar twisting between its hub and
+                    the plate: two torsional springs in series with the hub's inertia between them, I1 (Theta'' + y1'')
+                    = -k1 y1 - c1 y1' + k2 (y2 - y1) + c2 (y2' - y1'), I2 (Theta'' + y2'') = -k2 (y2 - y1) - c2 (y2' -
+                    y1'), Theta_plate = Theta_joint + y2 (invisible to the motor's encoder): two modes and an anti-
+                    resonance between them (torsion_kv and the other mounts have one torsional mode; bar_coupled_modes
+                    couples bending and torsion); w_c^2 = k1 / (I1 + I2) with f_c 28-45 Hz (a size 14-19 coupling's
+                    spider, 20-60 N m/rad on the bar, hub and plate's ~7e-4 kg m^2), w_b^2 = k2 / I2 with f_b 60-100 Hz
+                    (the bar and its clamp, the hub held), r = I1 / I2 0.3-1 (the coupling's hub and the bar's root
+                    against the plate), zeta_c 0.05-0.15 (elastomer), zeta_b 0.01-0.04 (steel): the lower mode just
+                    below f_c (26-43 Hz), the upper above f_b; f_c 20 Hz (a mode at 19 Hz) threw the sheet off the plate
+                    at A_p 12; weak end (45 / 100 Hz, 0.3, 0.15, 0.04): omega_B 125.3 -> 131.0 deg/s, amplitude 2.91 mm
+                    (its y part 1.10 mm); strong end (28 / 60 Hz, 1, 0.05, 0.01): omega_B 135.6 deg/s (A_p 12: 158.6),
+                    amplitude 2.98 mm (its y part 1.35 mm), the sheet's centre at most 8.1 mm off (A_p 12: 17.8)
+  camera_mount_sway a camera on a mast or boom on the arm's own table or trolley: the table recoils against the distal
+                    arm's motion along the bar (its momentum, at 8-14 Hz above the table's sway on its feet or castors:
+                    a free mass, b = -mu X), and the mast's first mode, base-excited by it, sways the camera, u'' + 2
+                    zeta w_m u' + w_m^2 u = kappa X'' (kappa = gamma mu: mu the moving 1.5-3 kg over the 15-30 kg of
+                    table, arm and mount, gamma 1.5-2 the tip's motion with its tilt seen at the plate); the scene seen
+                    shifted by -u along the bar, stamped at the exposure (the pose's error follows the motion's
+                    acceleration through a mode: no other sensing form is dynamic); 60, 90 or 120 fps, f_m 18-30 Hz (a
+                    stiff aluminium-profile mast above the motion's band), zeta 0.01-0.05 (bolted aluminium), kappa
+                    0.1-0.25; weak end (120 fps, 30 Hz, 0.05, 0.1): omega_B unchanged (125.3 deg/s), amplitude 2.87 ->
+                    2.84 mm, the pose's error 0.02 mm rms; strong end (60 fps, 18 Hz, 0.01, 0.25): amplitude 2.57 mm,
+                    the error 0.20 mm rms (A_p 12: 3.00 -> 2.72 mm)
+  oblique_view_pose a camera looking at the plate obliquely (beside the arm, 10-25 deg off the plate's normal towards an
+                    azimuth) whose pipeline maps the image to the plate by a scale only, as if it looked straight down:
+                    under weak perspective (the 100 mm plate against the camera's distance) the plate's plane
+                    foreshortened by cos(tilt) along the azimuth (1.5-9.4 %) and not across it, about the plate's
+                    centre, stamped at the exposure (camera_scale_error's scale is the same in every direction,
+                    lens_distortion_pose's map radial and non-linear, plane_parallax_pose's homography right for the
+                    plate's plane); the layout's second moments being isotropic, the fitted yaw is the sheet's own;
+                    60, 90 or 120 fps; weak end (120 fps, 10 deg along the bar): omega_B unchanged (125.3 deg/s),
+                    amplitude 2.87 -> 2.83 mm, the pose's error 0.03 mm rms; strong end (60 fps, 25 deg): across the bar
+                    amplitude 2.84 mm (its y part 0.87 mm), the error 0.06 mm rms; along it 2.63 mm, 0.16 mm rms (A_p
+                    12: 3.00 -> 2.78 mm, 0.22 mm rms)
+  topped_sheet      (outside) a topping on the slice (a pepperoni or salami slice, a mushroom, a dab of sauce): its mass
+                    1-3 g (7-22 % of the 13.6 g sheet) spread evenly over the tiles within its disc, radius 12-18 mm (a
+                    24-36 mm topping), centred within 10 mm of the sheet's centre: the sheet heavier, its centre of mass
+                    off its middle, the tiles under the topping pressed harder (their own static overlap); geometry,
+                    joints and contact law kept (heavier_sheet's mass is uniform, lopsided_sheet's a gradient with the
+                    mass kept, crusted_sheet's at the rim; ObjectConfig has one tile mass); centred 25 mm off, 4 g walked
+                    the sheet off the plate at A_p 12; weak end (1 g, 18 mm, centred): omega_B 125.3 -> 124.9 deg/s,
+                    amplitude 2.86 mm; strong end (3 g, 12 mm, 10 mm off along the bar / across it): omega_B 125.7 /
+                    118.9 deg/s (A_p 12: 137.0 / 130.1), amplitude 2.83 / 2.88 mm, the sheet's centre at most 10.5 /
+                    16.0 mm off (A_p 12: 7.7 / 31.0)
 outside the library (no library effect can stand for them; family "outside", stage object_dynamics unless given)
   softer_sheet      k_b x 0.3-0.5          lower_mu_s     mu_s x 0.6-0.8 (mu_k kept below it)
   heavier_sheet     mass x 1.3-1.6         plate_tilt     plate top surface tilted 1.5-4 deg about y
@@ -1410,6 +1505,14 @@ FORMS = {
     "frame_counter_pose": ("sensing", "sensing", "fresh19"),
     "detect_track_pose": ("sensing", "sensing", "fresh19"),
     "plastic_sheet": ("outside", "object_dynamics", "fresh19"),
+    "chord_waypoint_servo": ("actuation", "actuation", "fresh20"),
+    "dual_loop_servo": ("actuation", "actuation", "fresh20"),
+    "smear_patch_adhesion": ("adhesion", "object_dynamics", "fresh20"),
+    "oily_patch_friction": ("friction", "object_dynamics", "fresh20"),
+    "coupling_torsion_chain": ("plate_compliance", "object_dynamics", "fresh20"),
+    "camera_mount_sway": ("sensing", "sensing", "fresh20"),
+    "oblique_view_pose": ("sensing", "sensing", "fresh20"),
+    "topped_sheet": ("outside", "object_dynamics", "fresh20"),
 }
 STAGES = ("actuation", "object_dynamics", "sensing")
 TILE_WEIGHT_N = 13.6e-3 / 52 * 9.81
@@ -1809,6 +1912,30 @@ def draw_params(form: str, rng: np.random.Generator) -> dict:
                     flow_gain=u(0.9, 0.98))
     if form == "plastic_sheet":
         return dict(yield_rad=u(0.08, 0.2))
+    if form == "chord_waypoint_servo":
+        return dict(waypoint_hz=u(40.0, 100.0), waypoint_phase=u(0.0, 1.0), tau_s=[u(1e-3, 3e-3), u(1e-3, 3e-3)])
+    if form == "dual_loop_servo":
+        return dict(f_a_hz=[u(25.0, 50.0), u(50.0, 150.0)], f_v_ratio=[u(0.5, 1.0), u(0.5, 1.0)],
+                    n_p=[u(4.0, 8.0), u(4.0, 8.0)], inertia_ratio=[u(0.5, 3.0), u(0.5, 3.0)],
+                    zeta_g=[u(0.02, 0.1), u(0.02, 0.1)])
+    if form in ("smear_patch_adhesion", "oily_patch_friction"):
+        r_c, a_c = u(0.0, 0.015), u(0.0, 2 * math.pi)     # the patch's centre on the sheet (sheet frame)
+        d = dict(radius_m=u(0.012, 0.022), centre_m=[r_c * math.cos(a_c), r_c * math.sin(a_c)])
+        if form == "smear_patch_adhesion":
+            return dict(d, force_n=u(0.5, 2.0) * TILE_WEIGHT_N, length_m=u(5e-5, 3e-4))
+        return dict(d, factor=u(0.4, 0.7))
+    if form == "coupling_torsion_chain":
+        return dict(f_c_hz=u(28.0, 45.0), f_b_hz=u(60.0, 100.0), inertia_ratio=u(0.3, 1.0), zeta_c=u(0.05, 0.15),
+                    zeta_b=u(0.01, 0.04))
+    if form == "camera_mount_sway":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), f_m_hz=u(18.0, 30.0), zeta=u(0.01, 0.05),
+                    kappa=u(0.1, 0.25))
+    if form == "oblique_view_pose":
+        return dict(fps=float(rng.choice([60.0, 90.0, 120.0])), tilt_deg=u(10.0, 25.0), azimuth_rad=u(0.0, 2 * math.pi))
+    if form == "topped_sheet":
+        r_c, a_c = u(0.0, 0.01), u(0.0, 2 * math.pi)
+        return dict(mass_kg=u(1e-3, 3e-3), radius_m=u(0.012, 0.018),
+                    centre_m=[r_c * math.cos(a_c), r_c * math.sin(a_c)])
     raise ValueError(f"unknown reality form {form!r}")
 
 
@@ -2701,6 +2828,58 @@ def viscous_gear_tf(p: dict, g: int) -> tuple[list, list]:
     return [1.0, 2 * wc, wc * wc], [1.0, 2 * wc + b, wc * wc]
 
 
+def chord_reference(t: np.ndarray, cmd, waypoint_hz: float, phase: float) -> np.ndarray:
+    """chord_waypoint_servo's reference: the command sampled at waypoints every 1 / waypoint_hz (from phase x a period),
+    the points known in advance, joined by straight lines in time (a trajectory controller's linear interpolation of
+    positions-only points): no delay, chords instead of the curve."""
+    T = 1.0 / waypoint_hz
+    tk = (np.arange(math.floor((t[0] - T) / T), math.ceil((t[-1] + T) / T) + 1) + phase) * T
+    xk = cmd(tk)
+    return np.column_stack([np.interp(t, tk, xk[:, j]) for j in range(xk.shape[1])])
+
+
+def chord_H(omega: float, waypoint_hz: float, tau_s: float) -> complex:
+    """chord_waypoint_servo's fundamental: the linear interpolation's sinc^2(w T / 2) (real: no delay) through the
+    first-order loop."""
+    x = omega / (2.0 * waypoint_hz)
+    return (math.sin(x) / x) ** 2 / (1.0 + 1j * omega * tau_s)
+
+
+def dual_loop_matrices(p: dict, g: int) -> tuple[np.ndarray, np.ndarray]:
+    """dual_loop_servo's joint group g as x' = A x + B (x_cmd, x_cmd') for x = (q_m, q_m', q_l, q_l'): the motor's
+    velocity loop on v_ref = x' + (x - q_l) / tau (the load's encoder), the gear a spring and a damper to the load."""
+    wa = 2 * math.pi * p["f_a_hz"][g]
+    wv = p["f_v_ratio"][g] * wa
+    tau, r, zg = p["n_p"][g] / wv, p["inertia_ratio"][g], p["zeta_g"][g]
+    gr = np.array([wa * wa, 2 * zg * wa, -wa * wa, -2 * zg * wa])
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = (1 + r) * wv * np.array([0.0, -1.0, -1.0 / tau, 0.0]) - r * gr
+    A[3] = gr
+    B = np.zeros((4, 2))
+    B[1] = (1 + r) * wv * np.array([1.0 / tau, 1.0])
+    return A, B
+
+
+@nb.njit(cache=True)
+def _dual_loop(x, xd, dt, tau, wv, r, wa, zg):
+    """Motor (q_m) and load (q_l) joined by the gear's spring and damper, the velocity loop on the motor, the position
+    loop on the load's encoder with the velocity fed forward: q_m'' = (1 + r) w_v (x' + (x - q_l) / tau - q_m') - r g,
+    q_l'' = g, g = w_a^2 (q_m - q_l) + 2 zeta_g w_a (q_m' - q_l'); midpoint steps (inputs linear between samples) from
+    rest. Returns the load."""
+    y = np.zeros_like(x)
+    qm, vm, ql, vl = 0.0, 0.0, 0.0, 0.0
+    for i in range(1, len(x)):
+        g = wa * wa * (qm - ql) + 2.0 * zg * wa * (vm - vl)
+        am = (1.0 + r) * wv * (xd[i - 1] + (x[i - 1] - ql) / tau - vm) - r * g
+        qm2, vm2, ql2, vl2 = qm + 0.5 * dt * vm, vm + 0.5 * dt * am, ql + 0.5 * dt * vl, vl + 0.5 * dt * g
+        g2 = wa * wa * (qm2 - ql2) + 2.0 * zg * wa * (vm2 - vl2)
+        am2 = (1.0 + r) * wv * (0.5 * (xd[i - 1] + xd[i]) + (0.5 * (x[i - 1] + x[i]) - ql2) / tau - vm2) - r * g2
+        qm, vm, ql, vl = qm + dt * vm2, vm + dt * am2, ql + dt * vl2, vl + dt * g2
+        y[i] = ql
+    return y
+
+
 def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
     """Joint displacements (T, 4) from the nominal pose the arm reaches, for the command ``cmd(t) -> (T, 4)``
     (displacements, zero before the motion) on the uniform grid t. form None: the ideal arm."""
@@ -2774,6 +2953,22 @@ def actuate(form: str | None, p: dict | None, t: np.ndarray, cmd) -> np.ndarray:
             k_hi = wv / p["n_p"][g]
             out[:, j], _ = _gain_switching(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt, wv,
                                            k_hi, p["low_ratio"][g] * k_hi, p["v_th_rad_s"][g], p["switch_s"])
+        return out
+    if form == "chord_waypoint_servo":
+        # positions-only waypoints joined by straight lines (the controller has them in advance), then the drive
+        ref = chord_reference(t, cmd, p["waypoint_hz"], p["waypoint_phase"])
+        for j in range(4):
+            out[:, j] = _lfilter_ct([1.0], [p["tau_s"][grp[j]], 1.0], ref[:, j], dt)
+        return out
+    if form == "dual_loop_servo":
+        # the position loop on the load's encoder, the velocity loop on the motor's, a compliant gear between them
+        dq1 = np.gradient(dq, dt, axis=0)
+        for j in range(4):
+            g = grp[j]
+            wa = 2 * math.pi * p["f_a_hz"][g]
+            wv = p["f_v_ratio"][g] * wa
+            out[:, j] = _dual_loop(np.ascontiguousarray(dq[:, j]), np.ascontiguousarray(dq1[:, j]), dt,
+                                   p["n_p"][g] / wv, wv, p["inertia_ratio"][g], wa, p["zeta_g"][g])
         return out
     if form in ("feedforward_filter_servo", "viscous_gear_servo"):
         tf = feedforward_filter_tf if form == "feedforward_filter_servo" else viscous_gear_tf
@@ -3324,6 +3519,18 @@ def wrist_modes_matrices(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return M, C, K
 
 
+def coupling_chain_matrices(p: dict) -> tuple[np.ndarray, np.ndarray]:
+    """coupling_torsion_chain's A0 = M^-1 K, A1 = M^-1 C for y = (hub, plate) twists from the joint: the motor's
+    elastomer coupling (k1, c1) to the bar's hub (inertia I1), the bar's torsion (k2, c2) from the hub to the plate (I2);
+    w_c^2 = k1 / (I1 + I2) (the coupling with the bar rigid), w_b^2 = k2 / I2 (the bar with the hub held), r = I1 /
+    I2, c1 = 2 zeta_c w_c (I1 + I2), c2 = 2 zeta_b w_b I2."""
+    wc, wb, r = 2 * math.pi * p["f_c_hz"], 2 * math.pi * p["f_b_hz"], p["inertia_ratio"]
+
+    def mat(a, b):   # a = k1 / (I1 + I2) (or c1's), b = k2 / I2 (or c2's)
+        return np.array([[a * (1 + r) / r + b / r, -b / r], [-b, b]])
+    return mat(wc * wc, wb * wb), mat(2 * p["zeta_c"] * wc, 2 * p["zeta_b"] * wb)
+
+
 def _add_derivs(out: np.ndarray, col: int, val, d1, d2) -> None:
     """Add a motion and its two derivatives to the trajectory's column col (value, col + 5, col + 10)."""
     out[:, col] += val
@@ -3452,6 +3659,12 @@ def plate_trajectory(t: np.ndarray, X: np.ndarray, theta: np.ndarray, form: str 
         wn = 2 * math.pi * p["f_0_hz"]
         phi, dphi, ddphi = _belt_mode(np.ascontiguousarray(-ddth), dt, wn, p["zeta"], p["phi_s_rad"], 0.0)
         _add_derivs(out, 3, phi, dphi, ddphi)
+    elif form == "coupling_torsion_chain":
+        # the motor's elastomer coupling, the bar's hub, the bar's torsion, the plate: two torsional modes in series
+        A0, A1 = coupling_chain_matrices(p)
+        f = np.ascontiguousarray(-ddth)
+        y, dy, ddy = _modes2(f, f, dt, A0, A1)
+        _add_derivs(out, 3, y[:, 1], dy[:, 1], ddy[:, 1])
     elif form is not None:
         raise ValueError(f"{form!r} is not a compliance form")
     if raised_m:
@@ -3714,6 +3927,25 @@ def tracked_between(z: np.ndarray, detected: np.ndarray, gain: float) -> np.ndar
     return z[last] + gain * (z - z[last])
 
 
+def mount_sway(t: np.ndarray, plate, p: dict) -> np.ndarray:
+    """camera_mount_sway: the camera's sway along the bar (m) at times t, its mount's mode base-excited by the
+    table's recoil from the plate's motion: u'' + 2 zeta w_m u' + w_m^2 u = kappa X'' (on the plate's grid)."""
+    tp, Xp, _ = plate
+    dtp = float(tp[1] - tp[0])
+    ddX = np.gradient(np.gradient(Xp, dtp), dtp)
+    u, _, _ = _mode(np.ascontiguousarray(p["kappa"] * ddX), dtp, 2 * math.pi * p["f_m_hz"], p["zeta"])
+    return np.interp(t, tp, u)
+
+
+def oblique_map(p: dict) -> np.ndarray:
+    """oblique_view_pose: the 2 x 2 map of the plate's plane (about its centre) a camera tilted tilt_deg towards
+    azimuth_rad shows, under weak perspective, to a pipeline that takes it for a view straight down: foreshortened by
+    cos(tilt) along the azimuth, unchanged across it."""
+    a, c = p["azimuth_rad"], math.cos(math.radians(p["tilt_deg"]))
+    R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    return R @ np.diag([c, 1.0]) @ R.T
+
+
 def coarse_stamps(t: np.ndarray, tick_s: float, phase: float) -> np.ndarray:
     """The times t as a clock of resolution tick_s reads them (its ticks at (k + phase) tick_s): the last tick."""
     return (np.floor(t / tick_s - phase) + phase) * tick_s
@@ -3731,7 +3963,7 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
                                "ghk_predictor", "held_pose_dropouts", "stale_transform_pose",
                                "interpolated_tf_pose", "lens_distortion_pose", "specular_glare_pose",
                                "plane_parallax_pose", "offset_tag_pose", "coarse_clock_pose", "frame_counter_pose",
-                               "detect_track_pose") else 60.0
+                               "detect_track_pose", "camera_mount_sway", "oblique_view_pose") else 60.0
     # the camera's true frame rate (frame_counter_pose's is off its nominal one)
     rate = fps * (1.0 + p["rate_error"]) if form == "frame_counter_pose" else fps
     t_exp = np.arange(t_from, t_to, 1.0 / rate) + rng.uniform(0, 1.0 / rate)
@@ -3804,6 +4036,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
         cam = camera_in_plate(t_exp, plate, off, p["height_m"])
         x, y, yaw = pose_fn(layout, plane_parallax(np.concatenate([P, z[..., None]], axis=-1), cam, p["assumed_m"]))
         stamps = t_exp.copy()
+    elif form == "oblique_view_pose":
+        # the plate's plane through the tilted camera's foreshortening, fitted as if seen straight down
+        x, y, yaw = pose_fn(layout, tiles_at(t_exp) @ oblique_map(p).T)
+        stamps = t_exp.copy()
     elif form == "offset_tag_pose":
         # a fiducial tag stuck on the sheet by hand, off its centre and turned: the tag's pose reported as the sheet's
         x, y, yaw = tag_pose(tiles_at(t_exp), layout, p)
@@ -3811,7 +4047,10 @@ def observe(form: str | None, p: dict | None, rec_t: np.ndarray, tiles: np.ndarr
     else:
         x, y, yaw = pose_fn(layout, tiles_at(t_exp))
         stamps = t_exp.copy()
-        if form == "frame_counter_pose":
+        if form == "camera_mount_sway":
+            # the camera swaying along the bar on its mount: the scene seen shifted against it
+            x = x - mount_sway(t_exp, plate, p)
+        elif form == "frame_counter_pose":
             # stamped from the frame's index at the nominal rate, counted from the first frame's arrival
             stamps = t_exp[0] + p["latency_s"] + np.arange(len(t_exp)) / fps
         elif form == "detect_track_pose":
