@@ -25,7 +25,7 @@ def add_parser(subparsers) -> None:
     v.add_argument("--cases", type=int, default=20)
     v.add_argument("--split", choices=("both",) + SPLITS, default="both",
                    help="which effect forms to draw (both: alternate calibration and heldout; heldout forms never "
-                        "set a threshold; fresh, fresh2, ..., fresh18 and fresh19 forms were written "
+                        "set a threshold; fresh, fresh2, ..., fresh19 and fresh20 forms were written "
                         "after the library's latest changes)")
     v.add_argument("--kinds", default=None,
                    help="comma list of case kinds to draw from: single,two,none,outside (default: all)")
