@@ -259,7 +259,7 @@ def test_rejects_bad_parameters(ros):
 
 
 def test_ground_truth_camera_and_reset(ros):
-    s = Sim(ros, object="cheese", camera_enable=True, camera_rate_hz=20.0, real_time_factor=0.0)
+    s = Sim(ros, object="cheese", camera_enable=True, camera_rate_hz=20.0, real_time_factor=1.0)
     pose = ros.collect(PoseStamped, "/peel/ground_truth/object_pose", 100)
     vel = ros.collect(TwistStamped, "/peel/ground_truth/object_velocity", 100)
     imgs = ros.collect(Image, "/camera/image_raw", 5)
